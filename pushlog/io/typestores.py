@@ -1,0 +1,42 @@
+"""Typestores for reading and writing: ROS 2 Humble and ROS 1 Noetic, plus pushlog's types.
+
+The ROS 1 Noetic store in rosbags lacks ``tf2_msgs/TFMessage`` and the legacy
+``tf/tfMessage``; both are registered here, as is ``pushlog_msgs/msg/TrialEvent``.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from importlib.resources import files
+
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys.store import Typestore
+
+EVENT_MSGTYPE = "pushlog_msgs/msg/TrialEvent"
+
+_TF_MESSAGE = "geometry_msgs/TransformStamped[] transforms\n"
+
+
+def event_msgdef() -> str:
+    """Return the text of ``pushlog_msgs/msg/TrialEvent``."""
+    return files("pushlog.io").joinpath("msg/TrialEvent.msg").read_text(encoding="utf-8")
+
+
+@cache
+def ros2_typestore() -> Typestore:
+    """Return the ROS 2 Humble typestore with pushlog's types registered."""
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    store.register(get_types_from_msg(event_msgdef(), EVENT_MSGTYPE))
+    return store
+
+
+@cache
+def ros1_typestore() -> Typestore:
+    """Return the ROS 1 Noetic typestore with tf messages and pushlog's types registered."""
+    store = get_typestore(Stores.ROS1_NOETIC)
+    types = {}
+    types.update(get_types_from_msg(_TF_MESSAGE, "tf2_msgs/msg/TFMessage"))
+    types.update(get_types_from_msg(_TF_MESSAGE, "tf/msg/tfMessage"))
+    types.update(get_types_from_msg(event_msgdef(), EVENT_MSGTYPE))
+    store.register(types)
+    return store
