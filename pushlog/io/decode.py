@@ -1,0 +1,388 @@
+"""Turn messages of the supported types into pushlog's flat samples.
+
+Supported (ROS 1 and ROS 2 names, Foxglove protobuf and JSON schemas):
+
+* transforms: ``tf2_msgs/msg/TFMessage``, ``tf/msg/tfMessage``,
+  ``geometry_msgs/msg/TransformStamped``, ``foxglove.FrameTransform``, ``foxglove.FrameTransforms``
+* poses: ``geometry_msgs/msg/PoseStamped``, ``geometry_msgs/msg/PoseWithCovarianceStamped``,
+  ``nav_msgs/msg/Odometry``, ``foxglove.PoseInFrame``
+* commands: ``geometry_msgs/msg/Twist`` (stamped with the log time), ``geometry_msgs/msg/TwistStamped``
+* events: ``pushlog_msgs/msg/TrialEvent``
+
+Every sample is a :class:`FrameSample`: the pose of ``child`` in ``parent`` at ``t_ns``.
+
+The hot types (TFMessage, PoseStamped, Twist, TwistStamped) have fixed layouts; they are
+parsed from CDR and ROS 1 bytes with ``struct`` at known offsets, because rosbags' generic
+deserialiser builds a dataclass tree per message and costs about 40 % of a bare MCAP read
+(measured in ``benchmarks/bench_io.py``). Everything else goes through rosbags or the MCAP
+decoders and is read from the resulting objects.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from collections.abc import Callable
+from enum import Enum
+from typing import Any, NamedTuple
+
+from pushlog.types import TrialEvent
+
+
+class Kind(Enum):
+    """What pushlog reads from a message type."""
+
+    TRANSFORMS = "transforms"
+    POSE = "pose"
+    COMMAND = "command"
+    EVENT = "event"
+
+
+class FrameSample(NamedTuple):
+    """Pose of ``child`` in ``parent`` at ``t_ns``: translation (m) and quaternion (x, y, z, w).
+
+    ``cov_xyyaw`` holds the planar 3×3 covariance (row-major, 9 values) when the message
+    carries one, else is empty.
+    """
+
+    t_ns: int
+    parent: str
+    child: str
+    tx: float
+    ty: float
+    tz: float
+    qx: float
+    qy: float
+    qz: float
+    qw: float
+    cov_xyyaw: tuple[float, ...] = ()
+
+
+class CommandSample(NamedTuple):
+    """A body-frame velocity command at ``t_ns``."""
+
+    t_ns: int
+    vx: float
+    vy: float
+    wz: float
+
+
+Sample = FrameSample | CommandSample | TrialEvent
+
+_KINDS: dict[str, Kind] = {
+    "tf2_msgs/msg/TFMessage": Kind.TRANSFORMS,
+    "tf/msg/tfMessage": Kind.TRANSFORMS,
+    "geometry_msgs/msg/TransformStamped": Kind.TRANSFORMS,
+    "foxglove.FrameTransform": Kind.TRANSFORMS,
+    "foxglove.FrameTransforms": Kind.TRANSFORMS,
+    "geometry_msgs/msg/PoseStamped": Kind.POSE,
+    "geometry_msgs/msg/PoseWithCovarianceStamped": Kind.POSE,
+    "nav_msgs/msg/Odometry": Kind.POSE,
+    "foxglove.PoseInFrame": Kind.POSE,
+    "geometry_msgs/msg/Twist": Kind.COMMAND,
+    "geometry_msgs/msg/TwistStamped": Kind.COMMAND,
+    "pushlog_msgs/msg/TrialEvent": Kind.EVENT,
+}
+
+SUPPORTED_TYPES = tuple(sorted(_KINDS))
+
+
+def normalize_msgtype(name: str) -> str:
+    """Return the ``pkg/msg/Type`` spelling of ROS type names (``pkg/Type`` from ROS 1 tools)."""
+    parts = name.split("/")
+    if len(parts) == 2:
+        return f"{parts[0]}/msg/{parts[1]}"
+    return name
+
+
+def kind_of(msgtype: str) -> Kind | None:
+    """Return what pushlog reads from ``msgtype``, or ``None`` if it cannot use it."""
+    return _KINDS.get(normalize_msgtype(msgtype))
+
+
+# ----------------------------------------------------------------------------------------
+# Objects from rosbags, mcap_ros2, protobuf or JSON dicts
+
+
+def _f(obj: Any, name: str) -> Any:  # noqa: ANN401 - any decoded message
+    if isinstance(obj, dict):
+        return obj[name]
+    return getattr(obj, name)
+
+
+def _has(obj: Any, name: str) -> bool:  # noqa: ANN401
+    if isinstance(obj, dict):
+        return name in obj
+    return hasattr(obj, name)
+
+
+def _stamp_ns(t: Any) -> int:  # noqa: ANN401
+    """Read ROS ``(sec, nanosec)``, protobuf ``(seconds, nanos)`` or JSON ``(sec, nsec)``."""
+    for s_name, n_name in (("sec", "nanosec"), ("seconds", "nanos"), ("sec", "nsec")):
+        if _has(t, s_name) and _has(t, n_name):
+            return int(_f(t, s_name)) * 1_000_000_000 + int(_f(t, n_name))
+    if isinstance(t, str):  # protobuf JSON form: RFC 3339
+        raise ValueError(f"textual timestamps are not supported: {t!r}")
+    raise ValueError(f"cannot read a timestamp from {t!r}")
+
+
+def _vec(v: Any, names: str = "xyz") -> list[float]:  # noqa: ANN401
+    return [float(_f(v, n)) if _has(v, n) else 0.0 for n in names]
+
+
+def _planar_cov(cov36: Any) -> tuple[float, ...]:  # noqa: ANN401
+    c = [float(x) for x in cov36]
+    idx = (0, 1, 5)
+    return tuple(c[6 * i + j] for i in idx for j in idx)
+
+
+def _transform_stamped(obj: Any) -> FrameSample:  # noqa: ANN401
+    hdr = _f(obj, "header")
+    tr = _f(obj, "transform")
+    t = _vec(_f(tr, "translation"))
+    q = _vec(_f(tr, "rotation"), "xyzw")
+    return FrameSample(
+        _stamp_ns(_f(hdr, "stamp")), str(_f(hdr, "frame_id")), str(_f(obj, "child_frame_id")), *t, *q
+    )
+
+
+def _foxglove_transform(obj: Any) -> FrameSample:  # noqa: ANN401
+    t = _vec(_f(obj, "translation"))
+    q = _vec(_f(obj, "rotation"), "xyzw")
+    return FrameSample(
+        _stamp_ns(_f(obj, "timestamp")),
+        str(_f(obj, "parent_frame_id")),
+        str(_f(obj, "child_frame_id")),
+        *t,
+        *q,
+    )
+
+
+def _pose(pose: Any) -> list[float]:  # noqa: ANN401
+    return [*_vec(_f(pose, "position")), *_vec(_f(pose, "orientation"), "xyzw")]
+
+
+def samples_from_object(msgtype: str, obj: Any, log_time_ns: int, topic: str) -> list[Sample]:  # noqa: ANN401, C901, PLR0911
+    """Return the samples of a decoded message (any of the supported types).
+
+    Pose messages without a child frame (PoseStamped, PoseInFrame …) take the topic name as
+    their child, so that a pose topic and a tf frame are addressed the same way.
+    """
+    name = normalize_msgtype(msgtype)
+    if name in {"tf2_msgs/msg/TFMessage", "tf/msg/tfMessage"}:
+        return [_transform_stamped(x) for x in _f(obj, "transforms")]
+    if name == "geometry_msgs/msg/TransformStamped":
+        return [_transform_stamped(obj)]
+    if name == "foxglove.FrameTransform":
+        return [_foxglove_transform(obj)]
+    if name == "foxglove.FrameTransforms":
+        return [_foxglove_transform(x) for x in _f(obj, "transforms")]
+    if name == "geometry_msgs/msg/PoseStamped":
+        hdr = _f(obj, "header")
+        return [
+            FrameSample(
+                _stamp_ns(_f(hdr, "stamp")), str(_f(hdr, "frame_id")), topic, *_pose(_f(obj, "pose"))
+            )
+        ]
+    if name == "geometry_msgs/msg/PoseWithCovarianceStamped":
+        hdr = _f(obj, "header")
+        pwc = _f(obj, "pose")
+        return [
+            FrameSample(
+                _stamp_ns(_f(hdr, "stamp")),
+                str(_f(hdr, "frame_id")),
+                topic,
+                *_pose(_f(pwc, "pose")),
+                _planar_cov(_f(pwc, "covariance")),
+            )
+        ]
+    if name == "nav_msgs/msg/Odometry":
+        hdr = _f(obj, "header")
+        pwc = _f(obj, "pose")
+        child = str(_f(obj, "child_frame_id")) or topic
+        return [
+            FrameSample(
+                _stamp_ns(_f(hdr, "stamp")),
+                str(_f(hdr, "frame_id")),
+                child,
+                *_pose(_f(pwc, "pose")),
+                _planar_cov(_f(pwc, "covariance")),
+            )
+        ]
+    if name == "foxglove.PoseInFrame":
+        return [
+            FrameSample(
+                _stamp_ns(_f(obj, "timestamp")), str(_f(obj, "frame_id")), topic, *_pose(_f(obj, "pose"))
+            )
+        ]
+    if name == "geometry_msgs/msg/Twist":
+        lin, ang = _vec(_f(obj, "linear")), _vec(_f(obj, "angular"))
+        return [CommandSample(log_time_ns, lin[0], lin[1], ang[2])]
+    if name == "geometry_msgs/msg/TwistStamped":
+        tw = _f(obj, "twist")
+        lin, ang = _vec(_f(tw, "linear")), _vec(_f(tw, "angular"))
+        return [CommandSample(_stamp_ns(_f(_f(obj, "header"), "stamp")), lin[0], lin[1], ang[2])]
+    if name == "pushlog_msgs/msg/TrialEvent":
+        return [
+            TrialEvent(
+                t_ns=_stamp_ns(_f(_f(obj, "header"), "stamp")),
+                kind=int(_f(obj, "kind")),
+                object_name=str(_f(obj, "object")),
+                configuration=int(_f(obj, "configuration")),
+                trial=int(_f(obj, "trial")),
+                detail=str(_f(obj, "detail")),
+            )
+        ]
+    return []
+
+
+# ----------------------------------------------------------------------------------------
+# Fast paths on raw bytes
+
+_U32 = struct.Struct("<I")
+_TIME_CDR = struct.Struct("<iI")
+_TIME_ROS1 = struct.Struct("<II")
+_D3 = struct.Struct("<3d")
+_D6 = struct.Struct("<6d")
+_D7 = struct.Struct("<7d")
+
+RawDecoder = Callable[[bytes | memoryview, int, str], list[Sample]]
+
+
+def _cdr_string(buf: bytes | memoryview, pos: int) -> tuple[str, int]:
+    # CDR strings: uint32 length (including the NUL), bytes, aligned to 4 before the length.
+    pos += -(pos - 4) % 4
+    (n,) = _U32.unpack_from(buf, pos)
+    pos += 4
+    return bytes(buf[pos : pos + n - 1]).decode(), pos + n
+
+
+def _cdr_header(buf: bytes | memoryview, pos: int) -> tuple[int, str, int]:
+    pos += -(pos - 4) % 4
+    sec, nsec = _TIME_CDR.unpack_from(buf, pos)
+    frame, pos = _cdr_string(buf, pos + 8)
+    return sec * 1_000_000_000 + nsec, frame, pos
+
+
+def _align8(pos: int) -> int:
+    return pos + (-(pos - 4) % 8)  # CDR alignment is relative to the end of the 4-byte header
+
+
+def _cdr_tf(buf: bytes | memoryview, _log_time: int, _topic: str) -> list[Sample]:
+    (count,) = _U32.unpack_from(buf, 4)
+    pos = 8
+    out: list[Sample] = []
+    for _ in range(count):
+        t, parent, pos = _cdr_header(buf, pos)
+        child, pos = _cdr_string(buf, pos)
+        pos = _align8(pos)
+        v = _D7.unpack_from(buf, pos)
+        pos += 56
+        out.append(FrameSample(t, parent, child, *v))
+    return out
+
+
+def _cdr_pose_stamped(buf: bytes | memoryview, _log_time: int, topic: str) -> list[Sample]:
+    t, frame, pos = _cdr_header(buf, 4)
+    v = _D7.unpack_from(buf, _align8(pos))
+    return [FrameSample(t, frame, topic, *v)]
+
+
+def _cdr_twist(buf: bytes | memoryview, log_time: int, _topic: str) -> list[Sample]:
+    v = _D6.unpack_from(buf, 4)
+    return [CommandSample(log_time, v[0], v[1], v[5])]
+
+
+def _cdr_twist_stamped(buf: bytes | memoryview, _log_time: int, _topic: str) -> list[Sample]:
+    t, _frame, pos = _cdr_header(buf, 4)
+    v = _D6.unpack_from(buf, _align8(pos))
+    return [CommandSample(t, v[0], v[1], v[5])]
+
+
+def _ros1_string(buf: bytes | memoryview, pos: int) -> tuple[str, int]:
+    (n,) = _U32.unpack_from(buf, pos)
+    pos += 4
+    return bytes(buf[pos : pos + n]).decode(), pos + n
+
+
+def _ros1_header(buf: bytes | memoryview, pos: int) -> tuple[int, str, int]:
+    sec, nsec = _TIME_ROS1.unpack_from(buf, pos + 4)  # skip seq
+    frame, pos = _ros1_string(buf, pos + 12)
+    return sec * 1_000_000_000 + nsec, frame, pos
+
+
+def _ros1_tf(buf: bytes | memoryview, _log_time: int, _topic: str) -> list[Sample]:
+    (count,) = _U32.unpack_from(buf, 0)
+    pos = 4
+    out: list[Sample] = []
+    for _ in range(count):
+        t, parent, pos = _ros1_header(buf, pos)
+        child, pos = _ros1_string(buf, pos)
+        v = _D7.unpack_from(buf, pos)
+        pos += 56
+        out.append(FrameSample(t, parent, child, *v))
+    return out
+
+
+def _ros1_pose_stamped(buf: bytes | memoryview, _log_time: int, topic: str) -> list[Sample]:
+    t, frame, pos = _ros1_header(buf, 0)
+    return [FrameSample(t, frame, topic, *_D7.unpack_from(buf, pos))]
+
+
+def _ros1_twist(buf: bytes | memoryview, log_time: int, _topic: str) -> list[Sample]:
+    v = _D6.unpack_from(buf, 0)
+    return [CommandSample(log_time, v[0], v[1], v[5])]
+
+
+def _ros1_twist_stamped(buf: bytes | memoryview, _log_time: int, _topic: str) -> list[Sample]:
+    t, _frame, pos = _ros1_header(buf, 0)
+    v = _D6.unpack_from(buf, pos)
+    return [CommandSample(t, v[0], v[1], v[5])]
+
+
+_CDR_FAST: dict[str, RawDecoder] = {
+    "tf2_msgs/msg/TFMessage": _cdr_tf,
+    "geometry_msgs/msg/PoseStamped": _cdr_pose_stamped,
+    "geometry_msgs/msg/Twist": _cdr_twist,
+    "geometry_msgs/msg/TwistStamped": _cdr_twist_stamped,
+}
+_ROS1_FAST: dict[str, RawDecoder] = {
+    "tf2_msgs/msg/TFMessage": _ros1_tf,
+    "tf/msg/tfMessage": _ros1_tf,
+    "geometry_msgs/msg/PoseStamped": _ros1_pose_stamped,
+    "geometry_msgs/msg/Twist": _ros1_twist,
+    "geometry_msgs/msg/TwistStamped": _ros1_twist_stamped,
+}
+
+def fast_decoder(msgtype: str, encoding: str, msgdef_matches: bool) -> RawDecoder | None:  # noqa: FBT001
+    """Return the struct-based decoder for a hot type, if its layout is the standard one.
+
+    ``msgdef_matches`` must say that the log's definition of the type equals the standard
+    one; a log with a locally modified ``PoseStamped`` takes the generic path.
+    """
+    if not msgdef_matches:
+        return None
+    name = normalize_msgtype(msgtype)
+    if encoding == "cdr":
+        fast = _CDR_FAST.get(name)
+        if fast is None:
+            return None
+
+        def checked(buf: bytes | memoryview, log_time: int, topic: str) -> list[Sample]:
+            if buf[1] not in (1, 3):  # CDR_LE / PL_CDR_LE; others take the generic path
+                raise ValueError("not little-endian CDR")
+            return fast(buf, log_time, topic)
+
+        return checked
+    if encoding == "ros1":
+        return _ROS1_FAST.get(name)
+    return None
+
+
+def is_finite_sample(s: Sample) -> bool:
+    """Return whether every number in a sample is finite."""
+    if isinstance(s, FrameSample):
+        return all(math.isfinite(v) for v in (s.tx, s.ty, s.tz, s.qx, s.qy, s.qz, s.qw))
+    if isinstance(s, CommandSample):
+        return math.isfinite(s.vx) and math.isfinite(s.vy) and math.isfinite(s.wz)
+    return True
