@@ -1,0 +1,297 @@
+"""Extract the robot pose, the object pose, the command and the events of a log.
+
+One streaming pass over the topics the topic map needs (plus every transform topic):
+transforms go into a :class:`~pushlog.io.tf.TransformBuffer`, pose and command messages
+into flat arrays. Then each role is resolved in the map frame, with tf interpolation where a
+pose is stamped in another frame, and validated (finite values, time order).
+"""
+
+from __future__ import annotations
+
+from array import array
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pushlog.errors import DataError, PushlogError, SchemaError, TransformError
+from pushlog.geometry import se3
+from pushlog.io.decode import CommandSample, FrameSample, Kind, kind_of
+from pushlog.io.reader import LogReader
+from pushlog.io.tf import TransformBuffer
+from pushlog.io.topicmap import PoseSource, TopicMap
+from pushlog.types import CommandTrack, IntArray, PoseTrack, TrialEvent
+
+
+@dataclass(frozen=True, slots=True)
+class ExtractedLog:
+    """The roles of one log, in the map frame."""
+
+    path: str
+    frame: str
+    object_name: str
+    robot: PoseTrack
+    object: PoseTrack
+    command: CommandTrack
+    events: tuple[TrialEvent, ...]
+    dropped_samples: dict[str, int] = field(default_factory=dict)
+
+
+class _PoseRows:
+    __slots__ = ("frames", "t", "v")
+
+    def __init__(self) -> None:
+        self.t: array[int] = array("q")
+        self.v: array[float] = array("d")
+        self.frames: list[str] = []
+
+
+def transform_topics(reader: LogReader) -> list[str]:
+    """Return the log's topics that carry transforms (``/tf``, ``/tf_static`` …)."""
+    return sorted(t for t, info in reader.topics.items() if kind_of(info.msgtype) is Kind.TRANSFORMS)
+
+
+def _check_type(reader: LogReader, topic: str, kinds: set[Kind], role: str) -> None:
+    info = reader.require_topic(topic)
+    kind = kind_of(info.msgtype)
+    if kind not in kinds:
+        from pushlog.io.decode import SUPPORTED_TYPES  # noqa: PLC0415 - only for the message
+
+        raise SchemaError(
+            reader.path,
+            f"{role} topic {topic!r} has message type {info.msgtype!r}, which pushlog cannot "
+            f"read a {role} from",
+            f"map the role to a topic of a supported type ({', '.join(SUPPORTED_TYPES)})",
+        )
+
+
+def _check_finite(path: str, what: str, t: IntArray, values: np.ndarray) -> None:
+    bad = ~np.all(np.isfinite(values), axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise SchemaError(
+            path,
+            f"{what} has a non-finite value {values[i].tolist()} at stamp {int(t[i])} ns",
+            "fix the recorder or drop the bad messages before ingesting",
+        )
+
+
+def _check_monotonic(path: str, what: str, t: IntArray) -> None:
+    back = np.flatnonzero(np.diff(t) < 0)
+    if back.size:
+        i = int(back[0])
+        raise SchemaError(
+            path,
+            f"time goes backwards on {what} at message {i + 1}: {int(t[i])} ns -> {int(t[i + 1])} ns",
+            "the recording's clock jumped; split the log at the jump or re-record",
+        )
+
+
+def scan(
+    reader: LogReader, topic_map: TopicMap, *, strict: bool = True
+) -> tuple[TransformBuffer, dict[str, _PoseRows], list[CommandSample], list[TrialEvent]]:
+    """Stream the log once and collect transforms, pose rows, commands and events.
+
+    With ``strict`` a missing or mistyped role topic raises; otherwise it is skipped (for
+    ``pushlog info``, which reports each role on its own).
+    """
+    tf_topics = transform_topics(reader)
+    pose_topics: set[str] = set()
+    for src in (topic_map.robot, topic_map.object):
+        if src.topic:
+            try:
+                _check_type(reader, src.topic, {Kind.POSE, Kind.TRANSFORMS}, "pose")
+                pose_topics.add(src.topic)
+            except SchemaError:
+                if strict:
+                    raise
+    wanted = set(tf_topics) | pose_topics
+    try:
+        _check_type(reader, topic_map.command, {Kind.COMMAND}, "command")
+        wanted.add(topic_map.command)
+    except SchemaError:
+        if strict:
+            raise
+    events_topic = topic_map.events if topic_map.events in reader.topics else None
+    if events_topic is not None:
+        try:
+            _check_type(reader, events_topic, {Kind.EVENT}, "event")
+            wanted.add(events_topic)
+        except SchemaError:
+            if strict:
+                raise
+    buffer = TransformBuffer()
+    rows = {t: _PoseRows() for t in pose_topics}
+    commands: list[CommandSample] = []
+    events: list[TrialEvent] = []
+    static_topics = {t for t in tf_topics if t.rstrip("/").endswith("tf_static")}
+    for topic, samples in reader.samples(wanted):
+        for s in samples:
+            if topic in rows and isinstance(s, FrameSample):
+                r = rows[topic]
+                r.t.append(s.t_ns)
+                r.v.extend((s.tx, s.ty, s.tz, s.qx, s.qy, s.qz, s.qw))
+                r.frames.append(s.parent)
+            elif isinstance(s, FrameSample):
+                buffer.add(s, static=topic in static_topics)
+            elif isinstance(s, CommandSample):
+                commands.append(s)
+            elif isinstance(s, TrialEvent):
+                events.append(s)
+    return buffer, rows, commands, events
+
+
+def _no_chain(reader: LogReader, buffer: TransformBuffer, target: str, source: str) -> TransformError:
+    groups = [sorted(g) for g in buffer.connected_groups()]
+    return TransformError(
+        reader.path,
+        f"no transform chain from {target!r} to {source!r}; the tf frames form the trees {groups!r}",
+        "check the frame names in the topic map (or pass --object) and that every link of the chain is logged",
+    )
+
+
+def _resolve(
+    reader: LogReader,
+    topic_map: TopicMap,
+    role: str,
+    src: PoseSource,
+    buffer: TransformBuffer,
+    rows: dict[str, _PoseRows],
+    dropped: dict[str, int],
+) -> PoseTrack:
+    path = str(reader.path)
+    frame = topic_map.frame
+    try:
+        buffer.edges()
+    except DataError as err:
+        raise SchemaError(reader.path, str(err), "the recording's clock jumped; split the log or re-record") from err
+    for (parent, child), edge in buffer.edges().items():
+        _check_finite(path, f"transform {parent} -> {child}", edge.t_ns, edge.values)
+    if src.tf is not None:
+        parent, child = src.tf
+        chain = buffer.chain(parent, child)
+        if chain is None:
+            raise _no_chain(reader, buffer, parent, child)
+        stamps = buffer.native_stamps(chain)
+        if stamps.size == 0:
+            raise TransformError(
+                reader.path,
+                f"{role} chain {parent} -> {child} has only static transforms",
+                "log the moving link on /tf, not /tf_static",
+            )
+        tf, valid = buffer.lookup(chain, stamps)
+        dropped[role] = int((~valid).sum())
+        if not valid.any():
+            raise TransformError(reader.path, f"{role} chain {parent} -> {child} never has all its links at one stamp", "log every link of the chain over the same span")
+        return PoseTrack(parent, child, stamps[valid], tf.planar()[valid])
+    assert src.topic is not None
+    r = rows[src.topic]
+    t = np.frombuffer(r.t, dtype=np.int64).copy()
+    v = np.frombuffer(r.v, dtype=np.float64).reshape(-1, 7).copy()
+    if t.size == 0:
+        raise SchemaError(reader.path, f"{role} topic {src.topic!r} has no messages", "pick a topic that was recorded")
+    _check_finite(path, f"{role} topic {src.topic!r}", t, v)
+    _check_monotonic(path, f"{role} topic {src.topic!r}", t)
+    poses = se3.Transforms(v[:, :3], v[:, 3:])
+    valid = np.ones(t.size, dtype=bool)
+    frames = np.array([f.lstrip("/") for f in r.frames])
+    for msg_frame in sorted(set(frames.tolist()) - {frame}):
+        sel = frames == msg_frame
+        chain = buffer.chain(frame, msg_frame)
+        if chain is None:
+            raise _no_chain(reader, buffer, frame, msg_frame)
+        tf, ok = buffer.lookup(chain, t[sel])
+        composed = se3.compose(tf, se3.Transforms(poses.translation[sel], poses.rotation[sel]))
+        poses.translation[sel] = composed.translation
+        poses.rotation[sel] = composed.rotation
+        valid[sel] &= ok
+    dropped[role] = int((~valid).sum())
+    if not valid.any():
+        raise TransformError(reader.path, f"{role} topic {src.topic!r}: no message has a transform into {frame!r} at its stamp", "log tf over the span of the pose messages")
+    return PoseTrack(frame, topic_map.object_name if role == "object" else role, t[valid], poses.planar()[valid])
+
+
+@dataclass(frozen=True, slots=True)
+class RoleStatus:
+    """Whether a role of the topic map resolves in a log, and why not."""
+
+    role: str
+    source: str
+    ok: bool
+    detail: str
+    samples: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class LogInspection:
+    """What ``pushlog info`` reports beyond the reader's summary."""
+
+    roles: tuple[RoleStatus, ...]
+    tf_edges: tuple[tuple[str, str, int, bool], ...]  # parent, child, count, static
+    events: tuple[TrialEvent, ...]
+
+
+def inspect(reader: LogReader, topic_map: TopicMap) -> LogInspection:
+    """Resolve each role on its own and report which work and why the others do not."""
+    buffer, rows, commands, events = scan(reader, topic_map, strict=False)
+    statuses: list[RoleStatus] = []
+    dropped: dict[str, int] = {}
+    for role, src in (("robot", topic_map.robot), ("object", topic_map.object)):
+        try:
+            if src.topic is not None and src.topic not in rows:
+                _check_type(reader, src.topic, {Kind.POSE, Kind.TRANSFORMS}, "pose")
+            track = _resolve(reader, topic_map, role, src, buffer, rows, dropped)
+            statuses.append(RoleStatus(role, src.describe(), True, "ok", len(track)))
+        except PushlogError as err:
+            statuses.append(RoleStatus(role, src.describe(), False, _reason(err)))
+    try:
+        _check_type(reader, topic_map.command, {Kind.COMMAND}, "command")
+        statuses.append(RoleStatus("command", f"topic {topic_map.command}", True, "ok", len(commands)))
+    except PushlogError as err:
+        statuses.append(RoleStatus("command", f"topic {topic_map.command}", False, _reason(err)))
+    if topic_map.events is not None:
+        if topic_map.events in reader.topics:
+            statuses.append(RoleStatus("events", f"topic {topic_map.events}", True, "ok", len(events)))
+        else:
+            statuses.append(RoleStatus("events", f"topic {topic_map.events}", False, "absent (optional: pushes are segmented from the data)"))
+    try:
+        edges = tuple(
+            (p, c, int(e.t_ns.size), e.static) for (p, c), e in sorted(buffer.edges().items())
+        )
+    except DataError:
+        edges = ()
+    return LogInspection(tuple(statuses), edges, tuple(sorted(events, key=lambda e: e.t_ns)))
+
+
+def _reason(err: PushlogError) -> str:
+    problem = getattr(err, "problem", None)
+    return str(problem) if problem else str(err)
+
+
+def extract(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
+    """Extract robot pose, object pose, command and events from an open log.
+
+    Raises:
+        SchemaError: a required topic is missing or of an unusable type, a value is NaN/inf,
+            or time goes backwards.
+        TransformError: a transform chain never connects.
+    """
+    buffer, rows, commands, events = scan(reader, topic_map)
+    dropped: dict[str, int] = {}
+    robot = _resolve(reader, topic_map, "robot", topic_map.robot, buffer, rows, dropped)
+    obj = _resolve(reader, topic_map, "object", topic_map.object, buffer, rows, dropped)
+    if not commands:
+        raise SchemaError(reader.path, f"command topic {topic_map.command!r} has no messages", "record the velocity command")
+    ct = np.array([c.t_ns for c in commands], dtype=np.int64)
+    cv = np.array([(c.vx, c.vy, c.wz) for c in commands], dtype=np.float64)
+    _check_finite(str(reader.path), f"command topic {topic_map.command!r}", ct, cv)
+    _check_monotonic(str(reader.path), f"command topic {topic_map.command!r}", ct)
+    return ExtractedLog(
+        path=str(reader.path),
+        frame=topic_map.frame,
+        object_name=topic_map.object_name,
+        robot=robot,
+        object=obj,
+        command=CommandTrack(ct, cv),
+        events=tuple(sorted(events, key=lambda e: e.t_ns)),
+        dropped_samples=dropped,
+    )
