@@ -1,0 +1,229 @@
+"""Synthetic pushing logs with known pushes, for samples, golden tests and benchmarks.
+
+Not a physics model (that is ``pushlog record``): a kinematic script in which the robot
+drives up to the object, stops, pushes it at a constant speed, stops commanding, and the
+object coasts with a constant deceleration until it rests; then the robot backs off. Every
+push's start, end and rest stamps are known exactly, which is what tests need.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from pushlog.geometry import se2
+from pushlog.io import topics
+from pushlog.io.messages import MarkerSpec
+from pushlog.io.writer import LogFormat, TrialLogWriter, pushlog_metadata
+from pushlog.types import EventKind, TrialEvent
+
+RATE_HZ = 30
+STEP_NS = 1_000_000_000 // RATE_HZ
+T0_NS = 1_700_000_000_000_000_000  # 2023-11-14, a plausible wall-clock epoch
+
+CHAIR_FOOTPRINT = ((0.32, 0.0), (0.1, 0.3), (-0.26, 0.19), (-0.26, -0.19), (0.1, -0.3))
+ROBOT_FOOTPRINT = tuple(
+    (0.25 * float(np.cos(a)), 0.25 * float(np.sin(a))) for a in np.linspace(0, 2 * np.pi, 13)[:-1]
+)
+
+
+@dataclass(frozen=True, slots=True)
+class SyntheticPush:
+    """One scripted push: where the robot starts relative to the object, speed, duration."""
+
+    configuration: int
+    robot_in_object: tuple[float, float, float] = (-0.9, 0.0, 0.0)
+    speed: float = 0.4
+    duration_s: float = 1.5
+    turn_rate: float = 0.0  # object yaw rate while pushed (an off-centre push turns it)
+    deceleration: float = 0.6  # m/s² while coasting
+
+
+@dataclass
+class SyntheticTrack:
+    """Stamped world poses and commands of a scripted session, plus its events."""
+
+    t_ns: list[int] = field(default_factory=list)
+    robot: list[npt.NDArray[np.float64]] = field(default_factory=list)
+    obj: list[npt.NDArray[np.float64]] = field(default_factory=list)
+    command: list[tuple[float, float, float]] = field(default_factory=list)
+    events: list[TrialEvent] = field(default_factory=list)
+
+
+def _contact_x(p: SyntheticPush) -> float:
+    return -0.55 if p.robot_in_object[0] < 0 else 0.55
+
+
+def simulate(
+    pushes: list[SyntheticPush], object_name: str = "chair", start: tuple[float, float, float] = (5.0, 5.0, 0.0)
+) -> SyntheticTrack:
+    """Script a session of pushes one after another; the object stays where it rests."""
+    track = SyntheticTrack()
+    obj = np.array(start, dtype=np.float64)
+    t = T0_NS
+    robot = se2.compose(obj, np.array(pushes[0].robot_in_object))
+
+    def emit(robot_pose: npt.NDArray[np.float64], cmd: tuple[float, float, float]) -> None:
+        nonlocal t
+        track.t_ns.append(t)
+        track.robot.append(robot_pose.copy())
+        track.obj.append(obj.copy())
+        track.command.append(cmd)
+        t += STEP_NS
+
+    dt = 1.0 / RATE_HZ
+    for trial, p in enumerate(pushes):
+        # reposition: teleport-free, the robot glides to the new start pose with zero command
+        goal = se2.compose(obj, np.array(p.robot_in_object))
+        for s in np.linspace(0.0, 1.0, 15):
+            emit(se2.interpolate(robot, goal, s), (0.0, 0.0, 0.0))
+        robot = goal
+        track.events.append(TrialEvent(t, EventKind.TRIAL_START, object_name, p.configuration, trial))
+        for _ in range(10):
+            emit(robot, (0.0, 0.0, 0.0))
+        # approach at 0.3 m/s until contact, then stop for 0.5 s
+        rel = se2.relative(obj, robot)
+        while rel[0] < _contact_x(p) - 1e-9:
+            step = min(0.3 * dt, _contact_x(p) - rel[0])
+            robot = se2.compose(robot, np.array([step, 0.0, 0.0]))
+            emit(robot, (0.3, 0.0, 0.0))
+            rel = se2.relative(obj, robot)
+        for _ in range(15):
+            emit(robot, (0.0, 0.0, 0.0))
+        # push: robot and object move together
+        track.events.append(TrialEvent(t, EventKind.PUSH_START, object_name, p.configuration, trial))
+        grip = se2.relative(robot, obj)
+        for _ in range(round(p.duration_s * RATE_HZ)):
+            robot = se2.compose(robot, np.array([p.speed * dt, 0.0, p.turn_rate * dt]))
+            obj = se2.compose(robot, grip)
+            emit(robot, (p.speed, 0.0, p.turn_rate))
+        track.events.append(TrialEvent(t, EventKind.PUSH_END, object_name, p.configuration, trial))
+        # coast: the robot stops, the object slides on and decelerates
+        v = p.speed
+        heading = se2.compose(robot, np.array([1.0, 0.0, 0.0]))[:2] - robot[:2]
+        while v > 0:
+            v = max(0.0, v - p.deceleration * dt)
+            obj = obj + np.array([heading[0] * v * dt, heading[1] * v * dt, 0.0])
+            emit(robot, (0.0, 0.0, 0.0))
+        for _ in range(20):
+            emit(robot, (0.0, 0.0, 0.0))
+        track.events.append(TrialEvent(t, EventKind.AT_REST, object_name, p.configuration, trial))
+        # back off
+        for _ in range(20):
+            robot = se2.compose(robot, np.array([-0.3 * dt, 0.0, 0.0]))
+            emit(robot, (-0.3, 0.0, 0.0))
+        emit(robot, (0.0, 0.0, 0.0))
+        track.events.append(TrialEvent(t, EventKind.TRIAL_END, object_name, p.configuration, trial))
+    return track
+
+
+def default_pushes() -> list[SyntheticPush]:
+    """Return three pushes from three configurations (straight, turning left, turning right)."""
+    return [
+        SyntheticPush(0, (-0.9, 0.0, 0.0), 0.4, 1.5, 0.0),
+        SyntheticPush(1, (-0.9, 0.1, 0.0), 0.35, 2.0, 0.25),
+        SyntheticPush(2, (-0.9, -0.1, 0.0), 0.3, 1.0, -0.3),
+    ]
+
+
+def write_session(
+    path: Path,
+    fmt: LogFormat | str | None = None,
+    *,
+    pushes: list[SyntheticPush] | None = None,
+    object_name: str = "chair",
+    storage: str = "mcap",
+    overwrite: bool = False,
+    events: bool = True,
+    pose_topics: bool = True,
+) -> SyntheticTrack:
+    """Write a scripted session to ``path`` in the canonical topics; return its ground truth."""
+    track = simulate(pushes or default_pushes(), object_name)
+    ev = sorted(track.events, key=lambda e: e.t_ns) if events else []
+    with TrialLogWriter(path, fmt, storage=storage, overwrite=overwrite) as log:
+        log.set_metadata(
+            "pushlog",
+            pushlog_metadata({"generator": "pushlog.samples", "object": object_name, "rate_hz": RATE_HZ}),
+        )
+        i_ev = 0
+        for k, t in enumerate(track.t_ns):
+            while i_ev < len(ev) and ev[i_ev].t_ns <= t:
+                log.write_event(ev[i_ev])
+                i_ev += 1
+            log.write_tf(t, [(topics.MAP_FRAME, topics.BASE_FRAME, track.robot[k]), (topics.MAP_FRAME, object_name, track.obj[k])])
+            log.write_command(t, track.command[k])
+            if pose_topics:
+                log.write_pose(topics.ROBOT_POSE, t, track.robot[k])
+                log.write_pose(topics.object_pose_topic(object_name), t, track.obj[k])
+            if k % RATE_HZ == 0:
+                log.write_markers(
+                    t,
+                    [
+                        MarkerSpec("footprint", 0, object_name, CHAIR_FOOTPRINT, (1.0, 0.6, 0.1, 1.0)),
+                        MarkerSpec("footprint", 1, topics.BASE_FRAME, ROBOT_FOOTPRINT, (0.2, 0.6, 1.0, 1.0)),
+                    ],
+                )
+        for e in ev[i_ev:]:
+            log.write_event(e)
+    return track
+
+
+def _foxglove_messages(track: SyntheticTrack, object_name: str) -> Iterator[tuple[str, int, object]]:
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms  # noqa: PLC0415
+    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame  # noqa: PLC0415
+
+    for k, t in enumerate(track.t_ns):
+        sec, nsec = divmod(t, 1_000_000_000)
+        tfs = FrameTransforms()
+        for child, pose in ((topics.BASE_FRAME, track.robot[k]), (object_name, track.obj[k])):
+            ft = tfs.transforms.add()
+            ft.timestamp.seconds, ft.timestamp.nanos = sec, nsec
+            ft.parent_frame_id, ft.child_frame_id = topics.MAP_FRAME, child
+            ft.translation.x, ft.translation.y = float(pose[0]), float(pose[1])
+            q = se2.quaternion_from_yaw(pose[2])
+            ft.rotation.z, ft.rotation.w = float(q[2]), float(q[3])
+        yield topics.TF, t, tfs
+        pif = PoseInFrame()
+        pif.timestamp.seconds, pif.timestamp.nanos = sec, nsec
+        pif.frame_id = topics.MAP_FRAME
+        pif.pose.position.x, pif.pose.position.y = float(track.obj[k][0]), float(track.obj[k][1])
+        q = se2.quaternion_from_yaw(track.obj[k][2])
+        pif.pose.orientation.z, pif.pose.orientation.w = float(q[2]), float(q[3])
+        yield topics.object_pose_topic(object_name), t, pif
+
+
+def write_foxglove_protobuf(path: Path, object_name: str = "chair") -> SyntheticTrack:
+    """Write a session as Foxglove protobuf (FrameTransforms, PoseInFrame) plus JSON commands.
+
+    The command channel is JSON-encoded (``geometry_msgs/msg/Twist`` field names), as
+    a web tool or a Foxglove SDK script writes it.
+    """
+    from mcap_protobuf.writer import Writer as ProtobufWriter  # noqa: PLC0415
+
+    track = simulate(default_pushes(), object_name)
+    with path.open("wb") as f:
+        writer = ProtobufWriter(f)
+        twist_schema = writer._writer.register_schema(  # noqa: SLF001 - share the file with a JSON channel
+            name="geometry_msgs/msg/Twist",
+            encoding="jsonschema",
+            data=json.dumps(
+                {
+                    "type": "object",
+                    "properties": {"linear": {"type": "object"}, "angular": {"type": "object"}},
+                }
+            ).encode(),
+        )
+        cmd = writer._writer.register_channel(topic=topics.CMD_VEL, message_encoding="json", schema_id=twist_schema)  # noqa: SLF001
+        for k, (topic, t, msg) in enumerate(_foxglove_messages(track, object_name)):
+            writer.write_message(topic, msg, log_time=t, publish_time=t)
+            if k % 2 == 0:
+                c = track.command[k // 2]
+                data = {"linear": {"x": c[0], "y": c[1], "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": c[2]}}
+                writer._writer.add_message(cmd, log_time=t, data=json.dumps(data).encode(), publish_time=t)  # noqa: SLF001
+        writer.finish()
+    return track
