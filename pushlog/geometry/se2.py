@@ -142,7 +142,7 @@ def yaw_from_quaternion(q: npt.ArrayLike) -> FloatArray:
     """
     qq = np.asarray(q, dtype=np.float64)
     x, y, z, w = qq[..., 0], qq[..., 1], qq[..., 2], qq[..., 3]
-    return wrap(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+    return wrap(np.arctan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z))
 
 
 def quaternion_from_yaw(theta: npt.ArrayLike) -> FloatArray:

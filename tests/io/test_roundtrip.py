@@ -1,0 +1,131 @@
+"""Every writer round-trips through a third-party reader, and through pushlog's own."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+
+from pushlog.errors import OutputExistsError
+from pushlog.geometry import se2
+from pushlog.io.extract import extract
+from pushlog.io.reader import open_log
+from pushlog.io.topicmap import PoseSource, TopicMap
+from pushlog.io.typestores import ros2_typestore
+from pushlog.io.writer import TrialLogWriter
+from pushlog.samples import write_session
+
+FORMATS = [("s.mcap", None, "mcap"), ("s.bag", None, "mcap"), ("s_ros2", "ros2", "mcap"), ("s_db3", "ros2", "sqlite3")]
+
+
+@pytest.mark.parametrize(("name", "fmt", "storage"), FORMATS)
+def test_rosbags_anyreader_reads_every_format(tmp_path: Path, name: str, fmt: str | None, storage: str) -> None:
+    path = tmp_path / name
+    track = write_session(path, fmt, storage=storage)
+    seen: dict[str, int] = {}
+    robot = []
+    with AnyReader([path], default_typestore=ros2_typestore()) as reader:
+        for conn, _t, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            seen[conn.msgtype] = seen.get(conn.msgtype, 0) + 1
+            if conn.topic == "/tf":
+                tr = msg.transforms[0].transform  # type: ignore[attr-defined]
+                q = [tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w]
+                robot.append([tr.translation.x, tr.translation.y, float(se2.yaw_from_quaternion(q))])
+    assert seen["tf2_msgs/msg/TFMessage"] == len(track.t_ns)
+    assert seen["geometry_msgs/msg/Twist"] == len(track.t_ns)
+    assert seen["pushlog_msgs/msg/TrialEvent"] == len(track.events)
+    assert seen["visualization_msgs/msg/MarkerArray"] > 0
+    assert np.allclose(np.array(robot), np.array(track.robot), atol=1e-9)
+
+
+def test_mcap_reader_with_ros2_decoder_reads_canonical_log(tmp_path: Path) -> None:
+    path = tmp_path / "s.mcap"
+    track = write_session(path)
+    with path.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        header = reader.get_header()
+        assert header.profile == "ros2"
+        cmds = [
+            (m.linear.x, m.linear.y, m.angular.z)
+            for _s, c, _m, m in reader.iter_decoded_messages(topics=["/cmd_vel"])
+        ]
+        meta = {r.name: r.metadata for r in reader.iter_metadata()}
+    assert np.allclose(np.array(cmds), np.array(track.command))
+    assert meta["pushlog"]["object"] == "chair"
+    assert "pushlog_version" in meta["pushlog"]
+
+
+@pytest.mark.parametrize(("name", "fmt", "storage"), FORMATS)
+def test_pushlog_extracts_ground_truth_from_every_format(tmp_path: Path, name: str, fmt: str | None, storage: str) -> None:
+    path = tmp_path / name
+    track = write_session(path, fmt, storage=storage)
+    with open_log(path) as reader:
+        ex = extract(reader, TopicMap())
+        assert reader.metadata["pushlog"]["object"] == "chair"
+    assert np.array_equal(ex.robot.t_ns, np.array(track.t_ns))
+    assert np.allclose(ex.robot.poses, np.array(track.robot), atol=1e-9)
+    assert np.allclose(ex.object.poses, np.array(track.obj), atol=1e-9)
+    assert np.allclose(ex.command.commands, np.array(track.command))
+    assert [e.kind for e in ex.events] == [e.kind for e in sorted(track.events, key=lambda e: e.t_ns)]
+
+
+def test_pose_topic_source_equals_tf_source(session_log) -> None:  # type: ignore[no-untyped-def]
+    path, track = session_log("s.bag")
+    with open_log(path) as reader:
+        ex = extract(reader, TopicMap(object=PoseSource(topic="/chair/pose")))
+    assert np.allclose(ex.object.poses, np.array(track.obj), atol=1e-9)
+
+
+def test_foxglove_protobuf_and_json_channels(tmp_path: Path) -> None:
+    from pushlog.samples import write_foxglove_protobuf
+
+    path = tmp_path / "fox.mcap"
+    track = write_foxglove_protobuf(path)
+    with open_log(path) as reader:
+        assert reader.topics["/tf"].encoding == "protobuf"
+        assert reader.topics["/cmd_vel"].encoding == "json"
+        ex = extract(reader, TopicMap())
+        ex2 = extract(reader, TopicMap(object=PoseSource(topic="/chair/pose")))
+    assert np.allclose(ex.robot.poses, np.array(track.robot), atol=1e-9)
+    assert np.allclose(ex2.object.poses, np.array(track.obj), atol=1e-9)
+    assert np.allclose(ex.command.commands, np.array(track.command))
+
+
+@pytest.mark.parametrize("name", ["a.mcap", "a.bag", "a_dir"])
+def test_writers_refuse_to_overwrite(tmp_path: Path, name: str) -> None:
+    path = tmp_path / name
+    write_session(path)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    with pytest.raises(OutputExistsError, match="--force"):
+        write_session(path)
+    write_session(path, overwrite=True)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize("name", ["a.mcap", "a.bag", "a_dir"])
+def test_writer_leaves_nothing_on_error(tmp_path: Path, name: str) -> None:
+    path = tmp_path / name
+    with pytest.raises(RuntimeError, match="boom"), TrialLogWriter(path) as log:
+        log.write_command(1, (0.1, 0.0, 0.0))
+        raise RuntimeError("boom")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_ros2_bag_layout_has_final_names(tmp_path: Path) -> None:
+    path = tmp_path / "bag"
+    write_session(path, "ros2")
+    assert sorted(p.name for p in path.iterdir()) == ["bag.mcap", "metadata.yaml"]
+    assert [p.name for p in tmp_path.iterdir()] == ["bag"]
+
+
+def test_sample_logs_are_reproducible(tmp_path: Path) -> None:
+    from tests.conftest import SAMPLES
+
+    path = tmp_path / "chair_pushes.mcap"
+    write_session(path)
+    assert path.read_bytes() == (SAMPLES / "chair_pushes.mcap").read_bytes()
