@@ -43,16 +43,22 @@ def expand_logs(patterns: Iterable[str]) -> list[Path]:
         if p.exists():
             candidates = [p]
         else:
-            candidates = [Path(x) for x in sorted(glob.glob(pattern, recursive=True))]
+            candidates = [Path(x) for x in sorted(glob.glob(pattern, recursive=True))]  # noqa: PTH207 - user globs may be absolute
             if not candidates:
                 raise LogFormatError(p, "no such file, directory or glob match", "check the path")
         for c in candidates:
             if c.is_dir() and not (c / "metadata.yaml").is_file():
                 found = sorted(
-                    [*c.glob("*.mcap"), *c.glob("*.bag"), *(d.parent for d in c.glob("*/metadata.yaml"))]
+                    [
+                        *c.glob("*.mcap"),
+                        *c.glob("*.bag"),
+                        *(d.parent for d in c.glob("*/metadata.yaml")),
+                    ]
                 )
                 if not found:
-                    raise LogFormatError(c, "directory holds no .mcap, .bag or ROS 2 bag", "pass the logs themselves")
+                    raise LogFormatError(
+                        c, "directory holds no .mcap, .bag or ROS 2 bag", "pass the logs themselves"
+                    )
                 out.extend(found)
             else:
                 out.append(c)
@@ -91,7 +97,9 @@ def _print_info(console: Console, d: dict[str, Any]) -> None:
     roles = Table("role", "source", "status", box=None, pad_edge=False)
     for r in d["roles"]:
         status = (
-            f"[green]ok[/green] ({r['samples']} samples)" if r["resolved"] else f"[red]{r['detail']}[/red]"
+            f"[green]ok[/green] ({r['samples']} samples)"
+            if r["resolved"]
+            else f"[red]{r['detail']}[/red]"
         )
         roles.add_row(r["role"], r["source"], status)
     console.print(f"  roles ({d['topic_map']}):")
@@ -105,8 +113,12 @@ def _print_info(console: Console, d: dict[str, Any]) -> None:
                 return f"{(row[key] - t0) / 1e9:.2f}" if key in row else "-"
 
             trials.add_row(
-                tr["object"], str(tr["configuration"]), str(tr["trial"]),
-                rel("trial_start_ns"), rel("push_start_ns"), rel("at_rest_ns"),
+                tr["object"],
+                str(tr["configuration"]),
+                str(tr["trial"]),
+                rel("trial_start_ns"),
+                rel("push_start_ns"),
+                rel("at_rest_ns"),
             )
         console.print(f"  trials: {len(d['trials'])}")
         console.print(trials)
@@ -119,7 +131,7 @@ def _print_info(console: Console, d: dict[str, Any]) -> None:
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(pushlog.__version__, prog_name="pushlog")
 def cli() -> None:
-    """pushlog: turn logged robot pushing trials into achievable push plans.
+    r"""pushlog: turn logged robot pushing trials into achievable push plans.
 
     \b
     Examples:
@@ -130,12 +142,27 @@ def cli() -> None:
 
 @cli.command()
 @click.argument("logs", nargs=-1, required=True)
-@click.option("--pipeline", "pipeline", type=click.Path(path_type=Path), help="Topic map or pipeline YAML (default: the canonical topics).")
-@click.option("--object", "object_name", help="Name of the pushed object (its tf frame), e.g. chair.")
+@click.option(
+    "--pipeline",
+    "pipeline",
+    type=click.Path(path_type=Path),
+    help="Topic map or pipeline YAML (default: the canonical topics).",
+)
+@click.option(
+    "--object", "object_name", help="Name of the pushed object (its tf frame), e.g. chair."
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of tables.")
-@click.option("--salvage", is_flag=True, help="Recover the complete chunks of a truncated or corrupted MCAP.")
-def info(logs: tuple[str, ...], pipeline: Path | None, object_name: str | None, as_json: bool, salvage: bool) -> None:
-    """Summarise pushing logs: topics, tf frames, roles of the topic map, trials.
+@click.option(
+    "--salvage", is_flag=True, help="Recover the complete chunks of a truncated or corrupted MCAP."
+)
+def info(
+    logs: tuple[str, ...],
+    pipeline: Path | None,
+    object_name: str | None,
+    as_json: bool,
+    salvage: bool,
+) -> None:
+    r"""Summarise pushing logs: topics, tf frames, roles of the topic map, trials.
 
     LOGS are .mcap files, ROS 1 .bag files, ROS 2 bag directories, directories of those,
     or quoted globs.
@@ -152,7 +179,9 @@ def info(logs: tuple[str, ...], pipeline: Path | None, object_name: str | None, 
         with open_log(path, salvage=salvage) as reader:
             described.append(describe_log(reader, topic_map))
     if as_json:
-        click.echo(json.dumps({"pushlog_version": pushlog.__version__, "logs": described}, indent=2))
+        click.echo(
+            json.dumps({"pushlog_version": pushlog.__version__, "logs": described}, indent=2)
+        )
         return
     console = Console()
     for d in described:

@@ -44,9 +44,7 @@ def describe_log(reader: LogReader, topic_map: TopicMap) -> dict[str, Any]:
             {"topic": t.topic, "type": t.msgtype, "count": t.count, "encoding": t.encoding}
             for t in sorted(reader.topics.values(), key=lambda t: t.topic)
         ],
-        "tf": [
-            {"parent": p, "child": c, "count": n, "static": s} for p, c, n, s in insp.tf_edges
-        ],
+        "tf": [{"parent": p, "child": c, "count": n, "static": s} for p, c, n, s in insp.tf_edges],
         "topic_map": topic_map.source,
         "roles": [
             {

@@ -12,10 +12,12 @@ import json
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+import pushlog
 from pushlog.geometry import se2
 from pushlog.io import topics
 from pushlog.io.messages import MarkerSpec
@@ -60,7 +62,9 @@ def _contact_x(p: SyntheticPush) -> float:
 
 
 def simulate(
-    pushes: list[SyntheticPush], object_name: str = "chair", start: tuple[float, float, float] = (5.0, 5.0, 0.0)
+    pushes: list[SyntheticPush],
+    object_name: str = "chair",
+    start: tuple[float, float, float] = (5.0, 5.0, 0.0),
 ) -> SyntheticTrack:
     """Script a session of pushes one after another; the object stays where it rests."""
     track = SyntheticTrack()
@@ -83,7 +87,9 @@ def simulate(
         for s in np.linspace(0.0, 1.0, 15):
             emit(se2.interpolate(robot, goal, s), (0.0, 0.0, 0.0))
         robot = goal
-        track.events.append(TrialEvent(t, EventKind.TRIAL_START, object_name, p.configuration, trial))
+        track.events.append(
+            TrialEvent(t, EventKind.TRIAL_START, object_name, p.configuration, trial)
+        )
         for _ in range(10):
             emit(robot, (0.0, 0.0, 0.0))
         # approach at 0.3 m/s until contact, then stop for 0.5 s
@@ -96,7 +102,9 @@ def simulate(
         for _ in range(15):
             emit(robot, (0.0, 0.0, 0.0))
         # push: robot and object move together
-        track.events.append(TrialEvent(t, EventKind.PUSH_START, object_name, p.configuration, trial))
+        track.events.append(
+            TrialEvent(t, EventKind.PUSH_START, object_name, p.configuration, trial)
+        )
         grip = se2.relative(robot, obj)
         for _ in range(round(p.duration_s * RATE_HZ)):
             robot = se2.compose(robot, np.array([p.speed * dt, 0.0, p.turn_rate * dt]))
@@ -148,14 +156,22 @@ def write_session(
     with TrialLogWriter(path, fmt, storage=storage, overwrite=overwrite) as log:
         log.set_metadata(
             "pushlog",
-            pushlog_metadata({"generator": "pushlog.samples", "object": object_name, "rate_hz": RATE_HZ}),
+            pushlog_metadata(
+                {"generator": "pushlog.samples", "object": object_name, "rate_hz": RATE_HZ}
+            ),
         )
         i_ev = 0
         for k, t in enumerate(track.t_ns):
             while i_ev < len(ev) and ev[i_ev].t_ns <= t:
                 log.write_event(ev[i_ev])
                 i_ev += 1
-            log.write_tf(t, [(topics.MAP_FRAME, topics.BASE_FRAME, track.robot[k]), (topics.MAP_FRAME, object_name, track.obj[k])])
+            log.write_tf(
+                t,
+                [
+                    (topics.MAP_FRAME, topics.BASE_FRAME, track.robot[k]),
+                    (topics.MAP_FRAME, object_name, track.obj[k]),
+                ],
+            )
             log.write_command(t, track.command[k])
             if pose_topics:
                 log.write_pose(topics.ROBOT_POSE, t, track.robot[k])
@@ -164,8 +180,12 @@ def write_session(
                 log.write_markers(
                     t,
                     [
-                        MarkerSpec("footprint", 0, object_name, CHAIR_FOOTPRINT, (1.0, 0.6, 0.1, 1.0)),
-                        MarkerSpec("footprint", 1, topics.BASE_FRAME, ROBOT_FOOTPRINT, (0.2, 0.6, 1.0, 1.0)),
+                        MarkerSpec(
+                            "footprint", 0, object_name, CHAIR_FOOTPRINT, (1.0, 0.6, 0.1, 1.0)
+                        ),
+                        MarkerSpec(
+                            "footprint", 1, topics.BASE_FRAME, ROBOT_FOOTPRINT, (0.2, 0.6, 1.0, 1.0)
+                        ),
                     ],
                 )
         for e in ev[i_ev:]:
@@ -173,7 +193,7 @@ def write_session(
     return track
 
 
-def _foxglove_messages(track: SyntheticTrack, object_name: str) -> Iterator[tuple[str, int, object]]:
+def _foxglove_messages(track: SyntheticTrack, object_name: str) -> Iterator[tuple[str, int, Any]]:
     from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms  # noqa: PLC0415
     from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame  # noqa: PLC0415
 
@@ -200,15 +220,32 @@ def _foxglove_messages(track: SyntheticTrack, object_name: str) -> Iterator[tupl
 def write_foxglove_protobuf(path: Path, object_name: str = "chair") -> SyntheticTrack:
     """Write a session as Foxglove protobuf (FrameTransforms, PoseInFrame) plus JSON commands.
 
-    The command channel is JSON-encoded (``geometry_msgs/msg/Twist`` field names), as
-    a web tool or a Foxglove SDK script writes it.
+    The command channel is JSON-encoded (``geometry_msgs/msg/Twist`` field names), as a web
+    tool or a Foxglove SDK script writes it.
     """
-    from mcap_protobuf.writer import Writer as ProtobufWriter  # noqa: PLC0415
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms  # noqa: PLC0415
+    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame  # noqa: PLC0415
+    from mcap.writer import Writer as McapWriter  # noqa: PLC0415
+    from mcap_protobuf.schema import build_file_descriptor_set  # noqa: PLC0415
 
     track = simulate(default_pushes(), object_name)
     with path.open("wb") as f:
-        writer = ProtobufWriter(f)
-        twist_schema = writer._writer.register_schema(  # noqa: SLF001 - share the file with a JSON channel
+        writer = McapWriter(f)
+        writer.start(profile="", library=f"pushlog {pushlog.__version__} samples")
+        channels: dict[str, int] = {}
+        for topic, cls in (
+            (topics.TF, FrameTransforms),
+            (topics.object_pose_topic(object_name), PoseInFrame),
+        ):
+            sid = writer.register_schema(
+                name=cls.DESCRIPTOR.full_name,
+                encoding="protobuf",
+                data=build_file_descriptor_set(cls).SerializeToString(),
+            )
+            channels[topic] = writer.register_channel(
+                topic=topic, message_encoding="protobuf", schema_id=sid
+            )
+        twist_schema = writer.register_schema(
             name="geometry_msgs/msg/Twist",
             encoding="jsonschema",
             data=json.dumps(
@@ -218,12 +255,23 @@ def write_foxglove_protobuf(path: Path, object_name: str = "chair") -> Synthetic
                 }
             ).encode(),
         )
-        cmd = writer._writer.register_channel(topic=topics.CMD_VEL, message_encoding="json", schema_id=twist_schema)  # noqa: SLF001
+        channels[topics.CMD_VEL] = writer.register_channel(
+            topic=topics.CMD_VEL, message_encoding="json", schema_id=twist_schema
+        )
         for k, (topic, t, msg) in enumerate(_foxglove_messages(track, object_name)):
-            writer.write_message(topic, msg, log_time=t, publish_time=t)
+            data = msg.SerializeToString()
+            writer.add_message(channels[topic], log_time=t, data=data, publish_time=t)
             if k % 2 == 0:
                 c = track.command[k // 2]
-                data = {"linear": {"x": c[0], "y": c[1], "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": c[2]}}
-                writer._writer.add_message(cmd, log_time=t, data=json.dumps(data).encode(), publish_time=t)  # noqa: SLF001
-        writer.finish()
+                data = {
+                    "linear": {"x": c[0], "y": c[1], "z": 0.0},
+                    "angular": {"x": 0.0, "y": 0.0, "z": c[2]},
+                }
+                writer.add_message(
+                    channels[topics.CMD_VEL],
+                    log_time=t,
+                    data=json.dumps(data).encode(),
+                    publish_time=t,
+                )
+        writer.finish()  # type: ignore[no-untyped-call]
     return track

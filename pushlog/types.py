@@ -168,7 +168,9 @@ class Trial:
             raise DataError(f"{name}: a trial needs at least 2 samples, got {t.size}")
         object.__setattr__(self, "t_ns", t)
         for attr in ("robot_in_map", "object_in_map", "command"):
-            object.__setattr__(self, attr, check_array(f"{name} {attr}", getattr(self, attr), 3, t.size))
+            object.__setattr__(
+                self, attr, check_array(f"{name} {attr}", getattr(self, attr), 3, t.size)
+            )
 
 
 @dataclass(frozen=True, slots=True)

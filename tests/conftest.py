@@ -22,7 +22,9 @@ def rng() -> np.random.Generator:
 def session_log(tmp_path: Path) -> Callable[..., tuple[Path, SyntheticTrack]]:
     """Write a scripted session in a chosen format and return (path, ground truth)."""
 
-    def make(name: str = "session.mcap", fmt: str | None = None, **kwargs: object) -> tuple[Path, SyntheticTrack]:
+    def make(
+        name: str = "session.mcap", fmt: str | None = None, **kwargs: object
+    ) -> tuple[Path, SyntheticTrack]:
         path = tmp_path / name
         track = write_session(path, fmt, **kwargs)  # type: ignore[arg-type]
         return path, track

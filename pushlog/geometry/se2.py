@@ -48,7 +48,7 @@ def unwrap_about(theta: npt.ArrayLike, reference: npt.ArrayLike) -> FloatArray:
 
 
 def compose(a: npt.ArrayLike, b: npt.ArrayLike) -> FloatArray:
-    """Return ``a ⊕ b`` for pose arrays of broadcastable shapes ``(..., 3)``."""
+    """Compose poses: ``a ⊕ b`` for pose arrays of broadcastable shapes ``(..., 3)``."""
     pa, pb = as_poses(a), as_poses(b)
     c, s = np.cos(pa[..., 2]), np.sin(pa[..., 2])
     x = pa[..., 0] + c * pb[..., 0] - s * pb[..., 1]
@@ -58,7 +58,7 @@ def compose(a: npt.ArrayLike, b: npt.ArrayLike) -> FloatArray:
 
 
 def inverse(a: npt.ArrayLike) -> FloatArray:
-    """Return ``⊖a``, so that ``compose(a, inverse(a))`` is the identity."""
+    """Invert poses: ``⊖a``, so that composing a pose with its inverse gives the identity."""
     pa = as_poses(a)
     c, s = np.cos(pa[..., 2]), np.sin(pa[..., 2])
     x = -c * pa[..., 0] - s * pa[..., 1]

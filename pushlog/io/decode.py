@@ -6,7 +6,8 @@ Supported (ROS 1 and ROS 2 names, Foxglove protobuf and JSON schemas):
   ``geometry_msgs/msg/TransformStamped``, ``foxglove.FrameTransform``, ``foxglove.FrameTransforms``
 * poses: ``geometry_msgs/msg/PoseStamped``, ``geometry_msgs/msg/PoseWithCovarianceStamped``,
   ``nav_msgs/msg/Odometry``, ``foxglove.PoseInFrame``
-* commands: ``geometry_msgs/msg/Twist`` (stamped with the log time), ``geometry_msgs/msg/TwistStamped``
+* commands: ``geometry_msgs/msg/Twist`` (stamped with the log time),
+  ``geometry_msgs/msg/TwistStamped``
 * events: ``pushlog_msgs/msg/TrialEvent``
 
 Every sample is a :class:`FrameSample`: the pose of ``child`` in ``parent`` at ``t_ns``.
@@ -121,13 +122,19 @@ def _stamp_ns(t: Any) -> int:  # noqa: ANN401
     for s_name, n_name in (("sec", "nanosec"), ("seconds", "nanos"), ("sec", "nsec")):
         if _has(t, s_name) and _has(t, n_name):
             return int(_f(t, s_name)) * 1_000_000_000 + int(_f(t, n_name))
-    if isinstance(t, str):  # protobuf JSON form: RFC 3339
-        raise ValueError(f"textual timestamps are not supported: {t!r}")
     raise ValueError(f"cannot read a timestamp from {t!r}")
 
 
-def _vec(v: Any, names: str = "xyz") -> list[float]:  # noqa: ANN401
-    return [float(_f(v, n)) if _has(v, n) else 0.0 for n in names]
+def _num(v: Any, name: str) -> float:  # noqa: ANN401
+    return float(_f(v, name)) if _has(v, name) else 0.0  # protobuf/JSON omit zero fields
+
+
+def _xyz(v: Any) -> tuple[float, float, float]:  # noqa: ANN401
+    return (_num(v, "x"), _num(v, "y"), _num(v, "z"))
+
+
+def _xyzw(v: Any) -> tuple[float, float, float, float]:  # noqa: ANN401
+    return (_num(v, "x"), _num(v, "y"), _num(v, "z"), _num(v, "w"))
 
 
 def _planar_cov(cov36: Any) -> tuple[float, ...]:  # noqa: ANN401
@@ -136,39 +143,77 @@ def _planar_cov(cov36: Any) -> tuple[float, ...]:  # noqa: ANN401
     return tuple(c[6 * i + j] for i in idx for j in idx)
 
 
+Pose7 = tuple[float, float, float, float, float, float, float]
+
+
+def _frame(
+    t_ns: int, parent: str, child: str, v: Pose7, cov: tuple[float, ...] = ()
+) -> FrameSample:
+    return FrameSample(t_ns, parent, child, v[0], v[1], v[2], v[3], v[4], v[5], v[6], cov)
+
+
+def _pose(pose: Any) -> Pose7:  # noqa: ANN401
+    return (*_xyz(_f(pose, "position")), *_xyzw(_f(pose, "orientation")))
+
+
 def _transform_stamped(obj: Any) -> FrameSample:  # noqa: ANN401
     hdr = _f(obj, "header")
     tr = _f(obj, "transform")
-    t = _vec(_f(tr, "translation"))
-    q = _vec(_f(tr, "rotation"), "xyzw")
-    return FrameSample(
-        _stamp_ns(_f(hdr, "stamp")), str(_f(hdr, "frame_id")), str(_f(obj, "child_frame_id")), *t, *q
+    return _frame(
+        _stamp_ns(_f(hdr, "stamp")),
+        str(_f(hdr, "frame_id")),
+        str(_f(obj, "child_frame_id")),
+        (*_xyz(_f(tr, "translation")), *_xyzw(_f(tr, "rotation"))),
     )
 
 
 def _foxglove_transform(obj: Any) -> FrameSample:  # noqa: ANN401
-    t = _vec(_f(obj, "translation"))
-    q = _vec(_f(obj, "rotation"), "xyzw")
-    return FrameSample(
+    return _frame(
         _stamp_ns(_f(obj, "timestamp")),
         str(_f(obj, "parent_frame_id")),
         str(_f(obj, "child_frame_id")),
-        *t,
-        *q,
+        (*_xyz(_f(obj, "translation")), *_xyzw(_f(obj, "rotation"))),
     )
 
 
-def _pose(pose: Any) -> list[float]:  # noqa: ANN401
-    return [*_vec(_f(pose, "position")), *_vec(_f(pose, "orientation"), "xyzw")]
+def _header(obj: Any) -> tuple[int, str]:  # noqa: ANN401
+    hdr = _f(obj, "header")
+    return _stamp_ns(_f(hdr, "stamp")), str(_f(hdr, "frame_id"))
 
 
-def samples_from_object(msgtype: str, obj: Any, log_time_ns: int, topic: str) -> list[Sample]:  # noqa: ANN401, C901, PLR0911
+def _command(t_ns: int, twist: Any) -> CommandSample:  # noqa: ANN401
+    lin, ang = _xyz(_f(twist, "linear")), _xyz(_f(twist, "angular"))
+    return CommandSample(t_ns, lin[0], lin[1], ang[2])
+
+
+def _pose_samples(name: str, obj: Any, topic: str) -> list[Sample]:  # noqa: ANN401
+    if name == "geometry_msgs/msg/PoseStamped":
+        return [_frame(*_header(obj), topic, _pose(_f(obj, "pose")))]
+    if name == "geometry_msgs/msg/PoseWithCovarianceStamped":
+        pwc = _f(obj, "pose")
+        cov = _planar_cov(_f(pwc, "covariance"))
+        return [_frame(*_header(obj), topic, _pose(_f(pwc, "pose")), cov)]
+    if name == "nav_msgs/msg/Odometry":
+        pwc = _f(obj, "pose")
+        child = str(_f(obj, "child_frame_id")) or topic
+        cov = _planar_cov(_f(pwc, "covariance"))
+        return [_frame(*_header(obj), child, _pose(_f(pwc, "pose")), cov)]
+    if name == "foxglove.PoseInFrame":
+        t = _stamp_ns(_f(obj, "timestamp"))
+        return [_frame(t, str(_f(obj, "frame_id")), topic, _pose(_f(obj, "pose")))]
+    return []
+
+
+def samples_from_object(msgtype: str, obj: Any, log_time_ns: int, topic: str) -> list[Sample]:  # noqa: ANN401
     """Return the samples of a decoded message (any of the supported types).
 
     Pose messages without a child frame (PoseStamped, PoseInFrame …) take the topic name as
     their child, so that a pose topic and a tf frame are addressed the same way.
     """
     name = normalize_msgtype(msgtype)
+    kind = _KINDS.get(name)
+    if kind is Kind.POSE:
+        return _pose_samples(name, obj, topic)
     if name in {"tf2_msgs/msg/TFMessage", "tf/msg/tfMessage"}:
         return [_transform_stamped(x) for x in _f(obj, "transforms")]
     if name == "geometry_msgs/msg/TransformStamped":
@@ -177,55 +222,14 @@ def samples_from_object(msgtype: str, obj: Any, log_time_ns: int, topic: str) ->
         return [_foxglove_transform(obj)]
     if name == "foxglove.FrameTransforms":
         return [_foxglove_transform(x) for x in _f(obj, "transforms")]
-    if name == "geometry_msgs/msg/PoseStamped":
-        hdr = _f(obj, "header")
-        return [
-            FrameSample(
-                _stamp_ns(_f(hdr, "stamp")), str(_f(hdr, "frame_id")), topic, *_pose(_f(obj, "pose"))
-            )
-        ]
-    if name == "geometry_msgs/msg/PoseWithCovarianceStamped":
-        hdr = _f(obj, "header")
-        pwc = _f(obj, "pose")
-        return [
-            FrameSample(
-                _stamp_ns(_f(hdr, "stamp")),
-                str(_f(hdr, "frame_id")),
-                topic,
-                *_pose(_f(pwc, "pose")),
-                _planar_cov(_f(pwc, "covariance")),
-            )
-        ]
-    if name == "nav_msgs/msg/Odometry":
-        hdr = _f(obj, "header")
-        pwc = _f(obj, "pose")
-        child = str(_f(obj, "child_frame_id")) or topic
-        return [
-            FrameSample(
-                _stamp_ns(_f(hdr, "stamp")),
-                str(_f(hdr, "frame_id")),
-                child,
-                *_pose(_f(pwc, "pose")),
-                _planar_cov(_f(pwc, "covariance")),
-            )
-        ]
-    if name == "foxglove.PoseInFrame":
-        return [
-            FrameSample(
-                _stamp_ns(_f(obj, "timestamp")), str(_f(obj, "frame_id")), topic, *_pose(_f(obj, "pose"))
-            )
-        ]
     if name == "geometry_msgs/msg/Twist":
-        lin, ang = _vec(_f(obj, "linear")), _vec(_f(obj, "angular"))
-        return [CommandSample(log_time_ns, lin[0], lin[1], ang[2])]
+        return [_command(log_time_ns, obj)]
     if name == "geometry_msgs/msg/TwistStamped":
-        tw = _f(obj, "twist")
-        lin, ang = _vec(_f(tw, "linear")), _vec(_f(tw, "angular"))
-        return [CommandSample(_stamp_ns(_f(_f(obj, "header"), "stamp")), lin[0], lin[1], ang[2])]
+        return [_command(_header(obj)[0], _f(obj, "twist"))]
     if name == "pushlog_msgs/msg/TrialEvent":
         return [
             TrialEvent(
-                t_ns=_stamp_ns(_f(_f(obj, "header"), "stamp")),
+                t_ns=_header(obj)[0],
                 kind=int(_f(obj, "kind")),
                 object_name=str(_f(obj, "object")),
                 configuration=int(_f(obj, "configuration")),
@@ -354,7 +358,8 @@ _ROS1_FAST: dict[str, RawDecoder] = {
     "geometry_msgs/msg/TwistStamped": _ros1_twist_stamped,
 }
 
-def fast_decoder(msgtype: str, encoding: str, msgdef_matches: bool) -> RawDecoder | None:  # noqa: FBT001
+
+def fast_decoder(msgtype: str, encoding: str, msgdef_matches: bool) -> RawDecoder | None:
     """Return the struct-based decoder for a hot type, if its layout is the standard one.
 
     ``msgdef_matches`` must say that the log's definition of the type equals the standard

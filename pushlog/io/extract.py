@@ -47,7 +47,9 @@ class _PoseRows:
 
 def transform_topics(reader: LogReader) -> list[str]:
     """Return the log's topics that carry transforms (``/tf``, ``/tf_static`` …)."""
-    return sorted(t for t, info in reader.topics.items() if kind_of(info.msgtype) is Kind.TRANSFORMS)
+    return sorted(
+        t for t, info in reader.topics.items() if kind_of(info.msgtype) is Kind.TRANSFORMS
+    )
 
 
 def _check_type(reader: LogReader, topic: str, kinds: set[Kind], role: str) -> None:
@@ -81,9 +83,36 @@ def _check_monotonic(path: str, what: str, t: IntArray) -> None:
         i = int(back[0])
         raise SchemaError(
             path,
-            f"time goes backwards on {what} at message {i + 1}: {int(t[i])} ns -> {int(t[i + 1])} ns",
+            f"time goes backwards on {what} at message {i + 1}: "
+            f"{int(t[i])} ns -> {int(t[i + 1])} ns",
             "the recording's clock jumped; split the log at the jump or re-record",
         )
+
+
+def _wanted_topics(reader: LogReader, topic_map: TopicMap, *, strict: bool) -> dict[str, str]:
+    """Return the topics to read with their role (tf, pose, command, events).
+
+    With ``strict`` a missing or mistyped role topic raises; otherwise it is left out.
+    """
+    wanted = dict.fromkeys(transform_topics(reader), "tf")
+    checks: list[tuple[str | None, set[Kind], str]] = [
+        (topic_map.robot.topic, {Kind.POSE, Kind.TRANSFORMS}, "pose"),
+        (topic_map.object.topic, {Kind.POSE, Kind.TRANSFORMS}, "pose"),
+        (topic_map.command, {Kind.COMMAND}, "command"),
+    ]
+    if topic_map.events in reader.topics:
+        checks.append((topic_map.events, {Kind.EVENT}, "event"))
+    for topic, kinds, role in checks:
+        if topic is None:
+            continue
+        try:
+            _check_type(reader, topic, kinds, role)
+        except SchemaError:
+            if strict:
+                raise
+            continue
+        wanted[topic] = role
+    return wanted
 
 
 def scan(
@@ -94,31 +123,9 @@ def scan(
     With ``strict`` a missing or mistyped role topic raises; otherwise it is skipped (for
     ``pushlog info``, which reports each role on its own).
     """
-    tf_topics = transform_topics(reader)
-    pose_topics: set[str] = set()
-    for src in (topic_map.robot, topic_map.object):
-        if src.topic:
-            try:
-                _check_type(reader, src.topic, {Kind.POSE, Kind.TRANSFORMS}, "pose")
-                pose_topics.add(src.topic)
-            except SchemaError:
-                if strict:
-                    raise
-    wanted = set(tf_topics) | pose_topics
-    try:
-        _check_type(reader, topic_map.command, {Kind.COMMAND}, "command")
-        wanted.add(topic_map.command)
-    except SchemaError:
-        if strict:
-            raise
-    events_topic = topic_map.events if topic_map.events in reader.topics else None
-    if events_topic is not None:
-        try:
-            _check_type(reader, events_topic, {Kind.EVENT}, "event")
-            wanted.add(events_topic)
-        except SchemaError:
-            if strict:
-                raise
+    wanted = _wanted_topics(reader, topic_map, strict=strict)
+    tf_topics = [t for t, role in wanted.items() if role == "tf"]
+    pose_topics = {t for t, role in wanted.items() if role == "pose"}
     buffer = TransformBuffer()
     rows = {t: _PoseRows() for t in pose_topics}
     commands: list[CommandSample] = []
@@ -140,12 +147,16 @@ def scan(
     return buffer, rows, commands, events
 
 
-def _no_chain(reader: LogReader, buffer: TransformBuffer, target: str, source: str) -> TransformError:
+def _no_chain(
+    reader: LogReader, buffer: TransformBuffer, target: str, source: str
+) -> TransformError:
     groups = [sorted(g) for g in buffer.connected_groups()]
     return TransformError(
         reader.path,
-        f"no transform chain from {target!r} to {source!r}; the tf frames form the trees {groups!r}",
-        "check the frame names in the topic map (or pass --object) and that every link of the chain is logged",
+        f"no transform chain from {target!r} to {source!r}; "
+        f"the tf frames form the trees {groups!r}",
+        "check the frame names in the topic map (or pass --object) and that every link of "
+        "the chain is logged",
     )
 
 
@@ -163,7 +174,9 @@ def _resolve(
     try:
         buffer.edges()
     except DataError as err:
-        raise SchemaError(reader.path, str(err), "the recording's clock jumped; split the log or re-record") from err
+        raise SchemaError(
+            reader.path, str(err), "the recording's clock jumped; split the log or re-record"
+        ) from err
     for (parent, child), edge in buffer.edges().items():
         _check_finite(path, f"transform {parent} -> {child}", edge.t_ns, edge.values)
     if src.tf is not None:
@@ -181,14 +194,22 @@ def _resolve(
         tf, valid = buffer.lookup(chain, stamps)
         dropped[role] = int((~valid).sum())
         if not valid.any():
-            raise TransformError(reader.path, f"{role} chain {parent} -> {child} never has all its links at one stamp", "log every link of the chain over the same span")
+            raise TransformError(
+                reader.path,
+                f"{role} chain {parent} -> {child} never has all its links at one stamp",
+                "log every link of the chain over the same span",
+            )
         return PoseTrack(parent, child, stamps[valid], tf.planar()[valid])
     assert src.topic is not None
     r = rows[src.topic]
     t = np.frombuffer(r.t, dtype=np.int64).copy()
     v = np.frombuffer(r.v, dtype=np.float64).reshape(-1, 7).copy()
     if t.size == 0:
-        raise SchemaError(reader.path, f"{role} topic {src.topic!r} has no messages", "pick a topic that was recorded")
+        raise SchemaError(
+            reader.path,
+            f"{role} topic {src.topic!r} has no messages",
+            "pick a topic that was recorded",
+        )
     _check_finite(path, f"{role} topic {src.topic!r}", t, v)
     _check_monotonic(path, f"{role} topic {src.topic!r}", t)
     poses = se3.Transforms(v[:, :3], v[:, 3:])
@@ -206,8 +227,14 @@ def _resolve(
         valid[sel] &= ok
     dropped[role] = int((~valid).sum())
     if not valid.any():
-        raise TransformError(reader.path, f"{role} topic {src.topic!r}: no message has a transform into {frame!r} at its stamp", "log tf over the span of the pose messages")
-    return PoseTrack(frame, topic_map.object_name if role == "object" else role, t[valid], poses.planar()[valid])
+        raise TransformError(
+            reader.path,
+            f"{role} topic {src.topic!r}: no message has a transform into {frame!r} at its stamp",
+            "log tf over the span of the pose messages",
+        )
+    return PoseTrack(
+        frame, topic_map.object_name if role == "object" else role, t[valid], poses.planar()[valid]
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -245,14 +272,25 @@ def inspect(reader: LogReader, topic_map: TopicMap) -> LogInspection:
             statuses.append(RoleStatus(role, src.describe(), False, _reason(err)))
     try:
         _check_type(reader, topic_map.command, {Kind.COMMAND}, "command")
-        statuses.append(RoleStatus("command", f"topic {topic_map.command}", True, "ok", len(commands)))
+        statuses.append(
+            RoleStatus("command", f"topic {topic_map.command}", True, "ok", len(commands))
+        )
     except PushlogError as err:
         statuses.append(RoleStatus("command", f"topic {topic_map.command}", False, _reason(err)))
     if topic_map.events is not None:
         if topic_map.events in reader.topics:
-            statuses.append(RoleStatus("events", f"topic {topic_map.events}", True, "ok", len(events)))
+            statuses.append(
+                RoleStatus("events", f"topic {topic_map.events}", True, "ok", len(events))
+            )
         else:
-            statuses.append(RoleStatus("events", f"topic {topic_map.events}", False, "absent (optional: pushes are segmented from the data)"))
+            statuses.append(
+                RoleStatus(
+                    "events",
+                    f"topic {topic_map.events}",
+                    False,
+                    "absent (optional: pushes are segmented from the data)",
+                )
+            )
     try:
         edges = tuple(
             (p, c, int(e.t_ns.size), e.static) for (p, c), e in sorted(buffer.edges().items())
@@ -280,7 +318,11 @@ def extract(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
     robot = _resolve(reader, topic_map, "robot", topic_map.robot, buffer, rows, dropped)
     obj = _resolve(reader, topic_map, "object", topic_map.object, buffer, rows, dropped)
     if not commands:
-        raise SchemaError(reader.path, f"command topic {topic_map.command!r} has no messages", "record the velocity command")
+        raise SchemaError(
+            reader.path,
+            f"command topic {topic_map.command!r} has no messages",
+            "record the velocity command",
+        )
     ct = np.array([c.t_ns for c in commands], dtype=np.int64)
     cv = np.array([(c.vx, c.vy, c.wz) for c in commands], dtype=np.float64)
     _check_finite(str(reader.path), f"command topic {topic_map.command!r}", ct, cv)

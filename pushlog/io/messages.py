@@ -78,7 +78,9 @@ def stamp(store: Typestore, t_ns: int) -> Any:  # noqa: ANN401
 
 def header(store: Typestore, t_ns: int, frame_id: str) -> Any:  # noqa: ANN401
     """Return a ``std_msgs/msg/Header`` (with ``seq`` = 0 in a ROS 1 store)."""
-    return default_message(store, "std_msgs/msg/Header", stamp=stamp(store, t_ns), frame_id=frame_id)
+    return default_message(
+        store, "std_msgs/msg/Header", stamp=stamp(store, t_ns), frame_id=frame_id
+    )
 
 
 def pose3(store: Typestore, planar: npt.ArrayLike, z: float = 0.0) -> Any:  # noqa: ANN401
@@ -225,7 +227,9 @@ def marker_array(store: Typestore, t_ns: int, specs: list[MarkerSpec]) -> Any:  
                 pose=pose3(store, (0.0, 0.0, 0.0), z=spec.z),
                 scale=t["geometry_msgs/msg/Vector3"](x=spec.width, y=0.0, z=0.0),
                 color=color,
-                points=[t["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0) for x, y in pts],
+                points=[
+                    t["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0) for x, y in pts
+                ],
                 frame_locked=True,
             )
         )

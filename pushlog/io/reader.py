@@ -15,22 +15,23 @@ log-time order with memory flat in the log's length.
 from __future__ import annotations
 
 import json
-import os
 import struct
 from abc import ABC, abstractmethod
 from collections import Counter
 from collections.abc import Callable, Collection, Iterator
 from dataclasses import dataclass, field
+from itertools import pairwise
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, Self
 
 import yaml
+import zstandard
+from mcap.data_stream import ReadDataStream
 from mcap.decoder import DecoderFactory as McapDecoderFactory
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Chunk, Message, Schema
-from mcap.data_stream import ReadDataStream
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
 from rosbags.highlevel import AnyReader
@@ -231,11 +232,7 @@ def open_log(path: Path | str, *, salvage: bool = False) -> LogReader:
     """
     p = Path(path)
     fmt = detect_format(p)
-    reader: LogReader
-    if fmt == "mcap":
-        reader = McapLog(p, salvage=salvage)
-    else:
-        reader = BagLog(p, fmt)
+    reader: LogReader = McapLog(p, salvage=salvage) if fmt == "mcap" else BagLog(p, fmt)
     reader.open()
     if reader.message_count == 0:
         reader.close()
@@ -273,7 +270,7 @@ def _same_layout(log_types: dict[str, Any], std: Typestore, msgtype: str, depth:
 # MCAP
 
 
-class _JsonDecoderFactory(McapDecoderFactory):  # type: ignore[misc]
+class _JsonDecoderFactory(McapDecoderFactory):
     """Decode ``json`` channels (the mcap package has no JSON decoder)."""
 
     def decoder_for(
@@ -285,14 +282,28 @@ class _JsonDecoderFactory(McapDecoderFactory):  # type: ignore[misc]
         return lambda data: json.loads(bytes(data))
 
 
-_MCAP_ERRORS = (McapError, ValueError, struct.error, EOFError, KeyError, UnicodeDecodeError)
+# What the mcap package raises on damaged bytes: its own errors, struct/zstd/lz4 failures
+# (lz4 raises RuntimeError) and lookups of ids that a damaged record points to.
+_MCAP_ERRORS = (
+    McapError,
+    ValueError,
+    struct.error,
+    EOFError,
+    KeyError,
+    IndexError,
+    UnicodeDecodeError,
+    zstandard.ZstdError,
+    RuntimeError,
+)
 
 
 def _mcap_error(path: Path, err: BaseException) -> LogFormatError:
     text = str(err) or type(err).__name__
     if "crc" in text.lower():
         return LogFormatError(path, f"corrupted chunk ({text})", SALVAGE_HINT)
-    return LogFormatError(path, f"corrupted or truncated MCAP ({type(err).__name__}: {text})", SALVAGE_HINT)
+    return LogFormatError(
+        path, f"corrupted or truncated MCAP ({type(err).__name__}: {text})", SALVAGE_HINT
+    )
 
 
 class McapLog(LogReader):
@@ -534,12 +545,7 @@ class McapLog(LogReader):
         for factory in (ProtobufDecoderFactory(), _JsonDecoderFactory()):
             decode = factory.decoder_for(enc, schema)
             if decode is not None:
-                decode_fn = decode
-
-                def decoded(data: bytes, log_time: int, topic: str) -> list[Sample]:
-                    return samples_from_object(msgtype, decode_fn(data), log_time, topic)
-
-                return decoded
+                return _object_decoder(msgtype, decode)
         raise SchemaError(
             self.path,
             f"topic {channel.topic!r} uses message encoding {enc!r} with schema encoding "
@@ -585,9 +591,7 @@ class McapLog(LogReader):
         index = sorted(
             summary.chunk_indexes, key=lambda c: (c.message_start_time, c.chunk_start_offset)
         )
-        overlapping = any(
-            b.message_start_time < a.message_end_time for a, b in zip(index, index[1:], strict=False)
-        )
+        overlapping = any(b.message_start_time < a.message_end_time for a, b in pairwise(index))
         if overlapping or not index:
             for _schema, channel, message in self._reader.iter_messages(
                 topics=sorted({c.topic for c in channels.values()}), log_time_order=True
@@ -624,6 +628,15 @@ class McapLog(LogReader):
             ) from err
 
 
+def _object_decoder(
+    msgtype: str, decode: Callable[[bytes], Any]
+) -> Callable[[bytes, int, str], list[Sample]]:
+    def decoded(data: bytes, log_time: int, topic: str) -> list[Sample]:
+        return samples_from_object(msgtype, decode(data), log_time, topic)
+
+    return decoded
+
+
 def _log_time(message: Message) -> int:
     return int(message.log_time)
 
@@ -655,7 +668,9 @@ class BagLog(LogReader):
             reader.open()
         except Exception as err:  # rosbags raises many types on damaged bags
             raise LogFormatError(
-                self.path, f"cannot open {self.format} bag ({type(err).__name__}: {err})", self._fix()
+                self.path,
+                f"cannot open {self.format} bag ({type(err).__name__}: {err})",
+                self._fix(),
             ) from err
         self._reader = reader
         per_topic: dict[str, TopicInfo] = {}
@@ -701,7 +716,7 @@ class BagLog(LogReader):
         conns = [c for c in self._reader.connections if c.topic == "/pushlog/metadata"]
         try:
             for conn, _t, raw in self._reader.messages(connections=conns):
-                text = self._reader.deserialize(raw, conn.msgtype).data
+                text = str(getattr(self._reader.deserialize(raw, conn.msgtype), "data", ""))
                 for name, record in json.loads(text).items():
                     meta[str(name)] = {str(k): str(v) for k, v in record.items()}
         except Exception:  # noqa: BLE001 - damaged metadata is reported as absent, not fatal
@@ -779,4 +794,4 @@ def log_size_bytes(path: Path) -> int:
     """Return the size of a log file or bag directory in bytes."""
     if path.is_dir():
         return sum(f.stat().st_size for f in path.rglob("*") if f.is_file())
-    return os.path.getsize(path)
+    return path.stat().st_size

@@ -1,5 +1,7 @@
-"""A time-indexed transform buffer, as tf keeps one: edges parent → child with stamped
-transforms, chains composed across edges, lookups at any stamp with interpolation.
+"""A time-indexed transform buffer, as tf keeps one.
+
+Edges parent → child with stamped transforms, chains composed across edges, lookups at any
+stamp with interpolation.
 
 Filled from tf messages and from pose topics (a pose of ``child`` in ``parent`` is an edge
 like any other), then frozen into numpy arrays for vectorised lookups.
@@ -150,7 +152,7 @@ class TransformBuffer:
             hit = [g for g in groups if parent in g or child in g]
             merged = {parent, child}.union(*hit) if hit else {parent, child}
             groups = [g for g in groups if g not in hit] + [merged]
-        return sorted(groups, key=lambda g: sorted(g))
+        return sorted(groups, key=sorted)
 
     def native_stamps(self, chain: list[tuple[Edge, bool]]) -> IntArray:
         """Return the stamps of the chain's most frequently updated dynamic edge."""

@@ -68,18 +68,36 @@ class TopicMap:
 
 def _pose_source(path: Path, role: str, raw: Any) -> PoseSource:  # noqa: ANN401 - parsed YAML
     if not isinstance(raw, dict):
-        raise ConfigError(path, f"{role}: expected a mapping, got {raw!r}", "write {tf: [map, base_link]} or {topic: /name}")
+        raise ConfigError(
+            path,
+            f"{role}: expected a mapping, got {raw!r}",
+            "write {tf: [map, base_link]} or {topic: /name}",
+        )
     if "tf" in raw:
         tf = raw["tf"]
-        if not (isinstance(tf, list) and len(tf) == 2 and all(isinstance(x, str) and x for x in tf)):
-            raise ConfigError(path, f"{role}.tf: expected [parent, child], got {tf!r}", "write e.g. tf: [map, base_link]")
+        if not (
+            isinstance(tf, list) and len(tf) == 2 and all(isinstance(x, str) and x for x in tf)
+        ):
+            raise ConfigError(
+                path,
+                f"{role}.tf: expected [parent, child], got {tf!r}",
+                "write e.g. tf: [map, base_link]",
+            )
         return PoseSource(tf=(tf[0].lstrip("/"), tf[1].lstrip("/")))
     if "topic" in raw:
         topic = raw["topic"]
         if not isinstance(topic, str) or not topic.startswith("/"):
-            raise ConfigError(path, f"{role}.topic: expected a topic name, got {topic!r}", "write e.g. topic: /chair/pose")
+            raise ConfigError(
+                path,
+                f"{role}.topic: expected a topic name, got {topic!r}",
+                "write e.g. topic: /chair/pose",
+            )
         return PoseSource(topic=topic)
-    raise ConfigError(path, f"{role}: needs 'tf' or 'topic', got keys {sorted(raw)!r}", "write {tf: [map, base_link]} or {topic: /name}")
+    raise ConfigError(
+        path,
+        f"{role}: needs 'tf' or 'topic', got keys {sorted(raw)!r}",
+        "write {tf: [map, base_link]} or {topic: /name}",
+    )
 
 
 def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed YAML
@@ -91,11 +109,15 @@ def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed 
     if isinstance(doc, dict) and "topics" in doc:
         doc = doc["topics"]
     if not isinstance(doc, dict):
-        raise ConfigError(path, f"expected a mapping of roles, got {type(doc).__name__}", "see pipelines/sim.yaml")
+        raise ConfigError(
+            path, f"expected a mapping of roles, got {type(doc).__name__}", "see pipelines/sim.yaml"
+        )
     known = {"frame", "robot", "object", "command", "events"}
     unknown = set(doc) - known
     if unknown:
-        raise ConfigError(path, f"unknown role(s) {sorted(unknown)!r}", f"use only {sorted(known)!r}")
+        raise ConfigError(
+            path, f"unknown role(s) {sorted(unknown)!r}", f"use only {sorted(known)!r}"
+        )
     base = TopicMap()
     frame = str(doc.get("frame", base.frame)).lstrip("/")
     robot = _pose_source(path, "robot", doc["robot"]) if "robot" in doc else replace(base.robot)
@@ -112,7 +134,11 @@ def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed 
     if "command" in doc:
         raw = doc["command"]
         if not (isinstance(raw, dict) and isinstance(raw.get("topic"), str)):
-            raise ConfigError(path, f"command: expected {{topic: NAME}}, got {raw!r}", "write command: {topic: /cmd_vel}")
+            raise ConfigError(
+                path,
+                f"command: expected {{topic: NAME}}, got {raw!r}",
+                "write command: {topic: /cmd_vel}",
+            )
         command = raw["topic"]
     events: str | None = base.events
     if "events" in doc:
@@ -122,7 +148,11 @@ def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed 
         elif isinstance(raw, dict) and isinstance(raw.get("topic"), str):
             events = raw["topic"]
         else:
-            raise ConfigError(path, f"events: expected {{topic: NAME}} or null, got {raw!r}", "write events: {topic: /pushlog/events}")
+            raise ConfigError(
+                path,
+                f"events: expected {{topic: NAME}} or null, got {raw!r}",
+                "write events: {topic: /pushlog/events}",
+            )
     return TopicMap(frame, robot, object_name, obj, command, events, str(path))
 
 
@@ -136,7 +166,9 @@ def load_topic_map(path: Path | str) -> TopicMap:
     try:
         doc = yaml.safe_load(p.read_text(encoding="utf-8"))
     except OSError as err:
-        raise ConfigError(p, f"cannot read the topic map ({err.strerror})", "check the path") from err
+        raise ConfigError(
+            p, f"cannot read the topic map ({err.strerror})", "check the path"
+        ) from err
     except yaml.YAMLError as err:
         raise ConfigError(p, f"not valid YAML ({err})", "fix the syntax") from err
     return parse_topic_map(doc, p)

@@ -91,7 +91,7 @@ class _McapBackend:
         self._writer.add_metadata(name, dict(data))
 
     def close(self) -> None:
-        self._writer.finish()
+        self._writer.finish()  # type: ignore[no-untyped-call]
         self._file.close()
 
 
@@ -184,7 +184,9 @@ class TrialLogWriter:
         self.path = Path(path)
         self.format = LogFormat(fmt) if fmt is not None else format_for_path(self.path)
         if storage not in {"mcap", "sqlite3"}:
-            raise ConfigError(self.path, f"unknown ROS 2 storage {storage!r}", "use mcap or sqlite3")
+            raise ConfigError(
+                self.path, f"unknown ROS 2 storage {storage!r}", "use mcap or sqlite3"
+            )
         self.storage = storage
         self.overwrite = overwrite
         self._backend: _Backend | None = None

@@ -8,10 +8,8 @@ from pushlog.geometry import se2
 
 coord = st.floats(-50, 50, allow_nan=False, allow_infinity=False)
 angle = st.floats(-20, 20, allow_nan=False, allow_infinity=False)
-pose = st.tuples(coord, coord, angle).map(lambda t: np.array(t))
-poses = st.integers(1, 6).flatmap(
-    lambda n: st.lists(pose, min_size=n, max_size=n).map(np.array)
-)
+pose = st.tuples(coord, coord, angle).map(np.array)
+poses = st.lists(pose, min_size=1, max_size=6).map(np.array)
 
 
 def close(a: np.ndarray, b: np.ndarray, atol: float = 1e-8) -> bool:

@@ -13,7 +13,9 @@ def planar(x: float, y: float, th: float) -> se3.Transforms:
 
 
 @given(coord, coord, yaw, coord, coord, yaw)
-def test_planar_compose_matches_se2(x1: float, y1: float, t1: float, x2: float, y2: float, t2: float) -> None:
+def test_planar_compose_matches_se2(
+    x1: float, y1: float, t1: float, x2: float, y2: float, t2: float
+) -> None:
     c = se3.compose(planar(x1, y1, t1), planar(x2, y2, t2)).planar()[0]
     d = se2.compose(np.array([x1, y1, t1]), np.array([x2, y2, t2]))
     assert np.allclose(c[:2], d[:2], atol=1e-7)
@@ -29,7 +31,9 @@ def test_invert_round_trip(x: float, y: float, t: float) -> None:
 
 
 @given(coord, coord, yaw, coord, coord, yaw)
-def test_interpolate_end_points(x1: float, y1: float, t1: float, x2: float, y2: float, t2: float) -> None:
+def test_interpolate_end_points(
+    x1: float, y1: float, t1: float, x2: float, y2: float, t2: float
+) -> None:
     a, b = planar(x1, y1, t1), planar(x2, y2, t2)
     s0 = se3.interpolate(a, b, np.array([0.0])).planar()[0]
     s1 = se3.interpolate(a, b, np.array([1.0])).planar()[0]

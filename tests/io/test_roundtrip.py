@@ -19,11 +19,18 @@ from pushlog.io.typestores import ros2_typestore
 from pushlog.io.writer import TrialLogWriter
 from pushlog.samples import write_session
 
-FORMATS = [("s.mcap", None, "mcap"), ("s.bag", None, "mcap"), ("s_ros2", "ros2", "mcap"), ("s_db3", "ros2", "sqlite3")]
+FORMATS = [
+    ("s.mcap", None, "mcap"),
+    ("s.bag", None, "mcap"),
+    ("s_ros2", "ros2", "mcap"),
+    ("s_db3", "ros2", "sqlite3"),
+]
 
 
 @pytest.mark.parametrize(("name", "fmt", "storage"), FORMATS)
-def test_rosbags_anyreader_reads_every_format(tmp_path: Path, name: str, fmt: str | None, storage: str) -> None:
+def test_rosbags_anyreader_reads_every_format(
+    tmp_path: Path, name: str, fmt: str | None, storage: str
+) -> None:
     path = tmp_path / name
     track = write_session(path, fmt, storage=storage)
     seen: dict[str, int] = {}
@@ -35,7 +42,9 @@ def test_rosbags_anyreader_reads_every_format(tmp_path: Path, name: str, fmt: st
             if conn.topic == "/tf":
                 tr = msg.transforms[0].transform  # type: ignore[attr-defined]
                 q = [tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w]
-                robot.append([tr.translation.x, tr.translation.y, float(se2.yaw_from_quaternion(q))])
+                robot.append(
+                    [tr.translation.x, tr.translation.y, float(se2.yaw_from_quaternion(q))]
+                )
     assert seen["tf2_msgs/msg/TFMessage"] == len(track.t_ns)
     assert seen["geometry_msgs/msg/Twist"] == len(track.t_ns)
     assert seen["pushlog_msgs/msg/TrialEvent"] == len(track.events)
@@ -61,7 +70,9 @@ def test_mcap_reader_with_ros2_decoder_reads_canonical_log(tmp_path: Path) -> No
 
 
 @pytest.mark.parametrize(("name", "fmt", "storage"), FORMATS)
-def test_pushlog_extracts_ground_truth_from_every_format(tmp_path: Path, name: str, fmt: str | None, storage: str) -> None:
+def test_pushlog_extracts_ground_truth_from_every_format(
+    tmp_path: Path, name: str, fmt: str | None, storage: str
+) -> None:
     path = tmp_path / name
     track = write_session(path, fmt, storage=storage)
     with open_log(path) as reader:
@@ -71,7 +82,9 @@ def test_pushlog_extracts_ground_truth_from_every_format(tmp_path: Path, name: s
     assert np.allclose(ex.robot.poses, np.array(track.robot), atol=1e-9)
     assert np.allclose(ex.object.poses, np.array(track.obj), atol=1e-9)
     assert np.allclose(ex.command.commands, np.array(track.command))
-    assert [e.kind for e in ex.events] == [e.kind for e in sorted(track.events, key=lambda e: e.t_ns)]
+    assert [e.kind for e in ex.events] == [
+        e.kind for e in sorted(track.events, key=lambda e: e.t_ns)
+    ]
 
 
 def test_pose_topic_source_equals_tf_source(session_log) -> None:  # type: ignore[no-untyped-def]
@@ -110,9 +123,14 @@ def test_writers_refuse_to_overwrite(tmp_path: Path, name: str) -> None:
 @pytest.mark.parametrize("name", ["a.mcap", "a.bag", "a_dir"])
 def test_writer_leaves_nothing_on_error(tmp_path: Path, name: str) -> None:
     path = tmp_path / name
-    with pytest.raises(RuntimeError, match="boom"), TrialLogWriter(path) as log:
-        log.write_command(1, (0.1, 0.0, 0.0))
-        raise RuntimeError("boom")
+
+    def write_then_fail() -> None:
+        with TrialLogWriter(path) as log:
+            log.write_command(1, (0.1, 0.0, 0.0))
+            raise RuntimeError("boom")
+
+    with pytest.raises(RuntimeError, match="boom"):
+        write_then_fail()
     assert list(tmp_path.iterdir()) == []
 
 

@@ -1,0 +1,1 @@
+"""I/O edge: the only code that imports mcap and rosbags."""

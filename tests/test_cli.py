@@ -1,0 +1,99 @@
+"""The CLI through click's CliRunner and through main() (error translation)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from pushlog.cli import cli, main
+from tests.conftest import SAMPLES
+
+
+def test_version() -> None:
+    result = CliRunner().invoke(cli, ["--version"])
+    assert result.exit_code == 0
+    assert "pushlog" in result.output
+
+
+def test_info_tables_on_every_sample() -> None:
+    logs = sorted(str(p) for p in SAMPLES.iterdir())
+    result = CliRunner().invoke(cli, ["info", *logs])
+    assert result.exit_code == 0, result.output
+    assert "tf2_msgs/msg/TFMessage" in result.output
+    assert "foxglove.FrameTransforms" in result.output
+    assert "trials: 3" in result.output
+
+
+def test_info_json_reports_roles_and_trials() -> None:
+    result = CliRunner().invoke(cli, ["info", "--json", str(SAMPLES / "chair_pushes.bag")])
+    assert result.exit_code == 0
+    doc = json.loads(result.output)
+    log = doc["logs"][0]
+    assert log["format"] == "ros1"
+    roles = {r["role"]: r for r in log["roles"]}
+    assert roles["robot"]["resolved"] and roles["robot"]["samples"] == 536
+    assert [t["configuration"] for t in log["trials"]] == [0, 1, 2]
+    assert {e["child"] for e in log["tf"]} == {"base_link", "chair"}
+    assert log["metadata"]["pushlog"]["object"] == "chair"
+
+
+def test_info_reports_unresolved_role_with_reason() -> None:
+    result = CliRunner().invoke(
+        cli, ["info", "--json", "--object", "trolley", str(SAMPLES / "chair_pushes.mcap")]
+    )
+    doc = json.loads(result.output)
+    roles = {r["role"]: r for r in doc["logs"][0]["roles"]}
+    assert not roles["object"]["resolved"]
+    assert "no transform chain from 'map' to 'trolley'" in roles["object"]["detail"]
+
+
+def test_info_with_pipeline_file(tmp_path: Path) -> None:
+    tm = tmp_path / "tm.yaml"
+    tm.write_text(
+        "topics:\n  robot: {topic: /robot/pose}\n  object: {name: chair, topic: /chair/pose}\n  command: {topic: /cmd_vel}\n"
+    )
+    result = CliRunner().invoke(
+        cli, ["info", "--json", "--pipeline", str(tm), str(SAMPLES / "chair_pushes_ros2")]
+    )
+    roles = {r["role"]: r for r in json.loads(result.output)["logs"][0]["roles"]}
+    assert roles["object"]["resolved"] and roles["object"]["source"] == "topic /chair/pose"
+
+
+def test_info_glob_and_directory(tmp_path: Path) -> None:
+    result = CliRunner().invoke(cli, ["info", "--json", str(SAMPLES / "*.bag")])
+    assert result.exit_code == 0
+    assert len(json.loads(result.output)["logs"]) == 2
+
+
+def test_errors_are_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(b"\x89MCAP0\r\n" + b"\x00" * 100)
+    with pytest.raises(SystemExit) as exc:
+        main(["info", str(bad)])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert err.startswith("pushlog: error: ") and "bad.mcap" in err and "--salvage" in err
+    assert "Traceback" not in err
+
+
+def test_salvage_flag(tmp_path: Path) -> None:
+    data = (SAMPLES / "chair_pushes.mcap").read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) * 3 // 4])
+    result = CliRunner().invoke(cli, ["info", "--json", "--salvage", str(cut)])
+    assert result.exit_code == 0, result.output
+    salvage = json.loads(result.output)["logs"][0]["salvage"]
+    assert salvage["truncated"] and salvage["recovered_messages"] > 0
+
+
+def test_bad_topic_map_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tm = tmp_path / "tm.yaml"
+    tm.write_text("robot: {tf: [map]}\n")
+    with pytest.raises(SystemExit) as exc:
+        main(["info", "--pipeline", str(tm), str(SAMPLES / "chair_pushes.mcap")])
+    assert exc.value.code == 2
+    assert "robot.tf: expected [parent, child]" in capsys.readouterr().err
