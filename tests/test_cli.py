@@ -97,3 +97,11 @@ def test_bad_topic_map_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture
         main(["info", "--pipeline", str(tm), str(SAMPLES / "chair_pushes.mcap")])
     assert exc.value.code == 2
     assert "robot.tf: expected [parent, child]" in capsys.readouterr().err
+
+
+def test_tf_parent_must_be_world_frame(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tm = tmp_path / "tm.yaml"
+    tm.write_text("frame: map\nrobot: {tf: [odom, base_link]}\n")
+    with pytest.raises(SystemExit):
+        main(["info", "--pipeline", str(tm), str(SAMPLES / "chair_pushes.mcap")])
+    assert "parent 'odom' is not the world frame 'map'" in capsys.readouterr().err

@@ -153,6 +153,14 @@ def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed 
                 f"events: expected {{topic: NAME}} or null, got {raw!r}",
                 "write events: {topic: /pushlog/events}",
             )
+    for role, src in (("robot", robot), ("object", obj)):
+        if src.tf is not None and src.tf[0] != frame:
+            raise ConfigError(
+                path,
+                f"{role}.tf: parent {src.tf[0]!r} is not the world frame {frame!r}",
+                f"write tf: [{frame}, {src.tf[1]}] (tf composes the chain through "
+                f"{src.tf[0]!r} itself) or set frame: {src.tf[0]}",
+            )
     return TopicMap(frame, robot, object_name, obj, command, events, str(path))
 
 
