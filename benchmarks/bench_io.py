@@ -15,7 +15,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 import tempfile
@@ -28,6 +27,9 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
 from pushlog.io import messages as m
+from pushlog.io.extract import extract
+from pushlog.io.reader import open_log
+from pushlog.io.topicmap import TopicMap
 from pushlog.io.typestores import ros2_typestore
 
 STEP = 33_333_333
@@ -57,7 +59,9 @@ def write_log(path: Path, ticks: int, image_bytes: int = 0) -> int:
         def put(topic: str, t: int, msg: object) -> None:
             nonlocal n
             cid, msgtype = chans[topic]
-            w.add_message(cid, log_time=t, data=bytes(store.serialize_cdr(msg, msgtype)), publish_time=t)
+            w.add_message(
+                cid, log_time=t, data=bytes(store.serialize_cdr(msg, msgtype)), publish_time=t
+            )
             n += 1
 
         for k in range(ticks):
@@ -65,7 +69,11 @@ def write_log(path: Path, ticks: int, image_bytes: int = 0) -> int:
             s = k / 30.0
             robot = (0.1 * s, 0.05 * np.sin(s), 0.01 * s)
             chair = (1.0 + 0.1 * s, 0.0, 0.02 * s)
-            put("/tf", t, m.tf_message(store, t, [("map", "base_link", robot), ("map", "chair", chair)]))
+            put(
+                "/tf",
+                t,
+                m.tf_message(store, t, [("map", "base_link", robot), ("map", "chair", chair)]),
+            )
             put("/cmd_vel", t, m.twist(store, (0.3, 0.0, 0.01)))
             put("/robot/pose", t, m.pose_stamped(store, t, "map", robot))
             put("/chair/pose", t, m.pose_stamped(store, t, "map", chair))
@@ -92,10 +100,6 @@ def bare_loop(path: Path, topics: list[str] | None = None) -> tuple[int, float]:
 
 
 def pushlog_extract(path: Path) -> tuple[int, float]:
-    from pushlog.io.extract import extract
-    from pushlog.io.reader import open_log
-    from pushlog.io.topicmap import TopicMap
-
     t0 = time.perf_counter()
     with open_log(path) as reader:
         ex = extract(reader, TopicMap(events=None))
@@ -104,19 +108,22 @@ def pushlog_extract(path: Path) -> tuple[int, float]:
 
 def child_peak_rss(path: Path) -> tuple[float, float]:
     """Run an extraction in a fresh process; return its peak RSS (MB) and wall time (s)."""
+    here = str(Path(__file__).parent)
     code = (
-        "import resource, sys, time; from pathlib import Path;"
-        "sys.path.insert(0, %r); from bench_io import pushlog_extract;"
-        "n, dt = pushlog_extract(Path(%r));"
-        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, dt)"
-    ) % (str(Path(__file__).parent), str(path))
+        f"import resource, sys, time; from pathlib import Path;"
+        f"sys.path.insert(0, {here!r}); from bench_io import pushlog_extract;"
+        f"n, dt = pushlog_extract(Path({str(path)!r}));"
+        f"print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, dt)"
+    )
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     rss, dt = out.stdout.split()
     return float(rss), float(dt)
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--messages", type=int, default=200_000)
     ap.add_argument("--big-gb", type=float, default=1.0)
     ap.add_argument("--keep", type=Path, default=None, help="directory to keep the logs in")
@@ -135,8 +142,9 @@ def main() -> None:
     rate_ex = n_bare / best
     print(f"file: {small} ({small.stat().st_size / 1e6:.1f} MB, {n_bare} messages)")
     print(f"bare mcap iter_messages, all topics:     {t_bare:.3f} s  {rate_bare:,.0f} msg/s")
-    print(f"bare mcap iter_messages, /tf + /cmd_vel: {t_topics:.3f} s  {n_topics / t_topics:,.0f} msg/s")
-    print(f"pushlog extract (robot, object, command): {best:.3f} s  {rate_ex:,.0f} msg/s of the file")
+    rate_topics = n_topics / t_topics
+    print(f"bare mcap iter_messages, /tf + /cmd_vel: {t_topics:.3f} s  {rate_topics:,.0f} msg/s")
+    print(f"pushlog extract (robot, object, command): {best:.3f} s  {rate_ex:,.0f} msg/s")
     print(f"ratio extract / bare loop: {rate_ex / rate_bare:.2f}x  (target >= 0.7x)")
 
     big = tmp / "big.mcap"
@@ -155,7 +163,7 @@ def main() -> None:
     if args.keep is None:
         for p in (small, big):
             p.unlink(missing_ok=True)
-        os.rmdir(tmp)
+        tmp.rmdir()
 
 
 if __name__ == "__main__":
