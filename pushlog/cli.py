@@ -17,6 +17,14 @@ from typing import Any
 
 import click
 from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 from rich.table import Table
 
 import pushlog
@@ -24,6 +32,8 @@ from pushlog.errors import LogFormatError, PushlogError
 from pushlog.info import describe_log
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap, load_topic_map
+from pushlog.io.writer import LogFormat, format_for_path
+from pushlog.sim.models import FLOORS, OBJECTS
 
 EXIT_USAGE_OR_INPUT = 2
 
@@ -186,6 +196,152 @@ def info(
     console = Console()
     for d in described:
         _print_info(console, d)
+
+
+@cli.command("record")
+@click.option(
+    "--object",
+    "object_name",
+    default="chair",
+    show_default=True,
+    type=click.Choice(sorted(OBJECTS)),
+    help="Object to push.",
+)
+@click.option(
+    "--configs",
+    default=7,
+    show_default=True,
+    help="Random push configurations m (m + demonstrations must be prime).",
+)
+@click.option("--trials", default=5, show_default=True, help="Trials per configuration n.")
+@click.option("--seed", default=0, show_default=True, help="Seed of configurations and noise.")
+@click.option(
+    "--out",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Output log (.mcap, .bag, or a ROS 2 bag directory).",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice([f.value for f in LogFormat]),
+    default=None,
+    help="Log format (default: from --out's suffix).",
+)
+@click.option(
+    "--floor",
+    default="hard",
+    show_default=True,
+    type=click.Choice(sorted(FLOORS)),
+    help="Floor: hard or carpet.",
+)
+@click.option(
+    "--duration-range",
+    nargs=2,
+    type=float,
+    default=(1.0, 3.0),
+    show_default=True,
+    help="Push durations, seconds.",
+)
+@click.option("--speed", default=0.3, show_default=True, help="Push speed, m/s.")
+@click.option(
+    "--noise",
+    nargs=2,
+    type=float,
+    default=(0.01, 1.0),
+    show_default=True,
+    help="Start-pose noise: sigma in metres and degrees.",
+)
+@click.option(
+    "--commands",
+    "demos",
+    multiple=True,
+    type=click.Path(path_type=Path),
+    help="A demonstration (YAML or CSV command profile) added as a configuration; repeatable.",
+)
+@click.option(
+    "--resume",
+    is_flag=True,
+    help="Continue an interrupted recording of --out after its last complete trial.",
+)
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def record_cmd(
+    object_name: str,
+    configs: int,
+    trials: int,
+    seed: int,
+    out: Path,
+    fmt: str | None,
+    floor: str,
+    duration_range: tuple[float, float],
+    speed: float,
+    noise: tuple[float, float],
+    demos: tuple[Path, ...],
+    resume: bool,
+    force: bool,
+) -> None:
+    r"""Record pushing trials in a headless pybullet world (DESIGN.md "Learning").
+
+    m configurations × n trials in the hash-probing order; the first trial of a
+    configuration records its sequence, later trials replay its commands. The log has tf
+    map → base_link and map → OBJECT, /cmd_vel, poses, markers and trial events at 30 Hz.
+
+    \b
+    Examples:
+      pushlog record --object chair --configs 7 --trials 5 --seed 0 --out chair.mcap
+      pushlog record --object cart --floor carpet --format ros1 --out cart.bag
+      pushlog record --out chair.mcap --resume      # after an interruption
+    """
+    from pushlog.sim.recorder import (  # noqa: PLC0415 - imports pybullet
+        RecordParams,
+        check_record_args,
+        record,
+    )
+
+    params = RecordParams(
+        object_name=object_name,
+        configs=configs,
+        trials=trials,
+        seed=seed,
+        floor=floor,
+        duration_range=(float(duration_range[0]), float(duration_range[1])),
+        speed=speed,
+        noise_xy=float(noise[0]),
+        noise_yaw_deg=float(noise[1]),
+    )
+    check_record_args(params, out, len(demos), resume=resume, overwrite=force)
+    log_format = LogFormat(fmt) if fmt else format_for_path(out)
+    console = Console(stderr=True)
+    with Progress(
+        TextColumn("[bold]record[/bold] {task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("trials"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=console,
+        transient=False,
+    ) as bar:
+        task = bar.add_task(object_name, total=(configs + len(demos)) * trials)
+
+        def progress(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        session, messages, wall = record(
+            params,
+            out,
+            log_format,
+            resume=resume,
+            overwrite=force,
+            demonstrations=demos,
+            progress=progress,
+        )
+    n = session.done
+    console.print(
+        f"wrote {out} ({log_format.value}): {n} trials of {len(session.configurations)} "
+        f"configurations, {messages} messages, {wall:.1f} s "
+        f"({60 * n / max(wall, 1e-9):.0f} trials/min)"
+    )
 
 
 def main(argv: list[str] | None = None) -> None:

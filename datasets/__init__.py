@@ -1,0 +1,1 @@
+"""Shipped data and the scripts that generate it."""

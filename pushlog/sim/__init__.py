@@ -1,0 +1,1 @@
+"""Simulation: the only code that imports pybullet."""
