@@ -8,7 +8,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 
-.PHONY: demo test lint typecheck check samples bench system clean
+.PHONY: demo test lint typecheck check samples objects bench system clean
 
 # Debian packages the Python dependencies need. Nothing yet beyond venv support; open3d-cpu
 # will need libusb-1.0-0 (real-robot point clouds).
@@ -42,8 +42,12 @@ check: lint typecheck test
 samples: $(STAMP)
 	$(BIN)/python datasets/make_samples.py
 
+objects: $(STAMP)
+	$(BIN)/python datasets/make_objects.py
+
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_io.py
+	$(BIN)/python benchmarks/bench_record.py
 
 clean:
 	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache
