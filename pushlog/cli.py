@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import glob
 import json
+import math
 import sys
 from collections.abc import Iterable
+from dataclasses import asdict
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -342,6 +344,273 @@ def record_cmd(
         f"configurations, {messages} messages, {wall:.1f} s "
         f"({60 * n / max(wall, 1e-9):.0f} trials/min)"
     )
+
+
+def _progress(console: Console, what: str) -> Progress:
+    return Progress(
+        TextColumn(f"[bold]{what}[/bold] {{task.description}}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=console,
+    )
+
+
+@cli.command("ingest")
+@click.argument("logs", nargs=-1, required=True)
+@click.option(
+    "--pipeline",
+    type=click.Path(path_type=Path),
+    help="Topic map or pipeline YAML (default: the canonical topics).",
+)
+@click.option(
+    "--object", "object_name", help="Name of the pushed object (its tf frame), e.g. chair."
+)
+@click.option(
+    "--out", type=click.Path(path_type=Path), required=True, help="Output trials dataset directory."
+)
+@click.option("--rate", "rate_hz", default=30.0, show_default=True, help="Resampling rate, Hz.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+def ingest_cmd(
+    logs: tuple[str, ...],
+    pipeline: Path | None,
+    object_name: str | None,
+    out: Path,
+    rate_hz: float,
+    force: bool,
+    as_json: bool,
+) -> None:
+    r"""Extract, resample and segment pushes of logs into a trials dataset (Parquet).
+
+    LOGS are .mcap files, ROS 1 .bag files, ROS 2 bag directories, directories of those,
+    or quoted globs. Pushes are delimited by trial events when the log has them, else
+    segmented from the data (README, "Segmentation").
+
+    \b
+    Examples:
+      pushlog ingest chair.mcap --pipeline pipelines/sim.yaml --out trials/
+      pushlog ingest 'logs/*.bag' --object chair --out trials/ --force
+    """
+    from pushlog.ingest import IngestParams, ingest  # noqa: PLC0415
+    from pushlog.io.atomic import check_target  # noqa: PLC0415
+    from pushlog.io.trials_store import counts, save_trials  # noqa: PLC0415
+    from pushlog.stages.timeline import ResampleParams  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    topic_map = _topic_map(pipeline, object_name)
+    paths = expand_logs(logs)
+    params = IngestParams(resample=ResampleParams(rate_hz=rate_hz))
+    console = Console(stderr=True)
+    with _progress(console, "ingest") as bar:
+        task = bar.add_task("logs", total=len(paths))
+        ds = ingest(
+            paths,
+            topic_map,
+            params,
+            progress=lambda name, k, _n: bar.update(task, completed=k, description=Path(name).name),
+        )
+    ds.params = {"ingest": asdict(params), "topic_map": asdict(topic_map)}
+    save_trials(ds, out, overwrite=force)
+    c = counts(ds)
+    if as_json:
+        click.echo(json.dumps({"out": str(out), **c}, indent=2))
+        return
+    console.print(
+        f"wrote {out}: {c['kept']} trials kept in {c['configurations']} configurations, "
+        f"{c['dropped']} dropped"
+    )
+    for reason, n in c["dropped_by_reason"].items():
+        console.print(f"  dropped {n:4d}: {reason}")
+
+
+@cli.command("build-library")
+@click.argument("trials", type=click.Path(path_type=Path))
+@click.argument("new_trials", type=click.Path(path_type=Path), required=False)
+@click.option("--out", type=click.Path(path_type=Path), help="Output library directory.")
+@click.option(
+    "--update",
+    is_flag=True,
+    help="TRIALS is an existing library: merge NEW_TRIALS into it (in place, or into --out).",
+)
+@click.option(
+    "--keyframe-every", type=int, default=None, help="Keyframe step k (default: the object's)."
+)
+@click.option(
+    "--max-std-xy",
+    type=float,
+    default=0.2,
+    show_default=True,
+    help="Reliability: largest std of final x and y, m.",
+)
+@click.option(
+    "--max-std-theta",
+    type=float,
+    default=math.pi / 9,
+    show_default=True,
+    help="Reliability: largest std of final heading, rad.",
+)
+@click.option(
+    "--min-trials",
+    type=int,
+    default=2,
+    show_default=True,
+    help="Fewest trials for a sequence to be judged.",
+)
+@click.option(
+    "--batch-size",
+    type=int,
+    default=None,
+    help="Sequences per batch m for evaluation (default: the recording's).",
+)
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def build_library_cmd(
+    trials: Path,
+    new_trials: Path | None,
+    out: Path | None,
+    update: bool,
+    keyframe_every: int | None,
+    max_std_xy: float,
+    max_std_theta: float,
+    min_trials: int,
+    batch_size: int | None,
+    force: bool,
+) -> None:
+    r"""Build a sequence library: keyframes, outcome statistics, reliability filter.
+
+    \b
+    Examples:
+      pushlog build-library trials/ --out libs/chair
+      pushlog build-library trials/ --out libs/chair --keyframe-every 5 --force
+      pushlog build-library --update libs/chair more_trials/
+    """
+    from pushlog.io.trials_store import load_trials  # noqa: PLC0415
+    from pushlog.library.build import BuildParams, KeyframeParams, build_library, update_library  # noqa: PLC0415
+    from pushlog.library.store import load_library, save_library  # noqa: PLC0415
+    from pushlog.stages.stats import ReliabilityParams  # noqa: PLC0415
+
+    params = BuildParams(
+        keyframes=KeyframeParams(keyframe_every),
+        reliability=ReliabilityParams(max_std_xy, max_std_theta, min_trials),
+        batch_size=batch_size,
+    )
+    if update:
+        if new_trials is None:
+            raise click.UsageError(
+                "--update needs LIB and NEW_TRIALS: "
+                "pushlog build-library --update libs/chair new_trials/"
+            )
+        target = out or trials
+        lib = update_library(load_library(trials), load_trials(new_trials), params)
+        save_library(lib, target, overwrite=True if out is None else force)
+    else:
+        if out is None:
+            raise click.UsageError("missing --out: pushlog build-library trials/ --out libs/chair")
+        if new_trials is not None:
+            raise click.UsageError("a second argument is only taken with --update")
+        from pushlog.io.atomic import check_target  # noqa: PLC0415
+
+        check_target(out, overwrite=force)
+        lib = build_library(load_trials(trials), params)
+        save_library(lib, out, overwrite=force)
+        target = out
+    kept = len(lib.kept)
+    click.echo(
+        f"wrote {target}: {len(lib.sequences)} sequences, {kept} reliable, "
+        f"{len(lib.sequences) - kept} dropped",
+        err=True,
+    )
+
+
+@cli.group("library")
+def library_group() -> None:
+    """Inspect a sequence library."""
+
+
+@library_group.command("show")
+@click.argument("lib", type=click.Path(path_type=Path))
+@click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")
+def library_show(lib: Path, as_json: bool) -> None:
+    """Print a table of the sequences: trials, mean final pose, stds, kept or dropped and why."""
+    from pushlog.library.report import show_rows  # noqa: PLC0415
+    from pushlog.library.store import load_library  # noqa: PLC0415
+
+    library = load_library(lib)
+    rows = show_rows(library)
+    if as_json:
+        click.echo(json.dumps(rows, indent=2))
+        return
+    table = Table(
+        "id", "batch", "n", "outliers", "mean x y θ°", "std x y θ°", "kept", "why", box=None
+    )
+    for r in rows:
+        m, sd = r["mean"], r["std"]
+        std = "-" if sd[0] is None else f"{sd[0]:.3f} {sd[1]:.3f} {math.degrees(sd[2]):5.1f}"
+        table.add_row(
+            str(r["id"]),
+            str(r["batch"]),
+            str(r["trials"]),
+            str(r["outliers"]),
+            f"{m[0]:6.3f} {m[1]:6.3f} {math.degrees(m[2]):6.1f}",
+            std,
+            "[green]yes[/green]" if r["kept"] else "[red]no[/red]",
+            "" if r["kept"] else r["reason"],
+        )
+    console = Console(width=max(Console().width, 130))
+    console.print(
+        f"{lib}: {library.object_name}, keyframe every {library.keyframe_every}, "
+        f"batches of {library.batch_size}"
+    )
+    console.print(table)
+    kept = sum(1 for r in rows if r["kept"])
+    used = sum(r["trials"] for r in rows)
+    out = sum(r["outliers"] for r in rows)
+    console.print(
+        f"{len(rows)} sequences: {kept} kept, {len(rows) - kept} dropped; "
+        f"{used} trials used, {out} outliers excluded"
+    )
+
+
+@library_group.command("export")
+@click.argument("lib", type=click.Path(path_type=Path))
+@click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    required=True,
+    help="Export as JSON (the interchange format).",
+)
+@click.option("--out", type=click.Path(path_type=Path), help="Write to a file instead of stdout.")
+def library_export(lib: Path, as_json: bool, out: Path | None) -> None:
+    """Export every sequence (keyframes, commands, μ, Σ, n, kept) and both footprints."""
+    from pushlog.library.report import export  # noqa: PLC0415
+    from pushlog.library.store import load_library  # noqa: PLC0415
+
+    del as_json
+    text = json.dumps(export(load_library(lib)), indent=1)
+    if out is None:
+        click.echo(text)
+        return
+    from pushlog.io.atomic import atomic_path  # noqa: PLC0415
+
+    with atomic_path(out, overwrite=True) as tmp:
+        tmp.write_text(text + "\n")
+
+
+@library_group.command("plot")
+@click.argument("lib", type=click.Path(path_type=Path))
+@click.option(
+    "--out", type=click.Path(path_type=Path), required=True, help="PNG (or SVG, PDF) to write."
+)
+@click.option("--kept-only", is_flag=True, help="Leave the dropped sequences out.")
+def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
+    """Draw the library like the paper's Fig. 2(b): starts, paths, means, 3σ ellipses, ids."""
+    from pushlog.library.report import plot  # noqa: PLC0415
+    from pushlog.library.store import load_library  # noqa: PLC0415
+
+    plot(load_library(lib), out, show_dropped=not kept_only)
+    click.echo(f"wrote {out}", err=True)
 
 
 def main(argv: list[str] | None = None) -> None:

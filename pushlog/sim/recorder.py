@@ -102,7 +102,7 @@ class RecordParams:
     speed: float = 0.3
     noise_xy: float = 0.01
     noise_yaw_deg: float = 1.0
-    gap_range: tuple[float, float] = (0.02, 0.08)
+    gap_range: tuple[float, float] = (0.03, 0.08)
 
     def validate(self) -> None:
         """Check the parameters; raise a one-line error with the fix."""
@@ -326,13 +326,16 @@ class _TrialRun:
         )
 
     def drive(self, speed: float, distance: float) -> None:
+        """Drive straight ``distance`` metres, slowing down over the last 5 cm to stop on it."""
         start = self.world.robot_pose()
         budget = round(abs(distance) / abs(speed) * LOG_RATE_HZ) + 3 * LOG_RATE_HZ
         for _ in range(budget):
             travelled = float(np.hypot(*(self.world.robot_pose()[:2] - start[:2])))
-            if travelled >= abs(distance) - 0.5 * abs(speed) / LOG_RATE_HZ:
+            remaining = abs(distance) - travelled
+            if remaining <= 0.002:
                 break
-            self.tick((speed, 0.0, 0.0))
+            v = math.copysign(min(abs(speed), max(0.03, 6.0 * remaining)), speed)
+            self.tick((v, 0.0, 0.0))
         self.tick((0.0, 0.0, 0.0))
 
     def wait_at_rest(self) -> bool:

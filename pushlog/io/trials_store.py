@@ -1,0 +1,256 @@
+"""The trials dataset on disk: ``frames.parquet``, ``trials.parquet``, ``manifest.json``.
+
+``frames.parquet``: one row per frame of every kept trial — ``log``, ``trial`` (dataset
+index), ``log_trial``, ``configuration``, ``frame``, ``t_ns``, ``t_rel_ns``, world poses
+``robot_{x,y,theta}``, ``object_{x,y,theta}``, relative poses
+``robot_in_object_{x,y,theta}`` (℘R), ``object_in_start_{x,y,theta}`` (℘O), and the command
+``cmd_{vx,vy,omega}``. ``trials.parquet``: one row per trial, kept or dropped, with its
+reason. ``manifest.json``: format version, pushlog version, parameters, the topic map, the
+source logs with their sha256, the object's footprints and keyframe step, counts.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from pushlog.errors import PushlogError
+from pushlog.ingest import DroppedTrial, LogRecord, ObjectInfo, TrialsDataset
+from pushlog.io.atomic import atomic_path
+from pushlog.stages.trials import TrialFrames
+
+FORMAT_VERSION: Final = 1
+FRAMES: Final = "frames.parquet"
+TRIALS: Final = "trials.parquet"
+MANIFEST: Final = "manifest.json"
+
+_POSE_COLUMNS = {
+    "robot": "robot_in_map",
+    "object": "object_in_map",
+    "robot_in_object": "robot_in_object",
+    "object_in_start": "object_in_start",
+}
+
+
+class TrialsError(PushlogError):
+    """A trials dataset is missing, damaged or of a newer format."""
+
+
+def _frames_table(ds: TrialsDataset) -> pa.Table:
+    cols: dict[str, list[Any]] = {
+        k: [] for k in ("log", "trial", "log_trial", "configuration", "frame", "t_ns", "t_rel_ns")
+    }
+    arrays: dict[str, list[np.ndarray]] = {k: [] for k in [*_POSE_COLUMNS, "cmd"]}
+    for i, (t, c) in enumerate(zip(ds.trials, ds.configurations, strict=True)):
+        n = len(t)
+        cols["log"].extend([t.log] * n)
+        cols["trial"].append(np.full(n, i, dtype=np.int32))
+        cols["log_trial"].append(np.full(n, t.log_trial, dtype=np.int32))
+        cols["configuration"].append(np.full(n, c, dtype=np.int32))
+        cols["frame"].append(np.arange(n, dtype=np.int32))
+        cols["t_ns"].append(t.t_ns)
+        cols["t_rel_ns"].append(t.t_ns - t.t_ns[0])
+        for prefix, attr in _POSE_COLUMNS.items():
+            arrays[prefix].append(getattr(t, attr))
+        arrays["cmd"].append(t.command)
+    data: dict[str, Any] = {"log": pa.array(cols["log"], pa.string()).dictionary_encode()}
+    empty_i = np.zeros(0, dtype=np.int32)
+    for k in ("trial", "log_trial", "configuration", "frame"):
+        data[k] = np.concatenate(cols[k]) if cols[k] else empty_i
+    for k in ("t_ns", "t_rel_ns"):
+        data[k] = np.concatenate(cols[k]).astype(np.int64) if cols[k] else np.zeros(0, np.int64)
+    for prefix in _POSE_COLUMNS:
+        a = np.concatenate(arrays[prefix]) if arrays[prefix] else np.zeros((0, 3))
+        for j, axis in enumerate(("x", "y", "theta")):
+            data[f"{prefix}_{axis}"] = a[:, j]
+    cmd = np.concatenate(arrays["cmd"]) if arrays["cmd"] else np.zeros((0, 3))
+    for j, axis in enumerate(("vx", "vy", "omega")):
+        data[f"cmd_{axis}"] = cmd[:, j]
+    return pa.table(data)
+
+
+def _trials_table(ds: TrialsDataset) -> pa.Table:
+    rows: list[dict[str, Any]] = []
+    for i, (t, c) in enumerate(zip(ds.trials, ds.configurations, strict=True)):
+        rows.append(
+            {
+                "trial": i,
+                "log": t.log,
+                "log_trial": t.log_trial,
+                "configuration": c,
+                "source_configuration": t.source_configuration,
+                "grouping": "events" if t.from_events else "clustered",
+                "status": "kept",
+                "reason": "",
+                "start_ns": int(t.t_ns[0]),
+                "end_ns": int(t.t_ns[-1]),
+                "frames": len(t),
+                "final_x": float(t.final[0]),
+                "final_y": float(t.final[1]),
+                "final_theta": float(t.final[2]),
+            }
+        )
+    rows.extend(
+        {
+            "trial": -1,
+            "log": d.log,
+            "log_trial": d.log_trial,
+            "configuration": -1,
+            "source_configuration": d.source_configuration,
+            "grouping": "",
+            "status": "dropped",
+            "reason": d.reason,
+            "start_ns": d.start_ns,
+            "end_ns": d.end_ns,
+            "frames": 0,
+            "final_x": float("nan"),
+            "final_y": float("nan"),
+            "final_theta": float("nan"),
+        }
+        for d in ds.dropped
+    )
+    schema = pa.schema(  # type: ignore[arg-type]  # stubs type a mixed Field list as object
+        [
+            pa.field("trial", pa.int32()),
+            pa.field("log", pa.string()),
+            pa.field("log_trial", pa.int32()),
+            pa.field("configuration", pa.int32()),
+            pa.field("source_configuration", pa.int32()),
+            pa.field("grouping", pa.string()),
+            pa.field("status", pa.string()),
+            pa.field("reason", pa.string()),
+            pa.field("start_ns", pa.int64()),
+            pa.field("end_ns", pa.int64()),
+            pa.field("frames", pa.int32()),
+            pa.field("final_x", pa.float64()),
+            pa.field("final_y", pa.float64()),
+            pa.field("final_theta", pa.float64()),
+        ]
+    )
+    return pa.Table.from_pylist(rows, schema=schema)
+
+
+def counts(ds: TrialsDataset) -> dict[str, Any]:
+    """Return kept and dropped counts, the dropped ones by reason."""
+    by_reason: dict[str, int] = {}
+    for d in ds.dropped:
+        key = d.reason.split(":")[0] if d.reason.startswith("trial aborted") else d.reason
+        by_reason[key] = by_reason.get(key, 0) + 1
+    return {
+        "kept": len(ds.trials),
+        "dropped": len(ds.dropped),
+        "dropped_by_reason": dict(sorted(by_reason.items())),
+        "configurations": len(set(ds.configurations)),
+    }
+
+
+def manifest(ds: TrialsDataset) -> dict[str, Any]:
+    """Return the manifest of a dataset."""
+    return {
+        "format_version": FORMAT_VERSION,
+        "kind": "pushlog trials",
+        "pushlog_version": ds.pushlog_version,
+        "params": ds.params,
+        "object": asdict(ds.obj) if ds.obj else None,
+        "logs": [asdict(r) for r in ds.logs],
+        "counts": counts(ds),
+    }
+
+
+def save_trials(ds: TrialsDataset, out: Path, *, overwrite: bool = False) -> None:
+    """Write a trials dataset directory atomically (refuses an existing one unless told)."""
+    with atomic_path(out, overwrite=overwrite) as tmp:
+        tmp.mkdir()
+        pq.write_table(_frames_table(ds), tmp / FRAMES, compression="zstd")
+        pq.write_table(_trials_table(ds), tmp / TRIALS, compression="zstd")
+        (tmp / MANIFEST).write_text(json.dumps(manifest(ds), indent=2, sort_keys=True) + "\n")
+
+
+def load_trials(path: Path) -> TrialsDataset:
+    """Read a trials dataset written by :func:`save_trials`.
+
+    Raises:
+        TrialsError: if it is missing, damaged, or of a newer format version.
+    """
+    fix = f"re-run `pushlog ingest ... --out {path}`"
+    try:
+        doc = json.loads((path / MANIFEST).read_text())
+    except FileNotFoundError as err:
+        raise TrialsError(f"{path}: not a trials dataset (no {MANIFEST}); {fix}") from err
+    except (OSError, ValueError) as err:
+        raise TrialsError(f"{path}: damaged {MANIFEST} ({err}); {fix}") from err
+    version = doc.get("format_version")
+    if doc.get("kind") != "pushlog trials":
+        raise TrialsError(
+            f"{path}: {MANIFEST} is not a trials dataset's (kind {doc.get('kind')!r}); "
+            "pass the output of `pushlog ingest`"
+        )
+    if not isinstance(version, int) or version > FORMAT_VERSION:
+        raise TrialsError(
+            f"{path}: trials format version {version!r} is newer than this pushlog reads "
+            f"({FORMAT_VERSION}); upgrade pushlog"
+        )
+    try:
+        frames = pq.read_table(path / FRAMES).to_pydict()
+        trials = pq.read_table(path / TRIALS).to_pylist()
+    except (OSError, pa.ArrowException) as err:
+        raise TrialsError(f"{path}: damaged Parquet table ({err}); {fix}") from err
+    ds = TrialsDataset(
+        pushlog_version=str(doc.get("pushlog_version")), params=doc.get("params") or {}
+    )
+    ds.obj = ObjectInfo(**doc["object"]) if doc.get("object") else None
+    ds.logs = [LogRecord(**r) for r in doc.get("logs", [])]
+    kept = sorted((r for r in trials if r["status"] == "kept"), key=lambda r: r["trial"])
+    trial_col = np.asarray(frames["trial"], dtype=np.int64)
+    order = np.argsort(trial_col, kind="stable")
+    bounds = np.searchsorted(trial_col[order], np.arange(len(kept) + 1))
+
+    def col(name: str) -> np.ndarray:
+        return np.asarray(frames[name])[order]
+
+    poses = {
+        p: np.column_stack([col(f"{p}_x"), col(f"{p}_y"), col(f"{p}_theta")]) for p in _POSE_COLUMNS
+    }
+    cmd = np.column_stack([col("cmd_vx"), col("cmd_vy"), col("cmd_omega")])
+    t_ns = col("t_ns").astype(np.int64)
+    for k, r in enumerate(kept):
+        sl = slice(int(bounds[k]), int(bounds[k + 1]))
+        if sl.stop - sl.start != r["frames"]:
+            raise TrialsError(
+                f"{path}: trial {k} has {sl.stop - sl.start} frames, the trials table says "
+                f"{r['frames']}; {fix}"
+            )
+        ds.trials.append(
+            TrialFrames(
+                log=r["log"],
+                log_trial=r["log_trial"],
+                source_configuration=r["source_configuration"],
+                from_events=r["grouping"] == "events",
+                t_ns=t_ns[sl],
+                robot_in_map=poses["robot"][sl],
+                object_in_map=poses["object"][sl],
+                command=cmd[sl],
+                robot_in_object=poses["robot_in_object"][sl],
+                object_in_start=poses["object_in_start"][sl],
+            )
+        )
+        ds.configurations.append(int(r["configuration"]))
+    ds.dropped = [
+        DroppedTrial(
+            r["log"],
+            r["log_trial"],
+            r["source_configuration"],
+            r["reason"],
+            r["start_ns"],
+            r["end_ns"],
+        )
+        for r in trials
+        if r["status"] == "dropped"
+    ]
+    return ds

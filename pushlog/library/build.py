@@ -1,0 +1,210 @@
+"""``pushlog build-library``: from a trials dataset to a sequence library (pure stages).
+
+Per configuration, in dataset order: its first trial becomes the sequence (every frame,
+with keyframes every k-th frame and the last); every trial's final pose ℘O is tested for
+being an outlier (robust z over the configuration's trials; against the stored statistics
+when updating) and, if not, updates the statistics with the Welford recursion; then the
+reliability filter keeps or drops the sequence. Sequences are numbered in order of
+configuration and grouped in batches of ``batch_size`` (m) for the proficiency evaluation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+
+import pushlog
+from pushlog.errors import PushlogError
+from pushlog.ingest import TrialsDataset
+from pushlog.library.model import Library, LibrarySequence, TrialOutcome
+from pushlog.stages.stats import (
+    EMPTY,
+    OutlierParams,
+    ReliabilityParams,
+    mad_outliers,
+    mahalanobis2,
+    merge,
+    reliability,
+    welford,
+)
+from pushlog.stages.trials import ClusterParams, TrialFrames, same_configuration
+from pushlog.types import IntArray, Sequence
+
+
+@dataclass(frozen=True, slots=True)
+class KeyframeParams:
+    """Keep every ``every``-th frame and the last one (``None``: the object's default)."""
+
+    every: int | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class BuildParams:
+    """Everything that shapes a library; stored in its manifest."""
+
+    keyframes: KeyframeParams = field(default_factory=KeyframeParams)
+    reliability: ReliabilityParams = field(default_factory=ReliabilityParams)
+    outliers: OutlierParams = field(default_factory=OutlierParams)
+    cluster: ClusterParams = field(default_factory=ClusterParams)
+    batch_size: int | None = None  # None: from the recording (m), else 7
+
+
+def keyframe_indices(n: int, every: int) -> IntArray:
+    """Return every ``every``-th frame index of ``n`` frames, and always the last."""
+    if every < 1:
+        raise PushlogError(f"keyframe step must be >= 1, got {every}: pass --keyframe-every 10")
+    idx = np.arange(0, n, every, dtype=np.int64)
+    if idx[-1] != n - 1:
+        idx = np.append(idx, n - 1)
+    return idx
+
+
+def sequence_of(trial: TrialFrames, sequence_id: int, every: int) -> Sequence:
+    """Make a sequence of a trial (times relative to its first frame)."""
+    return Sequence(
+        sequence_id=sequence_id,
+        t_ns=trial.t_ns - trial.t_ns[0],
+        robot_in_object=trial.robot_in_object,
+        object_in_start=trial.object_in_start,
+        command=trial.command,
+        keyframes=keyframe_indices(len(trial), every),
+    )
+
+
+def _outcomes(trials: list[TrialFrames], outliers: np.ndarray) -> tuple[TrialOutcome, ...]:
+    return tuple(
+        TrialOutcome(
+            t.log,
+            t.log_trial,
+            (float(t.final[0]), float(t.final[1]), float(t.final[2])),
+            not bool(o),
+            "outlier: far from the other trials of its configuration" if o else "",
+        )
+        for t, o in zip(trials, outliers, strict=True)
+    )
+
+
+def _group(ds: TrialsDataset) -> list[list[TrialFrames]]:
+    groups: dict[int, list[TrialFrames]] = {}
+    for t, c in zip(ds.trials, ds.configurations, strict=True):
+        groups.setdefault(c, []).append(t)
+    return [groups[c] for c in sorted(groups)]
+
+
+def build_library(ds: TrialsDataset, params: BuildParams) -> Library:
+    """Build a library from a trials dataset.
+
+    Raises:
+        PushlogError: if the dataset has no kept trial or no object information.
+    """
+    if not ds.trials:
+        reasons = sorted({d.reason for d in ds.dropped})
+        raise PushlogError(
+            f"the trials dataset has no usable trial (dropped: {reasons or 'none'}); record "
+            "more trials or check the topic map with `pushlog info`"
+        )
+    if ds.obj is None or not ds.obj.object_footprint:
+        raise PushlogError(
+            "the trials dataset does not say the object's footprint; ingest logs of a known "
+            "object (--object chair|cart|trolley) or of `pushlog record`"
+        )
+    every = params.keyframes.every or ds.obj.keyframe_every
+    batch = params.batch_size or ds.obj.batch_size
+    sequences = []
+    for k, trials in enumerate(_group(ds)):
+        finals = np.array([t.final for t in trials])
+        out = mad_outliers(finals, params.outliers)
+        stats = welford(finals[~out])
+        kept, why = reliability(stats, params.reliability)
+        first = trials[0]
+        sequences.append(
+            LibrarySequence(
+                sequence=sequence_of(first, k, every),
+                stats=stats,
+                kept=kept,
+                reason=why,
+                batch=k // batch,
+                source_log=first.log,
+                source_configuration=first.source_configuration,
+                source_trial=first.log_trial,
+                trials=_outcomes(trials, out),
+            )
+        )
+    return Library(
+        object_name=ds.obj.name,
+        object_footprint=np.asarray(ds.obj.object_footprint, dtype=np.float64),
+        robot_footprint=np.asarray(ds.obj.robot_footprint, dtype=np.float64),
+        keyframe_every=every,
+        batch_size=batch,
+        sequences=tuple(sequences),
+        params={"build": asdict(params), "ingest": ds.params},
+        sources=({"kind": "trials", "logs": [asdict(r) for r in ds.logs]},),
+        pushlog_version=pushlog.__version__,
+    )
+
+
+def update_library(lib: Library, ds: TrialsDataset, params: BuildParams) -> Library:
+    """Merge new trials into a library without its old trials (parallel Welford).
+
+    A new configuration whose first trial matches a sequence (initial robot-in-object pose
+    and command profile within the clustering tolerances) updates it: its trials are tested
+    (robust z among themselves; Mahalanobis against the stored statistics once n ≥ 4) and
+    the inliers' statistics are merged. Others become new sequences in new batches.
+    """
+    sequences = list(lib.sequences)
+    next_id = max((s.sequence_id for s in sequences), default=-1) + 1
+    next_batch = max((s.batch for s in sequences), default=-1) + 1
+    fresh = 0
+    for trials in _group(ds):
+        first = trials[0]
+        match = next(
+            (
+                i
+                for i, s in enumerate(sequences)
+                if same_configuration(
+                    s.sequence.robot_in_object[0],
+                    s.sequence.command,
+                    first.robot_in_object[0],
+                    first.command,
+                    params.cluster,
+                )
+            ),
+            None,
+        )
+        finals = np.array([t.final for t in trials])
+        out = mad_outliers(finals, params.outliers)
+        if match is None:
+            stats = welford(finals[~out])
+            kept, why = reliability(stats, params.reliability)
+            sequences.append(
+                LibrarySequence(
+                    sequence_of(first, next_id, lib.keyframe_every),
+                    stats,
+                    kept,
+                    why,
+                    next_batch + fresh // lib.batch_size,
+                    first.log,
+                    first.source_configuration,
+                    first.log_trial,
+                    _outcomes(trials, out),
+                )
+            )
+            next_id += 1
+            fresh += 1
+            continue
+        old = sequences[match]
+        if old.stats.n >= params.outliers.min_n_mahalanobis:
+            far = np.array([mahalanobis2(old.stats, f) > params.outliers.chi2_max for f in finals])
+            out = out | far
+        merged = merge(old.stats, welford(finals[~out]) if (~out).any() else EMPTY)
+        kept, why = reliability(merged, params.reliability)
+        sequences[match] = replace(
+            old, stats=merged, kept=kept, reason=why, trials=old.trials + _outcomes(trials, out)
+        )
+    return replace(
+        lib,
+        sequences=tuple(sequences),
+        sources=(*lib.sources, {"kind": "trials", "logs": [asdict(r) for r in ds.logs]}),
+        pushlog_version=pushlog.__version__,
+    )

@@ -1,0 +1,193 @@
+"""Inspecting a library: ``library show``, ``library export`` and ``library plot``.
+
+The plot is the paper's Fig. 2(b).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pushlog.geometry import se2
+from pushlog.library.model import Library
+from pushlog.library.store import FORMAT_VERSION
+
+EXPORT_FORMAT_VERSION = 1
+
+
+def show_rows(lib: Library) -> list[dict[str, Any]]:
+    """Return one summary row per sequence (id, batch, trials, mean, stds, kept, why)."""
+    rows = []
+    for s in lib.sequences:
+        std = s.stats.std if s.stats.n >= 2 else np.full(3, np.nan)
+        rows.append(
+            {
+                "id": s.sequence_id,
+                "batch": s.batch,
+                "trials": s.stats.n,
+                "outliers": s.outliers,
+                "mean": [round(float(v), 4) for v in s.stats.mean],
+                "std": [None if math.isnan(v) else round(float(v), 4) for v in std],
+                "kept": s.kept,
+                "reason": s.reason,
+                "duration_s": round(float(s.sequence.t_ns[-1]) / 1e9, 3),
+            }
+        )
+    return rows
+
+
+def export(lib: Library) -> dict[str, Any]:
+    """Return the library's public interchange form (schema in the README)."""
+    seqs = []
+    for s in lib.sequences:
+        q = s.sequence
+        k = q.keyframes
+        cov = s.stats.covariance
+        seqs.append(
+            {
+                "id": s.sequence_id,
+                "batch": s.batch,
+                "kept": s.kept,
+                "reason": s.reason,
+                "n": s.stats.n,
+                "mean": s.stats.mean.tolist(),
+                "covariance": None if s.stats.n < 2 else cov.tolist(),
+                "m2": s.stats.m2.tolist(),
+                "keyframes": {
+                    "index": k.tolist(),
+                    "t_rel_s": (q.t_ns[k] / 1e9).tolist(),
+                    "object_in_start": q.object_in_start[k].tolist(),
+                    "robot_in_object": q.robot_in_object[k].tolist(),
+                },
+                "commands": {
+                    "rate_hz": round(1e9 / float(np.median(np.diff(q.t_ns)))) if len(q) > 1 else 30,
+                    "t_rel_s": (q.t_ns / 1e9).tolist(),
+                    "values": q.command.tolist(),
+                },
+                "source": {
+                    "log": s.source_log,
+                    "configuration": s.source_configuration,
+                    "trial": s.source_trial,
+                },
+                "trials": [
+                    {
+                        "log": t.log,
+                        "trial": t.log_trial,
+                        "final": list(t.final),
+                        "used": t.used,
+                        "reason": t.reason,
+                    }
+                    for t in s.trials
+                ],
+            }
+        )
+    return {
+        "export_format_version": EXPORT_FORMAT_VERSION,
+        "library_format_version": FORMAT_VERSION,
+        "pushlog_version": lib.pushlog_version,
+        "object": {"name": lib.object_name, "footprint": lib.object_footprint.tolist()},
+        "robot": {"footprint": lib.robot_footprint.tolist()},
+        "keyframe_every": lib.keyframe_every,
+        "batch_size": lib.batch_size,
+        "params": lib.params,
+        "sequences": seqs,
+    }
+
+
+def _ellipse(mean: np.ndarray, cov: np.ndarray, k: float = 3.0, n: int = 64) -> np.ndarray:
+    vals, vecs = np.linalg.eigh(cov[:2, :2])
+    vals = np.maximum(vals, 0.0)
+    t = np.linspace(0, 2 * np.pi, n)
+    circle = np.stack([np.cos(t), np.sin(t)])
+    pts: np.ndarray = (vecs @ (np.sqrt(vals)[:, None] * k * circle)).T + mean[:2]
+    return pts
+
+
+def plot(lib: Library, out: Path, *, show_dropped: bool = True) -> None:
+    """Draw robot start poses, object trajectories, mean final poses with 3σ ellipses, ids."""
+    import matplotlib as mpl  # noqa: PLC0415 - plotting is optional at import time
+
+    mpl.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    fig, ax = plt.subplots(figsize=(9, 9), dpi=110)
+    fp = np.vstack([lib.object_footprint, lib.object_footprint[:1]])
+    ax.fill(fp[:, 0], fp[:, 1], color="#d62728", alpha=0.35, label=f"{lib.object_name} at S")
+    for s in lib.sequences:
+        if not s.kept and not show_dropped:
+            continue
+        q = s.sequence
+        alpha, ls = (1.0, "-") if s.kept else (0.35, "--")
+        # ℘O₁ is the identity, so the robot's start pose in S is ℘R₁
+        robot0 = se2.compose(q.object_in_start[0], q.robot_in_object[0])
+        ax.add_patch(mpl.patches.Circle((robot0[0], robot0[1]), 0.05, color="#1f77b4", alpha=alpha))
+        ax.arrow(
+            robot0[0],
+            robot0[1],
+            0.12 * math.cos(robot0[2]),
+            0.12 * math.sin(robot0[2]),
+            width=0.008,
+            color="#1f77b4",
+            alpha=alpha,
+        )
+        ax.text(
+            robot0[0] - 0.07,
+            robot0[1] - 0.07,
+            str(s.sequence_id),
+            color="#1f77b4",
+            fontsize=8,
+            ha="center",
+            va="center",
+        )
+        k = q.keyframes
+        robot_path = se2.compose(q.object_in_start[k], q.robot_in_object[k])
+        ax.plot(robot_path[:, 0], robot_path[:, 1], color="#1f77b4", lw=0.6, alpha=alpha, ls=ls)
+        ax.plot(
+            q.object_in_start[k, 0],
+            q.object_in_start[k, 1],
+            color="#2ca02c",
+            lw=1.0,
+            alpha=alpha,
+            ls=ls,
+        )
+        mean = s.stats.mean
+        ax.add_patch(
+            mpl.patches.Rectangle(
+                (mean[0] - 0.04, mean[1] - 0.04), 0.08, 0.08, color="#2ca02c", alpha=alpha
+            )
+        )
+        ax.arrow(
+            mean[0],
+            mean[1],
+            0.12 * math.cos(mean[2]),
+            0.12 * math.sin(mean[2]),
+            width=0.008,
+            color="#bcbd22",
+            alpha=alpha,
+        )
+        if s.stats.n >= 2:
+            e = _ellipse(mean, s.stats.covariance)
+            ax.plot(e[:, 0], e[:, 1], color="#d62728", lw=1.0, alpha=alpha, ls=ls)
+        ax.text(
+            mean[0], mean[1] + 0.08, str(s.sequence_id), color="#2ca02c", fontsize=8, ha="center"
+        )
+    ax.set_aspect("equal")
+    ax.grid(True, lw=0.3)
+    ax.set_xlabel("x in S (m)")
+    ax.set_ylabel("y in S (m)")
+    kept = len(lib.kept)
+    ax.set_title(
+        f"{lib.object_name}: {len(lib.sequences)} sequences, {kept} reliable (solid), "
+        f"{len(lib.sequences) - kept} dropped (faded)\nblue: robot start pose ℘R₁ and path; "
+        "green: object path ℘O and mean final pose; red: 3σ ellipse",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.tmp{out.suffix}")
+    fig.savefig(tmp)
+    plt.close(fig)
+    tmp.replace(out)

@@ -1,0 +1,285 @@
+"""The library on disk: a directory with ``manifest.json`` and Parquet tables.
+
+Layout (format version 1)::
+
+    LIB/manifest.json       format_version, kind, pushlog_version, object name, object and
+                            robot footprints, keyframe step, batch size, parameters
+                            (thresholds …), sources (trials datasets, their logs and sha256)
+    LIB/sequences.parquet   one row per sequence: id, batch, kept, reason, n, mean, m2 (3×3),
+                            std, source log / configuration / trial, frames, duration
+    LIB/frames.parquet      every frame of every sequence: id, frame, keyframe flag, t_rel_ns,
+                            ℘O (object_in_start_*), ℘R (robot_in_object_*), command (cmd_*)
+    LIB/trials.parquet      every trial's final pose, used or excluded (outlier) and why
+
+Writes build a temporary directory and rename it into place; an existing library is only
+replaced with ``overwrite``. Loading checks the format version and every table.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from pushlog.errors import PushlogError
+from pushlog.io.atomic import atomic_path
+from pushlog.library.model import Library, LibrarySequence, TrialOutcome
+from pushlog.types import OutcomeStats, Sequence
+
+FORMAT_VERSION: Final = 1
+KIND: Final = "pushlog library"
+MANIFEST: Final = "manifest.json"
+SEQUENCES: Final = "sequences.parquet"
+FRAMES: Final = "frames.parquet"
+TRIALS: Final = "trials.parquet"
+_M2 = [f"m2_{a}{b}" for a in "xyt" for b in "xyt"]
+
+
+class LibraryError(PushlogError):
+    """A library is missing, damaged, of a newer format, or empty."""
+
+
+def _sequences_table(lib: Library) -> pa.Table:
+    rows = []
+    for s in lib.sequences:
+        st = s.stats
+        std = st.std if st.n >= 2 else np.full(3, np.nan)
+        row: dict[str, Any] = {
+            "sequence_id": s.sequence_id,
+            "batch": s.batch,
+            "kept": s.kept,
+            "reason": s.reason,
+            "n": st.n,
+            "mean_x": float(st.mean[0]),
+            "mean_y": float(st.mean[1]),
+            "mean_theta": float(st.mean[2]),
+            "std_x": float(std[0]),
+            "std_y": float(std[1]),
+            "std_theta": float(std[2]),
+            "source_log": s.source_log,
+            "source_configuration": s.source_configuration,
+            "source_trial": s.source_trial,
+            "frames": len(s.sequence),
+            "duration_s": float(s.sequence.t_ns[-1] / 1e9),
+            "outliers": s.outliers,
+        }
+        row.update({k: float(v) for k, v in zip(_M2, st.m2.reshape(9), strict=True)})
+        rows.append(row)
+    return pa.Table.from_pylist(rows)
+
+
+def _frames_table(lib: Library) -> pa.Table:
+    parts: dict[str, list[np.ndarray]] = {}
+
+    def add(name: str, values: np.ndarray) -> None:
+        parts.setdefault(name, []).append(values)
+
+    for s in lib.sequences:
+        q = s.sequence
+        n = len(q)
+        key = np.zeros(n, dtype=bool)
+        key[q.keyframes] = True
+        add("sequence_id", np.full(n, s.sequence_id, dtype=np.int32))
+        add("frame", np.arange(n, dtype=np.int32))
+        add("keyframe", key)
+        add("t_rel_ns", q.t_ns.astype(np.int64))
+        for prefix, arr in (
+            ("object_in_start", q.object_in_start),
+            ("robot_in_object", q.robot_in_object),
+        ):
+            for j, axis in enumerate(("x", "y", "theta")):
+                add(f"{prefix}_{axis}", arr[:, j])
+        for j, axis in enumerate(("vx", "vy", "omega")):
+            add(f"cmd_{axis}", q.command[:, j])
+    return pa.table({k: pa.array(np.concatenate(v)) for k, v in parts.items()})
+
+
+def _trials_table(lib: Library) -> pa.Table:
+    rows = [
+        {
+            "sequence_id": s.sequence_id,
+            "log": t.log,
+            "log_trial": t.log_trial,
+            "final_x": t.final[0],
+            "final_y": t.final[1],
+            "final_theta": t.final[2],
+            "used": t.used,
+            "reason": t.reason,
+        }
+        for s in lib.sequences
+        for t in s.trials
+    ]
+    schema = pa.schema(  # type: ignore[arg-type]  # stubs type a mixed Field list as object
+        [
+            pa.field("sequence_id", pa.int64()),
+            pa.field("log", pa.string()),
+            pa.field("log_trial", pa.int64()),
+            pa.field("final_x", pa.float64()),
+            pa.field("final_y", pa.float64()),
+            pa.field("final_theta", pa.float64()),
+            pa.field("used", pa.bool_()),
+            pa.field("reason", pa.string()),
+        ]
+    )
+    return pa.Table.from_pylist(rows, schema=schema)
+
+
+def manifest(lib: Library) -> dict[str, Any]:
+    """Return the manifest of a library."""
+    return {
+        "format_version": FORMAT_VERSION,
+        "kind": KIND,
+        "pushlog_version": lib.pushlog_version,
+        "object": {"name": lib.object_name, "footprint": lib.object_footprint.tolist()},
+        "robot": {"footprint": lib.robot_footprint.tolist()},
+        "keyframe_every": lib.keyframe_every,
+        "batch_size": lib.batch_size,
+        "params": lib.params,
+        "sources": list(lib.sources),
+        "counts": {"sequences": len(lib.sequences), "kept": len(lib.kept)},
+    }
+
+
+def save_library(lib: Library, out: Path, *, overwrite: bool = False) -> None:
+    """Write a library directory atomically."""
+    if not lib.sequences:
+        raise LibraryError(f"{out}: refusing to write an empty library; ingest some trials first")
+    with atomic_path(out, overwrite=overwrite) as tmp:
+        tmp.mkdir()
+        pq.write_table(_sequences_table(lib), tmp / SEQUENCES, compression="zstd")
+        pq.write_table(_frames_table(lib), tmp / FRAMES, compression="zstd")
+        pq.write_table(_trials_table(lib), tmp / TRIALS, compression="zstd")
+        (tmp / MANIFEST).write_text(json.dumps(manifest(lib), indent=2, sort_keys=True) + "\n")
+
+
+def load_library(path: Path) -> Library:
+    """Read a library written by :func:`save_library`.
+
+    Raises:
+        LibraryError: if it is missing, damaged, or of a newer format version.
+    """
+    fix = f"rebuild it with `pushlog build-library TRIALS --out {path} --force`"
+    try:
+        doc = json.loads((path / MANIFEST).read_text())
+    except FileNotFoundError as err:
+        raise LibraryError(
+            f"{path}: not a library (no {MANIFEST}); "
+            "pass a directory made by `pushlog build-library`"
+        ) from err
+    except (OSError, ValueError) as err:
+        raise LibraryError(f"{path}: damaged {MANIFEST} ({err}); {fix}") from err
+    if not isinstance(doc, dict) or doc.get("kind") != KIND:
+        raise LibraryError(
+            f"{path}: {MANIFEST} is not a library's; "
+            "pass a directory made by `pushlog build-library`"
+        )
+    version = doc.get("format_version")
+    if not isinstance(version, int) or version > FORMAT_VERSION:
+        raise LibraryError(
+            f"{path}: library format version {version!r} is newer than this pushlog reads "
+            f"({FORMAT_VERSION}); upgrade pushlog"
+        )
+    try:
+        seqs = pq.read_table(path / SEQUENCES).to_pylist()
+        frames = pq.read_table(path / FRAMES).to_pydict()
+        trials = pq.read_table(path / TRIALS).to_pylist()
+        footprint = np.asarray(doc["object"]["footprint"], dtype=np.float64)
+        robot = np.asarray(doc["robot"]["footprint"], dtype=np.float64)
+        name, every, batch = (
+            str(doc["object"]["name"]),
+            int(doc["keyframe_every"]),
+            int(doc["batch_size"]),
+        )
+    except (OSError, pa.ArrowException, KeyError, TypeError, ValueError) as err:
+        raise LibraryError(f"{path}: damaged library ({type(err).__name__}: {err}); {fix}") from err
+    sid = np.asarray(frames["sequence_id"], dtype=np.int64)
+    by_seq_trials: dict[int, list[TrialOutcome]] = {}
+    for t in trials:
+        by_seq_trials.setdefault(int(t["sequence_id"]), []).append(
+            TrialOutcome(
+                t["log"],
+                int(t["log_trial"]),
+                (t["final_x"], t["final_y"], t["final_theta"]),
+                bool(t["used"]),
+                t["reason"],
+            )
+        )
+    out = []
+    try:
+        for r in seqs:
+            k = int(r["sequence_id"])
+            sel = np.flatnonzero(sid == k)
+            if sel.size != r["frames"]:
+                raise LibraryError(
+                    f"{path}: sequence {k} has {sel.size} frames, {SEQUENCES} says "
+                    f"{r['frames']}; {fix}"
+                )
+
+            def col(name: str, sel: np.ndarray = sel) -> np.ndarray:
+                out: np.ndarray = np.asarray(frames[name])[sel]
+                return out
+
+            def pose(prefix: str) -> np.ndarray:
+                return np.column_stack(
+                    [col(f"{prefix}_x"), col(f"{prefix}_y"), col(f"{prefix}_theta")]
+                )
+
+            seq = Sequence(
+                sequence_id=k,
+                t_ns=col("t_rel_ns").astype(np.int64),
+                robot_in_object=pose("robot_in_object"),
+                object_in_start=pose("object_in_start"),
+                command=np.column_stack([col("cmd_vx"), col("cmd_vy"), col("cmd_omega")]),
+                keyframes=np.flatnonzero(col("keyframe")),
+            )
+            stats = OutcomeStats(
+                int(r["n"]),
+                np.array([r["mean_x"], r["mean_y"], r["mean_theta"]]),
+                np.array([r[m] for m in _M2]).reshape(3, 3),
+            )
+            out.append(
+                LibrarySequence(
+                    seq,
+                    stats,
+                    bool(r["kept"]),
+                    str(r["reason"]),
+                    int(r["batch"]),
+                    str(r["source_log"]),
+                    int(r["source_configuration"]),
+                    int(r["source_trial"]),
+                    tuple(by_seq_trials.get(k, [])),
+                )
+            )
+    except (KeyError, TypeError, ValueError, PushlogError) as err:
+        if isinstance(err, LibraryError):
+            raise
+        raise LibraryError(f"{path}: damaged library ({type(err).__name__}: {err}); {fix}") from err
+    return Library(
+        name,
+        footprint,
+        robot,
+        every,
+        batch,
+        tuple(out),
+        doc.get("params") or {},
+        tuple(doc.get("sources") or ()),
+        str(doc.get("pushlog_version")),
+    )
+
+
+def require_kept(lib: Library, path: Path) -> None:
+    """Fail with a clear message if the library has no reliable sequence.
+
+    Raises:
+        LibraryError: if no sequence passed the reliability filter.
+    """
+    if not lib.kept:
+        raise LibraryError(
+            f"{path}: the library has {len(lib.sequences)} sequences and none passed the "
+            "reliability filter; record more trials per configuration or relax "
+            "--max-std-xy/--max-std-theta"
+        )

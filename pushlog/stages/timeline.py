@@ -1,0 +1,85 @@
+"""Resample extracted poses and commands onto a common time grid (30 Hz by default)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from pushlog.errors import DataError
+from pushlog.geometry import se2
+from pushlog.io.extract import ExtractedLog
+from pushlog.types import IntArray, PoseTrack
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+@dataclass(frozen=True, slots=True)
+class ResampleParams:
+    """Grid rate, the longest pose gap interpolated over, and the command timeout.
+
+    A grid stamp whose bracketing pose samples lie more than ``max_gap_s`` apart is marked
+    invalid (a pose gap). Commands are held (zero-order) until the next one, and fall to zero
+    ``command_timeout_s`` after the last one, as a base controller's cmd_vel watchdog does.
+    """
+
+    rate_hz: float = 30.0
+    max_gap_s: float = 0.25
+    command_timeout_s: float = 0.5
+
+
+@dataclass(frozen=True, slots=True)
+class Timeline:
+    """Robot pose, object pose and command on one grid; ``valid`` is false in pose gaps."""
+
+    t_ns: IntArray
+    robot: FloatArray
+    obj: FloatArray
+    command: FloatArray
+    valid: BoolArray
+
+    def __len__(self) -> int:
+        """Return the number of grid stamps."""
+        return int(self.t_ns.size)
+
+    @property
+    def dt(self) -> float:
+        """Return the grid step in seconds."""
+        return float((self.t_ns[1] - self.t_ns[0]) / 1e9) if self.t_ns.size > 1 else 0.0
+
+
+def _gap_mask(grid: IntArray, track: PoseTrack, max_gap_ns: float) -> BoolArray:
+    hi = np.clip(np.searchsorted(track.t_ns, grid, side="left"), 0, len(track) - 1)
+    lo = np.clip(hi - 1, 0, len(track) - 1)
+    exact = track.t_ns[hi] == grid
+    span = track.t_ns[hi] - track.t_ns[lo]
+    ok: BoolArray = exact | (span <= max_gap_ns)
+    return ok
+
+
+def resample(ex: ExtractedLog, params: ResampleParams) -> Timeline:
+    """Put robot pose, object pose and command of a log on a grid at ``params.rate_hz``.
+
+    Raises:
+        DataError: if robot and object poses do not overlap in time.
+    """
+    start = max(int(ex.robot.t_ns[0]), int(ex.object.t_ns[0]))
+    end = min(int(ex.robot.t_ns[-1]), int(ex.object.t_ns[-1]))
+    if end <= start:
+        raise DataError(f"{ex.path}: robot and object poses do not overlap in time")
+    step = 1e9 / params.rate_hz
+    n = int(np.floor((end - start) / step)) + 1
+    grid = start + np.round(np.arange(n) * step).astype(np.int64)
+    robot = se2.interpolate_in_time(grid, ex.robot.t_ns, ex.robot.poses)
+    obj = se2.interpolate_in_time(grid, ex.object.t_ns, ex.object.poses)
+    gap = params.max_gap_s * 1e9
+    valid = _gap_mask(grid, ex.robot, gap) & _gap_mask(grid, ex.object, gap)
+    ct, cv = ex.command.t_ns, ex.command.commands
+    idx = np.searchsorted(ct, grid, side="right") - 1
+    command = np.zeros((n, 3))
+    has = idx >= 0
+    fresh = has & ((grid - ct[np.clip(idx, 0, None)]) <= params.command_timeout_s * 1e9)
+    command[fresh] = cv[idx[fresh]]
+    return Timeline(grid, robot, obj, command, valid)

@@ -1,0 +1,92 @@
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from pushlog.geometry.se2 import wrap
+from pushlog.stages.stats import (
+    EMPTY,
+    OutlierParams,
+    ReliabilityParams,
+    mad_outliers,
+    mahalanobis2,
+    merge,
+    reliability,
+    welford,
+)
+from pushlog.types import OutcomeStats
+
+finite = st.floats(-5, 5, allow_nan=False)
+samples = st.integers(2, 30).flatmap(lambda n: arrays(np.float64, (n, 3), elements=finite))
+
+
+def small_headings(x: np.ndarray) -> np.ndarray:
+    y = x.copy()
+    y[:, 2] = y[:, 2] * 0.3  # within ±1.5 rad of 0: no wrap ambiguity
+    return y
+
+
+@given(samples)
+def test_welford_equals_numpy(x: np.ndarray) -> None:
+    x = small_headings(x)
+    s = welford(x)
+    assert s.n == len(x)
+    assert np.allclose(s.mean, x.mean(axis=0), atol=1e-9)
+    assert np.allclose(s.covariance, np.cov(x.T, ddof=1), atol=1e-9)
+
+
+@settings(max_examples=60)
+@given(samples, st.integers(1, 29))
+def test_split_and_merge_equals_whole(x: np.ndarray, cut: int) -> None:
+    x = small_headings(x)
+    cut = min(cut, len(x) - 1)
+    m = merge(welford(x[:cut]), welford(x[cut:]))
+    whole = welford(x)
+    assert m.n == whole.n
+    assert np.allclose(m.mean, whole.mean, atol=1e-9)
+    assert np.allclose(m.m2, whole.m2, atol=1e-8)
+    assert merge(EMPTY, whole) is whole and merge(whole, EMPTY) is whole
+
+
+@given(st.lists(st.floats(-0.3, 0.3), min_size=2, max_size=20), st.floats(-math.pi, math.pi))
+def test_angles_near_pi_are_safe(offsets: list[float], centre: float) -> None:
+    th = wrap(np.pi + np.array(offsets) + centre * 0)  # headings straddling ±π
+    x = np.column_stack([np.zeros_like(th), np.zeros_like(th), th])
+    s = welford(x)
+    unwrapped = np.pi + np.array(offsets)
+    assert abs(float(wrap(s.mean[2] - unwrapped.mean()))) < 1e-9
+    assert np.isclose(s.covariance[2, 2], np.var(unwrapped, ddof=1), atol=1e-9)
+
+
+def test_reliability_thresholds() -> None:
+    p = ReliabilityParams()
+
+    def stats_with_std(sx: float, st_: float) -> OutcomeStats:
+        return OutcomeStats(5, np.zeros(3), np.diag([sx**2, 0.0, st_**2]) * 4)
+
+    assert reliability(stats_with_std(0.19, 0.3), p)[0]
+    kept, why = reliability(stats_with_std(0.21, 0.1), p)
+    assert not kept and "position std 0.210 m > 0.200 m" in why
+    kept, why = reliability(stats_with_std(0.05, math.pi / 9 + 0.01), p)
+    assert not kept and "heading std" in why
+    kept, why = reliability(welford(np.zeros((1, 3))), p)
+    assert not kept and "only 1 trial" in why
+
+
+def test_mad_flags_a_botched_trial(rng: np.random.Generator) -> None:
+    x = np.column_stack(
+        [rng.normal(1.0, 0.03, 8), rng.normal(0.0, 0.03, 8), rng.normal(0.5, 0.03, 8)]
+    )
+    x[5] = [1.6, 0.0, 0.5]  # the object hit something
+    out = mad_outliers(x, OutlierParams())
+    assert out.tolist() == [k == 5 for k in range(8)]
+    assert not mad_outliers(x[:3], OutlierParams()).any()  # too few to judge
+
+
+def test_mahalanobis_against_stored(rng: np.random.Generator) -> None:
+    x = rng.normal(0, 0.05, size=(20, 3))
+    s = welford(x)
+    assert mahalanobis2(s, s.mean) < 1e-12
+    assert mahalanobis2(s, s.mean + np.array([0.5, 0, 0])) > OutlierParams().chi2_max
