@@ -115,24 +115,23 @@ def _trials_table(ds: TrialsDataset) -> pa.Table:
         }
         for d in ds.dropped
     )
-    schema = pa.schema(  # type: ignore[arg-type]  # stubs type a mixed Field list as object
-        [
-            pa.field("trial", pa.int32()),
-            pa.field("log", pa.string()),
-            pa.field("log_trial", pa.int32()),
-            pa.field("configuration", pa.int32()),
-            pa.field("source_configuration", pa.int32()),
-            pa.field("grouping", pa.string()),
-            pa.field("status", pa.string()),
-            pa.field("reason", pa.string()),
-            pa.field("start_ns", pa.int64()),
-            pa.field("end_ns", pa.int64()),
-            pa.field("frames", pa.int32()),
-            pa.field("final_x", pa.float64()),
-            pa.field("final_y", pa.float64()),
-            pa.field("final_theta", pa.float64()),
-        ]
-    )
+    fields: list[Any] = [
+        pa.field("trial", pa.int32()),
+        pa.field("log", pa.string()),
+        pa.field("log_trial", pa.int32()),
+        pa.field("configuration", pa.int32()),
+        pa.field("source_configuration", pa.int32()),
+        pa.field("grouping", pa.string()),
+        pa.field("status", pa.string()),
+        pa.field("reason", pa.string()),
+        pa.field("start_ns", pa.int64()),
+        pa.field("end_ns", pa.int64()),
+        pa.field("frames", pa.int32()),
+        pa.field("final_x", pa.float64()),
+        pa.field("final_y", pa.float64()),
+        pa.field("final_theta", pa.float64()),
+    ]
+    schema = pa.schema(fields)
     return pa.Table.from_pylist(rows, schema=schema)
 
 

@@ -113,18 +113,17 @@ def _trials_table(lib: Library) -> pa.Table:
         for s in lib.sequences
         for t in s.trials
     ]
-    schema = pa.schema(  # type: ignore[arg-type]  # stubs type a mixed Field list as object
-        [
-            pa.field("sequence_id", pa.int64()),
-            pa.field("log", pa.string()),
-            pa.field("log_trial", pa.int64()),
-            pa.field("final_x", pa.float64()),
-            pa.field("final_y", pa.float64()),
-            pa.field("final_theta", pa.float64()),
-            pa.field("used", pa.bool_()),
-            pa.field("reason", pa.string()),
-        ]
-    )
+    fields: list[Any] = [
+        pa.field("sequence_id", pa.int64()),
+        pa.field("log", pa.string()),
+        pa.field("log_trial", pa.int64()),
+        pa.field("final_x", pa.float64()),
+        pa.field("final_y", pa.float64()),
+        pa.field("final_theta", pa.float64()),
+        pa.field("used", pa.bool_()),
+        pa.field("reason", pa.string()),
+    ]
+    schema = pa.schema(fields)
     return pa.Table.from_pylist(rows, schema=schema)
 
 
