@@ -44,6 +44,7 @@ class SyntheticPush:
     duration_s: float = 1.5
     turn_rate: float = 0.0  # object yaw rate while pushed (an off-centre push turns it)
     deceleration: float = 0.6  # m/s² while coasting
+    stop_before_push: bool = True  # False: drive straight into contact at the push speed
 
 
 @dataclass
@@ -55,6 +56,9 @@ class SyntheticTrack:
     obj: list[npt.NDArray[np.float64]] = field(default_factory=list)
     command: list[tuple[float, float, float]] = field(default_factory=list)
     events: list[TrialEvent] = field(default_factory=list)
+    contact_index: list[int] = field(default_factory=list)  # first frame in contact, per push
+    push_index: list[int] = field(default_factory=list)  # first frame of the push command
+    rest_index: list[int] = field(default_factory=list)  # first frame at rest, per push
 
 
 def _contact_x(p: SyntheticPush) -> float:
@@ -92,19 +96,27 @@ def simulate(
         )
         for _ in range(10):
             emit(robot, (0.0, 0.0, 0.0))
-        # approach at 0.3 m/s until contact, then stop for 0.5 s
+        # approach at 0.3 m/s until contact, then stop for 0.5 s (or drive straight in)
+        approach = 0.3 if p.stop_before_push else p.speed
         rel = se2.relative(obj, robot)
+        if not p.stop_before_push:
+            track.events.append(
+                TrialEvent(t, EventKind.PUSH_START, object_name, p.configuration, trial)
+            )
         while rel[0] < _contact_x(p) - 1e-9:
-            step = min(0.3 * dt, _contact_x(p) - rel[0])
+            step = min(approach * dt, _contact_x(p) - rel[0])
             robot = se2.compose(robot, np.array([step, 0.0, 0.0]))
-            emit(robot, (0.3, 0.0, 0.0))
+            emit(robot, (approach, 0.0, 0.0))
             rel = se2.relative(obj, robot)
-        for _ in range(15):
+        track.contact_index.append(len(track.t_ns))
+        for _ in range(15 if p.stop_before_push else 0):
             emit(robot, (0.0, 0.0, 0.0))
         # push: robot and object move together
-        track.events.append(
-            TrialEvent(t, EventKind.PUSH_START, object_name, p.configuration, trial)
-        )
+        if p.stop_before_push:
+            track.events.append(
+                TrialEvent(t, EventKind.PUSH_START, object_name, p.configuration, trial)
+            )
+        track.push_index.append(len(track.t_ns))
         grip = se2.relative(robot, obj)
         for _ in range(round(p.duration_s * RATE_HZ)):
             robot = se2.compose(robot, np.array([p.speed * dt, 0.0, p.turn_rate * dt]))
@@ -118,6 +130,7 @@ def simulate(
             v = max(0.0, v - p.deceleration * dt)
             obj = obj + np.array([heading[0] * v * dt, heading[1] * v * dt, 0.0])
             emit(robot, (0.0, 0.0, 0.0))
+        track.rest_index.append(len(track.t_ns))
         for _ in range(20):
             emit(robot, (0.0, 0.0, 0.0))
         track.events.append(TrialEvent(t, EventKind.AT_REST, object_name, p.configuration, trial))

@@ -1,0 +1,193 @@
+"""Building, updating, storing and inspecting libraries; on scripted and recorded logs."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from pushlog.cli import cli
+from pushlog.ingest import IngestParams, TrialsDataset, ingest
+from pushlog.io.topicmap import TopicMap
+from pushlog.io.writer import LogFormat
+from pushlog.library.build import BuildParams, build_library, keyframe_indices, update_library
+from pushlog.library.store import LibraryError, load_library, require_kept, save_library
+from pushlog.samples import default_pushes, write_session
+from pushlog.stages.segment import SegmentParams, segment_data, segment_events
+from pushlog.stages.timeline import ResampleParams, resample
+from tests.conftest import SAMPLES
+
+
+def test_keyframes_every_k_and_last() -> None:
+    assert keyframe_indices(25, 10).tolist() == [0, 10, 20, 24]
+    assert keyframe_indices(21, 10).tolist() == [0, 10, 20]
+    assert keyframe_indices(1, 10).tolist() == [0]
+
+
+def _repeated(tmp_path: Path, copies: int = 4) -> TrialsDataset:
+    pushes = []
+    for k in range(copies):
+        for p in default_pushes():
+            # the same configurations with a little spread in speed: a spread of outcomes
+            pushes.append(
+                dataclasses.replace(
+                    p, configuration=-1, deceleration=p.deceleration * (1 + 0.02 * k)
+                )
+            )
+    path = tmp_path / "rep.bag"
+    write_session(path, pushes=pushes, events=False)
+    return ingest([path], TopicMap(), IngestParams())
+
+
+def test_build_statistics_and_store_round_trip(tmp_path: Path) -> None:
+    ds = _repeated(tmp_path)
+    assert ds.configurations == [0, 1, 2] * 4
+    lib = build_library(ds, BuildParams())
+    assert [s.stats.n for s in lib.sequences] == [4, 4, 4]
+    finals = np.array(
+        [t.final for t, c in zip(ds.trials, ds.configurations, strict=True) if c == 1]
+    )
+    assert np.allclose(lib.sequences[1].stats.mean, finals.mean(axis=0))
+    assert np.allclose(lib.sequences[1].stats.covariance, np.cov(finals.T))
+    assert all(s.kept for s in lib.sequences)
+    assert lib.sequences[0].sequence.keyframes[-1] == len(lib.sequences[0].sequence) - 1
+    save_library(lib, tmp_path / "lib")
+    back = load_library(tmp_path / "lib")
+    for a, b in zip(lib.sequences, back.sequences, strict=True):
+        assert np.array_equal(a.stats.m2, b.stats.m2) and np.array_equal(a.stats.mean, b.stats.mean)
+        assert np.array_equal(a.sequence.command, b.sequence.command)
+        assert np.array_equal(a.sequence.keyframes, b.sequence.keyframes)
+        assert a.kept == b.kept and a.batch == b.batch
+    assert np.array_equal(back.object_footprint, lib.object_footprint)
+
+
+def test_update_equals_building_from_everything(tmp_path: Path) -> None:
+    ds = _repeated(tmp_path, copies=6)
+    first = dataclasses.replace(ds, trials=ds.trials[:9], configurations=ds.configurations[:9])
+    rest = dataclasses.replace(
+        ds, trials=ds.trials[9:], configurations=[c - 0 for c in ds.configurations[9:]]
+    )
+    whole = build_library(ds, BuildParams())
+    merged = update_library(build_library(first, BuildParams()), rest, BuildParams())
+    assert len(merged.sequences) == 3
+    for a, b in zip(whole.sequences, merged.sequences, strict=True):
+        assert a.stats.n == b.stats.n == 6
+        assert np.allclose(a.stats.mean, b.stats.mean) and np.allclose(a.stats.m2, b.stats.m2)
+
+
+def test_outlier_trial_is_excluded_and_counted(tmp_path: Path) -> None:
+    ds = _repeated(tmp_path, copies=6)
+    bad = ds.trials[4]  # configuration 1, second trial: the object "hit something"
+    moved = bad.object_in_start.copy()
+    moved[-1, 0] += 0.8
+    ds.trials[4] = dataclasses.replace(bad, object_in_start=moved)
+    lib = build_library(ds, BuildParams())
+    seq = lib.sequences[1]
+    assert seq.stats.n == 5 and seq.outliers == 1
+    assert [t.used for t in seq.trials] == [True, False, True, True, True, True]
+    assert "outlier" in seq.trials[1].reason
+
+
+def test_reliability_filter_and_min_trials() -> None:
+    ds = ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams())
+    lib = build_library(ds, BuildParams())
+    assert [s.kept for s in lib.sequences] == [False] * 3
+    assert "only 1 trial" in lib.sequences[0].reason
+    with pytest.raises(LibraryError, match="none passed the reliability filter"):
+        require_kept(lib, Path("libs/x"))
+
+
+def test_damaged_and_newer_libraries(tmp_path: Path) -> None:
+    lib = build_library(_repeated(tmp_path, 2), BuildParams())
+    out = tmp_path / "lib"
+    save_library(lib, out)
+    with pytest.raises(Exception, match="--force"):
+        save_library(lib, out)
+    manifest = (out / "manifest.json").read_text()
+    (out / "manifest.json").write_text(
+        manifest.replace('"format_version": 1', '"format_version": 7')
+    )
+    with pytest.raises(LibraryError, match="format version 7 is newer"):
+        load_library(out)
+    (out / "manifest.json").write_text("{not json")
+    with pytest.raises(LibraryError, match="damaged manifest.json"):
+        load_library(out)
+    (out / "manifest.json").write_text(manifest)
+    (out / "frames.parquet").unlink()
+    with pytest.raises(LibraryError, match="damaged library"):
+        load_library(out)
+    with pytest.raises(LibraryError, match="not a library"):
+        load_library(tmp_path)
+
+
+def test_cli_ingest_build_show_export_plot(tmp_path: Path) -> None:
+    log = tmp_path / "rep.mcap"
+    pushes = [
+        dataclasses.replace(p, deceleration=p.deceleration * (1 + 0.03 * k))
+        for k in range(3)
+        for p in default_pushes()
+    ]
+    write_session(log, pushes=pushes)
+    runner = CliRunner()
+    trials, lib = tmp_path / "trials", tmp_path / "lib"
+    r = runner.invoke(
+        cli,
+        ["ingest", str(log), "--pipeline", "pipelines/sim.yaml", "--out", str(trials), "--json"],
+    )
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.output[r.output.index("{") :])["kept"] == 9
+    r = runner.invoke(cli, ["build-library", str(trials), "--out", str(lib)])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(cli, ["library", "show", str(lib), "--json"])
+    rows = json.loads(r.output)
+    assert [x["trials"] for x in rows] == [3, 3, 3] and all(x["kept"] for x in rows)
+    r = runner.invoke(cli, ["library", "export", str(lib), "--json"])
+    doc = json.loads(r.output)
+    s0 = doc["sequences"][0]
+    assert len(s0["keyframes"]["object_in_start"]) == len(s0["keyframes"]["index"])
+    assert len(s0["covariance"]) == 3 and s0["n"] == 3
+    assert doc["object"]["footprint"] and doc["robot"]["footprint"]
+    png = tmp_path / "fig.png"
+    r = runner.invoke(cli, ["library", "plot", str(lib), "--out", str(png)])
+    assert r.exit_code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    r = runner.invoke(cli, ["build-library", str(trials), "--out", str(lib)])
+    assert r.exit_code != 0  # refuses to overwrite
+    r = runner.invoke(cli, ["build-library", "--update", str(lib), str(trials)])
+    assert r.exit_code == 0, r.output
+    assert [s.stats.n for s in load_library(lib).sequences] == [6, 6, 6]
+
+
+@pytest.mark.sim
+def test_recorded_log_segments_and_groups_like_its_events(tmp_path: Path) -> None:
+    from pushlog.sim.recorder import RecordParams, record
+
+    log = tmp_path / "rec.mcap"
+    record(RecordParams(configs=3, trials=3, seed=5), log, LogFormat.MCAP)
+    from pushlog.io.extract import extract
+    from pushlog.io.reader import open_log
+
+    with open_log(log) as reader:
+        ex = extract(reader, TopicMap())
+    tl = resample(ex, ResampleParams())
+    by_events, dropped_e = segment_events(tl, ex.events, SegmentParams())
+    by_data, dropped_d = segment_data(tl, SegmentParams())
+    assert dropped_e == dropped_d == []
+    assert len(by_events) == len(by_data) == 9
+    for e, d in zip(by_events, by_data, strict=True):
+        assert (
+            abs(d.start - e.start) <= 2
+        )  # PUSH_START is stamped one tick before the first command
+        assert abs(d.end - e.end) <= 20  # AT_REST is stamped after the 0.5 s rest window
+    # grouping by clustering (events ignored) equals the configurations of the events
+    ds_events = ingest([log], TopicMap(), IngestParams())
+    ds_data = ingest([log], dataclasses.replace(TopicMap(), events=None), IngestParams())
+    assert ds_events.configurations == ds_data.configurations
+    lib = build_library(ds_events, BuildParams())
+    assert [s.stats.n for s in lib.sequences] == [3, 3, 3]
+    for s in lib.sequences:
+        assert s.stats.std[0] < 0.3 and s.stats.std[2] < math.radians(30)
