@@ -30,15 +30,12 @@ def test_keyframes_every_k_and_last() -> None:
 
 
 def _repeated(tmp_path: Path, copies: int = 4) -> TrialsDataset:
-    pushes = []
-    for k in range(copies):
-        for p in default_pushes():
-            # the same configurations with a little spread in speed: a spread of outcomes
-            pushes.append(
-                dataclasses.replace(
-                    p, configuration=-1, deceleration=p.deceleration * (1 + 0.02 * k)
-                )
-            )
+    # the same configurations with a little spread in speed: a spread of outcomes
+    pushes = [
+        dataclasses.replace(p, configuration=-1, deceleration=p.deceleration * (1 + 0.02 * k))
+        for k in range(copies)
+        for p in default_pushes()
+    ]
     path = tmp_path / "rep.bag"
     write_session(path, pushes=pushes, events=False)
     return ingest([path], TopicMap(), IngestParams())
@@ -69,9 +66,7 @@ def test_build_statistics_and_store_round_trip(tmp_path: Path) -> None:
 def test_update_equals_building_from_everything(tmp_path: Path) -> None:
     ds = _repeated(tmp_path, copies=6)
     first = dataclasses.replace(ds, trials=ds.trials[:9], configurations=ds.configurations[:9])
-    rest = dataclasses.replace(
-        ds, trials=ds.trials[9:], configurations=[c - 0 for c in ds.configurations[9:]]
-    )
+    rest = dataclasses.replace(ds, trials=ds.trials[9:], configurations=ds.configurations[9:])
     whole = build_library(ds, BuildParams())
     merged = update_library(build_library(first, BuildParams()), rest, BuildParams())
     assert len(merged.sequences) == 3
@@ -115,7 +110,7 @@ def test_damaged_and_newer_libraries(tmp_path: Path) -> None:
     with pytest.raises(LibraryError, match="format version 7 is newer"):
         load_library(out)
     (out / "manifest.json").write_text("{not json")
-    with pytest.raises(LibraryError, match="damaged manifest.json"):
+    with pytest.raises(LibraryError, match=r"damaged manifest\.json"):
         load_library(out)
     (out / "manifest.json").write_text(manifest)
     (out / "frames.parquet").unlink()
