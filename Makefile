@@ -1,5 +1,5 @@
 # pushlog: two commands for a fresh machine (Debian, Python 3.11):
-#   make demo   the main job (until the end-to-end demo exists: `pushlog info` on a sample log)
+#   make demo   the main job: the pipeline end to end, artifacts in ./pushlog-demo/
 #   make test   the whole test suite
 # Both create .venv and install everything they need on first use.
 
@@ -26,6 +26,7 @@ $(STAMP): pyproject.toml | system
 
 demo: $(STAMP)
 	$(BIN)/pushlog info datasets/samples/chair_pushes.mcap
+	$(BIN)/pushlog demo --out pushlog-demo --force
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
@@ -48,6 +49,7 @@ objects: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_io.py
 	$(BIN)/python benchmarks/bench_record.py
+	$(BIN)/python benchmarks/bench_library.py
 
 clean:
 	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache

@@ -613,6 +613,78 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
     click.echo(f"wrote {out}", err=True)
 
 
+@cli.command("demo")
+@click.option(
+    "--out",
+    type=click.Path(path_type=Path),
+    default=Path("pushlog-demo"),
+    show_default=True,
+    help="Directory for every artifact.",
+)
+@click.option("--trials", default=4, show_default=True, help="Trials per configuration.")
+@click.option("--quick", is_flag=True, help="A reduced run (3 configurations × 3 trials) for CI.")
+@click.option("--force", is_flag=True, help="Replace an existing --out directory.")
+def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
+    r"""Run the pipeline end to end: record → ingest → build-library → show → plot.
+
+    Every artifact goes under --out (default ./pushlog-demo/); an existing one is only
+    replaced with --force.
+
+    \b
+    Examples:
+      pushlog demo
+      pushlog demo --quick --out /tmp/demo --force
+    """
+    import shutil  # noqa: PLC0415
+
+    from pushlog.errors import OutputExistsError  # noqa: PLC0415
+
+    if out.exists():
+        if not force:
+            raise OutputExistsError(out)
+        click.echo(f"replacing {out}/ (--force)", err=True)
+        shutil.rmtree(out)
+    configs, n = (3, 3) if quick else (7, trials)
+    log, trials_dir, lib, fig = (
+        out / "chair.mcap",
+        out / "trials",
+        out / "libs" / "chair",
+        out / "library.png",
+    )
+    steps: list[list[str]] = [
+        [
+            "record",
+            "--object",
+            "chair",
+            "--configs",
+            str(configs),
+            "--trials",
+            str(n),
+            "--seed",
+            "0",
+            "--out",
+            str(log),
+        ],
+        ["ingest", str(log), "--pipeline", "pipelines/sim.yaml", "--out", str(trials_dir)],
+        ["build-library", str(trials_dir), "--out", str(lib)],
+        ["library", "show", str(lib)],
+        ["library", "plot", str(lib), "--out", str(fig)],
+    ]
+    if not Path("pipelines/sim.yaml").is_file():
+        steps[1] = ["ingest", str(log), "--out", str(trials_dir)]
+    for args in steps:
+        click.echo(f"\n$ pushlog {' '.join(args)}", err=True)
+        cli.main(args=args, prog_name="pushlog", standalone_mode=False)
+    click.echo(
+        "\nartifacts:\n"
+        f"  {log}  the trial log: open it in Foxglove (File → Open local file) and add a 3D panel\n"
+        f"  {trials_dir}/  the trials dataset (frames.parquet, trials.parquet, manifest.json)\n"
+        f"  {lib}/  the sequence library (pushlog library show / export --json)\n"
+        f"  {fig}  the library drawn like the paper's Fig. 2(b)",
+        err=True,
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     """Run the CLI; turn pushlog's errors into one line on stderr and exit code 2."""
     try:

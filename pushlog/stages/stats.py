@@ -77,16 +77,19 @@ class OutlierParams:
     """Robust outlier rejection of trials before they update a configuration's statistics.
 
     Within a batch of ≥ ``min_batch`` trials: robust z = |x − median| / (1.4826 · MAD) per
-    coordinate, with the scale floored at ``min_scale_xy`` / ``min_scale_theta`` (a spread
-    this small is not evidence of an outlier); a trial is out if any z > ``z_max``. Against
-    stored statistics with n ≥ ``min_n_mahalanobis``: Mahalanobis d² > ``chi2_max``
-    (χ²₃ at p = 0.001 by default).
+    coordinate, with the scale floored at ``min_scale_xy`` / ``min_scale_theta``; a trial is
+    out if any z > ``z_max``. The floors (5 cm, 5°) keep the MAD of a handful of trials,
+    which can be tiny by chance, from ejecting ordinary spread: with them a trial must lie
+    more than 17.5 cm or 17.5° from the median to be an outlier — a botched push (the robot
+    slipped, the object hit something), not the casters' usual scatter. Against stored
+    statistics with n ≥ ``min_n_mahalanobis``: Mahalanobis d² > ``chi2_max`` (χ²₃ at
+    p = 0.001 by default).
     """
 
     z_max: float = 3.5
-    min_batch: int = 4
-    min_scale_xy: float = 0.01
-    min_scale_theta: float = math.radians(1.0)
+    min_batch: int = 5
+    min_scale_xy: float = 0.05
+    min_scale_theta: float = math.radians(5.0)
     min_n_mahalanobis: int = 4
     chi2_max: float = 16.27
 
