@@ -105,3 +105,16 @@ def test_tf_parent_must_be_world_frame(tmp_path: Path, capsys: pytest.CaptureFix
     with pytest.raises(SystemExit):
         main(["info", "--pipeline", str(tm), str(SAMPLES / "chair_pushes.mcap")])
     assert "parent 'odom' is not the world frame 'map'" in capsys.readouterr().err
+
+
+@pytest.mark.sim
+def test_demo_quick_runs_end_to_end(tmp_path: Path) -> None:
+    out = tmp_path / "demo"
+    result = CliRunner().invoke(cli, ["demo", "--quick", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert (out / "chair.mcap").is_file()
+    assert (out / "trials" / "frames.parquet").is_file()
+    assert (out / "libs" / "chair" / "manifest.json").is_file()
+    assert (out / "library.png").read_bytes()[:4] == b"\x89PNG"
+    again = CliRunner().invoke(cli, ["demo", "--quick", "--out", str(out)])
+    assert again.exit_code != 0  # never overwrites silently
