@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import click
+import numpy as np
 from rich.console import Console
 from rich.progress import (
     BarColumn,
@@ -611,6 +612,150 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
 
     plot(load_library(lib), out, show_dropped=not kept_only)
     click.echo(f"wrote {out}", err=True)
+
+
+@cli.command("plan")
+@click.option(
+    "--library",
+    "library_path",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Sequence library directory.",
+)
+@click.option(
+    "--map",
+    "map_path",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Scene YAML or ROS map_server YAML.",
+)
+@click.option(
+    "--start",
+    nargs=3,
+    type=float,
+    required=True,
+    help="Object start pose X Y THETA (map, m and rad).",
+)
+@click.option("--goal", nargs=3, type=float, required=True, help="Object goal pose X Y THETA.")
+@click.option(
+    "--robot-start",
+    nargs=3,
+    type=float,
+    default=None,
+    help="Robot pose before the first push (default: at the first push's start).",
+)
+@click.option("--out", type=click.Path(path_type=Path), default=None, help="Plan MCAP to write.")
+@click.option("--seed", default=0, show_default=True, help="Seed of the planner.")
+@click.option(
+    "--time-limit",
+    type=float,
+    default=None,
+    help="Give up after this many seconds (status TIMEOUT).",
+)
+@click.option(
+    "--node-cap",
+    type=int,
+    default=33_750,
+    show_default=True,
+    help="Give up at this many nodes (status NO_PLAN).",
+)
+@click.option(
+    "--goal-bias",
+    type=float,
+    default=0.2,
+    show_default=True,
+    help="Probability of sampling the goal.",
+)
+@click.option(
+    "--delta", type=float, default=0.2, show_default=True, help="Goal position tolerance, m."
+)
+@click.option(
+    "--omega",
+    type=float,
+    default=math.pi / 9,
+    show_default=True,
+    help="Goal heading tolerance, rad.",
+)
+@click.option("--zeta", type=float, default=3.0, show_default=True, help="Sigma-point spread.")
+@click.option("--tree", is_flag=True, help="Add the search tree to the plan file.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def plan_cmd(
+    library_path: Path,
+    map_path: Path,
+    start: tuple[float, float, float],
+    goal: tuple[float, float, float],
+    robot_start: tuple[float, float, float] | None,
+    out: Path | None,
+    seed: int,
+    time_limit: float | None,
+    node_cap: int,
+    goal_bias: float,
+    delta: float,
+    omega: float,
+    zeta: float,
+    tree: bool,
+    as_json: bool,
+    force: bool,
+) -> None:
+    r"""Plan achievable pushes from START to GOAL with the sequence-RRT.
+
+    Exit codes: 0 EXACT, 3 NO_PLAN (node cap), 4 TIMEOUT, 5 INVALID_START,
+    6 INVALID_GOAL, 2 bad input.
+
+    \b
+    Examples:
+      pushlog plan --library libs/chair --map datasets/maps/cluttered_room.yaml \\
+          --start 2 2 0 --goal 12 8 1.57 --out plan.mcap
+      pushlog plan --library libs/chair --map datasets/maps/ros/cluttered_room.yaml \\
+          --start 2 2 0 --goal 12 8 1.57 --json
+    """
+    from pushlog.ingest import content_hash  # noqa: PLC0415
+    from pushlog.io.atomic import check_target  # noqa: PLC0415
+    from pushlog.io.plan_io import write_plan  # noqa: PLC0415
+    from pushlog.library.store import load_library  # noqa: PLC0415
+    from pushlog.planning.planner import check_library, plan  # noqa: PLC0415
+    from pushlog.planning.rrt import EXIT_CODES, PlanParams, Status  # noqa: PLC0415
+    from pushlog.planning.world import load_world  # noqa: PLC0415
+
+    if out is not None:
+        check_target(out, overwrite=force)
+    for name, pose in (("--start", start), ("--goal", goal)):
+        if not all(math.isfinite(v) for v in pose):
+            raise click.BadParameter(f"{name} must be finite numbers, got {list(pose)}")
+    lib = load_library(library_path)
+    check_library(lib, str(library_path))
+    world = load_world(map_path)
+    params = PlanParams(goal_bias, delta, omega, zeta, node_cap, time_limit)
+    result = plan(world, lib, start, goal, params, seed, robot_start=robot_start)
+    if out is not None and result.status is Status.EXACT:
+        meta = {
+            "library": str(library_path),
+            "library_sha256": content_hash(library_path / "manifest.json"),
+            "map": str(map_path),
+            "map_sha256": content_hash(map_path),
+            "object": lib.object_name,
+            "params": result.params,
+        }
+        write_plan(out, result, lib, world, meta, tree=tree, overwrite=force)
+    if as_json:
+        click.echo(json.dumps(result.to_json(), indent=2))
+    else:
+        console = Console(stderr=True)
+        if result.status is Status.EXACT:
+            console.print(
+                f"[green]EXACT[/green]: {len(result.steps)} pushes, {result.nodes} nodes, "
+                f"{result.planning_time_s:.3f} s"
+            )
+            for st in result.steps:
+                a, b = np.round(st.start, 2).tolist(), np.round(st.expected, 2).tolist()
+                console.print(f"  {st.index:3d}  sequence {st.sequence_id:3d}  from {a}  to {b}")
+            if out is not None:
+                console.print(f"wrote {out}")
+        else:
+            console.print(f"[red]{result.status.value}[/red]: {result.message}")
+    if result.status is not Status.EXACT:
+        sys.exit(EXIT_CODES[result.status])
 
 
 @cli.command("demo")

@@ -13,6 +13,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 EVENT_MSGTYPE = "pushlog_msgs/msg/TrialEvent"
+PLAN_STEP_MSGTYPE = "pushlog_msgs/msg/PlanStep"
 
 _TF_MESSAGE = "geometry_msgs/TransformStamped[] transforms\n"
 
@@ -22,11 +23,17 @@ def event_msgdef() -> str:
     return files("pushlog.io").joinpath("msg/TrialEvent.msg").read_text(encoding="utf-8")
 
 
+def plan_step_msgdef() -> str:
+    """Return the text of ``pushlog_msgs/msg/PlanStep``."""
+    return files("pushlog.io").joinpath("msg/PlanStep.msg").read_text(encoding="utf-8")
+
+
 @cache
 def ros2_typestore() -> Typestore:
     """Return the ROS 2 Humble typestore with pushlog's types registered."""
     store = get_typestore(Stores.ROS2_HUMBLE)
     store.register(get_types_from_msg(event_msgdef(), EVENT_MSGTYPE))
+    store.register(get_types_from_msg(plan_step_msgdef(), PLAN_STEP_MSGTYPE))
     return store
 
 
@@ -38,5 +45,6 @@ def ros1_typestore() -> Typestore:
     types.update(get_types_from_msg(_TF_MESSAGE, "tf2_msgs/msg/TFMessage"))
     types.update(get_types_from_msg(_TF_MESSAGE, "tf/msg/tfMessage"))
     types.update(get_types_from_msg(event_msgdef(), EVENT_MSGTYPE))
+    types.update(get_types_from_msg(plan_step_msgdef(), PLAN_STEP_MSGTYPE))
     store.register(types)
     return store

@@ -1,0 +1,13 @@
+# pushlog_msgs/msg/PlanStep: one push of a plan (on /pushlog/plan), enough to execute it.
+std_msgs/Header header              # frame_id: map
+uint32 index                        # step number, from 0
+int32 sequence_id                   # the library sequence replayed
+float64[3] start                    # object rest pose X before the push (x, y, theta in map)
+float64[3] expected                 # expected final pose X ⊕ μ
+float64[9] covariance               # its covariance J Σ Jᵀ in map, row-major over (x, y, theta)
+float64[3] robot_start              # push start pose of the robot X ⊕ ℘R₁
+float64[] approach                  # robot path to robot_start: (x, y, theta) triples
+float64 command_rate_hz             # rate of the commands
+float64[] commands                  # (vx, vy, omega) triples, the robot's body-frame commands
+float64[] object_keyframes          # ℘O at the keyframes, (x, y, theta) triples, in S
+float64[] robot_keyframes           # ℘O ⊕ ℘R at the keyframes: the robot in S

@@ -1,0 +1,336 @@
+"""Plans as MCAP (ROS 2 profile), reviewable in Foxglove and readable back by ``execute``.
+
+Topics:
+
+* ``/pushlog/plan`` — ``pushlog_msgs/msg/PlanStep`` per step: sequence id, start pose,
+  expected final pose and covariance, the robot's start pose and approach path, the push's
+  commands and keyframes — everything needed to execute the plan from the file alone;
+* ``/map`` — ``nav_msgs/msg/OccupancyGrid`` of the planning raster (latched at the start);
+* ``/pushlog/plan/markers`` — ``visualization_msgs/msg/MarkerArray``: obstacles, start and
+  goal, per step the object ghosts at keyframes and the 3σ ellipse of the expected pose;
+* ``/pushlog/plan/approach`` — ``nav_msgs/msg/Path``, the robot's path to each push;
+* ``/cmd_vel`` — ``geometry_msgs/msg/Twist``, the pushes' commands, timed for replay;
+* ``/tf`` — ``map → base_link`` and ``map → <object>`` along the expected motion;
+* ``/pushlog/plan/tree`` (with ``--tree``) — the search tree as line markers.
+
+The MCAP metadata record ``pushlog.plan`` holds the status, start, goal, seed, parameters,
+the library and map with their sha256, and the pushlog version.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from rosbags.highlevel import AnyReader
+
+import pushlog
+from pushlog.errors import LogFormatError, PushlogError
+from pushlog.geometry import se2
+from pushlog.io import messages as m
+from pushlog.io import topics
+from pushlog.io.typestores import PLAN_STEP_MSGTYPE, ros2_typestore
+from pushlog.io.writer import TrialLogWriter
+from pushlog.library.model import Library
+from pushlog.planning.planner import Plan
+from pushlog.planning.world import World
+
+FloatArray = npt.NDArray[np.float64]
+PLAN_TOPIC = "/pushlog/plan"
+PLAN_MARKERS = "/pushlog/plan/markers"
+PLAN_APPROACH = "/pushlog/plan/approach"
+PLAN_TREE = "/pushlog/plan/tree"
+T0_NS = 1_700_000_000_000_000_000
+APPROACH_SPEED = 0.3  # m/s, to lay the approach out in time for replay
+
+
+@dataclass(frozen=True, slots=True)
+class StoredStep:
+    """A plan step as read back from a plan file."""
+
+    index: int
+    sequence_id: int
+    start: FloatArray
+    expected: FloatArray
+    covariance: FloatArray
+    robot_start: FloatArray
+    approach: FloatArray
+    command_rate_hz: float
+    commands: FloatArray
+    object_keyframes: FloatArray
+    robot_keyframes: FloatArray
+
+
+@dataclass(frozen=True, slots=True)
+class StoredPlan:
+    """A plan file: its metadata and steps."""
+
+    metadata: dict[str, Any]
+    steps: tuple[StoredStep, ...]
+
+
+def _ellipse_points(
+    mean: FloatArray, cov: FloatArray, k: float = 3.0
+) -> tuple[tuple[float, float], ...]:
+    vals, vecs = np.linalg.eigh(cov[:2, :2])
+    t = np.linspace(0, 2 * np.pi, 37)
+    pts = (
+        vecs @ (np.sqrt(np.maximum(vals, 0.0))[:, None] * k * np.stack([np.cos(t), np.sin(t)]))
+    ).T + mean[:2]
+    return tuple((float(x), float(y)) for x, y in pts)
+
+
+def _placed(outline: FloatArray, pose: FloatArray) -> tuple[tuple[float, float], ...]:
+    pts = se2.compose(pose, np.column_stack([outline, np.zeros(len(outline))]))
+    return tuple((float(x), float(y)) for x, y, _ in pts)
+
+
+def _occupancy_grid(log: TrialLogWriter, world: World, t_ns: int) -> None:
+    store = log.store
+    g = world.grid
+    h, w = g.occupied.shape
+    data = np.where(g.occupied, 100, 0).astype(np.int8).reshape(-1)
+    info = m.default_message(
+        store,
+        "nav_msgs/msg/MapMetaData",
+        map_load_time=m.stamp(store, t_ns),
+        resolution=float(g.resolution),
+        width=w,
+        height=h,
+        origin=m.pose3(store, (g.origin[0], g.origin[1], 0.0)),
+    )
+    msg = store.types["nav_msgs/msg/OccupancyGrid"](
+        header=m.header(store, t_ns, topics.MAP_FRAME), info=info, data=data
+    )
+    log.write_message("/map", "nav_msgs/msg/OccupancyGrid", t_ns, msg)
+
+
+def write_plan(
+    path: Path,
+    plan: Plan,
+    lib: Library,
+    world: World,
+    metadata: dict[str, Any],
+    *,
+    tree: bool = False,
+    overwrite: bool = False,
+) -> None:
+    """Write a plan file (atomic; refuses an existing one unless ``overwrite``)."""
+    by_id = {s.sequence_id: s for s in lib.sequences}
+    name = lib.object_name
+    with TrialLogWriter(path, overwrite=overwrite) as log:
+        store = log.store
+        meta = {**metadata, **plan.to_json(), "pushlog_version": pushlog.__version__}
+        log.set_metadata(
+            "pushlog.plan", {k: v if isinstance(v, str) else json.dumps(v) for k, v in meta.items()}
+        )
+        t = T0_NS
+        _occupancy_grid(log, world, t)
+        specs = [
+            m.MarkerSpec(
+                "obstacles",
+                k,
+                topics.MAP_FRAME,
+                tuple((float(x), float(y)) for x, y in np.asarray(o.exterior.coords)[:-1]),
+                (0.5, 0.5, 0.5, 1.0),
+            )
+            for k, o in enumerate(world.obstacles)
+        ]
+        specs.append(
+            m.MarkerSpec(
+                "start",
+                0,
+                topics.MAP_FRAME,
+                _placed(lib.object_footprint, plan.start),
+                (0.2, 0.4, 1.0, 1.0),
+                0.03,
+            )
+        )
+        specs.append(
+            m.MarkerSpec(
+                "goal",
+                0,
+                topics.MAP_FRAME,
+                _placed(lib.object_footprint, plan.goal),
+                (0.1, 0.9, 0.2, 1.0),
+                0.04,
+            )
+        )
+        for step in plan.steps:
+            seq = by_id[step.sequence_id].sequence
+            for j, kf in enumerate(seq.keyframes):
+                ghost = se2.compose(step.start, seq.object_in_start[kf])
+                specs.append(
+                    m.MarkerSpec(
+                        f"ghosts/{step.index}",
+                        j,
+                        topics.MAP_FRAME,
+                        _placed(lib.object_footprint, ghost),
+                        (0.3, 0.5, 1.0, 0.35),
+                        0.01,
+                    )
+                )
+            specs.append(
+                m.MarkerSpec(
+                    "ellipses",
+                    step.index,
+                    topics.MAP_FRAME,
+                    _ellipse_points(step.expected, step.covariance),
+                    (1.0, 0.1, 0.1, 1.0),
+                    0.02,
+                )
+            )
+            specs.append(
+                m.MarkerSpec(
+                    "ids",
+                    step.index,
+                    topics.MAP_FRAME,
+                    ((float(step.expected[0]), float(step.expected[1])),),
+                    (1.0, 1.0, 1.0, 1.0),
+                    text=str(step.sequence_id),
+                    z=0.5,
+                )
+            )
+        log.write_markers(t, specs, topic=PLAN_MARKERS)
+        if tree and plan.tree_poses.size:
+            pts = [
+                m.default_message(
+                    store, "geometry_msgs/msg/Point", x=float(p[0]), y=float(p[1]), z=0.0
+                )
+                for k, c in enumerate(plan.tree_parent)
+                if c >= 0
+                for p in (plan.tree_poses[c], plan.tree_poses[k])
+            ]
+            marker = m.default_message(
+                store,
+                "visualization_msgs/msg/Marker",
+                header=m.header(store, t, topics.MAP_FRAME),
+                ns="tree",
+                id=0,
+                type=5,
+                pose=m.pose3(store, (0.0, 0.0, 0.0)),
+                scale=store.types["geometry_msgs/msg/Vector3"](x=0.01, y=0.0, z=0.0),
+                color=store.types["std_msgs/msg/ColorRGBA"](r=0.6, g=0.6, b=0.6, a=0.6),
+                points=pts,
+            )
+            log.write_message(
+                PLAN_TREE,
+                topics.MARKERS_MSGTYPE,
+                t,
+                store.types["visualization_msgs/msg/MarkerArray"](markers=[marker]),
+            )
+        for step in plan.steps:
+            seq = by_id[step.sequence_id].sequence
+            kf = seq.keyframes
+            rate = 1e9 / float(np.median(np.diff(seq.t_ns))) if len(seq) > 1 else 30.0
+            robot_kf = se2.compose(seq.object_in_start[kf], seq.robot_in_object[kf])
+            msg = store.types[PLAN_STEP_MSGTYPE](
+                header=m.header(store, t, topics.MAP_FRAME),
+                index=step.index,
+                sequence_id=step.sequence_id,
+                start=np.asarray(step.start, dtype=np.float64),
+                expected=np.asarray(step.expected, dtype=np.float64),
+                covariance=np.asarray(step.covariance, dtype=np.float64).reshape(9),
+                robot_start=np.asarray(step.robot_start, dtype=np.float64),
+                approach=np.asarray(step.approach, dtype=np.float64).reshape(-1),
+                command_rate_hz=float(rate),
+                commands=np.asarray(seq.command, dtype=np.float64).reshape(-1),
+                object_keyframes=np.asarray(seq.object_in_start[kf], dtype=np.float64).reshape(-1),
+                robot_keyframes=np.asarray(robot_kf, dtype=np.float64).reshape(-1),
+            )
+            log.write_message(PLAN_TOPIC, PLAN_STEP_MSGTYPE, t, msg)
+            poses = [m.pose_stamped(store, t, topics.MAP_FRAME, p) for p in step.approach]
+            log.write_message(
+                PLAN_APPROACH,
+                "nav_msgs/msg/Path",
+                t,
+                store.types["nav_msgs/msg/Path"](
+                    header=m.header(store, t, topics.MAP_FRAME), poses=poses
+                ),
+            )
+            # lay the approach out in time, then the push at its own rate
+            for a, b in zip(step.approach[:-1], step.approach[1:], strict=True):
+                dt = max(float(np.hypot(*(b[:2] - a[:2]))) / APPROACH_SPEED, 0.05)
+                t += int(dt * 1e9)
+                log.write_tf(
+                    t,
+                    [
+                        (topics.MAP_FRAME, topics.BASE_FRAME, b),
+                        (topics.MAP_FRAME, name, step.start),
+                    ],
+                )
+            tick = int(1e9 / rate)
+            for i, cmd in enumerate(seq.command):
+                log.write_command(t + i * tick, cmd)
+            for kfi in kf:
+                obj = se2.compose(step.start, seq.object_in_start[kfi])
+                rob = se2.compose(obj, seq.robot_in_object[kfi])
+                log.write_tf(
+                    t + int(seq.t_ns[kfi]),
+                    [(topics.MAP_FRAME, topics.BASE_FRAME, rob), (topics.MAP_FRAME, name, obj)],
+                )
+            t += int(seq.t_ns[-1]) + tick
+
+
+def _not_a_plan(path: Path) -> None:
+    raise PushlogError(
+        f"{path}: no {PLAN_TOPIC} topic: not a pushlog plan; pass the output of `pushlog plan`"
+    )
+
+
+def read_plan(path: Path) -> StoredPlan:
+    """Read a plan file written by :func:`write_plan`.
+
+    Raises:
+        PushlogError: if the file is not a pushlog plan or is damaged.
+    """
+    from pushlog.io.reader import detect_format  # noqa: PLC0415
+
+    if detect_format(path) != "mcap":
+        raise LogFormatError(path, "a plan is an MCAP file", "pass the output of `pushlog plan`")
+    try:
+        with AnyReader([path], default_typestore=ros2_typestore()) as reader:
+            conns = [c for c in reader.connections if c.topic == PLAN_TOPIC]
+            if not conns:
+                _not_a_plan(path)
+            steps = []
+            for conn, _t, raw in reader.messages(connections=conns):
+                s: Any = reader.deserialize(raw, conn.msgtype)
+                steps.append(
+                    StoredStep(
+                        int(s.index),
+                        int(s.sequence_id),
+                        np.asarray(s.start),
+                        np.asarray(s.expected),
+                        np.asarray(s.covariance).reshape(3, 3),
+                        np.asarray(s.robot_start),
+                        np.asarray(s.approach).reshape(-1, 3),
+                        float(s.command_rate_hz),
+                        np.asarray(s.commands).reshape(-1, 3),
+                        np.asarray(s.object_keyframes).reshape(-1, 3),
+                        np.asarray(s.robot_keyframes).reshape(-1, 3),
+                    )
+                )
+    except PushlogError:
+        raise
+    except Exception as err:  # rosbags raises many types on damaged files
+        raise LogFormatError(
+            path, f"cannot read the plan ({type(err).__name__}: {err})", "re-run `pushlog plan`"
+        ) from err
+    from mcap.reader import make_reader  # noqa: PLC0415
+
+    with path.open("rb") as f:
+        meta = {r.name: dict(r.metadata) for r in make_reader(f).iter_metadata()}.get(
+            "pushlog.plan", {}
+        )
+    decoded: dict[str, Any] = {}
+    for k, v in meta.items():
+        try:
+            decoded[k] = json.loads(v)
+        except ValueError:
+            decoded[k] = v
+    return StoredPlan(decoded, tuple(sorted(steps, key=lambda s: s.index)))

@@ -1,0 +1,1 @@
+"""Planning: worlds and collision checking, the sequence-RRT, robot repositioning (OMPL)."""

@@ -1,0 +1,102 @@
+"""Conservative, vectorised collision checks of footprints at many poses.
+
+A pose is checked in two steps against the world's raster (:class:`~pushlog.planning.world.Grid`):
+
+1. the footprint's circumscribed circle: free if the clearance lower bound at its centre
+   exceeds the circumradius (one lookup answers most poses in open space);
+2. otherwise its sample points — a grid of interior points and points along the outline —
+   are looked up: the pose is free only if every point's cell lies farther than
+   ``r_cover + res·√2`` from every occupied cell, where ``r_cover`` is the largest distance
+   from any point of the footprint to its nearest sample point (measured on a fine grid).
+
+Both are conservative: a footprint that touches an obstacle is never reported free (if it
+contains an obstacle point q, some sample point p lies within r_cover of q, and the cells
+of p and q are at most r_cover + res·√2 apart; the test is checked against exact shapely
+intersection on random poses in the tests). The price is a margin of about 0.1 m.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+from scipy.spatial import cKDTree
+
+from pushlog.planning.world import Grid
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+@dataclass(frozen=True, slots=True)
+class Footprint:
+    """A 2D outline (K, 2) in its body frame, with sample points and their cover radius."""
+
+    outline: FloatArray
+    radius: float
+    points: FloatArray
+    cover: float
+
+    @staticmethod
+    def of(outline: npt.ArrayLike, spacing: float = 0.04) -> Footprint:
+        """Sample a footprint: interior grid and outline points, ``spacing`` apart."""
+        poly = shapely.Polygon(np.asarray(outline, dtype=np.float64))
+        if not poly.is_valid or poly.area <= 0:
+            raise ValueError(f"footprint is not a valid polygon: {np.asarray(outline).tolist()}")
+        x0, y0, x1, y1 = poly.bounds
+        gx, gy = np.meshgrid(
+            np.arange(x0, x1 + spacing, spacing), np.arange(y0, y1 + spacing, spacing)
+        )
+        inside = shapely.contains_xy(poly, gx, gy)
+        interior = np.column_stack([gx[inside], gy[inside]])
+        ring = poly.exterior
+        n = max(4, math.ceil(ring.length / spacing))
+        boundary = np.array(
+            [ring.interpolate(d).coords[0] for d in np.linspace(0, ring.length, n, endpoint=False)]
+        )
+        points = np.vstack([interior, boundary]) if interior.size else boundary
+        fine = 0.005
+        fx, fy = np.meshgrid(np.arange(x0, x1 + fine, fine), np.arange(y0, y1 + fine, fine))
+        fsel = shapely.contains_xy(poly, fx, fy)
+        edge = np.linspace(0, ring.length, 8 * n)
+        dense = np.vstack(
+            [
+                np.column_stack([fx[fsel], fy[fsel]]),
+                np.array([ring.interpolate(d).coords[0] for d in edge]),
+            ]
+        )
+        nearest, _ = cKDTree(points).query(dense)
+        cover = float(np.max(nearest)) + fine
+        radius = float(np.hypot(points[:, 0], points[:, 1]).max())
+        return Footprint(np.asarray(outline, dtype=np.float64), radius, points, cover)
+
+
+class Checker:
+    """Answer "is this footprint free at these poses?" for many poses at once."""
+
+    def __init__(self, grid: Grid) -> None:
+        """Check against ``grid`` (occupied cells and their distance field)."""
+        self.grid = grid
+        self.margin = grid.resolution * math.sqrt(2.0)
+
+    def free(self, fp: Footprint, poses: npt.ArrayLike) -> BoolArray:
+        """Return, for poses (..., 3), whether ``fp`` placed there is clear of obstacles."""
+        p = np.asarray(poses, dtype=np.float64)
+        shape = p.shape[:-1]
+        flat = p.reshape(-1, 3)
+        out = self.grid.clearance(flat[:, :2]) > fp.radius
+        todo = np.flatnonzero(~out)
+        if todo.size:
+            q = flat[todo]
+            c, s = np.cos(q[:, 2]), np.sin(q[:, 2])
+            px, py = fp.points[:, 0], fp.points[:, 1]
+            wx = q[:, 0:1] + c[:, None] * px - s[:, None] * py
+            wy = q[:, 1:2] + s[:, None] * px + c[:, None] * py
+            i, j, inside = self.grid.cells(np.stack([wx, wy], axis=-1))
+            ok = inside & (self.grid.dist[i, j] > fp.cover + self.margin)
+            out[todo] = ok.all(axis=1)
+        result: BoolArray = out.reshape(shape)
+        return result

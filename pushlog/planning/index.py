@@ -1,0 +1,75 @@
+"""Per-sequence arrays precomputed once per plan: keyframe poses, sigma points, means.
+
+Everything is in the start-rest frame S of the sequence, padded to a common number of
+keyframes (repeating the last), so that the poses of every sequence from a node X are
+``X ⊕ (these arrays)`` in one vectorised composition.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from pushlog.geometry import se2
+from pushlog.library.model import Library, LibrarySequence
+
+FloatArray = npt.NDArray[np.float64]
+
+
+def sigma_points(mean: npt.ArrayLike, cov: npt.ArrayLike, zeta: float) -> FloatArray:
+    """Return the 2L+1 = 7 sigma points (7, 3) of a pose distribution (DESIGN.md step 4).
+
+    χ₀ = μ, χᵢ = μ + ζ (√Σ)ᵢ, χᵢ₊ₗ = μ − ζ (√Σ)ᵢ, with √Σ the lower Cholesky factor (a
+    tiny jitter is added to a singular Σ).
+    """
+    mu = np.asarray(mean, dtype=np.float64)
+    s = np.asarray(cov, dtype=np.float64)
+    try:
+        root = np.linalg.cholesky(s)
+    except np.linalg.LinAlgError:
+        root = np.linalg.cholesky(s + np.eye(3) * 1e-10)
+    cols = zeta * root.T  # rows are the columns of √Σ
+    pts = np.vstack([mu, mu + cols, mu - cols])
+    pts[:, 2] = se2.wrap(pts[:, 2])
+    return pts
+
+
+@dataclass(frozen=True, slots=True)
+class SequenceIndex:
+    """The kept sequences of a library as padded arrays."""
+
+    ids: npt.NDArray[np.int64]
+    mean: FloatArray  # (S, 3)
+    cov: FloatArray  # (S, 3, 3)
+    object_keyframes: FloatArray  # (S, K, 3) ℘O at keyframes
+    robot_keyframes: FloatArray  # (S, K, 3) ℘O ⊕ ℘R at keyframes: the robot in S
+    sigma: FloatArray  # (S, 7, 3)
+    sequences: tuple[LibrarySequence, ...]
+
+    def __len__(self) -> int:
+        """Return the number of sequences."""
+        return int(self.ids.size)
+
+
+def build_index(lib: Library, zeta: float, batches: int | None = None) -> SequenceIndex:
+    """Index the kept sequences of ``lib`` (only those of the first ``batches`` batches)."""
+    seqs = tuple(s for s in lib.kept if batches is None or s.batch < batches)
+    k_max = max(len(s.sequence.keyframes) for s in seqs)
+    obj = np.zeros((len(seqs), k_max, 3))
+    rob = np.zeros((len(seqs), k_max, 3))
+    for n, s in enumerate(seqs):
+        q = s.sequence
+        k = np.concatenate([q.keyframes, np.full(k_max - q.keyframes.size, q.keyframes[-1])])
+        obj[n] = q.object_in_start[k]
+        rob[n] = se2.compose(q.object_in_start[k], q.robot_in_object[k])
+    return SequenceIndex(
+        ids=np.array([s.sequence_id for s in seqs], dtype=np.int64),
+        mean=np.array([s.stats.mean for s in seqs]),
+        cov=np.array([s.stats.covariance for s in seqs]),
+        object_keyframes=obj,
+        robot_keyframes=rob,
+        sigma=np.array([sigma_points(s.stats.mean, s.stats.covariance, zeta) for s in seqs]),
+        sequences=seqs,
+    )

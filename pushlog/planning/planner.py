@@ -1,0 +1,208 @@
+"""Plan: the sequence-RRT, then robot repositioning for every step, checked at plan time.
+
+If the robot cannot reach a step's start pose, that step's node (and its subtree) is
+retired and the search continues, so that every step of a returned plan is achievable for
+the robot as well as for the object.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from itertools import pairwise
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+import pushlog
+from pushlog.errors import PushlogError
+from pushlog.geometry import se2
+from pushlog.library.model import Library
+from pushlog.planning.collision import Footprint
+from pushlog.planning.index import build_index
+from pushlog.planning.robot import RobotPlanner, seed_ompl
+from pushlog.planning.rrt import PlanParams, SequenceRRT, Status
+from pushlog.planning.world import World
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class PlanStep:
+    """One push of a plan, in the map frame."""
+
+    index: int
+    sequence_id: int
+    start: FloatArray  # object rest pose X before the push
+    expected: FloatArray  # X ⊕ μ
+    covariance: FloatArray  # Σ rotated into the map: J Σ Jᵀ
+    robot_start: FloatArray  # X ⊕ ℘R₁
+    approach: FloatArray  # (P, 3) the robot's path to robot_start
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """A plan or the status of a failed attempt, with what made it."""
+
+    status: Status
+    steps: tuple[PlanStep, ...]
+    start: FloatArray
+    goal: FloatArray
+    nodes: int
+    iterations: int
+    planning_time_s: float
+    seed: int
+    params: dict[str, Any] = field(default_factory=dict)
+    message: str = ""
+    tree_poses: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
+    tree_parent: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the plan summary of ``pushlog plan --json``."""
+        return {
+            "status": self.status.value,
+            "message": self.message,
+            "pushes": len(self.steps),
+            "nodes": self.nodes,
+            "iterations": self.iterations,
+            "planning_time_s": round(self.planning_time_s, 6),
+            "seed": self.seed,
+            "start": self.start.tolist(),
+            "goal": self.goal.tolist(),
+            "pushlog_version": pushlog.__version__,
+            "steps": [
+                {
+                    "index": s.index,
+                    "sequence_id": s.sequence_id,
+                    "start": s.start.tolist(),
+                    "expected": s.expected.tolist(),
+                    "covariance": s.covariance.tolist(),
+                    "robot_start": s.robot_start.tolist(),
+                    "approach_waypoints": len(s.approach),
+                }
+                for s in self.steps
+            ],
+        }
+
+
+def check_library(lib: Library, where: str) -> None:
+    """Fail clearly on an empty library or one without a reliable sequence.
+
+    Raises:
+        PushlogError: naming the library and the fix.
+    """
+    if not lib.sequences:
+        raise PushlogError(
+            f"{where}: the library is empty; build it from trials with `pushlog build-library`"
+        )
+    if not lib.kept:
+        raise PushlogError(
+            f"{where}: none of the library's {len(lib.sequences)} sequences passed the reliability "
+            "filter; record more trials or rebuild with larger --max-std-xy/--max-std-theta"
+        )
+
+
+def plan(
+    world: World,
+    lib: Library,
+    start: npt.ArrayLike,
+    goal: npt.ArrayLike,
+    params: PlanParams,
+    seed: int = 0,
+    *,
+    robot_start: npt.ArrayLike | None = None,
+    batches: int | None = None,
+    reposition: bool = True,
+) -> Plan:
+    """Plan pushes that take the object from ``start`` to ``goal`` (map poses x, y, θ)."""
+    t0 = time.perf_counter()
+    s = np.asarray(start, dtype=np.float64).copy()
+    g = np.asarray(goal, dtype=np.float64).copy()
+    s[2], g[2] = se2.wrap(s[2]), se2.wrap(g[2])
+    object_fp = Footprint.of(lib.object_footprint)
+    robot_fp = Footprint.of(lib.robot_footprint)
+    index = build_index(lib, params.zeta, batches)
+    rng = np.random.default_rng(seed)
+    rrt = SequenceRRT(world, object_fp, robot_fp, index, params, rng)
+    meta = {"plan": asdict(params), "library_sequences": len(index), "batches": batches}
+
+    def done(status: Status, steps: tuple[PlanStep, ...] = (), message: str = "") -> Plan:
+        n = rrt.tree.size
+        return Plan(
+            status,
+            steps,
+            s,
+            g,
+            n,
+            rrt.iterations,
+            time.perf_counter() - t0,
+            seed,
+            meta,
+            message,
+            rrt.tree.poses[:n].copy(),
+            rrt.tree.parent[:n].copy(),
+        )
+
+    x0, y0, x1, y1 = world.bounds
+    for name, pose, status in (
+        ("start", s, Status.INVALID_START),
+        ("goal", g, Status.INVALID_GOAL),
+    ):
+        if not (x0 <= pose[0] <= x1 and y0 <= pose[1] <= y1):
+            return done(
+                status,
+                message=f"{name} {pose.tolist()} is outside the map [{x0}, {x1}] × [{y0}, {y1}]",
+            )
+        if not bool(rrt.object_free(pose)):
+            return done(
+                status,
+                message=f"the object at the {name} {pose.tolist()} collides with an obstacle "
+                "(or is within the 0.1 m safety margin); pick a free pose",
+            )
+    deadline = None if params.time_limit_s is None else t0 + params.time_limit_s
+    robots = RobotPlanner(world, robot_fp, lib.object_footprint) if reposition else None
+    if robots is not None:
+        seed_ompl(seed)
+    while True:
+        status, node = rrt.solve(s, g, deadline)
+        if status is not Status.EXACT:
+            return done(
+                status,
+                message={
+                    Status.NO_PLAN: f"no plan within the node cap of {params.node_cap} nodes",
+                    Status.TIMEOUT: f"no plan within --time-limit {params.time_limit_s} s",
+                }.get(status, ""),
+            )
+        steps, failed = _steps(rrt, node, robots, robot_start)
+        if failed is None:
+            return done(Status.EXACT, tuple(steps))
+        rrt.tree.kill_subtree(failed)
+
+
+def _steps(
+    rrt: SequenceRRT, goal_node: int, robots: RobotPlanner | None, robot_start: npt.ArrayLike | None
+) -> tuple[list[PlanStep], int | None]:
+    """Return the plan's steps, or the first node whose approach the robot cannot drive."""
+    chain = rrt.tree.chain(goal_node)
+    steps: list[PlanStep] = []
+    previous_robot = None if robot_start is None else np.asarray(robot_start, dtype=np.float64)
+    for k, (parent, child) in enumerate(pairwise(chain)):
+        si = int(rrt.tree.seq[child])
+        x = rrt.tree.poses[parent]
+        r1 = se2.compose(x, rrt.index.robot_keyframes[si, 0])
+        if robots is None or previous_robot is None:
+            approach = np.array([r1]) if previous_robot is None else np.array([previous_robot, r1])
+        else:
+            found = robots.path(previous_robot, r1, x)
+            if found is None:
+                return steps, child
+            approach = found
+        cov = se2.rotate_covariance(rrt.index.cov[si], x[2])
+        steps.append(
+            PlanStep(
+                k, int(rrt.index.ids[si]), x.copy(), rrt.tree.poses[child].copy(), cov, r1, approach
+            )
+        )
+        previous_robot = se2.compose(x, rrt.index.robot_keyframes[si, -1])
+    return steps, None

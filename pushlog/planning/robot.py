@@ -1,0 +1,139 @@
+"""Robot repositioning between pushes: an ordinary RRT for the robot's own footprint.
+
+OMPL's geometric RRTConnect in SE(2), with path simplification, plans from the robot's
+pose after a push (backed off straight first, since it ends in contact) to the next push's
+start pose, around the map's obstacles and the object at rest there.
+
+Determinism: OMPL's Python bindings accept ``RNG.setSeed`` only once per process, so the
+seed of the first plan seeds OMPL for the whole process; a plan is reproducible run by run
+(one ``pushlog plan`` per process), while several plans in one process draw different but
+equally valid approach paths. The object-level plan does not depend on OMPL at all.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+from pushlog.geometry import se2
+from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.world import World, polygon_at
+
+FloatArray = npt.NDArray[np.float64]
+
+_SEEDED: list[int] = []
+
+
+def _ompl() -> tuple[Any, Any, Any]:
+    from ompl import base as ob  # noqa: PLC0415 - heavy import, only when planning
+    from ompl import geometric as og  # noqa: PLC0415
+    from ompl import util as ou  # noqa: PLC0415
+
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    return ob, og, ou
+
+
+def seed_ompl(seed: int) -> int:
+    """Seed OMPL's global RNG once per process; return the seed in force."""
+    if not _SEEDED:
+        _, _, ou = _ompl()
+        ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
+        _SEEDED.append(int(seed))
+    return _SEEDED[0]
+
+
+class RobotPlanner:
+    """Plan the robot's own collision-free path, with the object at rest as an obstacle."""
+
+    def __init__(
+        self, world: World, robot: Footprint, object_outline: FloatArray, time_limit_s: float = 1.0
+    ) -> None:
+        """Prepare; each :meth:`path` call is one OMPL query."""
+        self.world = world
+        self.checker = Checker(world.grid)
+        self.robot = robot
+        self.object_outline = object_outline
+        self.time_limit_s = time_limit_s
+
+    def valid(self, pose: npt.ArrayLike, obj: shapely.Polygon) -> bool:
+        """Return whether the robot at ``pose`` is clear of the map and of the object."""
+        p = np.asarray(pose, dtype=np.float64)
+        if not bool(self.checker.free(self.robot, p)):
+            return False
+        return not polygon_at(self.robot.outline, p).intersects(obj)
+
+    def segment_valid(
+        self, a: FloatArray, b: FloatArray, obj: shapely.Polygon, step: float = 0.02
+    ) -> bool:
+        """Return whether the straight motion a → b is valid at ``step`` resolution."""
+        n = max(2, math.ceil(float(np.hypot(*(b[:2] - a[:2]))) / step) + 1)
+        return all(self.valid(se2.interpolate(a, b, s), obj) for s in np.linspace(0.0, 1.0, n))
+
+    def _clear_of(self, pose: FloatArray, obj: shapely.Polygon) -> FloatArray | None:
+        """Back off straight from ``pose`` until the robot is clear (≤ 0.5 m)."""
+        for d in (0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5):
+            q = se2.compose(pose, np.array([-d, 0.0, 0.0]))
+            if self.valid(q, obj):
+                return q
+        return None
+
+    def path(
+        self, start: npt.ArrayLike, goal: npt.ArrayLike, object_pose: npt.ArrayLike
+    ) -> FloatArray | None:
+        """Return robot poses (N, 3) from ``start`` to ``goal``, or None if none is found."""
+        a, b = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+        obj = polygon_at(self.object_outline, object_pose)
+        a_clear = self._clear_of(a, obj)
+        b_clear = self._clear_of(b, obj)
+        if a_clear is None or b_clear is None:
+            return None
+        head = [a] if not np.allclose(a, a_clear) else []
+        tail = [b] if not np.allclose(b, b_clear) else []
+        if np.allclose(a_clear, b_clear) or self.segment_valid(a_clear, b_clear, obj):
+            middle = [a_clear, b_clear]
+        else:
+            found = self._ompl_path(a_clear, b_clear, obj)
+            if found is None:
+                return None
+            middle = list(found)
+        return np.array([*head, *middle, *tail])
+
+    def _ompl_path(self, a: FloatArray, b: FloatArray, obj: shapely.Polygon) -> FloatArray | None:
+        ob, og, _ = _ompl()
+        x0, y0, x1, y1 = self.world.bounds
+        space = ob.SE2StateSpace()
+        bounds = ob.RealVectorBounds(2)
+        bounds.setLow(0, x0)
+        bounds.setLow(1, y0)
+        bounds.setHigh(0, x1)
+        bounds.setHigh(1, y1)
+        space.setBounds(bounds)
+        si = ob.SpaceInformation(space)
+
+        def is_valid(state: Any) -> bool:  # noqa: ANN401 - an OMPL state
+            return self.valid((state.getX(), state.getY(), state.getYaw()), obj)
+
+        si.setStateValidityChecker(is_valid)
+        si.setStateValidityCheckingResolution(0.02 / max(x1 - x0, y1 - y0))
+        si.setup()
+        ss = og.SimpleSetup(si)
+        s, g = space.allocState(), space.allocState()
+        for st, pose in ((s, a), (g, b)):
+            st.setX(float(pose[0]))
+            st.setY(float(pose[1]))
+            st.setYaw(float(pose[2]))
+        ss.setStartAndGoalStates(s, g)
+        ss.setPlanner(og.RRTConnect(si))
+        solved = ss.solve(self.time_limit_s)
+        out: FloatArray | None = None
+        if solved and str(solved) == "Exact solution":
+            ss.simplifySolution()
+            path = ss.getSolutionPath()
+            out = np.array([(q.getX(), q.getY(), q.getYaw()) for q in path.getStates()])
+            del path
+        del ss, si, space, is_valid
+        return out

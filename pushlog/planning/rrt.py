@@ -1,0 +1,256 @@
+"""The achievable sequence-RRT (DESIGN.md "Achievable plan generation", paper §3.3).
+
+The main loop reads like the algorithm::
+
+    sample  ← goal with probability goal_bias, else a random pose in the map
+    near    ← the live node most similar to the sample: (dmax / dist) · cos(Δθ)
+    extend  ← among near's untried sequences whose outcome X ⊕ μ lands in the goal
+              tolerance, or else the one whose outcome is most similar to the sample,
+              the first that is achievable from near; add X ⊕ μ as a child
+    goal?   ← the child is within δ of the goal position and ω of its heading
+
+Achievable from X: the robot's keyframes X ⊕ ℘Oᵢ ⊕ ℘Rᵢ (its start pose among them) and the
+object's keyframes X ⊕ ℘Oᵢ are free, and so is the object at the 7 sigma points of its
+final pose. Two additions to the paper's loop (both allowed by the design): every (node,
+sequence) pair is tried at most once and a node with nothing left is retired from the
+nearest-node search; a child that lands inside the goal tolerance is taken at once.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+import numpy.typing as npt
+
+from pushlog.geometry import se2
+from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.index import SequenceIndex
+from pushlog.planning.world import World
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class Status(Enum):
+    """How planning ended; each has its own exit code in the CLI."""
+
+    EXACT = "EXACT"
+    NO_PLAN = "NO_PLAN"
+    TIMEOUT = "TIMEOUT"
+    INVALID_START = "INVALID_START"
+    INVALID_GOAL = "INVALID_GOAL"
+
+
+EXIT_CODES = {
+    Status.EXACT: 0,
+    Status.NO_PLAN: 3,
+    Status.TIMEOUT: 4,
+    Status.INVALID_START: 5,
+    Status.INVALID_GOAL: 6,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class PlanParams:
+    """Parameters of the sequence-RRT (defaults: the paper's)."""
+
+    goal_bias: float = 0.2
+    delta: float = 0.2  # goal position tolerance δ, m
+    omega: float = math.pi / 9  # goal heading tolerance ω, rad
+    zeta: float = 3.0  # sigma-point spread
+    node_cap: int = 33_750
+    time_limit_s: float | None = None
+
+
+@dataclass
+class Tree:
+    """The search tree: node poses, parents and the sequence that made each node."""
+
+    capacity: int
+    poses: FloatArray = field(init=False)
+    parent: npt.NDArray[np.int64] = field(init=False)
+    seq: npt.NDArray[np.int64] = field(init=False)
+    alive: npt.NDArray[np.bool_] = field(init=False)
+    size: int = 0
+
+    def __post_init__(self) -> None:
+        """Allocate the arrays once."""
+        self.poses = np.zeros((self.capacity, 3))
+        self.parent = np.full(self.capacity, -1, dtype=np.int64)
+        self.seq = np.full(self.capacity, -1, dtype=np.int64)
+        self.alive = np.zeros(self.capacity, dtype=bool)
+
+    def add(self, pose: FloatArray, parent: int, seq: int) -> int:
+        """Add a node; return its index."""
+        k = self.size
+        self.poses[k] = pose
+        self.parent[k] = parent
+        self.seq[k] = seq
+        self.alive[k] = True
+        self.size += 1
+        return k
+
+    def chain(self, node: int) -> list[int]:
+        """Return the nodes from the root to ``node``."""
+        out = []
+        while node >= 0:
+            out.append(node)
+            node = int(self.parent[node])
+        return out[::-1]
+
+    def kill_subtree(self, node: int) -> None:
+        """Retire a node and every descendant (a step that proved unachievable)."""
+        dead = np.zeros(self.size, dtype=bool)
+        dead[node] = True
+        for k in range(node + 1, self.size):  # children are always added after parents
+            if self.parent[k] >= 0 and dead[self.parent[k]]:
+                dead[k] = True
+        self.alive[: self.size] &= ~dead
+
+
+def similarity(poses: FloatArray, target: FloatArray, dmax: float) -> FloatArray:
+    """Return sim(p, target) = (dmax / dist) · cos(θ − θ_target) for poses (N, 3)."""
+    d = np.hypot(poses[:, 0] - target[0], poses[:, 1] - target[1])
+    cos = np.cos(poses[:, 2] - target[2])
+    with np.errstate(divide="ignore"):
+        out: FloatArray = np.where(d > 1e-12, dmax / np.maximum(d, 1e-12), np.inf) * cos
+    return np.where((d <= 1e-12) & (cos <= 0), -np.inf, out)
+
+
+def in_tolerance(
+    poses: FloatArray, goal: FloatArray, delta: float, omega: float
+) -> npt.NDArray[np.bool_]:
+    """Return which poses (N, 3) are within δ of the goal position and ω of its heading."""
+    d = np.hypot(poses[:, 0] - goal[0], poses[:, 1] - goal[1])
+    out: npt.NDArray[np.bool_] = (d <= delta) & (np.abs(se2.wrap(poses[:, 2] - goal[2])) <= omega)
+    return out
+
+
+class SequenceRRT:
+    """One planning problem: world, footprints, sequence index, parameters, seeded rng."""
+
+    def __init__(
+        self,
+        world: World,
+        object_fp: Footprint,
+        robot_fp: Footprint,
+        index: SequenceIndex,
+        params: PlanParams,
+        rng: np.random.Generator,
+    ) -> None:
+        """Prepare the problem; :meth:`solve` runs it."""
+        self.world = world
+        self.checker = Checker(world.grid)
+        self.object_fp = object_fp
+        self.robot_fp = robot_fp
+        self.index = index
+        self.params = params
+        self.rng = rng
+        self.tree = Tree(params.node_cap)
+        n_seq = len(index)
+        self.tried = np.zeros((params.node_cap, n_seq), dtype=bool)
+        self.achievable = np.zeros((params.node_cap, n_seq), dtype=np.int8)  # 0 ?, 1 yes, -1 no
+        self.checks = 0
+        self.iterations = 0
+
+    # -- the steps ----------------------------------------------------------------------
+
+    def object_free(self, poses: FloatArray) -> npt.NDArray[np.bool_]:
+        """Return whether the object is free at poses (..., 3)."""
+        return self.checker.free(self.object_fp, poses)
+
+    def sample(self, goal: FloatArray) -> FloatArray:
+        """Draw the goal with probability goal_bias, else a uniform pose in the map."""
+        if self.rng.random() < self.params.goal_bias:
+            return goal
+        x0, y0, x1, y1 = self.world.bounds
+        return np.array(
+            [
+                self.rng.uniform(x0, x1),
+                self.rng.uniform(y0, y1),
+                self.rng.uniform(-math.pi, math.pi),
+            ]
+        )
+
+    def nearest(self, target: FloatArray) -> int:
+        """Return the live node most similar to ``target`` (-1 if none is left)."""
+        n = self.tree.size
+        sim = similarity(self.tree.poses[:n], target, self.world.dmax)
+        sim = np.where(self.tree.alive[:n], sim, -np.inf)
+        k = int(np.argmax(sim))
+        return k if self.tree.alive[k] else -1
+
+    def is_achievable(self, node: int, seqs: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_]:
+        """Return (and cache) whether sequences ``seqs`` are achievable from ``node``."""
+        known = self.achievable[node, seqs]
+        todo = seqs[known == 0]
+        if todo.size:
+            x = self.tree.poses[node]
+            ix = self.index
+            obj = se2.compose(
+                x, np.concatenate([ix.object_keyframes[todo], ix.sigma[todo]], axis=1)
+            )
+            rob = se2.compose(x, ix.robot_keyframes[todo])
+            ok = self.object_free(obj).all(axis=1) & self.checker.free(self.robot_fp, rob).all(
+                axis=1
+            )
+            self.achievable[node, todo] = np.where(ok, 1, -1)
+            self.checks += int(todo.size)
+        known_ok: npt.NDArray[np.bool_] = self.achievable[node, seqs] == 1
+        return known_ok
+
+    def extend(self, node: int, target: FloatArray, goal: FloatArray) -> int | None:
+        """Add the most similar achievable untried child of ``node``; None if none is left."""
+        p = self.params
+        untried = np.flatnonzero(~self.tried[node])
+        if untried.size == 0:
+            return None
+        finals = se2.compose(self.tree.poses[node], self.index.mean[untried])
+        hit = in_tolerance(finals, goal, p.delta, p.omega)
+        order = np.argsort(-similarity(finals, target, self.world.dmax), kind="stable")
+        if hit.any():  # a child inside the goal tolerance is taken at once
+            order = np.concatenate([np.flatnonzero(hit), order[~hit[order]]])
+        candidates = untried[order]
+        # check in small batches: the most similar achievable one is usually among the first
+        for start in range(0, candidates.size, 4):
+            batch = candidates[start : start + 4]
+            ok = self.is_achievable(node, batch)
+            if ok.any():
+                s = int(batch[int(np.argmax(ok))])
+                self.tried[node, batch[: int(np.argmax(ok)) + 1]] = True
+                final = se2.compose(self.tree.poses[node], self.index.mean[s])
+                return self.tree.add(final, node, s)
+            self.tried[node, batch] = True
+        return None
+
+    # -- the loop -----------------------------------------------------------------------
+
+    def solve(
+        self, start: FloatArray, goal: FloatArray, deadline: float | None = None
+    ) -> tuple[Status, int]:
+        """Grow the tree from ``start`` (or continue it) until a node reaches the goal.
+
+        Returns the status and the goal node (-1 unless EXACT).
+        """
+        p = self.params
+        if self.tree.size == 0:
+            self.tree.add(np.asarray(start, dtype=np.float64), -1, -1)
+        while True:
+            if self.tree.size >= p.node_cap:
+                return Status.NO_PLAN, -1
+            if deadline is not None and time.perf_counter() > deadline:
+                return Status.TIMEOUT, -1
+            self.iterations += 1
+            target = self.sample(goal)
+            near = self.nearest(target)
+            if near < 0:
+                return Status.NO_PLAN, -1
+            child = self.extend(near, target, goal)
+            if child is None:
+                self.tree.alive[near] = False  # nothing left to try from it
+                continue
+            if in_tolerance(self.tree.poses[child : child + 1], goal, p.delta, p.omega)[0]:
+                return Status.EXACT, child

@@ -1,0 +1,288 @@
+"""Worlds for planning: pushlog scene files and ROS ``map_server`` maps.
+
+Both become a :class:`World`: the map's size, its obstacles as exact polygons (scene files)
+and a conservative occupancy raster with a distance field, from which collision checks are
+answered in bulk (:mod:`pushlog.planning.collision`).
+
+Scene YAML (the map frame's origin is the lower-left corner; walls around the border are
+implied)::
+
+    size: [15.0, 15.0]
+    obstacles:
+      - box: {center: [4.0, 3.0], size: [2.0, 0.8], yaw: 0.3}
+      - circle: {center: [7.5, 7.5], radius: 0.5}
+      - polygon: {points: [[1, 1], [2, 1], [2, 3]]}
+    objects:                       # other passive objects: obstacles to the planner
+      - {type: chair, pose: [10.0, 2.0, 1.57]}
+
+ROS map YAML: ``image``, ``resolution``, ``origin`` [x, y, yaw], ``negate``,
+``occupied_thresh``, ``free_thresh``, ``mode`` (trinary, scale or raw), as map_server reads
+it; occupied and unknown cells are obstacles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+import yaml
+from scipy import ndimage
+from shapely.affinity import affine_transform
+
+from pushlog.errors import ConfigError
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+DEFAULT_RESOLUTION = 0.02
+
+
+def polygon_at(points: npt.ArrayLike, pose: npt.ArrayLike) -> shapely.Polygon:
+    """Return a footprint polygon (K, 2) placed at a planar pose (x, y, θ)."""
+    p = np.asarray(pose, dtype=np.float64)
+    c, s = math.cos(p[2]), math.sin(p[2])
+    poly = shapely.Polygon(np.asarray(points, dtype=np.float64))
+    return affine_transform(poly, [c, -s, s, c, float(p[0]), float(p[1])])
+
+
+@dataclass(frozen=True, slots=True)
+class Grid:
+    """A conservative occupancy raster and the distance field of its free cells.
+
+    ``occupied[i, j]`` covers the cell whose lower-left corner is ``origin + (j, i) · res``;
+    a cell is occupied if any obstacle touches it. ``dist[i, j]`` is the distance (m) from
+    the cell's centre to the nearest occupied cell's centre. Outside the raster is occupied.
+    """
+
+    origin: tuple[float, float]
+    resolution: float
+    occupied: BoolArray
+    dist: FloatArray
+
+    @staticmethod
+    def from_occupied(origin: tuple[float, float], resolution: float, occupied: BoolArray) -> Grid:
+        """Build the distance field of an occupancy raster, with a wall around its border."""
+        occ = occupied.copy()
+        occ[0, :] = occ[-1, :] = True
+        occ[:, 0] = occ[:, -1] = True
+        dist = ndimage.distance_transform_edt(~occ) * resolution
+        return Grid(origin, resolution, occ, np.asarray(dist, dtype=np.float64))
+
+    def cells(self, xy: FloatArray) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], BoolArray]:
+        """Return row and column indices of points (..., 2) and whether they lie inside."""
+        j = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.intp)
+        i = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.intp)
+        h, w = self.occupied.shape
+        inside = (i >= 0) & (i < h) & (j >= 0) & (j < w)
+        return np.clip(i, 0, h - 1), np.clip(j, 0, w - 1), inside
+
+    def clearance(self, xy: FloatArray) -> FloatArray:
+        """Return a lower bound of the distance (m) from points (..., 2) to any obstacle.
+
+        The field holds centre-to-centre distances; a point and an obstacle each lie within
+        half a cell diagonal of their cells' centres, so ``res·√2`` is subtracted. Points
+        outside the raster get −1.
+        """
+        i, j, inside = self.cells(xy)
+        out: FloatArray = np.where(inside, self.dist[i, j] - self.resolution * math.sqrt(2.0), -1.0)
+        return out
+
+
+@dataclass(frozen=True, slots=True)
+class World:
+    """A planning world: size, exact obstacle polygons (if known) and the raster."""
+
+    width: float
+    height: float
+    grid: Grid
+    obstacles: tuple[shapely.Polygon, ...] = ()
+    source: str = ""
+    objects: tuple[dict[str, Any], ...] = field(default=())
+
+    @property
+    def dmax(self) -> float:
+        """Return the largest distance possible in the map: its diagonal."""
+        return math.hypot(self.width, self.height)
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """Return (xmin, ymin, xmax, ymax) of the map."""
+        x0, y0 = self.grid.origin
+        return (x0, y0, x0 + self.width, y0 + self.height)
+
+    def exact_free(self, polygon: shapely.Polygon) -> bool:
+        """Return whether a polygon is inside the map and clear of every obstacle (exact).
+
+        Only for scene worlds (exact polygons); a raster world answers from its cells.
+        """
+        x0, y0, x1, y1 = self.bounds
+        if not shapely.box(x0, y0, x1, y1).contains(polygon):
+            return False
+        return not any(polygon.intersects(o) for o in self.obstacles)
+
+
+def _rasterize(polys: list[shapely.Polygon], width: float, height: float, res: float) -> BoolArray:
+    w, h = math.ceil(width / res), math.ceil(height / res)
+    occ = np.zeros((h, w), dtype=bool)
+    xs = (np.arange(w) + 0.5) * res
+    ys = (np.arange(h) + 0.5) * res
+    gx, gy = np.meshgrid(xs, ys)
+    half_diag = res * math.sqrt(2.0) / 2.0
+    for poly in polys:
+        # a cell touches the polygon if its centre is within half a diagonal of it
+        grown = poly.buffer(half_diag * 1.0001)
+        x0, y0, x1, y1 = grown.bounds
+        sel = (gx >= x0) & (gx <= x1) & (gy >= y0) & (gy <= y1)
+        if sel.any():
+            occ[sel] |= shapely.contains_xy(grown, gx[sel], gy[sel])
+    return occ
+
+
+def _num(path: Path, where: str, value: Any, n: int | None = None) -> list[float]:  # noqa: ANN401
+    vals = value if isinstance(value, list) else [value]
+    try:
+        out = [float(v) for v in vals]
+    except (TypeError, ValueError) as err:
+        raise ConfigError(
+            path, f"{where}: expected numbers, got {value!r}", "fix the scene file"
+        ) from err
+    if n is not None and len(out) != n:
+        raise ConfigError(
+            path, f"{where}: expected {n} numbers, got {value!r}", "fix the scene file"
+        )
+    if not all(math.isfinite(v) for v in out):
+        raise ConfigError(path, f"{where}: non-finite value in {value!r}", "fix the scene file")
+    return out
+
+
+def _obstacle(path: Path, k: int, item: Any) -> shapely.Polygon:  # noqa: ANN401
+    where = f"obstacles[{k}]"
+    if not isinstance(item, dict) or len(item) != 1:
+        raise ConfigError(
+            path,
+            f"{where}: expected one of box/circle/polygon, got {item!r}",
+            "see the scene format in the README",
+        )
+    kind, spec = next(iter(item.items()))
+    if kind == "box":
+        cx, cy = _num(path, f"{where}.box.center", spec.get("center"), 2)
+        sx, sy = _num(path, f"{where}.box.size", spec.get("size"), 2)
+        yaw = _num(path, f"{where}.box.yaw", spec.get("yaw", 0.0), 1)[0]
+        corners = [(sx / 2, sy / 2), (-sx / 2, sy / 2), (-sx / 2, -sy / 2), (sx / 2, -sy / 2)]
+        return polygon_at(corners, (cx, cy, yaw))
+    if kind == "circle":
+        cx, cy = _num(path, f"{where}.circle.center", spec.get("center"), 2)
+        (r,) = _num(path, f"{where}.circle.radius", spec.get("radius"), 1)
+        return shapely.Point(cx, cy).buffer(r, quad_segs=16)
+    if kind == "polygon":
+        pts = spec.get("points") if isinstance(spec, dict) else None
+        if not isinstance(pts, list) or len(pts) < 3:
+            raise ConfigError(
+                path,
+                f"{where}.polygon.points: need at least 3 points, got {pts!r}",
+                "fix the scene file",
+            )
+        poly = shapely.Polygon([_num(path, f"{where}.polygon.points", p, 2) for p in pts])
+        if not poly.is_valid:
+            raise ConfigError(
+                path,
+                f"{where}.polygon: self-intersecting polygon {pts!r}",
+                "list the points in order around it",
+            )
+        return poly
+    raise ConfigError(
+        path, f"{where}: unknown obstacle kind {kind!r}", "use box, circle or polygon"
+    )
+
+
+def scene_world(doc: Any, path: Path, resolution: float = DEFAULT_RESOLUTION) -> World:  # noqa: ANN401
+    """Build a world from a parsed scene document."""
+    from pushlog.sim.models import OBJECTS  # noqa: PLC0415 - pure data
+
+    if not isinstance(doc, dict) or "size" not in doc:
+        raise ConfigError(
+            path, "a scene needs 'size: [width, height]'", "see the scene format in the README"
+        )
+    width, height = _num(path, "size", doc["size"], 2)
+    if width <= 0 or height <= 0:
+        raise ConfigError(path, f"size must be positive, got {doc['size']!r}", "fix the scene file")
+    polys = [_obstacle(path, k, o) for k, o in enumerate(doc.get("obstacles") or [])]
+    objects = []
+    for k, o in enumerate(doc.get("objects") or []):
+        kind = o.get("type") if isinstance(o, dict) else None
+        if kind not in OBJECTS:
+            raise ConfigError(
+                path, f"objects[{k}]: unknown type {kind!r}", f"use one of {sorted(OBJECTS)}"
+            )
+        pose = _num(path, f"objects[{k}].pose", o.get("pose"), 3)
+        polys.append(polygon_at(OBJECTS[kind].footprint, pose))
+        objects.append({"type": kind, "pose": pose})
+    occ = _rasterize(polys, width, height, resolution)
+    grid = Grid.from_occupied((0.0, 0.0), resolution, occ)
+    return World(width, height, grid, tuple(polys), str(path), tuple(objects))
+
+
+def ros_map_world(doc: dict[str, Any], path: Path) -> World:
+    """Build a world from a ROS ``map_server`` YAML and its image."""
+    from PIL import Image  # noqa: PLC0415 - only for ROS maps
+
+    try:
+        image = path.parent / str(doc["image"])
+        res = float(doc["resolution"])
+        origin = [float(v) for v in doc["origin"]]
+        negate = int(doc.get("negate", 0))
+        occ_t = float(doc.get("occupied_thresh", 0.65))
+        free_t = float(doc.get("free_thresh", 0.196))
+        mode = str(doc.get("mode", "trinary"))
+    except (KeyError, TypeError, ValueError) as err:
+        raise ConfigError(
+            path,
+            f"not a map_server map ({type(err).__name__}: {err})",
+            "give image, resolution and origin",
+        ) from err
+    if abs(origin[2]) > 1e-9:
+        raise ConfigError(
+            path,
+            f"rotated map origins (yaw {origin[2]}) are not supported",
+            "re-save the map with yaw 0",
+        )
+    try:
+        with Image.open(image) as im:
+            pixels = np.asarray(im.convert("L"), dtype=np.float64)
+    except OSError as err:
+        raise ConfigError(
+            path, f"cannot read the map image {str(image)!r} ({err})", "check the 'image' entry"
+        ) from err
+    if mode == "raw":
+        occ = pixels >= 50  # raw values are occupancy percentages
+    else:
+        p = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
+        occ = p > free_t  # occupied (> occupied_thresh) and unknown cells are both obstacles
+        del occ_t
+    occ = occ[::-1, :]  # image rows run from the top; the grid's from the origin up
+    h, w = occ.shape
+    grid = Grid.from_occupied((origin[0], origin[1]), res, occ)
+    return World(w * res, h * res, grid, (), str(path))
+
+
+def load_world(path: Path | str, resolution: float = DEFAULT_RESOLUTION) -> World:
+    """Load a scene YAML or a ROS map YAML (told apart by their keys).
+
+    Raises:
+        ConfigError: on a missing, malformed or unsupported file.
+    """
+    p = Path(path)
+    try:
+        doc = yaml.safe_load(p.read_text(encoding="utf-8"))
+    except OSError as err:
+        raise ConfigError(p, f"cannot read the map ({err.strerror})", "check the path") from err
+    except yaml.YAMLError as err:
+        raise ConfigError(p, f"not valid YAML ({err})", "fix the syntax") from err
+    if isinstance(doc, dict) and "image" in doc:
+        return ros_map_world(doc, p)
+    return scene_world(doc, p, resolution)
