@@ -1,0 +1,129 @@
+"""Planner benchmark: success, planning time and pushes per map.
+
+    .venv/bin/python benchmarks/bench_plan.py [--pairs 20] [--keep DIR]
+
+Builds a chair library of 35 sequences (5 recorded sessions of 7 configurations × 5 trials,
+cached in --keep), then for each shipped 15 m × 15 m map plans 20 start/goal pairs at least
+6 m apart (both free for the object), first solution of the sequence-RRT (robot
+repositioning off, as in the reference figures; one extra pass with it on), and prints the
+success rate, median and p90 planning time, and median pushes. Finally one query whose
+goal is enclosed (unreachable) runs to the 33 750-node cap.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.topicmap import TopicMap
+from pushlog.io.writer import LogFormat
+from pushlog.library.build import BuildParams, build_library
+from pushlog.library.model import Library
+from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.planner import plan
+from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.world import load_world, scene_world
+from pushlog.sim.recorder import RecordParams, record
+
+MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
+
+
+def _record(args: tuple[Path, int]) -> Path:
+    out, seed = args
+    if not out.exists():
+        record(RecordParams(configs=7, trials=5, seed=100 + seed), out, LogFormat.MCAP)
+    return out
+
+
+def library(cache: Path) -> Library:
+    cache.mkdir(parents=True, exist_ok=True)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        logs = list(pool.map(_record, [(cache / f"plan_lib_{k}.mcap", k) for k in range(5)]))
+    return build_library(ingest(logs, TopicMap(), IngestParams()), BuildParams())
+
+
+def pairs(
+    world_name: str, lib: Library, n: int, rng: np.random.Generator
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    world = load_world(MAPS / f"{world_name}.yaml")
+    checker = Checker(world.grid)
+    fp = Footprint.of(lib.object_footprint)
+    out: list[tuple[np.ndarray, np.ndarray]] = []
+    while len(out) < n:
+        a, b = (
+            np.array([*rng.uniform(0.5, 14.5, 2), rng.uniform(-math.pi, math.pi)]) for _ in range(2)
+        )
+        if math.hypot(*(a[:2] - b[:2])) >= 6.0 and checker.free(fp, np.stack([a, b])).all():
+            out.append((a, b))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--pairs", type=int, default=20)
+    ap.add_argument("--time-limit", type=float, default=30.0)
+    ap.add_argument("--keep", type=Path, default=Path(tempfile.gettempdir()) / "pushlog-bench-plan")
+    args = ap.parse_args()
+    lib = library(args.keep)
+    print(f"library: {len(lib.sequences)} sequences, {len(lib.kept)} reliable")
+    print("map              success  median ms   p90 ms  median pushes  median nodes")
+    params = PlanParams(time_limit_s=args.time_limit)
+    for name in ("empty_15x15", "random_rects", "doorways", "cluttered_room"):
+        world = load_world(MAPS / f"{name}.yaml")
+        times, pushes, nodes, ok = [], [], [], 0
+        for k, (a, b) in enumerate(pairs(name, lib, args.pairs, np.random.default_rng(0))):
+            r = plan(world, lib, a, b, params, seed=k, reposition=False)
+            times.append(r.planning_time_s * 1e3)
+            nodes.append(r.nodes)
+            if r.status is Status.EXACT:
+                ok += 1
+                pushes.append(len(r.steps))
+        print(
+            f"{name:16s} {ok:3d}/{args.pairs:<3d} {np.median(times):9.0f} {np.percentile(times, 90):8.0f} "
+            f"{np.median(pushes) if pushes else float('nan'):12.0f} {np.median(nodes):12.0f}"
+        )
+    world = load_world(MAPS / "cluttered_room.yaml")
+    with_robot = []
+    for k, (a, b) in enumerate(pairs("cluttered_room", lib, 5, np.random.default_rng(1))):
+        t0 = time.perf_counter()
+        r = plan(world, lib, a, b, params, seed=k, robot_start=None)
+        with_robot.append((r.status.value, len(r.steps), time.perf_counter() - t0))
+    print(
+        "cluttered_room with OMPL repositioning (5 queries):",
+        [(s, n, round(t, 2)) for s, n, t in with_robot],
+    )
+    enclosed = scene_world(
+        {
+            "size": [15.0, 15.0],
+            "obstacles": [{"polygon": {"points": [[9, 9], [13, 9], [13, 13], [9, 13]]}}],
+        },
+        Path("enclosed"),
+    )
+    # the goal sits in a pocket cut out of a solid block: free itself, unreachable from outside
+    hole = enclosed.grid.occupied.copy()
+    res = enclosed.grid.resolution
+    i0, i1 = int(10.2 / res), int(11.8 / res)
+    hole[i0:i1, i0:i1] = False
+    from pushlog.planning.world import Grid, World
+
+    pocket = World(15.0, 15.0, Grid.from_occupied((0.0, 0.0), res, hole), (), "pocket")
+    t0 = time.perf_counter()
+    r = plan(
+        pocket, lib, (3.0, 3.0, 0.0), (11.0, 11.0, 0.0), PlanParams(), seed=0, reposition=False
+    )
+    print(
+        f"node-cap query: {r.status.value} after {r.nodes} nodes, {time.perf_counter() - t0:.2f} s (target <= 2 s)"
+    )
+
+
+if __name__ == "__main__":
+    main()

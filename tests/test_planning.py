@@ -1,0 +1,202 @@
+"""The planner: conservative collision checks, achievable plans, statuses, plan files."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from rosbags.highlevel import AnyReader
+
+from pushlog.errors import ConfigError, PushlogError
+from pushlog.geometry import se2
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.plan_io import read_plan, write_plan
+from pushlog.io.topicmap import TopicMap
+from pushlog.io.typestores import ros2_typestore
+from pushlog.library.build import BuildParams, build_library
+from pushlog.library.model import Library
+from pushlog.library.store import save_library
+from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.index import sigma_points
+from pushlog.planning.planner import Plan, check_library, plan
+from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.world import World, load_world, polygon_at
+from pushlog.samples import SyntheticPush, write_session
+
+MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory: pytest.TempPathFactory) -> Library:
+    """A library of 10 scripted pushes (straight and turning), 3 trials each."""
+    tmp = tmp_path_factory.mktemp("lib")
+    configs = [
+        SyntheticPush(-1, (-0.9, 0.0, 0.0), 0.4, d, w)
+        for d in (1.0, 2.0)
+        for w in (-0.6, -0.3, 0.0, 0.3, 0.6)
+    ]
+    pushes = [dataclasses.replace(p, deceleration=0.6 * (1 + 0.05 * k)) for k in range(3) for p in configs]
+    log = tmp / "lib.bag"
+    write_session(log, pushes=pushes, events=False)
+    return build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
+
+
+def exact_object_free(world: World, lib: Library, pose: np.ndarray) -> bool:
+    return world.exact_free(polygon_at(lib.object_footprint, pose))
+
+
+@pytest.mark.parametrize("which", ["object", "robot"])
+def test_raster_check_never_calls_a_collision_free(library: Library, which: str) -> None:
+    world = load_world(MAPS / "cluttered_room.yaml")
+    outline = library.object_footprint if which == "object" else library.robot_footprint
+    fp = Footprint.of(outline)
+    rng = np.random.default_rng(3)
+    poses = np.column_stack([rng.uniform(-0.5, 15.5, 4000), rng.uniform(-0.5, 15.5, 4000), rng.uniform(-np.pi, np.pi, 4000)])
+    ours = Checker(world.grid).free(fp, poses)
+    exact = np.array([world.exact_free(polygon_at(outline, p)) for p in poses])
+    assert not np.any(ours & ~exact), "a colliding pose was reported free"
+    # and it is not uselessly conservative: most exactly-free poses are found free
+    assert ours.sum() >= 0.7 * exact.sum()
+
+
+def test_sigma_points() -> None:
+    cov = np.diag([0.01, 0.04, 0.09])
+    pts = sigma_points(np.array([1.0, 2.0, 0.5]), cov, 3.0)
+    assert pts.shape == (7, 3)
+    assert np.allclose(pts[0], [1.0, 2.0, 0.5])
+    assert np.allclose(pts[1], [1.3, 2.0, 0.5]) and np.allclose(pts[5], [1.0, 1.4, 0.5])
+
+
+def replay_is_free(world: World, lib: Library, result: Plan, zeta: float = 3.0) -> None:
+    by_id = {s.sequence_id: s for s in lib.sequences}
+    for step in result.steps:
+        s = by_id[step.sequence_id]
+        q = s.sequence
+        for k in q.keyframes:
+            obj = se2.compose(step.start, q.object_in_start[k])
+            rob = se2.compose(obj, q.robot_in_object[k])
+            assert world.exact_free(polygon_at(lib.object_footprint, obj)), f"step {step.index}: object keyframe {k} collides"
+            assert world.exact_free(polygon_at(lib.robot_footprint, rob)), f"step {step.index}: robot keyframe {k} collides"
+        for chi in sigma_points(s.stats.mean, s.stats.covariance, zeta):
+            assert exact_object_free(world, lib, se2.compose(step.start, chi)), f"step {step.index}: a sigma point collides"
+        obj_at_rest = polygon_at(lib.object_footprint, step.start)
+        for r in step.approach:
+            robot = polygon_at(lib.robot_footprint, r)
+            assert world.exact_free(robot), f"step {step.index}: approach pose {r} collides"
+        assert np.allclose(step.approach[-1], step.robot_start)
+        inner = step.approach[1:-1]
+        assert all(not polygon_at(lib.robot_footprint, r).intersects(obj_at_rest) for r in inner)
+    last = result.steps[-1].expected
+    assert math.hypot(*(last[:2] - result.goal[:2])) <= 0.2
+    assert abs(float(se2.wrap(last[2] - result.goal[2]))) <= math.pi / 9
+
+
+@pytest.mark.parametrize("map_name", ["small_room.yaml", "cluttered_room.yaml", "ros/cluttered_room.yaml"])
+def test_plans_are_achievable_on_exact_geometry(library: Library, map_name: str) -> None:
+    world = load_world(MAPS / map_name)
+    scene = load_world(MAPS / "cluttered_room.yaml") if map_name.startswith("ros/") else world
+    start, goal = ((1.2, 1.2, 0.0), (4.2, 2.2, 1.2)) if map_name == "small_room.yaml" else ((1.5, 1.5, 0.0), (5.0, 5.0, 1.5))
+    result = plan(world, library, start, goal, PlanParams(time_limit_s=60), seed=1, robot_start=(0.5, 0.5, 0.0))
+    assert result.status is Status.EXACT, result.message
+    assert len(result.steps) >= 2
+    replay_is_free(scene, library, result)
+
+
+def test_object_level_plan_is_deterministic(library: Library) -> None:
+    world = load_world(MAPS / "small_room.yaml")
+    a = plan(world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=7, reposition=False)
+    b = plan(world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=7, reposition=False)
+    c = plan(world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=8, reposition=False)
+    assert [s.sequence_id for s in a.steps] == [s.sequence_id for s in b.steps]
+    assert all(np.array_equal(x.expected, y.expected) for x, y in zip(a.steps, b.steps, strict=True))
+    assert a.nodes == b.nodes and (a.nodes != c.nodes or [s.sequence_id for s in a.steps] != [s.sequence_id for s in c.steps])
+
+
+def test_statuses(library: Library) -> None:
+    world = load_world(MAPS / "small_room.yaml")
+    p = PlanParams()
+    inside_table = (3.0, 4.5, 0.0)
+    assert plan(world, library, inside_table, (4.0, 2.0, 0.0), p, reposition=False).status is Status.INVALID_START
+    r = plan(world, library, (1.2, 1.2, 0.0), (9.0, 2.0, 0.0), p, reposition=False)
+    assert r.status is Status.INVALID_GOAL and "outside the map" in r.message
+    assert plan(world, library, (1.2, 1.2, 0.0), (3.0, 4.5, 0.0), p, reposition=False).status is Status.INVALID_GOAL
+    r = plan(world, library, (1.2, 1.2, 0.0), (4.8, 4.8, 3.0), dataclasses.replace(p, node_cap=3), reposition=False)
+    assert r.status is Status.NO_PLAN and "node cap of 3" in r.message
+    r = plan(world, library, (1.2, 1.2, 0.0), (4.8, 4.8, 3.0), dataclasses.replace(p, time_limit_s=0.0), reposition=False)
+    assert r.status is Status.TIMEOUT
+
+
+def test_empty_and_unreliable_libraries(library: Library) -> None:
+    with pytest.raises(PushlogError, match="the library is empty"):
+        check_library(dataclasses.replace(library, sequences=()), "libs/x")
+    dropped = tuple(dataclasses.replace(s, kept=False) for s in library.sequences)
+    with pytest.raises(PushlogError, match="none of the library's 10 sequences passed"):
+        check_library(dataclasses.replace(library, sequences=dropped), "libs/x")
+
+
+def test_bad_scene_files(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("size: [10, 10]\nobstacles:\n  - triangle: {center: [1, 1]}\n")
+    with pytest.raises(ConfigError, match="unknown obstacle kind 'triangle'"):
+        load_world(bad)
+    bad.write_text("size: [10, 10]\nobstacles:\n  - polygon: {points: [[0, 0], [1, 1], [1, 0], [0, 1]]}\n")
+    with pytest.raises(ConfigError, match="self-intersecting"):
+        load_world(bad)
+    bad.write_text("obstacles: []\n")
+    with pytest.raises(ConfigError, match="needs 'size"):
+        load_world(bad)
+
+
+def test_scene_and_ros_map_agree() -> None:
+    scene = load_world(MAPS / "cluttered_room.yaml")
+    ros = load_world(MAPS / "ros" / "cluttered_room.yaml")
+    assert (scene.width, scene.height) == (ros.width, ros.height) == (15.0, 15.0)
+    assert ros.grid.resolution == 0.05
+    for p in [(7.5, 7.5), (3.0, 3.0), (12.5, 10.8)]:  # round table, desk, the cart
+        assert ros.grid.clearance(np.array([p]))[0] < 0.0 + 0.1
+    assert scene.exact_free(shapely.Point(1.5, 1.5).buffer(0.2))
+
+
+def test_plan_file_round_trip(library: Library, tmp_path: Path) -> None:
+    world = load_world(MAPS / "small_room.yaml")
+    result = plan(world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=2, robot_start=(0.5, 0.5, 0.0))
+    assert result.status is Status.EXACT
+    out = tmp_path / "plan.mcap"
+    write_plan(out, result, library, world, {"map": "small_room.yaml"}, tree=True)
+    back = read_plan(out)
+    assert back.metadata["status"] == "EXACT" and back.metadata["pushes"] == len(result.steps)
+    by_id = {s.sequence_id: s for s in library.sequences}
+    for a, b in zip(result.steps, back.steps, strict=True):
+        assert a.sequence_id == b.sequence_id
+        assert np.allclose(a.start, b.start) and np.allclose(a.expected, b.expected)
+        assert np.allclose(a.covariance, b.covariance) and np.allclose(a.approach, b.approach)
+        assert np.allclose(b.commands, by_id[a.sequence_id].sequence.command)
+    with AnyReader([out], default_typestore=ros2_typestore()) as reader:
+        topics = {c.topic for c in reader.connections}
+    assert {"/pushlog/plan", "/map", "/pushlog/plan/markers", "/pushlog/plan/approach", "/cmd_vel", "/tf", "/pushlog/plan/tree"} <= topics
+
+
+def test_cli_plan_json_exit_codes_and_determinism(library: Library, tmp_path: Path) -> None:
+    lib_dir = tmp_path / "lib"
+    save_library(library, lib_dir)
+    base = [sys.executable, "-m", "pushlog.cli", "plan", "--library", str(lib_dir), "--map", str(MAPS / "small_room.yaml"), "--start", "1.2", "1.2", "0", "--seed", "4", "--json"]
+    runs = [subprocess.run([*base, "--goal", "4.2", "2.2", "1.2"], capture_output=True, text=True, check=False) for _ in range(2)]
+    assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
+    docs = [json.loads(r.stdout) for r in runs]
+    for d in docs:
+        d.pop("planning_time_s")
+    assert docs[0] == docs[1] and docs[0]["status"] == "EXACT"
+    bad = subprocess.run([*base, "--goal", "3.0", "4.5", "0"], capture_output=True, text=True, check=False)
+    assert bad.returncode == 6 and json.loads(bad.stdout)["status"] == "INVALID_GOAL"
+    out = tmp_path / "p.mcap"
+    ok = subprocess.run([*base, "--goal", "4.2", "2.2", "1.2", "--out", str(out)], capture_output=True, text=True, check=False)
+    assert ok.returncode == 0 and out.is_file()
+    again = subprocess.run([*base, "--goal", "4.2", "2.2", "1.2", "--out", str(out)], capture_output=True, text=True, check=False)
+    assert again.returncode == 2 and "--force" in again.stderr
