@@ -29,7 +29,7 @@ from pushlog.library.model import Library
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams, Status
-from pushlog.planning.world import load_world, scene_world
+from pushlog.planning.world import Grid, World, load_world, scene_world
 from pushlog.sim.recorder import RecordParams, record
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
@@ -87,9 +87,11 @@ def main() -> None:
             if r.status is Status.EXACT:
                 ok += 1
                 pushes.append(len(r.steps))
+        med, p90 = np.median(times), np.percentile(times, 90)
+        pushes_med = np.median(pushes) if pushes else float("nan")
         print(
-            f"{name:16s} {ok:3d}/{args.pairs:<3d} {np.median(times):9.0f} {np.percentile(times, 90):8.0f} "
-            f"{np.median(pushes) if pushes else float('nan'):12.0f} {np.median(nodes):12.0f}"
+            f"{name:16s} {ok:3d}/{args.pairs:<3d} {med:9.0f} {p90:8.0f} "
+            f"{pushes_med:12.0f} {np.median(nodes):12.0f}"
         )
     world = load_world(MAPS / "cluttered_room.yaml")
     with_robot = []
@@ -113,16 +115,13 @@ def main() -> None:
     res = enclosed.grid.resolution
     i0, i1 = int(10.2 / res), int(11.8 / res)
     hole[i0:i1, i0:i1] = False
-    from pushlog.planning.world import Grid, World
-
     pocket = World(15.0, 15.0, Grid.from_occupied((0.0, 0.0), res, hole), (), "pocket")
     t0 = time.perf_counter()
     r = plan(
         pocket, lib, (3.0, 3.0, 0.0), (11.0, 11.0, 0.0), PlanParams(), seed=0, reposition=False
     )
-    print(
-        f"node-cap query: {r.status.value} after {r.nodes} nodes, {time.perf_counter() - t0:.2f} s (target <= 2 s)"
-    )
+    took = time.perf_counter() - t0
+    print(f"node-cap query: {r.status.value} after {r.nodes} nodes, {took:.2f} s (target <= 2 s)")
 
 
 if __name__ == "__main__":
