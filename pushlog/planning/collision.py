@@ -37,8 +37,9 @@ class Footprint:
 
     outline: FloatArray
     radius: float
-    points: FloatArray
+    points: FloatArray  # the outline's points first, then the interior grid
     cover: float
+    n_boundary: int
 
     @staticmethod
     def of(outline: npt.ArrayLike, spacing: float = 0.04) -> Footprint:
@@ -57,7 +58,7 @@ class Footprint:
         boundary = np.array(
             [ring.interpolate(d).coords[0] for d in np.linspace(0, ring.length, n, endpoint=False)]
         )
-        points = np.vstack([interior, boundary]) if interior.size else boundary
+        points = np.vstack([boundary, interior]) if interior.size else boundary
         fine = 0.005
         fx, fy = np.meshgrid(np.arange(x0, x1 + fine, fine), np.arange(y0, y1 + fine, fine))
         fsel = shapely.contains_xy(poly, fx, fy)
@@ -71,7 +72,9 @@ class Footprint:
         nearest, _ = cKDTree(points).query(dense)
         cover = float(np.max(nearest)) + fine
         radius = float(np.hypot(points[:, 0], points[:, 1]).max())
-        return Footprint(np.asarray(outline, dtype=np.float64), radius, points, cover)
+        return Footprint(
+            np.asarray(outline, dtype=np.float64), radius, points, cover, len(boundary)
+        )
 
 
 class Checker:
@@ -90,13 +93,23 @@ class Checker:
         out = self.grid.clearance(flat[:, :2]) > fp.radius
         todo = np.flatnonzero(~out)
         if todo.size:
-            q = flat[todo]
-            c, s = np.cos(q[:, 2]), np.sin(q[:, 2])
-            px, py = fp.points[:, 0], fp.points[:, 1]
-            wx = q[:, 0:1] + c[:, None] * px - s[:, None] * py
-            wy = q[:, 1:2] + s[:, None] * px + c[:, None] * py
-            i, j, inside = self.grid.cells(np.stack([wx, wy], axis=-1))
-            ok = inside & (self.grid.dist[i, j] > fp.cover + self.margin)
-            out[todo] = ok.all(axis=1)
+            # the outline first: most poses near obstacles fail there, with a fifth of the work
+            ok = self._points_ok(flat[todo], fp.points[: fp.n_boundary], fp.cover)
+            todo = todo[ok]
+            if todo.size and fp.points.shape[0] > fp.n_boundary:
+                ok = self._points_ok(flat[todo], fp.points[fp.n_boundary :], fp.cover)
+                todo = todo[ok]
+            out[todo] = True
         result: BoolArray = out.reshape(shape)
         return result
+
+    def _points_ok(self, poses: FloatArray, points: FloatArray, cover: float) -> BoolArray:
+        """Return whether every sample point at each pose (M, 3) lies in a safe cell."""
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        px, py = points[:, 0], points[:, 1]
+        wx = poses[:, 0:1] + c[:, None] * px - s[:, None] * py
+        wy = poses[:, 1:2] + s[:, None] * px + c[:, None] * py
+        ok: BoolArray = (self.grid.field(np.stack([wx, wy], axis=-1)) > cover + self.margin).all(
+            axis=1
+        )
+        return ok

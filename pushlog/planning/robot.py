@@ -58,28 +58,53 @@ class RobotPlanner:
         self.robot = robot
         self.object_outline = object_outline
         self.time_limit_s = time_limit_s
+        self._object_radius = float(
+            np.hypot(object_outline[:, 0], object_outline[:, 1]).max()
+        ) + float(np.hypot(*shapely.Polygon(object_outline).centroid.coords[0]))
 
     def valid(self, pose: npt.ArrayLike, obj: shapely.Polygon) -> bool:
-        """Return whether the robot at ``pose`` is clear of the map and of the object."""
-        p = np.asarray(pose, dtype=np.float64)
-        if not bool(self.checker.free(self.robot, p)):
+        """Return whether the robot at ``pose`` is clear of the map and of the object.
+
+        Called thousands of times per OMPL query, so the common cases are answered with
+        scalar arithmetic: a clear circle around the robot in the distance field, and a
+        robot too far from the object to touch it.
+        """
+        x, y, th = (float(v) for v in np.asarray(pose, dtype=np.float64)[:3])
+        g = self.checker.grid
+        h, w = g.dist.shape
+        j = min(max(int((x - g.origin[0]) / g.resolution), 0), w - 1)
+        i = min(max(int((y - g.origin[1]) / g.resolution), 0), h - 1)
+        if g.dist[i, j] - self.checker.margin <= self.robot.radius and not bool(
+            self.checker.free(self.robot, np.array([x, y, th]))
+        ):
             return False
-        return not polygon_at(self.robot.outline, p).intersects(obj)
+        cx, cy = obj.centroid.x, obj.centroid.y
+        if math.hypot(x - cx, y - cy) > self.robot.radius + self._object_radius + 0.01:
+            return True
+        return not polygon_at(self.robot.outline, (x, y, th)).intersects(obj)
+
+    def all_valid(self, poses: FloatArray, obj: shapely.Polygon) -> npt.NDArray[np.bool_]:
+        """Return :meth:`valid` for many poses (N, 3) at once."""
+        ok = self.checker.free(self.robot, poses)
+        if ok.any():
+            outline = np.column_stack([self.robot.outline, np.zeros(len(self.robot.outline))])
+            placed = se2.compose(poses[ok][:, None, :], outline[None, :, :])[..., :2]
+            ok[ok] = ~shapely.intersects(shapely.polygons(placed), obj)
+        return ok
 
     def segment_valid(
         self, a: FloatArray, b: FloatArray, obj: shapely.Polygon, step: float = 0.02
     ) -> bool:
         """Return whether the straight motion a → b is valid at ``step`` resolution."""
         n = max(2, math.ceil(float(np.hypot(*(b[:2] - a[:2]))) / step) + 1)
-        return all(self.valid(se2.interpolate(a, b, s), obj) for s in np.linspace(0.0, 1.0, n))
+        return bool(self.all_valid(se2.interpolate(a, b, np.linspace(0.0, 1.0, n)), obj).all())
 
     def _clear_of(self, pose: FloatArray, obj: shapely.Polygon) -> FloatArray | None:
         """Back off straight from ``pose`` until the robot is clear (≤ 0.5 m)."""
-        for d in (0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5):
-            q = se2.compose(pose, np.array([-d, 0.0, 0.0]))
-            if self.valid(q, obj):
-                return q
-        return None
+        backs = np.array([[-d, 0.0, 0.0] for d in (0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5)])
+        candidates = se2.compose(pose, backs)
+        ok = self.all_valid(candidates, obj)
+        return candidates[int(np.argmax(ok))] if ok.any() else None
 
     def path(
         self, start: npt.ArrayLike, goal: npt.ArrayLike, object_pose: npt.ArrayLike
@@ -118,7 +143,7 @@ class RobotPlanner:
             return self.valid((state.getX(), state.getY(), state.getYaw()), obj)
 
         si.setStateValidityChecker(is_valid)
-        si.setStateValidityCheckingResolution(0.02 / max(x1 - x0, y1 - y0))
+        si.setStateValidityCheckingResolution(0.05 / max(x1 - x0, y1 - y0))
         si.setup()
         ss = og.SimpleSetup(si)
         s, g = space.allocState(), space.allocState()

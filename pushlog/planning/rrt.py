@@ -185,8 +185,12 @@ class SequenceRRT:
 
     def is_achievable(self, node: int, seqs: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_]:
         """Return (and cache) whether sequences ``seqs`` are achievable from ``node``."""
-        known = self.achievable[node, seqs]
-        todo = seqs[known == 0]
+        if self.achievable[node, seqs[0]] == 0:
+            # the first question about a node: answer it for every sequence in one call
+            seqs_all = np.arange(len(self.index), dtype=np.int64)
+            todo = seqs_all[self.achievable[node] == 0]
+        else:
+            todo = seqs[self.achievable[node, seqs] == 0]
         if todo.size:
             x = self.tree.poses[node]
             ix = self.index
@@ -214,17 +218,14 @@ class SequenceRRT:
         if hit.any():  # a child inside the goal tolerance is taken at once
             order = np.concatenate([np.flatnonzero(hit), order[~hit[order]]])
         candidates = untried[order]
-        # check in small batches: the most similar achievable one is usually among the first
-        for start in range(0, candidates.size, 4):
-            batch = candidates[start : start + 4]
-            ok = self.is_achievable(node, batch)
-            if ok.any():
-                s = int(batch[int(np.argmax(ok))])
-                self.tried[node, batch[: int(np.argmax(ok)) + 1]] = True
-                final = se2.compose(self.tree.poses[node], self.index.mean[s])
-                return self.tree.add(final, node, s)
-            self.tried[node, batch] = True
-        return None
+        ok = self.is_achievable(node, candidates)
+        if not ok.any():
+            self.tried[node, candidates] = True
+            return None
+        first = int(np.argmax(ok))
+        s = int(candidates[first])
+        self.tried[node, candidates[: first + 1]] = True
+        return self.tree.add(finals[order[first]], node, s)
 
     # -- the loop -----------------------------------------------------------------------
 

@@ -88,8 +88,20 @@ class Grid:
         half a cell diagonal of their cells' centres, so ``res·√2`` is subtracted. Points
         outside the raster get −1.
         """
-        i, j, inside = self.cells(xy)
-        out: FloatArray = np.where(inside, self.dist[i, j] - self.resolution * math.sqrt(2.0), -1.0)
+        return self.field(xy) - self.resolution * math.sqrt(2.0)
+
+    def field(self, xy: FloatArray) -> FloatArray:
+        """Return the distance field at the cells of points (..., 2); 0 outside the raster.
+
+        A point outside is clipped onto the border, whose cells are occupied (the walls),
+        so it reads 0 without a separate inside test — the fast path of every check.
+        """
+        h, w = self.dist.shape
+        j = ((xy[..., 0] - self.origin[0]) * (1.0 / self.resolution)).astype(np.intp)
+        i = ((xy[..., 1] - self.origin[1]) * (1.0 / self.resolution)).astype(np.intp)
+        np.clip(j, 0, w - 1, out=j)
+        np.clip(i, 0, h - 1, out=i)
+        out: FloatArray = self.dist.ravel()[i * w + j]
         return out
 
 
