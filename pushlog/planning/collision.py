@@ -109,7 +109,6 @@ class Checker:
         px, py = points[:, 0], points[:, 1]
         wx = poses[:, 0:1] + c[:, None] * px - s[:, None] * py
         wy = poses[:, 1:2] + s[:, None] * px + c[:, None] * py
-        ok: BoolArray = (self.grid.field(np.stack([wx, wy], axis=-1)) > cover + self.margin).all(
-            axis=1
-        )
+        safe = self.grid.field(np.stack([wx, wy], axis=-1)) > cover + self.margin
+        ok: BoolArray = np.all(safe, axis=1)
         return ok

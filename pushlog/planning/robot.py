@@ -58,9 +58,9 @@ class RobotPlanner:
         self.robot = robot
         self.object_outline = object_outline
         self.time_limit_s = time_limit_s
-        self._object_radius = float(
-            np.hypot(object_outline[:, 0], object_outline[:, 1]).max()
-        ) + float(np.hypot(*shapely.Polygon(object_outline).centroid.coords[0]))
+        centroid = shapely.Polygon(object_outline).centroid
+        reach = float(np.hypot(object_outline[:, 0], object_outline[:, 1]).max())
+        self._object_radius = reach + math.hypot(centroid.x, centroid.y)
 
     def valid(self, pose: npt.ArrayLike, obj: shapely.Polygon) -> bool:
         """Return whether the robot at ``pose`` is clear of the map and of the object.
