@@ -200,3 +200,13 @@ def test_cli_plan_json_exit_codes_and_determinism(library: Library, tmp_path: Pa
     assert ok.returncode == 0 and out.is_file()
     again = subprocess.run([*base, "--goal", "4.2", "2.2", "1.2", "--out", str(out)], capture_output=True, text=True, check=False)
     assert again.returncode == 2 and "--force" in again.stderr
+
+
+def test_kernel_matches_numpy_reference(library: Library) -> None:
+    world = load_world(MAPS / "doorways.yaml")
+    checker = Checker(world.grid)
+    rng = np.random.default_rng(9)
+    poses = np.column_stack([rng.uniform(0, 15, 3000), rng.uniform(0, 15, 3000), rng.uniform(-np.pi, np.pi, 3000)])
+    for outline in (library.object_footprint, library.robot_footprint):
+        fp = Footprint.of(outline)
+        assert np.array_equal(checker.free(fp, poses), checker.free_numpy(fp, poses))

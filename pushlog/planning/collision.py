@@ -25,6 +25,7 @@ import numpy.typing as npt
 import shapely
 from scipy.spatial import cKDTree
 
+from pushlog.planning.kernels import free_poses
 from pushlog.planning.world import Grid
 
 FloatArray = npt.NDArray[np.float64]
@@ -87,19 +88,32 @@ class Checker:
 
     def free(self, fp: Footprint, poses: npt.ArrayLike) -> BoolArray:
         """Return, for poses (..., 3), whether ``fp`` placed there is clear of obstacles."""
+        p = np.ascontiguousarray(poses, dtype=np.float64)
+        shape = p.shape[:-1]
+        g = self.grid
+        out = free_poses(
+            p.reshape(-1, 3),
+            fp.radius,
+            fp.points,
+            g.dist,
+            g.origin[0],
+            g.origin[1],
+            g.resolution,
+            fp.cover + self.margin,
+        )
+        result: BoolArray = out.reshape(shape)
+        return result
+
+    def free_numpy(self, fp: Footprint, poses: npt.ArrayLike) -> BoolArray:
+        """Return the same as :meth:`free`, in numpy (the reference for the kernel)."""
         p = np.asarray(poses, dtype=np.float64)
         shape = p.shape[:-1]
         flat = p.reshape(-1, 3)
         out = self.grid.clearance(flat[:, :2]) > fp.radius
         todo = np.flatnonzero(~out)
         if todo.size:
-            # the outline first: most poses near obstacles fail there, with a fifth of the work
-            ok = self._points_ok(flat[todo], fp.points[: fp.n_boundary], fp.cover)
-            todo = todo[ok]
-            if todo.size and fp.points.shape[0] > fp.n_boundary:
-                ok = self._points_ok(flat[todo], fp.points[fp.n_boundary :], fp.cover)
-                todo = todo[ok]
-            out[todo] = True
+            ok = self._points_ok(flat[todo], fp.points, fp.cover)
+            out[todo[ok]] = True
         result: BoolArray = out.reshape(shape)
         return result
 

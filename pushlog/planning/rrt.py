@@ -29,6 +29,7 @@ import numpy.typing as npt
 from pushlog.geometry import se2
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import SequenceIndex
+from pushlog.planning.kernels import achievable, most_similar, outcomes
 from pushlog.planning.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -155,6 +156,10 @@ class SequenceRRT:
         self.achievable = np.zeros((params.node_cap, n_seq), dtype=np.int8)  # 0 ?, 1 yes, -1 no
         self.checks = 0
         self.iterations = 0
+        # object keyframes and sigma points in one array, contiguous for the kernel
+        self._object_poses = np.ascontiguousarray(
+            np.concatenate([index.object_keyframes, index.sigma], axis=1)
+        )
 
     # -- the steps ----------------------------------------------------------------------
 
@@ -177,29 +182,38 @@ class SequenceRRT:
 
     def nearest(self, target: FloatArray) -> int:
         """Return the live node most similar to ``target`` (-1 if none is left)."""
-        n = self.tree.size
-        sim = similarity(self.tree.poses[:n], target, self.world.dmax)
-        sim = np.where(self.tree.alive[:n], sim, -np.inf)
-        k = int(np.argmax(sim))
-        return k if self.tree.alive[k] else -1
+        t = self.tree
+        return int(
+            most_similar(t.poses, t.alive, t.size, target[0], target[1], target[2], self.world.dmax)
+        )
 
     def is_achievable(self, node: int, seqs: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_]:
-        """Return (and cache) whether sequences ``seqs`` are achievable from ``node``."""
+        """Return (and cache) whether sequences ``seqs`` are achievable from ``node``.
+
+        The first question about a node is answered for every sequence at once.
+        """
         if self.achievable[node, seqs[0]] == 0:
-            # the first question about a node: answer it for every sequence in one call
-            seqs_all = np.arange(len(self.index), dtype=np.int64)
-            todo = seqs_all[self.achievable[node] == 0]
+            todo = np.flatnonzero(self.achievable[node] == 0).astype(np.int64)
         else:
             todo = seqs[self.achievable[node, seqs] == 0]
         if todo.size:
-            x = self.tree.poses[node]
-            ix = self.index
-            obj = se2.compose(
-                x, np.concatenate([ix.object_keyframes[todo], ix.sigma[todo]], axis=1)
-            )
-            rob = se2.compose(x, ix.robot_keyframes[todo])
-            ok = self.object_free(obj).all(axis=1) & self.checker.free(self.robot_fp, rob).all(
-                axis=1
+            g = self.world.grid
+            margin = g.resolution * math.sqrt(2.0)
+            ok = achievable(
+                self.tree.poses[node],
+                todo,
+                self._object_poses,
+                self.index.robot_keyframes,
+                self.object_fp.radius,
+                self.object_fp.points,
+                self.object_fp.cover + margin,
+                self.robot_fp.radius,
+                self.robot_fp.points,
+                self.robot_fp.cover + margin,
+                g.dist,
+                g.origin[0],
+                g.origin[1],
+                g.resolution,
             )
             self.achievable[node, todo] = np.where(ok, 1, -1)
             self.checks += int(todo.size)
@@ -209,12 +223,24 @@ class SequenceRRT:
     def extend(self, node: int, target: FloatArray, goal: FloatArray) -> int | None:
         """Add the most similar achievable untried child of ``node``; None if none is left."""
         p = self.params
-        untried = np.flatnonzero(~self.tried[node])
+        untried = np.flatnonzero(~self.tried[node]).astype(np.int64)
         if untried.size == 0:
             return None
-        finals = se2.compose(self.tree.poses[node], self.index.mean[untried])
-        hit = in_tolerance(finals, goal, p.delta, p.omega)
-        order = np.argsort(-similarity(finals, target, self.world.dmax), kind="stable")
+        finals, sim, hit = outcomes(
+            self.tree.poses[node],
+            self.index.mean,
+            untried,
+            target[0],
+            target[1],
+            target[2],
+            self.world.dmax,
+            goal[0],
+            goal[1],
+            goal[2],
+            p.delta,
+            p.omega,
+        )
+        order = np.argsort(-sim, kind="stable")
         if hit.any():  # a child inside the goal tolerance is taken at once
             order = np.concatenate([np.flatnonzero(hit), order[~hit[order]]])
         candidates = untried[order]

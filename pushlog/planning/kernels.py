@@ -1,0 +1,198 @@
+"""Compiled inner loops of the planner (numba).
+
+The planner's per-iteration work is small arrays, where numpy's per-call overhead
+dominates; these loops also stop at the first colliding point of a pose, which numpy
+cannot. They compute exactly what :class:`pushlog.planning.collision.Checker` and
+:func:`pushlog.planning.rrt.similarity` compute (the tests compare them).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+from numba import njit
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+@njit(cache=True)
+def free_poses(
+    poses: FloatArray,
+    radius: float,
+    points: FloatArray,
+    dist: FloatArray,
+    ox: float,
+    oy: float,
+    res: float,
+    threshold: float,
+) -> BoolArray:
+    """Return, per pose (M, 3), whether a footprint (sample points (P, 2)) is free there.
+
+    Free if the centre's clearance lower bound exceeds ``radius``; otherwise only if every
+    sample point's cell is farther than ``threshold`` from every occupied cell.
+    """
+    m = poses.shape[0]
+    h, w = dist.shape
+    margin = res * math.sqrt(2.0)
+    inv = 1.0 / res
+    out = np.zeros(m, dtype=np.bool_)
+    for k in range(m):
+        x, y, th = poses[k, 0], poses[k, 1], poses[k, 2]
+        j = min(max(int((x - ox) * inv), 0), w - 1)
+        i = min(max(int((y - oy) * inv), 0), h - 1)
+        if dist[i, j] - margin > radius:
+            out[k] = True
+            continue
+        c, s = math.cos(th), math.sin(th)
+        ok = True
+        for n in range(points.shape[0]):
+            px, py = points[n, 0], points[n, 1]
+            j = min(max(int((x + c * px - s * py - ox) * inv), 0), w - 1)
+            i = min(max(int((y + s * px + c * py - oy) * inv), 0), h - 1)
+            if dist[i, j] <= threshold:
+                ok = False
+                break
+        out[k] = ok
+    return out
+
+
+@njit(cache=True)
+def most_similar(
+    poses: FloatArray, alive: BoolArray, n: int, tx: float, ty: float, tth: float, dmax: float
+) -> int:
+    """Return the index of the live pose most similar to (tx, ty, tθ), or -1."""
+    best = -np.inf
+    arg = -1
+    for k in range(n):
+        if not alive[k]:
+            continue
+        d = math.hypot(poses[k, 0] - tx, poses[k, 1] - ty)
+        c = math.cos(poses[k, 2] - tth)
+        sim = (np.inf if c > 0 else -np.inf) if d <= 1e-12 else dmax / d * c
+        if sim > best or arg < 0:
+            best = sim
+            arg = k
+    return arg
+
+
+@njit(cache=True)
+def _pose_free(
+    x: float,
+    y: float,
+    th: float,
+    radius: float,
+    points: FloatArray,
+    dist: FloatArray,
+    ox: float,
+    oy: float,
+    res: float,
+    threshold: float,
+) -> bool:
+    h, w = dist.shape
+    inv = 1.0 / res
+    j = min(max(int((x - ox) * inv), 0), w - 1)
+    i = min(max(int((y - oy) * inv), 0), h - 1)
+    if dist[i, j] - res * math.sqrt(2.0) > radius:
+        return True
+    c, s = math.cos(th), math.sin(th)
+    for n in range(points.shape[0]):
+        px, py = points[n, 0], points[n, 1]
+        j = min(max(int((x + c * px - s * py - ox) * inv), 0), w - 1)
+        i = min(max(int((y + s * px + c * py - oy) * inv), 0), h - 1)
+        if dist[i, j] <= threshold:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _compose(x: FloatArray, px: float, py: float, pth: float) -> tuple[float, float, float]:
+    c, s = math.cos(x[2]), math.sin(x[2])
+    return x[0] + c * px - s * py, x[1] + s * px + c * py, x[2] + pth
+
+
+@njit(cache=True)
+def achievable(
+    x: FloatArray,
+    todo: npt.NDArray[np.int64],
+    object_poses: FloatArray,
+    robot_poses: FloatArray,
+    obj_radius: float,
+    obj_points: FloatArray,
+    obj_threshold: float,
+    rob_radius: float,
+    rob_points: FloatArray,
+    rob_threshold: float,
+    dist: FloatArray,
+    ox: float,
+    oy: float,
+    res: float,
+) -> BoolArray:
+    """Return, per sequence in ``todo``, whether it is achievable from node pose ``x``.
+
+    ``object_poses`` (S, K₁, 3): the object's keyframes and sigma points in S;
+    ``robot_poses`` (S, K₂, 3): the robot's keyframes in S. Stops at the first collision.
+    """
+    out = np.zeros(todo.size, dtype=np.bool_)
+    for t in range(todo.size):
+        sq = todo[t]
+        ok = True
+        for k in range(robot_poses.shape[1]):
+            a, b, c = _compose(
+                x, robot_poses[sq, k, 0], robot_poses[sq, k, 1], robot_poses[sq, k, 2]
+            )
+            if not _pose_free(a, b, c, rob_radius, rob_points, dist, ox, oy, res, rob_threshold):
+                ok = False
+                break
+        if ok:
+            for k in range(object_poses.shape[1]):
+                a, b, c = _compose(
+                    x, object_poses[sq, k, 0], object_poses[sq, k, 1], object_poses[sq, k, 2]
+                )
+                if not _pose_free(
+                    a, b, c, obj_radius, obj_points, dist, ox, oy, res, obj_threshold
+                ):
+                    ok = False
+                    break
+        out[t] = ok
+    return out
+
+
+@njit(cache=True)
+def outcomes(
+    x: FloatArray,
+    means: FloatArray,
+    idx: npt.NDArray[np.int64],
+    tx: float,
+    ty: float,
+    tth: float,
+    dmax: float,
+    gx: float,
+    gy: float,
+    gth: float,
+    delta: float,
+    omega: float,
+) -> tuple[FloatArray, FloatArray, BoolArray]:
+    """Return the outcomes X ⊕ μ of sequences ``idx``, their similarity, their goal hits.
+
+    The similarity is to the target pose; a hit is an outcome within the goal tolerance.
+    """
+    n = idx.size
+    finals = np.empty((n, 3))
+    sim = np.empty(n)
+    hit = np.zeros(n, dtype=np.bool_)
+    for t in range(n):
+        a, b, c = _compose(x, means[idx[t], 0], means[idx[t], 1], means[idx[t], 2])
+        c = (c + math.pi) % (2.0 * math.pi) - math.pi
+        finals[t, 0], finals[t, 1], finals[t, 2] = a, b, c
+        d = math.hypot(a - tx, b - ty)
+        cs = math.cos(c - tth)
+        if d <= 1e-12:
+            sim[t] = np.inf if cs > 0 else -np.inf
+        else:
+            sim[t] = dmax / d * cs
+        dg = (c - gth + math.pi) % (2.0 * math.pi) - math.pi
+        hit[t] = math.hypot(a - gx, b - gy) <= delta and abs(dg) <= omega
+    return finals, sim, hit
