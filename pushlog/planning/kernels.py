@@ -196,3 +196,73 @@ def outcomes(
         dg = (c - gth + math.pi) % (2.0 * math.pi) - math.pi
         hit[t] = math.hypot(a - gx, b - gy) <= delta and abs(dg) <= omega
     return finals, sim, hit
+
+
+@njit(cache=True)
+def bucket_insert(
+    head: npt.NDArray[np.int64],
+    nxt: npt.NDArray[np.int64],
+    k: int,
+    x: float,
+    y: float,
+    ox: float,
+    oy: float,
+    cell: float,
+) -> None:
+    """Insert node ``k`` at (x, y) into the spatial hash (per-cell linked lists)."""
+    h, w = head.shape
+    j = min(max(int((x - ox) / cell), 0), w - 1)
+    i = min(max(int((y - oy) / cell), 0), h - 1)
+    nxt[k] = head[i, j]
+    head[i, j] = k
+
+
+@njit(cache=True)
+def bucket_most_similar(
+    head: npt.NDArray[np.int64],
+    nxt: npt.NDArray[np.int64],
+    poses: FloatArray,
+    alive: BoolArray,
+    tx: float,
+    ty: float,
+    tth: float,
+    dmax: float,
+    ox: float,
+    oy: float,
+    cell: float,
+) -> int:
+    """Return the live node most similar to the target, visiting cells ring by ring.
+
+    sim = (dmax / d) · cos Δθ ≤ dmax / d, so once the best similarity found is positive,
+    nodes farther than dmax / best cannot beat it and the search stops: sub-linear in the
+    number of nodes. Equal to the linear scan of :func:`most_similar` up to ties.
+    """
+    h, w = head.shape
+    cj = min(max(int((tx - ox) / cell), 0), w - 1)
+    ci = min(max(int((ty - oy) / cell), 0), h - 1)
+    best = -np.inf
+    arg = -1
+    for r in range(max(h, w) + 1):
+        if best > 0 and (r - 1) * cell > dmax / best:
+            break
+        for i in range(ci - r, ci + r + 1):
+            if i < 0 or i >= h:
+                continue
+            step = 1 if (i == ci - r or i == ci + r) else 2 * r
+            j = cj - r
+            while j <= cj + r:
+                if 0 <= j < w:
+                    k = head[i, j]
+                    while k >= 0:
+                        if alive[k]:
+                            d = math.hypot(poses[k, 0] - tx, poses[k, 1] - ty)
+                            c = math.cos(poses[k, 2] - tth)
+                            sim = (np.inf if c > 0 else -np.inf) if d <= 1e-12 else dmax / d * c
+                            if sim > best or arg < 0 or (sim == best and k < arg):
+                                best = sim
+                                arg = k
+                        k = nxt[k]
+                if step == 0:
+                    break
+                j += step
+    return arg

@@ -29,7 +29,13 @@ import numpy.typing as npt
 from pushlog.geometry import se2
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.kernels import achievable, most_similar, outcomes
+from pushlog.planning.kernels import (
+    achievable,
+    bucket_insert,
+    bucket_most_similar,
+    most_similar,
+    outcomes,
+)
 from pushlog.planning.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -76,6 +82,7 @@ class Tree:
     seq: npt.NDArray[np.int64] = field(init=False)
     alive: npt.NDArray[np.bool_] = field(init=False)
     size: int = 0
+    buckets: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], float, float, float] | None = None
 
     def __post_init__(self) -> None:
         """Allocate the arrays once."""
@@ -92,7 +99,22 @@ class Tree:
         self.seq[k] = seq
         self.alive[k] = True
         self.size += 1
+        if self.buckets is not None:
+            head, nxt, ox, oy, cell = self.buckets
+            bucket_insert(head, nxt, k, float(pose[0]), float(pose[1]), ox, oy, cell)
         return k
+
+    def index_positions(self, bounds: tuple[float, float, float, float], cell: float = 0.5) -> None:
+        """Keep a spatial hash of the node positions for the nearest-node search."""
+        x0, y0, x1, y1 = bounds
+        shape = (max(1, math.ceil((y1 - y0) / cell)), max(1, math.ceil((x1 - x0) / cell)))
+        head = np.full(shape, -1, dtype=np.int64)
+        nxt = np.full(self.capacity, -1, dtype=np.int64)
+        self.buckets = (head, nxt, x0, y0, cell)
+        for k in range(self.size):
+            bucket_insert(
+                head, nxt, k, float(self.poses[k, 0]), float(self.poses[k, 1]), x0, y0, cell
+            )
 
     def chain(self, node: int) -> list[int]:
         """Return the nodes from the root to ``node``."""
@@ -151,6 +173,7 @@ class SequenceRRT:
         self.params = params
         self.rng = rng
         self.tree = Tree(params.node_cap)
+        self.tree.index_positions(world.bounds)
         n_seq = len(index)
         self.tried = np.zeros((params.node_cap, n_seq), dtype=bool)
         self.achievable = np.zeros((params.node_cap, n_seq), dtype=np.int8)  # 0 ?, 1 yes, -1 no
@@ -183,8 +206,12 @@ class SequenceRRT:
     def nearest(self, target: FloatArray) -> int:
         """Return the live node most similar to ``target`` (-1 if none is left)."""
         t = self.tree
+        tx, ty, tth, dmax = float(target[0]), float(target[1]), float(target[2]), self.world.dmax
+        if t.buckets is None:
+            return int(most_similar(t.poses, t.alive, t.size, tx, ty, tth, dmax))
+        head, nxt, ox, oy, cell = t.buckets
         return int(
-            most_similar(t.poses, t.alive, t.size, target[0], target[1], target[2], self.world.dmax)
+            bucket_most_similar(head, nxt, t.poses, t.alive, tx, ty, tth, dmax, ox, oy, cell)
         )
 
     def is_achievable(self, node: int, seqs: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_]:
