@@ -42,7 +42,9 @@ def library(tmp_path_factory: pytest.TempPathFactory) -> Library:
         for d in (1.0, 2.0)
         for w in (-0.6, -0.3, 0.0, 0.3, 0.6)
     ]
-    pushes = [dataclasses.replace(p, deceleration=0.6 * (1 + 0.05 * k)) for k in range(3) for p in configs]
+    pushes = [
+        dataclasses.replace(p, deceleration=0.6 * (1 + 0.05 * k)) for k in range(3) for p in configs
+    ]
     log = tmp / "lib.bag"
     write_session(log, pushes=pushes, events=False)
     return build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
@@ -58,7 +60,13 @@ def test_raster_check_never_calls_a_collision_free(library: Library, which: str)
     outline = library.object_footprint if which == "object" else library.robot_footprint
     fp = Footprint.of(outline)
     rng = np.random.default_rng(3)
-    poses = np.column_stack([rng.uniform(-0.5, 15.5, 4000), rng.uniform(-0.5, 15.5, 4000), rng.uniform(-np.pi, np.pi, 4000)])
+    poses = np.column_stack(
+        [
+            rng.uniform(-0.5, 15.5, 4000),
+            rng.uniform(-0.5, 15.5, 4000),
+            rng.uniform(-np.pi, np.pi, 4000),
+        ]
+    )
     ours = Checker(world.grid).free(fp, poses)
     exact = np.array([world.exact_free(polygon_at(outline, p)) for p in poses])
     assert not np.any(ours & ~exact), "a colliding pose was reported free"
@@ -82,10 +90,16 @@ def replay_is_free(world: World, lib: Library, result: Plan, zeta: float = 3.0) 
         for k in q.keyframes:
             obj = se2.compose(step.start, q.object_in_start[k])
             rob = se2.compose(obj, q.robot_in_object[k])
-            assert world.exact_free(polygon_at(lib.object_footprint, obj)), f"step {step.index}: object keyframe {k} collides"
-            assert world.exact_free(polygon_at(lib.robot_footprint, rob)), f"step {step.index}: robot keyframe {k} collides"
+            assert world.exact_free(polygon_at(lib.object_footprint, obj)), (
+                f"step {step.index}: object keyframe {k} collides"
+            )
+            assert world.exact_free(polygon_at(lib.robot_footprint, rob)), (
+                f"step {step.index}: robot keyframe {k} collides"
+            )
         for chi in sigma_points(s.stats.mean, s.stats.covariance, zeta):
-            assert exact_object_free(world, lib, se2.compose(step.start, chi)), f"step {step.index}: a sigma point collides"
+            assert exact_object_free(world, lib, se2.compose(step.start, chi)), (
+                f"step {step.index}: a sigma point collides"
+            )
         obj_at_rest = polygon_at(lib.object_footprint, step.start)
         for r in step.approach:
             robot = polygon_at(lib.robot_footprint, r)
@@ -98,12 +112,26 @@ def replay_is_free(world: World, lib: Library, result: Plan, zeta: float = 3.0) 
     assert abs(float(se2.wrap(last[2] - result.goal[2]))) <= math.pi / 9
 
 
-@pytest.mark.parametrize("map_name", ["small_room.yaml", "cluttered_room.yaml", "ros/cluttered_room.yaml"])
+@pytest.mark.parametrize(
+    "map_name", ["small_room.yaml", "cluttered_room.yaml", "ros/cluttered_room.yaml"]
+)
 def test_plans_are_achievable_on_exact_geometry(library: Library, map_name: str) -> None:
     world = load_world(MAPS / map_name)
     scene = load_world(MAPS / "cluttered_room.yaml") if map_name.startswith("ros/") else world
-    start, goal = ((1.2, 1.2, 0.0), (4.2, 2.2, 1.2)) if map_name == "small_room.yaml" else ((1.5, 1.5, 0.0), (5.0, 5.0, 1.5))
-    result = plan(world, library, start, goal, PlanParams(time_limit_s=60), seed=1, robot_start=(0.5, 0.5, 0.0))
+    start, goal = (
+        ((1.2, 1.2, 0.0), (4.2, 2.2, 1.2))
+        if map_name == "small_room.yaml"
+        else ((1.5, 1.5, 0.0), (5.0, 5.0, 1.5))
+    )
+    result = plan(
+        world,
+        library,
+        start,
+        goal,
+        PlanParams(time_limit_s=60),
+        seed=1,
+        robot_start=(0.5, 0.5, 0.0),
+    )
     assert result.status is Status.EXACT, result.message
     assert len(result.steps) >= 2
     replay_is_free(scene, library, result)
@@ -111,25 +139,55 @@ def test_plans_are_achievable_on_exact_geometry(library: Library, map_name: str)
 
 def test_object_level_plan_is_deterministic(library: Library) -> None:
     world = load_world(MAPS / "small_room.yaml")
-    a = plan(world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=7, reposition=False)
-    b = plan(world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=7, reposition=False)
-    c = plan(world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=8, reposition=False)
+    a = plan(
+        world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=7, reposition=False
+    )
+    b = plan(
+        world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=7, reposition=False
+    )
+    c = plan(
+        world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=8, reposition=False
+    )
     assert [s.sequence_id for s in a.steps] == [s.sequence_id for s in b.steps]
-    assert all(np.array_equal(x.expected, y.expected) for x, y in zip(a.steps, b.steps, strict=True))
-    assert a.nodes == b.nodes and (a.nodes != c.nodes or [s.sequence_id for s in a.steps] != [s.sequence_id for s in c.steps])
+    assert all(
+        np.array_equal(x.expected, y.expected) for x, y in zip(a.steps, b.steps, strict=True)
+    )
+    assert a.nodes == b.nodes and (
+        a.nodes != c.nodes or [s.sequence_id for s in a.steps] != [s.sequence_id for s in c.steps]
+    )
 
 
 def test_statuses(library: Library) -> None:
     world = load_world(MAPS / "small_room.yaml")
     p = PlanParams()
     inside_table = (3.0, 4.5, 0.0)
-    assert plan(world, library, inside_table, (4.0, 2.0, 0.0), p, reposition=False).status is Status.INVALID_START
+    assert (
+        plan(world, library, inside_table, (4.0, 2.0, 0.0), p, reposition=False).status
+        is Status.INVALID_START
+    )
     r = plan(world, library, (1.2, 1.2, 0.0), (9.0, 2.0, 0.0), p, reposition=False)
     assert r.status is Status.INVALID_GOAL and "outside the map" in r.message
-    assert plan(world, library, (1.2, 1.2, 0.0), (3.0, 4.5, 0.0), p, reposition=False).status is Status.INVALID_GOAL
-    r = plan(world, library, (1.2, 1.2, 0.0), (4.8, 4.8, 3.0), dataclasses.replace(p, node_cap=3), reposition=False)
+    assert (
+        plan(world, library, (1.2, 1.2, 0.0), (3.0, 4.5, 0.0), p, reposition=False).status
+        is Status.INVALID_GOAL
+    )
+    r = plan(
+        world,
+        library,
+        (1.2, 1.2, 0.0),
+        (4.8, 4.8, 3.0),
+        dataclasses.replace(p, node_cap=3),
+        reposition=False,
+    )
     assert r.status is Status.NO_PLAN and "node cap of 3" in r.message
-    r = plan(world, library, (1.2, 1.2, 0.0), (4.8, 4.8, 3.0), dataclasses.replace(p, time_limit_s=0.0), reposition=False)
+    r = plan(
+        world,
+        library,
+        (1.2, 1.2, 0.0),
+        (4.8, 4.8, 3.0),
+        dataclasses.replace(p, time_limit_s=0.0),
+        reposition=False,
+    )
     assert r.status is Status.TIMEOUT
 
 
@@ -146,7 +204,9 @@ def test_bad_scene_files(tmp_path: Path) -> None:
     bad.write_text("size: [10, 10]\nobstacles:\n  - triangle: {center: [1, 1]}\n")
     with pytest.raises(ConfigError, match="unknown obstacle kind 'triangle'"):
         load_world(bad)
-    bad.write_text("size: [10, 10]\nobstacles:\n  - polygon: {points: [[0, 0], [1, 1], [1, 0], [0, 1]]}\n")
+    bad.write_text(
+        "size: [10, 10]\nobstacles:\n  - polygon: {points: [[0, 0], [1, 1], [1, 0], [0, 1]]}\n"
+    )
     with pytest.raises(ConfigError, match="self-intersecting"):
         load_world(bad)
     bad.write_text("obstacles: []\n")
@@ -166,7 +226,15 @@ def test_scene_and_ros_map_agree() -> None:
 
 def test_plan_file_round_trip(library: Library, tmp_path: Path) -> None:
     world = load_world(MAPS / "small_room.yaml")
-    result = plan(world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=2, robot_start=(0.5, 0.5, 0.0))
+    result = plan(
+        world,
+        library,
+        (1.2, 1.2, 0.0),
+        (4.2, 2.2, 1.2),
+        PlanParams(),
+        seed=2,
+        robot_start=(0.5, 0.5, 0.0),
+    )
     assert result.status is Status.EXACT
     out = tmp_path / "plan.mcap"
     write_plan(out, result, library, world, {"map": "small_room.yaml"}, tree=True)
@@ -180,25 +248,66 @@ def test_plan_file_round_trip(library: Library, tmp_path: Path) -> None:
         assert np.allclose(b.commands, by_id[a.sequence_id].sequence.command)
     with AnyReader([out], default_typestore=ros2_typestore()) as reader:
         topics = {c.topic for c in reader.connections}
-    assert {"/pushlog/plan", "/map", "/pushlog/plan/markers", "/pushlog/plan/approach", "/cmd_vel", "/tf", "/pushlog/plan/tree"} <= topics
+    assert {
+        "/pushlog/plan",
+        "/map",
+        "/pushlog/plan/markers",
+        "/pushlog/plan/approach",
+        "/cmd_vel",
+        "/tf",
+        "/pushlog/plan/tree",
+    } <= topics
 
 
 def test_cli_plan_json_exit_codes_and_determinism(library: Library, tmp_path: Path) -> None:
     lib_dir = tmp_path / "lib"
     save_library(library, lib_dir)
-    base = [sys.executable, "-m", "pushlog.cli", "plan", "--library", str(lib_dir), "--map", str(MAPS / "small_room.yaml"), "--start", "1.2", "1.2", "0", "--seed", "4", "--json"]
-    runs = [subprocess.run([*base, "--goal", "4.2", "2.2", "1.2"], capture_output=True, text=True, check=False) for _ in range(2)]
+    base = [
+        sys.executable,
+        "-m",
+        "pushlog.cli",
+        "plan",
+        "--library",
+        str(lib_dir),
+        "--map",
+        str(MAPS / "small_room.yaml"),
+        "--start",
+        "1.2",
+        "1.2",
+        "0",
+        "--seed",
+        "4",
+        "--json",
+    ]
+    runs = [
+        subprocess.run(
+            [*base, "--goal", "4.2", "2.2", "1.2"], capture_output=True, text=True, check=False
+        )
+        for _ in range(2)
+    ]
     assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
     docs = [json.loads(r.stdout) for r in runs]
     for d in docs:
         d.pop("planning_time_s")
     assert docs[0] == docs[1] and docs[0]["status"] == "EXACT"
-    bad = subprocess.run([*base, "--goal", "3.0", "4.5", "0"], capture_output=True, text=True, check=False)
+    bad = subprocess.run(
+        [*base, "--goal", "3.0", "4.5", "0"], capture_output=True, text=True, check=False
+    )
     assert bad.returncode == 6 and json.loads(bad.stdout)["status"] == "INVALID_GOAL"
     out = tmp_path / "p.mcap"
-    ok = subprocess.run([*base, "--goal", "4.2", "2.2", "1.2", "--out", str(out)], capture_output=True, text=True, check=False)
+    ok = subprocess.run(
+        [*base, "--goal", "4.2", "2.2", "1.2", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert ok.returncode == 0 and out.is_file()
-    again = subprocess.run([*base, "--goal", "4.2", "2.2", "1.2", "--out", str(out)], capture_output=True, text=True, check=False)
+    again = subprocess.run(
+        [*base, "--goal", "4.2", "2.2", "1.2", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert again.returncode == 2 and "--force" in again.stderr
 
 
@@ -206,7 +315,29 @@ def test_kernel_matches_numpy_reference(library: Library) -> None:
     world = load_world(MAPS / "doorways.yaml")
     checker = Checker(world.grid)
     rng = np.random.default_rng(9)
-    poses = np.column_stack([rng.uniform(0, 15, 3000), rng.uniform(0, 15, 3000), rng.uniform(-np.pi, np.pi, 3000)])
+    poses = np.column_stack(
+        [rng.uniform(0, 15, 3000), rng.uniform(0, 15, 3000), rng.uniform(-np.pi, np.pi, 3000)]
+    )
     for outline in (library.object_footprint, library.robot_footprint):
         fp = Footprint.of(outline)
         assert np.array_equal(checker.free(fp, poses), checker.free_numpy(fp, poses))
+
+
+def test_bucketed_nearest_equals_linear_scan() -> None:
+    from pushlog.planning.kernels import bucket_insert, bucket_most_similar, most_similar
+
+    rng = np.random.default_rng(5)
+    n = 3000
+    poses = np.column_stack(
+        [rng.uniform(0, 15, n), rng.uniform(0, 15, n), rng.uniform(-np.pi, np.pi, n)]
+    )
+    alive = rng.random(n) > 0.3
+    head = np.full((30, 30), -1, dtype=np.int64)
+    nxt = np.full(n, -1, dtype=np.int64)
+    for k in range(n):
+        bucket_insert(head, nxt, k, poses[k, 0], poses[k, 1], 0.0, 0.0, 0.5)
+    for _ in range(300):
+        t = (rng.uniform(0, 15), rng.uniform(0, 15), rng.uniform(-np.pi, np.pi))
+        a = most_similar(poses, alive, n, *t, math.hypot(15, 15))
+        b = bucket_most_similar(head, nxt, poses, alive, *t, math.hypot(15, 15), 0.0, 0.0, 0.5)
+        assert a == b

@@ -266,3 +266,154 @@ def bucket_most_similar(
                     break
                 j += step
     return arg
+
+
+@njit(cache=True)
+def _add_node(
+    poses: FloatArray,
+    parent: npt.NDArray[np.int64],
+    seq: npt.NDArray[np.int64],
+    alive: BoolArray,
+    size: npt.NDArray[np.int64],
+    head: npt.NDArray[np.int64],
+    nxt: npt.NDArray[np.int64],
+    x: float,
+    y: float,
+    th: float,
+    par: int,
+    s: int,
+    ox: float,
+    oy: float,
+    cell: float,
+) -> int:
+    k = int(size[0])
+    poses[k, 0], poses[k, 1], poses[k, 2] = x, y, th
+    parent[k] = par
+    seq[k] = s
+    alive[k] = True
+    size[0] = k + 1
+    bucket_insert(head, nxt, k, x, y, ox, oy, cell)
+    return k
+
+
+@njit(cache=True)
+def grow(
+    draws: FloatArray,
+    bounds: FloatArray,
+    goal: FloatArray,
+    params: FloatArray,
+    poses: FloatArray,
+    parent: npt.NDArray[np.int64],
+    seq: npt.NDArray[np.int64],
+    alive: BoolArray,
+    size: npt.NDArray[np.int64],
+    head: npt.NDArray[np.int64],
+    nxt: npt.NDArray[np.int64],
+    cell: float,
+    tried: BoolArray,
+    known: npt.NDArray[np.int8],
+    means: FloatArray,
+    object_poses: FloatArray,
+    robot_poses: FloatArray,
+    footprints: FloatArray,
+    obj_points: FloatArray,
+    rob_points: FloatArray,
+    dist: FloatArray,
+    grid_origin: FloatArray,
+    res: float,
+) -> tuple[int, int, int]:
+    """Run sequence-RRT iterations, one per row of ``draws`` (uniform numbers in [0, 1)⁴).
+
+    Each iteration: sample (the goal with probability goal_bias, else a uniform pose from
+    the draw) → nearest live node by similarity → extend by the most similar achievable
+    untried sequence (outcomes inside the goal tolerance first) → goal test. Returns
+    (status, node, iterations): status 1 = a node reached the goal (node), 2 = no node left
+    or the node cap reached, 0 = the draws ran out.
+
+    ``params`` = (goal_bias, δ, ω, dmax, node_cap); ``footprints`` = (object radius,
+    object threshold, robot radius, robot threshold). The tree arrays and the ``tried`` /
+    ``known`` (achievability: 0 unknown, 1 yes, −1 no) caches are updated in place.
+    """
+    goal_bias, delta, omega, dmax, cap = params[0], params[1], params[2], params[3], int(params[4])
+    x0, y0, x1, y1 = bounds[0], bounds[1], bounds[2], bounds[3]
+    gx, gy, gth = goal[0], goal[1], goal[2]
+    n_seq = means.shape[0]
+    all_seq = np.arange(n_seq)
+    for it in range(draws.shape[0]):
+        if size[0] >= cap:
+            return 2, -1, it
+        # sample
+        if draws[it, 0] < goal_bias:
+            tx, ty, tth = gx, gy, gth
+        else:
+            tx = x0 + draws[it, 1] * (x1 - x0)
+            ty = y0 + draws[it, 2] * (y1 - y0)
+            tth = -math.pi + draws[it, 3] * 2.0 * math.pi
+        # nearest
+        near = bucket_most_similar(
+            head, nxt, poses, alive, tx, ty, tth, dmax, bounds[0], bounds[1], cell
+        )
+        if near < 0:
+            return 2, -1, it
+        # extend: order the untried sequences, goal hits first, then by similarity
+        untried = all_seq[~tried[near]]
+        if untried.size == 0:
+            alive[near] = False
+            continue
+        x = poses[near]
+        finals, sim, hit = outcomes(x, means, untried, tx, ty, tth, dmax, gx, gy, gth, delta, omega)
+        by_sim = np.argsort(-sim)
+        order = np.concatenate((np.flatnonzero(hit), by_sim[~hit[by_sim]]))
+        # achievability, answered for every unknown sequence of this node at once
+        unknown = all_seq[known[near] == 0]
+        if unknown.size:
+            ok = achievable(
+                x,
+                unknown,
+                object_poses,
+                robot_poses,
+                footprints[0],
+                obj_points,
+                footprints[1],
+                footprints[2],
+                rob_points,
+                footprints[3],
+                dist,
+                grid_origin[0],
+                grid_origin[1],
+                res,
+            )
+            for t in range(unknown.size):
+                known[near, unknown[t]] = 1 if ok[t] else -1
+        chosen = -1
+        for t in range(order.size):
+            s = untried[order[t]]
+            tried[near, s] = True
+            if known[near, s] == 1:
+                chosen = t
+                break
+        if chosen < 0:
+            alive[near] = False  # nothing left to try from it
+            continue
+        f = finals[order[chosen]]
+        child = _add_node(
+            poses,
+            parent,
+            seq,
+            alive,
+            size,
+            head,
+            nxt,
+            f[0],
+            f[1],
+            f[2],
+            near,
+            untried[order[chosen]],
+            x0,
+            y0,
+            cell,
+        )
+        dg = (f[2] - gth + math.pi) % (2.0 * math.pi) - math.pi
+        if math.hypot(f[0] - gx, f[1] - gy) <= delta and abs(dg) <= omega:
+            return 1, child, it + 1
+    return 0, -1, draws.shape[0]

@@ -1,6 +1,6 @@
 """The achievable sequence-RRT (DESIGN.md "Achievable plan generation", paper §3.3).
 
-The main loop reads like the algorithm::
+The main loop (compiled: :func:`pushlog.planning.kernels.grow`) reads like the algorithm::
 
     sample  ← goal with probability goal_bias, else a random pose in the map
     near    ← the live node most similar to the sample: (dmax / dist) · cos(Δθ)
@@ -26,16 +26,9 @@ from enum import Enum
 import numpy as np
 import numpy.typing as npt
 
-from pushlog.geometry import se2
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.kernels import (
-    achievable,
-    bucket_insert,
-    bucket_most_similar,
-    most_similar,
-    outcomes,
-)
+from pushlog.planning.kernels import bucket_insert, grow
 from pushlog.planning.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -134,24 +127,6 @@ class Tree:
         self.alive[: self.size] &= ~dead
 
 
-def similarity(poses: FloatArray, target: FloatArray, dmax: float) -> FloatArray:
-    """Return sim(p, target) = (dmax / dist) · cos(θ − θ_target) for poses (N, 3)."""
-    d = np.hypot(poses[:, 0] - target[0], poses[:, 1] - target[1])
-    cos = np.cos(poses[:, 2] - target[2])
-    with np.errstate(divide="ignore"):
-        out: FloatArray = np.where(d > 1e-12, dmax / np.maximum(d, 1e-12), np.inf) * cos
-    return np.where((d <= 1e-12) & (cos <= 0), -np.inf, out)
-
-
-def in_tolerance(
-    poses: FloatArray, goal: FloatArray, delta: float, omega: float
-) -> npt.NDArray[np.bool_]:
-    """Return which poses (N, 3) are within δ of the goal position and ω of its heading."""
-    d = np.hypot(poses[:, 0] - goal[0], poses[:, 1] - goal[1])
-    out: npt.NDArray[np.bool_] = (d <= delta) & (np.abs(se2.wrap(poses[:, 2] - goal[2])) <= omega)
-    return out
-
-
 class SequenceRRT:
     """One planning problem: world, footprints, sequence index, parameters, seeded rng."""
 
@@ -190,96 +165,6 @@ class SequenceRRT:
         """Return whether the object is free at poses (..., 3)."""
         return self.checker.free(self.object_fp, poses)
 
-    def sample(self, goal: FloatArray) -> FloatArray:
-        """Draw the goal with probability goal_bias, else a uniform pose in the map."""
-        if self.rng.random() < self.params.goal_bias:
-            return goal
-        x0, y0, x1, y1 = self.world.bounds
-        return np.array(
-            [
-                self.rng.uniform(x0, x1),
-                self.rng.uniform(y0, y1),
-                self.rng.uniform(-math.pi, math.pi),
-            ]
-        )
-
-    def nearest(self, target: FloatArray) -> int:
-        """Return the live node most similar to ``target`` (-1 if none is left)."""
-        t = self.tree
-        tx, ty, tth, dmax = float(target[0]), float(target[1]), float(target[2]), self.world.dmax
-        if t.buckets is None:
-            return int(most_similar(t.poses, t.alive, t.size, tx, ty, tth, dmax))
-        head, nxt, ox, oy, cell = t.buckets
-        return int(
-            bucket_most_similar(head, nxt, t.poses, t.alive, tx, ty, tth, dmax, ox, oy, cell)
-        )
-
-    def is_achievable(self, node: int, seqs: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_]:
-        """Return (and cache) whether sequences ``seqs`` are achievable from ``node``.
-
-        The first question about a node is answered for every sequence at once.
-        """
-        if self.achievable[node, seqs[0]] == 0:
-            todo = np.flatnonzero(self.achievable[node] == 0).astype(np.int64)
-        else:
-            todo = seqs[self.achievable[node, seqs] == 0]
-        if todo.size:
-            g = self.world.grid
-            margin = g.resolution * math.sqrt(2.0)
-            ok = achievable(
-                self.tree.poses[node],
-                todo,
-                self._object_poses,
-                self.index.robot_keyframes,
-                self.object_fp.radius,
-                self.object_fp.points,
-                self.object_fp.cover + margin,
-                self.robot_fp.radius,
-                self.robot_fp.points,
-                self.robot_fp.cover + margin,
-                g.dist,
-                g.origin[0],
-                g.origin[1],
-                g.resolution,
-            )
-            self.achievable[node, todo] = np.where(ok, 1, -1)
-            self.checks += int(todo.size)
-        known_ok: npt.NDArray[np.bool_] = self.achievable[node, seqs] == 1
-        return known_ok
-
-    def extend(self, node: int, target: FloatArray, goal: FloatArray) -> int | None:
-        """Add the most similar achievable untried child of ``node``; None if none is left."""
-        p = self.params
-        untried = np.flatnonzero(~self.tried[node]).astype(np.int64)
-        if untried.size == 0:
-            return None
-        finals, sim, hit = outcomes(
-            self.tree.poses[node],
-            self.index.mean,
-            untried,
-            target[0],
-            target[1],
-            target[2],
-            self.world.dmax,
-            goal[0],
-            goal[1],
-            goal[2],
-            p.delta,
-            p.omega,
-        )
-        order = np.argsort(-sim, kind="stable")
-        if hit.any():  # a child inside the goal tolerance is taken at once
-            order = np.concatenate([np.flatnonzero(hit), order[~hit[order]]])
-        candidates = untried[order]
-        ok = self.is_achievable(node, candidates)
-        if not ok.any():
-            self.tried[node, candidates] = True
-            return None
-        first = int(np.argmax(ok))
-        s = int(candidates[first])
-        self.tried[node, candidates[: first + 1]] = True
-        return self.tree.add(finals[order[first]], node, s)
-
     # -- the loop -----------------------------------------------------------------------
 
     def solve(
@@ -287,24 +172,62 @@ class SequenceRRT:
     ) -> tuple[Status, int]:
         """Grow the tree from ``start`` (or continue it) until a node reaches the goal.
 
-        Returns the status and the goal node (-1 unless EXACT).
+        The loop runs compiled (:func:`pushlog.planning.kernels.grow`) on batches of draws
+        from the seeded generator; the time limit is checked between batches. Returns the
+        status and the goal node (-1 unless EXACT).
         """
         p = self.params
-        if self.tree.size == 0:
-            self.tree.add(np.asarray(start, dtype=np.float64), -1, -1)
+        t = self.tree
+        if t.size == 0:
+            t.add(np.asarray(start, dtype=np.float64), -1, -1)
+        assert t.buckets is not None
+        head, nxt, _, _, cell = t.buckets
+        g = self.world.grid
+        margin = g.resolution * math.sqrt(2.0)
+        fps = np.array(
+            [
+                self.object_fp.radius,
+                self.object_fp.cover + margin,
+                self.robot_fp.radius,
+                self.robot_fp.cover + margin,
+            ]
+        )
+        params = np.array([p.goal_bias, p.delta, p.omega, self.world.dmax, float(p.node_cap)])
+        size = np.array([t.size], dtype=np.int64)
+        bounds = np.array(self.world.bounds, dtype=np.float64)
+        goal_arr = np.asarray(goal, dtype=np.float64)
         while True:
-            if self.tree.size >= p.node_cap:
-                return Status.NO_PLAN, -1
             if deadline is not None and time.perf_counter() > deadline:
                 return Status.TIMEOUT, -1
-            self.iterations += 1
-            target = self.sample(goal)
-            near = self.nearest(target)
-            if near < 0:
+            draws = self.rng.random((256, 4))
+            code, node, used = grow(
+                draws,
+                bounds,
+                goal_arr,
+                params,
+                t.poses,
+                t.parent,
+                t.seq,
+                t.alive,
+                size,
+                head,
+                nxt,
+                cell,
+                self.tried,
+                self.achievable,
+                self.index.mean,
+                self._object_poses,
+                self.index.robot_keyframes,
+                fps,
+                self.object_fp.points,
+                self.robot_fp.points,
+                g.dist,
+                np.array(g.origin),
+                g.resolution,
+            )
+            t.size = int(size[0])
+            self.iterations += int(used)
+            if code == 1:
+                return Status.EXACT, int(node)
+            if code == 2:
                 return Status.NO_PLAN, -1
-            child = self.extend(near, target, goal)
-            if child is None:
-                self.tree.alive[near] = False  # nothing left to try from it
-                continue
-            if in_tolerance(self.tree.poses[child : child + 1], goal, p.delta, p.omega)[0]:
-                return Status.EXACT, child
