@@ -8,7 +8,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 
-.PHONY: demo test lint typecheck check samples objects bench system clean
+.PHONY: demo test lint typecheck check samples objects maps bench system clean
 
 # Debian packages the Python dependencies need. Nothing yet beyond venv support; open3d-cpu
 # will need libusb-1.0-0 (real-robot point clouds).
@@ -46,10 +46,14 @@ samples: $(STAMP)
 objects: $(STAMP)
 	$(BIN)/python datasets/make_objects.py
 
+maps: $(STAMP)
+	$(BIN)/python datasets/make_maps.py
+
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_io.py
 	$(BIN)/python benchmarks/bench_record.py
 	$(BIN)/python benchmarks/bench_library.py
+	$(BIN)/python benchmarks/bench_plan.py
 
 clean:
 	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache
