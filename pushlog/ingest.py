@@ -80,6 +80,8 @@ class TrialsDataset:
     obj: ObjectInfo | None = None
     params: dict[str, object] = field(default_factory=dict)
     pushlog_version: str = pushlog.__version__
+    source: str = ""  # where it was loaded from, and the sha256 of its files
+    source_sha256: str = ""
 
 
 def content_hash(path: Path) -> str:

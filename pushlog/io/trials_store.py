@@ -21,7 +21,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from pushlog.errors import PushlogError
-from pushlog.ingest import DroppedTrial, LogRecord, ObjectInfo, TrialsDataset
+from pushlog.ingest import DroppedTrial, LogRecord, ObjectInfo, TrialsDataset, content_hash
 from pushlog.io.atomic import atomic_path
 from pushlog.stages.trials import TrialFrames
 
@@ -201,7 +201,10 @@ def load_trials(path: Path) -> TrialsDataset:
     except (OSError, pa.ArrowException) as err:
         raise TrialsError(f"{path}: damaged Parquet table ({err}); {fix}") from err
     ds = TrialsDataset(
-        pushlog_version=str(doc.get("pushlog_version")), params=doc.get("params") or {}
+        pushlog_version=str(doc.get("pushlog_version")),
+        params=doc.get("params") or {},
+        source=str(path),
+        source_sha256=content_hash(path),
     )
     ds.obj = ObjectInfo(**doc["object"]) if doc.get("object") else None
     ds.logs = [LogRecord(**r) for r in doc.get("logs", [])]

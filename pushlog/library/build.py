@@ -92,6 +92,15 @@ def _group(ds: TrialsDataset) -> list[list[TrialFrames]]:
     return [groups[c] for c in sorted(groups)]
 
 
+def _source(ds: TrialsDataset) -> dict[str, object]:
+    return {
+        "kind": "trials",
+        "path": ds.source,
+        "sha256": ds.source_sha256,
+        "logs": [asdict(r) for r in ds.logs],
+    }
+
+
 def build_library(ds: TrialsDataset, params: BuildParams) -> Library:
     """Build a library from a trials dataset.
 
@@ -139,7 +148,7 @@ def build_library(ds: TrialsDataset, params: BuildParams) -> Library:
         batch_size=batch,
         sequences=tuple(sequences),
         params={"build": asdict(params), "ingest": ds.params},
-        sources=({"kind": "trials", "logs": [asdict(r) for r in ds.logs]},),
+        sources=(_source(ds),),
         pushlog_version=pushlog.__version__,
     )
 
@@ -205,6 +214,6 @@ def update_library(lib: Library, ds: TrialsDataset, params: BuildParams) -> Libr
     return replace(
         lib,
         sequences=tuple(sequences),
-        sources=(*lib.sources, {"kind": "trials", "logs": [asdict(r) for r in ds.logs]}),
+        sources=(*lib.sources, _source(ds)),
         pushlog_version=pushlog.__version__,
     )

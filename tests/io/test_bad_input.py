@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 from mcap.writer import CompressionType
@@ -236,3 +237,25 @@ def test_wrong_object_name_points_to_object_flag(session_log) -> None:  # type: 
     path, _ = session_log("s.mcap")
     with open_log(path) as reader, pytest.raises(TransformError, match="--object"):
         extract(reader, TopicMap().with_object("trolley"))
+
+
+def test_legacy_tf_tfmessage_in_ros1_bag(tmp_path: Path) -> None:
+    from pushlog.io.typestores import ros1_typestore
+
+    path = tmp_path / "legacy.bag"
+    store = ros1_typestore()
+    with TrialLogWriter(path) as log:
+        for k in range(5):
+            t = 1_000_000_000 + k * 100_000_000
+            msg = store.types["tf/msg/tfMessage"](
+                transforms=[
+                    m.transform_stamped(store, t, "map", "base_link", (0.1 * k, 0.0, 0.0)),
+                    m.transform_stamped(store, t, "map", "chair", (1.0, 0.0, 0.0)),
+                ]
+            )
+            log.write_message("/tf", "tf/msg/tfMessage", t, msg)
+            log.write_command(t, (0.1, 0.0, 0.0))
+    with open_log(path) as reader:
+        assert reader.topics["/tf"].msgtype == "tf/msg/tfMessage"
+        ex = extract(reader, TopicMap())
+    assert np.allclose(ex.robot.poses[:, 0], [0.0, 0.1, 0.2, 0.3, 0.4])
