@@ -58,6 +58,7 @@ class WorldParams:
     obstacles: tuple[tuple[tuple[float, float], tuple[float, float], float], ...] = field(
         default=()
     )  # boxes: (centre xy, size xy, yaw), 1 m tall
+    prisms: tuple[tuple[tuple[float, float], ...], ...] = field(default=())  # convex, 1 m tall
 
     def as_dict(self) -> dict[str, Any]:
         """Return the parameters as plain JSON-ready data."""
@@ -73,6 +74,7 @@ class WorldParams:
             "floor_lateral_friction": FLOORS[self.floor].lateral_friction,
             "floor_crr": FLOORS[self.floor].crr,
             "obstacles": [[list(o[0]), list(o[1]), o[2]] for o in self.obstacles],
+            "prisms": len(self.prisms),
         }
 
 
@@ -127,9 +129,17 @@ class World:
             physicsClientId=c,
         )
         self.obstacle_ids = [self._add_box(*o) for o in self.params.obstacles]
+        self.obstacle_ids += [self._add_prism(p) for p in self.params.prisms]
         self._configure_robot()
         self._configure_object()
         self.place_robot(np.array([-2.0, 0.0, 0.0]))
+
+    def _add_prism(self, points: tuple[tuple[float, float], ...]) -> int:
+        """Add a static convex prism (a footprint extruded 1 m up)."""
+        c = self.cid
+        verts = [(x, y, z) for x, y in points for z in (0.0, 1.0)]
+        shape = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts, physicsClientId=c)
+        return int(pb.createMultiBody(0, shape, basePosition=(0, 0, 0), physicsClientId=c))
 
     def _add_box(self, center: tuple[float, float], size: tuple[float, float], yaw: float) -> int:
         c = self.cid

@@ -1,0 +1,454 @@
+"""``pushlog execute``: replay a plan in pybullet with monitoring and replanning (paper §3.4).
+
+For each step: the robot plans its own path (OMPL, around the obstacles and the object
+where it actually is) to the push's start pose relative to the object's *actual* pose,
+follows it with a simple path-tracking controller, replays the sequence's commands at
+30 Hz, and waits for the object to rest. Then the observed pose x_o is tested against the
+expected one, μ = the step's start (observed) ⊕ the sequence's mean, with Σ rotated into the
+map (J Σ Jᵀ)::
+
+    d² = (x_o − μ)ᵀ Σ⁻¹ (x_o − μ) ≤ χ²₃(0.95) ≈ 7.81
+
+A significant deviation, or a plan used up short of the goal, triggers a new plan from x_o
+with the tolerances relaxed by the distance to the goal (DESIGN.md Eqs. 8–9)::
+
+    δ = dist(x_o, goal) / dmax + δmax        ω = π · dist(x_o, goal) / dmax + ωmax
+
+It stops on success (0.2 m and π/9 of the goal), on ``max_pushes``, ``max_replans`` or
+``max_sim_s``, or when no plan exists. Collisions are counted from pybullet's contact
+points: each new contact between the robot or the object and an obstacle.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from shapely.ops import triangulate
+
+import pushlog
+from pushlog.geometry import se2
+from pushlog.io import topics
+from pushlog.io.messages import MarkerSpec
+from pushlog.io.writer import TrialLogWriter
+from pushlog.library.model import Library
+from pushlog.planning.collision import Footprint
+from pushlog.planning.planner import Plan, plan
+from pushlog.planning.robot import RobotPlanner, seed_ompl
+from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.world import World as PlanWorld
+from pushlog.sim._pybullet import pb
+from pushlog.sim.recorder import (
+    LOG_RATE_HZ,
+    REST_HOLD_S,
+    REST_SPEED,
+    REST_TIMEOUT_S,
+    REST_YAW_RATE,
+    T0_NS,
+)
+from pushlog.sim.world import World, WorldParams
+from pushlog.types import EventKind, TrialEvent
+
+FloatArray = npt.NDArray[np.float64]
+CHI2_3_95 = 7.814727903251178
+
+
+@dataclass(frozen=True, slots=True)
+class ExecuteParams:
+    """Limits and tests of an execution."""
+
+    chi2: float = CHI2_3_95
+    delta: float = 0.2
+    omega: float = math.pi / 9
+    max_pushes: int = 60
+    max_replans: int = 20
+    max_sim_s: float = 1800.0
+    floor: str = "hard"
+    approach_speed: float = 0.3
+
+
+@dataclass(frozen=True, slots=True)
+class StepOutcome:
+    """One executed push: what was expected, what happened, the test."""
+
+    index: int
+    sequence_id: int
+    start: list[float]
+    expected: list[float]
+    observed: list[float]
+    d2: float
+    deviated: bool
+
+
+@dataclass
+class Execution:
+    """The result of ``pushlog execute``."""
+
+    success: bool = False
+    reason: str = ""
+    final_pose: list[float] = field(default_factory=list)
+    position_error_m: float = math.nan
+    heading_error_rad: float = math.nan
+    pushes: int = 0
+    replans: int = 0
+    collisions: int = 0
+    planning_time_s: float = 0.0
+    sim_time_s: float = 0.0
+    wall_time_s: float = 0.0
+    steps: list[StepOutcome] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the summary of ``pushlog execute --json``."""
+        d = asdict(self)
+        d["pushlog_version"] = pushlog.__version__
+        return d
+
+
+def prisms_of(world: PlanWorld) -> tuple[tuple[tuple[float, float], ...], ...]:
+    """Turn a planning world's obstacles into convex prisms for pybullet.
+
+    Exact polygons are used when the world has them (concave ones split into triangles);
+    a raster world's occupied cells are merged into rectangles (runs along rows, then equal
+    runs of consecutive rows).
+    """
+    out: list[tuple[tuple[float, float], ...]] = []
+    if world.obstacles:
+        for poly in world.obstacles:
+            pieces = (
+                [poly]
+                if poly.convex_hull.area - poly.area < 1e-9
+                else [t for t in triangulate(poly) if poly.contains(t.representative_point())]
+            )
+            out.extend(
+                tuple((float(x), float(y)) for x, y in np.asarray(piece.exterior.coords)[:-1])
+                for piece in pieces
+            )
+        return tuple(out)
+    g = world.grid
+    occ = g.occupied
+    res, (ox, oy) = g.resolution, g.origin
+    open_runs: dict[tuple[int, int], int] = {}
+    for i in range(occ.shape[0] + 1):
+        runs: set[tuple[int, int]] = set()
+        if i < occ.shape[0]:
+            row = np.concatenate([[False], occ[i], [False]])
+            edges = np.flatnonzero(np.diff(row.astype(np.int8)))
+            runs = {(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True)}
+        for run in list(open_runs):
+            if run not in runs:
+                i0 = open_runs.pop(run)
+                x0, x1, y0, y1 = ox + run[0] * res, ox + run[1] * res, oy + i0 * res, oy + i * res
+                out.append(((x0, y0), (x1, y0), (x1, y1), (x0, y1)))
+        for run in runs:
+            open_runs.setdefault(run, i)
+    return tuple(out)
+
+
+def _walls(world: PlanWorld) -> tuple[tuple[tuple[float, float], tuple[float, float], float], ...]:
+    x0, y0, x1, y1 = world.bounds
+    w, h, t = x1 - x0, y1 - y0, 0.2
+    return (
+        (((x0 + x1) / 2, y0 - t / 2), (w + 2 * t, t), 0.0),
+        (((x0 + x1) / 2, y1 + t / 2), (w + 2 * t, t), 0.0),
+        ((x0 - t / 2, (y0 + y1) / 2), (t, h), 0.0),
+        ((x1 + t / 2, (y0 + y1) / 2), (t, h), 0.0),
+    )
+
+
+class _Run:
+    """The simulation of one execution, with its 30 Hz log."""
+
+    def __init__(self, sim: World, name: str) -> None:
+        self.sim = sim
+        self.name = name
+        self.t_ns = T0_NS
+        self.ticks: list[tuple[int, list[float], list[float], list[float]]] = []
+        self.events: list[TrialEvent] = []
+        self.contacts: set[tuple[int, int]] = set()
+        self.collisions = 0
+        self.steps_per_tick = sim.params.rate_hz // LOG_RATE_HZ
+
+    def tick(self, command: npt.ArrayLike) -> None:
+        self.sim.set_command(command)
+        for _ in range(self.steps_per_tick):
+            self.sim.step()
+        self.t_ns += 1_000_000_000 // LOG_RATE_HZ
+        self.ticks.append(
+            (
+                self.t_ns,
+                self.sim.robot_pose().tolist(),
+                self.sim.object_pose().tolist(),
+                [float(v) for v in np.asarray(command)],
+            )
+        )
+        self._count_contacts()
+
+    def _count_contacts(self) -> None:
+        now: set[tuple[int, int]] = set()
+        for body in (self.sim.robot_id, self.sim.object_id):
+            for obstacle in self.sim.obstacle_ids:
+                if pb.getContactPoints(body, obstacle, physicsClientId=self.sim.cid):
+                    now.add((body, obstacle))
+        self.collisions += len(now - self.contacts)
+        self.contacts = now
+
+    def event(self, kind: int, step: int, detail: str = "") -> None:
+        self.events.append(TrialEvent(self.t_ns, kind, self.name, -1, step, detail))
+
+    def follow(self, path: FloatArray, speed: float) -> None:
+        """Track waypoints with a proportional controller on the omnidirectional base."""
+        for k, target in enumerate(path[1:]):
+            final = k == len(path) - 2
+            tol_xy, tol_th = (0.01, math.radians(1.0)) if final else (0.05, math.radians(10.0))
+            for _ in range(20 * LOG_RATE_HZ):
+                err = se2.relative(self.sim.robot_pose(), target)
+                dist = math.hypot(err[0], err[1])
+                if dist < tol_xy and abs(err[2]) < tol_th:
+                    break
+                scale = min(1.0, speed / max(1.5 * dist, 1e-9))
+                vx, vy = 1.5 * err[0] * scale, 1.5 * err[1] * scale
+                w = float(np.clip(2.0 * err[2], -1.0, 1.0))
+                self.tick((vx, vy, w))
+        self.tick((0.0, 0.0, 0.0))
+
+    def wait_at_rest(self) -> bool:
+        hold, still = round(REST_HOLD_S * LOG_RATE_HZ), 0
+        for _ in range(round(REST_TIMEOUT_S * LOG_RATE_HZ)):
+            self.tick((0.0, 0.0, 0.0))
+            v, w = self.sim.object_speed()
+            still = still + 1 if (v < REST_SPEED and w < REST_YAW_RATE) else 0
+            if still >= hold:
+                return True
+        return False
+
+
+def mahalanobis2(observed: FloatArray, expected: FloatArray, cov_map: FloatArray) -> float:
+    """Return d² of an observed pose against the expected one (heading difference wrapped)."""
+    d = observed - expected
+    d[2] = float(se2.wrap(d[2]))
+    try:
+        return float(d @ np.linalg.solve(cov_map, d))
+    except np.linalg.LinAlgError:
+        return math.inf
+
+
+def relaxed(
+    params: PlanParams, observed: FloatArray, goal: FloatArray, dmax: float, base: ExecuteParams
+) -> PlanParams:
+    """Return plan parameters with the goal tolerances of Eqs. 8–9."""
+    dist = math.hypot(*(observed[:2] - goal[:2]))
+    return replace(params, delta=dist / dmax + base.delta, omega=math.pi * dist / dmax + base.omega)
+
+
+def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
+    world: PlanWorld,
+    lib: Library,
+    start: npt.ArrayLike,
+    goal: npt.ArrayLike,
+    first_plan: Plan,
+    params: ExecuteParams,
+    plan_params: PlanParams,
+    seed: int = 0,
+    log_path: Path | None = None,
+    *,
+    overwrite: bool = False,
+    perturb: tuple[int, tuple[float, float, float]] | None = None,
+    sim_world: PlanWorld | None = None,
+) -> Execution:
+    """Execute ``first_plan`` from ``start`` in a simulated copy of ``world``.
+
+    ``perturb`` = (step, (dx, dy, dθ)) moves the object by that much after that step's push
+    (a test of monitoring: the deviation must trigger a replan). ``sim_world`` simulates
+    another world than the one planned in (a test of collision counting).
+    """
+    t_wall = time.perf_counter()
+    s = np.asarray(start, dtype=np.float64)
+    g = np.asarray(goal, dtype=np.float64)
+    sim = World(
+        WorldParams(
+            object_name=lib.object_name,
+            floor=params.floor,
+            obstacles=_walls(sim_world or world),
+            prisms=prisms_of(sim_world or world),
+        )
+    )
+    result = Execution(planning_time_s=first_plan.planning_time_s)
+    by_id = {q.sequence_id: q for q in lib.sequences}
+    robot_fp = Footprint.of(lib.robot_footprint)
+    robots = RobotPlanner(world, robot_fp, lib.object_footprint)
+    seed_ompl(seed)
+    run = _Run(sim, lib.object_name)
+    markers: list[MarkerSpec] = []
+    try:
+        sim.place_object(s)
+        sim.settle(0.5)
+        current = first_plan
+        k_step = 0
+        first = by_id[current.steps[0].sequence_id].sequence if current.steps else None
+        robot0 = (
+            se2.compose(sim.object_pose(), first.robot_in_object[0]) if first is not None else s
+        )
+        sim.place_robot(se2.compose(robot0, np.array([-0.4, 0.0, 0.0])))
+        run.event(EventKind.TRIAL_START, 0, "plan")
+        while True:
+            observed = sim.object_pose()
+            result.final_pose = observed.tolist()
+            err = math.hypot(*(observed[:2] - g[:2]))
+            result.position_error_m, result.heading_error_rad = (
+                err,
+                abs(float(se2.wrap(observed[2] - g[2]))),
+            )
+            if err <= params.delta and result.heading_error_rad <= params.omega:
+                result.success, result.reason = True, "object within 0.2 m and π/9 of the goal"
+                break
+            if result.pushes >= params.max_pushes:
+                result.reason = f"push limit {params.max_pushes} reached"
+                break
+            if sim.sim_time > params.max_sim_s:
+                result.reason = f"simulated-time limit {params.max_sim_s} s reached"
+                break
+            if k_step >= len(current.steps):
+                if result.replans >= params.max_replans:
+                    result.reason = f"replan limit {params.max_replans} reached"
+                    break
+                current = plan(
+                    world,
+                    lib,
+                    observed,
+                    g,
+                    relaxed(plan_params, observed, g, world.dmax, params),
+                    seed + result.replans + 1,
+                    robot_start=sim.robot_pose(),
+                )
+                result.replans += 1
+                result.planning_time_s += current.planning_time_s
+                run.event(
+                    EventKind.TRIAL_START,
+                    result.pushes,
+                    f"replan {result.replans}: {current.status.value}",
+                )
+                k_step = 0
+                if current.status is not Status.EXACT or not current.steps:
+                    why = f"{current.status.value}: {current.message}"
+                    result.reason = f"no plan from the observed pose ({why})"
+                    break
+            step = current.steps[k_step]
+            q = by_id[step.sequence_id]
+            seq = q.sequence
+            target = se2.compose(observed, seq.robot_in_object[0])
+            path = robots.path(sim.robot_pose(), target, observed)
+            if path is None:
+                path = np.array([sim.robot_pose(), target])  # no path found: try the direct way
+            run.follow(path, params.approach_speed)
+            run.event(EventKind.PUSH_START, result.pushes, f"sequence {step.sequence_id}")
+            for cmd in seq.command:
+                run.tick(cmd)
+            run.tick((0.0, 0.0, 0.0))
+            run.event(EventKind.PUSH_END, result.pushes)
+            rested = run.wait_at_rest()
+            result.pushes += 1
+            if perturb is not None and perturb[0] == result.pushes - 1:
+                sim.place_object(se2.compose(sim.object_pose(), np.array(perturb[1])))
+                sim.settle(0.3)
+            final = sim.object_pose()
+            expected = se2.compose(observed, q.stats.mean)
+            cov = se2.rotate_covariance(q.stats.covariance, observed[2])
+            d2 = mahalanobis2(final, expected, cov)
+            deviated = (not rested) or d2 > params.chi2
+            run.event(EventKind.AT_REST, result.pushes - 1, f"d2={d2:.3f}")
+            result.steps.append(
+                StepOutcome(
+                    result.pushes - 1,
+                    step.sequence_id,
+                    observed.tolist(),
+                    expected.tolist(),
+                    final.tolist(),
+                    d2,
+                    deviated,
+                )
+            )
+            markers.append(
+                MarkerSpec(
+                    "expected",
+                    result.pushes - 1,
+                    topics.MAP_FRAME,
+                    _ellipse(expected, cov),
+                    (1.0, 0.2, 0.2, 1.0),
+                    0.02,
+                )
+            )
+            if deviated:
+                k_step = len(current.steps)  # replan from where the object is
+            else:
+                k_step += 1
+        result.collisions = run.collisions
+        result.sim_time_s = sim.sim_time
+    finally:
+        sim.close()
+    result.wall_time_s = time.perf_counter() - t_wall
+    if log_path is not None:
+        _write_log(log_path, run, lib, result, markers, overwrite=overwrite)
+    return result
+
+
+def _ellipse(mean: FloatArray, cov: FloatArray) -> tuple[tuple[float, float], ...]:
+    vals, vecs = np.linalg.eigh(cov[:2, :2])
+    t = np.linspace(0, 2 * np.pi, 37)
+    pts = (
+        vecs @ (np.sqrt(np.maximum(vals, 0.0))[:, None] * 3.0 * np.stack([np.cos(t), np.sin(t)]))
+    ).T + mean[:2]
+    return tuple((float(x), float(y)) for x, y in pts)
+
+
+def _write_log(
+    path: Path,
+    run: _Run,
+    lib: Library,
+    result: Execution,
+    markers: list[MarkerSpec],
+    *,
+    overwrite: bool,
+) -> None:
+    name = lib.object_name
+    with TrialLogWriter(path, overwrite=overwrite) as log:
+        log.set_metadata(
+            "pushlog.execute",
+            {k: v if isinstance(v, str) else json.dumps(v) for k, v in result.to_json().items()},
+        )
+        events = sorted(run.events, key=lambda e: e.t_ns)
+        i_ev = 0
+        outline = tuple((float(x), float(y)) for x, y in lib.object_footprint)
+        robot = tuple((float(x), float(y)) for x, y in lib.robot_footprint)
+        for j, (t, rob, obj, cmd) in enumerate(run.ticks):
+            while i_ev < len(events) and events[i_ev].t_ns <= t:
+                log.write_event(events[i_ev])
+                i_ev += 1
+            log.write_tf(
+                t, [(topics.MAP_FRAME, topics.BASE_FRAME, rob), (topics.MAP_FRAME, name, obj)]
+            )
+            log.write_command(t, cmd)
+            log.write_pose(topics.ROBOT_POSE, t, rob)
+            log.write_pose(topics.object_pose_topic(name), t, obj)
+            if j % LOG_RATE_HZ == 0:
+                log.write_markers(
+                    t,
+                    [
+                        MarkerSpec("footprint", 0, name, outline, (1.0, 0.55, 0.1, 1.0)),
+                        MarkerSpec("footprint", 1, topics.BASE_FRAME, robot, (0.2, 0.6, 1.0, 1.0)),
+                    ],
+                )
+        for e in events[i_ev:]:
+            log.write_event(e)
+        if markers and run.ticks:
+            log.write_markers(run.ticks[-1][0], markers, topic="/pushlog/execute/expected")
+        store = log.store
+        rests = [e.t_ns for e in events if e.kind == EventKind.AT_REST]
+        for t, st in zip(rests, result.steps, strict=False):
+            msg = store.types["std_msgs/msg/Float64"](data=float(st.d2))
+            log.write_message("/pushlog/execute/d2", "std_msgs/msg/Float64", t, msg)
