@@ -758,6 +758,151 @@ def plan_cmd(
         sys.exit(EXIT_CODES[result.status])
 
 
+@cli.command("execute")
+@click.argument("plan_file", type=click.Path(path_type=Path), required=False)
+@click.option(
+    "--library",
+    "library_path",
+    type=click.Path(path_type=Path),
+    help="Library (default: the one the plan names).",
+)
+@click.option(
+    "--map",
+    "map_path",
+    type=click.Path(path_type=Path),
+    help="Scene or ROS map (default: the plan's).",
+)
+@click.option(
+    "--start",
+    nargs=3,
+    type=float,
+    default=None,
+    help="Object start X Y THETA (without a plan file).",
+)
+@click.option(
+    "--goal", nargs=3, type=float, default=None, help="Object goal X Y THETA (without a plan file)."
+)
+@click.option(
+    "--out", type=click.Path(path_type=Path), default=None, help="Execution log MCAP to write."
+)
+@click.option("--seed", default=0, show_default=True, help="Seed of the (re)planner.")
+@click.option("--max-pushes", default=60, show_default=True, help="Stop after this many pushes.")
+@click.option("--max-replans", default=20, show_default=True, help="Stop after this many replans.")
+@click.option(
+    "--max-sim-time",
+    default=1800.0,
+    show_default=True,
+    help="Stop after this much simulated time, s.",
+)
+@click.option(
+    "--floor",
+    default="hard",
+    show_default=True,
+    type=click.Choice(sorted(FLOORS)),
+    help="Floor of the simulated world.",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def execute_cmd(
+    plan_file: Path | None,
+    library_path: Path | None,
+    map_path: Path | None,
+    start: tuple[float, float, float] | None,
+    goal: tuple[float, float, float] | None,
+    out: Path | None,
+    seed: int,
+    max_pushes: int,
+    max_replans: int,
+    max_sim_time: float,
+    floor: str,
+    as_json: bool,
+    force: bool,
+) -> None:
+    r"""Execute a plan in pybullet: replay, monitor (χ², p = 0.05), replan (paper §3.4).
+
+    Exit codes: 0 placed (0.2 m, π/9), 8 not placed (a limit or no plan), 2 bad input.
+
+    \b
+    Examples:
+      pushlog execute plan.mcap --out run.mcap
+      pushlog execute --library libs/chair --map datasets/maps/small_room.yaml \\
+          --start 1.5 1.5 0 --goal 4.2 2 1 --out run.mcap --json
+    """
+    from pushlog.io.atomic import check_target  # noqa: PLC0415
+    from pushlog.io.plan_io import read_plan  # noqa: PLC0415
+    from pushlog.library.store import load_library  # noqa: PLC0415
+    from pushlog.planning.planner import Plan, PlanStep, check_library, plan  # noqa: PLC0415
+    from pushlog.planning.rrt import PlanParams, Status  # noqa: PLC0415
+    from pushlog.planning.world import load_world  # noqa: PLC0415
+    from pushlog.sim.executor import ExecuteParams, execute  # noqa: PLC0415
+
+    if out is not None:
+        check_target(out, overwrite=force)
+    if plan_file is not None:
+        stored = read_plan(plan_file)
+        meta = stored.metadata
+        library_path = library_path or Path(str(meta.get("library", "")))
+        map_path = map_path or Path(str(meta.get("map", "")))
+        s, g = np.array(meta["start"], dtype=float), np.array(meta["goal"], dtype=float)
+        steps = tuple(
+            PlanStep(
+                st.index,
+                st.sequence_id,
+                st.start,
+                st.expected,
+                st.covariance,
+                st.robot_start,
+                st.approach,
+            )
+            for st in stored.steps
+        )
+        first = Plan(
+            Status.EXACT,
+            steps,
+            s,
+            g,
+            int(meta.get("nodes", 0)),
+            int(meta.get("iterations", 0)),
+            float(meta.get("planning_time_s", 0.0)),
+            int(meta.get("seed", seed)),
+        )
+    elif library_path is None or map_path is None or start is None or goal is None:
+        raise click.UsageError("give a PLAN file, or --library, --map, --start and --goal")
+    else:
+        s, g = np.array(start), np.array(goal)
+        first = None
+    for name, p in (("library", library_path), ("map", map_path)):
+        if not p.exists():
+            raise PushlogError(f"{p}: the {name} does not exist; pass --{name}")
+    lib = load_library(library_path)
+    check_library(lib, str(library_path))
+    world = load_world(map_path)
+    plan_params = PlanParams()
+    if first is None:
+        first = plan(world, lib, s, g, plan_params, seed)
+        if first.status is not Status.EXACT:
+            raise PushlogError(f"no plan to execute: {first.status.value}: {first.message}")
+    params = ExecuteParams(
+        max_pushes=max_pushes, max_replans=max_replans, max_sim_s=max_sim_time, floor=floor
+    )
+    result = execute(world, lib, s, g, first, params, plan_params, seed, out, overwrite=force)
+    if as_json:
+        click.echo(json.dumps(result.to_json(), indent=2))
+    else:
+        console = Console(stderr=True)
+        verdict = "[green]placed[/green]" if result.success else "[red]not placed[/red]"
+        console.print(
+            f"{verdict}: {result.reason}; error {result.position_error_m:.3f} m / "
+            f"{math.degrees(result.heading_error_rad):.1f}°; {result.pushes} pushes, "
+            f"{result.replans} replans, {result.collisions} collisions; "
+            f"{result.sim_time_s:.0f} s simulated in {result.wall_time_s:.1f} s"
+        )
+        if out is not None:
+            console.print(f"wrote {out}")
+    if not result.success:
+        sys.exit(8)
+
+
 @cli.command("demo")
 @click.option(
     "--out",

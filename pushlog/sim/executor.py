@@ -57,6 +57,8 @@ from pushlog.types import EventKind, TrialEvent
 
 FloatArray = npt.NDArray[np.float64]
 CHI2_3_95 = 7.814727903251178
+MIN_STD_XY = 0.01
+MIN_STD_THETA = math.radians(1.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -229,13 +231,16 @@ class _Run:
 
 
 def mahalanobis2(observed: FloatArray, expected: FloatArray, cov_map: FloatArray) -> float:
-    """Return d² of an observed pose against the expected one (heading difference wrapped)."""
+    """Return d² of an observed pose against the expected one (heading difference wrapped).
+
+    A covariance estimated from few trials is singular (three trials span at most a plane
+    in (x, y, θ)), so a floor of (1 cm)², (1 cm)², (1°)² is added to its diagonal: the test
+    never trusts a spread tighter than the robot can observe.
+    """
     d = observed - expected
     d[2] = float(se2.wrap(d[2]))
-    try:
-        return float(d @ np.linalg.solve(cov_map, d))
-    except np.linalg.LinAlgError:
-        return math.inf
+    floor = np.diag([MIN_STD_XY**2, MIN_STD_XY**2, MIN_STD_THETA**2])
+    return float(d @ np.linalg.solve(cov_map + floor, d))
 
 
 def relaxed(

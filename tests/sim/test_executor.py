@@ -1,0 +1,129 @@
+"""Closed-loop execution in pybullet: success, replanning on deviation, collision counting."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+
+from pushlog.geometry import se2
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.topicmap import TopicMap
+from pushlog.io.writer import LogFormat
+from pushlog.library.build import BuildParams, build_library
+from pushlog.library.model import Library
+from pushlog.planning.planner import plan
+from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.world import load_world, scene_world
+from pushlog.sim.executor import ExecuteParams, execute, prisms_of
+from pushlog.sim.recorder import RecordParams, record
+
+pytestmark = pytest.mark.sim
+MAPS = Path(__file__).resolve().parents[2] / "datasets" / "maps"
+START, GOAL = np.array([1.5, 1.5, 0.0]), np.array([3.2, 1.8, 0.6])
+
+
+@pytest.fixture(scope="module")
+def chair(tmp_path_factory: pytest.TempPathFactory) -> Library:
+    log = tmp_path_factory.mktemp("rec") / "chair.mcap"
+    record(RecordParams(configs=7, trials=3, seed=0), log, LogFormat.MCAP)
+    lib = build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
+    assert len(lib.kept) >= 5
+    return lib
+
+
+def reachable_goal(lib: Library, start: np.ndarray) -> np.ndarray:
+    """The outcome of the library's tightest sequence from the start: one push away."""
+    best = min(lib.kept, key=lambda q: float(np.hypot(*q.stats.std[:2])) + float(q.stats.std[2]))
+    return se2.compose(start, best.stats.mean)
+
+
+def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path) -> None:
+    world = load_world(MAPS / "empty_15x15.yaml")
+    start = np.array([7.5, 7.5, 0.0])
+    goal = reachable_goal(chair, start)
+    first = plan(world, chair, start, goal, PlanParams(), seed=0)
+    assert first.status is Status.EXACT
+    out = tmp_path / "run.mcap"
+    result = execute(
+        world,
+        chair,
+        start,
+        goal,
+        first,
+        ExecuteParams(max_pushes=15),
+        PlanParams(),
+        seed=0,
+        log_path=out,
+    )
+    assert result.success, result.reason
+    assert result.position_error_m <= 0.2 and result.heading_error_rad <= np.pi / 9
+    assert result.collisions == 0
+    assert result.pushes == len(result.steps) >= 1
+    with out.open("rb") as f:
+        reader = make_reader(f)
+        topics = {c.topic for c in reader.get_summary().channels.values()}  # type: ignore[union-attr]
+    assert {
+        "/tf",
+        "/cmd_vel",
+        "/pushlog/events",
+        "/pushlog/execute/d2",
+        "/pushlog/execute/expected",
+    } <= topics
+
+
+def test_a_perturbed_object_triggers_a_replan(chair: Library) -> None:
+    world = load_world(MAPS / "small_room.yaml")
+    first = plan(world, chair, START, GOAL, PlanParams(), seed=0)
+    result = execute(
+        world,
+        chair,
+        START,
+        GOAL,
+        first,
+        ExecuteParams(max_pushes=4, max_replans=3),
+        PlanParams(),
+        seed=0,
+        perturb=(0, (0.0, 0.6, 0.8)),
+    )
+    assert result.steps[0].deviated and result.steps[0].d2 > 7.81
+    assert result.replans >= 1
+
+
+def test_collisions_are_counted(chair: Library) -> None:
+    planned = load_world(MAPS / "small_room.yaml")
+    # the simulated room has a wall the planner does not know, right in front of the object
+    hidden = scene_world(
+        {
+            "size": [6.0, 6.0],
+            "obstacles": [
+                {"box": {"center": [2.3, 1.5], "size": [0.2, 3.0]}},
+                {"box": {"center": [3.0, 4.5], "size": [1.2, 0.6]}},
+            ],
+        },
+        Path("hidden"),
+    )
+    first = plan(planned, chair, START, GOAL, PlanParams(), seed=0)
+    result = execute(
+        planned,
+        chair,
+        START,
+        GOAL,
+        first,
+        ExecuteParams(max_pushes=2, max_replans=0),
+        PlanParams(),
+        seed=0,
+        sim_world=hidden,
+    )
+    assert result.collisions >= 1
+    assert not result.success
+
+
+def test_ros_map_becomes_walls() -> None:
+    ros = load_world(MAPS / "ros" / "cluttered_room.yaml")
+    prisms = prisms_of(ros)
+    assert 50 < len(prisms) < 5000
+    area = sum((p[1][0] - p[0][0]) * (p[3][1] - p[0][1]) for p in prisms)
+    assert np.isclose(area, ros.grid.occupied.sum() * ros.grid.resolution**2, rtol=1e-6)
