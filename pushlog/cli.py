@@ -912,10 +912,12 @@ def execute_cmd(
     help="Directory for every artifact.",
 )
 @click.option("--trials", default=4, show_default=True, help="Trials per configuration.")
-@click.option("--quick", is_flag=True, help="A reduced run (3 configurations × 3 trials) for CI.")
+@click.option(
+    "--quick", is_flag=True, help="A reduced run for CI: 7 configurations × 3 trials, a small room."
+)
 @click.option("--force", is_flag=True, help="Replace an existing --out directory.")
 def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
-    r"""Run the pipeline end to end: record → ingest → build-library → show → plot.
+    r"""Run the pipeline end to end: record → ingest → build → plot → plan → execute.
 
     Every artifact goes under --out (default ./pushlog-demo/); an existing one is only
     replaced with --force.
@@ -934,7 +936,7 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
             raise OutputExistsError(out)
         click.echo(f"replacing {out}/ (--force)", err=True)
         shutil.rmtree(out)
-    configs, n = (3, 3) if quick else (7, trials)
+    configs, n = (7, 3) if quick else (7, trials)
     log, trials_dir, lib, fig = (
         out / "chair.mcap",
         out / "trials",
@@ -962,15 +964,54 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
     ]
     if not Path("pipelines/sim.yaml").is_file():
         steps[1] = ["ingest", str(log), "--out", str(trials_dir)]
+    scene = Path("datasets/maps/small_room.yaml" if quick else "datasets/maps/cluttered_room.yaml")
+    if not scene.is_file():
+        raise PushlogError(
+            f"{scene}: the demo's scene is missing; run the demo from the pushlog checkout"
+        )
+    start, goal = (
+        (("1.5", "1.5", "0"), ("4.2", "2.0", "1.0"))
+        if quick
+        else (("2.0", "1.5", "0"), ("9.0", "9.0", "1.57"))
+    )
+    plan_file, run_file = out / "plan.mcap", out / "run.mcap"
+    steps.append(
+        [
+            "plan",
+            "--library",
+            str(lib),
+            "--map",
+            str(scene),
+            "--start",
+            *start,
+            "--goal",
+            *goal,
+            "--out",
+            str(plan_file),
+        ]
+    )
+    steps.append(
+        ["execute", str(plan_file), "--out", str(run_file), "--max-pushes", "10" if quick else "60"]
+    )
     for args in steps:
         click.echo(f"\n$ pushlog {' '.join(args)}", err=True)
-        cli.main(args=args, prog_name="pushlog", standalone_mode=False)
+        try:
+            cli.main(args=args, prog_name="pushlog", standalone_mode=False)
+        except SystemExit as stop:  # plan/execute exit non-zero on NO_PLAN or "not placed"
+            if args[0] not in {"plan", "execute"}:
+                raise
+            click.echo(f"  ({args[0]} exited with {stop.code}; the demo goes on)", err=True)
+            if args[0] == "plan":
+                break
     click.echo(
         "\nartifacts:\n"
         f"  {log}  the trial log: open it in Foxglove (File → Open local file) and add a 3D panel\n"
         f"  {trials_dir}/  the trials dataset (frames.parquet, trials.parquet, manifest.json)\n"
         f"  {lib}/  the sequence library (pushlog library show / export --json)\n"
-        f"  {fig}  the library drawn like the paper's Fig. 2(b)",
+        f"  {fig}  the library drawn like the paper's Fig. 2(b)\n"
+        f"  {plan_file}  the plan: map, ghosts, 3σ ellipses, approach paths (Foxglove)\n"
+        f"  {run_file}  the execution in pybullet: robot and object moving, expected ellipses, d²\n"
+        "  Foxglove layout for all of them: foxglove/pushlog-layout.json",
         err=True,
     )
 

@@ -327,8 +327,8 @@ def grow(
     Each iteration: sample (the goal with probability goal_bias, else a uniform pose from
     the draw) → nearest live node by similarity → extend by the most similar achievable
     untried sequence (outcomes inside the goal tolerance first) → goal test. Returns
-    (status, node, iterations): status 1 = a node reached the goal (node), 2 = no node left
-    or the node cap reached, 0 = the draws ran out.
+    (status, node, iterations): status 1 = a node reached the goal (node), 2 = the node cap
+    reached, 3 = every node retired (nothing achievable is left), 0 = the draws ran out.
 
     ``params`` = (goal_bias, δ, ω, dmax, node_cap); ``footprints`` = (object radius,
     object threshold, robot radius, robot threshold). The tree arrays and the ``tried`` /
@@ -354,7 +354,7 @@ def grow(
             head, nxt, poses, alive, tx, ty, tth, dmax, bounds[0], bounds[1], cell
         )
         if near < 0:
-            return 2, -1, it
+            return 3, -1, it
         # extend: order the untried sequences, goal hits first, then by similarity
         untried = all_seq[~tried[near]]
         if untried.size == 0:

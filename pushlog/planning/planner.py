@@ -170,7 +170,12 @@ def plan(
             return done(
                 status,
                 message={
-                    Status.NO_PLAN: f"no plan within the node cap of {params.node_cap} nodes",
+                    Status.NO_PLAN: (
+                        "no sequence is achievable from any node of the tree "
+                        f"({rrt.tree.size} nodes): the start is hemmed in"
+                        if rrt.exhausted
+                        else f"no plan within the node cap of {params.node_cap} nodes"
+                    ),
                     Status.TIMEOUT: f"no plan within --time-limit {params.time_limit_s} s",
                 }.get(status, ""),
             )

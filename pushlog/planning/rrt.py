@@ -154,6 +154,7 @@ class SequenceRRT:
         self.achievable = np.zeros((params.node_cap, n_seq), dtype=np.int8)  # 0 ?, 1 yes, -1 no
         self.checks = 0
         self.iterations = 0
+        self.exhausted = False  # NO_PLAN because every node was retired (not the node cap)
         # object keyframes and sigma points in one array, contiguous for the kernel
         self._object_poses = np.ascontiguousarray(
             np.concatenate([index.object_keyframes, index.sigma], axis=1)
@@ -229,5 +230,6 @@ class SequenceRRT:
             self.iterations += int(used)
             if code == 1:
                 return Status.EXACT, int(node)
-            if code == 2:
+            if code in (2, 3):
+                self.exhausted = code == 3
                 return Status.NO_PLAN, -1
