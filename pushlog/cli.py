@@ -903,6 +903,112 @@ def execute_cmd(
         sys.exit(8)
 
 
+@cli.command("evaluate")
+@click.option(
+    "--library",
+    "library_path",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Sequence library directory.",
+)
+@click.option(
+    "--map", "map_path", type=click.Path(path_type=Path), required=True, help="Scene or ROS map."
+)
+@click.option(
+    "--out",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Output directory (CSV, PNG, summary.json).",
+)
+@click.option(
+    "--start",
+    nargs=3,
+    type=float,
+    default=None,
+    help="Object start pose (default: a random free pose).",
+)
+@click.option(
+    "--goals", default=20, show_default=True, help="Random collision-free goals per batch."
+)
+@click.option("--attempts", default=10, show_default=True, help="Planning attempts per goal.")
+@click.option(
+    "--target-share",
+    default=0.9,
+    show_default=True,
+    help="Stop adding batches once this share of goals is reached.",
+)
+@click.option("--time-limit", default=10.0, show_default=True, help="Seconds per planning attempt.")
+@click.option("--seed", default=0, show_default=True, help="Seed of start and goals.")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def evaluate_cmd(
+    library_path: Path,
+    map_path: Path,
+    out: Path,
+    start: tuple[float, float, float] | None,
+    goals: int,
+    attempts: int,
+    target_share: float,
+    time_limit: float,
+    seed: int,
+    as_json: bool,
+    force: bool,
+) -> None:
+    r"""Proficiency of a library as batches of m sequences are added (paper Fig. 4).
+
+    \b
+    Examples:
+      pushlog evaluate --library libs/chair --map datasets/maps/cluttered_room.yaml --out eval/
+      pushlog evaluate --library libs/chair --map datasets/maps/empty_15x15.yaml \\
+          --goals 5 --attempts 3 --out eval_small/ --json
+    """
+    from pushlog.evaluate import EvaluateParams, evaluate, write_evaluation  # noqa: PLC0415
+    from pushlog.io.atomic import check_target  # noqa: PLC0415
+    from pushlog.library.store import load_library  # noqa: PLC0415
+    from pushlog.planning.planner import check_library  # noqa: PLC0415
+    from pushlog.planning.world import load_world  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    lib = load_library(library_path)
+    check_library(lib, str(library_path))
+    world = load_world(map_path)
+    params = EvaluateParams(goals, attempts, target_share, seed, time_limit)
+    console = Console(stderr=True)
+    with _progress(console, "evaluate") as bar:
+        task = bar.add_task("plans", total=None)
+        ev = evaluate(
+            world, lib, start, params, progress=lambda k, n: bar.update(task, completed=k, total=n)
+        )
+    ev.params.update({"library": str(library_path), "map": str(map_path)})
+    write_evaluation(ev, out, overwrite=force)
+    if as_json:
+        click.echo(json.dumps(ev.to_json(), indent=2))
+        return
+    table = Table(
+        "batch",
+        "sequences",
+        "goals reached",
+        "attempts ok",
+        "mean pushes",
+        "std",
+        "median ms",
+        box=None,
+    )
+    for r in ev.rows:
+        table.add_row(
+            str(r.batch),
+            str(r.sequences),
+            f"{100 * r.share_reached:.0f} %",
+            f"{100 * r.success_rate:.0f} %",
+            f"{r.mean_pushes:.1f}",
+            f"{r.std_pushes:.1f}",
+            f"{r.median_time_ms:.0f}",
+        )
+    console.print(table)
+    stop = "target share reached" if ev.stopped_at_batch is not None else "all batches used"
+    console.print(f"wrote {out}/proficiency.csv, proficiency.png, summary.json ({stop})")
+
+
 @cli.command("demo")
 @click.option(
     "--out",

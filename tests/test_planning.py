@@ -341,3 +341,36 @@ def test_bucketed_nearest_equals_linear_scan() -> None:
         a = most_similar(poses, alive, n, *t, math.hypot(15, 15))
         b = bucket_most_similar(head, nxt, poses, alive, *t, math.hypot(15, 15), 0.0, 0.0, 0.5)
         assert a == b
+
+
+def test_evaluate_gives_a_row_per_batch(library: Library, tmp_path: Path) -> None:
+    from pushlog.evaluate import EvaluateParams, evaluate, write_evaluation
+
+    lib = dataclasses.replace(
+        library,
+        sequences=tuple(
+            dataclasses.replace(s, batch=k // 4) for k, s in enumerate(library.sequences)
+        ),
+    )
+    world = load_world(MAPS / "small_room.yaml")
+    ev = evaluate(
+        world,
+        lib,
+        (1.2, 1.2, 0.0),
+        EvaluateParams(goals=3, attempts=2, target_share=1.01, time_limit_s=2.0),
+    )
+    assert [r.batch for r in ev.rows] == [0, 1, 2]  # 10 sequences in batches of 4
+    assert [r.sequences for r in ev.rows] == [4, 8, 10]
+    assert all(r.goals == 3 and r.attempts == 2 for r in ev.rows)
+    out = tmp_path / "eval"
+    write_evaluation(ev, out)
+    rows = (out / "proficiency.csv").read_text().strip().splitlines()
+    assert len(rows) == 1 + 3 and rows[0].startswith("batch,sequences,")
+    assert (out / "proficiency.png").read_bytes()[:4] == b"\x89PNG"
+    stop_early = evaluate(
+        world,
+        lib,
+        (1.2, 1.2, 0.0),
+        EvaluateParams(goals=3, attempts=2, target_share=0.0, time_limit_s=2.0),
+    )
+    assert len(stop_early.rows) == 1 and stop_early.stopped_at_batch == 0

@@ -114,6 +114,7 @@ def plan(
     robot_start: npt.ArrayLike | None = None,
     batches: int | None = None,
     reposition: bool = True,
+    check_start: bool = True,
 ) -> Plan:
     """Plan pushes that take the object from ``start`` to ``goal`` (map poses x, y, θ)."""
     t0 = time.perf_counter()
@@ -145,10 +146,10 @@ def plan(
         )
 
     x0, y0, x1, y1 = world.bounds
-    for name, pose, status in (
-        ("start", s, Status.INVALID_START),
-        ("goal", g, Status.INVALID_GOAL),
-    ):
+    checks = [("goal", g, Status.INVALID_GOAL)]
+    if check_start:  # a replan starts where the object is, even inside the safety margin
+        checks.insert(0, ("start", s, Status.INVALID_START))
+    for name, pose, status in checks:
         if not (x0 <= pose[0] <= x1 and y0 <= pose[1] <= y1):
             return done(
                 status,

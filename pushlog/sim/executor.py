@@ -330,6 +330,7 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
                     relaxed(plan_params, observed, g, world.dmax, params),
                     seed + result.replans + 1,
                     robot_start=sim.robot_pose(),
+                    check_start=False,
                 )
                 result.replans += 1
                 result.planning_time_s += current.planning_time_s
