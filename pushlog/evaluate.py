@@ -104,7 +104,8 @@ def random_free_poses(
             out.append(p)
     if len(out) < n:
         raise PushlogError(
-            f"{world.source}: found only {len(out)} collision-free poses for the object in 10000 draws; use a map with more free space"
+            f"{world.source}: found only {len(out)} collision-free poses for the object in "
+            "10000 draws; use a map with more free space"
         )
     return np.array(out)
 
