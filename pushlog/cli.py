@@ -677,6 +677,12 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
     help="Goal heading tolerance, rad.",
 )
 @click.option("--zeta", type=float, default=3.0, show_default=True, help="Sigma-point spread.")
+@click.option(
+    "--tries",
+    default=1,
+    show_default=True,
+    help="Plan this many times (seeds SEED…) and keep the fewest pushes.",
+)
 @click.option("--tree", is_flag=True, help="Add the search tree to the plan file.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -694,6 +700,7 @@ def plan_cmd(
     delta: float,
     omega: float,
     zeta: float,
+    tries: int,
     tree: bool,
     as_json: bool,
     force: bool,
@@ -714,7 +721,7 @@ def plan_cmd(
     from pushlog.io.atomic import check_target  # noqa: PLC0415
     from pushlog.io.plan_io import write_plan  # noqa: PLC0415
     from pushlog.library.store import load_library  # noqa: PLC0415
-    from pushlog.planning.planner import check_library, plan  # noqa: PLC0415
+    from pushlog.planning.planner import check_library, plan_shortest  # noqa: PLC0415
     from pushlog.planning.rrt import EXIT_CODES, PlanParams, Status  # noqa: PLC0415
     from pushlog.planning.world import load_world  # noqa: PLC0415
 
@@ -727,7 +734,7 @@ def plan_cmd(
     check_library(lib, str(library_path))
     world = load_world(map_path)
     params = PlanParams(goal_bias, delta, omega, zeta, node_cap, time_limit)
-    result = plan(world, lib, start, goal, params, seed, robot_start=robot_start)
+    result = plan_shortest(world, lib, start, goal, params, seed, tries, robot_start=robot_start)
     if out is not None and result.status is Status.EXACT:
         meta = {
             "library": str(library_path),
@@ -1092,6 +1099,8 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
             *start,
             "--goal",
             *goal,
+            "--tries",
+            "8",
             "--out",
             str(plan_file),
         ]

@@ -212,3 +212,30 @@ def _steps(
         )
         previous_robot = se2.compose(x, rrt.index.robot_keyframes[si, -1])
     return steps, None
+
+
+def plan_shortest(
+    world: World,
+    lib: Library,
+    start: npt.ArrayLike,
+    goal: npt.ArrayLike,
+    params: PlanParams,
+    seed: int = 0,
+    tries: int = 1,
+    **kwargs: Any,  # noqa: ANN401 - passed on to plan()
+) -> Plan:
+    """Plan ``tries`` times (seeds ``seed`` …) and keep the plan with the fewest pushes.
+
+    The sequence-RRT returns its first solution, whose length varies a lot from seed to
+    seed; at tens of milliseconds a plan, a few tries buy much shorter plans. The object-level
+    search runs without robot repositioning; the winning seed is then planned in full.
+    """
+    if tries <= 1:
+        return plan(world, lib, start, goal, params, seed, **kwargs)
+    light = {k: v for k, v in kwargs.items() if k != "reposition"}
+    best_seed, best_len = seed, None
+    for k in range(tries):
+        r = plan(world, lib, start, goal, params, seed + k, reposition=False, **light)
+        if r.status is Status.EXACT and (best_len is None or len(r.steps) < best_len):
+            best_seed, best_len = seed + k, len(r.steps)
+    return plan(world, lib, start, goal, params, best_seed, **kwargs)

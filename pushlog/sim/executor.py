@@ -39,12 +39,13 @@ from pushlog.io.messages import MarkerSpec
 from pushlog.io.writer import TrialLogWriter
 from pushlog.library.model import Library
 from pushlog.planning.collision import Footprint
-from pushlog.planning.planner import Plan, plan
+from pushlog.planning.planner import Plan, plan_shortest
 from pushlog.planning.robot import RobotPlanner, seed_ompl
 from pushlog.planning.rrt import PlanParams, Status
 from pushlog.planning.world import World as PlanWorld
 from pushlog.sim._pybullet import pb
 from pushlog.sim.recorder import (
+    APPROACH_DISTANCE,
     LOG_RATE_HZ,
     REST_HOLD_S,
     REST_SPEED,
@@ -73,6 +74,7 @@ class ExecuteParams:
     max_sim_s: float = 1800.0
     floor: str = "hard"
     approach_speed: float = 0.3
+    plan_tries: int = 8  # replans keep the shortest of this many plans
 
 
 @dataclass(frozen=True, slots=True)
@@ -322,13 +324,14 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
                 if result.replans >= params.max_replans:
                     result.reason = f"replan limit {params.max_replans} reached"
                     break
-                current = plan(
+                current = plan_shortest(
                     world,
                     lib,
                     observed,
                     g,
                     relaxed(plan_params, observed, g, world.dmax, params),
                     seed + result.replans + 1,
+                    tries=params.plan_tries,
                     robot_start=sim.robot_pose(),
                     check_start=False,
                 )
@@ -348,10 +351,16 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
             q = by_id[step.sequence_id]
             seq = q.sequence
             target = se2.compose(observed, seq.robot_in_object[0])
-            path = robots.path(sim.robot_pose(), target, observed)
+            # as when the sequence was recorded: reach a pose 0.4 m behind the start, drive
+            # straight up to it, stop for 0.5 s, then replay
+            pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
+            path = robots.path(sim.robot_pose(), pre, observed)
             if path is None:
-                path = np.array([sim.robot_pose(), target])  # no path found: try the direct way
+                path = np.array([sim.robot_pose(), pre])  # no path found: try the direct way
             run.follow(path, params.approach_speed)
+            run.follow(np.array([pre, target]), params.approach_speed)
+            for _ in range(round(0.5 * LOG_RATE_HZ)):
+                run.tick((0.0, 0.0, 0.0))
             run.event(EventKind.PUSH_START, result.pushes, f"sequence {step.sequence_id}")
             for cmd in seq.command:
                 run.tick(cmd)
