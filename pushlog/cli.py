@@ -1024,7 +1024,7 @@ def evaluate_cmd(
     show_default=True,
     help="Directory for every artifact.",
 )
-@click.option("--trials", default=4, show_default=True, help="Trials per configuration.")
+@click.option("--trials", default=8, show_default=True, help="Trials per configuration.")
 @click.option(
     "--quick", is_flag=True, help="A reduced run for CI: 7 configurations × 3 trials, a small room."
 )
@@ -1085,7 +1085,7 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
     start, goal = (
         (("1.5", "1.5", "0"), ("4.2", "2.0", "1.0"))
         if quick
-        else (("2.0", "1.5", "0"), ("9.0", "9.0", "1.57"))
+        else (("4.5", "5.2", "0"), ("9.0", "8.0", "0"))
     )
     plan_file, run_file = out / "plan.mcap", out / "run.mcap"
     steps.append(

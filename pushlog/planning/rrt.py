@@ -155,9 +155,11 @@ class SequenceRRT:
         self.checks = 0
         self.iterations = 0
         self.exhausted = False  # NO_PLAN because every node was retired (not the node cap)
-        # object keyframes and sigma points in one array, contiguous for the kernel
+        # object keyframes and sigma points in one array, contiguous for the kernel; the
+        # first keyframe (℘O₁ = identity: the node itself, already checked) is left out, so
+        # that a replan can start where the object stands even inside the safety margin
         self._object_poses = np.ascontiguousarray(
-            np.concatenate([index.object_keyframes, index.sigma], axis=1)
+            np.concatenate([index.object_keyframes[:, 1:], index.sigma], axis=1)
         )
 
     # -- the steps ----------------------------------------------------------------------

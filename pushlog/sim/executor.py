@@ -253,6 +253,42 @@ def relaxed(
     return replace(params, delta=dist / dmax + base.delta, omega=math.pi * dist / dmax + base.omega)
 
 
+def _replan(
+    world: PlanWorld,
+    lib: Library,
+    observed: FloatArray,
+    goal: FloatArray,
+    plan_params: PlanParams,
+    params: ExecuteParams,
+    seed: int,
+    robot: FloatArray,
+) -> Plan:
+    """Plan from the observed pose with relaxed tolerances; if hemmed in, with less margin.
+
+    Near obstacles every sequence can fail the 3σ sigma-point test, leaving the object stuck
+    where the last push put it. The paper is silent on this; pushlog then tries ζ = 1 and
+    ζ = 0 (the mean only) before giving up, so that a push away from the obstacle is found.
+    """
+    base = relaxed(plan_params, observed, goal, world.dmax, params)
+    result = None
+    for zeta in dict.fromkeys((base.zeta, 1.0, 0.0)):
+        result = plan_shortest(
+            world,
+            lib,
+            observed,
+            goal,
+            replace(base, zeta=zeta),
+            seed,
+            tries=params.plan_tries,
+            robot_start=robot,
+            check_start=False,
+        )
+        if result.status is Status.EXACT:
+            return result
+    assert result is not None
+    return result
+
+
 def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
     world: PlanWorld,
     lib: Library,
@@ -324,16 +360,15 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
                 if result.replans >= params.max_replans:
                     result.reason = f"replan limit {params.max_replans} reached"
                     break
-                current = plan_shortest(
+                current = _replan(
                     world,
                     lib,
                     observed,
                     g,
-                    relaxed(plan_params, observed, g, world.dmax, params),
+                    plan_params,
+                    params,
                     seed + result.replans + 1,
-                    tries=params.plan_tries,
-                    robot_start=sim.robot_pose(),
-                    check_start=False,
+                    sim.robot_pose(),
                 )
                 result.replans += 1
                 result.planning_time_s += current.planning_time_s
