@@ -1085,7 +1085,7 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
     start, goal = (
         (("1.5", "1.5", "0"), ("4.2", "2.0", "1.0"))
         if quick
-        else (("4.5", "5.2", "0"), ("9.0", "8.0", "0"))
+        else (("4.5", "5.2", "0"), ("8.5", "4.8", "0"))
     )
     plan_file, run_file = out / "plan.mcap", out / "run.mcap"
     steps.append(
