@@ -176,3 +176,15 @@ def from_matrix(T: npt.ArrayLike) -> FloatArray:
     tcol = M.shape[-1] - 1
     th = np.arctan2(M[..., 1, 0], M[..., 0, 0])
     return np.stack([M[..., 0, tcol], M[..., 1, tcol], wrap(th)], axis=-1)
+
+
+def covariance_ellipse(
+    mean: npt.ArrayLike, cov: npt.ArrayLike, k: float = 3.0, n: int = 37
+) -> FloatArray:
+    """Return ``n`` points (n, 2) of the k-σ ellipse of the (x, y) block of a pose covariance."""
+    m = np.asarray(mean, dtype=np.float64)
+    vals, vecs = np.linalg.eigh(np.asarray(cov, dtype=np.float64)[:2, :2])
+    t = np.linspace(0, 2 * np.pi, n)
+    circle = np.stack([np.cos(t), np.sin(t)])
+    pts: FloatArray = (vecs @ (np.sqrt(np.maximum(vals, 0.0))[:, None] * k * circle)).T + m[:2]
+    return pts

@@ -73,15 +73,8 @@ class StoredPlan:
     steps: tuple[StoredStep, ...]
 
 
-def _ellipse_points(
-    mean: FloatArray, cov: FloatArray, k: float = 3.0
-) -> tuple[tuple[float, float], ...]:
-    vals, vecs = np.linalg.eigh(cov[:2, :2])
-    t = np.linspace(0, 2 * np.pi, 37)
-    pts = (
-        vecs @ (np.sqrt(np.maximum(vals, 0.0))[:, None] * k * np.stack([np.cos(t), np.sin(t)]))
-    ).T + mean[:2]
-    return tuple((float(x), float(y)) for x, y in pts)
+def _points(xy: FloatArray) -> tuple[tuple[float, float], ...]:
+    return tuple((float(x), float(y)) for x, y in xy)
 
 
 def _placed(outline: FloatArray, pose: FloatArray) -> tuple[tuple[float, float], ...]:
@@ -179,7 +172,7 @@ def write_plan(
                     "ellipses",
                     step.index,
                     topics.MAP_FRAME,
-                    _ellipse_points(step.expected, step.covariance),
+                    _points(se2.covariance_ellipse(step.expected, step.covariance)),
                     (1.0, 0.1, 0.1, 1.0),
                     0.02,
                 )

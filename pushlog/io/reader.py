@@ -531,17 +531,7 @@ class McapLog(LogReader):
                         msgtype, store.deserialize_ros1(data, msgtype), log_time, topic
                     )
 
-            if fast is None:
-                return generic
-            fast_fn = fast
-
-            def with_fallback(data: bytes, log_time: int, topic: str) -> list[Sample]:
-                try:
-                    return fast_fn(data, log_time, topic)
-                except (ValueError, struct.error, UnicodeDecodeError):
-                    return generic(data, log_time, topic)
-
-            return with_fallback
+            return generic if fast is None else _with_fallback(fast, generic)
         for factory in (ProtobufDecoderFactory(), _JsonDecoderFactory()):
             decode = factory.decoder_for(enc, schema)
             if decode is not None:
@@ -626,6 +616,20 @@ class McapLog(LogReader):
                 f"({type(err).__name__}: {err})",
                 "the message does not match its schema; re-record or drop the topic",
             ) from err
+
+
+def _with_fallback(
+    fast: RawDecoder, generic: Callable[[bytes, int, str], list[Sample]]
+) -> Callable[[bytes, int, str], list[Sample]]:
+    """Decode with the struct fast path, and with the generic decoder where it cannot."""
+
+    def decode(data: bytes, log_time: int, topic: str) -> list[Sample]:
+        try:
+            return fast(data, log_time, topic)
+        except (ValueError, struct.error, UnicodeDecodeError):
+            return generic(data, log_time, topic)
+
+    return decode
 
 
 def _object_decoder(
@@ -745,17 +749,7 @@ class BagLog(LogReader):
         def generic(data: bytes, log_time: int, topic: str) -> list[Sample]:
             return samples_from_object(msgtype, reader.deserialize(data, msgtype), log_time, topic)
 
-        decoder = generic
-        if fast is not None:
-            fast_fn = fast
-
-            def with_fallback(data: bytes, log_time: int, topic: str) -> list[Sample]:
-                try:
-                    return fast_fn(data, log_time, topic)
-                except (ValueError, struct.error, UnicodeDecodeError):
-                    return generic(data, log_time, topic)
-
-            decoder = with_fallback
+        decoder = generic if fast is None else _with_fallback(fast, generic)
         self._decoders[msgtype] = decoder
         return decoder
 

@@ -97,15 +97,6 @@ def export(lib: Library) -> dict[str, Any]:
     }
 
 
-def _ellipse(mean: np.ndarray, cov: np.ndarray, k: float = 3.0, n: int = 64) -> np.ndarray:
-    vals, vecs = np.linalg.eigh(cov[:2, :2])
-    vals = np.maximum(vals, 0.0)
-    t = np.linspace(0, 2 * np.pi, n)
-    circle = np.stack([np.cos(t), np.sin(t)])
-    pts: np.ndarray = (vecs @ (np.sqrt(vals)[:, None] * k * circle)).T + mean[:2]
-    return pts
-
-
 def plot(lib: Library, out: Path, *, show_dropped: bool = True) -> None:
     """Draw robot start poses, object trajectories, mean final poses with 3σ ellipses, ids."""
     import matplotlib as mpl  # noqa: PLC0415 - plotting is optional at import time
@@ -169,7 +160,7 @@ def plot(lib: Library, out: Path, *, show_dropped: bool = True) -> None:
             alpha=alpha,
         )
         if s.stats.n >= 2:
-            e = _ellipse(mean, s.stats.covariance)
+            e = se2.covariance_ellipse(mean, s.stats.covariance, n=64)
             ax.plot(e[:, 0], e[:, 1], color="#d62728", lw=1.0, alpha=alpha, ls=ls)
         ax.text(
             mean[0], mean[1] + 0.08, str(s.sequence_id), color="#2ca02c", fontsize=8, ha="center"

@@ -19,66 +19,6 @@ BoolArray = npt.NDArray[np.bool_]
 
 
 @njit(cache=True)
-def free_poses(
-    poses: FloatArray,
-    radius: float,
-    points: FloatArray,
-    dist: FloatArray,
-    ox: float,
-    oy: float,
-    res: float,
-    threshold: float,
-) -> BoolArray:
-    """Return, per pose (M, 3), whether a footprint (sample points (P, 2)) is free there.
-
-    Free if the centre's clearance lower bound exceeds ``radius``; otherwise only if every
-    sample point's cell is farther than ``threshold`` from every occupied cell.
-    """
-    m = poses.shape[0]
-    h, w = dist.shape
-    margin = res * math.sqrt(2.0)
-    inv = 1.0 / res
-    out = np.zeros(m, dtype=np.bool_)
-    for k in range(m):
-        x, y, th = poses[k, 0], poses[k, 1], poses[k, 2]
-        j = min(max(int((x - ox) * inv), 0), w - 1)
-        i = min(max(int((y - oy) * inv), 0), h - 1)
-        if dist[i, j] - margin > radius:
-            out[k] = True
-            continue
-        c, s = math.cos(th), math.sin(th)
-        ok = True
-        for n in range(points.shape[0]):
-            px, py = points[n, 0], points[n, 1]
-            j = min(max(int((x + c * px - s * py - ox) * inv), 0), w - 1)
-            i = min(max(int((y + s * px + c * py - oy) * inv), 0), h - 1)
-            if dist[i, j] <= threshold:
-                ok = False
-                break
-        out[k] = ok
-    return out
-
-
-@njit(cache=True)
-def most_similar(
-    poses: FloatArray, alive: BoolArray, n: int, tx: float, ty: float, tth: float, dmax: float
-) -> int:
-    """Return the index of the live pose most similar to (tx, ty, tθ), or -1."""
-    best = -np.inf
-    arg = -1
-    for k in range(n):
-        if not alive[k]:
-            continue
-        d = math.hypot(poses[k, 0] - tx, poses[k, 1] - ty)
-        c = math.cos(poses[k, 2] - tth)
-        sim = (np.inf if c > 0 else -np.inf) if d <= 1e-12 else dmax / d * c
-        if sim > best or arg < 0:
-            best = sim
-            arg = k
-    return arg
-
-
-@njit(cache=True)
 def _pose_free(
     x: float,
     y: float,
@@ -105,6 +45,50 @@ def _pose_free(
         if dist[i, j] <= threshold:
             return False
     return True
+
+
+@njit(cache=True)
+def free_poses(
+    poses: FloatArray,
+    radius: float,
+    points: FloatArray,
+    dist: FloatArray,
+    ox: float,
+    oy: float,
+    res: float,
+    threshold: float,
+) -> BoolArray:
+    """Return, per pose (M, 3), whether a footprint (sample points (P, 2)) is free there.
+
+    Free if the centre's clearance lower bound exceeds ``radius``; otherwise only if every
+    sample point's cell is farther than ``threshold`` from every occupied cell.
+    """
+    m = poses.shape[0]
+    out = np.zeros(m, dtype=np.bool_)
+    for k in range(m):
+        out[k] = _pose_free(
+            poses[k, 0], poses[k, 1], poses[k, 2], radius, points, dist, ox, oy, res, threshold
+        )
+    return out
+
+
+@njit(cache=True)
+def most_similar(
+    poses: FloatArray, alive: BoolArray, n: int, tx: float, ty: float, tth: float, dmax: float
+) -> int:
+    """Return the index of the live pose most similar to (tx, ty, tθ), or -1."""
+    best = -np.inf
+    arg = -1
+    for k in range(n):
+        if not alive[k]:
+            continue
+        d = math.hypot(poses[k, 0] - tx, poses[k, 1] - ty)
+        c = math.cos(poses[k, 2] - tth)
+        sim = (np.inf if c > 0 else -np.inf) if d <= 1e-12 else dmax / d * c
+        if sim > best or arg < 0:
+            best = sim
+            arg = k
+    return arg
 
 
 @njit(cache=True)

@@ -44,15 +44,7 @@ from pushlog.planning.robot import RobotPlanner, seed_ompl
 from pushlog.planning.rrt import PlanParams, Status
 from pushlog.planning.world import World as PlanWorld
 from pushlog.sim._pybullet import pb
-from pushlog.sim.recorder import (
-    APPROACH_DISTANCE,
-    LOG_RATE_HZ,
-    REST_HOLD_S,
-    REST_SPEED,
-    REST_TIMEOUT_S,
-    REST_YAW_RATE,
-    T0_NS,
-)
+from pushlog.sim.recorder import APPROACH_DISTANCE, LOG_RATE_HZ, T0_NS, wait_at_rest
 from pushlog.sim.world import World, WorldParams
 from pushlog.types import EventKind, TrialEvent
 
@@ -222,14 +214,7 @@ class _Run:
         self.tick((0.0, 0.0, 0.0))
 
     def wait_at_rest(self) -> bool:
-        hold, still = round(REST_HOLD_S * LOG_RATE_HZ), 0
-        for _ in range(round(REST_TIMEOUT_S * LOG_RATE_HZ)):
-            self.tick((0.0, 0.0, 0.0))
-            v, w = self.sim.object_speed()
-            still = still + 1 if (v < REST_SPEED and w < REST_YAW_RATE) else 0
-            if still >= hold:
-                return True
-        return False
+        return wait_at_rest(self.tick, self.sim)
 
 
 def mahalanobis2(observed: FloatArray, expected: FloatArray, cov_map: FloatArray) -> float:
@@ -428,7 +413,7 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
                     "expected",
                     result.pushes - 1,
                     topics.MAP_FRAME,
-                    _ellipse(expected, cov),
+                    tuple((float(x), float(y)) for x, y in se2.covariance_ellipse(expected, cov)),
                     (1.0, 0.2, 0.2, 1.0),
                     0.02,
                 )
@@ -445,15 +430,6 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
     if log_path is not None:
         _write_log(log_path, run, lib, result, markers, overwrite=overwrite)
     return result
-
-
-def _ellipse(mean: FloatArray, cov: FloatArray) -> tuple[tuple[float, float], ...]:
-    vals, vecs = np.linalg.eigh(cov[:2, :2])
-    t = np.linspace(0, 2 * np.pi, 37)
-    pts = (
-        vecs @ (np.sqrt(np.maximum(vals, 0.0))[:, None] * 3.0 * np.stack([np.cos(t), np.sin(t)]))
-    ).T + mean[:2]
-    return tuple((float(x), float(y)) for x, y in pts)
 
 
 def _write_log(

@@ -299,6 +299,21 @@ class Snapshot:
         world.place_robot(self.robot)
 
 
+def wait_at_rest(tick: Callable[[npt.ArrayLike], None], world: World) -> bool:
+    """Tick with zero command until the object rests; False if not within REST_TIMEOUT_S.
+
+    At rest: speed and yaw rate below REST_SPEED and REST_YAW_RATE for REST_HOLD_S.
+    """
+    hold, still = round(REST_HOLD_S * LOG_RATE_HZ), 0
+    for _ in range(round(REST_TIMEOUT_S * LOG_RATE_HZ)):
+        tick((0.0, 0.0, 0.0))
+        v, w = world.object_speed()
+        still = still + 1 if (v < REST_SPEED and w < REST_YAW_RATE) else 0
+        if still >= hold:
+            return True
+    return False
+
+
 class _TrialRun:
     """Run one trial in a world, logging at 30 Hz."""
 
@@ -339,15 +354,7 @@ class _TrialRun:
         self.tick((0.0, 0.0, 0.0))
 
     def wait_at_rest(self) -> bool:
-        hold = round(REST_HOLD_S * LOG_RATE_HZ)
-        still = 0
-        for _ in range(round(REST_TIMEOUT_S * LOG_RATE_HZ)):
-            self.tick((0.0, 0.0, 0.0))
-            v, w = self.world.object_speed()
-            still = still + 1 if (v < REST_SPEED and w < REST_YAW_RATE) else 0
-            if still >= hold:
-                return True
-        return False
+        return wait_at_rest(self.tick, self.world)
 
 
 def run_trial(
