@@ -1016,6 +1016,53 @@ def evaluate_cmd(
     console.print(f"wrote {out}/proficiency.csv, proficiency.png, summary.json ({stop})")
 
 
+@cli.command("bench")
+@click.option(
+    "--suite",
+    type=click.Path(path_type=Path),
+    default=Path("datasets/bench/suite.yaml"),
+    show_default=True,
+    help="Suite YAML.",
+)
+@click.option(
+    "--out",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Output directory (runs.csv, summary.md).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def bench_cmd(suite: Path, out: Path, as_json: bool, force: bool) -> None:
+    r"""Benchmark pushlog's planner against the achievability-unaware baseline in pybullet.
+
+    \b
+    Examples:
+      pushlog bench --out bench/
+      pushlog bench --suite my_suite.yaml --out bench/ --json
+    """
+    import tempfile  # noqa: PLC0415
+
+    from pushlog.bench import PAPER_MEAN_REPLANS, load_suite, run_suite, write_bench  # noqa: PLC0415
+    from pushlog.io.atomic import check_target  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    doc = load_suite(suite)
+    console = Console(stderr=True)
+    with (
+        tempfile.TemporaryDirectory(prefix="pushlog-bench-") as tmp,
+        console.status("bench") as status,
+    ):
+        runs = run_suite(doc, Path(tmp), progress=lambda what: status.update(f"bench: {what}"))
+    rows = write_bench(runs, out, overwrite=force)
+    if as_json:
+        click.echo(
+            json.dumps({"summary": rows, "paper_mean_replans": PAPER_MEAN_REPLANS}, indent=2)
+        )
+        return
+    console.print((out / "summary.md").read_text())
+    console.print(f"wrote {out}/runs.csv and {out}/summary.md")
+
+
 @cli.command("demo")
 @click.option(
     "--out",

@@ -28,7 +28,8 @@ FloatArray = npt.NDArray[np.float64]
 _SEEDED: list[int] = []
 
 
-def _ompl() -> tuple[Any, Any, Any]:
+def ompl_modules() -> tuple[Any, Any, Any]:
+    """Return OMPL's base, geometric and util modules, with OMPL's logging off."""
     from ompl import base as ob  # noqa: PLC0415 - heavy import, only when planning
     from ompl import geometric as og  # noqa: PLC0415
     from ompl import util as ou  # noqa: PLC0415
@@ -40,7 +41,7 @@ def _ompl() -> tuple[Any, Any, Any]:
 def seed_ompl(seed: int) -> int:
     """Seed OMPL's global RNG once per process; return the seed in force."""
     if not _SEEDED:
-        _, _, ou = _ompl()
+        _, _, ou = ompl_modules()
         ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
         _SEEDED.append(int(seed))
     return _SEEDED[0]
@@ -128,7 +129,7 @@ class RobotPlanner:
         return np.array([*head, *middle, *tail])
 
     def _ompl_path(self, a: FloatArray, b: FloatArray, obj: shapely.Polygon) -> FloatArray | None:
-        ob, og, _ = _ompl()
+        ob, og, _ = ompl_modules()
         x0, y0, x1, y1 = self.world.bounds
         space = ob.SE2StateSpace()
         bounds = ob.RealVectorBounds(2)

@@ -67,6 +67,7 @@ class ExecuteParams:
     floor: str = "hard"
     approach_speed: float = 0.3
     plan_tries: int = 8  # replans keep the shortest of this many plans
+    planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
 
 
 @dataclass(frozen=True, slots=True)
@@ -255,6 +256,10 @@ def _replan(
     ζ = 0 (the mean only) before giving up, so that a push away from the obstacle is found.
     """
     base = relaxed(plan_params, observed, goal, world.dmax, params)
+    if params.planner == "baseline":
+        from pushlog.planning.baseline import baseline_plan  # noqa: PLC0415
+
+        return baseline_plan(world, lib, observed, goal, base, seed)
     result = None
     for zeta in dict.fromkeys((base.zeta, 1.0, 0.0)):
         result = plan_shortest(

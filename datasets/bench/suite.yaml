@@ -1,0 +1,11 @@
+# The shipped benchmark suite of `pushlog bench`: scenes × objects × seeded tasks.
+objects:
+  chair: {configs: 7, trials: 8, seed: 0}
+scenes:
+  - datasets/maps/cluttered_room.yaml
+  - datasets/maps/empty_15x15.yaml
+tasks_per_scene: 4          # random collision-free start/goal pairs per scene and object
+distance: [3.0, 5.0]        # metres between start and goal
+seed: 0
+max_pushes: 60
+max_replans: 20

@@ -1,0 +1,243 @@
+"""``pushlog bench``: pushlog's planner against the achievability-unaware baseline.
+
+A suite (YAML, ``datasets/bench/suite.yaml``) names objects (each recorded and built into a
+library first), scenes, and how many seeded start/goal tasks to draw per scene. Every task
+is planned and executed twice in pybullet, by pushlog (the sequence-RRT, best of 8 plans)
+and by the baseline (:mod:`pushlog.planning.baseline`), with the same executor and
+monitoring. Output: ``runs.csv`` (one row per execution) and ``summary.md`` (success rate
+with its 95 % Wilson interval, pushes, replans, collisions, planning time per planner).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from pushlog.errors import ConfigError
+from pushlog.evaluate import random_free_poses
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.topicmap import TopicMap
+from pushlog.io.writer import LogFormat
+from pushlog.library.build import BuildParams, build_library
+from pushlog.library.model import Library
+from pushlog.planning.baseline import baseline_plan
+from pushlog.planning.planner import plan_shortest
+from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.world import World, load_world
+from pushlog.sim.executor import ExecuteParams, execute
+from pushlog.sim.recorder import RecordParams, record
+
+PAPER_MEAN_REPLANS = 4.33
+
+
+@dataclass
+class Run:
+    """One execution of one task by one planner."""
+
+    planner: str
+    scene: str
+    object: str
+    task: int
+    start: list[float]
+    goal: list[float]
+    planned: bool
+    success: bool
+    pushes: int
+    replans: int
+    collisions: int
+    planning_time_s: float
+    position_error_m: float
+    reason: str
+
+
+def load_suite(path: Path) -> dict[str, Any]:
+    """Read and check a suite file.
+
+    Raises:
+        ConfigError: on a malformed suite.
+    """
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ConfigError(
+            path, f"cannot read the suite ({err})", "see datasets/bench/suite.yaml"
+        ) from err
+    if not isinstance(doc, dict) or not doc.get("objects") or not doc.get("scenes"):
+        raise ConfigError(
+            path, "a suite needs 'objects' and 'scenes'", "see datasets/bench/suite.yaml"
+        )
+    return doc
+
+
+def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """Return the 95 % Wilson score interval of a success rate."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def tasks(
+    world: World, lib: Library, n: int, distance: tuple[float, float], seed: int
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Draw ``n`` seeded start/goal pairs, collision-free, ``distance`` apart."""
+    rng = np.random.default_rng(seed)
+    out: list[tuple[np.ndarray, np.ndarray]] = []
+    for _ in range(2000):
+        if len(out) == n:
+            break
+        a, b = random_free_poses(world, lib, 2, rng, margin=1.0)
+        if distance[0] <= math.hypot(*(a[:2] - b[:2])) <= distance[1]:
+            out.append((a, b))
+    return out
+
+
+ProgressFn = Callable[[str], None]
+
+
+def run_suite(suite: dict[str, Any], work: Path, progress: ProgressFn | None = None) -> list[Run]:
+    """Record the libraries, draw the tasks, and run both planners on every task."""
+    runs: list[Run] = []
+    seed = int(suite.get("seed", 0))
+    lo, hi = (float(v) for v in suite.get("distance", [3.0, 5.0]))
+    params = ExecuteParams(
+        max_pushes=int(suite.get("max_pushes", 60)), max_replans=int(suite.get("max_replans", 20))
+    )
+    for name, spec in suite["objects"].items():
+        log = work / f"{name}.mcap"
+        record(
+            RecordParams(
+                object_name=name,
+                configs=int(spec.get("configs", 7)),
+                trials=int(spec.get("trials", 8)),
+                seed=int(spec.get("seed", 0)),
+            ),
+            log,
+            LogFormat.MCAP,
+        )
+        lib = build_library(
+            ingest([log], TopicMap().with_object(name), IngestParams()), BuildParams()
+        )
+        for scene in suite["scenes"]:
+            world = load_world(Path(scene))
+            for k, (start, goal) in enumerate(
+                tasks(world, lib, int(suite.get("tasks_per_scene", 4)), (lo, hi), seed)
+            ):
+                for planner in ("pushlog", "baseline"):
+                    if progress is not None:
+                        progress(f"{name} {Path(scene).stem} task {k} {planner}")
+                    if planner == "pushlog":
+                        first = plan_shortest(
+                            world, lib, start, goal, PlanParams(), seed + k, tries=8
+                        )
+                    else:
+                        first = baseline_plan(world, lib, start, goal, PlanParams(), seed + k)
+                    row = Run(
+                        planner,
+                        Path(scene).stem,
+                        name,
+                        k,
+                        start.tolist(),
+                        goal.tolist(),
+                        first.status is Status.EXACT,
+                        False,
+                        0,
+                        0,
+                        0,
+                        first.planning_time_s,
+                        math.nan,
+                        first.message,
+                    )
+                    if first.status is Status.EXACT:
+                        ex = execute(
+                            world,
+                            lib,
+                            start,
+                            goal,
+                            first,
+                            ExecuteParams(**{**asdict(params), "planner": planner}),
+                            PlanParams(),
+                            seed + k,
+                        )
+                        row.success, row.pushes, row.replans, row.collisions = (
+                            ex.success,
+                            ex.pushes,
+                            ex.replans,
+                            ex.collisions,
+                        )
+                        row.planning_time_s, row.position_error_m, row.reason = (
+                            ex.planning_time_s,
+                            ex.position_error_m,
+                            ex.reason,
+                        )
+                    runs.append(row)
+    return runs
+
+
+def summary(runs: list[Run]) -> list[dict[str, Any]]:
+    """Return one summary row per planner."""
+    out = []
+    for planner in ("pushlog", "baseline"):
+        rs = [r for r in runs if r.planner == planner]
+        ok = sum(r.success for r in rs)
+        lo, hi = wilson(ok, len(rs))
+        out.append(
+            {
+                "planner": planner,
+                "runs": len(rs),
+                "success": ok / len(rs) if rs else math.nan,
+                "ci95": [lo, hi],
+                "mean_pushes": float(np.mean([r.pushes for r in rs])) if rs else math.nan,
+                "mean_replans": float(np.mean([r.replans for r in rs])) if rs else math.nan,
+                "collisions": int(sum(r.collisions for r in rs)),
+                "mean_planning_time_s": float(np.mean([r.planning_time_s for r in rs]))
+                if rs
+                else math.nan,
+            }
+        )
+    return out
+
+
+def _markdown_row(s: dict[str, Any]) -> str:
+    lo, hi = s["ci95"]
+    ci = f"{100 * s['success']:.0f} % ({100 * lo:.0f}–{100 * hi:.0f} %)"
+    return (
+        f"| {s['planner']} | {s['runs']} | {ci} | {s['mean_pushes']:.1f} "
+        f"| {s['mean_replans']:.2f} | {s['collisions']} | {s['mean_planning_time_s']:.2f} s |"
+    )
+
+
+def write_bench(runs: list[Run], out: Path, *, overwrite: bool = False) -> list[dict[str, Any]]:
+    """Write ``runs.csv`` and ``summary.md`` into ``out``; return the summary rows."""
+    from pushlog.io.atomic import atomic_path  # noqa: PLC0415
+
+    rows = summary(runs)
+    with atomic_path(out, overwrite=overwrite) as tmp:
+        tmp.mkdir()
+        with (tmp / "runs.csv").open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(asdict(runs[0]).keys()) if runs else ["planner"])
+            w.writeheader()
+            for r in runs:
+                w.writerow(asdict(r))
+        header = (
+            "| planner | runs | success (95 % CI) | mean pushes | mean replans | collisions "
+            "| mean planning time |"
+        )
+        lines = [header, "|---|---|---|---|---|---|---|"]
+        lines.extend(_markdown_row(s) for s in rows)
+        lines.append("")
+        lines.append(
+            f"The paper's robot replanned {PAPER_MEAN_REPLANS} times on average in its three "
+            "showcase runs."
+        )
+        (tmp / "summary.md").write_text("\n".join(lines) + "\n")
+    return rows

@@ -1,0 +1,181 @@
+"""The achievability-unaware baseline the paper argues against.
+
+Plan a geometric path for the object's footprint alone (OMPL RRTConnect in SE(2), with
+simplification, around the map's obstacles), then track it: from the current pose X,
+repeatedly take the sequence whose expected outcome X ⊕ μ is most similar to the next
+waypoint (the same similarity as the sequence-RRT), with no check that the robot can get
+to the push or that the push is collision-free. It runs through the same executor and
+monitoring as pushlog's planner, so that the difference measures what achievability buys.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from pushlog.geometry import se2
+from pushlog.library.model import Library
+from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.kernels import outcomes
+from pushlog.planning.planner import Plan, PlanStep
+from pushlog.planning.robot import ompl_modules, seed_ompl
+from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.world import World
+
+FloatArray = npt.NDArray[np.float64]
+
+
+def object_path(
+    world: World,
+    footprint: Footprint,
+    start: FloatArray,
+    goal: FloatArray,
+    time_limit_s: float = 2.0,
+) -> FloatArray | None:
+    """Return a collision-free SE(2) path (N, 3) for the object's footprint, or None."""
+    checker = Checker(world.grid)
+    ob, og, _ = ompl_modules()
+    x0, y0, x1, y1 = world.bounds
+    space = ob.SE2StateSpace()
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, x0)
+    bounds.setLow(1, y0)
+    bounds.setHigh(0, x1)
+    bounds.setHigh(1, y1)
+    space.setBounds(bounds)
+    si = ob.SpaceInformation(space)
+
+    def valid(state: Any) -> bool:  # noqa: ANN401 - an OMPL state
+        return bool(checker.free(footprint, np.array([state.getX(), state.getY(), state.getYaw()])))
+
+    si.setStateValidityChecker(valid)
+    si.setStateValidityCheckingResolution(0.05 / max(x1 - x0, y1 - y0))
+    si.setup()
+    ss = og.SimpleSetup(si)
+    s, g = space.allocState(), space.allocState()
+    for st, pose in ((s, start), (g, goal)):
+        st.setX(float(pose[0]))
+        st.setY(float(pose[1]))
+        st.setYaw(float(pose[2]))
+    ss.setStartAndGoalStates(s, g)
+    ss.setPlanner(og.RRTConnect(si))
+    solved = ss.solve(time_limit_s)
+    out: FloatArray | None = None
+    if solved and str(solved) == "Exact solution":
+        ss.simplifySolution()
+        path = ss.getSolutionPath()
+        path.interpolate(max(2, math.ceil(path.length() / 0.5)))
+        out = np.array([(q.getX(), q.getY(), q.getYaw()) for q in path.getStates()])
+        del path
+    del ss, si, space, valid
+    return out
+
+
+def _error(poses: FloatArray, goal: FloatArray) -> FloatArray:
+    out: FloatArray = np.hypot(poses[..., 0] - goal[0], poses[..., 1] - goal[1]) + 0.5 * np.abs(
+        se2.wrap(poses[..., 2] - goal[2])
+    )
+    return out
+
+
+def _toward_goal(finals: FloatArray, means: FloatArray, goal: FloatArray) -> int:
+    """Pick the push after which the goal is closest, now or after one or two more pushes."""
+    one = _error(finals, goal)
+    after = se2.compose(finals[:, None, :], means[None, :, :])  # (S, S, 3)
+    two = _error(after, goal).min(axis=1)
+    three = _error(se2.compose(after[:, :, None, :], means[None, None, :, :]), goal).min(
+        axis=(1, 2)
+    )
+    return int(np.argmin(np.minimum(np.minimum(one, two), three)))
+
+
+def baseline_plan(
+    world: World,
+    lib: Library,
+    start: npt.ArrayLike,
+    goal: npt.ArrayLike,
+    params: PlanParams,
+    seed: int = 0,
+    *,
+    max_steps: int = 200,
+    **_: Any,  # noqa: ANN401 - the sequence-RRT's keywords, ignored
+) -> Plan:
+    """Plan by tracking a geometric object path with the best-matching sequences."""
+    t0 = time.perf_counter()
+    s = np.asarray(start, dtype=np.float64)
+    g = np.asarray(goal, dtype=np.float64)
+    seed_ompl(seed)
+    fp = Footprint.of(lib.object_footprint)
+    kept = lib.kept
+    means = np.array([q.stats.mean for q in kept])
+    idx = np.arange(len(kept), dtype=np.int64)
+    path = object_path(world, fp, s, g)
+    if path is None:
+        return Plan(
+            Status.NO_PLAN,
+            (),
+            s,
+            g,
+            0,
+            0,
+            time.perf_counter() - t0,
+            seed,
+            {"planner": "baseline"},
+            "no geometric path for the object",
+        )
+    steps: list[PlanStep] = []
+    x = s.copy()
+    k = 1
+    dmax = world.dmax
+    for i in range(max_steps):
+        d_goal = math.hypot(*(x[:2] - g[:2]))
+        if d_goal <= params.delta and abs(float(se2.wrap(x[2] - g[2]))) <= params.omega:
+            return Plan(
+                Status.EXACT,
+                tuple(steps),
+                s,
+                g,
+                len(steps),
+                i,
+                time.perf_counter() - t0,
+                seed,
+                {"planner": "baseline"},
+            )
+        # the next waypoint: past the nearest one, and past any within 0.5 m
+        nearest = int(np.argmin(np.hypot(path[:, 0] - x[0], path[:, 1] - x[1])))
+        k = max(k, min(nearest + 1, len(path) - 1))
+        while k < len(path) - 1 and math.hypot(*(x[:2] - path[k][:2])) < 0.5:
+            k += 1
+        w = path[k]
+        finals, sim, hit = outcomes(
+            x, means, idx, w[0], w[1], w[2], dmax, g[0], g[1], g[2], params.delta, params.omega
+        )
+        if hit.any():
+            best = int(np.flatnonzero(hit)[0])
+        elif k < len(path) - 1:
+            best = int(np.argmax(sim))  # track the next waypoint
+        else:
+            best = _toward_goal(finals, means, g)  # the last waypoint: two pushes of lookahead
+        q = kept[best]
+        r1 = se2.compose(x, q.sequence.robot_in_object[0])
+        cov = se2.rotate_covariance(q.stats.covariance, x[2])
+        steps.append(
+            PlanStep(i, q.sequence_id, x.copy(), finals[best].copy(), cov, r1, np.array([r1]))
+        )
+        x = finals[best].copy()
+    return Plan(
+        Status.NO_PLAN,
+        tuple(steps),
+        s,
+        g,
+        len(steps),
+        max_steps,
+        time.perf_counter() - t0,
+        seed,
+        {"planner": "baseline"},
+        f"path not tracked within {max_steps} pushes",
+    )
