@@ -127,3 +127,29 @@ def test_ros_map_becomes_walls() -> None:
     assert 50 < len(prisms) < 5000
     area = sum((p[1][0] - p[0][0]) * (p[3][1] - p[0][1]) for p in prisms)
     assert np.isclose(area, ros.grid.occupied.sum() * ros.grid.resolution**2, rtol=1e-6)
+
+
+def test_bench_runs_both_planners_through_the_executor(tmp_path: Path) -> None:
+    from pushlog.bench import run_suite, wilson, write_bench
+
+    suite = {
+        "objects": {"chair": {"configs": 7, "trials": 3, "seed": 0}},
+        "scenes": [str(MAPS / "small_room.yaml")],
+        "tasks_per_scene": 1,
+        "distance": [1.5, 3.0],
+        "max_pushes": 4,
+        "max_replans": 1,
+    }
+    runs = run_suite(suite, tmp_path)
+    assert [r.planner for r in runs] == ["pushlog", "baseline"]
+    assert all(r.pushes >= 1 for r in runs if r.planned)
+    rows = write_bench(runs, tmp_path / "bench")
+    assert [r["planner"] for r in rows] == ["pushlog", "baseline"]
+    table = [
+        ln
+        for ln in (tmp_path / "bench" / "summary.md").read_text().splitlines()
+        if ln.startswith("| ")
+    ]
+    assert len(table) == 3  # header, pushlog, baseline
+    lo, hi = wilson(9, 10)
+    assert 0.59 < lo < 0.6 and 0.98 < hi <= 1.0
