@@ -8,7 +8,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 
-.PHONY: demo test lint typecheck check samples objects maps bench system clean
+.PHONY: demo test lint typecheck check samples objects maps bench system browser clean
 
 # Debian packages the Python dependencies need. Nothing yet beyond venv support; open3d-cpu
 # will need libusb-1.0-0 (real-robot point clouds).
@@ -16,6 +16,12 @@ system:
 	@$(PYTHON) -m venv --help >/dev/null 2>&1 || { \
 	  echo "installing python3-venv (Debian)"; \
 	  apt-get update -qq && apt-get install -y -qq python3-venv; }
+
+# Debian's Chromium, for the test that loads `pushlog review --html` in a real browser
+browser:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  echo "installing chromium (Debian)"; \
+	  apt-get update -qq && apt-get install -y -qq chromium >/dev/null; }
 
 $(STAMP): pyproject.toml | system
 	rm -f $(VENV)/.installed-*
@@ -28,7 +34,7 @@ demo: $(STAMP)
 	$(BIN)/pushlog info datasets/samples/chair_pushes.mcap
 	$(BIN)/pushlog demo --out pushlog-demo --force
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(BIN)/python -m pytest -q
 
 lint: $(STAMP)

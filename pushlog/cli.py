@@ -1063,6 +1063,50 @@ def bench_cmd(suite: Path, out: Path, as_json: bool, force: bool) -> None:
     console.print(f"wrote {out}/runs.csv and {out}/summary.md")
 
 
+@cli.command("review")
+@click.argument("file", type=click.Path(path_type=Path))
+@click.option(
+    "--html",
+    "html_out",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Write a self-contained HTML report.",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
+    r"""Summarise a pushlog MCAP (trial log, plan, execution log); draw it as HTML.
+
+    \b
+    Examples:
+      pushlog review pushlog-demo/run.mcap
+      pushlog review pushlog-demo/plan.mcap --html plan.html
+    """
+    from pushlog.review import review, to_html  # noqa: PLC0415
+
+    rv = review(file)
+    if html_out is not None:
+        from pushlog.io.atomic import atomic_path  # noqa: PLC0415
+
+        with atomic_path(html_out, overwrite=True) as tmp:
+            tmp.write_text(to_html(rv), encoding="utf-8")
+    if as_json:
+        click.echo(
+            json.dumps({"path": rv.path, "kind": rv.kind, **rv.summary, "d2": rv.d2}, indent=2)
+        )
+        return
+    console = Console()
+    console.print(f"[bold]{rv.path}[/bold]: {rv.kind}")
+    for k, v in rv.summary.items():
+        console.print(f"  {k}: {v}")
+    if rv.d2:
+        flagged = sum(v > 7.81 for v in rv.d2)
+        console.print(
+            f"  d² per step: {', '.join(f'{v:.1f}' for v in rv.d2)} ({flagged} above 7.81)"
+        )
+    if html_out is not None:
+        console.print(f"wrote {html_out}")
+
+
 @cli.command("demo")
 @click.option(
     "--out",

@@ -1,0 +1,77 @@
+"""pushlog review: terminal summary and a self-contained HTML report, checked in Chromium."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from pushlog.cli import cli
+from pushlog.review import review, to_html
+from tests.conftest import SAMPLES
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+def test_review_of_a_trial_log() -> None:
+    rv = review(SAMPLES / "chair_pushes.mcap")
+    assert rv.kind == "trial log"
+    assert rv.summary["trials"] == 3
+    assert len(rv.object_path) == len(rv.robot_path) > 100
+    page = to_html(rv)
+    assert "<svg" in page and 'class="object"' in page
+    assert "http://" not in page.replace("http://www.w3.org/2000/svg", "")  # no network needed
+
+
+def test_review_cli_json() -> None:
+    for name in ("chair_pushes.mcap", "chair_pushes.bag"):
+        r = CliRunner().invoke(cli, ["review", "--json", str(SAMPLES / name)])
+        assert r.exit_code == 0, r.output
+        assert '"kind": "trial log"' in r.output and '"trials": 3' in r.output
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is installed by `make test`")
+def test_html_report_loads_and_draws_in_chromium(tmp_path: Path) -> None:
+    out = tmp_path / "report.html"
+    r = CliRunner().invoke(cli, ["review", str(SAMPLES / "chair_pushes.mcap"), "--html", str(out)])
+    assert r.exit_code == 0, r.output
+    assert CHROMIUM is not None
+    profile = tmp_path / "profile"
+    dom = subprocess.run(
+        [CHROMIUM, *FLAGS, f"--user-data-dir={profile}", "--dump-dom", out.as_uri()],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert dom.returncode == 0, dom.stderr[-500:]
+    assert '<svg id="map"' in dom.stdout and "<polyline" in dom.stdout
+    assert "Uncaught" not in dom.stderr
+    shot = tmp_path / "shot.png"
+    subprocess.run(
+        [
+            CHROMIUM,
+            *FLAGS,
+            f"--user-data-dir={profile}",
+            f"--screenshot={shot}",
+            "--window-size=800,1000",
+            out.as_uri(),
+        ],
+        capture_output=True,
+        timeout=120,
+        check=False,
+    )
+    assert shot.read_bytes()[:4] == b"\x89PNG" and shot.stat().st_size > 5000
