@@ -1107,6 +1107,32 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
         console.print(f"wrote {html_out}")
 
 
+@cli.command("run")
+@click.argument("pipeline_file", type=click.Path(path_type=Path))
+def run_cmd(pipeline_file: Path) -> None:
+    r"""Run a pipeline of pushlog stages; re-runs redo only what changed (like make).
+
+    \b
+    Examples:
+      pushlog run pipelines/demo.yaml
+    """
+    from pushlog.pipeline import load_pipeline, run_pipeline  # noqa: PLC0415
+
+    def runner(args: list[str]) -> int:
+        try:
+            cli.main(args=args, prog_name="pushlog", standalone_mode=False)
+        except SystemExit as stop:
+            return int(stop.code or 0)
+        return 0
+
+    done = run_pipeline(
+        load_pipeline(pipeline_file), runner, lambda line: click.echo(line, err=True)
+    )
+    click.echo(
+        f"ran {len(done['ran'])} stage(s), skipped {len(done['skipped'])} up to date", err=True
+    )
+
+
 @cli.command("demo")
 @click.option(
     "--out",

@@ -118,3 +118,33 @@ def test_demo_quick_runs_end_to_end(tmp_path: Path) -> None:
     assert (out / "library.png").read_bytes()[:4] == b"\x89PNG"
     again = CliRunner().invoke(cli, ["demo", "--quick", "--out", str(out)])
     assert again.exit_code != 0  # never overwrites silently
+
+
+def test_run_pipeline_redoes_only_what_changed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import shutil
+
+    log = tmp_path / "s.mcap"
+    shutil.copy(SAMPLES / "chair_pushes.mcap", log)
+    tm = tmp_path / "tm.yaml"
+    tm.write_text("topics:\n  robot: {tf: [map, base_link]}\n")
+    pipe = tmp_path / "p.yaml"
+    pipe.write_text(
+        "stages:\n"
+        f"  - {{name: ingest, deps: [{log}, {tm}], run: [ingest, {log}, --pipeline, {tm}, --out, '{{out}}'], out: {tmp_path / 'trials'}}}\n"
+        f"  - {{name: plot-free, deps: [{tmp_path / 'trials'}], run: [info, {log}], out: {log}, force: false}}\n"
+    )
+    main(["run", str(pipe)])
+    first = capsys.readouterr().err
+    assert "running ingest" in first and "running plot-free" in first
+    main(["run", str(pipe)])
+    second = capsys.readouterr().err
+    assert (
+        "skipped ingest" in second and "skipped plot-free" in second and "ran 0 stage(s)" in second
+    )
+    tm.write_text("topics:\n  robot: {tf: [map, base_link]}\n  command: {topic: /cmd_vel}\n")
+    main(["run", str(pipe)])
+    third = capsys.readouterr().err
+    assert "running ingest" in third  # its topic map changed
+    assert "skipped plot-free" in third  # the trials it depends on came out the same
