@@ -43,6 +43,7 @@ from pushlog.planning.planner import Plan, plan_shortest
 from pushlog.planning.robot import RobotPlanner, seed_ompl
 from pushlog.planning.rrt import PlanParams, Status
 from pushlog.planning.world import World as PlanWorld
+from pushlog.planning.world import polygon_at
 from pushlog.sim._pybullet import pb
 from pushlog.sim.recorder import APPROACH_DISTANCE, LOG_RATE_HZ, T0_NS, wait_at_rest
 from pushlog.sim.world import World, WorldParams
@@ -81,6 +82,9 @@ class StepOutcome:
     observed: list[float]
     d2: float
     deviated: bool
+    approach_collisions: int = 0  # contact onsets while the robot drove to the push
+    push_collisions: int = 0  # contact onsets while pushing and coasting
+    approach_planned: bool = True  # False: OMPL found no path and the robot drove straight
 
 
 @dataclass
@@ -239,6 +243,43 @@ def relaxed(
     return replace(params, delta=dist / dmax + base.delta, omega=math.pi * dist / dmax + base.omega)
 
 
+def _approach(
+    run: _Run, robots: RobotPlanner, observed: FloatArray, target: FloatArray, speed: float
+) -> bool:
+    """Drive the robot to a push's start pose; return whether OMPL found the way.
+
+    As when the sequence was recorded: reach a pose 0.4 m behind the start, then drive
+    straight up to it. With no room behind, plan to the start pose itself; with no path at
+    all, drive straight (and count what it hits).
+    """
+    pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
+    path = robots.path(run.sim.robot_pose(), pre, observed)
+    straight = path is not None
+    if path is None:
+        path = robots.path(run.sim.robot_pose(), target, observed)
+    planned = path is not None
+    if path is None:
+        path = np.array([run.sim.robot_pose(), target])
+    run.follow(path, speed)
+    if straight:
+        run.follow(np.array([pre, target]), speed)
+    return planned
+
+
+def _robot_start(robots: RobotPlanner, obj: FloatArray, push_start: FloatArray) -> FloatArray:
+    """Return a free pose to put the robot at first: behind the first push, or near it."""
+    poly = polygon_at(robots.object_outline, obj)
+    candidates = [se2.compose(push_start, np.array([-d, 0.0, 0.0])) for d in (0.4, 0.2, 0.0)]
+    for r in (1.0, 1.5, 2.0):
+        for a in np.linspace(-np.pi, np.pi, 16, endpoint=False):
+            xy = obj[:2] + r * np.array([np.cos(a), np.sin(a)])
+            candidates.append(np.array([xy[0], xy[1], float(se2.wrap(a + np.pi))]))
+    for c in candidates:
+        if robots.valid(c, poly):
+            return c
+    return candidates[0]
+
+
 def _replan(
     world: PlanWorld,
     lib: Library,
@@ -327,7 +368,7 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
         robot0 = (
             se2.compose(sim.object_pose(), first.robot_in_object[0]) if first is not None else s
         )
-        sim.place_robot(se2.compose(robot0, np.array([-0.4, 0.0, 0.0])))
+        sim.place_robot(_robot_start(robots, sim.object_pose(), robot0))
         run.event(EventKind.TRIAL_START, 0, "plan")
         while True:
             observed = sim.object_pose()
@@ -378,15 +419,12 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
             target = se2.compose(observed, seq.robot_in_object[0])
             # as when the sequence was recorded: reach a pose 0.4 m behind the start, drive
             # straight up to it, stop for 0.5 s, then replay
-            pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
-            path = robots.path(sim.robot_pose(), pre, observed)
-            if path is None:
-                path = np.array([sim.robot_pose(), pre])  # no path found: try the direct way
-            run.follow(path, params.approach_speed)
-            run.follow(np.array([pre, target]), params.approach_speed)
+            c0 = run.collisions
+            planned = _approach(run, robots, observed, target, params.approach_speed)
             for _ in range(round(0.5 * LOG_RATE_HZ)):
                 run.tick((0.0, 0.0, 0.0))
             run.event(EventKind.PUSH_START, result.pushes, f"sequence {step.sequence_id}")
+            c1 = run.collisions
             for cmd in seq.command:
                 run.tick(cmd)
             run.tick((0.0, 0.0, 0.0))
@@ -411,6 +449,9 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
                     final.tolist(),
                     d2,
                     deviated,
+                    c1 - c0,
+                    run.collisions - c1,
+                    planned,
                 )
             )
             markers.append(
