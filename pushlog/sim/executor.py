@@ -246,24 +246,22 @@ def relaxed(
 def _approach(
     run: _Run, robots: RobotPlanner, observed: FloatArray, target: FloatArray, speed: float
 ) -> bool:
-    """Drive the robot to a push's start pose; return whether OMPL found the way.
+    """Drive the robot to a push's start pose; return False (without moving) if it can't.
 
     As when the sequence was recorded: reach a pose 0.4 m behind the start, then drive
-    straight up to it. With no room behind, plan to the start pose itself; with no path at
-    all, drive straight (and count what it hits).
+    straight up to it. With no room behind, plan to the start pose itself.
     """
     pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
     path = robots.path(run.sim.robot_pose(), pre, observed)
     straight = path is not None
     if path is None:
         path = robots.path(run.sim.robot_pose(), target, observed)
-    planned = path is not None
     if path is None:
-        path = np.array([run.sim.robot_pose(), target])
+        return False  # the robot cannot get there from here: the caller replans
     run.follow(path, speed)
     if straight:
         run.follow(np.array([pre, target]), speed)
-    return planned
+    return True
 
 
 def _robot_start(robots: RobotPlanner, obj: FloatArray, push_start: FloatArray) -> FloatArray:
@@ -320,7 +318,7 @@ def _replan(
     return result
 
 
-def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
+def execute(  # noqa: C901, PLR0915 - one loop that reads like §3.4, step by step
     world: PlanWorld,
     lib: Library,
     start: npt.ArrayLike,
@@ -364,6 +362,7 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
         sim.settle(0.5)
         current = first_plan
         k_step = 0
+        unreachable = 0
         first = by_id[current.steps[0].sequence_id].sequence if current.steps else None
         robot0 = (
             se2.compose(sim.object_pose(), first.robot_in_object[0]) if first is not None else s
@@ -420,7 +419,16 @@ def execute(  # noqa: PLR0915 - one loop that reads like §3.4, step by step
             # as when the sequence was recorded: reach a pose 0.4 m behind the start, drive
             # straight up to it, stop for 0.5 s, then replay
             c0 = run.collisions
-            planned = _approach(run, robots, observed, target, params.approach_speed)
+            if not _approach(run, robots, observed, target, params.approach_speed):
+                unreachable += 1
+                if unreachable > 3:
+                    result.reason = "the robot cannot reach any push start from where it is"
+                    break
+                run.event(EventKind.TRIAL_ABORTED, result.pushes, "push start unreachable: replan")
+                k_step = len(current.steps)
+                continue
+            unreachable = 0
+            planned = True
             for _ in range(round(0.5 * LOG_RATE_HZ)):
                 run.tick((0.0, 0.0, 0.0))
             run.event(EventKind.PUSH_START, result.pushes, f"sequence {step.sequence_id}")
