@@ -12,7 +12,7 @@ A pose is checked in two steps against the world's raster (:class:`~pushlog.plan
 Both are conservative: a footprint that touches an obstacle is never reported free (if it
 contains an obstacle point q, some sample point p lies within r_cover of q, and the cells
 of p and q are at most r_cover + res·√2 apart; the test is checked against exact shapely
-intersection on random poses in the tests). The price is a margin of about 0.1 m.
+intersection on random poses in the tests). The price is a margin of about 6 cm.
 """
 
 from __future__ import annotations

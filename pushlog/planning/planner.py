@@ -159,7 +159,7 @@ def plan(
             return done(
                 status,
                 message=f"the object at the {name} {pose.tolist()} collides with an obstacle "
-                "(or is within the 0.1 m safety margin); pick a free pose",
+                "(or is within the 6 cm safety margin); pick a free pose",
             )
     deadline = None if params.time_limit_s is None else t0 + params.time_limit_s
     robots = RobotPlanner(world, robot_fp, lib.object_footprint) if reposition else None
