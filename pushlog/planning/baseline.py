@@ -22,7 +22,7 @@ from pushlog.library.model import Library
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.kernels import outcomes
 from pushlog.planning.planner import Plan, PlanStep
-from pushlog.planning.robot import ompl_modules, seed_ompl
+from pushlog.planning.robot import se2_path, seed_ompl
 from pushlog.planning.rrt import PlanParams, Status
 from pushlog.planning.world import World
 
@@ -38,41 +38,11 @@ def object_path(
 ) -> FloatArray | None:
     """Return a collision-free SE(2) path (N, 3) for the object's footprint, or None."""
     checker = Checker(world.grid)
-    ob, og, _ = ompl_modules()
-    x0, y0, x1, y1 = world.bounds
-    space = ob.SE2StateSpace()
-    bounds = ob.RealVectorBounds(2)
-    bounds.setLow(0, x0)
-    bounds.setLow(1, y0)
-    bounds.setHigh(0, x1)
-    bounds.setHigh(1, y1)
-    space.setBounds(bounds)
-    si = ob.SpaceInformation(space)
 
-    def valid(state: Any) -> bool:  # noqa: ANN401 - an OMPL state
-        return bool(checker.free(footprint, np.array([state.getX(), state.getY(), state.getYaw()])))
+    def valid(x: float, y: float, th: float) -> bool:
+        return bool(checker.free(footprint, np.array([x, y, th])))
 
-    si.setStateValidityChecker(valid)
-    si.setStateValidityCheckingResolution(0.05 / max(x1 - x0, y1 - y0))
-    si.setup()
-    ss = og.SimpleSetup(si)
-    s, g = space.allocState(), space.allocState()
-    for st, pose in ((s, start), (g, goal)):
-        st.setX(float(pose[0]))
-        st.setY(float(pose[1]))
-        st.setYaw(float(pose[2]))
-    ss.setStartAndGoalStates(s, g)
-    ss.setPlanner(og.RRTConnect(si))
-    solved = ss.solve(time_limit_s)
-    out: FloatArray | None = None
-    if solved and str(solved) == "Exact solution":
-        ss.simplifySolution()
-        path = ss.getSolutionPath()
-        path.interpolate(max(2, math.ceil(path.length() / 0.5)))
-        out = np.array([(q.getX(), q.getY(), q.getYaw()) for q in path.getStates()])
-        del path
-    del ss, si, space, valid
-    return out
+    return se2_path(world.bounds, valid, start, goal, time_limit_s, spacing=0.5)
 
 
 def _error(poses: FloatArray, goal: FloatArray) -> FloatArray:

@@ -98,6 +98,26 @@ def _compose(x: FloatArray, px: float, py: float, pth: float) -> tuple[float, fl
 
 
 @njit(cache=True)
+def _all_free(
+    x: FloatArray,
+    poses: FloatArray,
+    radius: float,
+    points: FloatArray,
+    threshold: float,
+    dist: FloatArray,
+    ox: float,
+    oy: float,
+    res: float,
+) -> bool:
+    """Return whether a footprint is free at every pose (K, 3) composed onto node ``x``."""
+    for k in range(poses.shape[0]):
+        a, b, c = _compose(x, poses[k, 0], poses[k, 1], poses[k, 2])
+        if not _pose_free(a, b, c, radius, points, dist, ox, oy, res, threshold):
+            return False
+    return True
+
+
+@njit(cache=True)
 def achievable(
     x: FloatArray,
     todo: npt.NDArray[np.int64],
@@ -122,25 +142,11 @@ def achievable(
     out = np.zeros(todo.size, dtype=np.bool_)
     for t in range(todo.size):
         sq = todo[t]
-        ok = True
-        for k in range(robot_poses.shape[1]):
-            a, b, c = _compose(
-                x, robot_poses[sq, k, 0], robot_poses[sq, k, 1], robot_poses[sq, k, 2]
-            )
-            if not _pose_free(a, b, c, rob_radius, rob_points, dist, ox, oy, res, rob_threshold):
-                ok = False
-                break
-        if ok:
-            for k in range(object_poses.shape[1]):
-                a, b, c = _compose(
-                    x, object_poses[sq, k, 0], object_poses[sq, k, 1], object_poses[sq, k, 2]
-                )
-                if not _pose_free(
-                    a, b, c, obj_radius, obj_points, dist, ox, oy, res, obj_threshold
-                ):
-                    ok = False
-                    break
-        out[t] = ok
+        out[t] = _all_free(
+            x, robot_poses[sq], rob_radius, rob_points, rob_threshold, dist, ox, oy, res
+        ) and _all_free(
+            x, object_poses[sq], obj_radius, obj_points, obj_threshold, dist, ox, oy, res
+        )
     return out
 
 

@@ -13,6 +13,7 @@ equally valid approach paths. The object-level plan does not depend on OMPL at a
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -129,37 +130,58 @@ class RobotPlanner:
         return np.array([*head, *middle, *tail])
 
     def _ompl_path(self, a: FloatArray, b: FloatArray, obj: shapely.Polygon) -> FloatArray | None:
-        ob, og, _ = ompl_modules()
-        x0, y0, x1, y1 = self.world.bounds
-        space = ob.SE2StateSpace()
-        bounds = ob.RealVectorBounds(2)
-        bounds.setLow(0, x0)
-        bounds.setLow(1, y0)
-        bounds.setHigh(0, x1)
-        bounds.setHigh(1, y1)
-        space.setBounds(bounds)
-        si = ob.SpaceInformation(space)
+        return se2_path(
+            self.world.bounds, lambda x, y, th: self.valid((x, y, th), obj), a, b, self.time_limit_s
+        )
 
-        def is_valid(state: Any) -> bool:  # noqa: ANN401 - an OMPL state
-            return self.valid((state.getX(), state.getY(), state.getYaw()), obj)
 
-        si.setStateValidityChecker(is_valid)
-        si.setStateValidityCheckingResolution(0.05 / max(x1 - x0, y1 - y0))
-        si.setup()
-        ss = og.SimpleSetup(si)
-        s, g = space.allocState(), space.allocState()
-        for st, pose in ((s, a), (g, b)):
-            st.setX(float(pose[0]))
-            st.setY(float(pose[1]))
-            st.setYaw(float(pose[2]))
-        ss.setStartAndGoalStates(s, g)
-        ss.setPlanner(og.RRTConnect(si))
-        solved = ss.solve(self.time_limit_s)
-        out: FloatArray | None = None
-        if solved and str(solved) == "Exact solution":
-            ss.simplifySolution()
-            path = ss.getSolutionPath()
-            out = np.array([(q.getX(), q.getY(), q.getYaw()) for q in path.getStates()])
-            del path
-        del ss, si, space, is_valid
-        return out
+def se2_path(
+    bounds: tuple[float, float, float, float],
+    valid: Callable[[float, float, float], bool],
+    start: FloatArray,
+    goal: FloatArray,
+    time_limit_s: float,
+    spacing: float | None = None,
+) -> FloatArray | None:
+    """Solve one SE(2) query with OMPL's RRTConnect and simplify the path.
+
+    ``valid(x, y, θ)`` is the state validity check; motions are checked every 5 cm. With
+    ``spacing`` the path is interpolated to about that many metres between states. Returns
+    the path (N, 3), or None when OMPL finds no exact solution within the time limit.
+    """
+    ob, og, _ = ompl_modules()
+    x0, y0, x1, y1 = bounds
+    space = ob.SE2StateSpace()
+    box = ob.RealVectorBounds(2)
+    box.setLow(0, x0)
+    box.setLow(1, y0)
+    box.setHigh(0, x1)
+    box.setHigh(1, y1)
+    space.setBounds(box)
+    si = ob.SpaceInformation(space)
+
+    def is_valid(state: Any) -> bool:  # noqa: ANN401 - an OMPL state
+        return valid(state.getX(), state.getY(), state.getYaw())
+
+    si.setStateValidityChecker(is_valid)
+    si.setStateValidityCheckingResolution(0.05 / max(x1 - x0, y1 - y0))
+    si.setup()
+    ss = og.SimpleSetup(si)
+    s, g = space.allocState(), space.allocState()
+    for st, pose in ((s, start), (g, goal)):
+        st.setX(float(pose[0]))
+        st.setY(float(pose[1]))
+        st.setYaw(float(pose[2]))
+    ss.setStartAndGoalStates(s, g)
+    ss.setPlanner(og.RRTConnect(si))
+    solved = ss.solve(time_limit_s)
+    out: FloatArray | None = None
+    if solved and str(solved) == "Exact solution":
+        ss.simplifySolution()
+        path = ss.getSolutionPath()
+        if spacing is not None:
+            path.interpolate(max(2, math.ceil(path.length() / spacing)))
+        out = np.array([(q.getX(), q.getY(), q.getYaw()) for q in path.getStates()])
+        del path
+    del ss, si, space, is_valid
+    return out
