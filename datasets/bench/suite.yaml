@@ -1,6 +1,6 @@
 # The shipped benchmark suite of `pushlog bench`: scenes × objects × seeded tasks.
 objects:
-  chair: {configs: 7, trials: 8, seed: 0}
+  chair: {configs: 11, trials: 8, seed: 0}
 scenes:
   - datasets/maps/cluttered_room.yaml
   - datasets/maps/empty_15x15.yaml
