@@ -40,6 +40,22 @@ from pushlog.sim.models import FLOORS, OBJECTS
 
 EXIT_USAGE_OR_INPUT = 2
 
+# options shared by the planning commands
+LIBRARY_OPTION = click.option(
+    "--library",
+    "library_path",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Sequence library directory.",
+)
+MAP_OPTION = click.option(
+    "--map",
+    "map_path",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Scene YAML or ROS map_server YAML.",
+)
+
 
 def expand_logs(patterns: Iterable[str]) -> list[Path]:
     """Expand files, ROS 2 bag directories and quoted globs into log paths.
@@ -144,7 +160,7 @@ def _print_info(console: Console, d: dict[str, Any]) -> None:
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(pushlog.__version__, prog_name="pushlog")
 def cli() -> None:
-    r"""pushlog: turn logged robot pushing trials into achievable push plans.
+    """pushlog: turn logged robot pushing trials into achievable push plans.
 
     \b
     Examples:
@@ -175,7 +191,7 @@ def info(
     as_json: bool,
     salvage: bool,
 ) -> None:
-    r"""Summarise pushing logs: topics, tf frames, roles of the topic map, trials.
+    """Summarise pushing logs: topics, tf frames, roles of the topic map, trials.
 
     LOGS are .mcap files, ROS 1 .bag files, ROS 2 bag directories, directories of those,
     or quoted globs.
@@ -283,7 +299,7 @@ def record_cmd(
     resume: bool,
     force: bool,
 ) -> None:
-    r"""Record pushing trials in a headless pybullet world (DESIGN.md "Learning").
+    """Record pushing trials in a headless pybullet world (DESIGN.md "Learning").
 
     m configurations × n trials in the hash-probing order; the first trial of a
     configuration records its sequence, later trials replay its commands. The log has tf
@@ -383,7 +399,7 @@ def ingest_cmd(
     force: bool,
     as_json: bool,
 ) -> None:
-    r"""Extract, resample and segment pushes of logs into a trials dataset (Parquet).
+    """Extract, resample and segment pushes of logs into a trials dataset (Parquet).
 
     LOGS are .mcap files, ROS 1 .bag files, ROS 2 bag directories, directories of those,
     or quoted globs. Pushes are delimited by trial events when the log has them, else
@@ -478,7 +494,7 @@ def build_library_cmd(
     batch_size: int | None,
     force: bool,
 ) -> None:
-    r"""Build a sequence library: keyframes, outcome statistics, reliability filter.
+    """Build a sequence library: keyframes, outcome statistics, reliability filter.
 
     \b
     Examples:
@@ -615,20 +631,8 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
 
 
 @cli.command("plan")
-@click.option(
-    "--library",
-    "library_path",
-    type=click.Path(path_type=Path),
-    required=True,
-    help="Sequence library directory.",
-)
-@click.option(
-    "--map",
-    "map_path",
-    type=click.Path(path_type=Path),
-    required=True,
-    help="Scene YAML or ROS map_server YAML.",
-)
+@LIBRARY_OPTION
+@MAP_OPTION
 @click.option(
     "--start",
     nargs=3,
@@ -705,7 +709,7 @@ def plan_cmd(
     as_json: bool,
     force: bool,
 ) -> None:
-    r"""Plan achievable pushes from START to GOAL with the sequence-RRT.
+    """Plan achievable pushes from START to GOAL with the sequence-RRT.
 
     Exit codes: 0 EXACT, 3 NO_PLAN (node cap), 4 TIMEOUT, 5 INVALID_START,
     6 INVALID_GOAL, 2 bad input.
@@ -825,7 +829,7 @@ def execute_cmd(
     as_json: bool,
     force: bool,
 ) -> None:
-    r"""Execute a plan in pybullet: replay, monitor (χ², p = 0.05), replan (paper §3.4).
+    """Execute a plan in pybullet: replay, monitor (χ², p = 0.05), replan (paper §3.4).
 
     Exit codes: 0 placed (0.2 m, π/9), 8 not placed (a limit or no plan), 2 bad input.
 
@@ -911,16 +915,8 @@ def execute_cmd(
 
 
 @cli.command("evaluate")
-@click.option(
-    "--library",
-    "library_path",
-    type=click.Path(path_type=Path),
-    required=True,
-    help="Sequence library directory.",
-)
-@click.option(
-    "--map", "map_path", type=click.Path(path_type=Path), required=True, help="Scene or ROS map."
-)
+@LIBRARY_OPTION
+@MAP_OPTION
 @click.option(
     "--out",
     type=click.Path(path_type=Path),
@@ -961,7 +957,7 @@ def evaluate_cmd(
     as_json: bool,
     force: bool,
 ) -> None:
-    r"""Proficiency of a library as batches of m sequences are added (paper Fig. 4).
+    """Proficiency of a library as batches of m sequences are added (paper Fig. 4).
 
     \b
     Examples:
@@ -1033,7 +1029,7 @@ def evaluate_cmd(
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 def bench_cmd(suite: Path, out: Path, as_json: bool, force: bool) -> None:
-    r"""Benchmark pushlog's planner against the achievability-unaware baseline in pybullet.
+    """Benchmark pushlog's planner against the achievability-unaware baseline in pybullet.
 
     \b
     Examples:
@@ -1074,7 +1070,7 @@ def bench_cmd(suite: Path, out: Path, as_json: bool, force: bool) -> None:
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
-    r"""Summarise a pushlog MCAP (trial log, plan, execution log); draw it as HTML.
+    """Summarise a pushlog MCAP (trial log, plan, execution log); draw it as HTML.
 
     \b
     Examples:
@@ -1110,7 +1106,7 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
 @cli.command("run")
 @click.argument("pipeline_file", type=click.Path(path_type=Path))
 def run_cmd(pipeline_file: Path) -> None:
-    r"""Run a pipeline of pushlog stages; re-runs redo only what changed (like make).
+    """Run a pipeline of pushlog stages; re-runs redo only what changed (like make).
 
     \b
     Examples:
@@ -1147,7 +1143,7 @@ def run_cmd(pipeline_file: Path) -> None:
 )
 @click.option("--force", is_flag=True, help="Replace an existing --out directory.")
 def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
-    r"""Run the pipeline end to end: record → ingest → build → plot → plan → execute.
+    """Run the pipeline end to end: record → ingest → build → plot → plan → execute.
 
     Every artifact goes under --out (default ./pushlog-demo/); an existing one is only
     replaced with --force.

@@ -148,3 +148,26 @@ def test_run_pipeline_redoes_only_what_changed(
     third = capsys.readouterr().err
     assert "running ingest" in third  # its topic map changed
     assert "skipped plot-free" in third  # the trials it depends on came out the same
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        "info",
+        "record",
+        "ingest",
+        "build-library",
+        "plan",
+        "execute",
+        "evaluate",
+        "bench",
+        "review",
+        "run",
+        "demo",
+    ],
+)
+def test_help_shows_examples_verbatim(command: str) -> None:
+    result = CliRunner().invoke(cli, [command, "--help"])
+    assert result.exit_code == 0
+    assert "Examples:\n    pushlog " in result.output
+    assert "\\b" not in result.output

@@ -13,7 +13,7 @@ import numpy as np
 
 from pushlog.geometry import se2
 from pushlog.library.model import Library
-from pushlog.library.store import FORMAT_VERSION
+from pushlog.library.store import FORMAT_VERSION, describe
 
 EXPORT_FORMAT_VERSION = 1
 
@@ -87,12 +87,7 @@ def export(lib: Library) -> dict[str, Any]:
     return {
         "export_format_version": EXPORT_FORMAT_VERSION,
         "library_format_version": FORMAT_VERSION,
-        "pushlog_version": lib.pushlog_version,
-        "object": {"name": lib.object_name, "footprint": lib.object_footprint.tolist()},
-        "robot": {"footprint": lib.robot_footprint.tolist()},
-        "keyframe_every": lib.keyframe_every,
-        "batch_size": lib.batch_size,
-        "params": lib.params,
+        **describe(lib),
         "sequences": seqs,
     }
 

@@ -127,17 +127,24 @@ def _trials_table(lib: Library) -> pa.Table:
     return pa.Table.from_pylist(rows, schema=schema)
 
 
-def manifest(lib: Library) -> dict[str, Any]:
-    """Return the manifest of a library."""
+def describe(lib: Library) -> dict[str, Any]:
+    """Return what the manifest and the JSON export both say of a library."""
     return {
-        "format_version": FORMAT_VERSION,
-        "kind": KIND,
         "pushlog_version": lib.pushlog_version,
         "object": {"name": lib.object_name, "footprint": lib.object_footprint.tolist()},
         "robot": {"footprint": lib.robot_footprint.tolist()},
         "keyframe_every": lib.keyframe_every,
         "batch_size": lib.batch_size,
         "params": lib.params,
+    }
+
+
+def manifest(lib: Library) -> dict[str, Any]:
+    """Return the manifest of a library."""
+    return {
+        "format_version": FORMAT_VERSION,
+        "kind": KIND,
+        **describe(lib),
         "sources": list(lib.sources),
         "counts": {"sequences": len(lib.sequences), "kept": len(lib.kept)},
     }
