@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import csv
 import math
+import tempfile
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,7 @@ from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
 from pushlog.library.model import Library
+from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.rrt import PlanParams, Status
@@ -101,19 +103,13 @@ def tasks(
     return out
 
 
-ProgressFn = Callable[[str], None]
+ProgressFn = Callable[[str, int, int], None]
 
 
-def run_suite(suite: dict[str, Any], work: Path, progress: ProgressFn | None = None) -> list[Run]:
-    """Record the libraries, draw the tasks, and run both planners on every task."""
-    runs: list[Run] = []
-    seed = int(suite.get("seed", 0))
-    lo, hi = (float(v) for v in suite.get("distance", [3.0, 5.0]))
-    params = ExecuteParams(
-        max_pushes=int(suite.get("max_pushes", 60)), max_replans=int(suite.get("max_replans", 20))
-    )
-    for name, spec in suite["objects"].items():
-        log = work / f"{name}.mcap"
+def _library_task(_ctx: object, name: str, spec: dict[str, Any]) -> Library:
+    """Record an object's trials in a scratch directory and build its library."""
+    with tempfile.TemporaryDirectory(prefix=f"pushlog-bench-{name}-") as tmp:
+        log = Path(tmp) / f"{name}.mcap"
         record(
             RecordParams(
                 object_name=name,
@@ -124,63 +120,128 @@ def run_suite(suite: dict[str, Any], work: Path, progress: ProgressFn | None = N
             log,
             LogFormat.MCAP,
         )
-        lib = build_library(
+        return build_library(
             ingest([log], TopicMap().with_object(name), IngestParams()), BuildParams()
         )
-        for scene in suite["scenes"]:
-            world = load_world(Path(scene))
+
+
+@dataclass(frozen=True, slots=True)
+class _Context:
+    libraries: dict[str, Library]
+    worlds: dict[str, World]
+    params: ExecuteParams
+
+
+def _run_task(
+    ctx: _Context,
+    name: str,
+    scene: str,
+    k: int,
+    start: list[float],
+    goal: list[float],
+    planner: str,
+    seed: int,
+) -> Run:
+    """Plan and execute one task with one planner."""
+    world, lib = ctx.worlds[scene], ctx.libraries[name]
+    s, g = np.array(start), np.array(goal)
+    if planner == "pushlog":
+        first = plan_shortest(world, lib, s, g, PlanParams(), seed, tries=8)
+    else:
+        first = baseline_plan(world, lib, s, g, PlanParams(), seed)
+    row = Run(
+        planner,
+        Path(scene).stem,
+        name,
+        k,
+        start,
+        goal,
+        first.status is Status.EXACT,
+        False,
+        0,
+        0,
+        0,
+        first.planning_time_s,
+        math.nan,
+        first.message,
+    )
+    if first.status is Status.EXACT:
+        ex = execute(
+            world,
+            lib,
+            s,
+            g,
+            first,
+            replace(ctx.params, planner=planner),
+            PlanParams(),
+            seed,
+        )
+        row.success, row.pushes, row.replans, row.collisions = (
+            ex.success,
+            ex.pushes,
+            ex.replans,
+            ex.collisions,
+        )
+        row.planning_time_s, row.position_error_m, row.reason = (
+            ex.planning_time_s,
+            ex.position_error_m,
+            ex.reason,
+        )
+    return row
+
+
+def run_suite(
+    suite: dict[str, Any],
+    progress: ProgressFn | None = None,
+    executor: Executor | None = None,
+) -> list[Run]:
+    """Record the libraries, draw the tasks, and run both planners on every task.
+
+    Two fan-outs on ``executor`` (default: this process): one task per object (record and
+    build its library), then one per (object, scene, task, planner). A task's seed is the
+    suite's seed plus its task number, whichever worker runs it; rows come back in suite
+    order.
+    """
+    executor = executor or LocalExecutor(1)
+    seed = int(suite.get("seed", 0))
+    lo, hi = (float(v) for v in suite.get("distance", [3.0, 5.0]))
+    params = ExecuteParams(
+        max_pushes=int(suite.get("max_pushes", 60)), max_replans=int(suite.get("max_replans", 20))
+    )
+    objects = dict(suite["objects"].items())
+    count = [0, len(objects)]
+
+    def one_done(key: str, _result: object) -> None:
+        count[0] += 1
+        if progress is not None:
+            progress(key, count[0], count[1])
+
+    with executor.bind(None) as pool:
+        built = pool.map(
+            _library_task,
+            [Task(f"library/{n}", (n, dict(spec or {}))) for n, spec in objects.items()],
+            on_done=one_done,
+        )
+    libs = {n: built[f"library/{n}"] for n in objects}
+    worlds = {str(scene): load_world(Path(scene)) for scene in suite["scenes"]}
+    jobs: list[Task] = []
+    for name, lib in libs.items():
+        for scene, world in worlds.items():
             for k, (start, goal) in enumerate(
                 tasks(world, lib, int(suite.get("tasks_per_scene", 4)), (lo, hi), seed)
             ):
                 for planner in ("pushlog", "baseline"):
-                    if progress is not None:
-                        progress(f"{name} {Path(scene).stem} task {k} {planner}")
-                    if planner == "pushlog":
-                        first = plan_shortest(
-                            world, lib, start, goal, PlanParams(), seed + k, tries=8
+                    key = f"{name}/{Path(scene).stem}/task{k}/{planner}"
+                    jobs.append(
+                        Task(
+                            key,
+                            (name, scene, k, start.tolist(), goal.tolist(), planner, seed + k),
                         )
-                    else:
-                        first = baseline_plan(world, lib, start, goal, PlanParams(), seed + k)
-                    row = Run(
-                        planner,
-                        Path(scene).stem,
-                        name,
-                        k,
-                        start.tolist(),
-                        goal.tolist(),
-                        first.status is Status.EXACT,
-                        False,
-                        0,
-                        0,
-                        0,
-                        first.planning_time_s,
-                        math.nan,
-                        first.message,
                     )
-                    if first.status is Status.EXACT:
-                        ex = execute(
-                            world,
-                            lib,
-                            start,
-                            goal,
-                            first,
-                            ExecuteParams(**{**asdict(params), "planner": planner}),
-                            PlanParams(),
-                            seed + k,
-                        )
-                        row.success, row.pushes, row.replans, row.collisions = (
-                            ex.success,
-                            ex.pushes,
-                            ex.replans,
-                            ex.collisions,
-                        )
-                        row.planning_time_s, row.position_error_m, row.reason = (
-                            ex.planning_time_s,
-                            ex.position_error_m,
-                            ex.reason,
-                        )
-                    runs.append(row)
-    return runs
+    count[:] = [count[0], count[1] + len(jobs)]
+    with executor.bind(_Context(libs, worlds, params)) as pool:
+        res = pool.map(_run_task, jobs, on_done=one_done)
+    return [res[t.key] for t in jobs]
 
 
 def summary(runs: list[Run]) -> list[dict[str, Any]]:

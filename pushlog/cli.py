@@ -11,11 +11,11 @@ import glob
 import json
 import math
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import asdict
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import click
 import numpy as np
@@ -36,6 +36,7 @@ from pushlog.info import describe_log
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap, load_topic_map
 from pushlog.io.writer import LogFormat, format_for_path
+from pushlog.parallel import make_executor
 from pushlog.sim.models import FLOORS, OBJECTS
 
 EXIT_USAGE_OR_INPUT = 2
@@ -55,6 +56,31 @@ MAP_OPTION = click.option(
     required=True,
     help="Scene YAML or ROS map_server YAML.",
 )
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def executor_options(f: F) -> F:
+    """Add --executor, --workers and --address (README, "Scaling out")."""
+    f = click.option(
+        "--address",
+        default=None,
+        help="Ray cluster address (default: $RAY_ADDRESS, else a local Ray instance).",
+    )(f)
+    f = click.option(
+        "--workers",
+        default=0,
+        show_default=True,
+        help="Worker processes: 0 = all cores, 1 = in this process.",
+    )(f)
+    return click.option(
+        "--executor",
+        "executor_name",
+        type=click.Choice(["local", "ray"]),
+        default="local",
+        show_default=True,
+        help="Where tasks run: a local process pool, or Ray (pip install 'pushlog[ray]').",
+    )(f)
 
 
 def expand_logs(patterns: Iterable[str]) -> list[Path]:
@@ -283,6 +309,14 @@ def info(
     is_flag=True,
     help="Continue an interrupted recording of --out after its last complete trial.",
 )
+@click.option(
+    "--sessions",
+    default=1,
+    show_default=True,
+    help="Independent sessions (own world and noise, same configurations); --out is then a "
+    "directory of session logs.",
+)
+@executor_options
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 def record_cmd(
     object_name: str,
@@ -297,6 +331,10 @@ def record_cmd(
     noise: tuple[float, float],
     demos: tuple[Path, ...],
     resume: bool,
+    sessions: int,
+    executor_name: str,
+    workers: int,
+    address: str | None,
     force: bool,
 ) -> None:
     """Record pushing trials in a headless pybullet world (DESIGN.md "Learning").
@@ -310,6 +348,7 @@ def record_cmd(
       pushlog record --object chair --configs 7 --trials 5 --seed 0 --out chair.mcap
       pushlog record --object cart --floor carpet --format ros1 --out cart.bag
       pushlog record --out chair.mcap --resume      # after an interruption
+      pushlog record --configs 7 --trials 8 --sessions 4 --out chair_logs/   # 4 in parallel
     """
     from pushlog.sim.recorder import (  # noqa: PLC0415 - imports pybullet
         RecordParams,
@@ -328,6 +367,11 @@ def record_cmd(
         noise_xy=float(noise[0]),
         noise_yaw_deg=float(noise[1]),
     )
+    if sessions != 1:
+        _record_sessions(
+            params, sessions, out, fmt, demos, resume, force, executor_name, workers, address
+        )
+        return
     check_record_args(params, out, len(demos), resume=resume, overwrite=force)
     log_format = LogFormat(fmt) if fmt else format_for_path(out)
     console = Console(stderr=True)
@@ -363,6 +407,44 @@ def record_cmd(
     )
 
 
+def _record_sessions(
+    params: Any,  # noqa: ANN401 - RecordParams, imported with pybullet
+    sessions: int,
+    out: Path,
+    fmt: str | None,
+    demos: tuple[Path, ...],
+    resume: bool,
+    force: bool,
+    executor_name: str,
+    workers: int,
+    address: str | None,
+) -> None:
+    from pushlog.sim.recorder import record_sessions  # noqa: PLC0415 - imports pybullet
+
+    executor = make_executor(executor_name, workers, address)
+    log_format = LogFormat(fmt) if fmt else LogFormat.MCAP
+    console = Console(stderr=True)
+    with _progress(console, "record") as bar:
+        task = bar.add_task(f"{params.object_name} × {sessions} sessions", total=None)
+        done = record_sessions(
+            params,
+            sessions,
+            out,
+            log_format,
+            executor,
+            resume=resume,
+            overwrite=force,
+            demonstrations=demos,
+            progress=lambda k, n: bar.update(task, completed=k, total=n),
+        )
+    trials = sum(d[1] for d in done)
+    console.print(
+        f"wrote {out}/: {len(done)} session logs ({log_format.value}), {trials} trials, "
+        f"{executor.name} executor with {executor.workers} workers; ingest them together: "
+        f"pushlog ingest {out} --out trials/"
+    )
+
+
 def _progress(console: Console, what: str) -> Progress:
     return Progress(
         TextColumn(f"[bold]{what}[/bold] {{task.description}}"),
@@ -388,6 +470,7 @@ def _progress(console: Console, what: str) -> Progress:
     "--out", type=click.Path(path_type=Path), required=True, help="Output trials dataset directory."
 )
 @click.option("--rate", "rate_hz", default=30.0, show_default=True, help="Resampling rate, Hz.")
+@executor_options
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 def ingest_cmd(
@@ -396,6 +479,9 @@ def ingest_cmd(
     object_name: str | None,
     out: Path,
     rate_hz: float,
+    executor_name: str,
+    workers: int,
+    address: str | None,
     force: bool,
     as_json: bool,
 ) -> None:
@@ -419,6 +505,7 @@ def ingest_cmd(
     topic_map = _topic_map(pipeline, object_name)
     paths = expand_logs(logs)
     params = IngestParams(resample=ResampleParams(rate_hz=rate_hz))
+    executor = make_executor(executor_name, workers, address)
     console = Console(stderr=True)
     with _progress(console, "ingest") as bar:
         task = bar.add_task("logs", total=len(paths))
@@ -427,6 +514,7 @@ def ingest_cmd(
             topic_map,
             params,
             progress=lambda name, k, _n: bar.update(task, completed=k, description=Path(name).name),
+            executor=executor,
         )
     ds.params = {"ingest": asdict(params), "topic_map": asdict(topic_map)}
     save_trials(ds, out, overwrite=force)
@@ -542,7 +630,36 @@ def build_library_cmd(
 
 @cli.group("library")
 def library_group() -> None:
-    """Inspect a sequence library."""
+    """Inspect, export, plot and merge sequence libraries."""
+
+
+@library_group.command("merge")
+@click.argument("libs", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), required=True, help="Merged library.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def library_merge(libs: tuple[Path, ...], out: Path, force: bool) -> None:
+    """Merge libraries of independent sessions of one object (parallel Welford merge).
+
+    Matching sequences (same first frame and command profile) merge their statistics and
+    are tested for reliability again; the others are appended in new batches.
+
+    \b
+    Examples:
+      pushlog library merge libs/chair-s0 libs/chair-s1 --out libs/chair
+    """
+    from pushlog.io.atomic import check_target  # noqa: PLC0415
+    from pushlog.library.build import BuildParams, merge_libraries  # noqa: PLC0415
+    from pushlog.library.store import load_library, save_library  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    lib = merge_libraries([load_library(p) for p in libs], BuildParams())
+    save_library(lib, out, overwrite=force)
+    kept = len(lib.kept)
+    click.echo(
+        f"wrote {out}: {len(libs)} libraries merged into {len(lib.sequences)} sequences, "
+        f"{kept} reliable",
+        err=True,
+    )
 
 
 @library_group.command("show")
@@ -942,6 +1059,7 @@ def execute_cmd(
 )
 @click.option("--time-limit", default=10.0, show_default=True, help="Seconds per planning attempt.")
 @click.option("--seed", default=0, show_default=True, help="Seed of start and goals.")
+@executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 def evaluate_cmd(
@@ -954,6 +1072,9 @@ def evaluate_cmd(
     target_share: float,
     time_limit: float,
     seed: int,
+    executor_name: str,
+    workers: int,
+    address: str | None,
     as_json: bool,
     force: bool,
 ) -> None:
@@ -964,6 +1085,8 @@ def evaluate_cmd(
       pushlog evaluate --library libs/chair --map datasets/maps/cluttered_room.yaml --out eval/
       pushlog evaluate --library libs/chair --map datasets/maps/empty_15x15.yaml \\
           --goals 5 --attempts 3 --out eval_small/ --json
+      pushlog evaluate --library libs/chair --map datasets/maps/cluttered_room.yaml \\
+          --executor ray --address auto --out eval/
     """
     from pushlog.evaluate import EvaluateParams, evaluate, write_evaluation  # noqa: PLC0415
     from pushlog.io.atomic import check_target  # noqa: PLC0415
@@ -976,13 +1099,26 @@ def evaluate_cmd(
     check_library(lib, str(library_path))
     world = load_world(map_path)
     params = EvaluateParams(goals, attempts, target_share, seed, time_limit)
+    executor = make_executor(executor_name, workers, address)
     console = Console(stderr=True)
     with _progress(console, "evaluate") as bar:
         task = bar.add_task("plans", total=None)
         ev = evaluate(
-            world, lib, start, params, progress=lambda k, n: bar.update(task, completed=k, total=n)
+            world,
+            lib,
+            start,
+            params,
+            progress=lambda k, n: bar.update(task, completed=k, total=n),
+            executor=executor,
         )
-    ev.params.update({"library": str(library_path), "map": str(map_path)})
+    ev.params.update(
+        {
+            "library": str(library_path),
+            "map": str(map_path),
+            "executor": executor.name,
+            "workers": executor.workers,
+        }
+    )
     write_evaluation(ev, out, overwrite=force)
     if as_json:
         click.echo(json.dumps(ev.to_json(), indent=2))
@@ -1026,29 +1162,40 @@ def evaluate_cmd(
     required=True,
     help="Output directory (runs.csv, summary.md).",
 )
+@executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
-def bench_cmd(suite: Path, out: Path, as_json: bool, force: bool) -> None:
+def bench_cmd(
+    suite: Path,
+    out: Path,
+    executor_name: str,
+    workers: int,
+    address: str | None,
+    as_json: bool,
+    force: bool,
+) -> None:
     """Benchmark pushlog's planner against the achievability-unaware baseline in pybullet.
 
     \b
     Examples:
       pushlog bench --out bench/
       pushlog bench --suite my_suite.yaml --out bench/ --json
+      pushlog bench --out bench/ --executor ray --address auto
     """
-    import tempfile  # noqa: PLC0415
-
     from pushlog.bench import PAPER_MEAN_REPLANS, load_suite, run_suite, write_bench  # noqa: PLC0415
     from pushlog.io.atomic import check_target  # noqa: PLC0415
 
     check_target(out, overwrite=force)
     doc = load_suite(suite)
+    executor = make_executor(executor_name, workers, address)
     console = Console(stderr=True)
-    with (
-        tempfile.TemporaryDirectory(prefix="pushlog-bench-") as tmp,
-        console.status("bench") as status,
-    ):
-        runs = run_suite(doc, Path(tmp), progress=lambda what: status.update(f"bench: {what}"))
+    with _progress(console, "bench") as bar:
+        task = bar.add_task("runs", total=None)
+        runs = run_suite(
+            doc,
+            progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
+            executor=executor,
+        )
     rows = write_bench(runs, out, overwrite=force)
     if as_json:
         click.echo(

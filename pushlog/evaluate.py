@@ -25,6 +25,7 @@ import numpy.typing as npt
 import pushlog
 from pushlog.errors import PushlogError
 from pushlog.library.model import Library
+from pushlog.parallel import Executor, LocalExecutor, Task, task_seed
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams, Status
@@ -113,14 +114,47 @@ def random_free_poses(
 ProgressFn = Callable[[int, int], None]
 
 
+@dataclass(frozen=True, slots=True)
+class _Context:
+    """What every planning task of an evaluation shares (shipped once per worker)."""
+
+    world: World
+    lib: Library
+    start: FloatArray
+    goals: FloatArray
+    plan_params: PlanParams
+
+
+def _plan_task(ctx: _Context, batches: int, goal: int, seed: int) -> tuple[bool, int, float]:
+    """Plan once to goal ``goal`` with the first ``batches`` batches; (ok, pushes, ms)."""
+    r = plan(
+        ctx.world,
+        ctx.lib,
+        ctx.start,
+        ctx.goals[goal],
+        ctx.plan_params,
+        seed=seed,
+        batches=batches,
+        reposition=False,
+    )
+    return (r.status is Status.EXACT, len(r.steps), r.planning_time_s * 1e3)
+
+
 def evaluate(
     world: World,
     lib: Library,
     start: npt.ArrayLike | None,
     params: EvaluateParams,
     progress: ProgressFn | None = None,
+    executor: Executor | None = None,
 ) -> Evaluation:
-    """Run the proficiency evaluation (see the module docstring)."""
+    """Run the proficiency evaluation (see the module docstring).
+
+    One task per (batch, goal, attempt), run by ``executor`` (default: this process); a
+    batch's tasks all run before the stop rule looks at it. Attempt seeds derive from
+    ``params.seed`` and the (goal, attempt) identity, so every executor gives the same rows
+    (except the measured planning times).
+    """
     rng = np.random.default_rng(params.seed)
     s = (
         np.asarray(start, dtype=np.float64)
@@ -135,42 +169,58 @@ def evaluate(
         )
     result = Evaluation(start=s.tolist(), goals=goals.tolist(), params=asdict(params))
     plan_params = PlanParams(node_cap=params.node_cap, time_limit_s=params.time_limit_s)
+    ctx = _Context(world, lib, s, goals, plan_params)
     total = len(batches) * params.goals * params.attempts
-    done = 0
-    for b in batches:
-        n_seq = sum(1 for q in lib.kept if q.batch <= b)
-        reached, ok, pushes, times = 0, 0, [], []
-        for goal in goals:
-            any_ok = False
-            for attempt in range(params.attempts):
-                r = plan(
-                    world, lib, s, goal, plan_params, seed=attempt, batches=b + 1, reposition=False
+    done = [0]
+
+    def one_done(_key: str, _result: object) -> None:
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], total)
+
+    with (executor or LocalExecutor(1)).bind(ctx) as pool:
+        for b in batches:
+            tasks = [
+                Task(
+                    f"batch{b}/goal{g}/attempt{a}",
+                    (b + 1, g, task_seed(params.seed, f"goal{g}/attempt{a}")),
                 )
-                times.append(r.planning_time_s * 1e3)
-                if r.status is Status.EXACT:
-                    any_ok = True
-                    ok += 1
-                    pushes.append(len(r.steps))
-                done += 1
-                if progress is not None:
-                    progress(done, total)
-            reached += int(any_ok)
-        row = BatchRow(
-            batch=b,
-            sequences=n_seq,
-            goals=params.goals,
-            attempts=params.attempts,
-            share_reached=reached / params.goals,
-            success_rate=ok / (params.goals * params.attempts),
-            mean_pushes=float(np.mean(pushes)) if pushes else math.nan,
-            std_pushes=float(np.std(pushes, ddof=1)) if len(pushes) > 1 else math.nan,
-            median_time_ms=float(np.median(times)),
-        )
-        result.rows.append(row)
-        if row.share_reached >= params.target_share:
-            result.stopped_at_batch = b
-            break
+                for g in range(params.goals)
+                for a in range(params.attempts)
+            ]
+            res = pool.map(_plan_task, tasks, on_done=one_done)
+            row = _row(b, sum(1 for q in lib.kept if q.batch <= b), params, tasks, res)
+            result.rows.append(row)
+            if row.share_reached >= params.target_share:
+                result.stopped_at_batch = b
+                break
     return result
+
+
+def _row(
+    b: int,
+    n_seq: int,
+    params: EvaluateParams,
+    tasks: list[Task],
+    res: dict[str, tuple[bool, int, float]],
+) -> BatchRow:
+    """Summarise one batch's plans, in task order."""
+    outcomes = [res[t.key] for t in tasks]
+    per_goal = [
+        outcomes[g * params.attempts : (g + 1) * params.attempts] for g in range(params.goals)
+    ]
+    pushes = [n for ok, n, _ in outcomes if ok]
+    return BatchRow(
+        batch=b,
+        sequences=n_seq,
+        goals=params.goals,
+        attempts=params.attempts,
+        share_reached=sum(any(ok for ok, _, _ in g) for g in per_goal) / params.goals,
+        success_rate=len(pushes) / (params.goals * params.attempts),
+        mean_pushes=float(np.mean(pushes)) if pushes else math.nan,
+        std_pushes=float(np.std(pushes, ddof=1)) if len(pushes) > 1 else math.nan,
+        median_time_ms=float(np.median([t for _, _, t in outcomes])),
+    )
 
 
 def write_evaluation(ev: Evaluation, out: Path, *, overwrite: bool = False) -> None:

@@ -18,6 +18,7 @@ import pushlog
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap
+from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.stages.segment import SegmentParams, segment
 from pushlog.stages.timeline import ResampleParams, resample
 from pushlog.stages.trials import ClusterParams, TrialFrames, cluster, push_frames
@@ -128,53 +129,110 @@ def object_info(metadata: dict[str, dict[str, str]], object_name: str, source: s
 
 ProgressFn = Callable[[str, int, int], None]
 
+GroupKey = tuple[str, int] | None  # (configuration set, configuration) from events, or cluster
+
+
+@dataclass
+class LogPart:
+    """What one log contributes to a trials dataset (one ingest task's result)."""
+
+    trials: list[TrialFrames]
+    keys: list[GroupKey]
+    dropped: list[DroppedTrial]
+    record: LogRecord
+    obj: ObjectInfo
+
+
+def configuration_set(metadata: dict[str, dict[str, str]], name: str) -> str:
+    """Return the identity under which a log's event configurations are grouped.
+
+    Sessions of ``pushlog record --sessions N`` draw the same configurations (their object
+    and configurations metadata are equal), so their trials of configuration i are trials
+    of one push and group together; any other log's configurations are its own.
+    """
+    rec = metadata.get("pushlog.record", {})
+    if "configurations" in rec:
+        params = json.loads(rec.get("params", "{}"))
+        ident = json.dumps([params.get("object_name"), rec["configurations"]])
+        return "configurations:" + hashlib.sha256(ident.encode()).hexdigest()[:16]
+    return name
+
+
+def ingest_log(path: Path, topic_map: TopicMap, params: IngestParams) -> LogPart:
+    """Extract, resample, segment and cut one log (a pure function of the file)."""
+    with open_log(path) as reader:
+        ex = extract(reader, topic_map)
+        fmt, messages, metadata = reader.format, reader.message_count, reader.metadata
+    obj = object_info(metadata, topic_map.object_name, str(path))
+    tl = resample(ex, params.resample)
+    pushes, dropped_pushes = segment(tl, ex.events, params.segment)
+    name = str(path)
+    group = configuration_set(metadata, name)
+    trials = [push_frames(name, tl, push, i) for i, push in enumerate(pushes)]
+    keys: list[GroupKey] = [
+        (group, push.configuration) if push.from_events else None for push in pushes
+    ]
+    dropped = [
+        DroppedTrial(
+            name,
+            d.trial if d.trial >= 0 else len(pushes) + i,
+            d.configuration,
+            d.reason,
+            int(tl.t_ns[d.start]),
+            int(tl.t_ns[d.end]),
+        )
+        for i, d in enumerate(dropped_pushes)
+    ]
+    grouping = "events" if any(p.from_events for p in pushes) else "clustered"
+    record = LogRecord(name, content_hash(path), fmt, messages, len(pushes), len(dropped), grouping)
+    return LogPart(trials, keys, dropped, record, obj)
+
+
+def _ingest_task(ctx: tuple[TopicMap, IngestParams], path: str) -> LogPart:
+    return ingest_log(Path(path), ctx[0], ctx[1])
+
+
+def merge_parts(parts: Sequence[LogPart], params: IngestParams) -> TrialsDataset:
+    """Concatenate the logs' parts in order and group the pushes into configurations."""
+    ds = TrialsDataset()
+    keys: list[GroupKey] = []
+    for part in parts:
+        if ds.obj is None:
+            ds.obj = part.obj
+        ds.trials.extend(part.trials)
+        keys.extend(part.keys)
+        ds.dropped.extend(part.dropped)
+        ds.logs.append(part.record)
+    ds.configurations = _configurations(ds.trials, keys, params.cluster)
+    return ds
+
 
 def ingest(
     paths: Sequence[Path],
     topic_map: TopicMap,
     params: IngestParams,
     progress: ProgressFn | None = None,
+    executor: Executor | None = None,
 ) -> TrialsDataset:
-    """Ingest logs into a trials dataset (see the module docstring)."""
-    ds = TrialsDataset()
-    keys: list[tuple[str, int] | None] = []  # (log, configuration) from events, None to cluster
-    for k, path in enumerate(paths):
-        with open_log(path) as reader:
-            ex = extract(reader, topic_map)
-            fmt, messages, metadata = reader.format, reader.message_count, reader.metadata
-        if ds.obj is None:
-            ds.obj = object_info(metadata, topic_map.object_name, str(path))
-        tl = resample(ex, params.resample)
-        pushes, dropped = segment(tl, ex.events, params.segment)
-        name = str(path)
-        for i, push in enumerate(pushes):
-            trial = push_frames(name, tl, push, i)
-            ds.trials.append(trial)
-            keys.append((name, push.configuration) if push.from_events else None)
-        for i, d in enumerate(dropped):
-            ds.dropped.append(
-                DroppedTrial(
-                    name,
-                    d.trial if d.trial >= 0 else len(pushes) + i,
-                    d.configuration,
-                    d.reason,
-                    int(tl.t_ns[d.start]),
-                    int(tl.t_ns[d.end]),
-                )
-            )
-        grouping = "events" if any(p.from_events for p in pushes) else "clustered"
-        ds.logs.append(
-            LogRecord(name, content_hash(path), fmt, messages, len(pushes), len(dropped), grouping)
-        )
+    """Ingest logs into a trials dataset (see the module docstring).
+
+    One task per log on ``executor`` (default: this process, one log in memory at a time);
+    the parts are merged once, in the order of ``paths``.
+    """
+    tasks = [Task(f"log{k}:{p}", (str(p),)) for k, p in enumerate(paths)]
+    done = [0]
+
+    def one_done(key: str, _part: object) -> None:
+        done[0] += 1
         if progress is not None:
-            progress(name, k + 1, len(paths))
-    ds.configurations = _configurations(ds.trials, keys, params.cluster)
-    return ds
+            progress(key.split(":", 1)[1], done[0], len(paths))
+
+    with (executor or LocalExecutor(1)).bind((topic_map, params)) as pool:
+        res = pool.map(_ingest_task, tasks, on_done=one_done)
+    return merge_parts([res[t.key] for t in tasks], params)
 
 
-def _configurations(
-    trials: list[TrialFrames], keys: list[tuple[str, int] | None], p: ClusterParams
-) -> list[int]:
+def _configurations(trials: list[TrialFrames], keys: list[GroupKey], p: ClusterParams) -> list[int]:
     """Number configurations 0, 1, … in order of first appearance across all logs."""
     free = [t for t, key in zip(trials, keys, strict=True) if key is None]
     labels = iter(cluster(free, p))

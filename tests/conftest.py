@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from pushlog.samples import SyntheticTrack, write_session
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.topicmap import TopicMap
+from pushlog.library.build import BuildParams, build_library
+from pushlog.library.model import Library
+from pushlog.samples import SyntheticPush, SyntheticTrack, write_session
 
 SAMPLES = Path(__file__).resolve().parent.parent / "datasets" / "samples"
 
@@ -30,3 +35,20 @@ def session_log(tmp_path: Path) -> Callable[..., tuple[Path, SyntheticTrack]]:
         return path, track
 
     return make
+
+
+@pytest.fixture(scope="session")
+def library(tmp_path_factory: pytest.TempPathFactory) -> Library:
+    """A library of 10 scripted pushes (straight and turning), 3 trials each."""
+    tmp = tmp_path_factory.mktemp("lib")
+    configs = [
+        SyntheticPush(-1, (-0.9, 0.0, 0.0), 0.4, d, w)
+        for d in (1.0, 2.0)
+        for w in (-0.6, -0.3, 0.0, 0.3, 0.6)
+    ]
+    pushes = [
+        dataclasses.replace(p, deceleration=0.6 * (1 + 0.05 * k)) for k in range(3) for p in configs
+    ]
+    log = tmp / "lib.bag"
+    write_session(log, pushes=pushes, events=False)
+    return build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())

@@ -16,11 +16,8 @@ from rosbags.highlevel import AnyReader
 
 from pushlog.errors import ConfigError, PushlogError
 from pushlog.geometry import se2
-from pushlog.ingest import IngestParams, ingest
 from pushlog.io.plan_io import read_plan, write_plan
-from pushlog.io.topicmap import TopicMap
 from pushlog.io.typestores import ros2_typestore
-from pushlog.library.build import BuildParams, build_library
 from pushlog.library.model import Library
 from pushlog.library.store import save_library
 from pushlog.planning.collision import Checker, Footprint
@@ -28,26 +25,8 @@ from pushlog.planning.index import sigma_points
 from pushlog.planning.planner import Plan, check_library, plan
 from pushlog.planning.rrt import PlanParams, Status
 from pushlog.planning.world import World, load_world, polygon_at
-from pushlog.samples import SyntheticPush, write_session
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
-
-
-@pytest.fixture(scope="module")
-def library(tmp_path_factory: pytest.TempPathFactory) -> Library:
-    """A library of 10 scripted pushes (straight and turning), 3 trials each."""
-    tmp = tmp_path_factory.mktemp("lib")
-    configs = [
-        SyntheticPush(-1, (-0.9, 0.0, 0.0), 0.4, d, w)
-        for d in (1.0, 2.0)
-        for w in (-0.6, -0.3, 0.0, 0.3, 0.6)
-    ]
-    pushes = [
-        dataclasses.replace(p, deceleration=0.6 * (1 + 0.05 * k)) for k in range(3) for p in configs
-    ]
-    log = tmp / "lib.bag"
-    write_session(log, pushes=pushes, events=False)
-    return build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
 
 
 def exact_object_free(world: World, lib: Library, pose: np.ndarray) -> bool:

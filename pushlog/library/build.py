@@ -217,3 +217,72 @@ def update_library(lib: Library, ds: TrialsDataset, params: BuildParams) -> Libr
         sources=(*lib.sources, _source(ds)),
         pushlog_version=pushlog.__version__,
     )
+
+
+def merge_libraries(libs: list[Library], params: BuildParams) -> Library:
+    """Merge the libraries of independent sessions of one object (parallel Welford).
+
+    A sequence of a later library whose first frame and command profile match one already
+    in the merge (the clustering tolerances) merges its statistics into it; the others are
+    appended with new ids in new batches. Each library's outliers were rejected within its
+    own session; with none flagged the result equals building from all the sessions'
+    trials at once (tested).
+
+    Raises:
+        PushlogError: if there is no library or they are of different objects.
+    """
+    if not libs:
+        raise PushlogError("no library to merge; pass at least one library directory")
+    base = libs[0]
+    for lib in libs[1:]:
+        if lib.object_name != base.object_name or not np.allclose(
+            lib.object_footprint, base.object_footprint
+        ):
+            raise PushlogError(
+                f"cannot merge a library of {lib.object_name!r} into one of "
+                f"{base.object_name!r}; merge libraries of one object"
+            )
+    sequences = list(base.sequences)
+    next_id = max((s.sequence_id for s in sequences), default=-1) + 1
+    next_batch = max((s.batch for s in sequences), default=-1) + 1
+    fresh = 0
+    for lib in libs[1:]:
+        for new in lib.sequences:
+            match = next(
+                (
+                    i
+                    for i, s in enumerate(sequences)
+                    if same_configuration(
+                        s.sequence.robot_in_object[0],
+                        s.sequence.command,
+                        new.sequence.robot_in_object[0],
+                        new.sequence.command,
+                        params.cluster,
+                    )
+                ),
+                None,
+            )
+            if match is None:
+                sequences.append(
+                    replace(
+                        new,
+                        sequence=replace(new.sequence, sequence_id=next_id),
+                        batch=next_batch + fresh // base.batch_size,
+                    )
+                )
+                next_id += 1
+                fresh += 1
+                continue
+            old = sequences[match]
+            merged = merge(old.stats, new.stats)
+            kept, why = reliability(merged, params.reliability)
+            sequences[match] = replace(
+                old, stats=merged, kept=kept, reason=why, trials=old.trials + new.trials
+            )
+    return replace(
+        base,
+        sequences=tuple(sequences),
+        sources=tuple(src for lib in libs for src in lib.sources),
+        params={**base.params, "merge": {"libraries": len(libs), "build": asdict(params)}},
+        pushlog_version=pushlog.__version__,
+    )

@@ -4,10 +4,11 @@ OMPL's geometric RRTConnect in SE(2), with path simplification, plans from the r
 pose after a push (backed off straight first, since it ends in contact) to the next push's
 start pose, around the map's obstacles and the object at rest there.
 
-Determinism: OMPL's Python bindings accept ``RNG.setSeed`` only once per process, so the
-seed of the first plan seeds OMPL for the whole process; a plan is reproducible run by run
-(one ``pushlog plan`` per process), while several plans in one process draw different but
-equally valid approach paths. The object-level plan does not depend on OMPL at all.
+Determinism: every query sequence starts with :func:`seed_ompl`, which re-seeds OMPL's
+global seed generator (each planner OMPL builds draws its seed from it), so a plan or an
+execution depends on its own seed only, not on what the process planned before: the same
+task gives the same approach paths in any worker of any executor. The object-level plan
+does not depend on OMPL at all.
 """
 
 from __future__ import annotations
@@ -26,8 +27,6 @@ from pushlog.planning.world import World, polygon_at
 
 FloatArray = npt.NDArray[np.float64]
 
-_SEEDED: list[int] = []
-
 
 def ompl_modules() -> tuple[Any, Any, Any]:
     """Return OMPL's base, geometric and util modules, with OMPL's logging off."""
@@ -40,12 +39,11 @@ def ompl_modules() -> tuple[Any, Any, Any]:
 
 
 def seed_ompl(seed: int) -> int:
-    """Seed OMPL's global RNG once per process; return the seed in force."""
-    if not _SEEDED:
-        _, _, ou = ompl_modules()
-        ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
-        _SEEDED.append(int(seed))
-    return _SEEDED[0]
+    """Re-seed OMPL's global RNG (OMPL wants a seed > 0); return the OMPL seed."""
+    _, _, ou = ompl_modules()
+    value = int(seed) % (2**31 - 1) + 1
+    ou.RNG.setSeed(value)
+    return value
 
 
 class RobotPlanner:

@@ -26,7 +26,7 @@ import math
 import shutil
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Final
 
@@ -42,6 +42,7 @@ from pushlog.io import topics
 from pushlog.io.atomic import atomic_path, check_target
 from pushlog.io.messages import MarkerSpec
 from pushlog.io.writer import LogFormat, TrialLogWriter
+from pushlog.parallel import Executor, Task
 from pushlog.sim._pybullet import pb
 from pushlog.sim.models import FLOORS, OBJECTS, ROBOT, ObjectModel
 from pushlog.sim.world import World, WorldParams
@@ -103,6 +104,7 @@ class RecordParams:
     noise_xy: float = 0.01
     noise_yaw_deg: float = 1.0
     gap_range: tuple[float, float] = (0.03, 0.08)
+    session: int = 0  # of `record --sessions N`: same configurations, own noise
 
     def validate(self) -> None:
         """Check the parameters; raise a one-line error with the fix."""
@@ -491,6 +493,10 @@ def new_session(params: RecordParams, demonstrations: Sequence[Path] = ()) -> Se
     rng = np.random.default_rng(params.seed)
     configs = random_configurations(params, rng, params.configs)
     configs += [load_demonstration(p, params.configs + k) for k, p in enumerate(demonstrations)]
+    if params.session:
+        # Another session of the same configurations: its own noise, derived from the
+        # run's seed and the session's number only (session 0 keeps the stream above).
+        rng = np.random.default_rng([params.seed, params.session])
     order = hash_probe_schedule(total, params.trials)
     world = World(WorldParams(object_name=params.object_name, floor=params.floor))
     try:
@@ -658,3 +664,97 @@ def record(
     n = write_log(session, work, out, fmt, overwrite=overwrite)
     shutil.rmtree(work)
     return session, n, time.perf_counter() - t0
+
+
+# ----------------------------------------------------------------------------------------
+# Several independent sessions of one object, fanned out over an executor
+
+
+def session_path(out: Path, k: int, fmt: LogFormat) -> Path:
+    """Return where session ``k`` of a multi-session recording into ``out`` is written."""
+    suffix = {LogFormat.MCAP: ".mcap", LogFormat.ROS1: ".bag", LogFormat.ROS2: ""}[fmt]
+    return out / f"session-{k:03d}{suffix}"
+
+
+def _session_task(
+    _ctx: object, params: RecordParams, path: str, fmt: str, demos: tuple[str, ...]
+) -> tuple[int, int, float]:
+    """Record one session to ``path`` (atomically); (trials, messages, wall s).
+
+    Idempotent: a finished log is left as it is; an unfinished one (its worker died)
+    resumes after its last saved trial, which gives the same bytes as an uninterrupted run.
+    """
+    from pushlog.io.reader import open_log  # noqa: PLC0415
+
+    out = Path(path)
+    if out.exists():
+        with open_log(out) as reader:
+            return (params.trials * (params.configs + len(demos)), reader.message_count, 0.0)
+    session, messages, wall = record(
+        params,
+        out,
+        LogFormat(fmt),
+        resume=partial_dir(out).is_dir(),
+        demonstrations=[Path(d) for d in demos],
+    )
+    return (session.done, messages, wall)
+
+
+def record_sessions(
+    params: RecordParams,
+    sessions: int,
+    out: Path,
+    fmt: LogFormat,
+    executor: Executor,
+    *,
+    resume: bool = False,
+    overwrite: bool = False,
+    demonstrations: Sequence[Path] = (),
+    progress: ProgressFn | None = None,
+) -> list[tuple[Path, int, int, float]]:
+    """Record ``sessions`` sessions into the directory ``out``, one task per session.
+
+    Every session records the same configurations and schedule (``--seed``) in its own
+    world, with its own noise (the seed and the session's number), so their logs ingest
+    into one library. The directory appears complete or not at all: sessions are written
+    into ``OUT.partial/`` and it is renamed at the end; ``resume`` continues it.
+    """
+    check_record_args(params, out, len(demonstrations), resume=resume, overwrite=overwrite)
+    if sessions < 1:
+        raise ConfigError("--sessions", f"must be >= 1, got {sessions}", "pass --sessions 2")
+    work = partial_dir(out)
+    work.mkdir(parents=True, exist_ok=True)
+    per_session = params.trials * (params.configs + len(demonstrations))
+    paths = [session_path(work, k, fmt) for k in range(sessions)]
+    tasks = [
+        Task(
+            f"session{k}",
+            (
+                replace(params, session=k),
+                str(paths[k]),
+                fmt.value,
+                tuple(str(d) for d in demonstrations),
+            ),
+        )
+        for k in range(sessions)
+    ]
+
+    def tick() -> None:
+        if progress is None:
+            return
+        done = 0
+        for path in paths:
+            if path.exists():
+                done += per_session
+            elif partial_dir(path).is_dir():
+                done += sum(1 for _ in partial_dir(path).glob("trial_*.json"))
+        progress(done, per_session * sessions)
+
+    with executor.bind(None) as pool:
+        res = pool.map(_session_task, tasks, tick=tick)
+    tick()
+    if out.exists():
+        check_target(out, overwrite=overwrite)
+        shutil.rmtree(out) if out.is_dir() else out.unlink()
+    work.rename(out)
+    return [(session_path(out, k, fmt), *res[t.key]) for k, t in enumerate(tasks)]

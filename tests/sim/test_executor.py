@@ -140,7 +140,7 @@ def test_bench_runs_both_planners_through_the_executor(tmp_path: Path) -> None:
         "max_pushes": 4,
         "max_replans": 1,
     }
-    runs = run_suite(suite, tmp_path)
+    runs = run_suite(suite)
     assert [r.planner for r in runs] == ["pushlog", "baseline"]
     assert all(r.pushes >= 1 for r in runs if r.planned)
     rows = write_bench(runs, tmp_path / "bench")

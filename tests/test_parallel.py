@@ -1,0 +1,230 @@
+"""The executor seam: the same results in-process, on a process pool and on Ray."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import psutil
+import pytest
+
+from pushlog.errors import ConfigError
+from pushlog.evaluate import EvaluateParams, evaluate
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.topicmap import TopicMap
+from pushlog.io.trials_store import save_trials
+from pushlog.library.build import BuildParams, build_library, merge_libraries
+from pushlog.library.model import Library
+from pushlog.parallel import LocalExecutor, RayExecutor, Task, make_executor, task_seed
+from pushlog.planning.world import load_world
+
+MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
+PUSHLOG = [sys.executable, "-m", "pushlog.cli"]
+
+
+def _square(_ctx: object, x: int) -> int:
+    return x * x
+
+
+def _tree_hash(path: Path) -> str:
+    h = hashlib.sha256()
+    for f in sorted(p for p in path.rglob("*") if p.is_file()):
+        h.update(str(f.relative_to(path)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+@pytest.fixture(scope="module")
+def ray_instance() -> Iterator[Any]:
+    """A local Ray instance with two CPUs, shared by this module's tests."""
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+    yield ray
+    ray.shutdown()
+
+
+@pytest.fixture(scope="module")
+def sessions(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Two recorded sessions of the chair (7 configurations × 2 trials), one worker each."""
+    out = tmp_path_factory.mktemp("rec") / "sessions"
+    subprocess.run(
+        [
+            *PUSHLOG,
+            "record",
+            "--configs",
+            "7",
+            "--trials",
+            "2",
+            "--sessions",
+            "2",
+            "--workers",
+            "2",
+            "--out",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+    )
+    return out
+
+
+def test_task_seeds_depend_on_the_seed_and_the_key_only() -> None:
+    assert task_seed(3, "goal1/attempt2") == task_seed(3, "goal1/attempt2")
+    assert task_seed(3, "goal1/attempt2") != task_seed(4, "goal1/attempt2")
+    assert task_seed(3, "goal1/attempt2") != task_seed(3, "goal2/attempt1")
+    assert 0 <= task_seed(123, "x") < 2**31
+
+
+def test_pool_returns_results_by_key_and_rejects_duplicate_keys() -> None:
+    tasks = [Task(f"t{k}", (k,)) for k in range(7)]
+    with LocalExecutor(2).bind(None) as pool:
+        assert pool.map(_square, tasks) == {f"t{k}": k * k for k in range(7)}
+        with pytest.raises(ValueError, match="not unique"):
+            pool.map(_square, [Task("a", (1,)), Task("a", (2,))])
+    with pytest.raises(ConfigError, match="--workers"):
+        make_executor("local", -1)
+    with pytest.raises(ConfigError, match="--address"):
+        make_executor("local", 2, "auto")
+
+
+def _rows(lib: Library, executor: LocalExecutor | RayExecutor) -> list[dict[str, Any]]:
+    world = load_world(MAPS / "small_room.yaml")
+    lib = dataclasses.replace(
+        lib,
+        sequences=tuple(dataclasses.replace(s, batch=k // 5) for k, s in enumerate(lib.sequences)),
+    )
+    ev = evaluate(
+        world,
+        lib,
+        (1.2, 1.2, 0.0),
+        EvaluateParams(goals=4, attempts=3, target_share=1.01, time_limit_s=5.0),
+        executor=executor,
+    )
+    rows = [dataclasses.asdict(r) for r in ev.rows]
+    for r in rows:
+        del r["median_time_ms"]  # measured, not computed
+    return rows
+
+
+def test_evaluate_is_identical_in_process_on_a_pool_and_on_ray(
+    library: Library, ray_instance: Any
+) -> None:
+    inline = _rows(library, LocalExecutor(1))
+    assert len(inline) == 2 and inline[0]["goals"] == 4
+    assert _rows(library, LocalExecutor(2)) == inline
+    assert ray_instance.is_initialized()
+    assert _rows(library, RayExecutor(workers=2)) == inline
+
+
+def test_ingest_is_identical_in_process_on_a_pool_and_on_ray(
+    sessions: Path, tmp_path: Path, ray_instance: Any
+) -> None:
+    logs = sorted(sessions.iterdir())
+    hashes = []
+    for k, ex in enumerate((LocalExecutor(1), LocalExecutor(2), RayExecutor(workers=2))):
+        ds = ingest(logs, TopicMap().with_object("chair"), IngestParams(), executor=ex)
+        save_trials(ds, tmp_path / f"t{k}")
+        hashes.append(_tree_hash(tmp_path / f"t{k}"))
+    assert ray_instance.is_initialized()
+    assert hashes[0] == hashes[1] == hashes[2]
+
+
+def test_sessions_group_into_one_library_equal_to_merging_their_libraries(
+    sessions: Path,
+) -> None:
+    logs = sorted(sessions.iterdir())
+    assert [p.name for p in logs] == ["session-000.mcap", "session-001.mcap"]
+    assert logs[0].read_bytes() != logs[1].read_bytes()  # own noise per session
+    tm = TopicMap().with_object("chair")
+    all_at_once = build_library(ingest(logs, tm, IngestParams()), BuildParams())
+    per_session = [build_library(ingest([p], tm, IngestParams()), BuildParams()) for p in logs]
+    merged = merge_libraries(per_session, BuildParams())
+    assert len(all_at_once.sequences) == len(merged.sequences) == 7
+    for a, b in zip(all_at_once.sequences, merged.sequences, strict=True):
+        assert a.stats.n == b.stats.n == 4
+        assert np.allclose(a.stats.mean, b.stats.mean, rtol=0, atol=1e-12)
+        assert np.allclose(a.stats.m2, b.stats.m2, rtol=1e-9, atol=1e-12)
+        assert a.kept == b.kept
+        assert a.batch == b.batch
+        assert {t.log for t in a.trials} == {t.log for t in b.trials} == {str(p) for p in logs}
+
+
+def _workers_of(proc: psutil.Process) -> list[psutil.Process]:
+    return [
+        c
+        for c in proc.children(recursive=True)
+        if "spawn_main" in " ".join(c.cmdline()) and "resource_tracker" not in c.cmdline()[-1]
+    ]
+
+
+def test_a_killed_worker_leaves_no_partial_or_duplicate_output(
+    sessions: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "killed"
+    cmd = [
+        *PUSHLOG,
+        "record",
+        "--configs",
+        "7",
+        "--trials",
+        "2",
+        "--sessions",
+        "2",
+        "--workers",
+        "2",
+        "--out",
+        str(out),
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    parent = psutil.Process(proc.pid)
+    deadline = time.monotonic() + 120
+    killed = False
+    while time.monotonic() < deadline and proc.poll() is None and not killed:
+        partial = out.with_name(out.name + ".partial")
+        if any(partial.glob("session-*.mcap.partial/trial_00003.json")):
+            workers = _workers_of(parent)
+            if workers:
+                os.kill(workers[0].pid, signal.SIGKILL)
+                killed = True
+        time.sleep(0.05)
+    _, err = proc.communicate(timeout=300)
+    assert killed, "the recording finished before a worker could be killed"
+    assert proc.returncode == 0, err.decode()
+    assert sorted(p.name for p in out.iterdir()) == ["session-000.mcap", "session-001.mcap"]
+    assert not list(tmp_path.glob("*.partial"))
+    for name in ("session-000.mcap", "session-001.mcap"):  # as if nothing had happened
+        assert (out / name).read_bytes() == (sessions / name).read_bytes()
+
+
+def test_bench_rows_are_identical_in_process_and_on_a_pool() -> None:
+    """Executions in one process (in sequence) equal those in separate workers."""
+    from pushlog.bench import run_suite
+
+    suite = {
+        "objects": {"chair": {"configs": 7, "trials": 3, "seed": 0}},
+        "scenes": [str(MAPS / "small_room.yaml")],
+        "tasks_per_scene": 2,
+        "distance": [1.5, 3.0],
+        "max_pushes": 4,
+        "max_replans": 1,
+    }
+    rows = []
+    for ex in (LocalExecutor(1), LocalExecutor(2)):
+        runs = run_suite(suite, executor=ex)
+        rows.append([{**dataclasses.asdict(r), "planning_time_s": None} for r in runs])
+    assert [(r["task"], r["planner"]) for r in rows[0]] == [
+        (0, "pushlog"),
+        (0, "baseline"),
+        (1, "pushlog"),
+        (1, "baseline"),
+    ]
+    assert rows[0] == rows[1]
