@@ -26,7 +26,7 @@ from pushlog.evaluate import random_free_poses
 from pushlog.ingest import IngestParams, ingest
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
-from pushlog.library.build import BuildParams, build_library
+from pushlog.library.build import BuildParams, build_library, merge_libraries
 from pushlog.library.model import Library
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
@@ -106,16 +106,18 @@ def tasks(
 ProgressFn = Callable[[str, int, int], None]
 
 
-def _library_task(_ctx: object, name: str, spec: dict[str, Any]) -> Library:
-    """Record an object's trials in a scratch directory and build its library."""
+def _session_task(_ctx: object, name: str, spec: dict[str, Any], session: int) -> Library:
+    """Record one session of an object in a scratch directory and build its library."""
+    sessions = int(spec.get("sessions", 1))
     with tempfile.TemporaryDirectory(prefix=f"pushlog-bench-{name}-") as tmp:
-        log = Path(tmp) / f"{name}.mcap"
+        log = Path(tmp) / f"{name}-{session}.mcap"
         record(
             RecordParams(
                 object_name=name,
                 configs=int(spec.get("configs", 7)),
-                trials=int(spec.get("trials", 8)),
+                trials=int(spec.get("trials", 8)) // sessions,
                 seed=int(spec.get("seed", 0)),
+                session=session,
             ),
             log,
             LogFormat.MCAP,
@@ -123,6 +125,17 @@ def _library_task(_ctx: object, name: str, spec: dict[str, Any]) -> Library:
         return build_library(
             ingest([log], TopicMap().with_object(name), IngestParams()), BuildParams()
         )
+
+
+def _check_sessions(name: str, spec: dict[str, Any]) -> int:
+    sessions, trials = int(spec.get("sessions", 1)), int(spec.get("trials", 8))
+    if sessions < 1 or trials % sessions:
+        raise ConfigError(
+            "suite",
+            f"object {name!r}: {trials} trials do not split into {sessions} sessions",
+            "give trials as a multiple of sessions, e.g. trials: 8, sessions: 2",
+        )
+    return sessions
 
 
 @dataclass(frozen=True, slots=True)
@@ -197,8 +210,10 @@ def run_suite(
 ) -> list[Run]:
     """Record the libraries, draw the tasks, and run both planners on every task.
 
-    Two fan-outs on ``executor`` (default: this process): one task per object (record and
-    build its library), then one per (object, scene, task, planner). A task's seed is the
+    Two fan-outs on ``executor`` (default: this process): one task per recording session
+    of each object (``sessions`` in the suite: the object's trials split over independent
+    sessions, whose libraries are merged with the parallel Welford merge), then one per
+    (object, scene, task, planner). A task's seed is the
     suite's seed plus its task number, whichever worker runs it; rows come back in suite
     order.
     """
@@ -209,20 +224,25 @@ def run_suite(
         max_pushes=int(suite.get("max_pushes", 60)), max_replans=int(suite.get("max_replans", 20))
     )
     objects = dict(suite["objects"].items())
-    count = [0, len(objects)]
+    count = [0, 0]
 
     def one_done(key: str, _result: object) -> None:
         count[0] += 1
         if progress is not None:
             progress(key, count[0], count[1])
 
+    sessions = [
+        Task(f"library/{n}/session{k}", (n, dict(spec or {}), k))
+        for n, spec in objects.items()
+        for k in range(_check_sessions(n, dict(spec or {})))
+    ]
+    count[1] = len(sessions)
     with executor.bind(None) as pool:
-        built = pool.map(
-            _library_task,
-            [Task(f"library/{n}", (n, dict(spec or {}))) for n, spec in objects.items()],
-            on_done=one_done,
-        )
-    libs = {n: built[f"library/{n}"] for n in objects}
+        built = pool.map(_session_task, sessions, on_done=one_done)
+    libs = {
+        n: merge_libraries([built[t.key] for t in sessions if t.args[0] == n], BuildParams())
+        for n in objects
+    }
     worlds = {str(scene): load_world(Path(scene)) for scene in suite["scenes"]}
     jobs: list[Task] = []
     for name, lib in libs.items():

@@ -1,6 +1,6 @@
 # The shipped benchmark suite of `pushlog bench`: scenes × objects × seeded tasks.
 objects:
-  chair: {configs: 11, trials: 8, seed: 0}
+  chair: {configs: 11, trials: 8, sessions: 2, seed: 0}   # 2 sessions × 4 trials, merged
 scenes:
   - datasets/maps/cluttered_room.yaml
   - datasets/maps/empty_15x15.yaml
