@@ -21,6 +21,7 @@ points: each new contact between the robot or the object and an obstacle.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import time
@@ -30,6 +31,7 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+import shapely
 from shapely.ops import triangulate
 
 import pushlog
@@ -48,6 +50,10 @@ from pushlog.sim._pybullet import pb
 from pushlog.sim.recorder import APPROACH_DISTANCE, LOG_RATE_HZ, T0_NS, wait_at_rest
 from pushlog.sim.world import World, WorldParams
 from pushlog.types import EventKind, TrialEvent
+
+# The path follower's tracking error: approach paths are planned for a robot this much
+# larger first (measured: a robot corner cut 7 cm into an obstacle's 6 cm margin).
+TRACKING_MARGIN = 0.08
 
 FloatArray = npt.NDArray[np.float64]
 CHI2_3_95 = 7.814727903251178
@@ -162,6 +168,18 @@ def _walls(world: PlanWorld) -> tuple[tuple[tuple[float, float], tuple[float, fl
     )
 
 
+def densify(path: FloatArray, step: float = 0.05, turn: float = math.radians(5.0)) -> FloatArray:
+    """Resample a path (N, 3) so that consecutive poses are ≤ ``step`` m and ≤ ``turn`` apart."""
+    out = [path[0]]
+    for a, b in itertools.pairwise(path):
+        d = se2.relative(a, b)
+        n = max(
+            1, math.ceil(math.hypot(b[0] - a[0], b[1] - a[1]) / step), math.ceil(abs(d[2]) / turn)
+        )
+        out.extend(se2.interpolate(a, b, np.linspace(0.0, 1.0, n + 1)[1:]))
+    return np.array(out)
+
+
 class _Run:
     """The simulation of one execution, with its 30 Hz log."""
 
@@ -203,17 +221,25 @@ class _Run:
         self.events.append(TrialEvent(self.t_ns, kind, self.name, -1, step, detail))
 
     def follow(self, path: FloatArray, speed: float) -> None:
-        """Track waypoints with a proportional controller on the omnidirectional base."""
-        for k, target in enumerate(path[1:]):
-            final = k == len(path) - 2
-            tol_xy, tol_th = (0.01, math.radians(1.0)) if final else (0.05, math.radians(10.0))
+        """Track a path on the omnidirectional base, keeping its interpolated headings.
+
+        The path is resampled every 5 cm and 5° (as the planner checked it), driven through
+        at ``speed`` and slowed down proportionally only on the way to the last pose; so
+        the robot's heading stays with the path's instead of turning early at the start
+        of a long segment and sweeping its corners out of the checked corridor.
+        """
+        dense = densify(path)
+        for k, target in enumerate(dense[1:]):
+            final = k == len(dense) - 2
+            tol_xy, tol_th = (0.01, math.radians(1.0)) if final else (0.03, math.radians(8.0))
             for _ in range(20 * LOG_RATE_HZ):
                 err = se2.relative(self.sim.robot_pose(), target)
                 dist = math.hypot(err[0], err[1])
                 if dist < tol_xy and abs(err[2]) < tol_th:
                     break
-                scale = min(1.0, speed / max(1.5 * dist, 1e-9))
-                vx, vy = 1.5 * err[0] * scale, 1.5 * err[1] * scale
+                gain = min(1.5, speed / max(1.5 * dist, 1e-9) * 1.5) if final else 0.0
+                along = speed / max(dist, 1e-9) if not final and dist > 1e-6 else gain
+                vx, vy = along * err[0], along * err[1]
                 w = float(np.clip(2.0 * err[2], -1.0, 1.0))
                 self.tick((vx, vy, w))
         self.tick((0.0, 0.0, 0.0))
@@ -243,25 +269,39 @@ def relaxed(
     return replace(params, delta=dist / dmax + base.delta, omega=math.pi * dist / dmax + base.omega)
 
 
+def inflated(outline: npt.ArrayLike, distance: float) -> FloatArray:
+    """Return a footprint outline grown by ``distance`` (square corners stay square)."""
+    poly = shapely.Polygon(np.asarray(outline, dtype=np.float64)).buffer(
+        distance, join_style="mitre"
+    )
+    return np.asarray(poly.exterior.coords[:-1], dtype=np.float64)
+
+
 def _approach(
-    run: _Run, robots: RobotPlanner, observed: FloatArray, target: FloatArray, speed: float
+    run: _Run,
+    planners: tuple[RobotPlanner, ...],
+    observed: FloatArray,
+    target: FloatArray,
+    speed: float,
 ) -> bool:
     """Drive the robot to a push's start pose; return False (without moving) if it can't.
 
     As when the sequence was recorded: reach a pose 0.4 m behind the start, then drive
-    straight up to it. With no room behind, plan to the start pose itself.
+    straight up to it. With no room behind, plan to the start pose itself. ``planners`` are
+    tried in order (the first plans for a robot grown by the path follower's tracking error,
+    so that its paths keep clear of obstacles when followed; the last for the robot itself).
     """
     pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
-    path = robots.path(run.sim.robot_pose(), pre, observed)
-    straight = path is not None
-    if path is None:
-        path = robots.path(run.sim.robot_pose(), target, observed)
-    if path is None:
-        return False  # the robot cannot get there from here: the caller replans
-    run.follow(path, speed)
-    if straight:
-        run.follow(np.array([pre, target]), speed)
-    return True
+    robot = run.sim.robot_pose()
+    for goal in (pre, target):
+        for planner in planners:
+            path = planner.path(robot, goal, observed)
+            if path is not None:
+                run.follow(path, speed)
+                if goal is pre:
+                    run.follow(np.array([pre, target]), speed)
+                return True
+    return False  # the robot cannot get there from here: the caller replans
 
 
 def _robot_start(robots: RobotPlanner, obj: FloatArray, push_start: FloatArray) -> FloatArray:
@@ -354,6 +394,10 @@ def execute(  # noqa: C901, PLR0915 - one loop that reads like §3.4, step by st
     by_id = {q.sequence_id: q for q in lib.sequences}
     robot_fp = Footprint.of(lib.robot_footprint)
     robots = RobotPlanner(world, robot_fp, lib.object_footprint)
+    careful = RobotPlanner(
+        world, Footprint.of(inflated(lib.robot_footprint, TRACKING_MARGIN)), lib.object_footprint
+    )
+    approach = (careful, robots)
     seed_ompl(seed)
     run = _Run(sim, lib.object_name)
     markers: list[MarkerSpec] = []
@@ -419,7 +463,7 @@ def execute(  # noqa: C901, PLR0915 - one loop that reads like §3.4, step by st
             # as when the sequence was recorded: reach a pose 0.4 m behind the start, drive
             # straight up to it, stop for 0.5 s, then replay
             c0 = run.collisions
-            if not _approach(run, robots, observed, target, params.approach_speed):
+            if not _approach(run, approach, observed, target, params.approach_speed):
                 unreachable += 1
                 if unreachable > 3:
                     result.reason = "the robot cannot reach any push start from where it is"
