@@ -159,10 +159,12 @@ def test_sessions_group_into_one_library_equal_to_merging_their_libraries(
 
 
 def _workers_of(proc: psutil.Process) -> list[psutil.Process]:
+    """The pool's workers: forked (the parent's command line) or spawned (spawn_main)."""
     return [
         c
         for c in proc.children(recursive=True)
-        if "spawn_main" in " ".join(c.cmdline()) and "resource_tracker" not in c.cmdline()[-1]
+        if "resource_tracker" not in " ".join(c.cmdline())
+        and "forkserver" not in " ".join(c.cmdline())
     ]
 
 
