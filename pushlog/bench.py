@@ -118,13 +118,17 @@ def _session_task(_ctx: object, name: str, spec: dict[str, Any], session: int) -
                 trials=int(spec.get("trials", 8)) // sessions,
                 seed=int(spec.get("seed", 0)),
                 session=session,
+                sensing=str(spec.get("sensing", "ideal")),
             ),
             log,
             LogFormat.MCAP,
         )
-        return build_library(
-            ingest([log], TopicMap().with_object(name), IngestParams()), BuildParams()
+        topic_map = (
+            TopicMap.sensed(name)
+            if spec.get("sensing", "ideal") != "ideal"
+            else TopicMap().with_object(name)
         )
+        return build_library(ingest([log], topic_map, IngestParams()), BuildParams())
 
 
 def _check_sessions(name: str, spec: dict[str, Any]) -> int:

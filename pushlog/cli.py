@@ -310,6 +310,14 @@ def info(
     help="Continue an interrupted recording of --out after its last complete trial.",
 )
 @click.option(
+    "--sensing",
+    default="ideal",
+    show_default=True,
+    type=click.Choice(["ideal", "tags"]),
+    help="ideal: true poses on tf; tags: noisy localization and fiducial detections from "
+    "the robot's camera, ground truth on /ground_truth/* (README, 'From a real robot').",
+)
+@click.option(
     "--sessions",
     default=1,
     show_default=True,
@@ -331,6 +339,7 @@ def record_cmd(
     noise: tuple[float, float],
     demos: tuple[Path, ...],
     resume: bool,
+    sensing: str,
     sessions: int,
     executor_name: str,
     workers: int,
@@ -349,6 +358,7 @@ def record_cmd(
       pushlog record --object cart --floor carpet --format ros1 --out cart.bag
       pushlog record --out chair.mcap --resume      # after an interruption
       pushlog record --configs 7 --trials 8 --sessions 4 --out chair_logs/   # 4 in parallel
+      pushlog record --sensing tags --format ros1 --out chair_tags.bag   # as a real robot
     """
     from pushlog.sim.recorder import (  # noqa: PLC0415 - imports pybullet
         RecordParams,
@@ -366,6 +376,7 @@ def record_cmd(
         speed=speed,
         noise_xy=float(noise[0]),
         noise_yaw_deg=float(noise[1]),
+        sensing=sensing,
     )
     if sessions != 1:
         _record_sessions(

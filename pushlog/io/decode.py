@@ -76,6 +76,8 @@ _KINDS: dict[str, Kind] = {
     "geometry_msgs/msg/TransformStamped": Kind.TRANSFORMS,
     "foxglove.FrameTransform": Kind.TRANSFORMS,
     "foxglove.FrameTransforms": Kind.TRANSFORMS,
+    # fiducial detections are transforms camera -> marker, named as ar_track_alvar's tf
+    "ar_track_alvar_msgs/msg/AlvarMarkers": Kind.TRANSFORMS,
     "geometry_msgs/msg/PoseStamped": Kind.POSE,
     "geometry_msgs/msg/PoseWithCovarianceStamped": Kind.POSE,
     "nav_msgs/msg/Odometry": Kind.POSE,
@@ -186,6 +188,20 @@ def _command(t_ns: int, twist: Any) -> CommandSample:  # noqa: ANN401
     return CommandSample(t_ns, lin[0], lin[1], ang[2])
 
 
+ALVAR_FRAME_PREFIX = "ar_marker_"
+
+
+def _alvar_marker(marker: Any) -> FrameSample:  # noqa: ANN401
+    """Return an AlvarMarker as the transform ar_track_alvar broadcasts: camera -> ar_marker_ID."""
+    pose = _f(marker, "pose")
+    t_ns, frame = _header(pose)
+    if not frame:
+        t_ns, frame = _header(marker)
+    return _frame(
+        t_ns, frame, f"{ALVAR_FRAME_PREFIX}{int(_f(marker, 'id'))}", _pose(_f(pose, "pose"))
+    )
+
+
 def _pose_samples(name: str, obj: Any, topic: str) -> list[Sample]:  # noqa: ANN401
     if name == "geometry_msgs/msg/PoseStamped":
         return [_frame(*_header(obj), topic, _pose(_f(obj, "pose")))]
@@ -218,6 +234,8 @@ def samples_from_object(msgtype: str, obj: Any, log_time_ns: int, topic: str) ->
         return [_transform_stamped(x) for x in _f(obj, "transforms")]
     if name == "geometry_msgs/msg/TransformStamped":
         return [_transform_stamped(obj)]
+    if name == "ar_track_alvar_msgs/msg/AlvarMarkers":
+        return [_alvar_marker(x) for x in _f(obj, "markers")]
     if name == "foxglove.FrameTransform":
         return [_foxglove_transform(obj)]
     if name == "foxglove.FrameTransforms":

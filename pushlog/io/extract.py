@@ -18,7 +18,8 @@ from pushlog.geometry import se3
 from pushlog.io.decode import CommandSample, FrameSample, Kind, kind_of
 from pushlog.io.reader import LogReader
 from pushlog.io.tf import TransformBuffer
-from pushlog.io.topicmap import PoseSource, TopicMap
+from pushlog.io.topicmap import PoseSource, TagSource, TopicMap
+from pushlog.stages.tracker import TrackerParams
 from pushlog.types import CommandTrack, IntArray, PoseTrack, TrialEvent
 
 
@@ -34,6 +35,8 @@ class ExtractedLog:
     command: CommandTrack
     events: tuple[TrialEvent, ...]
     dropped_samples: dict[str, int] = field(default_factory=dict)
+    # object poses are raw detections (several per stamp, gaps, outliers): to be tracked
+    tracker: TrackerParams | None = None
 
 
 class _PoseRows:
@@ -179,6 +182,8 @@ def _resolve(
         ) from err
     for (parent, child), edge in buffer.edges().items():
         _check_finite(path, f"transform {parent} -> {child}", edge.t_ns, edge.values)
+    if src.tags is not None:
+        return _resolve_tags(reader, topic_map, src.tags, buffer, dropped)
     if src.tf is not None:
         parent, child = src.tf
         chain = buffer.chain(parent, child)
@@ -235,6 +240,62 @@ def _resolve(
     return PoseTrack(
         frame, topic_map.object_name if role == "object" else role, t[valid], poses.planar()[valid]
     )
+
+
+def _resolve_tags(
+    reader: LogReader,
+    topic_map: TopicMap,
+    tags: TagSource,
+    buffer: TransformBuffer,
+    dropped: dict[str, int],
+) -> PoseTrack:
+    """Compose every tag detection into an object pose in the map frame, at its own stamp.
+
+    A detection is a transform camera -> ``PREFIX<id>``; the chain map -> … -> camera is
+    looked up at the detection's stamp (interpolated, never extrapolated), and the tag's
+    pose on the object (the layout) is undone: map_T_object = map_T_tag · (object_T_tag)⁻¹.
+    """
+    frame = topic_map.frame
+    edges = buffer.edges()
+    t_all: list[IntArray] = []
+    poses: list[np.ndarray] = []
+    lost = 0
+    seen = []
+    for tag in tags.layout:
+        name = f"{tags.frame_prefix}{tag.id}"
+        own = [e for (_, child), e in edges.items() if child == name]
+        if not own:
+            continue
+        chain = buffer.chain(frame, name)
+        if chain is None:
+            raise _no_chain(reader, buffer, frame, name)
+        stamps = own[0].t_ns
+        tf, ok = buffer.lookup(chain, stamps)
+        obj_in_tag = se3.invert(
+            se3.Transforms(
+                np.tile(np.asarray(tag.xyz), (int(ok.sum()), 1)),
+                np.tile(np.asarray(tag.quat), (int(ok.sum()), 1)),
+            )
+        )
+        composed = se3.compose(se3.Transforms(tf.translation[ok], tf.rotation[ok]), obj_in_tag)
+        t_all.append(stamps[ok])
+        poses.append(composed.planar())
+        lost += int((~ok).sum())
+        seen.append(tag.id)
+    if not t_all:
+        names = sorted({child for _, child in edges})
+        raise SchemaError(
+            reader.path,
+            f"no detection of the object's tags {[t.id for t in tags.layout]} (tf frames "
+            f"{tags.frame_prefix}<id>); the log's tf frames are {names}",
+            "check object.tags.frame_prefix and the layout's ids in the topic map",
+        )
+    t = np.concatenate(t_all)
+    v = np.concatenate(poses)
+    order = np.argsort(t, kind="stable")
+    dropped["object"] = lost
+    _check_finite(str(reader.path), "tag detections", t[order], v[order])
+    return PoseTrack(frame, topic_map.object_name, t[order], v[order])
 
 
 @dataclass(frozen=True, slots=True)
@@ -336,4 +397,5 @@ def extract(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
         command=CommandTrack(ct, cv),
         events=tuple(sorted(events, key=lambda e: e.t_ns)),
         dropped_samples=dropped,
+        tracker=topic_map.tracker if topic_map.object.tags is not None else None,
     )

@@ -254,3 +254,82 @@ def trial_event(
         trial=trial,
         detail=detail,
     )
+
+
+Transform3 = tuple[str, str, tuple[float, float, float], tuple[float, float, float, float]]
+
+
+def pose_xyzq(
+    store: Typestore, xyz: tuple[float, float, float], q: tuple[float, float, float, float]
+) -> Any:  # noqa: ANN401
+    """Return a ``geometry_msgs/msg/Pose`` from a translation and a quaternion (x, y, z, w)."""
+    t = store.types
+    return t["geometry_msgs/msg/Pose"](
+        position=t["geometry_msgs/msg/Point"](x=float(xyz[0]), y=float(xyz[1]), z=float(xyz[2])),
+        orientation=t["geometry_msgs/msg/Quaternion"](
+            x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])
+        ),
+    )
+
+
+def tf_message_3d(store: Typestore, t_ns: int, transforms: list[Transform3]) -> Any:  # noqa: ANN401
+    """Return a ``tf2_msgs/msg/TFMessage`` of (parent, child, xyz, quaternion) transforms."""
+    t = store.types
+    return t["tf2_msgs/msg/TFMessage"](
+        transforms=[
+            t["geometry_msgs/msg/TransformStamped"](
+                header=header(store, t_ns, parent),
+                child_frame_id=child,
+                transform=t["geometry_msgs/msg/Transform"](
+                    translation=t["geometry_msgs/msg/Vector3"](
+                        x=float(xyz[0]), y=float(xyz[1]), z=float(xyz[2])
+                    ),
+                    rotation=t["geometry_msgs/msg/Quaternion"](
+                        x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])
+                    ),
+                ),
+            )
+            for parent, child, xyz, q in transforms
+        ]
+    )
+
+
+def alvar_markers(
+    store: Typestore,
+    t_ns: int,
+    frame_id: str,
+    markers: list[tuple[int, tuple[float, float, float], tuple[float, float, float, float]]],
+) -> Any:  # noqa: ANN401
+    """Return ``ar_track_alvar_msgs/msg/AlvarMarkers`` of (id, xyz, quaternion) in a frame."""
+    t = store.types
+    return t["ar_track_alvar_msgs/msg/AlvarMarkers"](
+        header=header(store, t_ns, frame_id),
+        markers=[
+            t["ar_track_alvar_msgs/msg/AlvarMarker"](
+                header=header(store, t_ns, frame_id),
+                id=int(i),
+                confidence=0,
+                pose=t["geometry_msgs/msg/PoseStamped"](
+                    header=header(store, t_ns, frame_id), pose=pose_xyzq(store, xyz, q)
+                ),
+            )
+            for i, xyz, q in markers
+        ],
+    )
+
+
+def apriltag_detections(store: Typestore, t_ns: int, frame_id: str, ids: list[int]) -> Any:  # noqa: ANN401
+    """Return ``apriltag_msgs/msg/AprilTagDetectionArray`` naming the detected tag ids."""
+    return store.types["apriltag_msgs/msg/AprilTagDetectionArray"](
+        header=header(store, t_ns, frame_id),
+        detections=[
+            default_message(
+                store,
+                "apriltag_msgs/msg/AprilTagDetection",
+                family="36h11",
+                id=int(i),
+                homography=np.zeros(9),
+            )
+            for i in ids
+        ],
+    )

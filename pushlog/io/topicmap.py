@@ -16,7 +16,7 @@ through tf at each message's stamp.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -24,19 +24,47 @@ import yaml
 
 from pushlog.errors import ConfigError
 from pushlog.io import topics
+from pushlog.stages.tracker import TrackerParams
+
+
+@dataclass(frozen=True, slots=True)
+class TagPose:
+    """Where a fiducial sits on the object: the tag frame in the object frame."""
+
+    id: int
+    xyz: tuple[float, float, float]
+    quat: tuple[float, float, float, float]  # x, y, z, w
+
+
+@dataclass(frozen=True, slots=True)
+class TagSource:
+    """Object poses from fiducials: tf frames ``PREFIX<id>`` (camera -> tag) and a layout.
+
+    apriltag_ros (ROS 2) publishes ``camera -> tag36h11:<id>`` on /tf; ar_track_alvar
+    (ROS 1) publishes ``ar_track_alvar_msgs/AlvarMarkers``, which pushlog reads as the same
+    transforms ``camera -> ar_marker_<id>``.
+    """
+
+    frame_prefix: str
+    layout: tuple[TagPose, ...]
+    layout_source: str = ""
 
 
 @dataclass(frozen=True, slots=True)
 class PoseSource:
-    """A pose from a tf chain (``tf`` = (parent, child)) or from a pose topic."""
+    """A pose from a tf chain (``tf`` = (parent, child)), a pose topic, or fiducials."""
 
     tf: tuple[str, str] | None = None
     topic: str | None = None
+    tags: TagSource | None = None
 
     def describe(self) -> str:
         """Return the source as the YAML a user wrote."""
         if self.tf is not None:
             return f"tf {self.tf[0]} -> {self.tf[1]}"
+        if self.tags is not None:
+            ids = [t.id for t in self.tags.layout]
+            return f"tags {self.tags.frame_prefix}{ids} ({self.tags.layout_source})"
         return f"topic {self.topic}"
 
 
@@ -51,6 +79,17 @@ class TopicMap:
     command: str = topics.CMD_VEL
     events: str | None = topics.EVENTS
     source: str = "(built-in default)"
+    tracker: TrackerParams = field(default_factory=TrackerParams)
+
+    @staticmethod
+    def sensed(name: str, frame_prefix: str = "tag36h11:") -> TopicMap:
+        """Return the map of a ``record --sensing tags`` log of object ``name``.
+
+        The robot through tf (map -> odom -> base_link), the object from its tags (the
+        built-in model's layout); ``frame_prefix`` "ar_marker_" for ROS 1 bags.
+        """
+        tags = _tag_source(Path("(built-in)"), {"frame_prefix": frame_prefix}, name)
+        return replace(TopicMap(), object_name=name, object=PoseSource(tags=tags))
 
     def with_object(self, name: str) -> TopicMap:
         """Return the map for another object of the same log layout (``--object NAME``).
@@ -64,6 +103,83 @@ class TopicMap:
         elif src.topic is not None and src.topic == topics.object_pose_topic(old):
             src = PoseSource(topic=topics.object_pose_topic(name))
         return replace(self, object_name=name, object=src)
+
+
+def tag_layout(raw: Any, where: str) -> tuple[TagPose, ...]:  # noqa: ANN401 - parsed YAML
+    """Parse a list of ``{id, xyz, rpy}`` (radians, tag frame in the object frame).
+
+    Raises:
+        ConfigError: on a malformed entry.
+    """
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415
+
+    if not isinstance(raw, list) or not raw:
+        raise ConfigError(
+            where,
+            f"tags: expected a list of {{id, xyz, rpy}}, got {raw!r}",
+            "see datasets/objects/chair.yaml",
+        )
+    out = []
+    fix = "write {id: 0, xyz: [0.23, 0, 0.45], rpy: [1.5708, 0, 1.5708]}"
+    for entry in raw:
+        try:
+            xyz = [float(v) for v in entry["xyz"]]
+            rpy = [float(v) for v in entry.get("rpy", [0.0, 0.0, 0.0])]
+            tag_id = int(entry["id"])
+        except (KeyError, TypeError, ValueError, AttributeError) as err:
+            raise ConfigError(where, f"tags: bad entry {entry!r} ({err})", fix) from err
+        if len(xyz) != 3 or len(rpy) != 3:
+            raise ConfigError(where, f"tags: entry {entry!r} needs 3 values in xyz and rpy", fix)
+        q = Rotation.from_euler("xyz", rpy).as_quat()
+        out.append(
+            TagPose(
+                tag_id,
+                (xyz[0], xyz[1], xyz[2]),
+                (float(q[0]), float(q[1]), float(q[2]), float(q[3])),
+            )
+        )
+    return tuple(out)
+
+
+def _tag_source(path: Path, raw: Any, object_name: str) -> TagSource:  # noqa: ANN401
+    if not isinstance(raw, dict):
+        raise ConfigError(
+            path,
+            f"object.tags: expected a mapping, got {raw!r}",
+            "write tags: {frame_prefix: 'tag36h11:', layout: ../datasets/objects/chair.yaml}",
+        )
+    prefix = str(raw.get("frame_prefix", "tag36h11:"))
+    layout = raw.get("layout")
+    if layout is None:
+        from pushlog.sim.models import OBJECTS  # noqa: PLC0415 - pure data, no pybullet
+
+        model = OBJECTS.get(object_name)
+        if model is None or not model.tags:
+            raise ConfigError(
+                path,
+                f"object.tags: no layout given and no built-in model {object_name!r}",
+                "give layout: a list of {id, xyz, rpy} or an object YAML with tags:",
+            )
+        from pushlog.sim.sensing import tag_in_object  # noqa: PLC0415
+
+        poses = []
+        for tag in model.tags:
+            pose = tag_in_object(tag)
+            poses.append(TagPose(tag.id, (tag.x, tag.y, tag.z), pose.quat()))
+        return TagSource(prefix, tuple(poses), f"built-in model {object_name!r}")
+    if isinstance(layout, str):
+        file = (path.parent / layout) if not Path(layout).is_absolute() else Path(layout)
+        try:
+            doc = yaml.safe_load(file.read_text(encoding="utf-8"))
+        except (OSError, yaml.YAMLError) as err:
+            raise ConfigError(
+                path,
+                f"object.tags.layout: cannot read {file} ({err})",
+                "give a path relative to the topic map, or a list of {id, xyz, rpy}",
+            ) from err
+        entries = doc.get("tags") if isinstance(doc, dict) else None
+        return TagSource(prefix, tag_layout(entries, str(file)), str(file))
+    return TagSource(prefix, tag_layout(layout, str(path)), str(path))
 
 
 def _pose_source(path: Path, role: str, raw: Any) -> PoseSource:  # noqa: ANN401 - parsed YAML
@@ -84,6 +200,8 @@ def _pose_source(path: Path, role: str, raw: Any) -> PoseSource:  # noqa: ANN401
                 "write e.g. tf: [map, base_link]",
             )
         return PoseSource(tf=(tf[0].lstrip("/"), tf[1].lstrip("/")))
+    if "tags" in raw and role == "object":
+        return PoseSource(tags=_tag_source(path, raw["tags"], str(raw.get("name", "chair"))))
     if "topic" in raw:
         topic = raw["topic"]
         if not isinstance(topic, str) or not topic.startswith("/"):
@@ -96,7 +214,7 @@ def _pose_source(path: Path, role: str, raw: Any) -> PoseSource:  # noqa: ANN401
     raise ConfigError(
         path,
         f"{role}: needs 'tf' or 'topic', got keys {sorted(raw)!r}",
-        "write {tf: [map, base_link]} or {topic: /name}",
+        "write {tf: [map, base_link]}, {topic: /name} or (object) {tags: {...}}",
     )
 
 
@@ -112,7 +230,7 @@ def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed 
         raise ConfigError(
             path, f"expected a mapping of roles, got {type(doc).__name__}", "see pipelines/sim.yaml"
         )
-    known = {"frame", "robot", "object", "command", "events"}
+    known = {"frame", "robot", "object", "command", "events", "tracker"}
     unknown = set(doc) - known
     if unknown:
         raise ConfigError(
@@ -125,6 +243,8 @@ def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed 
         raw = doc["object"]
         obj = _pose_source(path, "object", raw)
         name = raw.get("name") if isinstance(raw, dict) else None
+        if name is None and obj.tags is not None:
+            name = "chair"
         if name is None:
             name = obj.tf[1] if obj.tf else str(obj.topic).strip("/").split("/")[0]
         object_name = str(name)
@@ -161,7 +281,20 @@ def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed 
                 f"write tf: [{frame}, {src.tf[1]}] (tf composes the chain through "
                 f"{src.tf[0]!r} itself) or set frame: {src.tf[0]}",
             )
-    return TopicMap(frame, robot, object_name, obj, command, events, str(path))
+    tracker = _tracker(path, doc.get("tracker"))
+    return TopicMap(frame, robot, object_name, obj, command, events, str(path), tracker)
+
+
+def _tracker(path: Path, raw: Any) -> TrackerParams:  # noqa: ANN401 - parsed YAML
+    if raw is None:
+        return TrackerParams()
+    names = {f.name for f in fields(TrackerParams)}
+    if not isinstance(raw, dict) or set(raw) - names:
+        raise ConfigError(path, f"tracker: unknown settings {raw!r}", f"use only {sorted(names)}")
+    try:
+        return TrackerParams(**{k: float(v) for k, v in raw.items()})
+    except (TypeError, ValueError) as err:
+        raise ConfigError(path, f"tracker: {err}", "give numbers, e.g. max_gap_s: 1.0") from err
 
 
 def load_topic_map(path: Path | str) -> TopicMap:

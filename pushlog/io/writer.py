@@ -33,7 +33,7 @@ from pushlog.errors import ConfigError
 from pushlog.io import messages as m
 from pushlog.io import topics
 from pushlog.io.atomic import atomic_path
-from pushlog.io.typestores import EVENT_MSGTYPE, ros1_typestore, ros2_typestore
+from pushlog.io.typestores import EVENT_MSGTYPE, ros1_writer_typestore, ros2_writer_typestore
 from pushlog.types import TrialEvent
 
 
@@ -56,7 +56,7 @@ class _Backend(Protocol):
 
 class _McapBackend:
     def __init__(self, path: Path) -> None:
-        self.store = ros2_typestore()
+        self.store = ros2_writer_typestore()
         self._file: IO[bytes] = path.open("wb")
         self._writer = McapWriter(self._file, compression=CompressionType.ZSTD)
         self._writer.start(profile="ros2", library=f"pushlog {pushlog.__version__}")
@@ -97,7 +97,7 @@ class _McapBackend:
 
 class _Ros2Backend:
     def __init__(self, path: Path, storage: str) -> None:
-        self.store = ros2_typestore()
+        self.store = ros2_writer_typestore()
         plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
         self._writer = Bag2Writer(path, version=9, storage_plugin=plugin)
         self._writer.open()
@@ -118,7 +118,7 @@ class _Ros2Backend:
 
 class _Ros1Backend:
     def __init__(self, path: Path) -> None:
-        self.store = ros1_typestore()
+        self.store = ros1_writer_typestore()
         self._writer = Bag1Writer(path)
         self._writer.set_compression(Bag1Writer.CompressionFormat.LZ4)
         self._writer.open()
@@ -265,6 +265,13 @@ class TrialLogWriter:
         topic = topics.TF_STATIC if static else topics.TF
         self.write_message(
             topic, topics.TF_MSGTYPE, t_ns, m.tf_message(self.store, t_ns, transforms)
+        )
+
+    def write_tf3(self, t_ns: int, transforms: list[m.Transform3], *, static: bool = False) -> None:
+        """Write 3D transforms ``(parent, child, xyz, quaternion xyzw)`` on ``/tf``."""
+        topic = topics.TF_STATIC if static else topics.TF
+        self.write_message(
+            topic, topics.TF_MSGTYPE, t_ns, m.tf_message_3d(self.store, t_ns, transforms)
         )
 
     def write_command(self, t_ns: int, command: npt.ArrayLike, topic: str = topics.CMD_VEL) -> None:

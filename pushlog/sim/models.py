@@ -42,8 +42,23 @@ class Caster:
 
 
 @dataclass(frozen=True, slots=True)
+class Tag:
+    """A fiducial on an object: its id, centre (m) in the object frame, outward normal's yaw.
+
+    The tag frame: z along the outward normal, y up, x to the right of a viewer facing it.
+    """
+
+    id: int
+    x: float
+    y: float
+    z: float
+    yaw: float
+    size: float = 0.1
+
+
+@dataclass(frozen=True, slots=True)
 class ObjectModel:
-    """A passive object on casters: rigid parts, casters, 2D footprint, keyframe step."""
+    """A passive object on casters: rigid parts, casters, 2D footprint, keyframe step, tags."""
 
     name: str
     parts: tuple[Box, ...]
@@ -51,6 +66,7 @@ class ObjectModel:
     footprint: tuple[tuple[float, float], ...]
     keyframe_every: int
     description: str = ""
+    tags: tuple[Tag, ...] = ()
 
     @property
     def mass(self) -> float:
@@ -120,6 +136,12 @@ CHAIR: Final = ObjectModel(
     casters=_star(5, 0.30, 0.08, 0.035, 0.025),
     footprint=_polygon(5, 0.36),
     keyframe_every=10,
+    tags=(
+        Tag(0, 0.23, 0.0, 0.45, 0.0),
+        Tag(1, 0.0, 0.23, 0.45, math.pi / 2),
+        Tag(2, 0.0, -0.23, 0.45, -math.pi / 2),
+        Tag(3, -0.24, 0.0, 0.72, math.pi),
+    ),
 )
 
 CART: Final = ObjectModel(
@@ -132,6 +154,12 @@ CART: Final = ObjectModel(
     casters=_rect(0.2, 0.15, 0.08, 0.03, 0.03),
     footprint=_box_outline(0.27, 0.22),
     keyframe_every=8,
+    tags=(
+        Tag(10, 0.25, 0.0, 0.6, 0.0),
+        Tag(11, 0.0, 0.2, 0.6, math.pi / 2),
+        Tag(12, -0.25, 0.0, 0.6, math.pi),
+        Tag(13, 0.0, -0.2, 0.6, -math.pi / 2),
+    ),
 )
 
 TROLLEY: Final = ObjectModel(
@@ -148,6 +176,12 @@ TROLLEY: Final = ObjectModel(
     casters=_rect(0.35, 0.2, 0.09, 0.03, 0.03),
     footprint=_box_outline(0.42, 0.27),
     keyframe_every=10,
+    tags=(
+        Tag(20, 0.4, 0.0, 0.7, 0.0),
+        Tag(21, 0.0, 0.25, 0.7, math.pi / 2),
+        Tag(22, -0.4, 0.0, 0.7, math.pi),
+        Tag(23, 0.0, -0.25, 0.7, -math.pi / 2),
+    ),
 )
 
 OBJECTS: Final = {m.name: m for m in (CHAIR, CART, TROLLEY)}
@@ -183,6 +217,11 @@ class RobotModel:
     )
     max_force: float = 400.0  # N, per planar axis: the drive's force limit
     max_torque: float = 80.0  # N·m about z
+    # the camera on its mast (camera_link in base_link), looking forward and down
+    camera_xyz: tuple[float, float, float] = (0.05, 0.0, 0.9)
+    camera_pitch_deg: float = 35.0
+    camera_fov_deg: tuple[float, float] = (70.0, 45.0)  # horizontal, vertical
+    camera_range: tuple[float, float] = (0.3, 3.5)  # m: tags are detected in between
 
     @property
     def footprint(self) -> tuple[tuple[float, float], ...]:

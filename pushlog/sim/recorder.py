@@ -40,11 +40,19 @@ from pushlog.errors import ConfigError, PushlogError
 from pushlog.geometry import se2
 from pushlog.io import topics
 from pushlog.io.atomic import atomic_path, check_target
-from pushlog.io.messages import MarkerSpec
+from pushlog.io.messages import (
+    MarkerSpec,
+    alvar_markers,
+    apriltag_detections,
+    pose_with_covariance_stamped,
+)
+from pushlog.io.typestores import ALVAR_MARKERS_MSGTYPE, APRILTAG_ARRAY_MSGTYPE
 from pushlog.io.writer import LogFormat, TrialLogWriter
 from pushlog.parallel import Executor, Task
+from pushlog.sim import sensing
 from pushlog.sim._pybullet import pb
 from pushlog.sim.models import FLOORS, OBJECTS, ROBOT, ObjectModel
+from pushlog.sim.sensing import SensingParams
 from pushlog.sim.world import World, WorldParams
 from pushlog.stages.schedule import hash_probe_schedule, is_prime, next_prime
 from pushlog.types import EventKind, TrialEvent
@@ -105,6 +113,7 @@ class RecordParams:
     noise_yaw_deg: float = 1.0
     gap_range: tuple[float, float] = (0.03, 0.08)
     session: int = 0  # of `record --sessions N`: same configurations, own noise
+    sensing: str = "ideal"  # ideal: true poses; tags: localization + fiducials (sensing.py)
 
     def validate(self) -> None:
         """Check the parameters; raise a one-line error with the fix."""
@@ -125,6 +134,7 @@ class RecordParams:
             raise ConfigError("--trials", f"must be >= 1, got {self.trials}", "pass --trials 5")
         if self.noise_xy < 0 or self.noise_yaw_deg < 0:
             raise ConfigError("--noise", "noise must be >= 0", "pass e.g. --noise 0.01 1.0")
+        SensingParams(self.sensing).validate()
 
 
 # ----------------------------------------------------------------------------------------
@@ -613,6 +623,9 @@ def write_log(session: Session, work: Path, out: Path, fmt: LogFormat, *, overwr
                 "keyframe_every": str(model.keyframe_every),
             },
         )
+        if params.sensing != "ideal":
+            _write_sensed(log, session, work, SensingParams(params.sensing))
+            return log.message_count
         for k in range(session.done):
             rec = TrialRecord.from_json(json.loads((work / f"trial_{k:05d}.json").read_text()))
             events = sorted(rec.events, key=lambda e: e.t_ns)
@@ -633,6 +646,99 @@ def write_log(session: Session, work: Path, out: Path, fmt: LogFormat, *, overwr
             for e in events[i_ev:]:
                 log.write_event(e)
         return log.message_count
+
+
+def _write_sensed(log: TrialLogWriter, session: Session, work: Path, sp: SensingParams) -> None:
+    """Write the trials as a real robot logs them (sensing.py): no true pose on tf."""
+    params = session.params
+    name = params.object_name
+    model = OBJECTS[name]
+    rng = np.random.default_rng([params.seed, params.session, 7919])  # the sensors' own stream
+    ros1 = log.format is LogFormat.ROS1
+    link = sensing.camera_link_in_base(ROBOT)
+    optical = sensing.optical_in_link()
+    specs = [s for s in _marker_specs(name, model) if s.frame_id == topics.BASE_FRAME]
+    loc_every = max(1, round(LOG_RATE_HZ / sp.loc_rate_hz))
+    tag_every = max(1, round(LOG_RATE_HZ / sp.tag_rate_hz))
+    first = True
+    for k in range(session.done):
+        rec = TrialRecord.from_json(json.loads((work / f"trial_{k:05d}.json").read_text()))
+        t = np.asarray(rec.t_ns, dtype=np.int64)
+        if first:
+            log.write_tf3(
+                int(t[0]),
+                [
+                    (topics.BASE_FRAME, sensing.CAMERA_LINK, tuple(link.t), link.quat()),
+                    (sensing.CAMERA_LINK, sensing.CAMERA_OPTICAL, (0.0, 0.0, 0.0), optical.quat()),
+                ],
+                static=True,
+            )
+            first = False
+        loc = sensing.localization(t, rec.robot, sp, rng)
+        cov = np.diag(np.square(loc.sigma))
+        events = sorted(rec.events, key=lambda e: e.t_ns)
+        i_ev = 0
+        for j, tj in enumerate(rec.t_ns):
+            while i_ev < len(events) and events[i_ev].t_ns <= tj:
+                log.write_event(events[i_ev])
+                i_ev += 1
+            tfs = [(sensing.ODOM_FRAME, topics.BASE_FRAME, loc.odom_base[j])]
+            if j % loc_every == 0:
+                tfs.insert(0, (topics.MAP_FRAME, sensing.ODOM_FRAME, loc.map_odom[j]))
+                log.write_message(
+                    sensing.AMCL_POSE,
+                    "geometry_msgs/msg/PoseWithCovarianceStamped",
+                    tj,
+                    pose_with_covariance_stamped(
+                        log.store, tj, topics.MAP_FRAME, loc.estimate[j], cov
+                    ),
+                )
+            log.write_tf(tj, tfs)
+            log.write_command(tj, rec.command[j])
+            log.write_pose(sensing.GROUND_TRUTH_ROBOT, tj, rec.robot[j])
+            log.write_pose(sensing.ground_truth_topic(name), tj, rec.obj[j])
+            if j % tag_every == 0:
+                seen = sensing.detect_tags(tj, rec.robot[j], rec.obj[j], model, ROBOT, sp, rng)
+                _write_detections(log, tj, seen, ros1=ros1)
+            if j % LOG_RATE_HZ == 0:
+                log.write_markers(tj, specs)
+        for e in events[i_ev:]:
+            log.write_event(e)
+
+
+def _write_detections(
+    log: TrialLogWriter, t_ns: int, seen: list[sensing.Detection], *, ros1: bool
+) -> None:
+    """Write tag detections as ar_track_alvar (ROS 1) or apriltag_ros (ROS 2) publish them."""
+    frame = sensing.CAMERA_OPTICAL
+    if ros1:
+        markers = [(d.tag, (d.pose.t[0], d.pose.t[1], d.pose.t[2]), d.pose.quat()) for d in seen]
+        log.write_message(
+            sensing.ALVAR_TOPIC,
+            ALVAR_MARKERS_MSGTYPE,
+            t_ns,
+            alvar_markers(log.store, t_ns, frame, markers),
+        )
+        return
+    if seen:
+        log.write_tf3(
+            t_ns,
+            [
+                (
+                    frame,
+                    sensing.tag_frame(d.tag),
+                    (d.pose.t[0], d.pose.t[1], d.pose.t[2]),
+                    d.pose.quat(),
+                )
+                for d in seen
+            ],
+        )
+    log.write_message(
+        sensing.APRILTAG_TOPIC,
+        APRILTAG_ARRAY_MSGTYPE,
+        t_ns,
+        apriltag_detections(log.store, t_ns, frame, [d.tag for d in seen]),
+    )
 
 
 def record(

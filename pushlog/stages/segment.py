@@ -40,6 +40,28 @@ LOG_ENDS = "log ends mid-push"
 NEVER_RESTS = "object never came to rest"
 MOVING_AT_START = "object was moving when the push began"
 POSE_GAP = "pose gap inside the push"
+TRACKER_GAP = "object unseen for longer than the tracker bridges (tracker.max_gap_s)"
+FINAL_ESTIMATED = (
+    "final pose not observed: no tag detection while the object was at rest (only tracker "
+    "estimates, which the statistics must not use as measurements)"
+)
+
+
+def unusable(tl: Timeline, start: int, end: int, rest_frames: int = 10) -> str:
+    """Return why frames ``start`` … ``end`` cannot make a trial, or "" if they can.
+
+    With a tracked object, the final pose (the trial's outcome) must rest on detections:
+    the last ``rest_frames`` frames may not all be tracker estimates.
+    """
+    if not tl.valid[start : end + 1].all():
+        return TRACKER_GAP if tl.obj_estimated is not None else POSE_GAP
+    if tl.obj_estimated is not None:
+        tail = tl.obj_estimated[max(start, end - rest_frames + 1) : end + 1]
+        if tail.all():
+            return FINAL_ESTIMATED
+    return ""
+
+
 ABORTED = "trial aborted"
 
 
@@ -182,8 +204,8 @@ def segment_data(
         before = max(lo, start - sig.window)
         if not sig.rest[before : start + 1].any() and start > lo:
             dropped.append(Dropped(start, end, MOVING_AT_START))
-        elif not tl.valid[start : end + 1].all():
-            dropped.append(Dropped(start, end, POSE_GAP))
+        elif why := unusable(tl, start, end):
+            dropped.append(Dropped(start, end, why))
         else:
             pushes.append(Push(start, end))
         i = end + sig.window
@@ -241,8 +263,8 @@ def segment_events(
         turn = np.abs(wrap(tl.obj[start : end + 1, 2] - tl.obj[start, 2])).max(initial=0.0)
         if motion < p.min_motion and turn < p.min_motion:
             dropped.append(Dropped(start, end, NO_CONTACT, config, trial))
-        elif not tl.valid[start : end + 1].all():
-            dropped.append(Dropped(start, end, POSE_GAP, config, trial))
+        elif why := unusable(tl, start, end):
+            dropped.append(Dropped(start, end, why, config, trial))
         else:
             pushes.append(Push(start, end, config, trial, from_events=True))
     return pushes, dropped

@@ -10,6 +10,7 @@ import numpy.typing as npt
 from pushlog.errors import DataError
 from pushlog.geometry import se2
 from pushlog.io.extract import ExtractedLog
+from pushlog.stages.tracker import track
 from pushlog.types import IntArray, PoseTrack
 
 FloatArray = npt.NDArray[np.float64]
@@ -39,6 +40,11 @@ class Timeline:
     obj: FloatArray
     command: FloatArray
     valid: BoolArray
+    # with a tracked object (fiducials): frames that are predictions, not detections, and
+    # the tracker's covariance of every frame
+    obj_estimated: BoolArray | None = None
+    obj_cov: FloatArray | None = None
+    obj_rejected: int = 0  # detections the tracker's gate rejected as outliers
 
     def __len__(self) -> int:
         """Return the number of grid stamps."""
@@ -73,13 +79,22 @@ def resample(ex: ExtractedLog, params: ResampleParams) -> Timeline:
     n = int(np.floor((end - start) / step)) + 1
     grid = start + np.round(np.arange(n) * step).astype(np.int64)
     robot = se2.interpolate_in_time(grid, ex.robot.t_ns, ex.robot.poses)
-    obj = se2.interpolate_in_time(grid, ex.object.t_ns, ex.object.poses)
     gap = params.max_gap_s * 1e9
-    valid = _gap_mask(grid, ex.robot, gap) & _gap_mask(grid, ex.object, gap)
+    estimated: BoolArray | None = None
+    cov: FloatArray | None = None
+    rejected = 0
+    if ex.tracker is not None:
+        tracked = track(ex.object.t_ns, ex.object.poses, grid, ex.tracker)
+        obj, estimated, cov = tracked.poses, tracked.estimated, tracked.cov
+        rejected = tracked.rejected
+        valid = _gap_mask(grid, ex.robot, gap) & tracked.valid
+    else:
+        obj = se2.interpolate_in_time(grid, ex.object.t_ns, ex.object.poses)
+        valid = _gap_mask(grid, ex.robot, gap) & _gap_mask(grid, ex.object, gap)
     ct, cv = ex.command.t_ns, ex.command.commands
     idx = np.searchsorted(ct, grid, side="right") - 1
     command = np.zeros((n, 3))
     has = idx >= 0
     fresh = has & ((grid - ct[np.clip(idx, 0, None)]) <= params.command_timeout_s * 1e9)
     command[fresh] = cv[idx[fresh]]
-    return Timeline(grid, robot, obj, command, valid)
+    return Timeline(grid, robot, obj, command, valid, estimated, cov, rejected)

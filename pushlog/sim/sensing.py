@@ -1,0 +1,229 @@
+"""Simulated sensing: noisy localization and fiducial detections from the robot's camera.
+
+``--sensing ideal`` logs the true poses (map → base_link, map → OBJECT), as before.
+``--sensing tags`` logs what a real robot has instead, computed from the true trajectories
+of a recorded trial (pure functions of the poses and a seeded generator, so a resumed
+recording writes the same bytes):
+
+- localization: ``map → odom`` (10 Hz, the localizer's correction) and ``odom → base_link``
+  (30 Hz, drifting odometry), composing to an estimate whose error is a slowly varying
+  AR(1) process (about 1 cm and 0.5°, correlated over 2 s); the same estimate on
+  ``/amcl_pose`` (PoseWithCovarianceStamped);
+- a camera on the robot's mast (``base_link → camera_link → camera_optical``, static):
+  each of the object's tags (models.py) is detected at 15 Hz when its centre is in the
+  field of view and range and it faces the camera (within 70°), with noise growing with
+  range and random drop-outs. ROS 2 logs carry ``apriltag_msgs/AprilTagDetectionArray``
+  with the poses on ``/tf`` (``camera_optical → tag36h11:ID``, as apriltag_ros does); ROS 1
+  logs ``ar_track_alvar_msgs/AlvarMarkers`` on ``/ar_pose_marker``;
+- ground truth on ``/ground_truth/robot_pose`` and ``/ground_truth/OBJECT_pose``, so that
+  every estimate can be scored.
+
+Occlusion by the robot's basket or by other bodies is not modelled: there are none in the
+recorder's room, and the basket sits below the camera's view of the tags.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from scipy.spatial.transform import Rotation
+
+from pushlog.geometry import se2
+from pushlog.sim.models import ObjectModel, RobotModel, Tag
+
+FloatArray = npt.NDArray[np.float64]
+
+SENSING_MODES = ("ideal", "tags")
+CAMERA_LINK = "camera_link"
+CAMERA_OPTICAL = "camera_optical"
+ODOM_FRAME = "odom"
+TAG_FAMILY = "tag36h11"
+AMCL_POSE = "/amcl_pose"
+ALVAR_TOPIC = "/ar_pose_marker"
+APRILTAG_TOPIC = "/apriltag/detections"
+GROUND_TRUTH_ROBOT = "/ground_truth/robot_pose"
+
+
+def ground_truth_topic(object_name: str) -> str:
+    """Return the topic of an object's true pose in a sensed log."""
+    return f"/ground_truth/{object_name}_pose"
+
+
+# camera_link (x forward, y left, z up) -> optical frame (z forward, x right, y down)
+OPTICAL_IN_LINK = Rotation.from_matrix([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+
+@dataclass(frozen=True, slots=True)
+class SensingParams:
+    """The simulated sensors (defaults: a tuned AMCL and a 720p tag detector)."""
+
+    mode: str = "ideal"
+    loc_sigma_xy: float = 0.01  # m, stationary error of the localization estimate
+    loc_sigma_yaw_deg: float = 0.5
+    loc_tau_s: float = 2.0  # correlation time of that error
+    odom_drift_xy: float = 0.02  # m/√s random walk of the odom frame
+    odom_drift_yaw_deg: float = 1.0  # °/√s
+    loc_rate_hz: float = 10.0
+    tag_rate_hz: float = 15.0
+    tag_sigma_base: float = 0.004  # m, position noise at 0 m ...
+    tag_sigma_per_m: float = 0.004  # ... plus this per metre of range
+    tag_sigma_rot_deg: float = 1.5
+    tag_dropout: float = 0.05
+    max_view_angle_deg: float = 70.0
+
+    def validate(self) -> None:
+        """Check the mode."""
+        if self.mode not in SENSING_MODES:
+            from pushlog.errors import ConfigError  # noqa: PLC0415
+
+            raise ConfigError(
+                "--sensing", f"unknown sensing {self.mode!r}", f"use one of {SENSING_MODES}"
+            )
+
+
+@dataclass(frozen=True, slots=True)
+class Pose3:
+    """A rigid transform: translation (3,) and rotation."""
+
+    t: FloatArray
+    r: Rotation
+
+    def __matmul__(self, other: Pose3) -> Pose3:
+        """Compose: ``self ∘ other``."""
+        return Pose3(self.t + self.r.apply(other.t), self.r * other.r)
+
+    def inv(self) -> Pose3:
+        """Return the inverse transform."""
+        ri = self.r.inv()
+        return Pose3(-ri.apply(self.t), ri)
+
+    def quat(self) -> tuple[float, float, float, float]:
+        """Return the rotation as (x, y, z, w)."""
+        q = self.r.as_quat()
+        return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+
+
+def planar3(p: npt.ArrayLike) -> Pose3:
+    """Lift a planar pose (x, y, θ) to 3D at z = 0."""
+    x, y, th = (float(v) for v in np.asarray(p, dtype=np.float64)[:3])
+    return Pose3(np.array([x, y, 0.0]), Rotation.from_euler("z", th))
+
+
+def tag_in_object(tag: Tag) -> Pose3:
+    """Return the tag frame in the object frame (z out of the tag, y up)."""
+    c, s = math.cos(tag.yaw), math.sin(tag.yaw)
+    m = np.array([[-s, 0.0, c], [c, 0.0, s], [0.0, 1.0, 0.0]])  # columns: x, y, z axes
+    return Pose3(np.array([tag.x, tag.y, tag.z]), Rotation.from_matrix(m))
+
+
+def camera_link_in_base(robot: RobotModel) -> Pose3:
+    """Return camera_link in base_link (on the mast, pitched down)."""
+    return Pose3(
+        np.asarray(robot.camera_xyz, dtype=np.float64),
+        Rotation.from_euler("y", robot.camera_pitch_deg, degrees=True),
+    )
+
+
+def optical_in_link() -> Pose3:
+    """Return the optical frame in camera_link."""
+    return Pose3(np.zeros(3), OPTICAL_IN_LINK)
+
+
+def camera_in_base(robot: RobotModel) -> Pose3:
+    """Return the optical frame in base_link."""
+    return camera_link_in_base(robot) @ optical_in_link()
+
+
+@dataclass
+class Localization:
+    """What the localizer publishes over a trial."""
+
+    estimate: FloatArray  # (N, 3) map → base_link as estimated, at every tick
+    odom_base: FloatArray  # (N, 3) odom → base_link, at every tick
+    map_odom: FloatArray  # (N, 3) map → odom, at every tick (logged at loc_rate_hz)
+    sigma: tuple[float, float, float]  # the covariance's standard deviations
+
+
+def localization(
+    t_ns: npt.ArrayLike, robot: npt.ArrayLike, p: SensingParams, rng: np.random.Generator
+) -> Localization:
+    """Simulate odometry drift and a localizer's estimate along a true trajectory."""
+    t = np.asarray(t_ns, dtype=np.int64)
+    true = np.asarray(robot, dtype=np.float64)
+    n = len(t)
+    dt = np.diff(t, prepend=t[0]) * 1e-9
+    sig = np.array([p.loc_sigma_xy, p.loc_sigma_xy, math.radians(p.loc_sigma_yaw_deg)])
+    drift = np.array([p.odom_drift_xy, p.odom_drift_xy, math.radians(p.odom_drift_yaw_deg)])
+    err = np.zeros((n, 3))
+    walk = np.zeros((n, 3))
+    err[0] = rng.normal(0.0, sig)
+    for k in range(1, n):
+        a = math.exp(-dt[k] / p.loc_tau_s)
+        err[k] = a * err[k - 1] + math.sqrt(1 - a * a) * rng.normal(0.0, sig)
+        walk[k] = walk[k - 1] + math.sqrt(dt[k]) * rng.normal(0.0, drift)
+    estimate = se2.compose(true, err)
+    odom_base = se2.compose(walk, true)  # the odom frame wanders off the map frame
+    map_odom = se2.compose(estimate, se2.inverse(odom_base))
+    return Localization(
+        estimate, odom_base, map_odom, (float(sig[0]), float(sig[1]), float(sig[2]))
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class Detection:
+    """One tag seen by the camera: its pose in the optical frame, and the truth."""
+
+    t_ns: int
+    tag: int
+    pose: Pose3  # noisy, in camera_optical
+    true_pose: Pose3
+
+
+def detect_tags(
+    t_ns: int,
+    robot: npt.ArrayLike,
+    obj: npt.ArrayLike,
+    model: ObjectModel,
+    robot_model: RobotModel,
+    p: SensingParams,
+    rng: np.random.Generator,
+) -> list[Detection]:
+    """Return the tags the camera sees at the true poses ``robot`` and ``obj``."""
+    cam = planar3(robot) @ camera_in_base(robot_model)
+    cam_inv = cam.inv()
+    o = planar3(obj)
+    hfov, vfov = (math.radians(a) / 2 for a in robot_model.camera_fov_deg)
+    lo, hi = robot_model.camera_range
+    cos_max = math.cos(math.radians(p.max_view_angle_deg))
+    out: list[Detection] = []
+    for tag in model.tags:
+        in_cam = cam_inv @ (o @ tag_in_object(tag))
+        x, y, z = in_cam.t
+        rng_m = float(np.linalg.norm(in_cam.t))
+        normal = in_cam.r.apply([0.0, 0.0, 1.0])
+        facing = float(-normal @ in_cam.t) / max(rng_m, 1e-9)
+        visible = (
+            z > 0
+            and lo <= rng_m <= hi
+            and abs(math.atan2(x, z)) <= hfov
+            and abs(math.atan2(y, z)) <= vfov
+            and facing >= cos_max
+        )
+        # draw the noise whether or not it is seen, so that visibility changes elsewhere
+        # do not shift the random stream of later detections
+        dt = rng.normal(0.0, p.tag_sigma_base + p.tag_sigma_per_m * rng_m, 3)
+        dr = rng.normal(0.0, math.radians(p.tag_sigma_rot_deg), 3)
+        dropped = rng.uniform() < p.tag_dropout
+        if not visible or dropped:
+            continue
+        noisy = Pose3(in_cam.t + dt, Rotation.from_rotvec(dr) * in_cam.r)
+        out.append(Detection(t_ns, tag.id, noisy, in_cam))
+    return out
+
+
+def tag_frame(tag_id: int) -> str:
+    """Return the tf frame of a tag, as apriltag_ros names it."""
+    return f"{TAG_FAMILY}:{tag_id}"
