@@ -12,6 +12,7 @@ from pathlib import Path
 import yaml
 
 from pushlog.sim.models import OBJECTS, ROBOT, object_urdf, robot_urdf
+from pushlog.sim.sensing import tag_in_object
 
 OUT = Path(__file__).resolve().parent / "objects"
 
@@ -25,6 +26,16 @@ def describe(name: str) -> str:
         "mass_kg": round(m.mass, 3),
         "footprint": [list(p) for p in m.footprint],
         "keyframe_every": m.keyframe_every,
+        # fiducials: the tag frame (z out of the tag, y up) in the object frame, rpy radians
+        "tags": [
+            {
+                "id": t.id,
+                "xyz": [t.x, t.y, t.z],
+                "rpy": [round(float(a), 6) for a in tag_in_object(t).r.as_euler("xyz")],
+                "size": t.size,
+            }
+            for t in m.tags
+        ],
         "casters": [
             {
                 "swivel_xy": [c.x, c.y],
@@ -48,6 +59,12 @@ def robot_yaml() -> str:
         "footprint": [list(p) for p in ROBOT.footprint],
         "max_force_n": ROBOT.max_force,
         "max_torque_nm": ROBOT.max_torque,
+        "camera": {
+            "xyz": list(ROBOT.camera_xyz),
+            "pitch_deg": ROBOT.camera_pitch_deg,
+            "fov_deg": list(ROBOT.camera_fov_deg),
+            "range_m": list(ROBOT.camera_range),
+        },
     }
     return yaml.safe_dump(doc, sort_keys=False)
 

@@ -31,3 +31,15 @@ footprint:
   - 0.0
 max_force_n: 400.0
 max_torque_nm: 80.0
+camera:
+  xyz:
+  - 0.05
+  - 0.0
+  - 0.9
+  pitch_deg: 35.0
+  fov_deg:
+  - 70.0
+  - 45.0
+  range_m:
+  - 0.3
+  - 3.5

@@ -1,0 +1,108 @@
+"""Sensing benchmark: tag-based object poses against ground truth, and closed loop.
+
+    .venv/bin/python benchmarks/bench_sensing.py [--trials 8] [--skip-closed-loop]
+
+1. Records the chair (7 configurations × ``--trials``) with ``--sensing tags`` and scores
+   the ingest path against the log's ground truth: raw detections (each composed through
+   the drifting localization), tracked frames that rest on detections, the localization
+   itself, and gap bridging: for every push, all detections are removed for 1 s starting
+   0.3 s after the push starts, and the tracker's estimates in that hole are scored.
+2. Ingest drop-outs: trials kept and dropped (with reasons) from the tags log.
+3. Closed loop: the shipped bench suite with the chair's library built from ``ideal`` logs
+   and from ``tags`` logs of the same sessions; success rates side by side.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+import time
+from collections import Counter
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from pushlog.bench import run_suite, summary
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.extract import extract
+from pushlog.io.reader import open_log
+from pushlog.io.topicmap import TopicMap
+from pushlog.io.writer import LogFormat
+from pushlog.parallel import LocalExecutor
+from pushlog.score import Errors, score_log
+from pushlog.sim import sensing
+from pushlog.sim.recorder import RecordParams, record
+from pushlog.stages.tracker import TrackerParams
+from pushlog.types import EventKind
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _fmt(name: str, e: Errors) -> str:
+    if e.position.size == 0:
+        return f"  {name:34s} (none)"
+    p95 = float(np.percentile(e.position, 95))
+    return (
+        f"  {name:34s} n={e.position.size:6d}  median {100 * e.median()[0]:5.2f} cm "
+        f"{math.degrees(e.median()[1]):5.2f}°   p95 {100 * p95:5.2f} cm   "
+        f"max {100 * e.max()[0]:5.2f} cm {math.degrees(e.max()[1]):5.2f}°"
+    )
+
+
+def main() -> None:
+    """Run the benchmark and print its numbers."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--trials", type=int, default=8)
+    ap.add_argument("--skip-closed-loop", action="store_true")
+    ap.add_argument("--tasks-per-scene", type=int, default=4)
+    args = ap.parse_args()
+    tm = TopicMap.sensed("chair")
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / "chair_tags.mcap"
+        t0 = time.perf_counter()
+        record(RecordParams(trials=args.trials, sensing="tags"), log, LogFormat.MCAP)
+        wall = time.perf_counter() - t0
+        print(f"recorded {7 * args.trials} trials with --sensing tags in {wall:.1f} s")
+        truth, robot_truth = sensing.ground_truth_topic("chair"), sensing.GROUND_TRUTH_ROBOT
+        sc = score_log(log, tm, truth, robot_truth)
+        with open_log(log) as reader:
+            events = extract(reader, tm).events
+        starts = [e.t_ns for e in events if e.kind == EventKind.PUSH_START]
+        holes = tuple((s + 300_000_000, s + 1_300_000_000) for s in starts)
+        # 1 s without detections: the gap between the detections around it is 1 s plus one
+        # detection period, so the tracker may bridge 1.1 s here
+        bridging = replace(tm, tracker=TrackerParams(max_gap_s=1.1))
+        holed = score_log(log, bridging, truth, robot_truth, holes=holes)
+        print("object pose error against ground truth (tags):")
+        print(_fmt("raw detections (through tf)", sc.detections))
+        print(_fmt("tracked, observed frames", sc.observed))
+        print(_fmt(f"tracked, 1 s holes in {len(holes)} pushes", holed.bridged))
+        print(_fmt("localization (robot)", sc.robot))
+        print(f"  detections rejected by the gate: {sc.rejected}")
+        ds = ingest([log], tm, IngestParams())
+        reasons = Counter(d.reason for d in ds.dropped)
+        print(f"ingest: {len(ds.trials)} trials kept, {len(ds.dropped)} dropped {dict(reasons)}")
+    if args.skip_closed_loop:
+        return
+    suite = yaml.safe_load((ROOT / "datasets" / "bench" / "suite.yaml").read_text())
+    suite["scenes"] = [str(ROOT / s) for s in suite["scenes"]]
+    suite["tasks_per_scene"] = args.tasks_per_scene
+    for mode in ("ideal", "tags"):
+        suite["objects"]["chair"]["sensing"] = mode
+        t0 = time.perf_counter()
+        rows = summary(run_suite(suite, executor=LocalExecutor(0)))
+        p = rows[0]
+        lo, hi = p["ci95"]
+        print(
+            f"closed loop, library from {mode:5s} logs: pushlog {100 * p['success']:.0f} % "
+            f"({100 * lo:.0f}–{100 * hi:.0f} %) of {p['runs']}, {p['mean_pushes']:.1f} pushes, "
+            f"{p['mean_replans']:.2f} replans, {p['collisions']} collisions "
+            f"({time.perf_counter() - t0:.0f} s)"
+        )
+
+
+if __name__ == "__main__":
+    main()
