@@ -147,6 +147,7 @@ class _Context:
     libraries: dict[str, Library]
     worlds: dict[str, World]
     params: ExecuteParams
+    sensing: dict[str, str]  # per object: how it was recorded and how the executor sees it
 
 
 def _run_task(
@@ -189,7 +190,7 @@ def _run_task(
             s,
             g,
             first,
-            replace(ctx.params, planner=planner),
+            replace(ctx.params, planner=planner, sensing=ctx.sensing[name]),
             PlanParams(),
             seed,
         )
@@ -263,7 +264,8 @@ def run_suite(
                         )
                     )
     count[:] = [count[0], count[1] + len(jobs)]
-    with executor.bind(_Context(libs, worlds, params)) as pool:
+    sensing = {n: str((spec or {}).get("sensing", "ideal")) for n, spec in objects.items()}
+    with executor.bind(_Context(libs, worlds, params, sensing)) as pool:
         res = pool.map(_run_task, jobs, on_done=one_done)
     return [res[t.key] for t in jobs]
 

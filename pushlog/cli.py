@@ -940,6 +940,14 @@ def plan_cmd(
     type=click.Choice(sorted(FLOORS)),
     help="Floor of the simulated world.",
 )
+@click.option(
+    "--sensing",
+    default="ideal",
+    show_default=True,
+    type=click.Choice(["ideal", "tags"]),
+    help="How the robot sees the object: the simulator's pose, or its camera's tag "
+    "detections through its noisy localization.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 def execute_cmd(
@@ -954,6 +962,7 @@ def execute_cmd(
     max_replans: int,
     max_sim_time: float,
     floor: str,
+    sensing: str,
     as_json: bool,
     force: bool,
 ) -> None:
@@ -1022,7 +1031,11 @@ def execute_cmd(
         if first.status is not Status.EXACT:
             raise PushlogError(f"no plan to execute: {first.status.value}: {first.message}")
     params = ExecuteParams(
-        max_pushes=max_pushes, max_replans=max_replans, max_sim_s=max_sim_time, floor=floor
+        max_pushes=max_pushes,
+        max_replans=max_replans,
+        max_sim_s=max_sim_time,
+        floor=floor,
+        sensing=sensing,
     )
     result = execute(world, lib, s, g, first, params, plan_params, seed, out, overwrite=force)
     if as_json:

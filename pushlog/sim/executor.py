@@ -47,7 +47,9 @@ from pushlog.planning.rrt import PlanParams, Status
 from pushlog.planning.world import World as PlanWorld
 from pushlog.planning.world import polygon_at
 from pushlog.sim._pybullet import pb
+from pushlog.sim.models import OBJECTS, ROBOT
 from pushlog.sim.recorder import APPROACH_DISTANCE, LOG_RATE_HZ, T0_NS, wait_at_rest
+from pushlog.sim.sensing import Observer, mean_pose
 from pushlog.sim.world import World, WorldParams
 from pushlog.types import EventKind, TrialEvent
 
@@ -75,6 +77,7 @@ class ExecuteParams:
     approach_speed: float = 0.3
     plan_tries: int = 8  # replans keep the shortest of this many plans
     planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
+    sensing: str = "ideal"  # or "tags": the robot sees the object through its camera
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,9 +186,10 @@ def densify(path: FloatArray, step: float = 0.05, turn: float = math.radians(5.0
 class _Run:
     """The simulation of one execution, with its 30 Hz log."""
 
-    def __init__(self, sim: World, name: str) -> None:
+    def __init__(self, sim: World, name: str, observer: Observer) -> None:
         self.sim = sim
         self.name = name
+        self.observer = observer
         self.t_ns = T0_NS
         self.ticks: list[tuple[int, list[float], list[float], list[float]]] = []
         self.events: list[TrialEvent] = []
@@ -198,6 +202,7 @@ class _Run:
         for _ in range(self.steps_per_tick):
             self.sim.step()
         self.t_ns += 1_000_000_000 // LOG_RATE_HZ
+        self.observer.advance(1.0 / LOG_RATE_HZ)
         self.ticks.append(
             (
                 self.t_ns,
@@ -223,29 +228,61 @@ class _Run:
     def follow(self, path: FloatArray, speed: float) -> None:
         """Track a path on the omnidirectional base, keeping its interpolated headings.
 
-        The path is resampled every 5 cm and 5° (as the planner checked it), driven through
-        at ``speed`` and slowed down proportionally only on the way to the last pose; so
-        the robot's heading stays with the path's instead of turning early at the start
-        of a long segment and sweeping its corners out of the checked corridor.
+        The path is resampled every 5 cm and 5° (as the planner checked it) and driven
+        through waypoint by waypoint at ``min(speed, 1.5 × the path length left)``: full
+        speed along the way, slowing down proportionally over the last 0.2 m (as the
+        recorder's approach does), so that the robot arrives at a push start without
+        bumping the object, and its heading stays with the path's instead of turning early
+        on a long segment and sweeping its corners out of the checked corridor.
         """
         dense = densify(path)
-        for k, target in enumerate(dense[1:]):
+        steps = np.hypot(*np.diff(dense[:, :2], axis=0).T)
+        left_after = np.concatenate([np.cumsum(steps[::-1])[::-1][1:], [0.0]])
+        for k, believed in enumerate(dense[1:]):
             final = k == len(dense) - 2
+            target = self.observer.true_of(believed)  # drives in its estimated frame
             tol_xy, tol_th = (0.01, math.radians(1.0)) if final else (0.03, math.radians(8.0))
             for _ in range(20 * LOG_RATE_HZ):
                 err = se2.relative(self.sim.robot_pose(), target)
                 dist = math.hypot(err[0], err[1])
                 if dist < tol_xy and abs(err[2]) < tol_th:
                     break
-                gain = min(1.5, speed / max(1.5 * dist, 1e-9) * 1.5) if final else 0.0
-                along = speed / max(dist, 1e-9) if not final and dist > 1e-6 else gain
-                vx, vy = along * err[0], along * err[1]
+                v = min(speed, 1.5 * (dist + float(left_after[k])))
+                along = v / dist if dist > 1e-6 else 0.0
                 w = float(np.clip(2.0 * err[2], -1.0, 1.0))
-                self.tick((vx, vy, w))
+                self.tick((along * err[0], along * err[1], w))
         self.tick((0.0, 0.0, 0.0))
 
     def wait_at_rest(self) -> bool:
         return wait_at_rest(self.tick, self.sim)
+
+    def believed_robot(self) -> FloatArray:
+        return self.observer.robot(self.sim.robot_pose())
+
+    def observe(self) -> FloatArray | None:
+        """Return the object's pose as the robot sees it at rest (None: not in view)."""
+        if self.observer.ideal:
+            return self.sim.object_pose()
+        frames = []
+        for k in range(round(0.5 * LOG_RATE_HZ)):
+            self.tick((0.0, 0.0, 0.0))
+            if k % 2 == 0:
+                seen = self.observer.object(
+                    self.t_ns, self.sim.robot_pose(), self.sim.object_pose()
+                )
+                if seen is not None:
+                    frames.append(seen)
+        return mean_pose(np.array(frames)) if frames else None
+
+    def look_again(self, last: FloatArray) -> FloatArray | None:
+        """Back off 0.3 m facing the object's last known position, and observe again."""
+        here = self.believed_robot()
+        away = here[:2] - last[:2]
+        dist = float(np.hypot(*away)) or 1.0
+        spot = last[:2] + away / dist * (dist + 0.3)
+        face = math.atan2(last[1] - spot[1], last[0] - spot[0])
+        self.follow(np.array([here, [spot[0], spot[1], face]]), 0.3)
+        return self.observe()
 
 
 def mahalanobis2(observed: FloatArray, expected: FloatArray, cov_map: FloatArray) -> float:
@@ -292,7 +329,7 @@ def _approach(
     so that its paths keep clear of obstacles when followed; the last for the robot itself).
     """
     pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
-    robot = run.sim.robot_pose()
+    robot = run.believed_robot()
     for goal in (pre, target):
         for planner in planners:
             path = planner.path(robot, goal, observed)
@@ -358,7 +395,7 @@ def _replan(
     return result
 
 
-def execute(  # noqa: C901, PLR0915 - one loop that reads like §3.4, step by step
+def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, step by step
     world: PlanWorld,
     lib: Library,
     start: npt.ArrayLike,
@@ -399,7 +436,10 @@ def execute(  # noqa: C901, PLR0915 - one loop that reads like §3.4, step by st
     )
     approach = (careful, robots)
     seed_ompl(seed)
-    run = _Run(sim, lib.object_name)
+    observer = Observer(
+        params.sensing, OBJECTS[lib.object_name], ROBOT, np.random.default_rng([seed, 104729])
+    )
+    run = _Run(sim, lib.object_name, observer)
     markers: list[MarkerSpec] = []
     try:
         sim.place_object(s)
@@ -413,16 +453,30 @@ def execute(  # noqa: C901, PLR0915 - one loop that reads like §3.4, step by st
         )
         sim.place_robot(_robot_start(robots, sim.object_pose(), robot0))
         run.event(EventKind.TRIAL_START, 0, "plan")
+        belief = run.observe()
         while True:
-            observed = sim.object_pose()
-            result.final_pose = observed.tolist()
+            truth = sim.object_pose()
+            result.final_pose = truth.tolist()
+            result.position_error_m = math.hypot(*(truth[:2] - g[:2]))
+            result.heading_error_rad = abs(float(se2.wrap(truth[2] - g[2])))
+            if belief is None:  # not in view at the start: look where it was placed
+                belief = run.look_again(s)
+                if belief is None:
+                    result.reason = "the camera lost sight of the object"
+                    break
+            observed = belief
             err = math.hypot(*(observed[:2] - g[:2]))
-            result.position_error_m, result.heading_error_rad = (
-                err,
-                abs(float(se2.wrap(observed[2] - g[2]))),
-            )
-            if err <= params.delta and result.heading_error_rad <= params.omega:
-                result.success, result.reason = True, "object within 0.2 m and π/9 of the goal"
+            if err <= params.delta and abs(float(se2.wrap(observed[2] - g[2]))) <= params.omega:
+                result.success = (
+                    result.position_error_m <= params.delta
+                    and result.heading_error_rad <= params.omega
+                )
+                result.reason = (
+                    "object within 0.2 m and π/9 of the goal"
+                    if result.success
+                    else "the robot's estimate was at the goal, the object was not "
+                    f"({result.position_error_m:.2f} m off)"
+                )
                 break
             if result.pushes >= params.max_pushes:
                 result.reason = f"push limit {params.max_pushes} reached"
@@ -442,7 +496,7 @@ def execute(  # noqa: C901, PLR0915 - one loop that reads like §3.4, step by st
                     plan_params,
                     params,
                     seed + result.replans + 1,
-                    sim.robot_pose(),
+                    run.believed_robot(),
                 )
                 result.replans += 1
                 result.planning_time_s += current.planning_time_s
@@ -486,7 +540,13 @@ def execute(  # noqa: C901, PLR0915 - one loop that reads like §3.4, step by st
             if perturb is not None and perturb[0] == result.pushes - 1:
                 sim.place_object(se2.compose(sim.object_pose(), np.array(perturb[1])))
                 sim.settle(0.3)
-            final = sim.object_pose()
+            seen = run.observe()
+            if seen is None:
+                seen = run.look_again(se2.compose(observed, q.stats.mean))
+            if seen is None:
+                result.reason = "the camera lost sight of the object"
+                break
+            final = belief = seen
             expected = se2.compose(observed, q.stats.mean)
             cov = se2.rotate_covariance(q.stats.covariance, observed[2])
             d2 = mahalanobis2(final, expected, cov)

@@ -227,3 +227,78 @@ def detect_tags(
 def tag_frame(tag_id: int) -> str:
     """Return the tf frame of a tag, as apriltag_ros names it."""
     return f"{TAG_FAMILY}:{tag_id}"
+
+
+class Observer:
+    """What the executing robot knows: its localization estimate and the object's pose.
+
+    ``ideal`` reads the simulator. ``tags`` keeps a localization error (the same AR(1)
+    process as in logs) and, to observe the object at rest, averages 0.5 s of tag
+    detections composed through the *estimated* robot pose. The robot drives in its
+    estimated frame: a pose it believes it reaches is, in truth, ``true_of(pose)``.
+    """
+
+    def __init__(
+        self,
+        mode: str,
+        model: ObjectModel,
+        robot_model: RobotModel,
+        rng: np.random.Generator,
+        params: SensingParams | None = None,
+    ) -> None:
+        """Start with a localization error drawn from its stationary distribution."""
+        self.params = params or SensingParams(mode)
+        self.params.validate()
+        self.ideal = mode == "ideal"
+        self.model = model
+        self.robot_model = robot_model
+        self.rng = rng
+        self.sig = np.array(
+            [
+                self.params.loc_sigma_xy,
+                self.params.loc_sigma_xy,
+                math.radians(self.params.loc_sigma_yaw_deg),
+            ]
+        )
+        self.err = np.zeros(3) if self.ideal else rng.normal(0.0, self.sig)
+        self.cam = camera_in_base(robot_model)
+
+    def advance(self, dt: float) -> None:
+        """Let the localization error evolve for ``dt`` seconds."""
+        if self.ideal or dt <= 0:
+            return
+        a = math.exp(-dt / self.params.loc_tau_s)
+        self.err = a * self.err + math.sqrt(1 - a * a) * self.rng.normal(0.0, self.sig)
+
+    def robot(self, true_robot: FloatArray) -> FloatArray:
+        """Return the robot's estimate of its pose."""
+        return true_robot if self.ideal else se2.compose(true_robot, self.err)
+
+    def true_of(self, believed: FloatArray) -> FloatArray:
+        """Return where the robot truly is when it believes it is at ``believed``."""
+        return believed if self.ideal else se2.compose(believed, se2.inverse(self.err))
+
+    def object(self, t_ns: int, true_robot: FloatArray, true_obj: FloatArray) -> FloatArray | None:
+        """Return one frame's object estimate from the tags in view (None if none)."""
+        if self.ideal:
+            return true_obj
+        seen = detect_tags(
+            t_ns, true_robot, true_obj, self.model, self.robot_model, self.params, self.rng
+        )
+        if not seen:
+            return None
+        est_cam = planar3(self.robot(true_robot)) @ self.cam
+        by_id = {t.id: t for t in self.model.tags}
+        poses = []
+        for d in seen:
+            obj = est_cam @ d.pose @ tag_in_object(by_id[d.tag]).inv()
+            yaw = float(obj.r.as_euler("ZYX")[0])
+            poses.append([obj.t[0], obj.t[1], yaw])
+        return mean_pose(np.array(poses))
+
+
+def mean_pose(poses: FloatArray) -> FloatArray:
+    """Return the mean of planar poses (N, 3), the heading as a circular mean."""
+    p = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+    th = math.atan2(float(np.sin(p[:, 2]).mean()), float(np.cos(p[:, 2]).mean()))
+    return np.array([float(p[:, 0].mean()), float(p[:, 1].mean()), th])
