@@ -275,14 +275,25 @@ class _Run:
         return mean_pose(np.array(frames)) if frames else None
 
     def look_again(self, last: FloatArray) -> FloatArray | None:
-        """Back off 0.3 m facing the object's last known position, and observe again."""
+        """Back off 0.3 m from the object's last known position and look around for it.
+
+        Turns to face that position, then 30°, 60° and 90° to either side, observing at
+        each heading; returns the first sighting (None if the object stays out of view).
+        """
         here = self.believed_robot()
         away = here[:2] - last[:2]
         dist = float(np.hypot(*away)) or 1.0
         spot = last[:2] + away / dist * (dist + 0.3)
         face = math.atan2(last[1] - spot[1], last[0] - spot[0])
-        self.follow(np.array([here, [spot[0], spot[1], face]]), 0.3)
-        return self.observe()
+        pose = np.array([here[0], here[1], here[2]])
+        for turn in (0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0):
+            nxt = np.array([spot[0], spot[1], float(se2.wrap(face + math.radians(turn)))])
+            self.follow(np.array([pose, nxt]), 0.3)
+            pose = nxt
+            seen = self.observe()
+            if seen is not None:
+                return seen
+        return None
 
 
 def mahalanobis2(observed: FloatArray, expected: FloatArray, cov_map: FloatArray) -> float:
@@ -549,7 +560,7 @@ def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, s
             final = belief = seen
             expected = se2.compose(observed, q.stats.mean)
             cov = se2.rotate_covariance(q.stats.covariance, observed[2])
-            d2 = mahalanobis2(final, expected, cov)
+            d2 = mahalanobis2(final, expected, cov + observer.test_noise())
             deviated = (not rested) or d2 > params.chi2
             run.event(EventKind.AT_REST, result.pushes - 1, f"d2={d2:.3f}")
             result.steps.append(

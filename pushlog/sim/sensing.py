@@ -274,6 +274,25 @@ class Observer:
         """Return the robot's estimate of its pose."""
         return true_robot if self.ideal else se2.compose(true_robot, self.err)
 
+    def test_noise(self) -> FloatArray:
+        """Return the covariance the χ² test adds for observing both ends of a push.
+
+        Each end is an average of 0.5 s of detections whose error is dominated by the
+        localization's (correlated over seconds, so it does not average out) plus the
+        tags'; the difference of two such observations has about twice their variance.
+        """
+        if self.ideal:
+            return np.zeros((3, 3))
+        one = np.array(
+            [
+                self.params.loc_sigma_xy**2 + self.params.tag_sigma_base**2,
+                self.params.loc_sigma_xy**2 + self.params.tag_sigma_base**2,
+                math.radians(self.params.loc_sigma_yaw_deg) ** 2
+                + math.radians(self.params.tag_sigma_rot_deg) ** 2 / 4,
+            ]
+        )
+        return np.diag(2.0 * one)
+
     def true_of(self, believed: FloatArray) -> FloatArray:
         """Return where the robot truly is when it believes it is at ``believed``."""
         return believed if self.ideal else se2.compose(believed, se2.inverse(self.err))
