@@ -52,3 +52,22 @@ def library(tmp_path_factory: pytest.TempPathFactory) -> Library:
     log = tmp / "lib.bag"
     write_session(log, pushes=pushes, events=False)
     return build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
+
+
+def record_cmd(out: Path, *extra: str) -> list[str]:
+    """Return the command line of a small chair recording (7 configurations × 2 trials)."""
+    import sys
+
+    return [
+        sys.executable,
+        "-m",
+        "pushlog.cli",
+        "record",
+        "--configs",
+        "7",
+        "--trials",
+        "2",
+        *extra,
+        "--out",
+        str(out),
+    ]

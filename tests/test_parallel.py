@@ -7,7 +7,6 @@ import hashlib
 import os
 import signal
 import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -26,9 +25,9 @@ from pushlog.library.build import BuildParams, build_library, merge_libraries
 from pushlog.library.model import Library
 from pushlog.parallel import LocalExecutor, RayExecutor, Task, make_executor, task_seed
 from pushlog.planning.world import load_world
+from tests.conftest import record_cmd
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
-PUSHLOG = [sys.executable, "-m", "pushlog.cli"]
 
 
 def _square(_ctx: object, x: int) -> int:
@@ -57,20 +56,7 @@ def sessions(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Two recorded sessions of the chair (7 configurations × 2 trials), one worker each."""
     out = tmp_path_factory.mktemp("rec") / "sessions"
     subprocess.run(
-        [
-            *PUSHLOG,
-            "record",
-            "--configs",
-            "7",
-            "--trials",
-            "2",
-            "--sessions",
-            "2",
-            "--workers",
-            "2",
-            "--out",
-            str(out),
-        ],
+        record_cmd(out, "--sessions", "2", "--workers", "2"),
         check=True,
         capture_output=True,
     )
@@ -172,20 +158,7 @@ def test_a_killed_worker_leaves_no_partial_or_duplicate_output(
     sessions: Path, tmp_path: Path
 ) -> None:
     out = tmp_path / "killed"
-    cmd = [
-        *PUSHLOG,
-        "record",
-        "--configs",
-        "7",
-        "--trials",
-        "2",
-        "--sessions",
-        "2",
-        "--workers",
-        "2",
-        "--out",
-        str(out),
-    ]
+    cmd = record_cmd(out, "--sessions", "2", "--workers", "2")
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     parent = psutil.Process(proc.pid)
     deadline = time.monotonic() + 120

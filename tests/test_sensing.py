@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -27,8 +26,8 @@ from pushlog.stages.segment import FINAL_ESTIMATED, unusable
 from pushlog.stages.timeline import Timeline
 from pushlog.stages.tracker import TrackerParams, track
 from pushlog.types import EventKind
+from tests.conftest import record_cmd
 
-PUSHLOG = [sys.executable, "-m", "pushlog.cli"]
 PIPELINES = Path(__file__).resolve().parent.parent / "pipelines"
 
 
@@ -137,18 +136,7 @@ def test_a_chain_that_never_connects_is_a_clear_error(tmp_path: Path) -> None:
 def tags_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("tags") / "chair_tags.bag"
     subprocess.run(
-        [
-            *PUSHLOG,
-            "record",
-            "--configs",
-            "7",
-            "--trials",
-            "2",
-            "--sensing",
-            "tags",
-            "--out",
-            str(out),
-        ],
+        record_cmd(out, "--sensing", "tags"),
         check=True,
         capture_output=True,
     )
