@@ -317,6 +317,13 @@ def relaxed(
     return replace(params, delta=dist / dmax + base.delta, omega=math.pi * dist / dmax + base.omega)
 
 
+def _within(pose: FloatArray, goal: FloatArray, delta: float, omega: float) -> bool:
+    return (
+        math.hypot(*(pose[:2] - goal[:2])) <= delta
+        and abs(float(se2.wrap(pose[2] - goal[2]))) <= omega
+    )
+
+
 def inflated(outline: npt.ArrayLike, distance: float) -> FloatArray:
     """Return a footprint outline grown by ``distance`` (square corners stay square)."""
     poly = shapely.Polygon(np.asarray(outline, dtype=np.float64)).buffer(
@@ -383,6 +390,10 @@ def _replan(
     ζ = 0 (the mean only) before giving up, so that a push away from the obstacle is found.
     """
     base = relaxed(plan_params, observed, goal, world.dmax, params)
+    if _within(observed, goal, base.delta, base.omega):
+        # inside the relaxed goal region but not the strict one (the loop checked that):
+        # a relaxed plan would have no step, so plan to the strict tolerances
+        base = replace(base, delta=params.delta, omega=params.omega)
     if params.planner == "baseline":
         from pushlog.planning.baseline import baseline_plan  # noqa: PLC0415
 
