@@ -35,6 +35,7 @@ from pushlog.planning.rrt import PlanParams, Status
 from pushlog.planning.world import World, load_world
 from pushlog.sim.executor import ExecuteParams, execute
 from pushlog.sim.recorder import RecordParams, record
+from pushlog.sim.sensing import execution_std
 
 PAPER_MEAN_REPLANS = 4.33
 
@@ -163,10 +164,11 @@ def _run_task(
     """Plan and execute one task with one planner."""
     world, lib = ctx.worlds[scene], ctx.libraries[name]
     s, g = np.array(start), np.array(goal)
+    plan_params = PlanParams(extra_std=execution_std(ctx.sensing[name]))
     if planner == "pushlog":
-        first = plan_shortest(world, lib, s, g, PlanParams(), seed, tries=8)
+        first = plan_shortest(world, lib, s, g, plan_params, seed, tries=8)
     else:
-        first = baseline_plan(world, lib, s, g, PlanParams(), seed)
+        first = baseline_plan(world, lib, s, g, plan_params, seed)
     row = Run(
         planner,
         Path(scene).stem,

@@ -353,3 +353,14 @@ def test_evaluate_gives_a_row_per_batch(library: Library, tmp_path: Path) -> Non
         EvaluateParams(goals=3, attempts=2, target_share=0.0, time_limit_s=2.0),
     )
     assert len(stop_early.rows) == 1 and stop_early.stopped_at_batch == 0
+
+
+def test_execution_noise_widens_the_sigma_points(library: Library) -> None:
+    from pushlog.planning.index import build_index
+
+    plain = build_index(library, 3.0)
+    noisy = build_index(library, 3.0, None, (0.02, 0.02, 0.02))
+    spread = np.abs(plain.sigma - plain.mean[:, None, :]).max(axis=(1, 2))
+    wider = np.abs(noisy.sigma - noisy.mean[:, None, :]).max(axis=(1, 2))
+    assert (wider > spread).all()
+    assert np.array_equal(plain.cov, noisy.cov)  # the library's statistics stay as learned

@@ -53,9 +53,18 @@ class SequenceIndex:
         return int(self.ids.size)
 
 
-def build_index(lib: Library, zeta: float, batches: int | None = None) -> SequenceIndex:
-    """Index the kept sequences of ``lib`` (only those of the first ``batches`` batches)."""
+def build_index(
+    lib: Library,
+    zeta: float,
+    batches: int | None = None,
+    extra_std: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> SequenceIndex:
+    """Index the kept sequences of ``lib`` (only those of the first ``batches`` batches).
+
+    ``extra_std`` (σ of x, y, θ) is added to every outcome covariance for the sigma points.
+    """
     seqs = tuple(s for s in lib.kept if batches is None or s.batch < batches)
+    extra = np.diag(np.square(np.asarray(extra_std, dtype=np.float64)))
     k_max = max(len(s.sequence.keyframes) for s in seqs)
     obj = np.zeros((len(seqs), k_max, 3))
     rob = np.zeros((len(seqs), k_max, 3))
@@ -70,6 +79,8 @@ def build_index(lib: Library, zeta: float, batches: int | None = None) -> Sequen
         cov=np.array([s.stats.covariance for s in seqs]),
         object_keyframes=obj,
         robot_keyframes=rob,
-        sigma=np.array([sigma_points(s.stats.mean, s.stats.covariance, zeta) for s in seqs]),
+        sigma=np.array(
+            [sigma_points(s.stats.mean, s.stats.covariance + extra, zeta) for s in seqs]
+        ),
         sequences=seqs,
     )

@@ -123,7 +123,7 @@ def plan(
     s[2], g[2] = se2.wrap(s[2]), se2.wrap(g[2])
     object_fp = Footprint.of(lib.object_footprint)
     robot_fp = Footprint.of(lib.robot_footprint)
-    index = build_index(lib, params.zeta, batches)
+    index = build_index(lib, params.zeta, batches, params.extra_std)
     rng = np.random.default_rng(seed)
     rrt = SequenceRRT(world, object_fp, robot_fp, index, params, rng)
     meta = {"plan": asdict(params), "library_sequences": len(index), "batches": batches}

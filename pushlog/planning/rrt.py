@@ -63,6 +63,9 @@ class PlanParams:
     zeta: float = 3.0  # sigma-point spread
     node_cap: int = 33_750
     time_limit_s: float | None = None
+    # execution noise (σ of x, y, θ) added to every outcome covariance for the sigma points:
+    # a robot that sees the object through a camera starts its pushes a little off
+    extra_std: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass

@@ -49,7 +49,7 @@ from pushlog.planning.world import polygon_at
 from pushlog.sim._pybullet import pb
 from pushlog.sim.models import OBJECTS, ROBOT
 from pushlog.sim.recorder import APPROACH_DISTANCE, LOG_RATE_HZ, T0_NS, wait_at_rest
-from pushlog.sim.sensing import Observer, mean_pose
+from pushlog.sim.sensing import Observer, execution_std, mean_pose
 from pushlog.sim.world import World, WorldParams
 from pushlog.types import EventKind, TrialEvent
 
@@ -462,6 +462,8 @@ def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, s
         params.sensing, OBJECTS[lib.object_name], ROBOT, np.random.default_rng([seed, 104729])
     )
     run = _Run(sim, lib.object_name, observer)
+    if not observer.ideal:
+        plan_params = replace(plan_params, extra_std=execution_std(params.sensing))
     markers: list[MarkerSpec] = []
     try:
         sim.place_object(s)

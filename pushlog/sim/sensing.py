@@ -275,23 +275,8 @@ class Observer:
         return true_robot if self.ideal else se2.compose(true_robot, self.err)
 
     def test_noise(self) -> FloatArray:
-        """Return the covariance the χ² test adds for observing both ends of a push.
-
-        Each end is an average of 0.5 s of detections whose error is dominated by the
-        localization's (correlated over seconds, so it does not average out) plus the
-        tags'; the difference of two such observations has about twice their variance.
-        """
-        if self.ideal:
-            return np.zeros((3, 3))
-        one = np.array(
-            [
-                self.params.loc_sigma_xy**2 + self.params.tag_sigma_base**2,
-                self.params.loc_sigma_xy**2 + self.params.tag_sigma_base**2,
-                math.radians(self.params.loc_sigma_yaw_deg) ** 2
-                + math.radians(self.params.tag_sigma_rot_deg) ** 2 / 4,
-            ]
-        )
-        return np.diag(2.0 * one)
+        """Return the covariance the χ² test adds for observing both ends of a push."""
+        return np.zeros((3, 3)) if self.ideal else observation_cov(self.params)
 
     def true_of(self, believed: FloatArray) -> FloatArray:
         """Return where the robot truly is when it believes it is at ``believed``."""
@@ -321,3 +306,32 @@ def mean_pose(poses: FloatArray) -> FloatArray:
     p = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
     th = math.atan2(float(np.sin(p[:, 2]).mean()), float(np.cos(p[:, 2]).mean()))
     return np.array([float(p[:, 0].mean()), float(p[:, 1].mean()), th])
+
+
+def observation_cov(p: SensingParams) -> FloatArray:
+    """Return the covariance of the difference of two at-rest observations by the camera.
+
+    Each is an average of 0.5 s of detections whose error is dominated by the
+    localization's (correlated over seconds, so it does not average out) plus the tags';
+    the difference of two such observations has about twice their variance.
+    """
+    one = np.array(
+        [
+            p.loc_sigma_xy**2 + p.tag_sigma_base**2,
+            p.loc_sigma_xy**2 + p.tag_sigma_base**2,
+            math.radians(p.loc_sigma_yaw_deg) ** 2 + math.radians(p.tag_sigma_rot_deg) ** 2 / 4,
+        ]
+    )
+    return np.diag(2.0 * one)
+
+
+def execution_std(mode: str) -> tuple[float, float, float]:
+    """Return the σ (x, y, θ) by which pushes go off when the robot sees through ``mode``.
+
+    Plans for such a robot add it to every outcome's covariance (``PlanParams.extra_std``),
+    so that their sigma points keep the clearance the noisier execution needs.
+    """
+    if mode == "ideal":
+        return (0.0, 0.0, 0.0)
+    d = np.sqrt(np.diag(observation_cov(SensingParams(mode))))
+    return (float(d[0]), float(d[1]), float(d[2]))
