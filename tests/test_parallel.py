@@ -203,3 +203,40 @@ def test_bench_rows_are_identical_in_process_and_on_a_pool() -> None:
         (1, "baseline"),
     ]
     assert rows[0] == rows[1]
+
+
+def test_a_killed_ray_worker_is_retried_without_partial_or_duplicate_output(
+    sessions: Path, tmp_path: Path, ray_instance: Any
+) -> None:
+    import threading
+
+    from pushlog.io.writer import LogFormat
+    from pushlog.sim.recorder import RecordParams, partial_dir, record_sessions
+
+    out = tmp_path / "ray_killed"
+    killed: list[int] = []
+
+    def killer() -> None:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not killed:
+            if any(partial_dir(out).glob("session-*.mcap.partial/trial_00003.json")):
+                for p in psutil.process_iter(["pid", "cmdline"]):
+                    if "ray::_ray_call" in " ".join(p.info["cmdline"] or []):
+                        os.kill(p.info["pid"], signal.SIGKILL)
+                        killed.append(p.info["pid"])
+                        break
+            time.sleep(0.05)
+
+    watcher = threading.Thread(target=killer)
+    watcher.start()
+    done = record_sessions(
+        RecordParams(configs=7, trials=2), 2, out, LogFormat.MCAP, RayExecutor(workers=2)
+    )
+    watcher.join()
+    assert ray_instance.is_initialized()
+    assert killed, "the recording finished before a Ray worker could be killed"
+    assert [p.name for p, *_ in done] == ["session-000.mcap", "session-001.mcap"]
+    assert sorted(p.name for p in out.iterdir()) == ["session-000.mcap", "session-001.mcap"]
+    assert not partial_dir(out).exists()
+    for name in ("session-000.mcap", "session-001.mcap"):
+        assert (out / name).read_bytes() == (sessions / name).read_bytes()
