@@ -60,6 +60,17 @@ MAP_OPTION = click.option(
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+def sensing_option(help_text: str) -> Callable[[F], F]:
+    """Return the --sensing option (ideal | tags) with its help for one command."""
+    return click.option(
+        "--sensing",
+        default="ideal",
+        show_default=True,
+        type=click.Choice(["ideal", "tags"]),
+        help=help_text,
+    )
+
+
 def executor_options(f: F) -> F:
     """Add --executor, --workers and --address (README, "Scaling out")."""
     f = click.option(
@@ -309,13 +320,9 @@ def info(
     is_flag=True,
     help="Continue an interrupted recording of --out after its last complete trial.",
 )
-@click.option(
-    "--sensing",
-    default="ideal",
-    show_default=True,
-    type=click.Choice(["ideal", "tags"]),
-    help="ideal: true poses on tf; tags: noisy localization and fiducial detections from "
-    "the robot's camera, ground truth on /ground_truth/* (README, 'From a real robot').",
+@sensing_option(
+    "ideal: true poses on tf; tags: noisy localization and fiducial detections from "
+    "the robot's camera, ground truth on /ground_truth/* (README, 'From a real robot')."
 )
 @click.option(
     "--sessions",
@@ -940,13 +947,9 @@ def plan_cmd(
     type=click.Choice(sorted(FLOORS)),
     help="Floor of the simulated world.",
 )
-@click.option(
-    "--sensing",
-    default="ideal",
-    show_default=True,
-    type=click.Choice(["ideal", "tags"]),
-    help="How the robot sees the object: the simulator's pose, or its camera's tag "
-    "detections through its noisy localization.",
+@sensing_option(
+    "How the robot sees the object: the simulator's pose, or its camera's tag "
+    "detections through its noisy localization."
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
