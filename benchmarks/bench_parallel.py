@@ -64,6 +64,10 @@ def _bench(suite: dict[str, Any], ex: Executor) -> tuple[list[dict[str, Any]], f
     return [{**dataclasses.asdict(r), "planning_time_s": None} for r in runs], wall
 
 
+def _noop() -> int:
+    return 0
+
+
 def main() -> None:
     """Run the benchmark and print its numbers."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -93,7 +97,14 @@ def main() -> None:
             log_to_driver=False,
             configure_logging=False,
         )
-        print(f"ray.init (local instance, {args.workers} CPUs): {time.perf_counter() - t0:.1f} s")
+        # a running instance has its workers up: wait for them with no-op tasks (which do
+        # not import pushlog, so the clock below still pays that first import)
+        noop = ray.remote(_noop)
+        ray.get([noop.remote() for _ in range(4 * args.workers)])
+        print(
+            f"ray.init + workers up (local instance, {args.workers} CPUs): "
+            f"{time.perf_counter() - t0:.1f} s"
+        )
         ray_ex = RayExecutor(workers=args.workers)
 
         name = f"ray ({args.workers})"
