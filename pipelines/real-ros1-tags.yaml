@@ -36,6 +36,6 @@ stages:
     out: pushlog-real/plan.mcap
   - name: execute
     deps: [pushlog-real/plan.mcap]
-    run: [execute, pushlog-real/plan.mcap, --out, "{out}"]
+    run: [execute, pushlog-real/plan.mcap, --sensing, tags, --out, "{out}"]
     out: pushlog-real/run.mcap
     ok_codes: [0, 8]

@@ -20,7 +20,7 @@ topics:
   events: {topic: /pushlog/events}         # optional: without it pushes are segmented from the data
 stages:
   - name: record
-    run: [record, --object, chair, --configs, "7", --trials, "8", --sensing, tags, --format, ros1, --out, "{out}"]
+    run: [record, --object, chair, --configs, "7", --trials, "8", --sensing, tags, --format, mcap, --out, "{out}"]
     out: pushlog-real2/chair_tags.mcap
   - name: ingest
     deps: [pushlog-real2/chair_tags.mcap, pipelines/real-ros2-tags.yaml]
@@ -36,6 +36,6 @@ stages:
     out: pushlog-real2/plan.mcap
   - name: execute
     deps: [pushlog-real2/plan.mcap]
-    run: [execute, pushlog-real2/plan.mcap, --out, "{out}"]
+    run: [execute, pushlog-real2/plan.mcap, --sensing, tags, --out, "{out}"]
     out: pushlog-real2/run.mcap
     ok_codes: [0, 8]

@@ -11,7 +11,15 @@ from pathlib import Path
 
 
 class PushlogError(Exception):
-    """Root of every error pushlog raises on purpose."""
+    """Root of every error pushlog raises on purpose.
+
+    Errors cross process boundaries (a task's error on a pool or Ray worker is re-raised in
+    the driver), so each is rebuilt from the arguments it was made with, not its message.
+    """
+
+    def __reduce__(self) -> tuple[type, tuple[object, ...]]:
+        """Pickle as the class and its constructor arguments."""
+        return (type(self), getattr(self, "_init_args", self.args))
 
 
 class LogFormatError(PushlogError):
@@ -19,6 +27,7 @@ class LogFormatError(PushlogError):
 
     def __init__(self, path: Path | str, problem: str, fix: str) -> None:
         """Build the message from the file, what is wrong and what to do."""
+        self._init_args = (path, problem, fix)
         self.path = Path(path)
         self.problem = problem
         self.fix = fix
@@ -30,6 +39,7 @@ class SchemaError(PushlogError):
 
     def __init__(self, path: Path | str, problem: str, fix: str) -> None:
         """Build the message from the file, what is wrong and what to do."""
+        self._init_args = (path, problem, fix)
         self.path = Path(path)
         self.problem = problem
         self.fix = fix
@@ -45,6 +55,7 @@ class ConfigError(PushlogError):
 
     def __init__(self, path: Path | str, problem: str, fix: str) -> None:
         """Build the message from the file, what is wrong and what to do."""
+        self._init_args = (path, problem, fix)
         self.path = Path(path)
         super().__init__(f"{self.path}: {problem}; {fix}")
 
@@ -54,6 +65,7 @@ class OutputExistsError(PushlogError):
 
     def __init__(self, path: Path | str) -> None:
         """Name the output that exists."""
+        self._init_args = (path,)
         self.path = Path(path)
         super().__init__(
             f"{self.path}: output exists already; choose another path or pass --force to "

@@ -240,3 +240,27 @@ def test_a_killed_ray_worker_is_retried_without_partial_or_duplicate_output(
     assert not partial_dir(out).exists()
     for name in ("session-000.mcap", "session-001.mcap"):
         assert (out / name).read_bytes() == (sessions / name).read_bytes()
+
+
+def test_a_bad_log_gives_the_same_one_line_error_on_a_pool(tmp_path: Path) -> None:
+    """A task's error is the task's error in the driver, not a 'dead worker'."""
+    import pickle
+
+    from pushlog.errors import LogFormatError, OutputExistsError, SchemaError
+
+    for err in (
+        LogFormatError("a.mcap", "truncated", "re-record"),
+        SchemaError("b.bag", "no topic", "map it"),
+        ConfigError("c.yaml", "bad key", "fix it"),
+        OutputExistsError("d"),
+    ):
+        back = pickle.loads(pickle.dumps(err))  # noqa: S301 - our own bytes
+        assert type(back) is type(err) and str(back) == str(err)
+    bad = tmp_path / "broken.mcap"
+    bad.write_bytes(b"\x89MCAP0\r\n" + b"\x00" * 100)
+    messages = []
+    for ex in (LocalExecutor(1), LocalExecutor(2)):
+        with pytest.raises(LogFormatError) as info:
+            ingest([bad], TopicMap(), IngestParams(), executor=ex)
+        messages.append(str(info.value))
+    assert messages[0] == messages[1] and "broken.mcap" in messages[0]
