@@ -7,6 +7,7 @@ exception escaping is a bug in pushlog.
 
 from __future__ import annotations
 
+import functools
 import glob
 import json
 import math
@@ -36,7 +37,7 @@ from pushlog.info import describe_log
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap, load_topic_map
 from pushlog.io.writer import LogFormat, format_for_path
-from pushlog.parallel import make_executor
+from pushlog.parallel import Executor, make_executor
 from pushlog.sim.models import FLOORS, OBJECTS
 
 EXIT_USAGE_OR_INPUT = 2
@@ -71,19 +72,30 @@ def sensing_option(help_text: str) -> Callable[[F], F]:
     )
 
 
-def executor_options(f: F) -> F:
-    """Add --executor, --workers and --address (README, "Scaling out")."""
-    f = click.option(
+def executor_options(f: Callable[..., None]) -> Callable[..., None]:
+    """Add --executor, --workers and --address; the command receives ``executor``."""
+
+    @functools.wraps(f)
+    def with_executor(
+        *args: Any,  # noqa: ANN401 - click passes the command's own parameters through
+        executor_name: str,
+        workers: int,
+        address: str | None,
+        **kwargs: Any,  # noqa: ANN401
+    ) -> None:
+        f(*args, executor=make_executor(executor_name, workers, address), **kwargs)
+
+    g = click.option(
         "--address",
         default=None,
         help="Ray cluster address (default: $RAY_ADDRESS, else a local Ray instance).",
-    )(f)
-    f = click.option(
+    )(with_executor)
+    g = click.option(
         "--workers",
         default=0,
         show_default=True,
         help="Worker processes: 0 = all cores, 1 = in this process.",
-    )(f)
+    )(g)
     return click.option(
         "--executor",
         "executor_name",
@@ -91,7 +103,7 @@ def executor_options(f: F) -> F:
         default="local",
         show_default=True,
         help="Where tasks run: a local process pool, or Ray (pip install 'pushlog[ray]').",
-    )(f)
+    )(g)
 
 
 def expand_logs(patterns: Iterable[str]) -> list[Path]:
@@ -348,9 +360,7 @@ def record_cmd(
     resume: bool,
     sensing: str,
     sessions: int,
-    executor_name: str,
-    workers: int,
-    address: str | None,
+    executor: Executor,
     force: bool,
 ) -> None:
     """Record pushing trials in a headless pybullet world (DESIGN.md "Learning").
@@ -386,9 +396,7 @@ def record_cmd(
         sensing=sensing,
     )
     if sessions != 1:
-        _record_sessions(
-            params, sessions, out, fmt, demos, resume, force, executor_name, workers, address
-        )
+        _record_sessions(params, sessions, out, fmt, demos, resume, force, executor)
         return
     check_record_args(params, out, len(demos), resume=resume, overwrite=force)
     log_format = LogFormat(fmt) if fmt else format_for_path(out)
@@ -433,13 +441,10 @@ def _record_sessions(
     demos: tuple[Path, ...],
     resume: bool,
     force: bool,
-    executor_name: str,
-    workers: int,
-    address: str | None,
+    executor: Executor,
 ) -> None:
     from pushlog.sim.recorder import record_sessions  # noqa: PLC0415 - imports pybullet
 
-    executor = make_executor(executor_name, workers, address)
     log_format = LogFormat(fmt) if fmt else LogFormat.MCAP
     console = Console(stderr=True)
     with _progress(console, "record") as bar:
@@ -497,9 +502,7 @@ def ingest_cmd(
     object_name: str | None,
     out: Path,
     rate_hz: float,
-    executor_name: str,
-    workers: int,
-    address: str | None,
+    executor: Executor,
     force: bool,
     as_json: bool,
 ) -> None:
@@ -523,7 +526,6 @@ def ingest_cmd(
     topic_map = _topic_map(pipeline, object_name)
     paths = expand_logs(logs)
     params = IngestParams(resample=ResampleParams(rate_hz=rate_hz))
-    executor = make_executor(executor_name, workers, address)
     console = Console(stderr=True)
     with _progress(console, "ingest") as bar:
         task = bar.add_task("logs", total=len(paths))
@@ -1099,9 +1101,7 @@ def evaluate_cmd(
     target_share: float,
     time_limit: float,
     seed: int,
-    executor_name: str,
-    workers: int,
-    address: str | None,
+    executor: Executor,
     as_json: bool,
     force: bool,
 ) -> None:
@@ -1126,7 +1126,6 @@ def evaluate_cmd(
     check_library(lib, str(library_path))
     world = load_world(map_path)
     params = EvaluateParams(goals, attempts, target_share, seed, time_limit)
-    executor = make_executor(executor_name, workers, address)
     console = Console(stderr=True)
     with _progress(console, "evaluate") as bar:
         task = bar.add_task("plans", total=None)
@@ -1195,9 +1194,7 @@ def evaluate_cmd(
 def bench_cmd(
     suite: Path,
     out: Path,
-    executor_name: str,
-    workers: int,
-    address: str | None,
+    executor: Executor,
     as_json: bool,
     force: bool,
 ) -> None:
@@ -1214,7 +1211,6 @@ def bench_cmd(
 
     check_target(out, overwrite=force)
     doc = load_suite(suite)
-    executor = make_executor(executor_name, workers, address)
     console = Console(stderr=True)
     with _progress(console, "bench") as bar:
         task = bar.add_task("runs", total=None)
