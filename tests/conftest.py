@@ -71,3 +71,16 @@ def record_cmd(out: Path, *extra: str) -> list[str]:
         "--out",
         str(out),
     ]
+
+
+def tiny_suite(tasks_per_scene: int) -> dict[str, object]:
+    """Return a bench suite small enough for a test: the chair in the small room, 4 pushes."""
+    maps = Path(__file__).resolve().parent.parent / "datasets" / "maps"
+    return {
+        "objects": {"chair": {"configs": 7, "trials": 3, "seed": 0}},
+        "scenes": [str(maps / "small_room.yaml")],
+        "tasks_per_scene": tasks_per_scene,
+        "distance": [1.5, 3.0],
+        "max_pushes": 4,
+        "max_replans": 1,
+    }

@@ -25,7 +25,7 @@ from pushlog.library.build import BuildParams, build_library, merge_libraries
 from pushlog.library.model import Library
 from pushlog.parallel import LocalExecutor, RayExecutor, Task, make_executor, task_seed
 from pushlog.planning.world import load_world
-from tests.conftest import record_cmd
+from tests.conftest import record_cmd, tiny_suite
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
 
@@ -184,14 +184,7 @@ def test_bench_rows_are_identical_in_process_and_on_a_pool() -> None:
     """Executions in one process (in sequence) equal those in separate workers."""
     from pushlog.bench import run_suite
 
-    suite = {
-        "objects": {"chair": {"configs": 7, "trials": 3, "seed": 0}},
-        "scenes": [str(MAPS / "small_room.yaml")],
-        "tasks_per_scene": 2,
-        "distance": [1.5, 3.0],
-        "max_pushes": 4,
-        "max_replans": 1,
-    }
+    suite = tiny_suite(2)
     rows = []
     for ex in (LocalExecutor(1), LocalExecutor(2)):
         runs = run_suite(suite, executor=ex)

@@ -19,6 +19,7 @@ from pushlog.planning.rrt import PlanParams, Status
 from pushlog.planning.world import load_world, scene_world
 from pushlog.sim.executor import ExecuteParams, execute, prisms_of
 from pushlog.sim.recorder import RecordParams, record
+from tests.conftest import tiny_suite
 
 pytestmark = pytest.mark.sim
 MAPS = Path(__file__).resolve().parents[2] / "datasets" / "maps"
@@ -132,14 +133,7 @@ def test_ros_map_becomes_walls() -> None:
 def test_bench_runs_both_planners_through_the_executor(tmp_path: Path) -> None:
     from pushlog.bench import run_suite, wilson, write_bench
 
-    suite = {
-        "objects": {"chair": {"configs": 7, "trials": 3, "seed": 0}},
-        "scenes": [str(MAPS / "small_room.yaml")],
-        "tasks_per_scene": 1,
-        "distance": [1.5, 3.0],
-        "max_pushes": 4,
-        "max_replans": 1,
-    }
+    suite = tiny_suite(1)
     runs = run_suite(suite)
     assert [r.planner for r in runs] == ["pushlog", "baseline"]
     assert all(r.pushes >= 1 for r in runs if r.planned)
