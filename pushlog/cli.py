@@ -62,12 +62,12 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 
 def sensing_option(help_text: str) -> Callable[[F], F]:
-    """Return the --sensing option (ideal | tags) with its help for one command."""
+    """Return the --sensing option (ideal | tags | depth) with its help for one command."""
     return click.option(
         "--sensing",
         default="ideal",
         show_default=True,
-        type=click.Choice(["ideal", "tags"]),
+        type=click.Choice(["ideal", "tags", "depth"]),
         help=help_text,
     )
 
@@ -334,7 +334,8 @@ def info(
 )
 @sensing_option(
     "ideal: true poses on tf; tags: noisy localization and fiducial detections from "
-    "the robot's camera, ground truth on /ground_truth/* (README, 'From a real robot')."
+    "the robot's camera; depth: noisy localization and the camera's point clouds "
+    "(PointCloud2, 3 Hz); ground truth on /ground_truth/* (README, 'From a real robot')."
 )
 @click.option(
     "--sessions",
@@ -376,6 +377,7 @@ def record_cmd(
       pushlog record --out chair.mcap --resume      # after an interruption
       pushlog record --configs 7 --trials 8 --sessions 4 --out chair_logs/   # 4 in parallel
       pushlog record --sensing tags --format ros1 --out chair_tags.bag   # as a real robot
+    pushlog record --sensing depth --out chair_depth.mcap    # point clouds instead of tags
     """
     from pushlog.sim.recorder import (  # noqa: PLC0415 - imports pybullet
         RecordParams,
@@ -950,8 +952,9 @@ def plan_cmd(
     help="Floor of the simulated world.",
 )
 @sensing_option(
-    "How the robot sees the object: the simulator's pose, or its camera's tag "
-    "detections through its noisy localization."
+    "How the robot sees the object: the simulator's pose, its camera's tag detections, "
+    "or its depth camera's cloud registered with the object's model (open3d ICP); tags "
+    "and depth see through its noisy localization."
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")

@@ -9,6 +9,7 @@ Supported (ROS 1 and ROS 2 names, Foxglove protobuf and JSON schemas):
 * commands: ``geometry_msgs/msg/Twist`` (stamped with the log time),
   ``geometry_msgs/msg/TwistStamped``
 * events: ``pushlog_msgs/msg/TrialEvent``
+* point clouds: ``sensor_msgs/msg/PointCloud2`` (x, y, z of any layout)
 
 Every sample is a :class:`FrameSample`: the pose of ``child`` in ``parent`` at ``t_ns``.
 
@@ -27,6 +28,8 @@ from collections.abc import Callable
 from enum import Enum
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from pushlog.types import TrialEvent
 
 
@@ -37,6 +40,7 @@ class Kind(Enum):
     POSE = "pose"
     COMMAND = "command"
     EVENT = "event"
+    CLOUD = "cloud"
 
 
 class FrameSample(NamedTuple):
@@ -68,7 +72,15 @@ class CommandSample(NamedTuple):
     wz: float
 
 
-Sample = FrameSample | CommandSample | TrialEvent
+class CloudSample(NamedTuple):
+    """A point cloud at ``t_ns`` in ``frame``: its finite points (N, 3) as float64."""
+
+    t_ns: int
+    frame: str
+    points: Any  # numpy (N, 3) float64 (Any: NamedTuple fields cannot be generic arrays here)
+
+
+Sample = FrameSample | CommandSample | TrialEvent | CloudSample
 
 _KINDS: dict[str, Kind] = {
     "tf2_msgs/msg/TFMessage": Kind.TRANSFORMS,
@@ -85,6 +97,7 @@ _KINDS: dict[str, Kind] = {
     "geometry_msgs/msg/Twist": Kind.COMMAND,
     "geometry_msgs/msg/TwistStamped": Kind.COMMAND,
     "pushlog_msgs/msg/TrialEvent": Kind.EVENT,
+    "sensor_msgs/msg/PointCloud2": Kind.CLOUD,
 }
 
 SUPPORTED_TYPES = tuple(sorted(_KINDS))
@@ -202,6 +215,48 @@ def _alvar_marker(marker: Any) -> FrameSample:  # noqa: ANN401
     )
 
 
+# PointField datatypes (sensor_msgs/msg/PointField) as numpy type codes
+_POINTFIELD_TYPES = {1: "i1", 2: "u1", 3: "i2", 4: "u2", 5: "i4", 6: "u4", 7: "f4", 8: "f8"}
+
+
+def _point_cloud2(obj: Any) -> CloudSample:  # noqa: ANN401
+    """Read x, y, z of every point whatever the cloud's layout; drop non-finite points.
+
+    Written here (a structured numpy dtype over the data bytes) because the ROS helper,
+    sensor_msgs_py.point_cloud2, ships only with ROS, not on PyPI.
+    """
+    t_ns, frame = _header(obj)
+    order = ">" if bool(_f(obj, "is_bigendian")) else "<"
+    fields = {str(_f(f, "name")): f for f in _f(obj, "fields")}
+    missing = [c for c in "xyz" if c not in fields]
+    if missing:
+        raise ValueError(f"PointCloud2 has no field {missing[0]!r} (fields {sorted(fields)})")
+    names, formats, offsets = [], [], []
+    for c in "xyz":
+        f = fields[c]
+        code = _POINTFIELD_TYPES.get(int(_f(f, "datatype")))
+        if code is None:
+            raise ValueError(f"PointCloud2 field {c!r} has datatype {int(_f(f, 'datatype'))}")
+        names.append(c)
+        formats.append(order + code)
+        offsets.append(int(_f(f, "offset")))
+    step = int(_f(obj, "point_step"))
+    n = int(_f(obj, "width")) * int(_f(obj, "height"))
+    dtype = np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": step})
+    raw = _f(obj, "data")
+    buf = raw.tobytes() if hasattr(raw, "tobytes") else bytes(raw)
+    row_step = int(_f(obj, "row_step"))
+    height = int(_f(obj, "height"))
+    if height > 1 and row_step != step * int(_f(obj, "width")):  # padded rows
+        width = int(_f(obj, "width"))
+        buf = b"".join(buf[r * row_step : r * row_step + step * width] for r in range(height))
+    if len(buf) < n * step:
+        raise ValueError(f"PointCloud2 data holds {len(buf)} bytes, {n} points need {n * step}")
+    pts = np.frombuffer(buf, dtype=dtype, count=n)
+    xyz = np.column_stack([pts["x"], pts["y"], pts["z"]]).astype(np.float64)
+    return CloudSample(t_ns, frame.lstrip("/"), xyz[np.isfinite(xyz).all(axis=1)])
+
+
 def _pose_samples(name: str, obj: Any, topic: str) -> list[Sample]:  # noqa: ANN401
     if name == "geometry_msgs/msg/PoseStamped":
         return [_frame(*_header(obj), topic, _pose(_f(obj, "pose")))]
@@ -244,6 +299,8 @@ def samples_from_object(msgtype: str, obj: Any, log_time_ns: int, topic: str) ->
         return [_command(log_time_ns, obj)]
     if name == "geometry_msgs/msg/TwistStamped":
         return [_command(_header(obj)[0], _f(obj, "twist"))]
+    if name == "sensor_msgs/msg/PointCloud2":
+        return [_point_cloud2(obj)]
     if name == "pushlog_msgs/msg/TrialEvent":
         return [
             TrialEvent(

@@ -8,17 +8,21 @@ pose is stamped in another frame, and validated (finite values, time order).
 
 from __future__ import annotations
 
+import json
 from array import array
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
-from pushlog.errors import DataError, PushlogError, SchemaError, TransformError
-from pushlog.geometry import se3
-from pushlog.io.decode import CommandSample, FrameSample, Kind, kind_of
+from pushlog.errors import ConfigError, DataError, PushlogError, SchemaError, TransformError
+from pushlog.geometry import se2, se3
+from pushlog.io.decode import CloudSample, CommandSample, FrameSample, Kind, kind_of
 from pushlog.io.reader import LogReader
 from pushlog.io.tf import TransformBuffer
-from pushlog.io.topicmap import PoseSource, TagSource, TopicMap
+from pushlog.io.topicmap import CloudSource, PoseSource, TagSource, TopicMap
+from pushlog.stages.registration import ModelCloud, Registrar, load_model_mesh, model_mesh_of
 from pushlog.stages.tracker import TrackerParams
 from pushlog.types import CommandTrack, IntArray, PoseTrack, TrialEvent
 
@@ -105,6 +109,8 @@ def _wanted_topics(reader: LogReader, topic_map: TopicMap, *, strict: bool) -> d
     ]
     if topic_map.events in reader.topics:
         checks.append((topic_map.events, {Kind.EVENT}, "event"))
+    if topic_map.object.cloud is not None:
+        checks.append((topic_map.object.cloud.topic, {Kind.CLOUD}, "cloud"))
     for topic, kinds, role in checks:
         if topic is None:
             continue
@@ -118,10 +124,19 @@ def _wanted_topics(reader: LogReader, topic_map: TopicMap, *, strict: bool) -> d
     return wanted
 
 
-def scan(
-    reader: LogReader, topic_map: TopicMap, *, strict: bool = True
-) -> tuple[TransformBuffer, dict[str, _PoseRows], list[CommandSample], list[TrialEvent]]:
-    """Stream the log once and collect transforms, pose rows, commands and events.
+@dataclass
+class Scan:
+    """What one pass over a log collected, by role."""
+
+    buffer: TransformBuffer
+    rows: dict[str, _PoseRows]
+    commands: list[CommandSample]
+    events: list[TrialEvent]
+    clouds: list[CloudSample]
+
+
+def scan(reader: LogReader, topic_map: TopicMap, *, strict: bool = True) -> Scan:
+    """Stream the log once and collect transforms, pose rows, commands, events and clouds.
 
     With ``strict`` a missing or mistyped role topic raises; otherwise it is skipped (for
     ``pushlog info``, which reports each role on its own).
@@ -133,10 +148,13 @@ def scan(
     rows = {t: _PoseRows() for t in pose_topics}
     commands: list[CommandSample] = []
     events: list[TrialEvent] = []
+    clouds: list[CloudSample] = []
     static_topics = {t for t in tf_topics if t.rstrip("/").endswith("tf_static")}
     for topic, samples in reader.samples(wanted):
         for s in samples:
-            if topic in rows and isinstance(s, FrameSample):
+            if isinstance(s, CloudSample):
+                clouds.append(s)
+            elif topic in rows and isinstance(s, FrameSample):
                 r = rows[topic]
                 r.t.append(s.t_ns)
                 r.v.extend((s.tx, s.ty, s.tz, s.qx, s.qy, s.qz, s.qw))
@@ -147,7 +165,7 @@ def scan(
                 commands.append(s)
             elif isinstance(s, TrialEvent):
                 events.append(s)
-    return buffer, rows, commands, events
+    return Scan(buffer, rows, commands, events, clouds)
 
 
 def _no_chain(
@@ -168,10 +186,11 @@ def _resolve(
     topic_map: TopicMap,
     role: str,
     src: PoseSource,
-    buffer: TransformBuffer,
-    rows: dict[str, _PoseRows],
+    sc: Scan,
     dropped: dict[str, int],
+    robot: PoseTrack | None = None,
 ) -> PoseTrack:
+    buffer, rows = sc.buffer, sc.rows
     path = str(reader.path)
     frame = topic_map.frame
     try:
@@ -184,6 +203,8 @@ def _resolve(
         _check_finite(path, f"transform {parent} -> {child}", edge.t_ns, edge.values)
     if src.tags is not None:
         return _resolve_tags(reader, topic_map, src.tags, buffer, dropped)
+    if src.cloud is not None:
+        return _resolve_cloud(reader, topic_map, src.cloud, sc, robot, dropped)
     if src.tf is not None:
         parent, child = src.tf
         chain = buffer.chain(parent, child)
@@ -298,6 +319,113 @@ def _resolve_tags(
     return PoseTrack(frame, topic_map.object_name, t[order], v[order])
 
 
+def _recorded_robot_footprint(reader: LogReader) -> tuple[tuple[float, float], ...]:
+    raw = reader.metadata.get("pushlog.record", {}).get("robot_footprint")
+    if not raw:
+        return ()
+    try:
+        return tuple((float(x), float(y)) for x, y in json.loads(raw))
+    except (ValueError, TypeError):
+        return ()
+
+
+def _registrar(reader: LogReader, src: CloudSource, object_name: str) -> Registrar:
+    from pushlog.sim.models import OBJECTS  # noqa: PLC0415 - the built-in models
+
+    params = src.registration
+    if src.model:
+        mesh = load_model_mesh(Path(src.model))
+    elif object_name in OBJECTS:
+        mesh = model_mesh_of(OBJECTS[object_name])
+    else:
+        raise ConfigError(
+            reader.path,
+            f"object.cloud: no model given and no built-in model {object_name!r}",
+            "give object.cloud.model: the object's mesh (PLY/OBJ/STL, metres, object frame)",
+        )
+    return Registrar(ModelCloud.of_mesh(mesh, params), params)
+
+
+def _resolve_cloud(
+    reader: LogReader,
+    topic_map: TopicMap,
+    src: CloudSource,
+    sc: Scan,
+    robot: PoseTrack | None,
+    dropped: dict[str, int],
+) -> PoseTrack:
+    """Register every cloud with the object's model: one pose measurement per good fit.
+
+    Each cloud is moved into the map frame through tf at its stamp (the camera's position
+    with it), the robot's own points are cut (its footprint at its pose then), and the
+    model is registered from the last good fit when it is recent (``prior_max_age_s``),
+    globally otherwise or when that fails (registration.py). Clouds without a good fit
+    give no measurement; the tracker fills their frames.
+    """
+    if not sc.clouds:
+        raise SchemaError(
+            reader.path,
+            f"cloud topic {src.topic!r} has no messages",
+            "pick the depth camera's PointCloud2 topic that was recorded",
+        )
+    frame = topic_map.frame
+    registrar = _registrar(reader, src, topic_map.object_name)
+    outline = np.asarray(src.robot_footprint or _recorded_robot_footprint(reader))
+    clouds = sorted(sc.clouds, key=lambda c: c.t_ns)
+    stamps = np.array([c.t_ns for c in clouds], dtype=np.int64)
+    frames = np.array([c.frame for c in clouds])
+    tfs: dict[str, tuple[se3.Transforms, np.ndarray]] = {}
+    for name in sorted(set(frames.tolist())):
+        chain = sc.buffer.chain(frame, name)
+        if chain is None:
+            raise _no_chain(reader, sc.buffer, frame, name)
+        tfs[name] = sc.buffer.lookup(chain, stamps)
+    robot_at = (
+        se2.interpolate_in_time(stamps, robot.t_ns, robot.poses)
+        if robot is not None and len(outline)
+        else None
+    )
+    t_out: list[int] = []
+    poses: list[np.ndarray] = []
+    lost = rejected = 0
+    last: np.ndarray | None = None
+    last_t = 0
+    age_ns = int(src.prior_max_age_s * 1e9)
+    for i, cloud in enumerate(clouds):
+        tf, ok = tfs[cloud.frame]
+        if not ok[i]:
+            lost += 1
+            continue
+        rot = Rotation.from_quat(tf.rotation[i])
+        pts = rot.apply(cloud.points) + tf.translation[i]
+        cam = tf.translation[i]
+        pose_r = robot_at[i] if robot_at is not None else None
+        prior = last if last is not None and cloud.t_ns - last_t <= age_ns else None
+        fit = registrar.register(pts, cam, prior, pose_r, outline if len(outline) else None)
+        if not fit.ok and prior is not None:
+            fit = registrar.register(pts, cam, None, pose_r, outline if len(outline) else None)
+        if not fit.ok:
+            rejected += 1
+            continue
+        t_out.append(cloud.t_ns)
+        poses.append(fit.pose)
+        last, last_t = fit.pose, cloud.t_ns
+    dropped["object"] = lost
+    dropped["object_clouds_unfit"] = rejected
+    if not t_out:
+        raise SchemaError(
+            reader.path,
+            f"none of the {len(clouds)} clouds on {src.topic!r} fits the "
+            f"{topic_map.object_name!r} model ({lost} without a transform into {frame!r})",
+            "check object.cloud.model (metres, object frame, z up), min_z, and that the "
+            "object is in the camera's view",
+        )
+    t = np.array(t_out, dtype=np.int64)
+    v = np.array(poses, dtype=np.float64)
+    _check_finite(str(reader.path), "cloud registrations", t, v)
+    return PoseTrack(frame, topic_map.object_name, t, v)
+
+
 @dataclass(frozen=True, slots=True)
 class RoleStatus:
     """Whether a role of the topic map resolves in a log, and why not."""
@@ -320,14 +448,20 @@ class LogInspection:
 
 def inspect(reader: LogReader, topic_map: TopicMap) -> LogInspection:
     """Resolve each role on its own and report which work and why the others do not."""
-    buffer, rows, commands, events = scan(reader, topic_map, strict=False)
+    sc = scan(reader, topic_map, strict=False)
+    buffer, rows, commands, events = sc.buffer, sc.rows, sc.commands, sc.events
     statuses: list[RoleStatus] = []
     dropped: dict[str, int] = {}
+    robot: PoseTrack | None = None
     for role, src in (("robot", topic_map.robot), ("object", topic_map.object)):
         try:
             if src.topic is not None and src.topic not in rows:
                 _check_type(reader, src.topic, {Kind.POSE, Kind.TRANSFORMS}, "pose")
-            track = _resolve(reader, topic_map, role, src, buffer, rows, dropped)
+            if src.cloud is not None:
+                _check_type(reader, src.cloud.topic, {Kind.CLOUD}, "cloud")
+            track = _resolve(reader, topic_map, role, src, sc, dropped, robot)
+            if role == "robot":
+                robot = track
             statuses.append(RoleStatus(role, src.describe(), True, "ok", len(track)))
         except PushlogError as err:
             statuses.append(RoleStatus(role, src.describe(), False, _reason(err)))
@@ -374,10 +508,11 @@ def extract(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
             or time goes backwards.
         TransformError: a transform chain never connects.
     """
-    buffer, rows, commands, events = scan(reader, topic_map)
+    sc = scan(reader, topic_map)
+    commands, events = sc.commands, sc.events
     dropped: dict[str, int] = {}
-    robot = _resolve(reader, topic_map, "robot", topic_map.robot, buffer, rows, dropped)
-    obj = _resolve(reader, topic_map, "object", topic_map.object, buffer, rows, dropped)
+    robot = _resolve(reader, topic_map, "robot", topic_map.robot, sc, dropped)
+    obj = _resolve(reader, topic_map, "object", topic_map.object, sc, dropped, robot)
     if not commands:
         raise SchemaError(
             reader.path,
@@ -397,5 +532,5 @@ def extract(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
         command=CommandTrack(ct, cv),
         events=tuple(sorted(events, key=lambda e: e.t_ns)),
         dropped_samples=dropped,
-        tracker=topic_map.tracker if topic_map.object.tags is not None else None,
+        tracker=topic_map.tracker if topic_map.tracked else None,
     )

@@ -333,3 +333,29 @@ def apriltag_detections(store: Typestore, t_ns: int, frame_id: str, ids: list[in
             for i in ids
         ],
     )
+
+
+POINTFIELD_FLOAT32 = 7  # sensor_msgs/msg/PointField.FLOAT32
+
+
+def point_cloud2(store: Typestore, t_ns: int, frame_id: str, points: npt.ArrayLike) -> Any:  # noqa: ANN401
+    """Return an unorganised ``sensor_msgs/msg/PointCloud2`` of x, y, z (float32)."""
+    xyz = np.ascontiguousarray(np.asarray(points, dtype="<f4").reshape(-1, 3))
+    t = store.types
+    fields = [
+        t["sensor_msgs/msg/PointField"](
+            name=name, offset=4 * k, datatype=POINTFIELD_FLOAT32, count=1
+        )
+        for k, name in enumerate("xyz")
+    ]
+    return t["sensor_msgs/msg/PointCloud2"](
+        header=header(store, t_ns, frame_id),
+        height=1,
+        width=len(xyz),
+        fields=fields,
+        is_bigendian=False,
+        point_step=12,
+        row_step=12 * len(xyz),
+        data=np.frombuffer(xyz.tobytes(), dtype=np.uint8),
+        is_dense=True,
+    )

@@ -24,6 +24,7 @@ import yaml
 
 from pushlog.errors import ConfigError
 from pushlog.io import topics
+from pushlog.stages.registration import RegistrationParams
 from pushlog.stages.tracker import TrackerParams
 
 
@@ -51,12 +52,30 @@ class TagSource:
 
 
 @dataclass(frozen=True, slots=True)
+class CloudSource:
+    """Object poses from a depth camera's ``PointCloud2`` registered with the object's model.
+
+    ``model``: a mesh file (PLY/OBJ/STL, metres, object frame with z up from the floor), or
+    empty for the built-in model of the object. ``robot_footprint``: the robot's outline in
+    base_link, whose points are cut from each cloud (the camera sees its own basket); empty
+    takes the footprint the log's ``pushlog.record`` metadata holds, if any.
+    """
+
+    topic: str
+    model: str = ""
+    registration: RegistrationParams = field(default_factory=RegistrationParams)
+    robot_footprint: tuple[tuple[float, float], ...] = ()
+    prior_max_age_s: float = 1.0  # a fix older than this is no prior: register globally
+
+
+@dataclass(frozen=True, slots=True)
 class PoseSource:
-    """A pose from a tf chain (``tf`` = (parent, child)), a pose topic, or fiducials."""
+    """A pose from a tf chain (``tf`` = (parent, child)), a pose topic, fiducials or clouds."""
 
     tf: tuple[str, str] | None = None
     topic: str | None = None
     tags: TagSource | None = None
+    cloud: CloudSource | None = None
 
     def describe(self) -> str:
         """Return the source as the YAML a user wrote."""
@@ -65,6 +84,9 @@ class PoseSource:
         if self.tags is not None:
             ids = [t.id for t in self.tags.layout]
             return f"tags {self.tags.frame_prefix}{ids} ({self.tags.layout_source})"
+        if self.cloud is not None:
+            model = self.cloud.model or "built-in model"
+            return f"cloud {self.cloud.topic} ({model})"
         return f"topic {self.topic}"
 
 
@@ -90,6 +112,18 @@ class TopicMap:
         """
         tags = _tag_source(Path("(built-in)"), {"frame_prefix": frame_prefix}, name)
         return replace(TopicMap(), object_name=name, object=PoseSource(tags=tags))
+
+    @staticmethod
+    def depth(name: str, topic: str = "/camera/depth/points") -> TopicMap:
+        """Return the map of a ``record --sensing depth`` log of object ``name``."""
+        return replace(
+            TopicMap(), object_name=name, object=PoseSource(cloud=CloudSource(topic=topic))
+        )
+
+    @property
+    def tracked(self) -> bool:
+        """Return whether the object's poses are raw detections for the tracker."""
+        return self.object.tags is not None or self.object.cloud is not None
 
     def with_object(self, name: str) -> TopicMap:
         """Return the map for another object of the same log layout (``--object NAME``).
@@ -202,6 +236,8 @@ def _pose_source(path: Path, role: str, raw: Any) -> PoseSource:  # noqa: ANN401
         return PoseSource(tf=(tf[0].lstrip("/"), tf[1].lstrip("/")))
     if "tags" in raw and role == "object":
         return PoseSource(tags=_tag_source(path, raw["tags"], str(raw.get("name", "chair"))))
+    if "cloud" in raw and role == "object":
+        return PoseSource(cloud=_cloud_source(path, raw["cloud"]))
     if "topic" in raw:
         topic = raw["topic"]
         if not isinstance(topic, str) or not topic.startswith("/"):
@@ -214,8 +250,38 @@ def _pose_source(path: Path, role: str, raw: Any) -> PoseSource:  # noqa: ANN401
     raise ConfigError(
         path,
         f"{role}: needs 'tf' or 'topic', got keys {sorted(raw)!r}",
-        "write {tf: [map, base_link]}, {topic: /name} or (object) {tags: {...}}",
+        "write {tf: [map, base_link]}, {topic: /name} or (object) {tags: {...}} / {cloud: {...}}",
     )
+
+
+def _cloud_source(path: Path, raw: Any) -> CloudSource:  # noqa: ANN401 - parsed YAML
+    fix = "write cloud: {topic: /camera/depth/points, model: chair.ply, min_z: 0.12}"
+    if not isinstance(raw, dict) or not isinstance(raw.get("topic"), str):
+        raise ConfigError(path, f"object.cloud: expected a mapping with a topic, got {raw!r}", fix)
+    reg_names = {f.name for f in fields(RegistrationParams)}
+    own = {"topic", "model", "robot_footprint", "prior_max_age_s"}
+    unknown = set(raw) - reg_names - own
+    if unknown:
+        raise ConfigError(
+            path,
+            f"object.cloud: unknown settings {sorted(unknown)!r}",
+            f"use topic, model, robot_footprint, prior_max_age_s or {sorted(reg_names)}",
+        )
+    try:
+        settings: dict[str, Any] = {
+            k: (int(v) if k in {"min_points", "seed"} else float(v))
+            for k, v in raw.items()
+            if k in reg_names
+        }
+        reg = RegistrationParams(**settings)
+        footprint = tuple((float(x), float(y)) for x, y in raw.get("robot_footprint") or ())
+        age = float(raw.get("prior_max_age_s", 1.0))
+    except (TypeError, ValueError) as err:
+        raise ConfigError(path, f"object.cloud: {err}", fix) from err
+    model = str(raw.get("model") or "")
+    if model and not Path(model).is_absolute():
+        model = str((path.parent / model).resolve())
+    return CloudSource(str(raw["topic"]), model, reg, footprint, age)
 
 
 def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed YAML
@@ -243,7 +309,7 @@ def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed 
         raw = doc["object"]
         obj = _pose_source(path, "object", raw)
         name = raw.get("name") if isinstance(raw, dict) else None
-        if name is None and obj.tags is not None:
+        if name is None and (obj.tags is not None or obj.cloud is not None):
             name = "chair"
         if name is None:
             name = obj.tf[1] if obj.tf else str(obj.topic).strip("/").split("/")[0]

@@ -77,7 +77,7 @@ class ExecuteParams:
     approach_speed: float = 0.3
     plan_tries: int = 8  # replans keep the shortest of this many plans
     planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
-    sensing: str = "ideal"  # or "tags": the robot sees the object through its camera
+    sensing: str = "ideal"  # or "tags" / "depth": the robot sees the object through its camera
 
 
 @dataclass(frozen=True, slots=True)
@@ -461,6 +461,8 @@ def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, s
     observer = Observer(
         params.sensing, OBJECTS[lib.object_name], ROBOT, np.random.default_rng([seed, 104729])
     )
+    observer.attach(sim.cid)
+    observer.prior = s
     run = _Run(sim, lib.object_name, observer)
     if not observer.ideal:
         plan_params = replace(plan_params, extra_std=execution_std(params.sensing))
@@ -564,6 +566,7 @@ def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, s
             if perturb is not None and perturb[0] == result.pushes - 1:
                 sim.place_object(se2.compose(sim.object_pose(), np.array(perturb[1])))
                 sim.settle(0.3)
+            observer.prior = se2.compose(observed, q.stats.mean)  # depth: register from there
             seen = run.observe()
             if seen is None:
                 seen = run.look_again(se2.compose(observed, q.stats.mean))

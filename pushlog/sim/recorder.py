@@ -44,6 +44,7 @@ from pushlog.io.messages import (
     MarkerSpec,
     alvar_markers,
     apriltag_detections,
+    point_cloud2,
     pose_with_covariance_stamped,
 )
 from pushlog.io.typestores import ALVAR_MARKERS_MSGTYPE, APRILTAG_ARRAY_MSGTYPE
@@ -652,14 +653,36 @@ def _write_sensed(log: TrialLogWriter, session: Session, work: Path, sp: Sensing
     """Write the trials as a real robot logs them (sensing.py): no true pose on tf."""
     params = session.params
     name = params.object_name
-    model = OBJECTS[name]
     rng = np.random.default_rng([params.seed, params.session, 7919])  # the sensors' own stream
+    # depth images are rendered in a world of their own, its bodies put at the recorded poses
+    scene = World(WorldParams(object_name=name, floor=params.floor)) if sp.mode == "depth" else None
+    camera = sensing.DepthCamera(scene.cid, ROBOT, sp) if scene is not None else None
+    try:
+        _write_sensed_trials(log, session, work, sp, rng, scene, camera)
+    finally:
+        if scene is not None:
+            scene.close()
+
+
+def _write_sensed_trials(
+    log: TrialLogWriter,
+    session: Session,
+    work: Path,
+    sp: SensingParams,
+    rng: np.random.Generator,
+    scene: World | None,
+    camera: sensing.DepthCamera | None,
+) -> None:
+    params = session.params
+    name = params.object_name
+    model = OBJECTS[name]
     ros1 = log.format is LogFormat.ROS1
     link = sensing.camera_link_in_base(ROBOT)
     optical = sensing.optical_in_link()
     specs = [s for s in _marker_specs(name, model) if s.frame_id == topics.BASE_FRAME]
     loc_every = max(1, round(LOG_RATE_HZ / sp.loc_rate_hz))
     tag_every = max(1, round(LOG_RATE_HZ / sp.tag_rate_hz))
+    depth_every = max(1, round(LOG_RATE_HZ / sp.depth_rate_hz))
     first = True
     for k in range(session.done):
         rec = TrialRecord.from_json(json.loads((work / f"trial_{k:05d}.json").read_text()))
@@ -697,7 +720,19 @@ def _write_sensed(log: TrialLogWriter, session: Session, work: Path, sp: Sensing
             log.write_command(tj, rec.command[j])
             log.write_pose(sensing.GROUND_TRUTH_ROBOT, tj, rec.robot[j])
             log.write_pose(sensing.ground_truth_topic(name), tj, rec.obj[j])
-            if j % tag_every == 0:
+            if camera is not None and scene is not None:
+                if j % depth_every == 0:
+                    scene.place_robot(rec.robot[j])
+                    scene.place_object(rec.obj[j])
+                    log.write_message(
+                        sensing.DEPTH_TOPIC,
+                        "sensor_msgs/msg/PointCloud2",
+                        tj,
+                        point_cloud2(
+                            log.store, tj, sensing.CAMERA_OPTICAL, camera.points(rec.robot[j], rng)
+                        ),
+                    )
+            elif j % tag_every == 0:
                 seen = sensing.detect_tags(tj, rec.robot[j], rec.obj[j], model, ROBOT, sp, rng)
                 _write_detections(log, tj, seen, ros1=ros1)
             if j % LOG_RATE_HZ == 0:

@@ -1,9 +1,9 @@
 """Simulated sensing: noisy localization and fiducial detections from the robot's camera.
 
 ``--sensing ideal`` logs the true poses (map → base_link, map → OBJECT), as before.
-``--sensing tags`` logs what a real robot has instead, computed from the true trajectories
-of a recorded trial (pure functions of the poses and a seeded generator, so a resumed
-recording writes the same bytes):
+``--sensing tags`` and ``--sensing depth`` log what a real robot has instead, computed from
+the true trajectories of a recorded trial (pure functions of the poses and a seeded
+generator, so a resumed recording writes the same bytes):
 
 - localization: ``map → odom`` (10 Hz, the localizer's correction) and ``odom → base_link``
   (30 Hz, drifting odometry), composing to an estimate whose error is a slowly varying
@@ -15,28 +15,37 @@ recording writes the same bytes):
   range and random drop-outs. ROS 2 logs carry ``apriltag_msgs/AprilTagDetectionArray``
   with the poses on ``/tf`` (``camera_optical → tag36h11:ID``, as apriltag_ros does); ROS 1
   logs ``ar_track_alvar_msgs/AlvarMarkers`` on ``/ar_pose_marker``;
+- (``depth``) instead of tags, the camera's depth image as a ``sensor_msgs/PointCloud2`` in
+  the optical frame on ``/camera/depth/points`` at 3 Hz, rendered by pybullet's CPU renderer
+  (TinyRenderer) from the recorded poses of robot and object, with range-dependent noise
+  along each ray and pixel drop-outs; the floor and the robot's own basket are in it;
 - ground truth on ``/ground_truth/robot_pose`` and ``/ground_truth/OBJECT_pose``, so that
   every estimate can be scored.
 
-Occlusion by the robot's basket or by other bodies is not modelled: there are none in the
-recorder's room, and the basket sits below the camera's view of the tags.
+Tags are not occluded by other bodies (there are none in the recorder's room, and the
+basket sits below the camera's view of the tags); depth images are rendered, so they are.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
 from pushlog.geometry import se2
+from pushlog.sim._pybullet import pb
 from pushlog.sim.models import ObjectModel, RobotModel, Tag
+
+if TYPE_CHECKING:
+    from pushlog.stages.registration import Registrar
 
 FloatArray = npt.NDArray[np.float64]
 
-SENSING_MODES = ("ideal", "tags")
+SENSING_MODES = ("ideal", "tags", "depth")
 CAMERA_LINK = "camera_link"
 CAMERA_OPTICAL = "camera_optical"
 ODOM_FRAME = "odom"
@@ -45,6 +54,7 @@ AMCL_POSE = "/amcl_pose"
 ALVAR_TOPIC = "/ar_pose_marker"
 APRILTAG_TOPIC = "/apriltag/detections"
 GROUND_TRUTH_ROBOT = "/ground_truth/robot_pose"
+DEPTH_TOPIC = "/camera/depth/points"
 
 
 def ground_truth_topic(object_name: str) -> str:
@@ -73,6 +83,10 @@ class SensingParams:
     tag_sigma_rot_deg: float = 1.5
     tag_dropout: float = 0.05
     max_view_angle_deg: float = 70.0
+    depth_rate_hz: float = 3.0  # point clouds: a low rate, as a CPU-bound pipeline logs them
+    depth_size: tuple[int, int] = (96, 56)  # pixels (a D455 at 1/8 decimation, 87° × 58°)
+    depth_sigma_per_m2: float = 0.0025  # m: depth noise σ = this × range² (1 cm at 2 m)
+    depth_dropout: float = 0.02  # share of pixels without a depth
 
     def validate(self) -> None:
         """Check the mode."""
@@ -224,6 +238,69 @@ def detect_tags(
     return out
 
 
+class DepthCamera:
+    """The mast camera's depth image, rendered by pybullet's CPU renderer (TinyRenderer).
+
+    ``points`` returns the valid pixels back-projected into the optical frame (x right,
+    y down, z forward), each moved along its ray by noise of σ = k·range² and 2 % of the
+    pixels dropped, as a D455's decimated depth stream looks.
+    """
+
+    def __init__(self, cid: int, robot_model: RobotModel, params: SensingParams) -> None:
+        """Render in pybullet client ``cid`` (a World's: its robot and object as they stand)."""
+        self.cid = cid
+        self.params = params
+        self.cam = camera_in_base(robot_model)
+        self.near, self.far = robot_model.camera_range
+        self.vfov = robot_model.camera_fov_deg[1]
+        w, h = params.depth_size
+        f = (h / 2) / math.tan(math.radians(self.vfov) / 2)  # square pixels
+        # TinyRenderer samples pixel (u, v) at image coordinates (u, v + 1) from the top
+        # left (its rows are flipped from OpenGL's, sampled at pixel corners): measured
+        # against a floor plane seen at 30° pitch, which this reconstructs to within 3 µm
+        u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64) + 1)
+        self.rays = np.stack([(u - w / 2) / f, (v - h / 2) / f, np.ones_like(u)], -1).reshape(-1, 3)
+        self.projection = pb.computeProjectionMatrixFOV(
+            self.vfov, w / h, 0.05, self.far + 0.5, physicsClientId=cid
+        )
+
+    def points(self, true_robot: npt.ArrayLike, rng: np.random.Generator) -> FloatArray:
+        """Return the noisy depth points (N, 3) in the optical frame, seen from ``true_robot``."""
+        cam = planar3(true_robot) @ self.cam
+        r = cam.r.as_matrix()
+        eye = cam.t
+        view = pb.computeViewMatrix(
+            eye.tolist(), (eye + r[:, 2]).tolist(), (-r[:, 1]).tolist(), physicsClientId=self.cid
+        )
+        w, h = self.params.depth_size
+        img = pb.getCameraImage(
+            w,
+            h,
+            view,
+            self.projection,
+            renderer=pb.ER_TINY_RENDERER,
+            flags=pb.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=self.cid,
+        )
+        near, far = 0.05, self.far + 0.5
+        d = np.asarray(img[3], dtype=np.float64).reshape(-1)
+        z = far * near / (far - (far - near) * d)  # the z-buffer's depth along the axis
+        # one draw per pixel whatever is visible, so the stream does not depend on the scene
+        noise = rng.normal(0.0, 1.0, z.size) * self.params.depth_sigma_per_m2 * z * z
+        dropped = rng.uniform(size=z.size) < self.params.depth_dropout
+        rng_m = z * np.linalg.norm(self.rays, axis=1)
+        keep = (rng_m >= self.near) & (rng_m <= self.far) & ~dropped
+        zn = z + noise
+        out: FloatArray = self.rays[keep] * zn[keep, None]
+        return out
+
+
+def cloud_in_map(points: FloatArray, robot: npt.ArrayLike, robot_model: RobotModel) -> FloatArray:
+    """Return optical-frame points in the map frame, seen from ``robot`` (believed or true)."""
+    cam = planar3(robot) @ camera_in_base(robot_model)
+    return np.asarray(cam.t + cam.r.apply(points), dtype=np.float64)
+
+
 def tag_frame(tag_id: int) -> str:
     """Return the tf frame of a tag, as apriltag_ros names it."""
     return f"{TAG_FAMILY}:{tag_id}"
@@ -262,6 +339,25 @@ class Observer:
         )
         self.err = np.zeros(3) if self.ideal else rng.normal(0.0, self.sig)
         self.cam = camera_in_base(robot_model)
+        self.mode = mode
+        self.depth: DepthCamera | None = None
+        self.registrar: Registrar | None = None
+        self.prior: FloatArray | None = None  # depth: where registration starts (last fix)
+
+    def attach(self, cid: int) -> None:
+        """Render depth images in pybullet client ``cid`` (the executing world)."""
+        if self.mode != "depth":
+            return
+        from pushlog.stages.registration import (  # noqa: PLC0415 - open3d only for depth
+            ModelCloud,
+            Registrar,
+            RegistrationParams,
+            model_mesh_of,
+        )
+
+        rp = RegistrationParams()
+        self.depth = DepthCamera(cid, self.robot_model, self.params)
+        self.registrar = Registrar(ModelCloud.of_mesh(model_mesh_of(self.model), rp), rp)
 
     def advance(self, dt: float) -> None:
         """Let the localization error evolve for ``dt`` seconds."""
@@ -286,6 +382,8 @@ class Observer:
         """Return one frame's object estimate from the tags in view (None if none)."""
         if self.ideal:
             return true_obj
+        if self.mode == "depth":
+            return self._object_from_depth(true_robot)
         seen = detect_tags(
             t_ns, true_robot, true_obj, self.model, self.robot_model, self.params, self.rng
         )
@@ -299,6 +397,21 @@ class Observer:
             yaw = float(obj.r.as_euler("ZYX")[0])
             poses.append([obj.t[0], obj.t[1], yaw])
         return mean_pose(np.array(poses))
+
+    def _object_from_depth(self, true_robot: FloatArray) -> FloatArray | None:
+        if self.depth is None or self.registrar is None:
+            raise RuntimeError("Observer.attach(cid) must come before a depth observation")
+        believed = self.robot(true_robot)
+        cloud = cloud_in_map(self.depth.points(true_robot, self.rng), believed, self.robot_model)
+        cam = cloud_in_map(np.zeros((1, 3)), believed, self.robot_model)[0]
+        outline = np.asarray(self.robot_model.footprint, dtype=np.float64)
+        fit = self.registrar.register(cloud, cam, self.prior, believed, outline)
+        if not fit.ok and self.prior is not None:
+            fit = self.registrar.register(cloud, cam, None, believed, outline)
+        if not fit.ok:
+            return None
+        self.prior = fit.pose
+        return fit.pose
 
 
 def mean_pose(poses: FloatArray) -> FloatArray:
@@ -315,11 +428,15 @@ def observation_cov(p: SensingParams) -> FloatArray:
     localization's (correlated over seconds, so it does not average out) plus the tags';
     the difference of two such observations has about twice their variance.
     """
+    if p.mode == "depth":  # registration: about 5 mm and 0.3° at 1–2 m (bench_sensing.py)
+        xy, yaw = 0.005, math.radians(0.3)
+    else:
+        xy, yaw = p.tag_sigma_base, math.radians(p.tag_sigma_rot_deg) / 2
     one = np.array(
         [
-            p.loc_sigma_xy**2 + p.tag_sigma_base**2,
-            p.loc_sigma_xy**2 + p.tag_sigma_base**2,
-            math.radians(p.loc_sigma_yaw_deg) ** 2 + math.radians(p.tag_sigma_rot_deg) ** 2 / 4,
+            p.loc_sigma_xy**2 + xy**2,
+            p.loc_sigma_xy**2 + xy**2,
+            math.radians(p.loc_sigma_yaw_deg) ** 2 + yaw**2,
         ]
     )
     return np.diag(2.0 * one)
