@@ -10,12 +10,19 @@ STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 
 .PHONY: demo test lint typecheck check samples objects maps bench system browser clean
 
-# Debian packages the Python dependencies need. Nothing yet beyond venv support; open3d-cpu
-# will need libusb-1.0-0 (real-robot point clouds).
+# Debian packages the Python dependencies need: venv support, and the shared libraries
+# open3d-cpu (depth point clouds) loads at import
+SYSTEM_LIBS := libusb-1.0.so.0:libusb-1.0-0 libGL.so.1:libgl1 libEGL.so.1:libegl1 \
+               libX11.so.6:libx11-6 libudev.so.1:libudev1 libgomp.so.1:libgomp1
 system:
 	@$(PYTHON) -m venv --help >/dev/null 2>&1 || { \
 	  echo "installing python3-venv (Debian)"; \
 	  apt-get update -qq && apt-get install -y -qq python3-venv; }
+	@missing=""; for pair in $(SYSTEM_LIBS); do \
+	  ldconfig -p | grep -q "$${pair%%:*}" || missing="$$missing $${pair##*:}"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing$$missing (Debian)"; \
+	  apt-get update -qq && apt-get install -y -qq $$missing >/dev/null; fi
 
 # Debian's Chromium, for the test that loads `pushlog review --html` in a real browser
 browser:
@@ -27,7 +34,7 @@ $(STAMP): pyproject.toml | system
 	rm -f $(VENV)/.installed-*
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --disable-pip-version-check --upgrade pip
-	$(BIN)/python -m pip install -q --disable-pip-version-check -e '.[dev,ray]'
+	$(BIN)/python -m pip install -q --disable-pip-version-check -e '.[dev,ray,depth]'
 	touch $(STAMP)
 
 demo: $(STAMP)

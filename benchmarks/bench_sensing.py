@@ -1,15 +1,18 @@
-"""Sensing benchmark: tag-based object poses against ground truth, and closed loop.
+"""Sensing benchmark: tag and depth object poses against ground truth, and closed loop.
 
     .venv/bin/python benchmarks/bench_sensing.py [--trials 8] [--skip-closed-loop]
+        [--modes tags depth] [--tasks-per-scene 4]
 
-1. Records the chair (7 configurations × ``--trials``) with ``--sensing tags`` and scores
+1. Records the chair (7 configurations × ``--trials``) with ``--sensing tags`` and with
+   ``--sensing depth`` (point clouds registered with the chair's model), and scores
    the ingest path against the log's ground truth: raw detections (each composed through
    the drifting localization), tracked frames that rest on detections, the localization
    itself, and gap bridging: for every push, all detections are removed for 1 s starting
    0.3 s after the push starts, and the tracker's estimates in that hole are scored.
-2. Ingest drop-outs: trials kept and dropped (with reasons) from the tags log.
-3. Closed loop: the shipped bench suite with the chair's library built from ``ideal`` logs
-   and from ``tags`` logs of the same sessions; success rates side by side.
+2. Ingest drop-outs: trials kept and dropped (with reasons) from each log.
+3. Closed loop: the shipped bench suite with the chair's library built from ``ideal``,
+   ``tags`` and ``depth`` logs of the same sessions, each executed seeing the object the
+   same way; success rates side by side.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from pushlog.bench import run_suite, summary
 from pushlog.ingest import IngestParams, ingest
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
-from pushlog.io.topicmap import TopicMap
+from pushlog.io.topicmap import PoseSource, TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.parallel import LocalExecutor
 from pushlog.score import Errors, score_log
@@ -52,45 +55,58 @@ def _fmt(name: str, e: Errors) -> str:
     )
 
 
+def _open_loop(mode: str, trials: int) -> None:
+    """Record the chair with ``--sensing mode`` and score ingest against the ground truth."""
+    tm = TopicMap.for_sensing("chair", mode)
+    gap = tm.tracker.max_gap_s
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / f"chair_{mode}.mcap"
+        t0 = time.perf_counter()
+        record(RecordParams(trials=trials, sensing=mode), log, LogFormat.MCAP)
+        wall = time.perf_counter() - t0
+        size = log.stat().st_size / 1e6
+        print(f"recorded {7 * trials} trials with --sensing {mode} in {wall:.1f} s ({size:.0f} MB)")
+        truth, robot_truth = sensing.ground_truth_topic("chair"), sensing.GROUND_TRUTH_ROBOT
+        t0 = time.perf_counter()
+        sc = score_log(log, tm, truth, robot_truth)
+        print(f"  extract + track: {time.perf_counter() - t0:.1f} s")
+        with open_log(log) as reader:
+            events = extract(reader, replace(tm, object=PoseSource(topic=truth))).events
+        starts = [e.t_ns for e in events if e.kind == EventKind.PUSH_START]
+        holes = tuple((s + 300_000_000, s + 1_300_000_000) for s in starts)
+        # 1 s without detections: the gap between the detections around it is 1 s plus up
+        # to one detection period (1/15 s for tags, 1/3 s for clouds), which the tracker
+        # is allowed to bridge here
+        period = 1 / 15 if mode == "tags" else 1 / 3
+        bridging = replace(tm, tracker=TrackerParams(max_gap_s=max(gap, 1.0 + period + 0.01)))
+        holed = score_log(log, bridging, truth, robot_truth, holes=holes)
+        print(f"object pose error against ground truth ({mode}):")
+        print(_fmt("raw measurements (through tf)", sc.detections))
+        print(_fmt("tracked, observed frames", sc.observed))
+        print(_fmt(f"tracked, 1 s holes in {len(holes)} pushes", holed.bridged))
+        print(_fmt("localization (robot)", sc.robot))
+        print(f"  measurements rejected by the gate: {sc.rejected}")
+        ds = ingest([log], tm, IngestParams())
+        reasons = Counter(d.reason for d in ds.dropped)
+        print(f"ingest: {len(ds.trials)} trials kept, {len(ds.dropped)} dropped {dict(reasons)}")
+
+
 def main() -> None:
     """Run the benchmark and print its numbers."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--trials", type=int, default=8)
     ap.add_argument("--skip-closed-loop", action="store_true")
     ap.add_argument("--tasks-per-scene", type=int, default=4)
+    ap.add_argument("--modes", nargs="+", default=["tags", "depth"], choices=["tags", "depth"])
     args = ap.parse_args()
-    tm = TopicMap.sensed("chair")
-    with tempfile.TemporaryDirectory() as tmp:
-        log = Path(tmp) / "chair_tags.mcap"
-        t0 = time.perf_counter()
-        record(RecordParams(trials=args.trials, sensing="tags"), log, LogFormat.MCAP)
-        wall = time.perf_counter() - t0
-        print(f"recorded {7 * args.trials} trials with --sensing tags in {wall:.1f} s")
-        truth, robot_truth = sensing.ground_truth_topic("chair"), sensing.GROUND_TRUTH_ROBOT
-        sc = score_log(log, tm, truth, robot_truth)
-        with open_log(log) as reader:
-            events = extract(reader, tm).events
-        starts = [e.t_ns for e in events if e.kind == EventKind.PUSH_START]
-        holes = tuple((s + 300_000_000, s + 1_300_000_000) for s in starts)
-        # 1 s without detections: the gap between the detections around it is 1 s plus one
-        # detection period, so the tracker may bridge 1.1 s here
-        bridging = replace(tm, tracker=TrackerParams(max_gap_s=1.1))
-        holed = score_log(log, bridging, truth, robot_truth, holes=holes)
-        print("object pose error against ground truth (tags):")
-        print(_fmt("raw detections (through tf)", sc.detections))
-        print(_fmt("tracked, observed frames", sc.observed))
-        print(_fmt(f"tracked, 1 s holes in {len(holes)} pushes", holed.bridged))
-        print(_fmt("localization (robot)", sc.robot))
-        print(f"  detections rejected by the gate: {sc.rejected}")
-        ds = ingest([log], tm, IngestParams())
-        reasons = Counter(d.reason for d in ds.dropped)
-        print(f"ingest: {len(ds.trials)} trials kept, {len(ds.dropped)} dropped {dict(reasons)}")
+    for mode in args.modes:
+        _open_loop(mode, args.trials)
     if args.skip_closed_loop:
         return
     suite = yaml.safe_load((ROOT / "datasets" / "bench" / "suite.yaml").read_text())
     suite["scenes"] = [str(ROOT / s) for s in suite["scenes"]]
     suite["tasks_per_scene"] = args.tasks_per_scene
-    for mode in ("ideal", "tags"):
+    for mode in ("ideal", *args.modes):
         suite["objects"]["chair"]["sensing"] = mode
         t0 = time.perf_counter()
         rows = summary(run_suite(suite, executor=LocalExecutor(0)))

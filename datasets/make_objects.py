@@ -1,8 +1,10 @@
 """Write the object and robot models into datasets/objects/ (run `make objects`).
 
-For each object: <name>.urdf and <name>.yaml (footprint polygon in the object frame,
-mass, casters, default keyframe step). The simulator generates the same URDF text from
-pushlog.sim.models at run time; a test checks that these files are in sync.
+For each object: <name>.urdf, <name>.yaml (footprint polygon in the object frame,
+mass, casters, default keyframe step, tags) and <name>.ply (the rigid parts' mesh, for
+registering depth clouds: ``object.cloud.model`` in a topic map). The simulator generates
+the same URDF text and mesh from pushlog.sim.models at run time; tests check that these
+files are in sync.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import yaml
 
 from pushlog.sim.models import OBJECTS, ROBOT, object_urdf, robot_urdf
 from pushlog.sim.sensing import tag_in_object
+from pushlog.stages.registration import model_mesh_of
 
 OUT = Path(__file__).resolve().parent / "objects"
 
@@ -69,12 +72,24 @@ def robot_yaml() -> str:
     return yaml.safe_dump(doc, sort_keys=False)
 
 
+def write_mesh(path: Path, name: str) -> None:
+    """Write the object's mesh as ASCII PLY (open3d; text, so diffs show in review)."""
+    import open3d  # noqa: PLC0415 - only this script and depth pipelines need it
+
+    ok = open3d.io.write_triangle_mesh(
+        str(path), model_mesh_of(OBJECTS[name]), write_ascii=True, write_vertex_normals=False
+    )
+    if not ok:
+        raise SystemExit(f"{path}: open3d could not write the mesh")
+
+
 def main() -> None:
     """Write every model file."""
     OUT.mkdir(parents=True, exist_ok=True)
     for name in sorted(OBJECTS):
         (OUT / f"{name}.urdf").write_text(object_urdf(OBJECTS[name]))
         (OUT / f"{name}.yaml").write_text(describe(name))
+        write_mesh(OUT / f"{name}.ply", name)
     (OUT / "robot.urdf").write_text(robot_urdf(ROBOT))
     (OUT / "robot.yaml").write_text(robot_yaml())
     for p in sorted(OUT.iterdir()):

@@ -124,11 +124,7 @@ def _session_task(_ctx: object, name: str, spec: dict[str, Any], session: int) -
             log,
             LogFormat.MCAP,
         )
-        topic_map = (
-            TopicMap.sensed(name)
-            if spec.get("sensing", "ideal") != "ideal"
-            else TopicMap().with_object(name)
-        )
+        topic_map = TopicMap.for_sensing(name, str(spec.get("sensing", "ideal")))
         return build_library(ingest([log], topic_map, IngestParams()), BuildParams())
 
 

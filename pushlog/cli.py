@@ -377,7 +377,7 @@ def record_cmd(
       pushlog record --out chair.mcap --resume      # after an interruption
       pushlog record --configs 7 --trials 8 --sessions 4 --out chair_logs/   # 4 in parallel
       pushlog record --sensing tags --format ros1 --out chair_tags.bag   # as a real robot
-    pushlog record --sensing depth --out chair_depth.mcap    # point clouds instead of tags
+      pushlog record --sensing depth --out chair_depth.mcap    # point clouds instead of tags
     """
     from pushlog.sim.recorder import (  # noqa: PLC0415 - imports pybullet
         RecordParams,

@@ -33,7 +33,7 @@ max_force_n: 400.0
 max_torque_nm: 80.0
 camera:
   xyz:
-  - 0.24
+  - 0.05
   - 0.0
   - 0.9
   pitch_deg: 30.0

@@ -27,6 +27,8 @@ from pushlog.io import topics
 from pushlog.stages.registration import RegistrationParams
 from pushlog.stages.tracker import TrackerParams
 
+DEPTH_MAX_GAP_S = 1.5
+
 
 @dataclass(frozen=True, slots=True)
 class TagPose:
@@ -115,10 +117,26 @@ class TopicMap:
 
     @staticmethod
     def depth(name: str, topic: str = "/camera/depth/points") -> TopicMap:
-        """Return the map of a ``record --sensing depth`` log of object ``name``."""
+        """Return the map of a ``record --sensing depth`` log of object ``name``.
+
+        Clouds come at 3 Hz, so one cloud without a fit already leaves a 0.67 s gap: the
+        tracker bridges up to 1.5 s (tags: 1 s at 15 Hz).
+        """
         return replace(
-            TopicMap(), object_name=name, object=PoseSource(cloud=CloudSource(topic=topic))
+            TopicMap(),
+            object_name=name,
+            object=PoseSource(cloud=CloudSource(topic=topic)),
+            tracker=TrackerParams(max_gap_s=DEPTH_MAX_GAP_S),
         )
+
+    @staticmethod
+    def for_sensing(name: str, sensing: str) -> TopicMap:
+        """Return the map of a log that ``record --sensing SENSING`` wrote of object ``name``."""
+        if sensing == "tags":
+            return TopicMap.sensed(name)
+        if sensing == "depth":
+            return TopicMap.depth(name)
+        return TopicMap().with_object(name)
 
     @property
     def tracked(self) -> bool:

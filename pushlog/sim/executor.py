@@ -461,7 +461,9 @@ def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, s
     observer = Observer(
         params.sensing, OBJECTS[lib.object_name], ROBOT, np.random.default_rng([seed, 104729])
     )
-    observer.attach(sim.cid)
+    scene = World(sim.params) if params.sensing == "depth" else None  # renders depth images
+    if scene is not None:
+        observer.attach(scene)
     observer.prior = s
     run = _Run(sim, lib.object_name, observer)
     if not observer.ideal:
@@ -611,6 +613,8 @@ def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, s
         result.sim_time_s = sim.sim_time
     finally:
         sim.close()
+        if scene is not None:
+            scene.close()
     result.wall_time_s = time.perf_counter() - t_wall
     if log_path is not None:
         _write_log(log_path, run, lib, result, markers, overwrite=overwrite)

@@ -217,9 +217,8 @@ class RobotModel:
     )
     max_force: float = 400.0  # N, per planar axis: the drive's force limit
     max_torque: float = 80.0  # N·m about z
-    # the camera on its mast (camera_link in base_link), looking forward and down; at the
-    # body's front edge, so that neither the body's top nor the basket is in its view
-    camera_xyz: tuple[float, float, float] = (0.24, 0.0, 0.9)
+    # the camera on its mast (camera_link in base_link), looking forward and down
+    camera_xyz: tuple[float, float, float] = (0.05, 0.0, 0.9)
     camera_pitch_deg: float = 30.0
     camera_fov_deg: tuple[float, float] = (87.0, 58.0)  # horizontal, vertical (a D455)
     camera_range: tuple[float, float] = (0.3, 3.5)  # m: tags are detected in between

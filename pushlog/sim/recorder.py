@@ -654,8 +654,12 @@ def _write_sensed(log: TrialLogWriter, session: Session, work: Path, sp: Sensing
     params = session.params
     name = params.object_name
     rng = np.random.default_rng([params.seed, params.session, 7919])  # the sensors' own stream
-    # depth images are rendered in a world of their own, its bodies put at the recorded poses
+    # depth images are rendered in a world of their own, the object put at its recorded
+    # poses; the robot is parked out of view (its own body is not in the clouds, as after a
+    # real robot's self filter)
     scene = World(WorldParams(object_name=name, floor=params.floor)) if sp.mode == "depth" else None
+    if scene is not None:
+        scene.place_robot(sensing.PARKED)
     camera = sensing.DepthCamera(scene.cid, ROBOT, sp) if scene is not None else None
     try:
         _write_sensed_trials(log, session, work, sp, rng, scene, camera)
@@ -722,7 +726,6 @@ def _write_sensed_trials(
             log.write_pose(sensing.ground_truth_topic(name), tj, rec.obj[j])
             if camera is not None and scene is not None:
                 if j % depth_every == 0:
-                    scene.place_robot(rec.robot[j])
                     scene.place_object(rec.obj[j])
                     log.write_message(
                         sensing.DEPTH_TOPIC,

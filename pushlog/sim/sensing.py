@@ -17,8 +17,9 @@ generator, so a resumed recording writes the same bytes):
   logs ``ar_track_alvar_msgs/AlvarMarkers`` on ``/ar_pose_marker``;
 - (``depth``) instead of tags, the camera's depth image as a ``sensor_msgs/PointCloud2`` in
   the optical frame on ``/camera/depth/points`` at 3 Hz, rendered by pybullet's CPU renderer
-  (TinyRenderer) from the recorded poses of robot and object, with range-dependent noise
-  along each ray and pixel drop-outs; the floor and the robot's own basket are in it;
+  (TinyRenderer) from the recorded poses, with range-dependent noise along each ray and
+  pixel drop-outs; the floor and other bodies are in it, the robot's own body is not (as
+  after a real robot's self filter: from this mast it would fill the lower image);
 - ground truth on ``/ground_truth/robot_pose`` and ``/ground_truth/OBJECT_pose``, so that
   every estimate can be scored.
 
@@ -41,6 +42,7 @@ from pushlog.sim._pybullet import pb
 from pushlog.sim.models import ObjectModel, RobotModel, Tag
 
 if TYPE_CHECKING:
+    from pushlog.sim.world import World
     from pushlog.stages.registration import Registrar
 
 FloatArray = npt.NDArray[np.float64]
@@ -238,6 +240,9 @@ def detect_tags(
     return out
 
 
+PARKED = np.array([100.0, 100.0, 0.0])  # where a render world keeps its robot: out of view
+
+
 class DepthCamera:
     """The mast camera's depth image, rendered by pybullet's CPU renderer (TinyRenderer).
 
@@ -247,7 +252,7 @@ class DepthCamera:
     """
 
     def __init__(self, cid: int, robot_model: RobotModel, params: SensingParams) -> None:
-        """Render in pybullet client ``cid`` (a World's: its robot and object as they stand)."""
+        """Render in pybullet client ``cid`` (a render World: its object and obstacles)."""
         self.cid = cid
         self.params = params
         self.cam = camera_in_base(robot_model)
@@ -341,13 +346,21 @@ class Observer:
         self.cam = camera_in_base(robot_model)
         self.mode = mode
         self.depth: DepthCamera | None = None
+        self.scene: World | None = None
         self.registrar: Registrar | None = None
         self.prior: FloatArray | None = None  # depth: where registration starts (last fix)
 
-    def attach(self, cid: int) -> None:
-        """Render depth images in pybullet client ``cid`` (the executing world)."""
+    def attach(self, scene: World) -> None:
+        """Render depth images in ``scene``: a copy of the executing world without the robot.
+
+        The object is put at its true pose in it before each image; the robot stays parked
+        out of view (its own body is not in the clouds, as after a real robot's self
+        filter).
+        """
         if self.mode != "depth":
             return
+        self.scene = scene
+        scene.place_robot(PARKED)
         from pushlog.stages.registration import (  # noqa: PLC0415 - open3d only for depth
             ModelCloud,
             Registrar,
@@ -356,7 +369,7 @@ class Observer:
         )
 
         rp = RegistrationParams()
-        self.depth = DepthCamera(cid, self.robot_model, self.params)
+        self.depth = DepthCamera(scene.cid, self.robot_model, self.params)
         self.registrar = Registrar(ModelCloud.of_mesh(model_mesh_of(self.model), rp), rp)
 
     def advance(self, dt: float) -> None:
@@ -383,7 +396,7 @@ class Observer:
         if self.ideal:
             return true_obj
         if self.mode == "depth":
-            return self._object_from_depth(true_robot)
+            return self._object_from_depth(true_robot, true_obj)
         seen = detect_tags(
             t_ns, true_robot, true_obj, self.model, self.robot_model, self.params, self.rng
         )
@@ -398,9 +411,10 @@ class Observer:
             poses.append([obj.t[0], obj.t[1], yaw])
         return mean_pose(np.array(poses))
 
-    def _object_from_depth(self, true_robot: FloatArray) -> FloatArray | None:
-        if self.depth is None or self.registrar is None:
-            raise RuntimeError("Observer.attach(cid) must come before a depth observation")
+    def _object_from_depth(self, true_robot: FloatArray, true_obj: FloatArray) -> FloatArray | None:
+        if self.depth is None or self.registrar is None or self.scene is None:
+            raise RuntimeError("Observer.attach(scene) must come before a depth observation")
+        self.scene.place_object(true_obj)
         believed = self.robot(true_robot)
         cloud = cloud_in_map(self.depth.points(true_robot, self.rng), believed, self.robot_model)
         cam = cloud_in_map(np.zeros((1, 3)), believed, self.robot_model)[0]

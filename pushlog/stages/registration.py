@@ -42,6 +42,9 @@ if TYPE_CHECKING:
 FloatArray = npt.NDArray[np.float64]
 
 
+KEEP_STARTS = 3  # global step: the starts refined after the coarse rounds
+
+
 @dataclass(frozen=True, slots=True)
 class RegistrationParams:
     """Segmentation, registration and acceptance settings (defaults: a D455 at 1–3 m)."""
@@ -94,6 +97,11 @@ def _pose_matrix(p: npt.ArrayLike) -> FloatArray:
     m[:2, :2] = [[c, -s], [s, c]]
     m[0, 3], m[1, 3] = x, y
     return m
+
+
+def _inverse(m: FloatArray) -> FloatArray:
+    out: FloatArray = np.linalg.inv(m).astype(np.float64)
+    return out
 
 
 def _planar(m: FloatArray) -> FloatArray:
@@ -236,22 +244,24 @@ class Registrar:
         starts = [np.asarray(prior, dtype=np.float64)] if prior is not None else []
         if prior is None:
             starts += self._global_starts(src, cam)
-        best: Fit | None = None
         pts = np.asarray(points, dtype=np.float64)
         scene = pts[np.isfinite(pts).all(axis=1)]
         # (correspondence distance, point-to-plane?) per ICP round
-        rounds: tuple[tuple[float, bool], ...] = (
-            (p.coarse_distance, True),
-            (p.fit_distance, True),
-            (p.fit_distance, True),
-        )
-        if prior is None:
+        fine = ((p.coarse_distance, True), (p.fit_distance, True), (p.fit_distance, True))
+        if prior is not None:
+            candidates = [self._icp(src, starts[0], cam, fine)]
+        else:
             # a start may be off by the object's radius: wider rounds first, point-to-point
-            # (point-to-plane diverges when most correspondences are wrong)
+            # (point-to-plane diverges when most correspondences are wrong); only the
+            # KEEP_STARTS best of them are refined and checked
             r = max(p.coarse_distance, self.model.radius)
-            rounds = ((r, False), (r / 2, False), *rounds)
-        for start in starts:
-            fit = self._refine(src, scene, start, cam, method, rounds)
+            wide = ((r, False), (r / 2, False))
+            coarse = [self._icp(src, st, cam, wide, every=3) for st in starts]
+            coarse.sort(key=lambda c: -c[2])
+            candidates = [self._icp(src, c[0], cam, fine) for c in coarse[:KEEP_STARTS]]
+        best: Fit | None = None
+        for pose, full, _ in candidates:
+            fit = self._check(src, scene, pose, full, cam, method)
             if best is None or fit.fitness - fit.violation > best.fitness - best.violation:
                 best = fit
         assert best is not None
@@ -295,7 +305,7 @@ class Registrar:
                     reg.CorrespondenceCheckerBasedOnEdgeLength(0.9),
                     reg.CorrespondenceCheckerBasedOnDistance(1.5 * v),
                 ],
-                reg.RANSACConvergenceCriteria(100_000, 0.999),
+                reg.RANSACConvergenceCriteria(20_000, 0.99),
             )
             starts.append(_planar(np.linalg.inv(np.asarray(result.transformation))))
         # the camera sees the near side: the object's origin lies about half its radius
@@ -314,25 +324,28 @@ class Registrar:
         facing = np.einsum("ij,ij->i", self.model.normals, cam_obj - self.model.points) > 0
         return self.model.points[facing], self.model.normals[facing]
 
-    def _refine(
+    def _icp(
         self,
         src: Any,  # noqa: ANN401
-        scene: FloatArray,
         start: FloatArray,
         cam: FloatArray,
-        method: str,
         rounds: tuple[tuple[float, bool], ...],
-    ) -> Fit:
+        every: int = 1,
+    ) -> tuple[FloatArray, FloatArray, float]:
+        """Run ICP rounds from ``start``; return the planar pose, the 6-DoF fit, its fitness.
+
+        ``every``: use every k-th model point (the coarse rounds need no fine model).
+        """
         reg = self.o3d.pipelines.registration
-        p = self.params
         pose = start
-        full = np.linalg.inv(_pose_matrix(pose))
+        full = _inverse(_pose_matrix(pose))
+        fitness = 0.0
         for dist, to_plane in rounds:
             pts, nrm = self._visible(pose, cam)
-            target = self._cloud(pts, nrm)
+            pts, nrm = pts[::every], nrm[::every]
             result = reg.registration_icp(
                 src,
-                target,
+                self._cloud(pts, nrm),
                 dist,
                 np.linalg.inv(_pose_matrix(pose)),
                 reg.TransformationEstimationPointToPlane()
@@ -340,12 +353,30 @@ class Registrar:
                 else reg.TransformationEstimationPointToPoint(False),
                 reg.ICPConvergenceCriteria(max_iteration=30),
             )
-            full = np.asarray(result.transformation)
-            pose = _planar(np.linalg.inv(full))
-        # the fit is checked in 6-DoF (a pushed chair tilts a few degrees on its casters);
-        # the measurement is its planar part
+            full = np.asarray(result.transformation, dtype=np.float64)
+            pose = _planar(_inverse(full))
+            fitness = float(result.fitness)
+        return pose, full, fitness
+
+    def _check(
+        self,
+        src: Any,  # noqa: ANN401
+        scene: FloatArray,
+        pose: FloatArray,
+        full: FloatArray,
+        cam: FloatArray,
+        method: str,
+    ) -> Fit:
+        """Score a fit: fitness and RMSE, and the free-space violation.
+
+        Fitness and RMSE are of the 6-DoF fit (a pushed chair tilts a few degrees on its
+        casters); the measurement is its planar part.
+        """
+        reg = self.o3d.pipelines.registration
         pts, nrm = self._visible(pose, cam)
-        check = reg.evaluate_registration(src, self._cloud(pts, nrm), p.fit_distance, full)
+        check = reg.evaluate_registration(
+            src, self._cloud(pts, nrm), self.params.fit_distance, full
+        )
         violation = self._violation(scene, pts, pose, cam)
         return Fit(
             pose,
