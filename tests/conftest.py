@@ -84,3 +84,24 @@ def tiny_suite(tasks_per_scene: int) -> dict[str, object]:
         "max_pushes": 4,
         "max_replans": 1,
     }
+
+
+@pytest.fixture(scope="session")
+def chair(tmp_path_factory: pytest.TempPathFactory) -> Library:
+    """A library recorded in pybullet: the chair, 7 configurations × 3 trials."""
+    from pushlog.io.writer import LogFormat
+    from pushlog.sim.recorder import RecordParams, record
+
+    log = tmp_path_factory.mktemp("rec") / "chair.mcap"
+    record(RecordParams(configs=7, trials=3, seed=0), log, LogFormat.MCAP)
+    lib = build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
+    assert len(lib.kept) >= 5
+    return lib
+
+
+def reachable_goal(lib: Library, start: np.ndarray) -> np.ndarray:
+    """The outcome of the library's tightest sequence from the start: one push away."""
+    from pushlog.geometry import se2
+
+    best = min(lib.kept, key=lambda q: float(np.hypot(*q.stats.std[:2])) + float(q.stats.std[2]))
+    return se2.compose(start, best.stats.mean)

@@ -8,37 +8,16 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from pushlog.geometry import se2
-from pushlog.ingest import IngestParams, ingest
-from pushlog.io.topicmap import TopicMap
-from pushlog.io.writer import LogFormat
-from pushlog.library.build import BuildParams, build_library
 from pushlog.library.model import Library
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams, Status
 from pushlog.planning.world import load_world, scene_world
 from pushlog.sim.executor import ExecuteParams, execute, prisms_of
-from pushlog.sim.recorder import RecordParams, record
-from tests.conftest import tiny_suite
+from tests.conftest import reachable_goal, tiny_suite
 
 pytestmark = pytest.mark.sim
 MAPS = Path(__file__).resolve().parents[2] / "datasets" / "maps"
 START, GOAL = np.array([1.5, 1.5, 0.0]), np.array([3.2, 1.8, 0.6])
-
-
-@pytest.fixture(scope="module")
-def chair(tmp_path_factory: pytest.TempPathFactory) -> Library:
-    log = tmp_path_factory.mktemp("rec") / "chair.mcap"
-    record(RecordParams(configs=7, trials=3, seed=0), log, LogFormat.MCAP)
-    lib = build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
-    assert len(lib.kept) >= 5
-    return lib
-
-
-def reachable_goal(lib: Library, start: np.ndarray) -> np.ndarray:
-    """The outcome of the library's tightest sequence from the start: one push away."""
-    best = min(lib.kept, key=lambda q: float(np.hypot(*q.stats.std[:2])) + float(q.stats.std[2]))
-    return se2.compose(start, best.stats.mean)
 
 
 def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path) -> None:
