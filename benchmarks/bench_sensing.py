@@ -96,6 +96,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--trials", type=int, default=8)
     ap.add_argument("--skip-closed-loop", action="store_true")
+    ap.add_argument("--skip-ideal", action="store_true", help="no closed-loop ideal row")
     ap.add_argument("--tasks-per-scene", type=int, default=4)
     ap.add_argument("--modes", nargs="+", default=["tags", "depth"], choices=["tags", "depth"])
     args = ap.parse_args()
@@ -106,7 +107,7 @@ def main() -> None:
     suite = yaml.safe_load((ROOT / "datasets" / "bench" / "suite.yaml").read_text())
     suite["scenes"] = [str(ROOT / s) for s in suite["scenes"]]
     suite["tasks_per_scene"] = args.tasks_per_scene
-    for mode in ("ideal", *args.modes):
+    for mode in ([] if args.skip_ideal else ["ideal"]) + args.modes:
         suite["objects"]["chair"]["sensing"] = mode
         t0 = time.perf_counter()
         rows = summary(run_suite(suite, executor=LocalExecutor(0)))

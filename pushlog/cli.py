@@ -174,11 +174,12 @@ def _print_info(console: Console, d: dict[str, Any]) -> None:
         console.print(tf)
     roles = Table("role", "source", "status", box=None, pad_edge=False)
     for r in d["roles"]:
-        status = (
-            f"[green]ok[/green] ({r['samples']} samples)"
-            if r["resolved"]
-            else f"[red]{r['detail']}[/red]"
-        )
+        if not r["resolved"]:
+            status = f"[red]{r['detail']}[/red]"
+        elif r["detail"] != "ok":
+            status = f"[green]ok[/green] {r['detail'][2:].strip()}"
+        else:
+            status = f"[green]ok[/green] ({r['samples']} samples)"
         roles.add_row(r["role"], r["source"], status)
     console.print(f"  roles ({d['topic_map']}):")
     console.print(roles)

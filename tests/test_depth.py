@@ -271,3 +271,14 @@ def test_execute_sees_the_object_through_the_depth_camera(chair: Library) -> Non
     assert result.success, result.reason
     assert result.position_error_m <= 0.2 and result.heading_error_rad <= math.pi / 9
     assert result.steps and all(np.isfinite(s.observed).all() for s in result.steps)
+
+
+def test_heading_spikes_are_found_and_turning_is_not() -> None:
+    from pushlog.stages.registration import heading_spikes
+
+    th = np.radians(np.arange(0, 200, 10.0))  # turning steadily, 10° per fit
+    poses = np.column_stack([np.zeros(th.size), np.zeros(th.size), th])
+    assert not heading_spikes(poses).any()
+    poses[5, 2] += math.pi / 2  # a 90° fit
+    poses[12:14, 2] += math.pi  # two flipped fits in a row
+    assert np.flatnonzero(heading_spikes(poses)).tolist() == [5, 12, 13]

@@ -22,7 +22,13 @@ from pushlog.io.decode import CloudSample, CommandSample, FrameSample, Kind, kin
 from pushlog.io.reader import LogReader
 from pushlog.io.tf import TransformBuffer
 from pushlog.io.topicmap import CloudSource, PoseSource, TagSource, TopicMap
-from pushlog.stages.registration import ModelCloud, Registrar, load_model_mesh, model_mesh_of
+from pushlog.stages.registration import (
+    ModelCloud,
+    Registrar,
+    heading_spikes,
+    load_model_mesh,
+    model_mesh_of,
+)
 from pushlog.stages.tracker import TrackerParams
 from pushlog.types import CommandTrack, IntArray, PoseTrack, TrialEvent
 
@@ -189,6 +195,7 @@ def _resolve(
     sc: Scan,
     dropped: dict[str, int],
     robot: PoseTrack | None = None,
+    cloud_limit: int | None = None,
 ) -> PoseTrack:
     buffer, rows = sc.buffer, sc.rows
     path = str(reader.path)
@@ -204,7 +211,7 @@ def _resolve(
     if src.tags is not None:
         return _resolve_tags(reader, topic_map, src.tags, buffer, dropped)
     if src.cloud is not None:
-        return _resolve_cloud(reader, topic_map, src.cloud, sc, robot, dropped)
+        return _resolve_cloud(reader, topic_map, src.cloud, sc, robot, dropped, cloud_limit)
     if src.tf is not None:
         parent, child = src.tf
         chain = buffer.chain(parent, child)
@@ -353,8 +360,11 @@ def _resolve_cloud(
     sc: Scan,
     robot: PoseTrack | None,
     dropped: dict[str, int],
+    limit: int | None = None,
 ) -> PoseTrack:
     """Register every cloud with the object's model: one pose measurement per good fit.
+
+    ``limit``: register only the first clouds (``pushlog info`` checks the role that way).
 
     Each cloud is moved into the map frame through tf at its stamp (the camera's position
     with it), the robot's own points are cut (its footprint at its pose then), and the
@@ -371,7 +381,7 @@ def _resolve_cloud(
     frame = topic_map.frame
     registrar = _registrar(reader, src, topic_map.object_name)
     outline = np.asarray(src.robot_footprint or _recorded_robot_footprint(reader))
-    clouds = sorted(sc.clouds, key=lambda c: c.t_ns)
+    clouds = sorted(sc.clouds, key=lambda c: c.t_ns)[:limit]
     stamps = np.array([c.t_ns for c in clouds], dtype=np.int64)
     frames = np.array([c.frame for c in clouds])
     tfs: dict[str, tuple[se3.Transforms, np.ndarray]] = {}
@@ -423,7 +433,14 @@ def _resolve_cloud(
     t = np.array(t_out, dtype=np.int64)
     v = np.array(poses, dtype=np.float64)
     _check_finite(str(reader.path), "cloud registrations", t, v)
+    spikes = heading_spikes(v, max_deg=src.despike_deg) if src.despike_deg > 0 else None
+    if spikes is not None and spikes.any():
+        dropped["object_heading_spikes"] = int(spikes.sum())
+        t, v = t[~spikes], v[~spikes]
     return PoseTrack(frame, topic_map.object_name, t, v)
+
+
+INFO_CLOUDS = 20  # pushlog info registers this many clouds to check an object.cloud role
 
 
 @dataclass(frozen=True, slots=True)
@@ -459,10 +476,14 @@ def inspect(reader: LogReader, topic_map: TopicMap) -> LogInspection:
                 _check_type(reader, src.topic, {Kind.POSE, Kind.TRANSFORMS}, "pose")
             if src.cloud is not None:
                 _check_type(reader, src.cloud.topic, {Kind.CLOUD}, "cloud")
-            track = _resolve(reader, topic_map, role, src, sc, dropped, robot)
+            track = _resolve(reader, topic_map, role, src, sc, dropped, robot, INFO_CLOUDS)
             if role == "robot":
                 robot = track
-            statuses.append(RoleStatus(role, src.describe(), True, "ok", len(track)))
+            detail = "ok"
+            if src.cloud is not None:
+                tried = min(INFO_CLOUDS, len(sc.clouds))
+                detail = f"ok ({len(track)} of the first {tried} of {len(sc.clouds)} clouds fit)"
+            statuses.append(RoleStatus(role, src.describe(), True, detail, len(track)))
         except PushlogError as err:
             statuses.append(RoleStatus(role, src.describe(), False, _reason(err)))
     try:

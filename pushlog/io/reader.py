@@ -667,6 +667,13 @@ class BagLog(LogReader):
     def open(self) -> None:
         """Open the bag and read its connections."""
         default = ros2_typestore() if self.format == "ros2" else ros1_typestore()
+        if self.format == "ros1" and self.path.suffix != ".bag":
+            # rosbags picks its reader by the suffix and would call the file damaged
+            raise LogFormatError(
+                self.path,
+                f"is a ROS 1 bag (by its bytes) named {self.path.suffix or 'without a suffix'}",
+                f"rename it to {self.path.with_suffix('.bag').name!r}",
+            )
         try:
             reader = AnyReader([self.path], default_typestore=default)
             reader.open()

@@ -67,7 +67,10 @@ class CloudSource:
     model: str = ""
     registration: RegistrationParams = field(default_factory=RegistrationParams)
     robot_footprint: tuple[tuple[float, float], ...] = ()
-    prior_max_age_s: float = 1.0  # a fix older than this is no prior: register globally
+    # a fix older than this is no prior (register globally); objects rest between pushes,
+    # so an old fix is still a good start
+    prior_max_age_s: float = 5.0
+    despike_deg: float = 45.0  # drop fits whose heading jumps from their neighbours' (0: off)
 
 
 @dataclass(frozen=True, slots=True)
@@ -277,13 +280,13 @@ def _cloud_source(path: Path, raw: Any) -> CloudSource:  # noqa: ANN401 - parsed
     if not isinstance(raw, dict) or not isinstance(raw.get("topic"), str):
         raise ConfigError(path, f"object.cloud: expected a mapping with a topic, got {raw!r}", fix)
     reg_names = {f.name for f in fields(RegistrationParams)}
-    own = {"topic", "model", "robot_footprint", "prior_max_age_s"}
+    own = {"topic", "model", "robot_footprint", "prior_max_age_s", "despike_deg"}
     unknown = set(raw) - reg_names - own
     if unknown:
         raise ConfigError(
             path,
             f"object.cloud: unknown settings {sorted(unknown)!r}",
-            f"use topic, model, robot_footprint, prior_max_age_s or {sorted(reg_names)}",
+            f"use {sorted(own)} or {sorted(reg_names)}",
         )
     try:
         settings: dict[str, Any] = {
@@ -293,13 +296,14 @@ def _cloud_source(path: Path, raw: Any) -> CloudSource:  # noqa: ANN401 - parsed
         }
         reg = RegistrationParams(**settings)
         footprint = tuple((float(x), float(y)) for x, y in raw.get("robot_footprint") or ())
-        age = float(raw.get("prior_max_age_s", 1.0))
+        age = float(raw.get("prior_max_age_s", 5.0))
+        despike = float(raw.get("despike_deg", 45.0))
     except (TypeError, ValueError) as err:
         raise ConfigError(path, f"object.cloud: {err}", fix) from err
     model = str(raw.get("model") or "")
     if model and not Path(model).is_absolute():
         model = str((path.parent / model).resolve())
-    return CloudSource(str(raw["topic"]), model, reg, footprint, age)
+    return CloudSource(str(raw["topic"]), model, reg, footprint, age, despike)
 
 
 def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed YAML

@@ -421,3 +421,31 @@ class Registrar:
         seen = keys[idx] == k_mod
         blocked = seen & (r_mod < nearest[idx] - self.params.free_space_margin)
         return float(blocked.sum()) / float(max(int(seen.sum()), 1))
+
+
+def heading_spikes(
+    poses: FloatArray, window: int = 3, max_deg: float = 45.0
+) -> npt.NDArray[np.bool_]:
+    """Return which of a fit sequence's headings disagree with their neighbours' (spikes).
+
+    A partly seen object can fit its model turned by 90° or 180° (a chair seen side-on, a
+    box from one face) with good fitness; tracking from such a fit repeats it for a few
+    clouds. A fit whose heading is more than ``max_deg`` from the circular median of the
+    ``window`` fits on each side of it is a spike: a robust (Hampel-like) filter, applied
+    before the tracker, which would otherwise follow a spike after a gap and then reject
+    the good fits that come after it.
+    """
+    th = np.asarray(poses, dtype=np.float64).reshape(-1, 3)[:, 2]
+    n = th.size
+    out = np.zeros(n, dtype=bool)
+    limit = math.radians(max_deg)
+    for k in range(n):
+        lo, hi = max(0, k - window), min(n, k + window + 1)
+        nb = np.delete(th[lo:hi], k - lo)
+        if nb.size < 2:
+            continue
+        # circular median: the neighbour heading closest to all others
+        d = np.abs(np.angle(np.exp(1j * (nb[:, None] - nb[None, :]))))
+        med = nb[int(np.argmin(d.sum(axis=1)))]
+        out[k] = abs(math.remainder(th[k] - med, 2 * math.pi)) > limit
+    return out

@@ -42,7 +42,7 @@ MOVING_AT_START = "object was moving when the push began"
 POSE_GAP = "pose gap inside the push"
 TRACKER_GAP = "object unseen for longer than the tracker bridges (tracker.max_gap_s)"
 FINAL_ESTIMATED = (
-    "final pose not observed: no tag detection while the object was at rest (only tracker "
+    "final pose not observed: no detection while the object was at rest (only tracker "
     "estimates, which the statistics must not use as measurements)"
 )
 

@@ -44,6 +44,16 @@ def test_directory_without_metadata(tmp_path: Path) -> None:
         open_log(tmp_path)
 
 
+def test_a_ros1_bag_named_mcap_says_rename_it(session_log) -> None:  # type: ignore[no-untyped-def]
+    path, _ = session_log("s.bag")
+    misnamed = path.with_name("s.mcap")
+    path.rename(misnamed)
+    with pytest.raises(
+        LogFormatError, match=r"is a ROS 1 bag .* named \.mcap; rename it to 's\.bag'"
+    ):
+        open_log(misnamed)
+
+
 def test_truncated_mcap_names_salvage(session_log) -> None:  # type: ignore[no-untyped-def]
     path, _ = session_log("t.mcap")
     data = path.read_bytes()
