@@ -97,10 +97,11 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=8)
     ap.add_argument("--skip-closed-loop", action="store_true")
     ap.add_argument("--skip-ideal", action="store_true", help="no closed-loop ideal row")
+    ap.add_argument("--skip-open-loop", action="store_true", help="closed loop only")
     ap.add_argument("--tasks-per-scene", type=int, default=4)
     ap.add_argument("--modes", nargs="+", default=["tags", "depth"], choices=["tags", "depth"])
     args = ap.parse_args()
-    for mode in args.modes:
+    for mode in [] if args.skip_open_loop else args.modes:
         _open_loop(mode, args.trials)
     if args.skip_closed_loop:
         return

@@ -14,7 +14,8 @@ with the tolerances relaxed by the distance to the goal (DESIGN.md Eqs. 8–9)::
 
     δ = dist(x_o, goal) / dmax + δmax        ω = π · dist(x_o, goal) / dmax + ωmax
 
-It stops on success (0.2 m and π/9 of the goal), on ``max_pushes``, ``max_replans`` or
+It stops on success (0.2 m and π/9 of the goal; a robot seeing through a camera stops when
+its estimate is two observation σ inside that), on ``max_pushes``, ``max_replans`` or
 ``max_sim_s``, or when no plan exists. Collisions are counted from pybullet's contact
 points: each new contact between the robot or the object and an obstacle.
 """
@@ -382,8 +383,12 @@ def _replan(
     params: ExecuteParams,
     seed: int,
     robot: FloatArray,
+    margin: tuple[float, float] = (0.0, 0.0),
 ) -> Plan:
     """Plan from the observed pose with relaxed tolerances; if hemmed in, with less margin.
+
+    ``margin``: how far inside the goal region an observation must be to count (a robot
+    that sees through a camera stops only when its estimate is that much inside).
 
     Near obstacles every sequence can fail the 3σ sigma-point test, leaving the object stuck
     where the last push put it. The paper is silent on this; pushlog then tries ζ = 1 and
@@ -394,6 +399,9 @@ def _replan(
         # inside the relaxed goal region but not the strict one (the loop checked that):
         # a relaxed plan would have no step, so plan to the strict tolerances
         base = replace(base, delta=params.delta, omega=params.omega)
+    if _within(observed, goal, base.delta, base.omega):
+        # inside the goal region, but not by the observation's margin: plan to that
+        base = replace(base, delta=params.delta - margin[0], omega=params.omega - margin[1])
     if params.planner == "baseline":
         from pushlog.planning.baseline import baseline_plan  # noqa: PLC0415
 
@@ -468,6 +476,7 @@ def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, s
     run = _Run(sim, lib.object_name, observer)
     if not observer.ideal:
         plan_params = replace(plan_params, extra_std=execution_std(params.sensing))
+    margin = observer.goal_margin()
     markers: list[MarkerSpec] = []
     try:
         sim.place_object(s)
@@ -494,7 +503,9 @@ def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, s
                     break
             observed = belief
             err = math.hypot(*(observed[:2] - g[:2]))
-            if err <= params.delta and abs(float(se2.wrap(observed[2] - g[2]))) <= params.omega:
+            if err <= params.delta - margin[0] and abs(float(se2.wrap(observed[2] - g[2]))) <= (
+                params.omega - margin[1]
+            ):
                 result.success = (
                     result.position_error_m <= params.delta
                     and result.heading_error_rad <= params.omega
@@ -525,6 +536,7 @@ def execute(  # noqa: C901, PLR0912, PLR0915 - one loop that reads like §3.4, s
                     params,
                     seed + result.replans + 1,
                     run.believed_robot(),
+                    margin,
                 )
                 result.replans += 1
                 result.planning_time_s += current.planning_time_s

@@ -387,6 +387,17 @@ class Observer:
         """Return the covariance the χ² test adds for observing both ends of a push."""
         return np.zeros((3, 3)) if self.ideal else observation_cov(self.params)
 
+    def goal_margin(self) -> tuple[float, float]:
+        """Return how far inside the goal region (m, rad) an estimate must be to stop.
+
+        Two standard deviations of one at-rest observation: a robot whose estimate is just
+        inside the tolerance is, in truth, as likely just outside.
+        """
+        if self.ideal:
+            return (0.0, 0.0)
+        one = np.sqrt(np.diag(observation_cov(self.params)) / 2)
+        return (2.0 * float(one[0]), 2.0 * float(one[2]))
+
     def true_of(self, believed: FloatArray) -> FloatArray:
         """Return where the robot truly is when it believes it is at ``believed``."""
         return believed if self.ideal else se2.compose(believed, se2.inverse(self.err))
