@@ -55,6 +55,39 @@ def _fmt(name: str, e: Errors) -> str:
     )
 
 
+def _registration_timing(log: Path, tm: TopicMap, n: int = 100) -> None:
+    """Time one cloud's registration from the last fix and globally (first ``n`` clouds)."""
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415
+
+    from pushlog.io.extract import _registrar, scan  # noqa: PLC0415 - the stage's own parts
+
+    assert tm.object.cloud is not None
+    with open_log(log) as reader:
+        sc = scan(reader, tm)
+        reg = _registrar(reader, tm.object.cloud, "chair")
+    chain = sc.buffer.chain(tm.frame, sensing.CAMERA_OPTICAL)
+    assert chain is not None
+    prior_s, global_s, last = [], [], None
+    clouds = sorted(sc.clouds, key=lambda c: c.t_ns)[:n]
+    for c in clouds:
+        tf, _ = sc.buffer.lookup(chain, np.array([c.t_ns]))
+        pts = Rotation.from_quat(tf.rotation[0]).apply(c.points) + tf.translation[0]
+        t0 = time.perf_counter()
+        fit = reg.register(pts, tf.translation[0], None)
+        global_s.append(time.perf_counter() - t0)
+        if last is not None:
+            t0 = time.perf_counter()
+            reg.register(pts, tf.translation[0], last)
+            prior_s.append(time.perf_counter() - t0)
+        last = fit.pose if fit.ok else last
+    pts_n = float(np.median([len(c.points) for c in clouds]))
+    print(
+        f"  registration of one cloud ({pts_n:.0f} points, open3d on one thread): from the "
+        f"last fix median {1000 * np.median(prior_s):.1f} ms, global median "
+        f"{1000 * np.median(global_s):.0f} ms (p90 {1000 * np.percentile(global_s, 90):.0f} ms)"
+    )
+
+
 def _open_loop(mode: str, trials: int) -> None:
     """Record the chair with ``--sensing mode`` and score ingest against the ground truth."""
     tm = TopicMap.for_sensing("chair", mode)
@@ -70,6 +103,8 @@ def _open_loop(mode: str, trials: int) -> None:
         t0 = time.perf_counter()
         sc = score_log(log, tm, truth, robot_truth)
         print(f"  extract + track: {time.perf_counter() - t0:.1f} s")
+        if mode == "depth":
+            _registration_timing(log, tm)
         with open_log(log) as reader:
             events = extract(reader, replace(tm, object=PoseSource(topic=truth))).events
         starts = [e.t_ns for e in events if e.kind == EventKind.PUSH_START]

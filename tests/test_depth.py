@@ -20,13 +20,8 @@ from pushlog.io.reader import open_log
 from pushlog.io.topicmap import CloudSource, PoseSource, TopicMap, load_topic_map
 from pushlog.io.typestores import ros2_typestore
 from pushlog.io.writer import LogFormat, TrialLogWriter
-from pushlog.library.model import Library
-from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams, Status
-from pushlog.planning.world import load_world
 from pushlog.score import score_log
 from pushlog.sim import sensing
-from pushlog.sim.executor import ExecuteParams, execute
 from pushlog.sim.models import OBJECTS, ROBOT
 from pushlog.sim.world import World, WorldParams
 from pushlog.stages.registration import (
@@ -35,11 +30,10 @@ from pushlog.stages.registration import (
     RegistrationParams,
     model_mesh_of,
 )
-from tests.conftest import reachable_goal, record_cmd
+from tests.conftest import record_cmd
 
 PIPELINES = Path(__file__).resolve().parent.parent / "pipelines"
 OBJECTS_DIR = Path(__file__).resolve().parent.parent / "datasets" / "objects"
-MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
 
 
 def _registrar(name: str = "chair") -> Registrar:
@@ -205,6 +199,9 @@ def test_a_depth_log_has_clouds_and_no_true_object_pose(depth_log: Path) -> None
         ex = extract(reader, TopicMap.depth("chair"))
     assert ex.tracker is not None
     assert len(ex.object) >= 0.9 * ex.dropped_samples["object_clouds_unfit"] + 20
+    with open_log(depth_log) as reader:  # registration is deterministic
+        again = extract(reader, TopicMap.depth("chair"))
+    assert np.array_equal(again.object.poses, ex.object.poses)
 
 
 def test_depth_estimates_score_within_the_targets(depth_log: Path) -> None:
@@ -250,27 +247,6 @@ def test_the_shipped_mesh_is_the_built_in_model() -> None:
         mesh = load_model_mesh(OBJECTS_DIR / f"{name}.ply")
         built = model_mesh_of(model)
         assert np.allclose(np.asarray(mesh.vertices), np.asarray(built.vertices), atol=1e-6)
-
-
-def test_execute_sees_the_object_through_the_depth_camera(chair: Library) -> None:
-    world = load_world(MAPS / "empty_15x15.yaml")
-    start = np.array([7.5, 7.5, 0.0])
-    goal = reachable_goal(chair, start)
-    first = plan(world, chair, start, goal, PlanParams(), seed=0)
-    assert first.status is Status.EXACT
-    result = execute(
-        world,
-        chair,
-        start,
-        goal,
-        first,
-        ExecuteParams(max_pushes=15, sensing="depth"),
-        PlanParams(),
-        seed=0,
-    )
-    assert result.success, result.reason
-    assert result.position_error_m <= 0.2 and result.heading_error_rad <= math.pi / 9
-    assert result.steps and all(np.isfinite(s.observed).all() for s in result.steps)
 
 
 def test_heading_spikes_are_found_and_turning_is_not() -> None:

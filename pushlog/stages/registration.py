@@ -87,6 +87,9 @@ def _o3d() -> Any:  # noqa: ANN401 - the open3d module (its stubs are partial)
             "pip install 'pushlog[depth]' (open3d-cpu; on Debian it needs libusb-1.0-0)",
         ) from err
     open3d.utility.set_verbosity_level(open3d.utility.VerbosityLevel.Error)
+    # one thread: open3d's parallel RANSAC and ICP reductions differ from run to run (even
+    # seeded), and a closed loop amplifies the last bit into another execution
+    open3d.utility.set_max_threads(1)
     return open3d
 
 

@@ -20,7 +20,9 @@ MAPS = Path(__file__).resolve().parents[2] / "datasets" / "maps"
 START, GOAL = np.array([1.5, 1.5, 0.0]), np.array([3.2, 1.8, 0.6])
 
 
-def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path) -> None:
+@pytest.mark.parametrize("sensing", ["ideal", "tags", "depth"])
+def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path, sensing: str) -> None:
+    """The same plan executed seeing the object in the simulator, by tags, by depth clouds."""
     world = load_world(MAPS / "empty_15x15.yaml")
     start = np.array([7.5, 7.5, 0.0])
     goal = reachable_goal(chair, start)
@@ -33,7 +35,7 @@ def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path) -> None:
         start,
         goal,
         first,
-        ExecuteParams(max_pushes=15),
+        ExecuteParams(max_pushes=15, sensing=sensing),
         PlanParams(),
         seed=0,
         log_path=out,
