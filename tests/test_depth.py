@@ -258,3 +258,20 @@ def test_heading_spikes_are_found_and_turning_is_not() -> None:
     poses[5, 2] += math.pi / 2  # a 90° fit
     poses[12:14, 2] += math.pi  # two flipped fits in a row
     assert np.flatnonzero(heading_spikes(poses)).tolist() == [5, 12, 13]
+
+
+def test_clouds_are_thinned_and_rate_limited_at_reading(tmp_path: Path) -> None:
+    from pushlog.io.extract import scan, thin
+
+    dense = np.repeat(np.array([[0.0, 0.0, 1.0], [0.5, 0.0, 1.0]]), 50, axis=0)
+    dense += np.random.default_rng(0).uniform(0.0, 0.004, dense.shape)  # within 1 cm cells
+    assert thin(dense, 0.01).shape == (2, 3) and thin(dense, 0.01).dtype == np.float32
+    path = tmp_path / "fast.mcap"
+    with TrialLogWriter(path, LogFormat.MCAP) as log:
+        for k in range(30):  # 30 Hz for 1 s
+            msg = point_cloud2(log.store, 10**9 + k * 33_333_333, "camera_optical", dense)
+            log.write_message(sensing.DEPTH_TOPIC, "sensor_msgs/msg/PointCloud2", 10**9, msg)
+    with open_log(path) as reader:
+        sc = scan(reader, TopicMap.depth("chair"), strict=False)
+    assert len(sc.clouds) == 5  # the default max_rate_hz
+    assert all(len(c.points) == 2 for c in sc.clouds)

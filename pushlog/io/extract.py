@@ -155,11 +155,17 @@ def scan(reader: LogReader, topic_map: TopicMap, *, strict: bool = True) -> Scan
     commands: list[CommandSample] = []
     events: list[TrialEvent] = []
     clouds: list[CloudSample] = []
+    src = topic_map.object.cloud
+    min_step = int(1e9 / src.max_rate_hz) if src is not None and src.max_rate_hz > 0 else 0
+    last_cloud = -(2**62)
     static_topics = {t for t in tf_topics if t.rstrip("/").endswith("tf_static")}
     for topic, samples in reader.samples(wanted):
         for s in samples:
             if isinstance(s, CloudSample):
-                clouds.append(s)
+                if src is None or s.t_ns - last_cloud < min_step:
+                    continue
+                last_cloud = s.t_ns
+                clouds.append(s._replace(points=thin(s.points, src.registration.voxel / 2)))
             elif topic in rows and isinstance(s, FrameSample):
                 r = rows[topic]
                 r.t.append(s.t_ns)
@@ -324,6 +330,21 @@ def _resolve_tags(
     dropped["object"] = lost
     _check_finite(str(reader.path), "tag detections", t[order], v[order])
     return PoseTrack(frame, topic_map.object_name, t[order], v[order])
+
+
+def thin(points: np.ndarray, voxel: float) -> np.ndarray:
+    """Keep the first point of every ``voxel``-sized cell, as float32.
+
+    A cloud is kept until it is registered: a dense camera's clouds would not fit in
+    memory otherwise.
+    """
+    pts = np.asarray(points, dtype=np.float32)
+    if voxel <= 0 or len(pts) == 0:
+        return pts
+    cells = np.floor(pts / voxel).astype(np.int64) + (1 << 20)  # 21 bits a coordinate
+    key = (cells[:, 0] << 42) | (cells[:, 1] << 21) | cells[:, 2]
+    _, first = np.unique(key, return_index=True)
+    return pts[np.sort(first)]
 
 
 def _recorded_robot_footprint(reader: LogReader) -> tuple[tuple[float, float], ...]:

@@ -71,6 +71,7 @@ class CloudSource:
     # so an old fix is still a good start
     prior_max_age_s: float = 5.0
     despike_deg: float = 45.0  # drop fits whose heading jumps from their neighbours' (0: off)
+    max_rate_hz: float = 5.0  # clouds closer in time are skipped at reading (0: keep all)
 
 
 @dataclass(frozen=True, slots=True)
@@ -280,7 +281,7 @@ def _cloud_source(path: Path, raw: Any) -> CloudSource:  # noqa: ANN401 - parsed
     if not isinstance(raw, dict) or not isinstance(raw.get("topic"), str):
         raise ConfigError(path, f"object.cloud: expected a mapping with a topic, got {raw!r}", fix)
     reg_names = {f.name for f in fields(RegistrationParams)}
-    own = {"topic", "model", "robot_footprint", "prior_max_age_s", "despike_deg"}
+    own = {"topic", "model", "robot_footprint", "prior_max_age_s", "despike_deg", "max_rate_hz"}
     unknown = set(raw) - reg_names - own
     if unknown:
         raise ConfigError(
@@ -298,12 +299,13 @@ def _cloud_source(path: Path, raw: Any) -> CloudSource:  # noqa: ANN401 - parsed
         footprint = tuple((float(x), float(y)) for x, y in raw.get("robot_footprint") or ())
         age = float(raw.get("prior_max_age_s", 5.0))
         despike = float(raw.get("despike_deg", 45.0))
+        rate = float(raw.get("max_rate_hz", 5.0))
     except (TypeError, ValueError) as err:
         raise ConfigError(path, f"object.cloud: {err}", fix) from err
     model = str(raw.get("model") or "")
     if model and not Path(model).is_absolute():
         model = str((path.parent / model).resolve())
-    return CloudSource(str(raw["topic"]), model, reg, footprint, age, despike)
+    return CloudSource(str(raw["topic"]), model, reg, footprint, age, despike, rate)
 
 
 def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed YAML
