@@ -333,6 +333,9 @@ def inflated(outline: npt.ArrayLike, distance: float) -> FloatArray:
     return np.asarray(poly.exterior.coords[:-1], dtype=np.float64)
 
 
+LOOK_AGAIN_MAX_M = 0.1
+
+
 def _approach(
     run: _Run,
     planners: tuple[RobotPlanner, ...],
@@ -355,9 +358,33 @@ def _approach(
             if path is not None:
                 run.follow(path, speed)
                 if goal is pre:
-                    run.follow(np.array([pre, target]), speed)
+                    final, seen = _look_before_pushing(run, observed, target)
+                    here = run.believed_robot()
+                    # the corrected start only if the robot itself can get there from here
+                    last = planners[-1].path(here, final, seen) if seen is not None else None
+                    run.follow(last if last is not None else np.array([pre, target]), speed)
                 return True
     return False  # the robot cannot get there from here: the caller replans
+
+
+def _look_before_pushing(
+    run: _Run, observed: FloatArray, target: FloatArray
+) -> tuple[FloatArray, FloatArray | None]:
+    """Return the push start, placed from a fresh look at the object (camera sensing).
+
+    The object was observed at rest before the approach, seconds ago; the robot's
+    localization error has drifted since (it is correlated over about 2 s). Observing
+    again from the pre-push pose measures object and robot through the same error, so the
+    push starts where the sequence was recorded relative to the object. A look that
+    disagrees with the first by more than 10 cm is not trusted. Returns the push start and
+    the object pose it rests on (None: the first observation's).
+    """
+    if run.observer.ideal:
+        return target, None
+    seen = run.observe()
+    if seen is None or math.hypot(*(seen[:2] - observed[:2])) > LOOK_AGAIN_MAX_M:
+        return target, None
+    return se2.compose(seen, se2.relative(observed, target)), seen
 
 
 def _robot_start(robots: RobotPlanner, obj: FloatArray, push_start: FloatArray) -> FloatArray:
