@@ -25,7 +25,7 @@ import json
 import math
 import shutil
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Final
@@ -602,6 +602,22 @@ def _marker_specs(object_name: str, model: ObjectModel) -> list[MarkerSpec]:
     ]
 
 
+def _ticks(log: TrialLogWriter, rec: TrialRecord) -> Iterator[tuple[int, int]]:
+    """Yield a trial's (index, stamp) ticks, writing each event before the tick it precedes.
+
+    Events after the last tick are written when the ticks run out.
+    """
+    events = sorted(rec.events, key=lambda e: e.t_ns)
+    i_ev = 0
+    for j, t in enumerate(rec.t_ns):
+        while i_ev < len(events) and events[i_ev].t_ns <= t:
+            log.write_event(events[i_ev])
+            i_ev += 1
+        yield j, t
+    for e in events[i_ev:]:
+        log.write_event(e)
+
+
 def write_log(session: Session, work: Path, out: Path, fmt: LogFormat, *, overwrite: bool) -> int:
     """Write every saved trial of ``work`` into the final log; return the message count."""
     params = session.params
@@ -629,12 +645,7 @@ def write_log(session: Session, work: Path, out: Path, fmt: LogFormat, *, overwr
             return log.message_count
         for k in range(session.done):
             rec = TrialRecord.from_json(json.loads((work / f"trial_{k:05d}.json").read_text()))
-            events = sorted(rec.events, key=lambda e: e.t_ns)
-            i_ev = 0
-            for j, t in enumerate(rec.t_ns):
-                while i_ev < len(events) and events[i_ev].t_ns <= t:
-                    log.write_event(events[i_ev])
-                    i_ev += 1
+            for j, t in _ticks(log, rec):
                 robot, obj = rec.robot[j], rec.obj[j]
                 log.write_tf(
                     t, [(topics.MAP_FRAME, topics.BASE_FRAME, robot), (topics.MAP_FRAME, name, obj)]
@@ -644,8 +655,6 @@ def write_log(session: Session, work: Path, out: Path, fmt: LogFormat, *, overwr
                 log.write_pose(topics.object_pose_topic(name), t, obj)
                 if j % LOG_RATE_HZ == 0:
                     log.write_markers(t, specs)
-            for e in events[i_ev:]:
-                log.write_event(e)
         return log.message_count
 
 
@@ -703,12 +712,7 @@ def _write_sensed_trials(
             first = False
         loc = sensing.localization(t, rec.robot, sp, rng)
         cov = np.diag(np.square(loc.sigma))
-        events = sorted(rec.events, key=lambda e: e.t_ns)
-        i_ev = 0
-        for j, tj in enumerate(rec.t_ns):
-            while i_ev < len(events) and events[i_ev].t_ns <= tj:
-                log.write_event(events[i_ev])
-                i_ev += 1
+        for j, tj in _ticks(log, rec):
             tfs = [(sensing.ODOM_FRAME, topics.BASE_FRAME, loc.odom_base[j])]
             if j % loc_every == 0:
                 tfs.insert(0, (topics.MAP_FRAME, sensing.ODOM_FRAME, loc.map_odom[j]))
@@ -740,8 +744,6 @@ def _write_sensed_trials(
                 _write_detections(log, tj, seen, ros1=ros1)
             if j % LOG_RATE_HZ == 0:
                 log.write_markers(tj, specs)
-        for e in events[i_ev:]:
-            log.write_event(e)
 
 
 def _write_detections(
