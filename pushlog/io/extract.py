@@ -432,9 +432,7 @@ def _resolve_cloud(
         cam = tf.translation[i]
         pose_r = robot_at[i] if robot_at is not None else None
         prior = last if last is not None and cloud.t_ns - last_t <= age_ns else None
-        fit = registrar.register(pts, cam, prior, pose_r, outline if len(outline) else None)
-        if not fit.ok and prior is not None:
-            fit = registrar.register(pts, cam, None, pose_r, outline if len(outline) else None)
+        fit = registrar.locate(pts, cam, prior, pose_r, outline if len(outline) else None)
         if not fit.ok:
             rejected += 1
             continue

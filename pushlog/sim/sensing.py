@@ -430,9 +430,7 @@ class Observer:
         cloud = cloud_in_map(self.depth.points(true_robot, self.rng), believed, self.robot_model)
         cam = cloud_in_map(np.zeros((1, 3)), believed, self.robot_model)[0]
         outline = np.asarray(self.robot_model.footprint, dtype=np.float64)
-        fit = self.registrar.register(cloud, cam, self.prior, believed, outline)
-        if not fit.ok and self.prior is not None:
-            fit = self.registrar.register(cloud, cam, None, believed, outline)
+        fit = self.registrar.locate(cloud, cam, self.prior, believed, outline)
         if not fit.ok:
             return None
         self.prior = fit.pose

@@ -286,6 +286,20 @@ class Registrar:
             reason,
         )
 
+    def locate(
+        self,
+        points: FloatArray,
+        camera: FloatArray,
+        prior: FloatArray | None = None,
+        robot: FloatArray | None = None,
+        robot_outline: FloatArray | None = None,
+    ) -> Fit:
+        """Register from ``prior``, and globally when that fails (or there is no prior)."""
+        fit = self.register(points, camera, prior, robot, robot_outline)
+        if not fit.ok and prior is not None:
+            fit = self.register(points, camera, None, robot, robot_outline)
+        return fit
+
     def _global_starts(self, src: Any, cam: FloatArray) -> list[FloatArray]:  # noqa: ANN401
         o3d = self.o3d
         reg = o3d.pipelines.registration
