@@ -24,8 +24,8 @@ from pushlog.sim import sensing
 from pushlog.sim.models import OBJECTS, ROBOT
 from pushlog.stages.segment import FINAL_ESTIMATED, unusable
 from pushlog.stages.timeline import Timeline
-from pushlog.stages.tracker import TrackerParams, track
-from pushlog.types import EventKind
+from pushlog.stages.tracker import Contact, Track, TrackerParams, track
+from pushlog.types import EventKind, PoseTrack
 from tests.conftest import record_cmd
 
 PIPELINES = Path(__file__).resolve().parent.parent / "pipelines"
@@ -51,6 +51,60 @@ def test_tracker_bridges_a_gap_marks_it_and_gates_an_outlier() -> None:
     assert tr.valid[in_gap].all() and err[in_gap].max() < 0.05
     assert not tr.valid[(grid > 5.7e9) & (grid < 6.8e9)].any()  # longer than max_gap_s
     assert np.median(err[tr.valid & ~tr.estimated]) < 0.01
+
+
+def _push_scene() -> tuple[np.ndarray, np.ndarray, np.ndarray, Contact]:
+    """The robot drives at 0.3 m/s from 1 s and meets the resting chair at 2 s: stamps,
+    true robot and chair poses, and the tracker's contact geometry."""
+    t = np.arange(0, 6, 1 / 30)
+    grid = (t * 1e9).astype(np.int64)
+    outline = np.asarray(OBJECTS["chair"].outline_between(*ROBOT.heights))
+    ahead = ROBOT.front - float(outline[:, 0].min())  # the chair's centre when touching
+    rx = np.where(t < 1.0, 0.0, 0.3 * (t - 1.0))
+    ox = np.maximum(0.3 + ahead, rx + ahead)
+    robot = np.column_stack([rx, np.zeros_like(t), np.zeros_like(t)])
+    obj = np.column_stack([ox, np.zeros_like(t), np.zeros_like(t)])
+    track_ = PoseTrack("map", "base_link", grid, robot)
+    return grid, robot, obj, Contact(np.asarray(ROBOT.footprint), outline, track_)
+
+
+def test_a_push_in_a_gap_is_bridged_where_the_robot_meets_the_object() -> None:
+    grid, _, obj, contact = _push_scene()
+    rng = np.random.default_rng(3)
+    tm = grid[::2]
+    tm = tm[~((tm > 1.6e9) & (tm < 2.6e9))]  # unseen from 0.4 s before the robot arrives
+    z = obj[np.searchsorted(grid, tm)] + rng.normal(0, [0.01, 0.01, 0.017], (tm.size, 3))
+    p = TrackerParams(max_gap_s=1.2)
+    plain, touched = track(tm, z, grid, p), track(tm, z, grid, p, contact)
+    gap = (grid > 1.6e9) & (grid < 2.6e9)
+
+    def worst(tr: Track) -> float:
+        return float(np.hypot(*(tr.poses[gap, :2] - obj[gap, :2]).T).max())
+
+    # a constant-velocity smoother starts the chair moving early (the cubic's corner error)
+    assert worst(plain) > 0.045 and worst(touched) < 0.035
+    assert touched.touched is not None and plain.touched is None
+    assert not touched.touched[grid < 1.5e9].any()  # the robot is still 0.3 m away
+    assert touched.touched[(grid > 2.0e9) & (grid < 2.1e9)].all()  # it meets the chair
+
+
+def test_an_object_that_something_else_shoves_is_followed() -> None:
+    # someone shoves the chair to 0.5 m/s in 0.2 s, 5 m from the robot: neither the quiet
+    # model of an untouched object nor the gate may lose it (before the rewind to the last
+    # accepted detection, the plain filter lost it for 26 detections with seed 5)
+    grid, robot, _, contact = _push_scene()
+    t = grid * 1e-9
+    v = np.clip((t - 2.0) / 0.2, 0.0, 1.0) * 0.5
+    obj = np.column_stack([5.0 + np.cumsum(v) / 30, np.zeros_like(t), np.zeros_like(t)])
+    still = replace(contact, robot=PoseTrack("map", "base_link", grid, robot * 0.0))
+    for seed in (3, 4, 5, 6):
+        rng = np.random.default_rng(seed)
+        tm = grid[::2]
+        z = obj[::2] + rng.normal(0, [0.01, 0.01, 0.017], (tm.size, 3))
+        for c in (None, still):
+            tr = track(tm, z, grid, TrackerParams(), c)
+            assert tr.rejected <= 1, (seed, c is None)
+            assert float(np.hypot(*(tr.poses[:, :2] - obj[:, :2]).T).max()) < 0.04
 
 
 def _timeline(n: int, estimated: np.ndarray) -> Timeline:

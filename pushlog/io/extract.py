@@ -47,6 +47,9 @@ class ExtractedLog:
     dropped_samples: dict[str, int] = field(default_factory=dict)
     # object poses are raw detections (several per stamp, gaps, outliers): to be tracked
     tracker: TrackerParams | None = None
+    # the robot's outline (base_link) and the object's where the robot can touch it, for
+    # the tracker's contact model; None: no contact model
+    outlines: tuple[np.ndarray, np.ndarray] | None = None
 
 
 class _PoseRows:
@@ -347,6 +350,33 @@ def thin(points: np.ndarray, voxel: float) -> np.ndarray:
     return pts[np.sort(first)]
 
 
+def _contact_outlines(
+    reader: LogReader, topic_map: TopicMap
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Return the robot's and the object's outline where they touch, if the object is known.
+
+    The robot: the topic map's footprint (object.cloud.robot_footprint), else the recorder's
+    metadata, else the built-in robot; the object: a built-in model's parts at the robot's
+    heights, else the recorder's footprint, else None (the tracker runs without contacts).
+    """
+    from pushlog.sim.models import OBJECTS, ROBOT  # noqa: PLC0415 - pure data, no pybullet
+
+    cloud = topic_map.object.cloud
+    robot = (cloud.robot_footprint if cloud else ()) or _recorded_robot_footprint(reader)
+    model = OBJECTS.get(topic_map.object_name)
+    if model is not None:
+        obj: tuple[tuple[float, float], ...] = model.outline_between(*ROBOT.heights)
+    else:
+        raw = reader.metadata.get("pushlog.record", {}).get("object_footprint")
+        try:
+            obj = tuple((float(x), float(y)) for x, y in json.loads(raw)) if raw else ()
+        except (ValueError, TypeError):
+            obj = ()
+    if len(obj) < 3:
+        return None
+    return np.asarray(robot or ROBOT.footprint, dtype=np.float64), np.asarray(obj, dtype=np.float64)
+
+
 def _recorded_robot_footprint(reader: LogReader) -> tuple[tuple[float, float], ...]:
     raw = reader.metadata.get("pushlog.record", {}).get("robot_footprint")
     if not raw:
@@ -573,4 +603,5 @@ def extract(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
         events=tuple(sorted(events, key=lambda e: e.t_ns)),
         dropped_samples=dropped,
         tracker=topic_map.tracker if topic_map.tracked else None,
+        outlines=_contact_outlines(reader, topic_map) if topic_map.tracked else None,
     )

@@ -18,6 +18,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Final
 
+import shapely
+
 
 @dataclass(frozen=True, slots=True)
 class Box:
@@ -67,6 +69,29 @@ class ObjectModel:
     keyframe_every: int
     description: str = ""
     tags: tuple[Tag, ...] = ()
+
+    def outline_between(self, z_lo: float, z_hi: float) -> tuple[tuple[float, float], ...]:
+        """Return the convex outline (x, y) of the parts reaching into heights z_lo..z_hi.
+
+        What a robot whose body spans those heights can touch: for the chair the seat, not
+        the star base below the robot's bumper. Falls back to the footprint if no part does.
+        """
+        corners: list[tuple[float, float]] = []
+        for part in self.parts:
+            if part.center[2] + part.size[2] / 2 < z_lo or part.center[2] - part.size[2] / 2 > z_hi:
+                continue
+            hx, hy = part.size[0] / 2, part.size[1] / 2
+            c, s = math.cos(part.yaw), math.sin(part.yaw)
+            for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1)):
+                x, y = sx * hx, sy * hy
+                corners.append((part.center[0] + c * x - s * y, part.center[1] + s * x + c * y))
+        if len(corners) < 3:
+            return self.footprint
+        hull = shapely.MultiPoint(corners).convex_hull
+        if not isinstance(hull, shapely.Polygon):  # the parts' corners are all on a line
+            return self.footprint
+        ring = shapely.geometry.polygon.orient(hull).exterior.coords  # counter-clockwise
+        return tuple((round(x, 4), round(y, 4)) for x, y in list(ring)[:-1])
 
     @property
     def mass(self) -> float:
@@ -237,6 +262,13 @@ class RobotModel:
         pts += [(hx, -hy), (hx, hy)]
         pts.sort(key=lambda p: math.atan2(p[1], p[0]))
         return tuple((round(x, 4), round(y, 4)) for x, y in pts)
+
+    @property
+    def heights(self) -> tuple[float, float]:
+        """Return the lowest and highest z of the body and the basket (what can touch)."""
+        b = self.basket
+        top = max(self.body_bottom + self.body_height, b.center[2] + b.size[2] / 2)
+        return (min(self.body_bottom, b.center[2] - b.size[2] / 2), top)
 
     @property
     def front(self) -> float:

@@ -10,7 +10,7 @@ import numpy.typing as npt
 from pushlog.errors import DataError
 from pushlog.geometry import se2
 from pushlog.io.extract import ExtractedLog
-from pushlog.stages.tracker import track
+from pushlog.stages.tracker import Contact, track
 from pushlog.types import IntArray, PoseTrack
 
 FloatArray = npt.NDArray[np.float64]
@@ -84,7 +84,8 @@ def resample(ex: ExtractedLog, params: ResampleParams) -> Timeline:
     cov: FloatArray | None = None
     rejected = 0
     if ex.tracker is not None:
-        tracked = track(ex.object.t_ns, ex.object.poses, grid, ex.tracker)
+        contact = None if ex.outlines is None else Contact(*ex.outlines, ex.robot)
+        tracked = track(ex.object.t_ns, ex.object.poses, grid, ex.tracker, contact)
         obj, estimated, cov = tracked.poses, tracked.estimated, tracked.cov
         rejected = tracked.rejected
         valid = _gap_mask(grid, ex.robot, gap) & tracked.valid
