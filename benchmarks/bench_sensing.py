@@ -1,18 +1,20 @@
 """Sensing benchmark: tag and depth object poses against ground truth, and closed loop.
 
     .venv/bin/python benchmarks/bench_sensing.py [--trials 8] [--skip-closed-loop]
-        [--modes tags depth] [--tasks-per-scene 4]
+        [--modes tags depth] [--seeds 0 1] [--tasks-per-scene 4] [--task-seeds 0 1 2 3]
 
 1. Records the chair (7 configurations × ``--trials``) with ``--sensing tags`` and with
    ``--sensing depth`` (point clouds registered with the chair's model), and scores
    the ingest path against the log's ground truth: raw detections (each composed through
    the drifting localization), tracked frames that rest on detections, the localization
    itself, and gap bridging: for every push, all detections are removed for 1 s starting
-   0.3 s after the push starts, and the tracker's estimates in that hole are scored.
+   0.3 s after the push starts, and the tracker's estimates in that hole are scored (also
+   without the tracker's contact model, for comparison).
 2. Ingest drop-outs: trials kept and dropped (with reasons) from each log.
 3. Closed loop: the shipped bench suite with the chair's library built from ``ideal``,
    ``tags`` and ``depth`` logs of the same sessions, each executed seeing the object the
-   same way; success rates side by side.
+   same way; success rates side by side. ``--task-seeds`` draws more tasks: one row of 16
+   runs moves by ±2 runs when the library changes by a few millimetres.
 """
 
 from __future__ import annotations
@@ -88,17 +90,20 @@ def _registration_timing(log: Path, tm: TopicMap, n: int = 100) -> None:
     )
 
 
-def _open_loop(mode: str, trials: int) -> None:
+def _open_loop(mode: str, trials: int, seed: int) -> None:
     """Record the chair with ``--sensing mode`` and score ingest against the ground truth."""
     tm = TopicMap.for_sensing("chair", mode)
     gap = tm.tracker.max_gap_s
     with tempfile.TemporaryDirectory() as tmp:
         log = Path(tmp) / f"chair_{mode}.mcap"
         t0 = time.perf_counter()
-        record(RecordParams(trials=trials, sensing=mode), log, LogFormat.MCAP)
+        record(RecordParams(trials=trials, sensing=mode, seed=seed), log, LogFormat.MCAP)
         wall = time.perf_counter() - t0
         size = log.stat().st_size / 1e6
-        print(f"recorded {7 * trials} trials with --sensing {mode} in {wall:.1f} s ({size:.0f} MB)")
+        print(
+            f"recorded {7 * trials} trials with --sensing {mode} --seed {seed} in {wall:.1f} s "
+            f"({size:.0f} MB)"
+        )
         truth, robot_truth = sensing.ground_truth_topic("chair"), sensing.GROUND_TRUTH_ROBOT
         t0 = time.perf_counter()
         sc = score_log(log, tm, truth, robot_truth)
@@ -115,10 +120,16 @@ def _open_loop(mode: str, trials: int) -> None:
         period = 1 / 15 if mode == "tags" else 1 / 3
         bridging = replace(tm, tracker=TrackerParams(max_gap_s=max(gap, 1.0 + period + 0.01)))
         holed = score_log(log, bridging, truth, robot_truth, holes=holes)
+        # the same without the contact model: one noise for touched and untouched objects
+        flat = replace(bridging.tracker, untouched_scale=1.0, touched_scale=1.0)
+        flat_holed = score_log(
+            log, replace(bridging, tracker=flat), truth, robot_truth, holes=holes
+        )
         print(f"object pose error against ground truth ({mode}):")
         print(_fmt("raw measurements (through tf)", sc.detections))
         print(_fmt("tracked, observed frames", sc.observed))
         print(_fmt(f"tracked, 1 s holes in {len(holes)} pushes", holed.bridged))
+        print(_fmt("  the same, no contact model", flat_holed.bridged))
         print(_fmt("localization (robot)", sc.robot))
         print(f"  measurements rejected by the gate: {sc.rejected}")
         ds = ingest([log], tm, IngestParams())
@@ -135,9 +146,14 @@ def main() -> None:
     ap.add_argument("--skip-open-loop", action="store_true", help="closed loop only")
     ap.add_argument("--tasks-per-scene", type=int, default=4)
     ap.add_argument("--modes", nargs="+", default=["tags", "depth"], choices=["tags", "depth"])
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0], help="open loop: record seeds")
+    ap.add_argument(
+        "--task-seeds", nargs="+", type=int, default=[0], help="closed loop: task draws (seeds)"
+    )
     args = ap.parse_args()
-    for mode in [] if args.skip_open_loop else args.modes:
-        _open_loop(mode, args.trials)
+    for seed in [] if args.skip_open_loop else args.seeds:
+        for mode in args.modes:
+            _open_loop(mode, args.trials, seed)
     if args.skip_closed_loop:
         return
     suite = yaml.safe_load((ROOT / "datasets" / "bench" / "suite.yaml").read_text())
@@ -146,7 +162,10 @@ def main() -> None:
     for mode in ([] if args.skip_ideal else ["ideal"]) + args.modes:
         suite["objects"]["chair"]["sensing"] = mode
         t0 = time.perf_counter()
-        rows = summary(run_suite(suite, executor=LocalExecutor(0)))
+        runs = []
+        for task_seed in args.task_seeds:  # one suite of tasks per seed, the same library
+            runs += run_suite({**suite, "seed": task_seed}, executor=LocalExecutor(0))
+        rows = summary(runs)
         p = rows[0]
         lo, hi = p["ci95"]
         print(
