@@ -361,30 +361,32 @@ def _contact_outlines(
     """
     from pushlog.sim.models import OBJECTS, ROBOT  # noqa: PLC0415 - pure data, no pybullet
 
-    cloud = topic_map.object.cloud
-    robot = (cloud.robot_footprint if cloud else ()) or _recorded_robot_footprint(reader)
+    robot = _robot_outline(reader, topic_map.object.cloud)
     model = OBJECTS.get(topic_map.object_name)
-    if model is not None:
-        obj: tuple[tuple[float, float], ...] = model.outline_between(*ROBOT.heights)
-    else:
-        raw = reader.metadata.get("pushlog.record", {}).get("object_footprint")
-        try:
-            obj = tuple((float(x), float(y)) for x, y in json.loads(raw)) if raw else ()
-        except (ValueError, TypeError):
-            obj = ()
+    obj = (
+        model.outline_between(*ROBOT.heights)
+        if model is not None
+        else _recorded_outline(reader, "object_footprint")
+    )
     if len(obj) < 3:
         return None
     return np.asarray(robot or ROBOT.footprint, dtype=np.float64), np.asarray(obj, dtype=np.float64)
 
 
-def _recorded_robot_footprint(reader: LogReader) -> tuple[tuple[float, float], ...]:
-    raw = reader.metadata.get("pushlog.record", {}).get("robot_footprint")
+def _recorded_outline(reader: LogReader, key: str) -> tuple[tuple[float, float], ...]:
+    """Return an outline from the recorder's metadata (robot_footprint, object_footprint)."""
+    raw = reader.metadata.get("pushlog.record", {}).get(key)
     if not raw:
         return ()
     try:
         return tuple((float(x), float(y)) for x, y in json.loads(raw))
     except (ValueError, TypeError):
         return ()
+
+
+def _robot_outline(reader: LogReader, src: CloudSource | None) -> tuple[tuple[float, float], ...]:
+    """Return the topic map's robot footprint, else the recorder's, else ()."""
+    return (src.robot_footprint if src else ()) or _recorded_outline(reader, "robot_footprint")
 
 
 def _registrar(reader: LogReader, src: CloudSource, object_name: str) -> Registrar:
@@ -431,7 +433,7 @@ def _resolve_cloud(
         )
     frame = topic_map.frame
     registrar = _registrar(reader, src, topic_map.object_name)
-    outline = np.asarray(src.robot_footprint or _recorded_robot_footprint(reader))
+    outline = np.asarray(_robot_outline(reader, src))
     clouds = sorted(sc.clouds, key=lambda c: c.t_ns)[:limit]
     stamps = np.array([c.t_ns for c in clouds], dtype=np.int64)
     frames = np.array([c.frame for c in clouds])
