@@ -21,11 +21,11 @@ from pathlib import Path
 from mcap.reader import make_reader
 
 from pushlog.ingest import IngestParams, ingest
+from pushlog.io.store.library import save_library
+from pushlog.io.store.trials import counts, load_trials, save_trials
 from pushlog.io.topicmap import TopicMap
-from pushlog.io.trials_store import counts, load_trials, save_trials
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
-from pushlog.library.store import save_library
 from pushlog.sim.recorder import RecordParams, record
 
 

@@ -29,10 +29,10 @@ from pushlog.ingest import IngestParams, ingest
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
-from pushlog.library.model import Library
 from pushlog.parallel import Executor, LocalExecutor, RayExecutor
 from pushlog.planning.world import load_world
 from pushlog.sim.recorder import RecordParams, record
+from pushlog.types.library import Library
 
 ROOT = Path(__file__).resolve().parent.parent
 

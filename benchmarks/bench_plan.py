@@ -25,12 +25,13 @@ from pushlog.ingest import IngestParams, ingest
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
-from pushlog.library.model import Library
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import Grid, World, load_world, scene_world
 from pushlog.sim.recorder import RecordParams, record
+from pushlog.types.library import Library
+from pushlog.types.plan import Status
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
 

@@ -3,7 +3,7 @@
 For each object: <name>.urdf, <name>.yaml (footprint polygon in the object frame,
 mass, casters, default keyframe step, tags) and <name>.ply (the rigid parts' mesh, for
 registering depth clouds: ``object.cloud.model`` in a topic map). The simulator generates
-the same URDF text and mesh from pushlog.sim.models at run time; tests check that these
+the same URDF text and mesh from pushlog.models at run time; tests check that these
 files are in sync.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import yaml
 
-from pushlog.sim.models import OBJECTS, ROBOT, object_urdf, robot_urdf
+from pushlog.models import OBJECTS, ROBOT, object_urdf, robot_urdf
 from pushlog.sim.sensing import tag_in_object
 from pushlog.stages.registration import model_mesh_of
 

@@ -23,19 +23,21 @@ import yaml
 
 from pushlog.errors import ConfigError
 from pushlog.evaluate import random_free_poses
+from pushlog.execution.policy import ExecuteParams
 from pushlog.ingest import IngestParams, ingest
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, merge_libraries
-from pushlog.library.model import Library
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
 from pushlog.planning.planner import plan_shortest
-from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, load_world
-from pushlog.sim.executor import ExecuteParams, execute
+from pushlog.sim.executor import execute
 from pushlog.sim.recorder import RecordParams, record
 from pushlog.sim.sensing import execution_std
+from pushlog.types.library import Library
+from pushlog.types.plan import Status
 
 PAPER_MEAN_REPLANS = 4.33
 

@@ -8,12 +8,10 @@ exception escaping is a bug in pushlog.
 from __future__ import annotations
 
 import functools
-import glob
 import json
 import math
 import sys
-from collections.abc import Callable, Iterable
-from dataclasses import asdict
+from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, TypeVar
@@ -32,13 +30,13 @@ from rich.progress import (
 from rich.table import Table
 
 import pushlog
-from pushlog.errors import LogFormatError, PushlogError
+from pushlog.errors import PushlogError
 from pushlog.info import describe_log
-from pushlog.io.reader import open_log
+from pushlog.io.reader import expand_logs, open_log
 from pushlog.io.topicmap import TopicMap, load_topic_map
 from pushlog.io.writer import LogFormat, format_for_path
+from pushlog.models import FLOORS, OBJECTS
 from pushlog.parallel import Executor, make_executor
-from pushlog.sim.models import FLOORS, OBJECTS
 
 EXIT_USAGE_OR_INPUT = 2
 
@@ -104,43 +102,6 @@ def executor_options(f: Callable[..., None]) -> Callable[..., None]:
         show_default=True,
         help="Where tasks run: a local process pool, or Ray (pip install 'pushlog[ray]').",
     )(g)
-
-
-def expand_logs(patterns: Iterable[str]) -> list[Path]:
-    """Expand files, ROS 2 bag directories and quoted globs into log paths.
-
-    A directory that is not itself a ROS 2 bag is searched for ``*.mcap``, ``*.bag`` and bag
-    directories, sorted by name.
-
-    Raises:
-        LogFormatError: if a pattern matches nothing.
-    """
-    out: list[Path] = []
-    for pattern in patterns:
-        p = Path(pattern)
-        if p.exists():
-            candidates = [p]
-        else:
-            candidates = [Path(x) for x in sorted(glob.glob(pattern, recursive=True))]  # noqa: PTH207 - user globs may be absolute
-            if not candidates:
-                raise LogFormatError(p, "no such file, directory or glob match", "check the path")
-        for c in candidates:
-            if c.is_dir() and not (c / "metadata.yaml").is_file():
-                found = sorted(
-                    [
-                        *c.glob("*.mcap"),
-                        *c.glob("*.bag"),
-                        *(d.parent for d in c.glob("*/metadata.yaml")),
-                    ]
-                )
-                if not found:
-                    raise LogFormatError(
-                        c, "directory holds no .mcap, .bag or ROS 2 bag", "pass the logs themselves"
-                    )
-                out.extend(found)
-            else:
-                out.append(c)
-    return out
 
 
 def _topic_map(pipeline: Path | None, object_name: str | None) -> TopicMap:
@@ -520,27 +481,25 @@ def ingest_cmd(
       pushlog ingest chair.mcap --pipeline pipelines/sim.yaml --out trials/
       pushlog ingest 'logs/*.bag' --object chair --out trials/ --force
     """
-    from pushlog.ingest import IngestParams, ingest  # noqa: PLC0415
-    from pushlog.io.atomic import check_target  # noqa: PLC0415
-    from pushlog.io.trials_store import counts, save_trials  # noqa: PLC0415
+    from pushlog.api import ingest_logs, topic_map_for  # noqa: PLC0415
+    from pushlog.ingest import IngestParams  # noqa: PLC0415
+    from pushlog.io.store.trials import counts  # noqa: PLC0415
     from pushlog.stages.timeline import ResampleParams  # noqa: PLC0415
 
-    check_target(out, overwrite=force)
-    topic_map = _topic_map(pipeline, object_name)
-    paths = expand_logs(logs)
     params = IngestParams(resample=ResampleParams(rate_hz=rate_hz))
     console = Console(stderr=True)
     with _progress(console, "ingest") as bar:
-        task = bar.add_task("logs", total=len(paths))
-        ds = ingest(
-            paths,
-            topic_map,
+        task = bar.add_task("logs", total=None)
+        ds = ingest_logs(
+            logs,
+            topic_map_for(pipeline, object_name),
+            out,
             params,
-            progress=lambda name, k, _n: bar.update(task, completed=k, description=Path(name).name),
             executor=executor,
+            force=force,
+            progress=lambda name, k, _n: bar.update(task, completed=k, description=Path(name).name),
+            started=lambda n: bar.update(task, total=n),
         )
-    ds.params = {"ingest": asdict(params), "topic_map": asdict(topic_map)}
-    save_trials(ds, out, overwrite=force)
     c = counts(ds)
     if as_json:
         click.echo(json.dumps({"out": str(out), **c}, indent=2))
@@ -613,9 +572,8 @@ def build_library_cmd(
       pushlog build-library trials/ --out libs/chair --keyframe-every 5 --force
       pushlog build-library --update libs/chair more_trials/
     """
-    from pushlog.io.trials_store import load_trials  # noqa: PLC0415
-    from pushlog.library.build import BuildParams, KeyframeParams, build_library, update_library  # noqa: PLC0415
-    from pushlog.library.store import load_library, save_library  # noqa: PLC0415
+    from pushlog.api import build_library_dir, update_library_dir  # noqa: PLC0415
+    from pushlog.library.build import BuildParams, KeyframeParams  # noqa: PLC0415
     from pushlog.stages.stats import ReliabilityParams  # noqa: PLC0415
 
     params = BuildParams(
@@ -630,18 +588,13 @@ def build_library_cmd(
                 "pushlog build-library --update libs/chair new_trials/"
             )
         target = out or trials
-        lib = update_library(load_library(trials), load_trials(new_trials), params)
-        save_library(lib, target, overwrite=True if out is None else force)
+        lib = update_library_dir(trials, new_trials, params, out, force=force)
     else:
         if out is None:
             raise click.UsageError("missing --out: pushlog build-library trials/ --out libs/chair")
         if new_trials is not None:
             raise click.UsageError("a second argument is only taken with --update")
-        from pushlog.io.atomic import check_target  # noqa: PLC0415
-
-        check_target(out, overwrite=force)
-        lib = build_library(load_trials(trials), params)
-        save_library(lib, out, overwrite=force)
+        lib = build_library_dir(trials, out, params, force=force)
         target = out
     kept = len(lib.kept)
     click.echo(
@@ -671,8 +624,8 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool) -> None:
       pushlog library merge libs/chair-s0 libs/chair-s1 --out libs/chair
     """
     from pushlog.io.atomic import check_target  # noqa: PLC0415
+    from pushlog.io.store.library import load_library, save_library  # noqa: PLC0415
     from pushlog.library.build import BuildParams, merge_libraries  # noqa: PLC0415
-    from pushlog.library.store import load_library, save_library  # noqa: PLC0415
 
     check_target(out, overwrite=force)
     lib = merge_libraries([load_library(p) for p in libs], BuildParams())
@@ -690,8 +643,8 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")
 def library_show(lib: Path, as_json: bool) -> None:
     """Print a table of the sequences: trials, mean final pose, stds, kept or dropped and why."""
+    from pushlog.io.store.library import load_library  # noqa: PLC0415
     from pushlog.library.report import show_rows  # noqa: PLC0415
-    from pushlog.library.store import load_library  # noqa: PLC0415
 
     library = load_library(lib)
     rows = show_rows(library)
@@ -741,8 +694,8 @@ def library_show(lib: Path, as_json: bool) -> None:
 @click.option("--out", type=click.Path(path_type=Path), help="Write to a file instead of stdout.")
 def library_export(lib: Path, as_json: bool, out: Path | None) -> None:
     """Export every sequence (keyframes, commands, μ, Σ, n, kept) and both footprints."""
+    from pushlog.io.store.library import load_library  # noqa: PLC0415
     from pushlog.library.report import export  # noqa: PLC0415
-    from pushlog.library.store import load_library  # noqa: PLC0415
 
     del as_json
     text = json.dumps(export(load_library(lib)), indent=1)
@@ -763,8 +716,8 @@ def library_export(lib: Path, as_json: bool, out: Path | None) -> None:
 @click.option("--kept-only", is_flag=True, help="Leave the dropped sequences out.")
 def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
     """Draw the library like the paper's Fig. 2(b): starts, paths, means, 3σ ellipses, ids."""
+    from pushlog.io.store.library import load_library  # noqa: PLC0415
     from pushlog.library.report import plot  # noqa: PLC0415
-    from pushlog.library.store import load_library  # noqa: PLC0415
 
     plot(load_library(lib), out, show_dropped=not kept_only)
     click.echo(f"wrote {out}", err=True)
@@ -861,34 +814,24 @@ def plan_cmd(
       pushlog plan --library libs/chair --map datasets/maps/ros/cluttered_room.yaml \\
           --start 2 2 0 --goal 12 8 1.57 --json
     """
-    from pushlog.ingest import content_hash  # noqa: PLC0415
-    from pushlog.io.atomic import check_target  # noqa: PLC0415
-    from pushlog.io.plan_io import write_plan  # noqa: PLC0415
-    from pushlog.library.store import load_library  # noqa: PLC0415
-    from pushlog.planning.planner import check_library, plan_shortest  # noqa: PLC0415
-    from pushlog.planning.rrt import EXIT_CODES, PlanParams, Status  # noqa: PLC0415
-    from pushlog.planning.world import load_world  # noqa: PLC0415
+    from pushlog.api import plan_to_file  # noqa: PLC0415
+    from pushlog.planning.rrt import PlanParams  # noqa: PLC0415
+    from pushlog.types.plan import EXIT_CODES, Status  # noqa: PLC0415
 
-    if out is not None:
-        check_target(out, overwrite=force)
-    for name, pose in (("--start", start), ("--goal", goal)):
-        if not all(math.isfinite(v) for v in pose):
-            raise click.BadParameter(f"{name} must be finite numbers, got {list(pose)}")
-    lib = load_library(library_path)
-    check_library(lib, str(library_path))
-    world = load_world(map_path)
     params = PlanParams(goal_bias, delta, omega, zeta, node_cap, time_limit)
-    result = plan_shortest(world, lib, start, goal, params, seed, tries, robot_start=robot_start)
-    if out is not None and result.status is Status.EXACT:
-        meta = {
-            "library": str(library_path),
-            "library_sha256": content_hash(library_path / "manifest.json"),
-            "map": str(map_path),
-            "map_sha256": content_hash(map_path),
-            "object": lib.object_name,
-            "params": result.params,
-        }
-        write_plan(out, result, lib, world, meta, tree=tree, overwrite=force)
+    result = plan_to_file(
+        library_path,
+        map_path,
+        start,
+        goal,
+        params,
+        seed,
+        tries,
+        robot_start,
+        out,
+        tree=tree,
+        force=force,
+    )
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
@@ -985,60 +928,13 @@ def execute_cmd(
       pushlog execute --library libs/chair --map datasets/maps/small_room.yaml \\
           --start 1.5 1.5 0 --goal 4.2 2 1 --out run.mcap --json
     """
-    from pushlog.io.atomic import check_target  # noqa: PLC0415
-    from pushlog.io.plan_io import read_plan  # noqa: PLC0415
-    from pushlog.library.store import load_library  # noqa: PLC0415
-    from pushlog.planning.planner import Plan, PlanStep, check_library, plan  # noqa: PLC0415
-    from pushlog.planning.rrt import PlanParams, Status  # noqa: PLC0415
-    from pushlog.planning.world import load_world  # noqa: PLC0415
-    from pushlog.sim.executor import ExecuteParams, execute  # noqa: PLC0415
+    from pushlog.api import execute_plan  # noqa: PLC0415
+    from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
 
-    if out is not None:
-        check_target(out, overwrite=force)
-    if plan_file is not None:
-        stored = read_plan(plan_file)
-        meta = stored.metadata
-        library_path = library_path or Path(str(meta.get("library", "")))
-        map_path = map_path or Path(str(meta.get("map", "")))
-        s, g = np.array(meta["start"], dtype=float), np.array(meta["goal"], dtype=float)
-        steps = tuple(
-            PlanStep(
-                st.index,
-                st.sequence_id,
-                st.start,
-                st.expected,
-                st.covariance,
-                st.robot_start,
-                st.approach,
-            )
-            for st in stored.steps
-        )
-        first = Plan(
-            Status.EXACT,
-            steps,
-            s,
-            g,
-            int(meta.get("nodes", 0)),
-            int(meta.get("iterations", 0)),
-            float(meta.get("planning_time_s", 0.0)),
-            int(meta.get("seed", seed)),
-        )
-    elif library_path is None or map_path is None or start is None or goal is None:
+    if plan_file is None and (
+        library_path is None or map_path is None or start is None or goal is None
+    ):
         raise click.UsageError("give a PLAN file, or --library, --map, --start and --goal")
-    else:
-        s, g = np.array(start), np.array(goal)
-        first = None
-    for name, p in (("library", library_path), ("map", map_path)):
-        if not p.exists():
-            raise PushlogError(f"{p}: the {name} does not exist; pass --{name}")
-    lib = load_library(library_path)
-    check_library(lib, str(library_path))
-    world = load_world(map_path)
-    plan_params = PlanParams()
-    if first is None:
-        first = plan(world, lib, s, g, plan_params, seed)
-        if first.status is not Status.EXACT:
-            raise PushlogError(f"no plan to execute: {first.status.value}: {first.message}")
     params = ExecuteParams(
         max_pushes=max_pushes,
         max_replans=max_replans,
@@ -1046,7 +942,17 @@ def execute_cmd(
         floor=floor,
         sensing=sensing,
     )
-    result = execute(world, lib, s, g, first, params, plan_params, seed, out, overwrite=force)
+    result = execute_plan(
+        plan_file,
+        params,
+        library_path=library_path,
+        map_path=map_path,
+        start=start,
+        goal=goal,
+        seed=seed,
+        out=out,
+        force=force,
+    )
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
@@ -1119,37 +1025,23 @@ def evaluate_cmd(
       pushlog evaluate --library libs/chair --map datasets/maps/cluttered_room.yaml \\
           --executor ray --address auto --out eval/
     """
-    from pushlog.evaluate import EvaluateParams, evaluate, write_evaluation  # noqa: PLC0415
-    from pushlog.io.atomic import check_target  # noqa: PLC0415
-    from pushlog.library.store import load_library  # noqa: PLC0415
-    from pushlog.planning.planner import check_library  # noqa: PLC0415
-    from pushlog.planning.world import load_world  # noqa: PLC0415
+    from pushlog.api import evaluate_to_dir  # noqa: PLC0415
+    from pushlog.evaluate import EvaluateParams  # noqa: PLC0415
 
-    check_target(out, overwrite=force)
-    lib = load_library(library_path)
-    check_library(lib, str(library_path))
-    world = load_world(map_path)
     params = EvaluateParams(goals, attempts, target_share, seed, time_limit)
     console = Console(stderr=True)
     with _progress(console, "evaluate") as bar:
         task = bar.add_task("plans", total=None)
-        ev = evaluate(
-            world,
-            lib,
+        ev = evaluate_to_dir(
+            library_path,
+            map_path,
+            out,
             start,
             params,
-            progress=lambda k, n: bar.update(task, completed=k, total=n),
             executor=executor,
+            force=force,
+            progress=lambda k, n: bar.update(task, completed=k, total=n),
         )
-    ev.params.update(
-        {
-            "library": str(library_path),
-            "map": str(map_path),
-            "executor": executor.name,
-            "workers": executor.workers,
-        }
-    )
-    write_evaluation(ev, out, overwrite=force)
     if as_json:
         click.echo(json.dumps(ev.to_json(), indent=2))
         return
@@ -1277,26 +1169,50 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
         console.print(f"wrote {html_out}")
 
 
+def _in_process(args: list[str]) -> int:
+    """Run one pushlog command line in this process; return its exit code."""
+    try:
+        cli.main(args=args, prog_name="pushlog", standalone_mode=False)
+    except SystemExit as stop:
+        return int(stop.code or 0)
+    return 0
+
+
+def _assignments(pairs: tuple[str, ...]) -> dict[str, str | list[str]]:
+    """Parse ``--set NAME=VALUE`` (a VALUE with spaces is a list: ``start='1 2 0'``)."""
+    out: dict[str, str | list[str]] = {}
+    for pair in pairs:
+        name, sep, value = pair.partition("=")
+        if not sep or not name:
+            raise click.BadParameter(f"{pair!r}: expected NAME=VALUE", param_hint="--set")
+        out[name] = value.split() if " " in value.strip() else value
+    return out
+
+
 @cli.command("run")
 @click.argument("pipeline_file", type=click.Path(path_type=Path))
-def run_cmd(pipeline_file: Path) -> None:
+@click.option("--profile", default=None, help="A profile of the pipeline's variables.")
+@click.option(
+    "assignments",
+    "--set",
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="Set a pipeline variable; repeatable.",
+)
+def run_cmd(pipeline_file: Path, profile: str | None, assignments: tuple[str, ...]) -> None:
     """Run a pipeline of pushlog stages; re-runs redo only what changed (like make).
 
     \b
     Examples:
       pushlog run pipelines/demo.yaml
+      pushlog run pipelines/demo.yaml --profile quick --set dir=/tmp/quick
     """
     from pushlog.pipeline import load_pipeline, run_pipeline  # noqa: PLC0415
 
-    def runner(args: list[str]) -> int:
-        try:
-            cli.main(args=args, prog_name="pushlog", standalone_mode=False)
-        except SystemExit as stop:
-            return int(stop.code or 0)
-        return 0
-
     done = run_pipeline(
-        load_pipeline(pipeline_file), runner, lambda line: click.echo(line, err=True)
+        load_pipeline(pipeline_file, profile=profile, overrides=_assignments(assignments)),
+        _in_process,
+        lambda line: click.echo(line, err=True),
     )
     click.echo(
         f"ran {len(done['ran'])} stage(s), skipped {len(done['skipped'])} up to date", err=True
@@ -1327,84 +1243,19 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
       pushlog demo
       pushlog demo --quick --out /tmp/demo --force
     """
-    import shutil  # noqa: PLC0415
+    from pushlog.api import demo  # noqa: PLC0415
 
-    from pushlog.errors import OutputExistsError  # noqa: PLC0415
+    def report(line: str) -> None:
+        click.echo(f"\n{line}", err=True)
 
-    if out.exists():
-        if not force:
-            raise OutputExistsError(out)
-        click.echo(f"replacing {out}/ (--force)", err=True)
-        shutil.rmtree(out)
-    configs, n = (7, 3) if quick else (7, trials)
+    demo(out, _in_process, report, trials=trials, quick=quick, force=force)
     log, trials_dir, lib, fig = (
         out / "chair.mcap",
         out / "trials",
         out / "libs" / "chair",
         out / "library.png",
     )
-    steps: list[list[str]] = [
-        [
-            "record",
-            "--object",
-            "chair",
-            "--configs",
-            str(configs),
-            "--trials",
-            str(n),
-            "--seed",
-            "0",
-            "--out",
-            str(log),
-        ],
-        ["ingest", str(log), "--pipeline", "pipelines/sim.yaml", "--out", str(trials_dir)],
-        ["build-library", str(trials_dir), "--out", str(lib)],
-        ["library", "show", str(lib)],
-        ["library", "plot", str(lib), "--out", str(fig)],
-    ]
-    if not Path("pipelines/sim.yaml").is_file():
-        steps[1] = ["ingest", str(log), "--out", str(trials_dir)]
-    scene = Path("datasets/maps/small_room.yaml" if quick else "datasets/maps/cluttered_room.yaml")
-    if not scene.is_file():
-        raise PushlogError(
-            f"{scene}: the demo's scene is missing; run the demo from the pushlog checkout"
-        )
-    start, goal = (
-        (("1.5", "1.5", "0"), ("4.2", "2.0", "1.0"))
-        if quick
-        else (("4.5", "5.2", "0"), ("8.5", "4.8", "0"))
-    )
     plan_file, run_file = out / "plan.mcap", out / "run.mcap"
-    steps.append(
-        [
-            "plan",
-            "--library",
-            str(lib),
-            "--map",
-            str(scene),
-            "--start",
-            *start,
-            "--goal",
-            *goal,
-            "--tries",
-            "8",
-            "--out",
-            str(plan_file),
-        ]
-    )
-    steps.append(
-        ["execute", str(plan_file), "--out", str(run_file), "--max-pushes", "10" if quick else "60"]
-    )
-    for args in steps:
-        click.echo(f"\n$ pushlog {' '.join(args)}", err=True)
-        try:
-            cli.main(args=args, prog_name="pushlog", standalone_mode=False)
-        except SystemExit as stop:  # plan/execute exit non-zero on NO_PLAN or "not placed"
-            if args[0] not in {"plan", "execute"}:
-                raise
-            click.echo(f"  ({args[0]} exited with {stop.code}; the demo goes on)", err=True)
-            if args[0] == "plan":
-                break
     click.echo(
         "\nartifacts:\n"
         f"  {log}  the trial log: open it in Foxglove (File → Open local file) and add a 3D panel\n"

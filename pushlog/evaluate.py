@@ -24,12 +24,13 @@ import numpy.typing as npt
 
 import pushlog
 from pushlog.errors import PushlogError
-from pushlog.library.model import Library
 from pushlog.parallel import Executor, LocalExecutor, Task, task_seed
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
+from pushlog.types.library import Library
+from pushlog.types.plan import Status
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -1,4 +1,4 @@
-"""``pushlog ingest``: logs in, a trials dataset out (DESIGN.md "Sequences").
+"""``pushlog ingest``: logs in, a trials dataset out (docs/method.md, "Sequences").
 
 For each log, one at a time (memory holds one log's poses and the frames of its pushes):
 extract the roles through the topic map → resample onto the grid → segment pushes (by
@@ -14,14 +14,15 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import pushlog
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
+from pushlog.io.store import content_hash
 from pushlog.io.topicmap import TopicMap
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.stages.segment import SegmentParams, segment
 from pushlog.stages.timeline import ResampleParams, resample
-from pushlog.stages.trials import ClusterParams, TrialFrames, cluster, push_frames
+from pushlog.stages.trials import ClusterParams, cluster, push_frames
+from pushlog.types.trials import DroppedTrial, LogRecord, ObjectInfo, TrialFrames, TrialsDataset
 
 
 @dataclass(frozen=True, slots=True)
@@ -33,74 +34,9 @@ class IngestParams:
     cluster: ClusterParams = field(default_factory=ClusterParams)
 
 
-@dataclass(frozen=True, slots=True)
-class DroppedTrial:
-    """A push or trial that was not kept, with its reason."""
-
-    log: str
-    log_trial: int
-    source_configuration: int
-    reason: str
-    start_ns: int
-    end_ns: int
-
-
-@dataclass(frozen=True, slots=True)
-class LogRecord:
-    """Provenance of one source log."""
-
-    path: str
-    sha256: str
-    format: str
-    messages: int
-    pushes: int
-    dropped: int
-    grouping: str
-
-
-@dataclass
-class ObjectInfo:
-    """What the library needs to know of the object and the robot."""
-
-    name: str
-    object_footprint: list[list[float]]
-    robot_footprint: list[list[float]]
-    keyframe_every: int
-    batch_size: int
-    source: str
-
-
-@dataclass
-class TrialsDataset:
-    """Kept trials (in dataset order) with their configurations, dropped ones, provenance."""
-
-    trials: list[TrialFrames] = field(default_factory=list)
-    configurations: list[int] = field(default_factory=list)
-    dropped: list[DroppedTrial] = field(default_factory=list)
-    logs: list[LogRecord] = field(default_factory=list)
-    obj: ObjectInfo | None = None
-    params: dict[str, object] = field(default_factory=dict)
-    pushlog_version: str = pushlog.__version__
-    source: str = ""  # where it was loaded from, and the sha256 of its files
-    source_sha256: str = ""
-
-
-def content_hash(path: Path) -> str:
-    """Return the sha256 of a file, or of a directory's files (names and bytes, sorted)."""
-    h = hashlib.sha256()
-    files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
-    for f in files:
-        if path.is_dir():
-            h.update(str(f.relative_to(path)).encode())
-        with f.open("rb") as fh:
-            while block := fh.read(1 << 20):
-                h.update(block)
-    return h.hexdigest()
-
-
 def object_info(metadata: dict[str, dict[str, str]], object_name: str, source: str) -> ObjectInfo:
     """Return footprints and keyframe step from a recorder log's metadata, else the model."""
-    from pushlog.sim.models import OBJECTS, ROBOT  # noqa: PLC0415 - pure data, no pybullet
+    from pushlog.models import OBJECTS, ROBOT  # noqa: PLC0415 - pure data, no pybullet
 
     rec = metadata.get("pushlog.record")
     if rec and "object_footprint" in rec:
@@ -164,7 +100,7 @@ def ingest_log(path: Path, topic_map: TopicMap, params: IngestParams) -> LogPart
         ex = extract(reader, topic_map)
         fmt, messages, metadata = reader.format, reader.message_count, reader.metadata
     obj = object_info(metadata, topic_map.object_name, str(path))
-    tl = resample(ex, params.resample)
+    tl = resample(ex, params.resample, topic_map.tracker)
     pushes, dropped_pushes = segment(tl, ex.events, params.segment)
     name = str(path)
     group = configuration_set(metadata, name)

@@ -28,26 +28,70 @@ import yaml
 
 import pushlog
 from pushlog.errors import ConfigError
-from pushlog.ingest import content_hash
+from pushlog.io.store import content_hash
 
 
 @dataclass(frozen=True, slots=True)
 class Stage:
-    """One stage of a pipeline."""
+    """One stage of a pipeline; a stage without ``out`` (a report) runs every time."""
 
     name: str
     run: tuple[str, ...]
-    out: Path
+    out: Path | None
     deps: tuple[Path, ...] = ()
     force: bool = True  # pass --force when replacing the output
     ok_codes: tuple[int, ...] = (0,)
 
 
-def load_pipeline(path: Path) -> list[Stage]:
-    """Read a pipeline file.
+Vars = dict[str, str | list[str]]
+
+
+def _bad(path: Path, problem: str) -> ConfigError:
+    return ConfigError(path, problem, "see pipelines/demo.yaml")
+
+
+def _vars(path: Path, doc: dict[str, Any], profile: str | None, overrides: Vars) -> Vars:
+    """Return the pipeline's variables: ``vars``, then the profile's, then ``overrides``."""
+    raw = doc.get("vars") or {}
+    profiles = doc.get("profiles") or {}
+    if not isinstance(raw, dict) or not isinstance(profiles, dict):
+        raise _bad(path, "'vars' and 'profiles' must be mappings")
+    if profile is not None:
+        if profile not in profiles or not isinstance(profiles[profile], dict):
+            raise ConfigError(
+                path, f"no profile {profile!r}", f"use one of {sorted(profiles) or 'none'}"
+            )
+        raw = {**raw, **profiles[profile]}
+    out: Vars = {}
+    for k, v in {**raw, **overrides}.items():
+        out[str(k)] = [str(x) for x in v] if isinstance(v, list) else str(v)
+    return out
+
+
+def _expand(path: Path, arg: str, variables: Vars, *, many: bool) -> list[str]:
+    """Substitute ``{name}`` in one argument; a list variable alone in ``many`` spreads."""
+    name = arg[1:-1] if arg.startswith("{") and arg.endswith("}") else None
+    if many and name is not None and isinstance(variables.get(name), list):
+        return list(variables[name])
+    try:
+        return [arg.format_map({k: v for k, v in variables.items() if isinstance(v, str)})]
+    except (KeyError, ValueError, IndexError) as err:
+        raise ConfigError(
+            path,
+            f"{arg!r} names an unknown variable ({err})",
+            f"define it under vars: {sorted(variables)}",
+        ) from err
+
+
+def load_pipeline(
+    path: Path, *, profile: str | None = None, overrides: Vars | None = None
+) -> list[Stage]:
+    """Read a pipeline file; ``{name}`` in it is a variable (``vars``, ``profiles``, ``overrides``).
+
+    ``{out}`` in a stage's ``run`` is the stage's own output.
 
     Raises:
-        ConfigError: on a malformed pipeline.
+        ConfigError: on a malformed pipeline or an unknown variable or profile.
     """
     try:
         doc = yaml.safe_load(path.read_text())
@@ -56,20 +100,23 @@ def load_pipeline(path: Path) -> list[Stage]:
             path, f"cannot read the pipeline ({err})", "see pipelines/demo.yaml"
         ) from err
     if not isinstance(doc, dict) or not isinstance(doc.get("stages"), list):
-        raise ConfigError(path, "a pipeline needs a list of 'stages'", "see pipelines/demo.yaml")
+        raise _bad(path, "a pipeline needs a list of 'stages'")
+    variables = _vars(path, doc, profile, overrides or {})
     stages = []
     for k, raw in enumerate(doc["stages"]):
-        if not isinstance(raw, dict) or not {"name", "run", "out"} <= set(raw):
-            raise ConfigError(
-                path, f"stages[{k}] needs name, run and out", "see pipelines/demo.yaml"
-            )
-        out = str(raw["out"])
+        if not isinstance(raw, dict) or not {"name", "run"} <= set(raw):
+            raise _bad(path, f"stages[{k}] needs name and run (and out, unless it reports)")
+        out = _expand(path, str(raw["out"]), variables, many=False)[0] if "out" in raw else None
+        local = {**variables, "out": out} if out is not None else variables
         stages.append(
             Stage(
                 name=str(raw["name"]),
-                run=tuple(str(a).replace("{out}", out) for a in raw["run"]),
-                out=Path(out),
-                deps=tuple(Path(str(d)) for d in raw.get("deps", [])),
+                run=tuple(a for r in raw["run"] for a in _expand(path, str(r), local, many=True)),
+                out=Path(out) if out is not None else None,
+                deps=tuple(
+                    Path(_expand(path, str(d), variables, many=False)[0])
+                    for d in raw.get("deps", [])
+                ),
                 force=bool(raw.get("force", True)),
                 ok_codes=tuple(int(c) for c in raw.get("ok_codes", [0])),
             )
@@ -94,9 +141,9 @@ def stage_key(stage: Stage) -> str:
     return h.hexdigest()
 
 
-def stamp_path(stage: Stage) -> Path:
-    """Return where a stage's key is kept."""
-    return stage.out.with_name(f".{stage.out.name}.pushlog-stage.json")
+def stamp_path(out: Path) -> Path:
+    """Return where the key of the stage that makes ``out`` is kept."""
+    return out.with_name(f".{out.name}.pushlog-stage.json")
 
 
 Runner = Callable[[list[str]], int]
@@ -108,7 +155,12 @@ def run_pipeline(stages: list[Stage], runner: Runner, report: Report) -> dict[st
     done: dict[str, list[str]] = {"ran": [], "skipped": []}
     for stage in stages:
         key = stage_key(stage)
-        stamp = stamp_path(stage)
+        if stage.out is None:  # a report: always runs, leaves no stamp
+            report(f"running {stage.name}: pushlog {' '.join(stage.run)}")
+            _run_stage(stage, stage.run, runner, Path(stage.name))
+            done["ran"].append(stage.name)
+            continue
+        stamp = stamp_path(stage.out)
         if (
             stage.out.exists()
             and stamp.is_file()
@@ -121,11 +173,7 @@ def run_pipeline(stages: list[Stage], runner: Runner, report: Report) -> dict[st
         if stage.out.exists() and stage.force:
             args.append("--force")
         report(f"running {stage.name}: pushlog {' '.join(args)}")
-        code = runner(args)
-        if code not in stage.ok_codes:
-            raise ConfigError(
-                stage.out, f"stage {stage.name!r} exited with {code}", "fix the stage and run again"
-            )
+        _run_stage(stage, tuple(args), runner, stage.out)
         stamp.parent.mkdir(parents=True, exist_ok=True)
         stamp.write_text(
             json.dumps({"key": key, "stage": stage.name, "pushlog_version": pushlog.__version__})
@@ -133,3 +181,11 @@ def run_pipeline(stages: list[Stage], runner: Runner, report: Report) -> dict[st
         )
         done["ran"].append(stage.name)
     return done
+
+
+def _run_stage(stage: Stage, args: tuple[str, ...], runner: Runner, where: Path) -> None:
+    code = runner(list(args))
+    if code not in stage.ok_codes:
+        raise ConfigError(
+            where, f"stage {stage.name!r} exited with {code}", "fix the stage and run again"
+        )

@@ -89,7 +89,7 @@ def score_log(
             keep &= ~((obj.t_ns >= a) & (obj.t_ns < b))
         obj = PoseTrack(obj.parent, obj.frame, obj.t_ns[keep], obj.poses[keep])
         ex = replace(ex, object=obj)
-    tl = resample(ex, ResampleParams())
+    tl = resample(ex, ResampleParams(), topic_map.tracker)
     assert tl.obj_estimated is not None
     truth_grid = _truth_at(gt.object, tl.t_ns)
     observed = tl.valid & ~tl.obj_estimated

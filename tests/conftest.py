@@ -12,8 +12,8 @@ import pytest
 from pushlog.ingest import IngestParams, ingest
 from pushlog.io.topicmap import TopicMap
 from pushlog.library.build import BuildParams, build_library
-from pushlog.library.model import Library
 from pushlog.samples import SyntheticPush, SyntheticTrack, write_session
+from pushlog.types.library import Library
 
 SAMPLES = Path(__file__).resolve().parent.parent / "datasets" / "samples"
 

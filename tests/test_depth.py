@@ -20,9 +20,9 @@ from pushlog.io.reader import open_log
 from pushlog.io.topicmap import CloudSource, PoseSource, TopicMap, load_topic_map
 from pushlog.io.typestores import ros2_typestore
 from pushlog.io.writer import LogFormat, TrialLogWriter
+from pushlog.models import OBJECTS, ROBOT
 from pushlog.score import score_log
 from pushlog.sim import sensing
-from pushlog.sim.models import OBJECTS, ROBOT
 from pushlog.sim.world import World, WorldParams
 from pushlog.stages.registration import (
     ModelCloud,
@@ -197,7 +197,7 @@ def test_a_depth_log_has_clouds_and_no_true_object_pose(depth_log: Path) -> None
         assert reader.topics[sensing.DEPTH_TOPIC].msgtype == "sensor_msgs/msg/PointCloud2"
         assert "/chair/pose" not in reader.topics
         ex = extract(reader, TopicMap.depth("chair"))
-    assert ex.tracker is not None
+    assert ex.detections
     assert len(ex.object) >= 0.9 * ex.dropped_samples["object_clouds_unfit"] + 20
     with open_log(depth_log) as reader:  # registration is deterministic
         again = extract(reader, TopicMap.depth("chair"))

@@ -11,8 +11,8 @@ import pytest
 from pushlog.ingest import IngestParams, ingest
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
+from pushlog.io.store.trials import TrialsError, counts, load_trials, save_trials
 from pushlog.io.topicmap import TopicMap
-from pushlog.io.trials_store import TrialsError, counts, load_trials, save_trials
 from pushlog.samples import SyntheticPush, default_pushes, write_session
 from pushlog.stages.segment import (
     LOG_ENDS,
@@ -23,8 +23,9 @@ from pushlog.stages.segment import (
     segment_data,
     segment_events,
 )
-from pushlog.stages.timeline import ResampleParams, Timeline, resample
+from pushlog.stages.timeline import ResampleParams, resample
 from pushlog.types import EventKind, TrialEvent
+from pushlog.types.log import Timeline
 from tests.conftest import SAMPLES
 
 

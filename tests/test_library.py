@@ -12,14 +12,15 @@ import pytest
 from click.testing import CliRunner
 
 from pushlog.cli import cli
-from pushlog.ingest import IngestParams, TrialsDataset, ingest
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.store.library import LibraryError, load_library, require_kept, save_library
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, keyframe_indices, update_library
-from pushlog.library.store import LibraryError, load_library, require_kept, save_library
 from pushlog.samples import default_pushes, write_session
 from pushlog.stages.segment import SegmentParams, segment_data, segment_events
 from pushlog.stages.timeline import ResampleParams, resample
+from pushlog.types.trials import TrialsDataset
 from tests.conftest import SAMPLES
 
 

@@ -19,12 +19,12 @@ import pytest
 from pushlog.errors import ConfigError
 from pushlog.evaluate import EvaluateParams, evaluate
 from pushlog.ingest import IngestParams, ingest
+from pushlog.io.store.trials import save_trials
 from pushlog.io.topicmap import TopicMap
-from pushlog.io.trials_store import save_trials
 from pushlog.library.build import BuildParams, build_library, merge_libraries
-from pushlog.library.model import Library
 from pushlog.parallel import LocalExecutor, RayExecutor, Task, make_executor, task_seed
 from pushlog.planning.world import load_world
+from pushlog.types.library import Library
 from tests.conftest import record_cmd, tiny_suite
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"

@@ -16,15 +16,16 @@ from rosbags.highlevel import AnyReader
 
 from pushlog.errors import ConfigError, PushlogError
 from pushlog.geometry import se2
-from pushlog.io.plan_io import read_plan, write_plan
+from pushlog.io.store.library import require_kept, save_library
+from pushlog.io.store.plan import read_plan, write_plan
 from pushlog.io.typestores import ros2_typestore
-from pushlog.library.model import Library
-from pushlog.library.store import save_library
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import sigma_points
-from pushlog.planning.planner import Plan, check_library, plan
-from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.planner import plan
+from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, load_world, polygon_at
+from pushlog.types.library import Library
+from pushlog.types.plan import Plan, Status
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
 
@@ -172,10 +173,10 @@ def test_statuses(library: Library) -> None:
 
 def test_empty_and_unreliable_libraries(library: Library) -> None:
     with pytest.raises(PushlogError, match="the library is empty"):
-        check_library(dataclasses.replace(library, sequences=()), "libs/x")
+        require_kept(dataclasses.replace(library, sequences=()), "libs/x")
     dropped = tuple(dataclasses.replace(s, kept=False) for s in library.sequences)
     with pytest.raises(PushlogError, match="none of the library's 10 sequences passed"):
-        check_library(dataclasses.replace(library, sequences=dropped), "libs/x")
+        require_kept(dataclasses.replace(library, sequences=dropped), "libs/x")
 
 
 def test_bad_scene_files(tmp_path: Path) -> None:

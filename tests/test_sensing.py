@@ -19,13 +19,13 @@ from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap, load_topic_map
 from pushlog.io.typestores import ALVAR_MARKERS_MSGTYPE, ros1_typestore
 from pushlog.io.writer import LogFormat, TrialLogWriter
+from pushlog.models import OBJECTS, ROBOT
 from pushlog.score import score_log
 from pushlog.sim import sensing
-from pushlog.sim.models import OBJECTS, ROBOT
 from pushlog.stages.segment import FINAL_ESTIMATED, unusable
-from pushlog.stages.timeline import Timeline
 from pushlog.stages.tracker import Contact, Track, TrackerParams, track
 from pushlog.types import EventKind, PoseTrack
+from pushlog.types.log import Timeline
 from tests.conftest import record_cmd
 
 PIPELINES = Path(__file__).resolve().parent.parent / "pipelines"
@@ -171,7 +171,7 @@ def test_known_tag_poses_give_the_object_pose_through_tf(tmp_path: Path) -> None
     robot, obj = _write_tag_log(tmp_path / "tags.mcap", with_camera=True)
     with open_log(tmp_path / "tags.mcap") as reader:
         ex = extract(reader, TopicMap.sensed("chair"))
-    assert ex.tracker is not None and len(ex.object) >= 10
+    assert ex.detections and len(ex.object) >= 10
     assert np.allclose(ex.object.poses[:, :2], obj[:2], atol=1e-6)
     assert np.allclose(ex.object.poses[:, 2], obj[2], atol=1e-6)
     assert np.allclose(ex.robot.poses, robot, atol=1e-6)

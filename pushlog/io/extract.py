@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 from array import array
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -29,27 +29,8 @@ from pushlog.stages.registration import (
     load_model_mesh,
     model_mesh_of,
 )
-from pushlog.stages.tracker import TrackerParams
 from pushlog.types import CommandTrack, IntArray, PoseTrack, TrialEvent
-
-
-@dataclass(frozen=True, slots=True)
-class ExtractedLog:
-    """The roles of one log, in the map frame."""
-
-    path: str
-    frame: str
-    object_name: str
-    robot: PoseTrack
-    object: PoseTrack
-    command: CommandTrack
-    events: tuple[TrialEvent, ...]
-    dropped_samples: dict[str, int] = field(default_factory=dict)
-    # object poses are raw detections (several per stamp, gaps, outliers): to be tracked
-    tracker: TrackerParams | None = None
-    # the robot's outline (base_link) and the object's where the robot can touch it, for
-    # the tracker's contact model; None: no contact model
-    outlines: tuple[np.ndarray, np.ndarray] | None = None
+from pushlog.types.log import ExtractedLog
 
 
 class _PoseRows:
@@ -359,7 +340,7 @@ def _contact_outlines(
     metadata, else the built-in robot; the object: a built-in model's parts at the robot's
     heights, else the recorder's footprint, else None (the tracker runs without contacts).
     """
-    from pushlog.sim.models import OBJECTS, ROBOT  # noqa: PLC0415 - pure data, no pybullet
+    from pushlog.models import OBJECTS, ROBOT  # noqa: PLC0415 - pure data, no pybullet
 
     robot = _robot_outline(reader, topic_map.object.cloud)
     model = OBJECTS.get(topic_map.object_name)
@@ -390,7 +371,7 @@ def _robot_outline(reader: LogReader, src: CloudSource | None) -> tuple[tuple[fl
 
 
 def _registrar(reader: LogReader, src: CloudSource, object_name: str) -> Registrar:
-    from pushlog.sim.models import OBJECTS  # noqa: PLC0415 - the built-in models
+    from pushlog.models import OBJECTS  # noqa: PLC0415 - the built-in models
 
     params = src.registration
     if src.model:
@@ -604,6 +585,6 @@ def extract(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
         command=CommandTrack(ct, cv),
         events=tuple(sorted(events, key=lambda e: e.t_ns)),
         dropped_samples=dropped,
-        tracker=topic_map.tracker if topic_map.tracked else None,
+        detections=topic_map.tracked,
         outlines=_contact_outlines(reader, topic_map) if topic_map.tracked else None,
     )

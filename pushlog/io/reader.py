@@ -14,11 +14,12 @@ log-time order with memory flat in the log's length.
 
 from __future__ import annotations
 
+import glob
 import json
 import struct
 from abc import ABC, abstractmethod
 from collections import Counter
-from collections.abc import Callable, Collection, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator
 from dataclasses import dataclass, field
 from itertools import pairwise
 from pathlib import Path
@@ -796,3 +797,40 @@ def log_size_bytes(path: Path) -> int:
     if path.is_dir():
         return sum(f.stat().st_size for f in path.rglob("*") if f.is_file())
     return path.stat().st_size
+
+
+def expand_logs(patterns: Iterable[str]) -> list[Path]:
+    """Expand files, ROS 2 bag directories and quoted globs into log paths.
+
+    A directory that is not itself a ROS 2 bag is searched for ``*.mcap``, ``*.bag`` and bag
+    directories, sorted by name.
+
+    Raises:
+        LogFormatError: if a pattern matches nothing.
+    """
+    out: list[Path] = []
+    for pattern in patterns:
+        p = Path(pattern)
+        if p.exists():
+            candidates = [p]
+        else:
+            candidates = [Path(x) for x in sorted(glob.glob(pattern, recursive=True))]  # noqa: PTH207 - user globs may be absolute
+            if not candidates:
+                raise LogFormatError(p, "no such file, directory or glob match", "check the path")
+        for c in candidates:
+            if c.is_dir() and not (c / "metadata.yaml").is_file():
+                found = sorted(
+                    [
+                        *c.glob("*.mcap"),
+                        *c.glob("*.bag"),
+                        *(d.parent for d in c.glob("*/metadata.yaml")),
+                    ]
+                )
+                if not found:
+                    raise LogFormatError(
+                        c, "directory holds no .mcap, .bag or ROS 2 bag", "pass the logs themselves"
+                    )
+                out.extend(found)
+            else:
+                out.append(c)
+    return out

@@ -207,7 +207,7 @@ def _tag_source(path: Path, raw: Any, object_name: str) -> TagSource:  # noqa: A
     prefix = str(raw.get("frame_prefix", "tag36h11:"))
     layout = raw.get("layout")
     if layout is None:
-        from pushlog.sim.models import OBJECTS  # noqa: PLC0415 - pure data, no pybullet
+        from pushlog.models import OBJECTS  # noqa: PLC0415 - pure data, no pybullet
 
         model = OBJECTS.get(object_name)
         if model is None or not model.tags:

@@ -16,8 +16,6 @@ import numpy as np
 
 import pushlog
 from pushlog.errors import PushlogError
-from pushlog.ingest import TrialsDataset
-from pushlog.library.model import Library, LibrarySequence, TrialOutcome
 from pushlog.stages.stats import (
     EMPTY,
     OutlierParams,
@@ -28,8 +26,10 @@ from pushlog.stages.stats import (
     reliability,
     welford,
 )
-from pushlog.stages.trials import ClusterParams, TrialFrames, same_configuration
+from pushlog.stages.trials import ClusterParams, same_configuration
 from pushlog.types import IntArray, Sequence
+from pushlog.types.library import Library, LibrarySequence, TrialOutcome
+from pushlog.types.trials import TrialFrames, TrialsDataset
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 
 from pushlog.geometry import se2
-from pushlog.library.model import Library
-from pushlog.library.store import FORMAT_VERSION, describe
+from pushlog.io.store.library import FORMAT_VERSION, describe
+from pushlog.types.library import Library
 
 EXPORT_FORMAT_VERSION = 1
 

@@ -18,13 +18,13 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.geometry import se2
-from pushlog.library.model import Library
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.kernels import outcomes
-from pushlog.planning.planner import Plan, PlanStep
 from pushlog.planning.robot import se2_path, seed_ompl
-from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
+from pushlog.types.library import Library
+from pushlog.types.plan import Plan, PlanStep, Status
 
 FloatArray = npt.NDArray[np.float64]
 

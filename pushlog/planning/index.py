@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.geometry import se2
-from pushlog.library.model import Library, LibrarySequence
+from pushlog.types.library import Library, LibrarySequence
 
 FloatArray = npt.NDArray[np.float64]
 

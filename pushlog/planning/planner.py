@@ -8,99 +8,23 @@ the robot as well as for the object.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from itertools import pairwise
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-import pushlog
-from pushlog.errors import PushlogError
 from pushlog.geometry import se2
-from pushlog.library.model import Library
 from pushlog.planning.collision import Footprint
 from pushlog.planning.index import build_index
 from pushlog.planning.robot import RobotPlanner, seed_ompl
-from pushlog.planning.rrt import PlanParams, SequenceRRT, Status
+from pushlog.planning.rrt import PlanParams, SequenceRRT
 from pushlog.planning.world import World
+from pushlog.types.library import Library
+from pushlog.types.plan import Plan, PlanStep, Status
 
 FloatArray = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True, slots=True)
-class PlanStep:
-    """One push of a plan, in the map frame."""
-
-    index: int
-    sequence_id: int
-    start: FloatArray  # object rest pose X before the push
-    expected: FloatArray  # X ⊕ μ
-    covariance: FloatArray  # Σ rotated into the map: J Σ Jᵀ
-    robot_start: FloatArray  # X ⊕ ℘R₁
-    approach: FloatArray  # (P, 3) the robot's path to robot_start
-
-
-@dataclass(frozen=True, slots=True)
-class Plan:
-    """A plan or the status of a failed attempt, with what made it."""
-
-    status: Status
-    steps: tuple[PlanStep, ...]
-    start: FloatArray
-    goal: FloatArray
-    nodes: int
-    iterations: int
-    planning_time_s: float
-    seed: int
-    params: dict[str, Any] = field(default_factory=dict)
-    message: str = ""
-    tree_poses: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
-    tree_parent: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
-
-    def to_json(self) -> dict[str, Any]:
-        """Return the plan summary of ``pushlog plan --json``."""
-        return {
-            "status": self.status.value,
-            "message": self.message,
-            "pushes": len(self.steps),
-            "nodes": self.nodes,
-            "iterations": self.iterations,
-            "planning_time_s": round(self.planning_time_s, 6),
-            "seed": self.seed,
-            "start": self.start.tolist(),
-            "goal": self.goal.tolist(),
-            "pushlog_version": pushlog.__version__,
-            "steps": [
-                {
-                    "index": s.index,
-                    "sequence_id": s.sequence_id,
-                    "start": s.start.tolist(),
-                    "expected": s.expected.tolist(),
-                    "covariance": s.covariance.tolist(),
-                    "robot_start": s.robot_start.tolist(),
-                    "approach_waypoints": len(s.approach),
-                }
-                for s in self.steps
-            ],
-        }
-
-
-def check_library(lib: Library, where: str) -> None:
-    """Fail clearly on an empty library or one without a reliable sequence.
-
-    Raises:
-        PushlogError: naming the library and the fix.
-    """
-    if not lib.sequences:
-        raise PushlogError(
-            f"{where}: the library is empty; build it from trials with `pushlog build-library`"
-        )
-    if not lib.kept:
-        raise PushlogError(
-            f"{where}: none of the library's {len(lib.sequences)} sequences passed the reliability "
-            "filter; record more trials or rebuild with larger --max-std-xy/--max-std-theta"
-        )
 
 
 def plan(

@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from enum import Enum
 
 import numpy as np
 import numpy.typing as npt
@@ -30,27 +29,9 @@ from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import SequenceIndex
 from pushlog.planning.kernels import bucket_insert, grow
 from pushlog.planning.world import World
+from pushlog.types.plan import Status
 
 FloatArray = npt.NDArray[np.float64]
-
-
-class Status(Enum):
-    """How planning ended; each has its own exit code in the CLI."""
-
-    EXACT = "EXACT"
-    NO_PLAN = "NO_PLAN"
-    TIMEOUT = "TIMEOUT"
-    INVALID_START = "INVALID_START"
-    INVALID_GOAL = "INVALID_GOAL"
-
-
-EXIT_CODES = {
-    Status.EXACT: 0,
-    Status.NO_PLAN: 3,
-    Status.TIMEOUT: 4,
-    Status.INVALID_START: 5,
-    Status.INVALID_GOAL: 6,
-}
 
 
 @dataclass(frozen=True, slots=True)

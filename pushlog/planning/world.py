@@ -214,7 +214,7 @@ def _obstacle(path: Path, k: int, item: Any) -> shapely.Polygon:  # noqa: ANN401
 
 def scene_world(doc: Any, path: Path, resolution: float = DEFAULT_RESOLUTION) -> World:  # noqa: ANN401
     """Build a world from a parsed scene document."""
-    from pushlog.sim.models import OBJECTS  # noqa: PLC0415 - pure data
+    from pushlog.models import OBJECTS  # noqa: PLC0415 - pure data
 
     if not isinstance(doc, dict) or "size" not in doc:
         raise ConfigError(

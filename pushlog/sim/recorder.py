@@ -25,7 +25,7 @@ import json
 import math
 import shutil
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Final
@@ -49,26 +49,27 @@ from pushlog.io.messages import (
 )
 from pushlog.io.typestores import ALVAR_MARKERS_MSGTYPE, APRILTAG_ARRAY_MSGTYPE
 from pushlog.io.writer import LogFormat, TrialLogWriter
+from pushlog.models import APPROACH_DISTANCE, FLOORS, OBJECTS, ROBOT, ObjectModel
 from pushlog.parallel import Executor, Task
 from pushlog.sim import sensing
 from pushlog.sim._pybullet import pb
-from pushlog.sim.models import FLOORS, OBJECTS, ROBOT, ObjectModel
 from pushlog.sim.sensing import SensingParams
+from pushlog.sim.ticks import (
+    LOG_RATE_HZ,
+    REST_TIMEOUT_S,
+    T0_NS,
+    Ticker,
+    ticks_with_events,
+    write_ticks,
+)
 from pushlog.sim.world import World, WorldParams
 from pushlog.stages.schedule import hash_probe_schedule, is_prime, next_prime
 from pushlog.types import EventKind, TrialEvent
 
 FloatArray = npt.NDArray[np.float64]
 
-LOG_RATE_HZ: Final = 30
-T0_NS: Final = 1_700_000_000_000_000_000
-APPROACH_DISTANCE: Final = 0.4
 APPROACH_SPEED: Final = 0.3
 BACKOFF_DISTANCE: Final = 0.3
-REST_SPEED: Final = 0.005
-REST_YAW_RATE: Final = 0.01
-REST_HOLD_S: Final = 0.5
-REST_TIMEOUT_S: Final = 15.0
 FORMAT_VERSION: Final = 1
 
 
@@ -312,45 +313,21 @@ class Snapshot:
         world.place_robot(self.robot)
 
 
-def wait_at_rest(tick: Callable[[npt.ArrayLike], None], world: World) -> bool:
-    """Tick with zero command until the object rests; False if not within REST_TIMEOUT_S.
-
-    At rest: speed and yaw rate below REST_SPEED and REST_YAW_RATE for REST_HOLD_S.
-    """
-    hold, still = round(REST_HOLD_S * LOG_RATE_HZ), 0
-    for _ in range(round(REST_TIMEOUT_S * LOG_RATE_HZ)):
-        tick((0.0, 0.0, 0.0))
-        v, w = world.object_speed()
-        still = still + 1 if (v < REST_SPEED and w < REST_YAW_RATE) else 0
-        if still >= hold:
-            return True
-    return False
-
-
 class _TrialRun:
     """Run one trial in a world, logging at 30 Hz."""
 
     def __init__(self, world: World, rec: TrialRecord, t_ns: int, object_name: str) -> None:
         self.world = world
         self.rec = rec
-        self.t_ns = t_ns
         self.name = object_name
-        self.steps_per_tick = world.params.rate_hz // LOG_RATE_HZ
-        self.tick_ns = 1_000_000_000 // LOG_RATE_HZ
-
-    def tick(self, command: npt.ArrayLike) -> None:
-        w = self.world
-        w.set_command(command)
-        w.step(self.steps_per_tick)
-        self.t_ns += self.tick_ns
-        self.rec.t_ns.append(self.t_ns)
-        self.rec.robot.append(w.robot_pose().tolist())
-        self.rec.obj.append(w.object_pose().tolist())
-        self.rec.command.append([float(v) for v in np.asarray(command)])
+        self.ticker = Ticker(world, rec, t_ns)
+        self.tick = self.ticker.tick
 
     def event(self, kind: int, detail: str = "") -> None:
         self.rec.events.append(
-            TrialEvent(self.t_ns, kind, self.name, self.rec.configuration, self.rec.trial, detail)
+            TrialEvent(
+                self.ticker.t_ns, kind, self.name, self.rec.configuration, self.rec.trial, detail
+            )
         )
 
     def drive(self, speed: float, distance: float) -> None:
@@ -367,7 +344,7 @@ class _TrialRun:
         self.tick((0.0, 0.0, 0.0))
 
     def wait_at_rest(self) -> bool:
-        return wait_at_rest(self.tick, self.world)
+        return self.ticker.wait_at_rest()
 
 
 def run_trial(
@@ -602,22 +579,6 @@ def _marker_specs(object_name: str, model: ObjectModel) -> list[MarkerSpec]:
     ]
 
 
-def _ticks(log: TrialLogWriter, rec: TrialRecord) -> Iterator[tuple[int, int]]:
-    """Yield a trial's (index, stamp) ticks, writing each event before the tick it precedes.
-
-    Events after the last tick are written when the ticks run out.
-    """
-    events = sorted(rec.events, key=lambda e: e.t_ns)
-    i_ev = 0
-    for j, t in enumerate(rec.t_ns):
-        while i_ev < len(events) and events[i_ev].t_ns <= t:
-            log.write_event(events[i_ev])
-            i_ev += 1
-        yield j, t
-    for e in events[i_ev:]:
-        log.write_event(e)
-
-
 def write_log(session: Session, work: Path, out: Path, fmt: LogFormat, *, overwrite: bool) -> int:
     """Write every saved trial of ``work`` into the final log; return the message count."""
     params = session.params
@@ -645,16 +606,7 @@ def write_log(session: Session, work: Path, out: Path, fmt: LogFormat, *, overwr
             return log.message_count
         for k in range(session.done):
             rec = TrialRecord.from_json(json.loads((work / f"trial_{k:05d}.json").read_text()))
-            for j, t in _ticks(log, rec):
-                robot, obj = rec.robot[j], rec.obj[j]
-                log.write_tf(
-                    t, [(topics.MAP_FRAME, topics.BASE_FRAME, robot), (topics.MAP_FRAME, name, obj)]
-                )
-                log.write_command(t, rec.command[j])
-                log.write_pose(topics.ROBOT_POSE, t, robot)
-                log.write_pose(topics.object_pose_topic(name), t, obj)
-                if j % LOG_RATE_HZ == 0:
-                    log.write_markers(t, specs)
+            write_ticks(log, name, rec, rec.events, specs)
         return log.message_count
 
 
@@ -712,7 +664,7 @@ def _write_sensed_trials(
             first = False
         loc = sensing.localization(t, rec.robot, sp, rng)
         cov = np.diag(np.square(loc.sigma))
-        for j, tj in _ticks(log, rec):
+        for j, tj in ticks_with_events(log, rec.t_ns, rec.events):
             tfs = [(sensing.ODOM_FRAME, topics.BASE_FRAME, loc.odom_base[j])]
             if j % loc_every == 0:
                 tfs.insert(0, (topics.MAP_FRAME, sensing.ODOM_FRAME, loc.map_odom[j]))

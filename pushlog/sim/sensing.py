@@ -38,8 +38,8 @@ import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
 from pushlog.geometry import se2
+from pushlog.models import ObjectModel, RobotModel, Tag
 from pushlog.sim._pybullet import pb
-from pushlog.sim.models import ObjectModel, RobotModel, Tag
 
 if TYPE_CHECKING:
     from pushlog.sim.world import World

@@ -28,8 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.geometry import se2
-from pushlog.sim._pybullet import pb
-from pushlog.sim.models import (
+from pushlog.models import (
     FLOORS,
     OBJECTS,
     ROBOT,
@@ -38,6 +37,7 @@ from pushlog.sim.models import (
     object_urdf,
     robot_urdf,
 )
+from pushlog.sim._pybullet import pb
 
 FloatArray = npt.NDArray[np.float64]
 GRAVITY: Final = 9.81

@@ -37,7 +37,7 @@ import numpy.typing as npt
 from pushlog.errors import ConfigError
 
 if TYPE_CHECKING:
-    from pushlog.sim.models import ObjectModel
+    from pushlog.models import ObjectModel
 
 FloatArray = npt.NDArray[np.float64]
 

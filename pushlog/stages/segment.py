@@ -29,8 +29,8 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.geometry.se2 import wrap
-from pushlog.stages.timeline import Timeline
 from pushlog.types import EventKind, TrialEvent
+from pushlog.types.log import Timeline
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]

@@ -111,13 +111,21 @@ def mad_outliers(xs: npt.ArrayLike, params: OutlierParams) -> npt.NDArray[np.boo
     return out
 
 
-def mahalanobis2(stats: OutcomeStats, x: npt.ArrayLike) -> float:
-    """Return d² of a final pose against the statistics (inf if Σ is singular)."""
-    d = _delta(np.asarray(x, dtype=np.float64).reshape(3), stats.mean)
+def pose_mahalanobis2(x: npt.ArrayLike, mean: npt.ArrayLike, cov: npt.ArrayLike) -> float:
+    """Return d² of a pose (3,) against a mean (3,) and covariance (3, 3), heading wrapped.
+
+    inf if the covariance is singular.
+    """
+    d = _delta(np.asarray(x, dtype=np.float64).reshape(3), np.asarray(mean, dtype=np.float64))
     try:
-        return float(d @ np.linalg.solve(stats.covariance, d))
+        return float(d @ np.linalg.solve(np.asarray(cov, dtype=np.float64), d))
     except np.linalg.LinAlgError:
         return math.inf
+
+
+def mahalanobis2(stats: OutcomeStats, x: npt.ArrayLike) -> float:
+    """Return d² of a final pose against the statistics (inf if Σ is singular)."""
+    return pose_mahalanobis2(x, stats.mean, stats.covariance)
 
 
 @dataclass(frozen=True, slots=True)

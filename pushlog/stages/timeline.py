@@ -9,9 +9,9 @@ import numpy.typing as npt
 
 from pushlog.errors import DataError
 from pushlog.geometry import se2
-from pushlog.io.extract import ExtractedLog
-from pushlog.stages.tracker import Contact, track
+from pushlog.stages.tracker import Contact, TrackerParams, track
 from pushlog.types import IntArray, PoseTrack
+from pushlog.types.log import ExtractedLog, Timeline
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -31,31 +31,6 @@ class ResampleParams:
     command_timeout_s: float = 0.5
 
 
-@dataclass(frozen=True, slots=True)
-class Timeline:
-    """Robot pose, object pose and command on one grid; ``valid`` is false in pose gaps."""
-
-    t_ns: IntArray
-    robot: FloatArray
-    obj: FloatArray
-    command: FloatArray
-    valid: BoolArray
-    # with a tracked object (fiducials): frames that are predictions, not detections, and
-    # the tracker's covariance of every frame
-    obj_estimated: BoolArray | None = None
-    obj_cov: FloatArray | None = None
-    obj_rejected: int = 0  # detections the tracker's gate rejected as outliers
-
-    def __len__(self) -> int:
-        """Return the number of grid stamps."""
-        return int(self.t_ns.size)
-
-    @property
-    def dt(self) -> float:
-        """Return the grid step in seconds."""
-        return float((self.t_ns[1] - self.t_ns[0]) / 1e9) if self.t_ns.size > 1 else 0.0
-
-
 def _gap_mask(grid: IntArray, track: PoseTrack, max_gap_ns: float) -> BoolArray:
     hi = np.clip(np.searchsorted(track.t_ns, grid, side="left"), 0, len(track) - 1)
     lo = np.clip(hi - 1, 0, len(track) - 1)
@@ -65,8 +40,13 @@ def _gap_mask(grid: IntArray, track: PoseTrack, max_gap_ns: float) -> BoolArray:
     return ok
 
 
-def resample(ex: ExtractedLog, params: ResampleParams) -> Timeline:
+def resample(
+    ex: ExtractedLog, params: ResampleParams, tracker: TrackerParams | None = None
+) -> Timeline:
     """Put robot pose, object pose and command of a log on a grid at ``params.rate_hz``.
+
+    A log whose object poses are raw detections (``ex.detections``) is tracked with
+    ``tracker`` (default :class:`TrackerParams`): a Kalman filter and smoother onto the grid.
 
     Raises:
         DataError: if robot and object poses do not overlap in time.
@@ -83,9 +63,9 @@ def resample(ex: ExtractedLog, params: ResampleParams) -> Timeline:
     estimated: BoolArray | None = None
     cov: FloatArray | None = None
     rejected = 0
-    if ex.tracker is not None:
+    if ex.detections:
         contact = None if ex.outlines is None else Contact(*ex.outlines, ex.robot)
-        tracked = track(ex.object.t_ns, ex.object.poses, grid, ex.tracker, contact)
+        tracked = track(ex.object.t_ns, ex.object.poses, grid, tracker or TrackerParams(), contact)
         obj, estimated, cov = tracked.poses, tracked.estimated, tracked.cov
         rejected = tracked.rejected
         valid = _gap_mask(grid, ex.robot, gap) & tracked.valid

@@ -16,35 +16,10 @@ import numpy.typing as npt
 
 from pushlog.geometry import se2
 from pushlog.stages.segment import Push
-from pushlog.stages.timeline import Timeline
-from pushlog.types import IntArray
+from pushlog.types.log import Timeline
+from pushlog.types.trials import TrialFrames
 
 FloatArray = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True, slots=True)
-class TrialFrames:
-    """One usable push: world poses, relative poses and commands per frame."""
-
-    log: str
-    log_trial: int
-    source_configuration: int
-    from_events: bool
-    t_ns: IntArray
-    robot_in_map: FloatArray
-    object_in_map: FloatArray
-    command: FloatArray
-    robot_in_object: FloatArray
-    object_in_start: FloatArray
-
-    def __len__(self) -> int:
-        """Return the number of frames."""
-        return int(self.t_ns.size)
-
-    @property
-    def final(self) -> FloatArray:
-        """Return the final (rest) pose ℘O, (3,)."""
-        return np.asarray(self.object_in_start[-1], dtype=np.float64)
 
 
 def push_frames(log: str, tl: Timeline, push: Push, log_trial: int) -> TrialFrames:

@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from pushlog.library.model import Library
+from pushlog.execution.policy import ExecuteParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams, Status
+from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import load_world, scene_world
-from pushlog.sim.executor import ExecuteParams, execute, prisms_of
+from pushlog.sim.executor import execute, prisms_of
+from pushlog.types.library import Library
+from pushlog.types.plan import Status
 from tests.conftest import reachable_goal, tiny_suite
 
 pytestmark = pytest.mark.sim

@@ -16,7 +16,7 @@ from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.typestores import ros2_typestore
 from pushlog.io.writer import LogFormat
-from pushlog.sim.models import OBJECTS
+from pushlog.models import OBJECTS
 from pushlog.sim.recorder import (
     PushConfiguration,
     RecordParams,
@@ -193,7 +193,7 @@ def test_demonstration_is_a_configuration(tmp_path: Path) -> None:
 
 def test_shipped_models_are_in_sync() -> None:
     from datasets.make_objects import describe
-    from pushlog.sim.models import object_urdf
+    from pushlog.models import object_urdf
 
     root = Path(__file__).resolve().parents[2] / "datasets" / "objects"
     for name, model in OBJECTS.items():

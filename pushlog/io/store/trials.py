@@ -11,7 +11,6 @@ source logs with their sha256, the object's footprints and keyframe step, counts
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Final
@@ -20,15 +19,14 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from pushlog.errors import PushlogError
-from pushlog.ingest import DroppedTrial, LogRecord, ObjectInfo, TrialsDataset, content_hash
 from pushlog.io.atomic import atomic_path
-from pushlog.stages.trials import TrialFrames
+from pushlog.io.store import StoreError, content_hash, read_manifest, write_manifest
+from pushlog.types.trials import DroppedTrial, LogRecord, ObjectInfo, TrialFrames, TrialsDataset
 
 FORMAT_VERSION: Final = 1
 FRAMES: Final = "frames.parquet"
 TRIALS: Final = "trials.parquet"
-MANIFEST: Final = "manifest.json"
+KIND: Final = "pushlog trials"
 
 _POSE_COLUMNS = {
     "robot": "robot_in_map",
@@ -38,7 +36,7 @@ _POSE_COLUMNS = {
 }
 
 
-class TrialsError(PushlogError):
+class TrialsError(StoreError):
     """A trials dataset is missing, damaged or of a newer format."""
 
 
@@ -153,7 +151,7 @@ def manifest(ds: TrialsDataset) -> dict[str, Any]:
     """Return the manifest of a dataset."""
     return {
         "format_version": FORMAT_VERSION,
-        "kind": "pushlog trials",
+        "kind": KIND,
         "pushlog_version": ds.pushlog_version,
         "params": ds.params,
         "object": asdict(ds.obj) if ds.obj else None,
@@ -168,7 +166,7 @@ def save_trials(ds: TrialsDataset, out: Path, *, overwrite: bool = False) -> Non
         tmp.mkdir()
         pq.write_table(_frames_table(ds), tmp / FRAMES, compression="zstd")
         pq.write_table(_trials_table(ds), tmp / TRIALS, compression="zstd")
-        (tmp / MANIFEST).write_text(json.dumps(manifest(ds), indent=2, sort_keys=True) + "\n")
+        write_manifest(tmp, manifest(ds))
 
 
 def load_trials(path: Path) -> TrialsDataset:
@@ -178,23 +176,15 @@ def load_trials(path: Path) -> TrialsDataset:
         TrialsError: if it is missing, damaged, or of a newer format version.
     """
     fix = f"re-run `pushlog ingest ... --out {path}`"
-    try:
-        doc = json.loads((path / MANIFEST).read_text())
-    except FileNotFoundError as err:
-        raise TrialsError(f"{path}: not a trials dataset (no {MANIFEST}); {fix}") from err
-    except (OSError, ValueError) as err:
-        raise TrialsError(f"{path}: damaged {MANIFEST} ({err}); {fix}") from err
-    version = doc.get("format_version")
-    if doc.get("kind") != "pushlog trials":
-        raise TrialsError(
-            f"{path}: {MANIFEST} is not a trials dataset's (kind {doc.get('kind')!r}); "
-            "pass the output of `pushlog ingest`"
-        )
-    if not isinstance(version, int) or version > FORMAT_VERSION:
-        raise TrialsError(
-            f"{path}: trials format version {version!r} is newer than this pushlog reads "
-            f"({FORMAT_VERSION}); upgrade pushlog"
-        )
+    doc = read_manifest(
+        path,
+        kind=KIND,
+        format_version=FORMAT_VERSION,
+        error=TrialsError,
+        what="trials dataset",
+        made_by="`pushlog ingest`",
+        fix=fix,
+    )
     try:
         frames = pq.read_table(path / FRAMES).to_pydict()
         trials = pq.read_table(path / TRIALS).to_pylist()

@@ -4,7 +4,10 @@ Names carry the frame and the unit: ``robot_in_map`` is the robot's pose in the 
 frame, ``object_in_start`` the object's pose in its start-rest frame S, ``t_ns`` int64
 nanoseconds. Poses are (N, 3) float64 ``(x, y, theta)`` in metres and radians, commands
 (N, 3) ``(vx, vy, omega)`` in m/s and rad/s in the robot's own frame. This module imports
-nothing else from pushlog but the error types.
+nothing else from pushlog but the error types; its submodules hold the data that crosses
+the layers (:mod:`~pushlog.types.log` extracted logs and timelines,
+:mod:`~pushlog.types.trials` trials datasets, :mod:`~pushlog.types.library` libraries,
+:mod:`~pushlog.types.plan` plans), so that no layer imports upward to get a type.
 """
 
 from __future__ import annotations
@@ -139,43 +142,8 @@ class TrialEvent:
 
 
 @dataclass(frozen=True, slots=True)
-class Trial:
-    """One push trial on a common time grid, in world coordinates.
-
-    Attributes:
-        log: the source log's name.
-        trial: the trial's index within its log.
-        configuration: the push configuration the trial belongs to (-1 if not yet grouped).
-        t_ns: (N,) stamps.
-        robot_in_map: (N, 3) robot pose ϕR.
-        object_in_map: (N, 3) object pose ϕO.
-        command: (N, 3) velocity command a in the robot frame.
-    """
-
-    log: str
-    trial: int
-    configuration: int
-    t_ns: IntArray
-    robot_in_map: FloatArray
-    object_in_map: FloatArray
-    command: FloatArray
-
-    def __post_init__(self) -> None:
-        """Validate that every array is finite and matches the stamps."""
-        name = f"trial {self.log}#{self.trial}"
-        t = check_stamps(name, self.t_ns)
-        if t.size < 2:
-            raise DataError(f"{name}: a trial needs at least 2 samples, got {t.size}")
-        object.__setattr__(self, "t_ns", t)
-        for attr in ("robot_in_map", "object_in_map", "command"):
-            object.__setattr__(
-                self, attr, check_array(f"{name} {attr}", getattr(self, attr), 3, t.size)
-            )
-
-
-@dataclass(frozen=True, slots=True)
 class Sequence:
-    """A remembered push, independent of where the object stands (DESIGN.md, "Sequences").
+    """A remembered push, independent of where the object stands (docs/method.md, "Sequences").
 
     Attributes:
         sequence_id: the push configuration's id.

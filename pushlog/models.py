@@ -447,3 +447,8 @@ def robot_urdf(model: RobotModel = ROBOT) -> str:
         "</robot>",
     ]
     return "\n".join(lines) + "\n"
+
+
+# How the robot starts a push, in recording and in execution alike: it reaches a pose this
+# far behind the push's start pose, then drives straight up to it (m).
+APPROACH_DISTANCE: Final = 0.4

@@ -17,7 +17,6 @@ replaced with ``overwrite``. Loading checks the format version and every table.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any, Final
 
@@ -27,19 +26,19 @@ import pyarrow.parquet as pq
 
 from pushlog.errors import PushlogError
 from pushlog.io.atomic import atomic_path
-from pushlog.library.model import Library, LibrarySequence, TrialOutcome
+from pushlog.io.store import StoreError, read_manifest, write_manifest
 from pushlog.types import OutcomeStats, Sequence
+from pushlog.types.library import Library, LibrarySequence, TrialOutcome
 
 FORMAT_VERSION: Final = 1
 KIND: Final = "pushlog library"
-MANIFEST: Final = "manifest.json"
 SEQUENCES: Final = "sequences.parquet"
 FRAMES: Final = "frames.parquet"
 TRIALS: Final = "trials.parquet"
 _M2 = [f"m2_{a}{b}" for a in "xyt" for b in "xyt"]
 
 
-class LibraryError(PushlogError):
+class LibraryError(StoreError):
     """A library is missing, damaged, of a newer format, or empty."""
 
 
@@ -159,7 +158,7 @@ def save_library(lib: Library, out: Path, *, overwrite: bool = False) -> None:
         pq.write_table(_sequences_table(lib), tmp / SEQUENCES, compression="zstd")
         pq.write_table(_frames_table(lib), tmp / FRAMES, compression="zstd")
         pq.write_table(_trials_table(lib), tmp / TRIALS, compression="zstd")
-        (tmp / MANIFEST).write_text(json.dumps(manifest(lib), indent=2, sort_keys=True) + "\n")
+        write_manifest(tmp, manifest(lib))
 
 
 def load_library(path: Path) -> Library:
@@ -169,26 +168,15 @@ def load_library(path: Path) -> Library:
         LibraryError: if it is missing, damaged, or of a newer format version.
     """
     fix = f"rebuild it with `pushlog build-library TRIALS --out {path} --force`"
-    try:
-        doc = json.loads((path / MANIFEST).read_text())
-    except FileNotFoundError as err:
-        raise LibraryError(
-            f"{path}: not a library (no {MANIFEST}); "
-            "pass a directory made by `pushlog build-library`"
-        ) from err
-    except (OSError, ValueError) as err:
-        raise LibraryError(f"{path}: damaged {MANIFEST} ({err}); {fix}") from err
-    if not isinstance(doc, dict) or doc.get("kind") != KIND:
-        raise LibraryError(
-            f"{path}: {MANIFEST} is not a library's; "
-            "pass a directory made by `pushlog build-library`"
-        )
-    version = doc.get("format_version")
-    if not isinstance(version, int) or version > FORMAT_VERSION:
-        raise LibraryError(
-            f"{path}: library format version {version!r} is newer than this pushlog reads "
-            f"({FORMAT_VERSION}); upgrade pushlog"
-        )
+    doc = read_manifest(
+        path,
+        kind=KIND,
+        format_version=FORMAT_VERSION,
+        error=LibraryError,
+        what="library",
+        made_by="`pushlog build-library`",
+        fix=fix,
+    )
     try:
         seqs = pq.read_table(path / SEQUENCES).to_pylist()
         frames = pq.read_table(path / FRAMES).to_pydict()
@@ -277,15 +265,18 @@ def load_library(path: Path) -> Library:
     )
 
 
-def require_kept(lib: Library, path: Path) -> None:
-    """Fail with a clear message if the library has no reliable sequence.
+def require_kept(lib: Library, where: Path | str) -> None:
+    """Fail clearly on an empty library or one without a reliable sequence.
 
     Raises:
-        LibraryError: if no sequence passed the reliability filter.
+        LibraryError: naming the library and the fix.
     """
+    if not lib.sequences:
+        raise LibraryError(
+            f"{where}: the library is empty; build it from trials with `pushlog build-library`"
+        )
     if not lib.kept:
         raise LibraryError(
-            f"{path}: the library has {len(lib.sequences)} sequences and none passed the "
-            "reliability filter; record more trials per configuration or relax "
-            "--max-std-xy/--max-std-theta"
+            f"{where}: none of the library's {len(lib.sequences)} sequences passed the reliability "
+            "filter; record more trials or rebuild with larger --max-std-xy/--max-std-theta"
         )

@@ -33,11 +33,12 @@ from pushlog.errors import LogFormatError, PushlogError
 from pushlog.geometry import se2
 from pushlog.io import messages as m
 from pushlog.io import topics
+from pushlog.io.store import MANIFEST, content_hash
 from pushlog.io.typestores import PLAN_STEP_MSGTYPE, ros2_typestore
 from pushlog.io.writer import TrialLogWriter
-from pushlog.library.model import Library
-from pushlog.planning.planner import Plan
 from pushlog.planning.world import World
+from pushlog.types.library import Library
+from pushlog.types.plan import Plan, PlanStep, Status
 
 FloatArray = npt.NDArray[np.float64]
 PLAN_TOPIC = "/pushlog/plan"
@@ -71,6 +72,115 @@ class StoredPlan:
 
     metadata: dict[str, Any]
     steps: tuple[StoredStep, ...]
+
+    def to_plan(self, seed: int = 0) -> Plan:
+        """Return the plan as the planner made it (EXACT; steps, start, goal, search counts)."""
+        meta = self.metadata
+        steps = tuple(
+            PlanStep(
+                st.index,
+                st.sequence_id,
+                st.start,
+                st.expected,
+                st.covariance,
+                st.robot_start,
+                st.approach,
+            )
+            for st in self.steps
+        )
+        return Plan(
+            Status.EXACT,
+            steps,
+            np.array(meta["start"], dtype=float),
+            np.array(meta["goal"], dtype=float),
+            int(meta.get("nodes", 0)),
+            int(meta.get("iterations", 0)),
+            float(meta.get("planning_time_s", 0.0)),
+            int(meta.get("seed", seed)),
+        )
+
+
+def provenance(
+    library: Path, world: Path, object_name: str, params: dict[str, Any]
+) -> dict[str, Any]:
+    """Return what a plan file records of its inputs: paths and content identities.
+
+    ``library_sha256`` is :func:`~pushlog.io.store.content_hash` of the library's whole
+    directory (every table and the manifest), so that a plan names exactly the library it
+    was made with.
+    """
+    return {
+        "library": str(library),
+        "library_sha256": content_hash(library),
+        "map": str(world),
+        "map_sha256": content_hash(world),
+        "object": object_name,
+        "params": params,
+    }
+
+
+def _matches(path: Path, sha256: str | None) -> bool:
+    """Return whether ``path`` has the recorded content.
+
+    Plans written before the whole-directory identity recorded the manifest's sha256 only.
+    """
+    if sha256 is None:
+        return True
+    if content_hash(path) == sha256:
+        return True
+    return path.is_dir() and (path / MANIFEST).is_file() and content_hash(path / MANIFEST) == sha256
+
+
+def _located(recorded: str, plan_path: Path, sha256: str | None) -> Path | None:
+    """Return the first of the recorded path, or it next to the plan file, with that content."""
+    p = Path(recorded)
+    candidates = [p] if p.is_absolute() else [p, plan_path.parent / p, plan_path.parent / p.name]
+    for c in candidates:
+        if c.exists() and _matches(c, sha256):
+            return c
+    return None
+
+
+def plan_inputs(
+    plan_path: Path, stored: StoredPlan, library: Path | None, world: Path | None
+) -> tuple[Path, Path]:
+    """Find and verify the library and map a plan was made with.
+
+    A path given (``library``, ``world``) must have the recorded content; else the recorded
+    path is tried as it is, then relative to the plan file's directory.
+
+    Raises:
+        PushlogError: naming the input that is missing or differs, its recorded identity,
+            and what to pass.
+    """
+    meta = stored.metadata
+    found = []
+    for what, given, key, option in (
+        ("library", library, "library", "--library"),
+        ("map", world, "map", "--map"),
+    ):
+        recorded, sha = str(meta.get(key, "")), meta.get(f"{key}_sha256")
+        sha = str(sha) if sha else None
+        if given is not None:
+            if not given.exists():
+                raise PushlogError(f"{given}: the {what} does not exist; pass {option}")
+            if not _matches(given, sha):
+                raise PushlogError(
+                    f"{given}: not the {what} {plan_path} was planned with (recorded "
+                    f"{recorded!r}, sha256 {str(sha)[:12]}…); pass that {what}, or plan again "
+                    f"with this one"
+                )
+            found.append(given)
+            continue
+        hit = _located(recorded, plan_path, sha) if recorded else None
+        if hit is None:
+            ident = f", sha256 {sha[:12]}…" if sha else ""
+            raise PushlogError(
+                f"{plan_path}: the {what} it was planned with ({recorded!r}{ident}) is not "
+                f"there, nor next to the plan; pass it with {option}"
+            )
+        found.append(hit)
+    return found[0], found[1]
 
 
 def _points(xy: FloatArray) -> tuple[tuple[float, float], ...]:

@@ -1,0 +1,251 @@
+"""The Python API behind the CLI: one function per command, from paths in to artifacts out.
+
+Each function loads its inputs, checks them, calls one stage and saves its output
+atomically; the CLI only parses arguments and reports what came back, so a Python user gets
+exactly what ``pushlog <command>`` does::
+
+    from pushlog import api
+    plan = api.plan_to_file(Path("libs/chair"), Path("datasets/maps/small_room.yaml"),
+                            (1.5, 1.5, 0.0), (4.2, 2.0, 1.0), out=Path("plan.mcap"))
+
+The simulator (pybullet) is imported only by the functions that run it.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from pushlog.errors import OutputExistsError, PushlogError
+from pushlog.evaluate import EvaluateParams, Evaluation, evaluate, write_evaluation
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.atomic import check_target
+from pushlog.io.reader import expand_logs
+from pushlog.io.store.library import load_library, require_kept, save_library
+from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
+from pushlog.io.store.trials import load_trials, save_trials
+from pushlog.io.topicmap import TopicMap, load_topic_map
+from pushlog.library.build import BuildParams, build_library, update_library
+from pushlog.parallel import Executor
+from pushlog.pipeline import Report, Runner, load_pipeline, run_pipeline
+from pushlog.planning.planner import plan, plan_shortest
+from pushlog.planning.rrt import PlanParams
+from pushlog.planning.world import World, load_world
+from pushlog.types.library import Library
+from pushlog.types.plan import Plan, Status
+from pushlog.types.trials import TrialsDataset
+
+if TYPE_CHECKING:
+    from pushlog.execution.policy import ExecuteParams, Execution
+
+Pose = tuple[float, float, float]
+DEMO_PIPELINE = Path("pipelines/demo.yaml")
+
+
+def topic_map_for(pipeline: Path | None, object_name: str | None) -> TopicMap:
+    """Return the topic map of a pipeline file (default: the canonical topics) for an object."""
+    tm = load_topic_map(pipeline) if pipeline is not None else TopicMap()
+    return tm.with_object(object_name) if object_name else tm
+
+
+def ingest_logs(
+    patterns: Iterable[str],
+    topic_map: TopicMap,
+    out: Path,
+    params: IngestParams,
+    *,
+    executor: Executor | None = None,
+    force: bool = False,
+    progress: Callable[[str, int, int], None] | None = None,
+    started: Callable[[int], None] | None = None,
+) -> TrialsDataset:
+    """Ingest logs (files, bag directories, directories of logs, globs) into ``out``.
+
+    ``started`` is told how many logs there are before the first is read.
+    """
+    check_target(out, overwrite=force)
+    paths = expand_logs(patterns)
+    if started is not None:
+        started(len(paths))
+    ds = ingest(paths, topic_map, params, progress=progress, executor=executor)
+    ds.params = {"ingest": asdict(params), "topic_map": asdict(topic_map)}
+    save_trials(ds, out, overwrite=force)
+    return ds
+
+
+def build_library_dir(
+    trials: Path, out: Path, params: BuildParams, *, force: bool = False
+) -> Library:
+    """Build a library from a trials dataset into ``out``."""
+    check_target(out, overwrite=force)
+    lib = build_library(load_trials(trials), params)
+    save_library(lib, out, overwrite=force)
+    return lib
+
+
+def update_library_dir(
+    library: Path, new_trials: Path, params: BuildParams, out: Path | None, *, force: bool = False
+) -> Library:
+    """Merge a trials dataset into a library, in place or into ``out``."""
+    lib = update_library(load_library(library), load_trials(new_trials), params)
+    save_library(lib, out or library, overwrite=True if out is None else force)
+    return lib
+
+
+def load_planning_inputs(library_path: Path, map_path: Path) -> tuple[Library, World]:
+    """Load a library that has reliable sequences, and the map to plan in.
+
+    Raises:
+        PushlogError: on a missing, damaged or unusable library or map.
+    """
+    lib = load_library(library_path)
+    require_kept(lib, library_path)
+    return lib, load_world(map_path)
+
+
+def _finite_pose(name: str, pose: Sequence[float]) -> None:
+    if not all(math.isfinite(v) for v in pose):
+        raise PushlogError(f"{name} must be finite numbers, got {list(pose)}; pass X Y THETA")
+
+
+def plan_to_file(
+    library_path: Path,
+    map_path: Path,
+    start: Pose,
+    goal: Pose,
+    params: PlanParams | None = None,
+    seed: int = 0,
+    tries: int = 1,
+    robot_start: Pose | None = None,
+    out: Path | None = None,
+    *,
+    tree: bool = False,
+    force: bool = False,
+) -> Plan:
+    """Plan from ``start`` to ``goal``; write an EXACT plan to ``out`` with its provenance."""
+    if out is not None:
+        check_target(out, overwrite=force)
+    for name, pose in (("--start", start), ("--goal", goal)):
+        _finite_pose(name, pose)
+    lib, world = load_planning_inputs(library_path, map_path)
+    result = plan_shortest(
+        world, lib, start, goal, params or PlanParams(), seed, tries, robot_start=robot_start
+    )
+    if out is not None and result.status is Status.EXACT:
+        meta = provenance(library_path, map_path, lib.object_name, result.params)
+        write_plan(out, result, lib, world, meta, tree=tree, overwrite=force)
+    return result
+
+
+def execute_plan(
+    plan_file: Path | None,
+    params: ExecuteParams,
+    *,
+    library_path: Path | None = None,
+    map_path: Path | None = None,
+    start: Pose | None = None,
+    goal: Pose | None = None,
+    seed: int = 0,
+    out: Path | None = None,
+    force: bool = False,
+) -> Execution:
+    """Execute a plan file (or plan from ``start`` to ``goal`` first) in pybullet.
+
+    A plan file's library and map are found and verified (:func:`plan_inputs`); ``out`` is
+    the execution log.
+
+    Raises:
+        PushlogError: on missing inputs, a library that is not the plan's, or no first plan.
+    """
+    from pushlog.sim.executor import execute  # noqa: PLC0415 - imports pybullet
+
+    if out is not None:
+        check_target(out, overwrite=force)
+    first: Plan | None = None
+    if plan_file is not None:
+        stored = read_plan(plan_file)
+        library_path, map_path = plan_inputs(plan_file, stored, library_path, map_path)
+        first = stored.to_plan(seed)
+        s, g = first.start, first.goal
+    elif library_path is None or map_path is None or start is None or goal is None:
+        raise PushlogError("give a PLAN file, or --library, --map, --start and --goal")
+    else:
+        s, g = np.array(start), np.array(goal)
+    for name, p in (("library", library_path), ("map", map_path)):
+        if not p.exists():
+            raise PushlogError(f"{p}: the {name} does not exist; pass --{name}")
+    lib, world = load_planning_inputs(library_path, map_path)
+    plan_params = PlanParams()
+    if first is None:
+        first = plan(world, lib, s, g, plan_params, seed)
+        if first.status is not Status.EXACT:
+            raise PushlogError(f"no plan to execute: {first.status.value}: {first.message}")
+    return execute(world, lib, s, g, first, params, plan_params, seed, out, overwrite=force)
+
+
+def evaluate_to_dir(
+    library_path: Path,
+    map_path: Path,
+    out: Path,
+    start: Pose | None,
+    params: EvaluateParams,
+    *,
+    executor: Executor,
+    force: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> Evaluation:
+    """Run the proficiency evaluation of a library in a map and write it into ``out``."""
+    check_target(out, overwrite=force)
+    lib, world = load_planning_inputs(library_path, map_path)
+    ev = evaluate(world, lib, start, params, progress=progress, executor=executor)
+    ev.params.update(
+        {
+            "library": str(library_path),
+            "map": str(map_path),
+            "executor": executor.name,
+            "workers": executor.workers,
+        }
+    )
+    write_evaluation(ev, out, overwrite=force)
+    return ev
+
+
+def demo(
+    out: Path,
+    runner: Runner,
+    report: Report,
+    *,
+    trials: int = 8,
+    quick: bool = False,
+    force: bool = False,
+) -> dict[str, list[str]]:
+    """Run the demo pipeline (``pipelines/demo.yaml``) into ``out``, from scratch.
+
+    ``quick`` selects the pipeline's ``quick`` profile; ``runner`` runs one pushlog command
+    line (the CLI passes itself).
+
+    Raises:
+        OutputExistsError: if ``out`` exists and not ``force``.
+        PushlogError: if the demo's pipeline is missing (run it from the checkout).
+    """
+    if not DEMO_PIPELINE.is_file():
+        raise PushlogError(
+            f"{DEMO_PIPELINE}: the demo's pipeline is missing; run the demo from the pushlog "
+            "checkout"
+        )
+    if out.exists():
+        if not force:
+            raise OutputExistsError(out)
+        report(f"replacing {out}/ (--force)")
+        shutil.rmtree(out)
+    overrides: dict[str, str | list[str]] = {"dir": str(out)}
+    if not quick:
+        overrides["trials"] = str(trials)
+    stages = load_pipeline(DEMO_PIPELINE, profile="quick" if quick else None, overrides=overrides)
+    return run_pipeline(stages, runner, report)

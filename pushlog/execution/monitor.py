@@ -1,0 +1,71 @@
+"""The execution monitor's tests (docs/method.md, "Execution").
+
+After each push the observed pose x_o is tested against the expected one, μ = the step's
+start (observed) ⊕ the sequence's mean, with the outcome covariance rotated into the map
+(J Σ Jᵀ)::
+
+    d² = (x_o − μ)ᵀ Σ⁻¹ (x_o − μ) ≤ χ²₃(0.95) ≈ 7.81
+
+A significant deviation, or a plan used up short of the goal, triggers a new plan from x_o
+with the goal tolerances relaxed by the distance to the goal (Eqs. 8–9)::
+
+    δ = dist(x_o, goal) / dmax + δmax        ω = π · dist(x_o, goal) / dmax + ωmax
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import numpy.typing as npt
+from scipy.stats import chi2
+
+from pushlog.geometry import se2
+from pushlog.planning.rrt import PlanParams
+from pushlog.stages.stats import pose_mahalanobis2
+
+FloatArray = npt.NDArray[np.float64]
+
+CHI2_3_95 = float(chi2.ppf(0.95, 3))  # 7.8147: the 95 % quantile of χ² with 3 dof
+MIN_STD_XY = 0.01
+MIN_STD_THETA = math.radians(1.0)
+
+
+def deviation2(observed: FloatArray, expected: FloatArray, cov_map: FloatArray) -> float:
+    """Return d² of an observed pose against the expected one (heading difference wrapped).
+
+    A covariance estimated from few trials is singular (three trials span at most a plane
+    in (x, y, θ)), so a floor of (1 cm)², (1 cm)², (1°)² is added to its diagonal: the test
+    never trusts a spread tighter than the robot can observe.
+    """
+    floor = np.diag([MIN_STD_XY**2, MIN_STD_XY**2, MIN_STD_THETA**2])
+    return pose_mahalanobis2(observed, expected, cov_map + floor)
+
+
+def expected_outcome(
+    start: FloatArray, mean: FloatArray, covariance: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Return where a push from ``start`` should end, μ = start ⊕ mean, and Σ in the map."""
+    return se2.compose(start, mean), se2.rotate_covariance(covariance, start[2])
+
+
+def relaxed(
+    params: PlanParams,
+    observed: FloatArray,
+    goal: FloatArray,
+    dmax: float,
+    delta: float,
+    omega: float,
+) -> PlanParams:
+    """Return plan parameters with the goal tolerances of Eqs. 8–9 (δmax, ωmax = delta, omega)."""
+    dist = math.hypot(*(observed[:2] - goal[:2]))
+    return replace(params, delta=dist / dmax + delta, omega=math.pi * dist / dmax + omega)
+
+
+def within(pose: FloatArray, goal: FloatArray, delta: float, omega: float) -> bool:
+    """Return whether ``pose`` is within ``delta`` m and ``omega`` rad of ``goal``."""
+    return (
+        math.hypot(*(pose[:2] - goal[:2])) <= delta
+        and abs(float(se2.wrap(pose[2] - goal[2]))) <= omega
+    )

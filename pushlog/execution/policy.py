@@ -1,0 +1,442 @@
+"""The execution policy (paper §3.4): approach, push, test, replan — for any :class:`Robot`.
+
+For each step the robot plans its own path (OMPL, around the obstacles and the object where
+it was seen) to the push's start pose relative to the object's *observed* pose, drives
+there, replays the sequence's commands and waits for the object to rest. Then the monitor
+(:mod:`~pushlog.execution.monitor`) tests the observed pose against the expected one; a
+significant deviation, or a plan used up short of the goal, triggers a new plan from the
+observed pose with relaxed tolerances.
+
+It stops on success (0.2 m and π/9 of the goal; a robot seeing through a camera stops when
+its estimate is two observation σ inside that), on ``max_pushes``, ``max_replans`` or
+``max_sim_s``, or when no plan exists. docs/method.md lists where this deviates from the
+paper (the ζ fallback on replans, the look before pushing).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+import pushlog
+from pushlog.execution.monitor import CHI2_3_95, deviation2, expected_outcome, relaxed, within
+from pushlog.execution.robot import Robot
+from pushlog.geometry import se2
+from pushlog.models import APPROACH_DISTANCE
+from pushlog.planning.collision import Footprint
+from pushlog.planning.planner import plan_shortest
+from pushlog.planning.robot import RobotPlanner, seed_ompl
+from pushlog.planning.rrt import PlanParams
+from pushlog.planning.world import World
+from pushlog.types import EventKind
+from pushlog.types.library import Library, LibrarySequence
+from pushlog.types.plan import Plan, PlanStep, Status
+
+FloatArray = npt.NDArray[np.float64]
+
+# The path follower's tracking error: approach paths are planned for a robot this much
+# larger first (measured: a robot corner cut 7 cm into an obstacle's 6 cm margin).
+TRACKING_MARGIN = 0.08
+LOOK_AGAIN_MAX_M = 0.1  # a second look that moved the object farther is not trusted
+
+
+@dataclass(frozen=True, slots=True)
+class ExecuteParams:
+    """Limits and tests of an execution."""
+
+    chi2: float = CHI2_3_95
+    delta: float = 0.2
+    omega: float = math.pi / 9
+    max_pushes: int = 60
+    max_replans: int = 20
+    max_sim_s: float = 1800.0
+    floor: str = "hard"
+    approach_speed: float = 0.3
+    plan_tries: int = 8  # replans keep the shortest of this many plans
+    planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
+    sensing: str = "ideal"  # or "tags" / "depth": the robot sees the object through its camera
+
+
+@dataclass(frozen=True, slots=True)
+class StepOutcome:
+    """One executed push: what was expected, what happened, the test."""
+
+    index: int
+    sequence_id: int
+    start: list[float]
+    expected: list[float]
+    observed: list[float]
+    d2: float
+    deviated: bool
+    approach_collisions: int = 0  # contact onsets while the robot drove to the push
+    push_collisions: int = 0  # contact onsets while pushing and coasting
+    approach_planned: bool = True  # False: OMPL found no path and the robot drove straight
+
+
+@dataclass
+class Execution:
+    """The result of ``pushlog execute``."""
+
+    success: bool = False
+    reason: str = ""
+    final_pose: list[float] = field(default_factory=list)
+    position_error_m: float = math.nan
+    heading_error_rad: float = math.nan
+    pushes: int = 0
+    replans: int = 0
+    collisions: int = 0
+    planning_time_s: float = 0.0
+    sim_time_s: float = 0.0
+    wall_time_s: float = 0.0
+    steps: list[StepOutcome] = field(default_factory=list)
+    # per step, the expected pose (3,) and its covariance in the map (3, 3), for the log
+    expected: list[tuple[FloatArray, FloatArray]] = field(default_factory=list, repr=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the summary of ``pushlog execute --json``."""
+        d = asdict(self)
+        del d["expected"]
+        d["pushlog_version"] = pushlog.__version__
+        return d
+
+
+def inflated(outline: npt.ArrayLike, distance: float) -> FloatArray:
+    """Return a footprint outline grown by ``distance`` (square corners stay square)."""
+    poly = shapely.Polygon(np.asarray(outline, dtype=np.float64)).buffer(
+        distance, join_style="mitre"
+    )
+    return np.asarray(poly.exterior.coords[:-1], dtype=np.float64)
+
+
+def approach_planners(world: World, lib: Library) -> tuple[RobotPlanner, RobotPlanner]:
+    """Return the robot's planners in the order they are tried.
+
+    First for a robot grown by the tracking error (its paths keep clear of obstacles when
+    followed), then for the robot itself.
+    """
+    robots = RobotPlanner(world, Footprint.of(lib.robot_footprint), lib.object_footprint)
+    careful = RobotPlanner(
+        world, Footprint.of(inflated(lib.robot_footprint, TRACKING_MARGIN)), lib.object_footprint
+    )
+    return careful, robots
+
+
+def look_again(robot: Robot, last: FloatArray) -> FloatArray | None:
+    """Back off 0.3 m from the object's last known position and look around for it.
+
+    Turns to face that position, then 30°, 60° and 90° to either side, observing at
+    each heading; returns the first sighting (None if the object stays out of view).
+    """
+    here = robot.pose()
+    away = here[:2] - last[:2]
+    dist = float(np.hypot(*away)) or 1.0
+    spot = last[:2] + away / dist * (dist + 0.3)
+    face = math.atan2(last[1] - spot[1], last[0] - spot[0])
+    pose = np.array([here[0], here[1], here[2]])
+    for turn in (0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0):
+        nxt = np.array([spot[0], spot[1], float(se2.wrap(face + math.radians(turn)))])
+        robot.follow(np.array([pose, nxt]), 0.3)
+        pose = nxt
+        seen = robot.observe()
+        if seen is not None:
+            return seen
+    return None
+
+
+def _look_before_pushing(
+    robot: Robot, observed: FloatArray, target: FloatArray
+) -> tuple[FloatArray, FloatArray | None]:
+    """Return the push start, placed from a fresh look at the object (camera sensing).
+
+    The object was observed at rest before the approach, seconds ago; the robot's
+    localization error has drifted since (it is correlated over about 2 s). Observing
+    again from the pre-push pose measures object and robot through the same error, so the
+    push starts where the sequence was recorded relative to the object. A look that
+    disagrees with the first by more than 10 cm is not trusted. Returns the push start and
+    the object pose it rests on (None: the first observation's).
+    """
+    if robot.exact:
+        return target, None
+    seen = robot.observe()
+    if seen is None or math.hypot(*(seen[:2] - observed[:2])) > LOOK_AGAIN_MAX_M:
+        return target, None
+    return se2.compose(seen, se2.relative(observed, target)), seen
+
+
+def approach(
+    robot: Robot,
+    planners: tuple[RobotPlanner, ...],
+    observed: FloatArray,
+    target: FloatArray,
+    speed: float,
+) -> bool:
+    """Drive the robot to a push's start pose; return False (without moving) if it can't.
+
+    As when the sequence was recorded: reach a pose 0.4 m behind the start, then drive
+    straight up to it. With no room behind, plan to the start pose itself. ``planners`` are
+    tried in order (:func:`approach_planners`).
+    """
+    pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
+    here = robot.pose()
+    for goal in (pre, target):
+        for planner in planners:
+            path = planner.path(here, goal, observed)
+            if path is not None:
+                robot.follow(path, speed)
+                if goal is pre:
+                    final, seen = _look_before_pushing(robot, observed, target)
+                    now = robot.pose()
+                    # the corrected start only if the robot itself can get there from here
+                    last = planners[-1].path(now, final, seen) if seen is not None else None
+                    robot.follow(last if last is not None else np.array([pre, target]), speed)
+                return True
+    return False  # the robot cannot get there from here: the caller replans
+
+
+def replan(
+    world: World,
+    lib: Library,
+    observed: FloatArray,
+    goal: FloatArray,
+    plan_params: PlanParams,
+    params: ExecuteParams,
+    seed: int,
+    robot: FloatArray,
+    margin: tuple[float, float] = (0.0, 0.0),
+) -> Plan:
+    """Plan from the observed pose with relaxed tolerances; if hemmed in, with less margin.
+
+    ``margin``: how far inside the goal region an observation must be to count (a robot
+    that sees through a camera stops only when its estimate is that much inside).
+
+    Near obstacles every sequence can fail the 3σ sigma-point test, leaving the object stuck
+    where the last push put it. The paper is silent on this; pushlog then tries ζ = 1 and
+    ζ = 0 (the mean only) before giving up, so that a push away from the obstacle is found.
+    """
+    base = relaxed(plan_params, observed, goal, world.dmax, params.delta, params.omega)
+    if within(observed, goal, base.delta, base.omega):
+        # inside the relaxed goal region but not the strict one (the loop checked that):
+        # a relaxed plan would have no step, so plan to the strict tolerances
+        base = replace(base, delta=params.delta, omega=params.omega)
+    if within(observed, goal, base.delta, base.omega):
+        # inside the goal region, but not by the observation's margin: plan to that
+        base = replace(base, delta=params.delta - margin[0], omega=params.omega - margin[1])
+    if params.planner == "baseline":
+        from pushlog.planning.baseline import baseline_plan  # noqa: PLC0415
+
+        return baseline_plan(world, lib, observed, goal, base, seed)
+    result = None
+    for zeta in dict.fromkeys((base.zeta, 1.0, 0.0)):
+        result = plan_shortest(
+            world,
+            lib,
+            observed,
+            goal,
+            replace(base, zeta=zeta),
+            seed,
+            tries=params.plan_tries,
+            robot_start=robot,
+            check_start=False,
+        )
+        if result.status is Status.EXACT:
+            return result
+    assert result is not None
+    return result
+
+
+@dataclass
+class _Loop:
+    """The state of one execution: the plan in use, where in it, what was seen."""
+
+    current: Plan
+    belief: FloatArray | None
+    k_step: int = 0
+    unreachable: int = 0
+
+
+def _record_truth(
+    robot: Robot, result: Execution, goal: FloatArray, seen: FloatArray | None
+) -> None:
+    """Record where the object is: its true pose where known, else the robot's estimate."""
+    truth = robot.true_object_pose()
+    truth = seen if truth is None else truth
+    if truth is None:
+        return
+    result.final_pose = truth.tolist()
+    result.position_error_m = math.hypot(*(truth[:2] - goal[:2]))
+    result.heading_error_rad = abs(float(se2.wrap(truth[2] - goal[2])))
+
+
+def _stop_reason(
+    robot: Robot, result: Execution, observed: FloatArray, goal: FloatArray, p: ExecuteParams
+) -> str | None:
+    """Return why the execution stops before the next push (None: it goes on)."""
+    margin = robot.goal_margin()
+    if within(observed, goal, p.delta - margin[0], p.omega - margin[1]):
+        result.success = result.position_error_m <= p.delta and result.heading_error_rad <= p.omega
+        return (
+            "object within 0.2 m and π/9 of the goal"
+            if result.success
+            else "the robot's estimate was at the goal, the object was not "
+            f"({result.position_error_m:.2f} m off)"
+        )
+    if result.pushes >= p.max_pushes:
+        return f"push limit {p.max_pushes} reached"
+    if robot.elapsed_s() > p.max_sim_s:
+        return f"simulated-time limit {p.max_sim_s} s reached"
+    return None
+
+
+def _push(
+    robot: Robot,
+    q: LibrarySequence,
+    step: PlanStep,
+    observed: FloatArray,
+    result: Execution,
+    c0: int,
+    chi2_max: float,
+) -> FloatArray | None:
+    """Push, wait for rest, observe and test one step; return the observed pose."""
+    robot.stop(0.5)
+    robot.event(EventKind.PUSH_START, result.pushes, f"sequence {step.sequence_id}")
+    c1 = robot.collisions()
+    robot.play(q.sequence.command)
+    robot.event(EventKind.PUSH_END, result.pushes)
+    rested = robot.wait_at_rest()
+    result.pushes += 1
+    expected, cov = expected_outcome(observed, q.stats.mean, q.stats.covariance)
+    robot.expect(expected)  # depth: register from there
+    seen = robot.observe()
+    if seen is None:
+        seen = look_again(robot, expected)
+    if seen is None:
+        return None
+    d2 = deviation2(seen, expected, cov + robot.observation_cov())
+    deviated = (not rested) or d2 > chi2_max
+    robot.event(EventKind.AT_REST, result.pushes - 1, f"d2={d2:.3f}")
+    result.steps.append(
+        StepOutcome(
+            result.pushes - 1,
+            step.sequence_id,
+            observed.tolist(),
+            expected.tolist(),
+            seen.tolist(),
+            d2,
+            deviated,
+            c1 - c0,
+            robot.collisions() - c1,
+            True,
+        )
+    )
+    result.expected.append((expected, cov))
+    return seen
+
+
+def execute_policy(
+    robot: Robot,
+    world: World,
+    lib: Library,
+    start: FloatArray,
+    goal: FloatArray,
+    first_plan: Plan,
+    params: ExecuteParams,
+    plan_params: PlanParams,
+    seed: int = 0,
+) -> Execution:
+    """Execute ``first_plan`` with ``robot`` from the object at ``start`` (see the module doc).
+
+    The robot stands where it should start; the object rests near ``start``.
+    """
+    result = Execution(planning_time_s=first_plan.planning_time_s)
+    by_id = {q.sequence_id: q for q in lib.sequences}
+    planners = approach_planners(world, lib)
+    seed_ompl(seed)
+    extra = robot.execution_std()
+    if extra is not None:
+        plan_params = replace(plan_params, extra_std=extra)
+    robot.event(EventKind.TRIAL_START, 0, "plan")
+    loop = _Loop(first_plan, robot.observe())
+    while True:
+        _record_truth(robot, result, goal, loop.belief)
+        if loop.belief is None:  # not in view at the start: look where it was placed
+            loop.belief = look_again(robot, start)
+            if loop.belief is None:
+                result.reason = "the camera lost sight of the object"
+                break
+        observed = loop.belief
+        reason = _stop_reason(robot, result, observed, goal, params)
+        if reason is None and loop.k_step >= len(loop.current.steps):
+            reason = _replan_step(
+                robot, world, lib, observed, goal, plan_params, params, seed, result, loop
+            )
+        if reason is not None:
+            result.reason = reason
+            break
+        step = loop.current.steps[loop.k_step]
+        q = by_id[step.sequence_id]
+        target = se2.compose(observed, q.sequence.robot_in_object[0])
+        c0 = robot.collisions()
+        if not approach(robot, planners, observed, target, params.approach_speed):
+            loop.unreachable += 1
+            if loop.unreachable > 3:
+                result.reason = "the robot cannot reach any push start from where it is"
+                break
+            robot.event(EventKind.TRIAL_ABORTED, result.pushes, "push start unreachable: replan")
+            loop.k_step = len(loop.current.steps)
+            continue
+        loop.unreachable = 0
+        seen = _push(robot, q, step, observed, result, c0, params.chi2)
+        if seen is None:
+            result.reason = "the camera lost sight of the object"
+            break
+        loop.belief = seen
+        deviated = result.steps[-1].deviated
+        loop.k_step = len(loop.current.steps) if deviated else loop.k_step + 1
+    result.collisions = robot.collisions()
+    result.sim_time_s = robot.elapsed_s()
+    return result
+
+
+def _replan_step(
+    robot: Robot,
+    world: World,
+    lib: Library,
+    observed: FloatArray,
+    goal: FloatArray,
+    plan_params: PlanParams,
+    params: ExecuteParams,
+    seed: int,
+    result: Execution,
+    loop: _Loop,
+) -> str | None:
+    """Replace a used-up or abandoned plan; return why execution stops (None: it goes on)."""
+    if result.replans >= params.max_replans:
+        return f"replan limit {params.max_replans} reached"
+    loop.current = replan(
+        world,
+        lib,
+        observed,
+        goal,
+        plan_params,
+        params,
+        seed + result.replans + 1,
+        robot.pose(),
+        robot.goal_margin(),
+    )
+    result.replans += 1
+    result.planning_time_s += loop.current.planning_time_s
+    robot.event(
+        EventKind.TRIAL_START,
+        result.pushes,
+        f"replan {result.replans}: {loop.current.status.value}",
+    )
+    loop.k_step = 0
+    if loop.current.status is not Status.EXACT or not loop.current.steps:
+        why = f"{loop.current.status.value}: {loop.current.message}"
+        return f"no plan from the observed pose ({why})"
+    return None
