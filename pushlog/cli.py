@@ -326,7 +326,7 @@ def record_cmd(
     executor: Executor,
     force: bool,
 ) -> None:
-    """Record pushing trials in a headless pybullet world (DESIGN.md "Learning").
+    """Record pushing trials in a headless pybullet world (docs/method.md, "Learning").
 
     m configurations × n trials in the hash-probing order; the first trial of a
     configuration records its sequence, later trials replay its commands. The log has tf

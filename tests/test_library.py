@@ -94,7 +94,9 @@ def test_reliability_filter_and_min_trials() -> None:
     lib = build_library(ds, BuildParams())
     assert [s.kept for s in lib.sequences] == [False] * 3
     assert "only 1 trial" in lib.sequences[0].reason
-    with pytest.raises(LibraryError, match="none passed the reliability filter"):
+    with pytest.raises(
+        LibraryError, match="none of the library.s 3 sequences passed the reliability"
+    ):
         require_kept(lib, Path("libs/x"))
 
 

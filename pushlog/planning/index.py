@@ -19,7 +19,7 @@ FloatArray = npt.NDArray[np.float64]
 
 
 def sigma_points(mean: npt.ArrayLike, cov: npt.ArrayLike, zeta: float) -> FloatArray:
-    """Return the 2L+1 = 7 sigma points (7, 3) of a pose distribution (DESIGN.md step 4).
+    """Return the 2L+1 = 7 sigma points (7, 3) of a pose distribution (docs/method.md, "Planning").
 
     χ₀ = μ, χᵢ = μ + ζ (√Σ)ᵢ, χᵢ₊ₗ = μ − ζ (√Σ)ᵢ, with √Σ the lower Cholesky factor (a
     tiny jitter is added to a singular Σ).

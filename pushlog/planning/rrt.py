@@ -1,4 +1,4 @@
-"""The achievable sequence-RRT (DESIGN.md "Achievable plan generation", paper §3.3).
+"""The achievable sequence-RRT (docs/method.md, "Planning"; paper §3.3).
 
 The main loop (compiled: :func:`pushlog.planning.kernels.grow`) reads like the algorithm::
 

@@ -1,6 +1,6 @@
 """``pushlog record``: push experiments with a passive object, logged as a real robot would.
 
-The flow of one trial (DESIGN.md "Learning how an object behaves"):
+The flow of one trial (docs/method.md, "Learning"):
 
 1. the robot is placed 0.4 m behind the configuration's initiation pose, taken relative to
    the object's *current* rest pose, with noise on the start pose (σ ≈ 1 cm / 1°). Placing

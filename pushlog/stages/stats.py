@@ -1,6 +1,6 @@
 """Outcome statistics of a sequence's final object pose ℘O: Welford, merge, outliers, filter.
 
-DESIGN.md "Learning how an object behaves": later trials of a configuration only update the
+docs/method.md, "Learning": later trials of a configuration only update the
 statistics of its final pose, incrementally, so individual outcomes need not be kept:
 
     μₙ = μₙ₋₁ + (xₙ − μₙ₋₁) / n

@@ -1,6 +1,6 @@
 """From pushes on a timeline to trials in relative frames, and configurations by clustering.
 
-Relative frames (DESIGN.md "Sequences"): ℘Rᵢ = rel(ϕOᵢ, ϕRᵢ), the robot seen from the
+Relative frames (docs/method.md, "Sequences"): ℘Rᵢ = rel(ϕOᵢ, ϕRᵢ), the robot seen from the
 object; ℘Oᵢ = rel(S, ϕOᵢ), the object seen from its start-rest pose S (its pose at the
 first frame of the push); aᵢ the command.
 """

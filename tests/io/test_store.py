@@ -1,0 +1,119 @@
+"""The stores: one manifest check, and a plan that finds and verifies its library."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pushlog import api
+from pushlog.errors import PushlogError
+from pushlog.io.store import MANIFEST, StoreError, content_hash, read_manifest
+from pushlog.io.store.library import LibraryError, save_library
+from pushlog.io.store.plan import plan_inputs, read_plan
+from pushlog.types.library import Library
+from tests.conftest import reachable_goal
+
+MAPS = Path(__file__).resolve().parents[2] / "datasets" / "maps"
+
+
+def _planned(library: Library, tmp_path: Path) -> tuple[Path, Path, Path]:
+    lib_dir = tmp_path / "libs" / "scripted"
+    save_library(library, lib_dir)
+    scene = tmp_path / "scene.yaml"
+    shutil.copy(MAPS / "empty_15x15.yaml", scene)
+    start = np.array([7.5, 7.5, 0.0])
+    goal = reachable_goal(library, start)
+    out = tmp_path / "plans" / "plan.mcap"
+    out.parent.mkdir()
+    p = api.plan_to_file(lib_dir, scene, tuple(start), tuple(goal), out=out)
+    assert p.steps
+    return lib_dir, scene, out
+
+
+def test_a_plan_records_its_librarys_whole_content(library: Library, tmp_path: Path) -> None:
+    lib_dir, scene, out = _planned(library, tmp_path)
+    meta = read_plan(out).metadata
+    assert meta["library_sha256"] == content_hash(lib_dir)
+    assert meta["library_sha256"] != content_hash(lib_dir / MANIFEST)
+    assert meta["map_sha256"] == content_hash(scene)
+    assert plan_inputs(out, read_plan(out), None, None) == (lib_dir, scene)
+
+
+def test_a_plan_finds_its_library_next_to_it_from_another_directory(
+    library: Library, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    lib_dir = tmp_path / "libs"
+    save_library(library, lib_dir)
+    shutil.copy(MAPS / "empty_15x15.yaml", tmp_path / "scene.yaml")
+    start = np.array([7.5, 7.5, 0.0])
+    monkeypatch.chdir(tmp_path)  # plan with relative paths, as a user does
+    api.plan_to_file(
+        Path("libs"),
+        Path("scene.yaml"),
+        tuple(start),
+        tuple(reachable_goal(library, start)),
+        out=Path("plan.mcap"),
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    plan = tmp_path / "plan.mcap"
+    found = plan_inputs(plan, read_plan(plan), None, None)
+    assert found == (tmp_path / "libs", tmp_path / "scene.yaml")
+
+
+def test_another_library_is_refused_with_the_one_it_needs(library: Library, tmp_path: Path) -> None:
+    lib_dir, _, out = _planned(library, tmp_path)
+    stored = read_plan(out)
+    other = tmp_path / "other"
+    changed = dataclasses.replace(library, sequences=library.sequences[:-1])
+    save_library(changed, other)
+    with pytest.raises(PushlogError, match=r"other: not the library .* was planned with"):
+        plan_inputs(out, stored, other, None)
+    # the recorded library changed in place: no library with that content is found
+    save_library(changed, lib_dir, overwrite=True)
+    sha = stored.metadata["library_sha256"][:12]
+    with pytest.raises(PushlogError, match=rf"sha256 {sha}.*pass it with --library"):
+        plan_inputs(out, stored, None, None)
+
+
+def test_plans_that_recorded_the_manifest_hash_still_verify(
+    library: Library, tmp_path: Path
+) -> None:
+    lib_dir, _, out = _planned(library, tmp_path)
+    stored = read_plan(out)
+    legacy = dataclasses.replace(
+        stored, metadata={**stored.metadata, "library_sha256": content_hash(lib_dir / MANIFEST)}
+    )
+    assert plan_inputs(out, legacy, None, None)[0] == lib_dir
+
+
+def test_one_manifest_check_for_every_store(tmp_path: Path) -> None:
+    d = tmp_path / "s"
+    d.mkdir()
+    kw = {
+        "kind": "pushlog library",
+        "format_version": 1,
+        "error": LibraryError,
+        "what": "library",
+        "made_by": "`pushlog build-library`",
+        "fix": "rebuild it",
+    }
+    with pytest.raises(LibraryError, match=r"not a library \(no manifest.json\)"):
+        read_manifest(d, **kw)  # type: ignore[arg-type]
+    (d / MANIFEST).write_text("{")
+    with pytest.raises(LibraryError, match="damaged manifest.json"):
+        read_manifest(d, **kw)  # type: ignore[arg-type]
+    (d / MANIFEST).write_text(json.dumps({"kind": "pushlog trials", "format_version": 1}))
+    with pytest.raises(StoreError, match="kind 'pushlog trials'"):
+        read_manifest(d, **kw)  # type: ignore[arg-type]
+    (d / MANIFEST).write_text(json.dumps({"kind": "pushlog library", "format_version": 2}))
+    with pytest.raises(StoreError, match="format version 2 is newer than this pushlog reads"):
+        read_manifest(d, **kw)  # type: ignore[arg-type]
+    (d / MANIFEST).write_text(json.dumps({"kind": "pushlog library", "format_version": 1}))
+    assert read_manifest(d, **kw)["format_version"] == 1  # type: ignore[arg-type]

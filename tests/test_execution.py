@@ -1,0 +1,186 @@
+"""The execution policy without a simulator: a kinematic robot behind the Robot interface.
+
+The kinematic robot moves the object exactly as the played sequence's mean says (plus an
+offset a test chooses), so the policy's decisions — test, replan, stop — can be pinned on
+known numbers. It is a second implementation of ``pushlog.execution.robot.Robot`` (the
+first is the simulator's), run against the real planner and OMPL.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pushlog.execution.monitor import CHI2_3_95, deviation2, expected_outcome, relaxed, within
+from pushlog.execution.policy import ExecuteParams, execute_policy
+from pushlog.geometry import se2
+from pushlog.planning.planner import plan
+from pushlog.planning.rrt import PlanParams
+from pushlog.planning.world import load_world
+from pushlog.types import EventKind
+from pushlog.types.library import Library
+from pushlog.types.plan import Status
+from tests.conftest import reachable_goal
+
+MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
+
+
+class KinematicRobot:
+    """A robot whose pushes move the object by the sequence's mean outcome, exactly.
+
+    ``offsets[k]`` (dx, dy, dθ in the object's frame after the push) is added to push k.
+    """
+
+    def __init__(self, lib: Library, obj: np.ndarray, offsets: dict[int, np.ndarray]) -> None:
+        self.by_commands = {q.sequence.command.tobytes(): q for q in lib.kept}
+        self.obj = np.asarray(obj, dtype=float)
+        self.me = se2.compose(self.obj, np.array([-1.0, 0.0, 0.0]))
+        self.offsets = offsets
+        self.pushes = 0
+        self.events: list[tuple[int, int, str]] = []
+        self.t = 0.0
+
+    exact = True
+
+    def pose(self) -> np.ndarray:
+        return self.me.copy()
+
+    def observe(self) -> np.ndarray | None:
+        return self.obj.copy()
+
+    def expect(self, pose: np.ndarray) -> None:
+        del pose
+
+    def follow(self, path: np.ndarray, speed: float) -> None:
+        self.t += float(np.hypot(*np.diff(path[:, :2], axis=0).T).sum()) / speed
+        self.me = np.asarray(path[-1], dtype=float)
+
+    def stop(self, seconds: float) -> None:
+        self.t += seconds
+
+    def play(self, commands: np.ndarray) -> None:
+        q = self.by_commands[np.ascontiguousarray(commands).tobytes()]
+        after = se2.compose(self.obj, q.stats.mean)
+        self.obj = se2.compose(after, self.offsets.get(self.pushes, np.zeros(3)))
+        self.me = se2.compose(after, q.sequence.robot_in_object[-1])
+        self.pushes += 1
+        self.t += len(commands) / 30.0
+
+    def wait_at_rest(self) -> bool:
+        return True
+
+    def event(self, kind: int, step: int, detail: str = "") -> None:
+        self.events.append((kind, step, detail))
+
+    def collisions(self) -> int:
+        return 0
+
+    def elapsed_s(self) -> float:
+        return self.t
+
+    def true_object_pose(self) -> np.ndarray | None:
+        return self.obj.copy()
+
+    def observation_cov(self) -> np.ndarray:
+        return np.zeros((3, 3))
+
+    def goal_margin(self) -> tuple[float, float]:
+        return (0.0, 0.0)
+
+    def execution_std(self) -> tuple[float, float, float] | None:
+        return None
+
+
+def _run(library: Library, offsets: dict[int, np.ndarray], max_pushes: int = 12):
+    world = load_world(MAPS / "empty_15x15.yaml")
+    start = np.array([7.5, 7.5, 0.0])
+    goal = se2.compose(reachable_goal(library, start), library.kept[0].stats.mean)
+    first = plan(world, library, start, goal, PlanParams(), seed=0)
+    assert first.status is Status.EXACT
+    robot = KinematicRobot(library, start, offsets)
+    result = execute_policy(
+        robot,
+        world,
+        library,
+        start,
+        goal,
+        first,
+        ExecuteParams(max_pushes=max_pushes),
+        PlanParams(),
+        seed=0,
+    )
+    return result, robot, first
+
+
+def test_pushes_that_land_where_expected_follow_the_plan(library: Library) -> None:
+    result, robot, first = _run(library, {})
+    assert result.success, result.reason
+    assert result.replans == 0 and result.pushes == len(first.steps)
+    assert [s.sequence_id for s in result.steps] == [s.sequence_id for s in first.steps]
+    assert all(s.d2 < 1e-9 and not s.deviated for s in result.steps)
+    kinds = [k for k, _, _ in robot.events]
+    assert kinds.count(EventKind.PUSH_START) == result.pushes == kinds.count(EventKind.AT_REST)
+
+
+def test_a_push_outside_its_ellipse_replans_and_one_inside_does_not(library: Library) -> None:
+    q = library.kept[0]
+    sd = q.stats.std
+    inside = np.array([0.5 * max(sd[0], 0.01), 0.0, 0.0])  # d² ≈ 0.25 < 7.81
+    result, _, first = _run(library, {0: inside})
+    assert not result.steps[0].deviated and result.steps[0].d2 < CHI2_3_95
+    outside = np.array([0.6, 0.0, 0.0])  # 60 cm off: far outside any 3σ ellipse here
+    result2, robot2, _ = _run(library, {0: outside}, max_pushes=40)
+    assert result2.steps[0].deviated and result2.steps[0].d2 > CHI2_3_95
+    assert result2.replans >= 1
+    # the next push starts from where the object was seen, not from where the plan said
+    assert np.allclose(result2.steps[1].start, result2.steps[0].observed)
+    assert any(k == EventKind.TRIAL_START and "replan 1" in d for k, _, d in robot2.events)
+    assert result2.success, result2.reason
+    assert len(first.steps) >= 1
+
+
+def test_monitor_on_worked_numbers() -> None:
+    # observed 3 cm to the side of the expected pose, σ = 1 cm each way, floor 1 cm:
+    # Σ + F = diag(2e-4, 2e-4, (1°)² + (1°)²) → d² = 0.03² / 2e-4 = 4.5
+    cov = np.diag([1e-4, 1e-4, math.radians(1.0) ** 2])
+    d2 = deviation2(np.array([1.0, 1.03, 0.0]), np.array([1.0, 1.0, 0.0]), cov)
+    assert d2 == pytest.approx(4.5)
+    # the heading difference is wrapped: 359° off is 1° off
+    d2_wrap = deviation2(
+        np.array([0.0, 0.0, math.radians(179.5)]), np.array([0.0, 0.0, math.radians(-179.5)]), cov
+    )
+    assert d2_wrap == pytest.approx(0.5, rel=1e-6)
+    # Eqs. 8–9: 5 m from the goal in a map with dmax = 20 m
+    p = relaxed(PlanParams(), np.array([5.0, 0.0, 0.0]), np.zeros(3), 20.0, 0.2, math.pi / 9)
+    assert p.delta == pytest.approx(5 / 20 + 0.2)
+    assert p.omega == pytest.approx(math.pi * 5 / 20 + math.pi / 9)
+    assert within(np.array([0.1, 0.1, 0.3]), np.zeros(3), 0.2, math.pi / 9)
+    assert not within(np.array([0.1, 0.1, 0.4]), np.zeros(3), 0.2, math.pi / 9)
+    assert pytest.approx(7.8147, abs=1e-4) == CHI2_3_95
+
+
+def test_the_covariance_is_rotated_into_the_map_by_the_start_heading() -> None:
+    # spread along the object's own x only; the object faces 45° in the map, so the spread
+    # lies along the map's (1, 1) diagonal (a flipped rotation puts it along (1, -1))
+    cov = np.diag([0.04, 1e-6, 1e-6])
+    start = np.array([0.0, 0.0, math.pi / 4])
+    mean, cov_map = expected_outcome(start, np.zeros(3), cov)
+    assert np.allclose(mean, start)
+    assert cov_map[0, 1] == pytest.approx(0.02, rel=1e-3)
+    step = 0.1 / math.sqrt(2)
+    along = deviation2(np.array([step, step, math.pi / 4]), mean, cov_map)
+    across = deviation2(np.array([step, -step, math.pi / 4]), mean, cov_map)
+    assert along < 1.0 < CHI2_3_95 < across
+
+
+def test_the_policy_does_not_import_the_simulator() -> None:
+    code = "import pushlog.execution.policy, sys; print('pybullet' in sys.modules)"
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    assert out.strip() == "False"
