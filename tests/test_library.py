@@ -95,7 +95,7 @@ def test_reliability_filter_and_min_trials() -> None:
     assert [s.kept for s in lib.sequences] == [False] * 3
     assert "only 1 trial" in lib.sequences[0].reason
     with pytest.raises(
-        LibraryError, match="none of the library.s 3 sequences passed the reliability"
+        LibraryError, match=r"none of the library.s 3 sequences passed the reliability"
     ):
         require_kept(lib, Path("libs/x"))
 

@@ -1,4 +1,4 @@
-"""The experimentation schedule (docs/method.md, "Learning"; paper §3.2): hash-probing over m configurations.
+"""The experimentation schedule: hash probing over m configurations (docs/method.md, "Learning").
 
 With increment ι_j the robot steps ``i ← (i + ι_j) mod m`` until every configuration has
 been visited once, then ``j ← (j + 1) mod (m − 1)`` and continues, until each configuration

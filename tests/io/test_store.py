@@ -107,7 +107,7 @@ def test_one_manifest_check_for_every_store(tmp_path: Path) -> None:
     with pytest.raises(LibraryError, match=r"not a library \(no manifest.json\)"):
         read_manifest(d, **kw)  # type: ignore[arg-type]
     (d / MANIFEST).write_text("{")
-    with pytest.raises(LibraryError, match="damaged manifest.json"):
+    with pytest.raises(LibraryError, match=r"damaged manifest\.json"):
         read_manifest(d, **kw)  # type: ignore[arg-type]
     (d / MANIFEST).write_text(json.dumps({"kind": "pushlog trials", "format_version": 1}))
     with pytest.raises(StoreError, match="kind 'pushlog trials'"):
