@@ -47,6 +47,7 @@ test: $(STAMP) browser
 lint: $(STAMP)
 	$(BIN)/ruff check pushlog tests benchmarks datasets
 	$(BIN)/ruff format --check pushlog tests benchmarks datasets
+	$(BIN)/lint-imports    # the layer and dependency contracts of pyproject.toml
 
 typecheck: $(STAMP)
 	$(BIN)/mypy --strict pushlog

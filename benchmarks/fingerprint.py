@@ -112,7 +112,7 @@ def fingerprint(work: Path) -> dict[str, str]:
     w = str(work)
     scene = "datasets/maps/small_room.yaml"
     outputs: dict[str, str] = {}
-    cmds: list[tuple[str, list[str], tuple[int, ...]]] = [
+    cmds: list[tuple[str, list[str] | str, tuple[int, ...]]] = [
         ("record", ["record", "--configs", "7", "--trials", "3", "--out", f"{w}/chair.mcap"], (0,)),
         (
             "record-ros1",
@@ -146,6 +146,24 @@ def fingerprint(work: Path) -> dict[str, str]:
                 "--out",
                 f"{w}/tags.mcap",
             ],
+            (0,),
+        ),
+        (
+            "record-depth",
+            "record --configs 3 --trials 1 --sensing depth --seed 2 --out {w}/depth.mcap",
+            (0,),
+        ),
+        (
+            "ingest-depth",
+            (
+                "ingest {w}/depth.mcap --pipeline pipelines/real-ros2-depth.yaml "
+                "--out {w}/depth-trials --json --workers 1"
+            ),
+            (0,),
+        ),
+        (
+            "info-depth",
+            "info --json --pipeline pipelines/real-ros2-depth.yaml {w}/depth.mcap",
             (0,),
         ),
         (
@@ -233,7 +251,8 @@ def fingerprint(work: Path) -> dict[str, str]:
         ),
         ("review", ["review", f"{w}/run.mcap", "--json"], (0,)),
     ]
-    for name, args, ok in cmds:
+    for name, raw, ok in cmds:
+        args = raw.format(w=w).split() if isinstance(raw, str) else raw
         outputs[f"cli:{name}"] = hashlib.sha256(_run(work, args, ok).encode()).hexdigest()[:16]
     suite = {
         "objects": {"chair": {"configs": 7, "trials": 3, "seed": 0}},

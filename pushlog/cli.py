@@ -644,7 +644,7 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool) -> None:
 def library_show(lib: Path, as_json: bool) -> None:
     """Print a table of the sequences: trials, mean final pose, stds, kept or dropped and why."""
     from pushlog.io.store.library import load_library  # noqa: PLC0415
-    from pushlog.library.report import show_rows  # noqa: PLC0415
+    from pushlog.report import show_rows  # noqa: PLC0415
 
     library = load_library(lib)
     rows = show_rows(library)
@@ -695,7 +695,7 @@ def library_show(lib: Path, as_json: bool) -> None:
 def library_export(lib: Path, as_json: bool, out: Path | None) -> None:
     """Export every sequence (keyframes, commands, μ, Σ, n, kept) and both footprints."""
     from pushlog.io.store.library import load_library  # noqa: PLC0415
-    from pushlog.library.report import export  # noqa: PLC0415
+    from pushlog.report import export  # noqa: PLC0415
 
     del as_json
     text = json.dumps(export(load_library(lib)), indent=1)
@@ -717,7 +717,7 @@ def library_export(lib: Path, as_json: bool, out: Path | None) -> None:
 def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
     """Draw the library like the paper's Fig. 2(b): starts, paths, means, 3σ ellipses, ids."""
     from pushlog.io.store.library import load_library  # noqa: PLC0415
-    from pushlog.library.report import plot  # noqa: PLC0415
+    from pushlog.report import plot  # noqa: PLC0415
 
     plot(load_library(lib), out, show_dropped=not kept_only)
     click.echo(f"wrote {out}", err=True)

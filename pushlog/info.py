@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from pushlog.io.extract import inspect
+from pushlog.errors import PushlogError
+from pushlog.ingest import register_object
+from pushlog.io.extract import RoleStatus, inspect, reason
 from pushlog.io.reader import LogReader, log_size_bytes
 from pushlog.io.topicmap import TopicMap
 from pushlog.types import EventKind, TrialEvent
+from pushlog.types.log import CloudFrames
 
 
 def trials_from_events(events: tuple[TrialEvent, ...]) -> list[dict[str, Any]]:
@@ -28,9 +32,24 @@ def trials_from_events(events: tuple[TrialEvent, ...]) -> list[dict[str, Any]]:
     return sorted(trials.values(), key=lambda r: (r.get("trial_start_ns", 0), r["trial"]))
 
 
+def _registered(
+    reader: LogReader, topic_map: TopicMap, status: RoleStatus, clouds: CloudFrames | None
+) -> RoleStatus:
+    """Return an object.cloud role's status once its first clouds are registered."""
+    if status.role != "object" or clouds is None or not status.ok:
+        return status
+    try:
+        track, _ = register_object(str(reader.path), clouds, topic_map)
+    except PushlogError as err:
+        return replace(status, ok=False, detail=reason(err), samples=0)
+    detail = f"ok ({len(track)} of the first {len(clouds)} of {clouds.total} clouds fit)"
+    return replace(status, detail=detail, samples=len(track))
+
+
 def describe_log(reader: LogReader, topic_map: TopicMap) -> dict[str, Any]:
     """Return everything ``pushlog info`` shows about an open log, JSON-ready."""
     insp = inspect(reader, topic_map)
+    roles = [_registered(reader, topic_map, r, insp.clouds) for r in insp.roles]
     span_ns = max(0, reader.end_ns - reader.start_ns)
     out: dict[str, Any] = {
         "path": str(reader.path),
@@ -54,7 +73,7 @@ def describe_log(reader: LogReader, topic_map: TopicMap) -> dict[str, Any]:
                 "detail": r.detail,
                 "samples": r.samples,
             }
-            for r in insp.roles
+            for r in roles
         ],
         "trials": trials_from_events(insp.events),
         "metadata": reader.metadata,

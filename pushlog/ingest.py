@@ -11,17 +11,21 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from pushlog.errors import SchemaError
 from pushlog.io.extract import extract
-from pushlog.io.reader import open_log
+from pushlog.io.reader import LogReader, open_log
 from pushlog.io.store import content_hash
 from pushlog.io.topicmap import TopicMap
 from pushlog.parallel import Executor, LocalExecutor, Task
+from pushlog.stages.registration import heading_spikes, register_clouds, registrar_for
 from pushlog.stages.segment import SegmentParams, segment
 from pushlog.stages.timeline import ResampleParams, resample
 from pushlog.stages.trials import ClusterParams, cluster, push_frames
+from pushlog.types import PoseTrack
+from pushlog.types.log import CloudFrames, ExtractedLog
 from pushlog.types.trials import DroppedTrial, LogRecord, ObjectInfo, TrialFrames, TrialsDataset
 
 
@@ -94,10 +98,50 @@ def configuration_set(metadata: dict[str, dict[str, str]], name: str) -> str:
     return name
 
 
+def register_object(
+    path: str, frames: CloudFrames, topic_map: TopicMap
+) -> tuple[PoseTrack, dict[str, int]]:
+    """Register a log's depth clouds into object poses; return them and what gave none.
+
+    Raises:
+        SchemaError: if no cloud fits the object's model.
+        ConfigError: if the object has no model.
+    """
+    src = topic_map.object.cloud
+    assert src is not None
+    registrar = registrar_for(src.model, topic_map.object_name, src.registration, path)
+    ct = register_clouds(frames, registrar, src.prior_max_age_s)
+    dropped = {"object": ct.lost, "object_clouds_unfit": ct.unfit}
+    if ct.t_ns.size == 0:
+        raise SchemaError(
+            path,
+            f"none of the {len(frames)} clouds on {src.topic!r} fits the "
+            f"{topic_map.object_name!r} model ({ct.lost} without a transform into "
+            f"{topic_map.frame!r})",
+            "check object.cloud.model (metres, object frame, z up), min_z, and that the "
+            "object is in the camera's view",
+        )
+    t, v = ct.t_ns, ct.poses
+    spikes = heading_spikes(v, max_deg=src.despike_deg) if src.despike_deg > 0 else None
+    if spikes is not None and spikes.any():
+        dropped["object_heading_spikes"] = int(spikes.sum())
+        t, v = t[~spikes], v[~spikes]
+    return PoseTrack(topic_map.frame, topic_map.object_name, t, v), dropped
+
+
+def extract_log(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
+    """Extract a log's roles (``io.extract``) and register its depth clouds, if any."""
+    ex = extract(reader, topic_map)
+    if ex.clouds is None:
+        return ex
+    obj, dropped = register_object(str(reader.path), ex.clouds, topic_map)
+    return replace(ex, object=obj, clouds=None, dropped_samples={**ex.dropped_samples, **dropped})
+
+
 def ingest_log(path: Path, topic_map: TopicMap, params: IngestParams) -> LogPart:
     """Extract, resample, segment and cut one log (a pure function of the file)."""
     with open_log(path) as reader:
-        ex = extract(reader, topic_map)
+        ex = extract_log(reader, topic_map)
         fmt, messages, metadata = reader.format, reader.message_count, reader.metadata
     obj = object_info(metadata, topic_map.object_name, str(path))
     tl = resample(ex, params.resample, topic_map.tracker)

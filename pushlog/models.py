@@ -57,6 +57,11 @@ class Tag:
     yaw: float
     size: float = 0.1
 
+    def axes(self) -> tuple[tuple[float, float, float], ...]:
+        """Return the tag frame's rotation in the object frame (3 × 3, columns x, y, z)."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return ((-s, 0.0, c), (c, 0.0, s), (0.0, 1.0, 0.0))
+
 
 @dataclass(frozen=True, slots=True)
 class ObjectModel:

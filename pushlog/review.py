@@ -17,12 +17,11 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from rosbags.highlevel import AnyReader
 
 from pushlog.io.extract import extract
+from pushlog.io.messages import read_review_markers
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap
-from pushlog.io.typestores import ros2_typestore
 
 FloatArray = npt.NDArray[np.float64]
 CHI2 = 7.81
@@ -40,27 +39,6 @@ class Review:
     robot_path: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
     object_path: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
     d2: list[float] = field(default_factory=list)
-
-
-def _markers(path: Path) -> tuple[dict[str, list[list[tuple[float, float]]]], list[float]]:
-    """Return the map-frame outlines of the review markers by namespace, and the d² values."""
-    out: dict[str, list[list[tuple[float, float]]]] = {}
-    values: list[float] = []
-    wanted = {"/pushlog/plan/markers", "/pushlog/execute/expected", "/pushlog/execute/d2"}
-    with AnyReader([path], default_typestore=ros2_typestore()) as reader:
-        conns = [c for c in reader.connections if c.topic in wanted]
-        for conn, _t, raw in reader.messages(connections=conns):
-            if conn.topic not in wanted:  # be strict about what came back
-                continue
-            msg: Any = reader.deserialize(raw, conn.msgtype)
-            if conn.topic == "/pushlog/execute/d2":
-                values.append(float(np.asarray(msg.data).reshape(-1)[0]))
-                continue
-            for mk in msg.markers:
-                if mk.type == 4 and mk.header.frame_id == "map":  # LINE_STRIP in map
-                    kind = str(mk.ns).split("/")[0]
-                    out.setdefault(kind, []).append([(float(p.x), float(p.y)) for p in mk.points])
-    return out, values
 
 
 def _value(text: str) -> Any:  # noqa: ANN401 - JSON or a plain string
@@ -100,7 +78,7 @@ def review(path: Path) -> Review:
             "messages": reader.message_count,
             "duration_s": (reader.end_ns - reader.start_ns) / 1e9,
         }
-    shapes, d2 = _markers(path)
+    shapes, d2 = read_review_markers(path)
     if kind == "plan":
         rec = meta.get("pushlog.plan", {})
         summary.update(

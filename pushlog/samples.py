@@ -8,18 +8,15 @@ push's start, end and rest stamps are known exactly, which is what tests need.
 
 from __future__ import annotations
 
-import json
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-import pushlog
 from pushlog.geometry import se2
 from pushlog.io import topics
+from pushlog.io.foxglove import write_foxglove_session
 from pushlog.io.messages import MarkerSpec
 from pushlog.io.writer import LogFormat, TrialLogWriter, pushlog_metadata
 from pushlog.types import EventKind, TrialEvent
@@ -206,85 +203,12 @@ def write_session(
     return track
 
 
-def _foxglove_messages(track: SyntheticTrack, object_name: str) -> Iterator[tuple[str, int, Any]]:
-    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms  # noqa: PLC0415
-    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame  # noqa: PLC0415
-
-    for k, t in enumerate(track.t_ns):
-        sec, nsec = divmod(t, 1_000_000_000)
-        tfs = FrameTransforms()
-        for child, pose in ((topics.BASE_FRAME, track.robot[k]), (object_name, track.obj[k])):
-            ft = tfs.transforms.add()
-            ft.timestamp.seconds, ft.timestamp.nanos = sec, nsec
-            ft.parent_frame_id, ft.child_frame_id = topics.MAP_FRAME, child
-            ft.translation.x, ft.translation.y = float(pose[0]), float(pose[1])
-            q = se2.quaternion_from_yaw(pose[2])
-            ft.rotation.z, ft.rotation.w = float(q[2]), float(q[3])
-        yield topics.TF, t, tfs
-        pif = PoseInFrame()
-        pif.timestamp.seconds, pif.timestamp.nanos = sec, nsec
-        pif.frame_id = topics.MAP_FRAME
-        pif.pose.position.x, pif.pose.position.y = float(track.obj[k][0]), float(track.obj[k][1])
-        q = se2.quaternion_from_yaw(track.obj[k][2])
-        pif.pose.orientation.z, pif.pose.orientation.w = float(q[2]), float(q[3])
-        yield topics.object_pose_topic(object_name), t, pif
-
-
 def write_foxglove_protobuf(path: Path, object_name: str = "chair") -> SyntheticTrack:
     """Write a session as Foxglove protobuf (FrameTransforms, PoseInFrame) plus JSON commands.
 
     The command channel is JSON-encoded (``geometry_msgs/msg/Twist`` field names), as a web
-    tool or a Foxglove SDK script writes it.
+    tool or a Foxglove SDK script writes it (``pushlog.io.foxglove``).
     """
-    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms  # noqa: PLC0415
-    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame  # noqa: PLC0415
-    from mcap.writer import Writer as McapWriter  # noqa: PLC0415
-    from mcap_protobuf.schema import build_file_descriptor_set  # noqa: PLC0415
-
     track = simulate(default_pushes(), object_name)
-    with path.open("wb") as f:
-        writer = McapWriter(f)
-        writer.start(profile="", library=f"pushlog {pushlog.__version__} samples")
-        channels: dict[str, int] = {}
-        for topic, cls in (
-            (topics.TF, FrameTransforms),
-            (topics.object_pose_topic(object_name), PoseInFrame),
-        ):
-            sid = writer.register_schema(
-                name=cls.DESCRIPTOR.full_name,
-                encoding="protobuf",
-                data=build_file_descriptor_set(cls).SerializeToString(),
-            )
-            channels[topic] = writer.register_channel(
-                topic=topic, message_encoding="protobuf", schema_id=sid
-            )
-        twist_schema = writer.register_schema(
-            name="geometry_msgs/msg/Twist",
-            encoding="jsonschema",
-            data=json.dumps(
-                {
-                    "type": "object",
-                    "properties": {"linear": {"type": "object"}, "angular": {"type": "object"}},
-                }
-            ).encode(),
-        )
-        channels[topics.CMD_VEL] = writer.register_channel(
-            topic=topics.CMD_VEL, message_encoding="json", schema_id=twist_schema
-        )
-        for k, (topic, t, msg) in enumerate(_foxglove_messages(track, object_name)):
-            data = msg.SerializeToString()
-            writer.add_message(channels[topic], log_time=t, data=data, publish_time=t)
-            if k % 2 == 0:
-                c = track.command[k // 2]
-                data = {
-                    "linear": {"x": c[0], "y": c[1], "z": 0.0},
-                    "angular": {"x": 0.0, "y": 0.0, "z": c[2]},
-                }
-                writer.add_message(
-                    channels[topics.CMD_VEL],
-                    log_time=t,
-                    data=json.dumps(data).encode(),
-                    publish_time=t,
-                )
-        writer.finish()  # type: ignore[no-untyped-call]
+    write_foxglove_session(path, track.t_ns, track.robot, track.obj, track.command, object_name)
     return track

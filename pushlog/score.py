@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.geometry import se2
+from pushlog.ingest import extract_log
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import PoseSource, TopicMap
@@ -74,7 +75,7 @@ def score_log(
 ) -> Score:
     """Score ``path``'s object estimates (``topic_map`` with a tags source) against truth."""
     with open_log(path) as reader:
-        ex = extract(reader, topic_map)
+        ex = extract_log(reader, topic_map)
     with open_log(path) as reader:
         truth_map = replace(
             topic_map,

@@ -12,9 +12,8 @@ import pytest
 
 from pushlog.errors import ConfigError, SchemaError
 from pushlog.geometry import se2
-from pushlog.ingest import IngestParams, ingest
+from pushlog.ingest import IngestParams, extract_log, ingest
 from pushlog.io.decode import CloudSample
-from pushlog.io.extract import extract
 from pushlog.io.messages import point_cloud2
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import CloudSource, PoseSource, TopicMap, load_topic_map
@@ -196,11 +195,11 @@ def test_a_depth_log_has_clouds_and_no_true_object_pose(depth_log: Path) -> None
     with open_log(depth_log) as reader:
         assert reader.topics[sensing.DEPTH_TOPIC].msgtype == "sensor_msgs/msg/PointCloud2"
         assert "/chair/pose" not in reader.topics
-        ex = extract(reader, TopicMap.depth("chair"))
+        ex = extract_log(reader, TopicMap.depth("chair"))
     assert ex.detections
     assert len(ex.object) >= 0.9 * ex.dropped_samples["object_clouds_unfit"] + 20
     with open_log(depth_log) as reader:  # registration is deterministic
-        again = extract(reader, TopicMap.depth("chair"))
+        again = extract_log(reader, TopicMap.depth("chair"))
     assert np.array_equal(again.object.poses, ex.object.poses)
 
 
@@ -222,10 +221,10 @@ def test_the_model_file_and_bad_cloud_settings_are_clear_errors(
         object=PoseSource(cloud=CloudSource("/camera/depth/points", str(tmp_path / "no.ply"))),
     )
     with open_log(depth_log) as reader, pytest.raises(ConfigError, match="model mesh not found"):
-        extract(reader, missing)
+        extract_log(reader, missing)
     wrong_topic = TopicMap(object_name="chair", object=PoseSource(cloud=CloudSource("/nope")))
     with open_log(depth_log) as reader, pytest.raises(SchemaError, match="/nope"):
-        extract(reader, wrong_topic)
+        extract_log(reader, wrong_topic)
     bad = tmp_path / "tm.yaml"
     bad.write_text("object: {name: chair, cloud: {topic: /camera/depth/points, voxl: 0.02}}\n")
     with pytest.raises(ConfigError, match="unknown settings"):

@@ -11,26 +11,17 @@ from __future__ import annotations
 import json
 from array import array
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from pushlog.errors import ConfigError, DataError, PushlogError, SchemaError, TransformError
+from pushlog.errors import DataError, PushlogError, SchemaError, TransformError
 from pushlog.geometry import se2, se3
 from pushlog.io.decode import CloudSample, CommandSample, FrameSample, Kind, kind_of
 from pushlog.io.reader import LogReader
 from pushlog.io.tf import TransformBuffer
 from pushlog.io.topicmap import CloudSource, PoseSource, TagSource, TopicMap
-from pushlog.stages.registration import (
-    ModelCloud,
-    Registrar,
-    heading_spikes,
-    load_model_mesh,
-    model_mesh_of,
-)
 from pushlog.types import CommandTrack, IntArray, PoseTrack, TrialEvent
-from pushlog.types.log import ExtractedLog
+from pushlog.types.log import CloudFrames, ExtractedLog
 
 
 class _PoseRows:
@@ -184,8 +175,6 @@ def _resolve(
     src: PoseSource,
     sc: Scan,
     dropped: dict[str, int],
-    robot: PoseTrack | None = None,
-    cloud_limit: int | None = None,
 ) -> PoseTrack:
     buffer, rows = sc.buffer, sc.rows
     path = str(reader.path)
@@ -200,8 +189,8 @@ def _resolve(
         _check_finite(path, f"transform {parent} -> {child}", edge.t_ns, edge.values)
     if src.tags is not None:
         return _resolve_tags(reader, topic_map, src.tags, buffer, dropped)
-    if src.cloud is not None:
-        return _resolve_cloud(reader, topic_map, src.cloud, sc, robot, dropped, cloud_limit)
+    if src.cloud is not None:  # registered by stages.registration (ExtractedLog.clouds)
+        return PoseTrack(frame, topic_map.object_name, np.zeros(0, np.int64), np.zeros((0, 3)))
     if src.tf is not None:
         parent, child = src.tf
         chain = buffer.chain(parent, child)
@@ -370,41 +359,17 @@ def _robot_outline(reader: LogReader, src: CloudSource | None) -> tuple[tuple[fl
     return (src.robot_footprint if src else ()) or _recorded_outline(reader, "robot_footprint")
 
 
-def _registrar(reader: LogReader, src: CloudSource, object_name: str) -> Registrar:
-    from pushlog.models import OBJECTS  # noqa: PLC0415 - the built-in models
-
-    params = src.registration
-    if src.model:
-        mesh = load_model_mesh(Path(src.model))
-    elif object_name in OBJECTS:
-        mesh = model_mesh_of(OBJECTS[object_name])
-    else:
-        raise ConfigError(
-            reader.path,
-            f"object.cloud: no model given and no built-in model {object_name!r}",
-            "give object.cloud.model: the object's mesh (PLY/OBJ/STL, metres, object frame)",
-        )
-    return Registrar(ModelCloud.of_mesh(mesh, params), params)
-
-
-def _resolve_cloud(
+def _cloud_frames(
     reader: LogReader,
     topic_map: TopicMap,
     src: CloudSource,
     sc: Scan,
     robot: PoseTrack | None,
-    dropped: dict[str, int],
     limit: int | None = None,
-) -> PoseTrack:
-    """Register every cloud with the object's model: one pose measurement per good fit.
+) -> CloudFrames:
+    """Return the clouds with their map ← sensor transforms, for ``stages.registration``.
 
-    ``limit``: register only the first clouds (``pushlog info`` checks the role that way).
-
-    Each cloud is moved into the map frame through tf at its stamp (the camera's position
-    with it), the robot's own points are cut (its footprint at its pose then), and the
-    model is registered from the last good fit when it is recent (``prior_max_age_s``),
-    globally otherwise or when that fails (registration.py). Clouds without a good fit
-    give no measurement; the tracker fills their frames.
+    ``limit``: only the first clouds (``pushlog info`` checks the role that way).
     """
     if not sc.clouds:
         raise SchemaError(
@@ -413,63 +378,36 @@ def _resolve_cloud(
             "pick the depth camera's PointCloud2 topic that was recorded",
         )
     frame = topic_map.frame
-    registrar = _registrar(reader, src, topic_map.object_name)
-    outline = np.asarray(_robot_outline(reader, src))
+    outline = np.asarray(_robot_outline(reader, src), dtype=np.float64).reshape(-1, 2)
     clouds = sorted(sc.clouds, key=lambda c: c.t_ns)[:limit]
     stamps = np.array([c.t_ns for c in clouds], dtype=np.int64)
     frames = np.array([c.frame for c in clouds])
-    tfs: dict[str, tuple[se3.Transforms, np.ndarray]] = {}
+    rotation = np.zeros((len(clouds), 4))
+    translation = np.zeros((len(clouds), 3))
+    ok = np.zeros(len(clouds), dtype=bool)
     for name in sorted(set(frames.tolist())):
         chain = sc.buffer.chain(frame, name)
         if chain is None:
             raise _no_chain(reader, sc.buffer, frame, name)
-        tfs[name] = sc.buffer.lookup(chain, stamps)
+        tf, valid = sc.buffer.lookup(chain, stamps)
+        sel = frames == name
+        rotation[sel], translation[sel], ok[sel] = tf.rotation[sel], tf.translation[sel], valid[sel]
     robot_at = (
         se2.interpolate_in_time(stamps, robot.t_ns, robot.poses)
         if robot is not None and len(outline)
         else None
     )
-    t_out: list[int] = []
-    poses: list[np.ndarray] = []
-    lost = rejected = 0
-    last: np.ndarray | None = None
-    last_t = 0
-    age_ns = int(src.prior_max_age_s * 1e9)
-    for i, cloud in enumerate(clouds):
-        tf, ok = tfs[cloud.frame]
-        if not ok[i]:
-            lost += 1
-            continue
-        rot = Rotation.from_quat(tf.rotation[i])
-        pts = rot.apply(cloud.points) + tf.translation[i]
-        cam = tf.translation[i]
-        pose_r = robot_at[i] if robot_at is not None else None
-        prior = last if last is not None and cloud.t_ns - last_t <= age_ns else None
-        fit = registrar.locate(pts, cam, prior, pose_r, outline if len(outline) else None)
-        if not fit.ok:
-            rejected += 1
-            continue
-        t_out.append(cloud.t_ns)
-        poses.append(fit.pose)
-        last, last_t = fit.pose, cloud.t_ns
-    dropped["object"] = lost
-    dropped["object_clouds_unfit"] = rejected
-    if not t_out:
-        raise SchemaError(
-            reader.path,
-            f"none of the {len(clouds)} clouds on {src.topic!r} fits the "
-            f"{topic_map.object_name!r} model ({lost} without a transform into {frame!r})",
-            "check object.cloud.model (metres, object frame, z up), min_z, and that the "
-            "object is in the camera's view",
-        )
-    t = np.array(t_out, dtype=np.int64)
-    v = np.array(poses, dtype=np.float64)
-    _check_finite(str(reader.path), "cloud registrations", t, v)
-    spikes = heading_spikes(v, max_deg=src.despike_deg) if src.despike_deg > 0 else None
-    if spikes is not None and spikes.any():
-        dropped["object_heading_spikes"] = int(spikes.sum())
-        t, v = t[~spikes], v[~spikes]
-    return PoseTrack(frame, topic_map.object_name, t, v)
+    return CloudFrames(
+        src.topic,
+        stamps,
+        tuple(c.points for c in clouds),
+        rotation,
+        translation,
+        ok,
+        robot_at,
+        outline,
+        len(sc.clouds),
+    )
 
 
 INFO_CLOUDS = 20  # pushlog info registers this many clouds to check an object.cloud role
@@ -493,6 +431,8 @@ class LogInspection:
     roles: tuple[RoleStatus, ...]
     tf_edges: tuple[tuple[str, str, int, bool], ...]  # parent, child, count, static
     events: tuple[TrialEvent, ...]
+    # the first INFO_CLOUDS clouds of an object.cloud role, for the caller to register
+    clouds: CloudFrames | None = None
 
 
 def inspect(reader: LogReader, topic_map: TopicMap) -> LogInspection:
@@ -502,29 +442,28 @@ def inspect(reader: LogReader, topic_map: TopicMap) -> LogInspection:
     statuses: list[RoleStatus] = []
     dropped: dict[str, int] = {}
     robot: PoseTrack | None = None
+    clouds: CloudFrames | None = None
     for role, src in (("robot", topic_map.robot), ("object", topic_map.object)):
         try:
             if src.topic is not None and src.topic not in rows:
                 _check_type(reader, src.topic, {Kind.POSE, Kind.TRANSFORMS}, "pose")
             if src.cloud is not None:
                 _check_type(reader, src.cloud.topic, {Kind.CLOUD}, "cloud")
-            track = _resolve(reader, topic_map, role, src, sc, dropped, robot, INFO_CLOUDS)
+            track = _resolve(reader, topic_map, role, src, sc, dropped)
             if role == "robot":
                 robot = track
-            detail = "ok"
             if src.cloud is not None:
-                tried = min(INFO_CLOUDS, len(sc.clouds))
-                detail = f"ok ({len(track)} of the first {tried} of {len(sc.clouds)} clouds fit)"
-            statuses.append(RoleStatus(role, src.describe(), True, detail, len(track)))
+                clouds = _cloud_frames(reader, topic_map, src.cloud, sc, robot, INFO_CLOUDS)
+            statuses.append(RoleStatus(role, src.describe(), True, "ok", len(track)))
         except PushlogError as err:
-            statuses.append(RoleStatus(role, src.describe(), False, _reason(err)))
+            statuses.append(RoleStatus(role, src.describe(), False, reason(err)))
     try:
         _check_type(reader, topic_map.command, {Kind.COMMAND}, "command")
         statuses.append(
             RoleStatus("command", f"topic {topic_map.command}", True, "ok", len(commands))
         )
     except PushlogError as err:
-        statuses.append(RoleStatus("command", f"topic {topic_map.command}", False, _reason(err)))
+        statuses.append(RoleStatus("command", f"topic {topic_map.command}", False, reason(err)))
     if topic_map.events is not None:
         if topic_map.events in reader.topics:
             statuses.append(
@@ -545,10 +484,13 @@ def inspect(reader: LogReader, topic_map: TopicMap) -> LogInspection:
         )
     except DataError:
         edges = ()
-    return LogInspection(tuple(statuses), edges, tuple(sorted(events, key=lambda e: e.t_ns)))
+    return LogInspection(
+        tuple(statuses), edges, tuple(sorted(events, key=lambda e: e.t_ns)), clouds
+    )
 
 
-def _reason(err: PushlogError) -> str:
+def reason(err: PushlogError) -> str:
+    """Return what an error says went wrong (its problem, without the fix)."""
     problem = getattr(err, "problem", None)
     return str(problem) if problem else str(err)
 
@@ -565,7 +507,7 @@ def extract(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
     commands, events = sc.commands, sc.events
     dropped: dict[str, int] = {}
     robot = _resolve(reader, topic_map, "robot", topic_map.robot, sc, dropped)
-    obj = _resolve(reader, topic_map, "object", topic_map.object, sc, dropped, robot)
+    obj = _resolve(reader, topic_map, "object", topic_map.object, sc, dropped)
     if not commands:
         raise SchemaError(
             reader.path,
@@ -587,4 +529,9 @@ def extract(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
         dropped_samples=dropped,
         detections=topic_map.tracked,
         outlines=_contact_outlines(reader, topic_map) if topic_map.tracked else None,
+        clouds=(
+            _cloud_frames(reader, topic_map, topic_map.object.cloud, sc, robot)
+            if topic_map.object.cloud is not None
+            else None
+        ),
     )

@@ -7,6 +7,7 @@ bags, the ROS 1 typestore (whose ``Header`` has a ``seq``) for ROS 1 bags.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -359,3 +360,30 @@ def point_cloud2(store: Typestore, t_ns: int, frame_id: str, points: npt.ArrayLi
         data=np.frombuffer(xyz.tobytes(), dtype=np.uint8),
         is_dense=True,
     )
+
+
+def read_review_markers(
+    path: Path,
+) -> tuple[dict[str, list[list[tuple[float, float]]]], list[float]]:
+    """Return the map-frame outlines of the review markers by namespace, and the d² values."""
+    out: dict[str, list[list[tuple[float, float]]]] = {}
+    values: list[float] = []
+    wanted = {"/pushlog/plan/markers", "/pushlog/execute/expected", "/pushlog/execute/d2"}
+    from rosbags.highlevel import AnyReader  # noqa: PLC0415
+
+    from pushlog.io.typestores import ros2_typestore  # noqa: PLC0415
+
+    with AnyReader([path], default_typestore=ros2_typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic in wanted]
+        for conn, _t, raw in reader.messages(connections=conns):
+            if conn.topic not in wanted:  # be strict about what came back
+                continue
+            msg: Any = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == "/pushlog/execute/d2":
+                values.append(float(np.asarray(msg.data).reshape(-1)[0]))
+                continue
+            for mk in msg.markers:
+                if mk.type == 4 and mk.header.frame_id == "map":  # LINE_STRIP in map
+                    kind = str(mk.ns).split("/")[0]
+                    out.setdefault(kind, []).append([(float(p.x), float(p.y)) for p in mk.points])
+    return out, values

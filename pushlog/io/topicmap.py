@@ -20,6 +20,7 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from pushlog.errors import ConfigError
@@ -216,12 +217,13 @@ def _tag_source(path: Path, raw: Any, object_name: str) -> TagSource:  # noqa: A
                 f"object.tags: no layout given and no built-in model {object_name!r}",
                 "give layout: a list of {id, xyz, rpy} or an object YAML with tags:",
             )
-        from pushlog.sim.sensing import tag_in_object  # noqa: PLC0415
+        from scipy.spatial.transform import Rotation  # noqa: PLC0415
 
         poses = []
         for tag in model.tags:
-            pose = tag_in_object(tag)
-            poses.append(TagPose(tag.id, (tag.x, tag.y, tag.z), pose.quat()))
+            q = Rotation.from_matrix(np.array(tag.axes())).as_quat()
+            quat = (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+            poses.append(TagPose(tag.id, (tag.x, tag.y, tag.z), quat))
         return TagSource(prefix, tuple(poses), f"built-in model {object_name!r}")
     if isinstance(layout, str):
         file = (path.parent / layout) if not Path(layout).is_absolute() else Path(layout)

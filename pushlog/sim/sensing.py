@@ -130,9 +130,7 @@ def planar3(p: npt.ArrayLike) -> Pose3:
 
 def tag_in_object(tag: Tag) -> Pose3:
     """Return the tag frame in the object frame (z out of the tag, y up)."""
-    c, s = math.cos(tag.yaw), math.sin(tag.yaw)
-    m = np.array([[-s, 0.0, c], [c, 0.0, s], [0.0, 1.0, 0.0]])  # columns: x, y, z axes
-    return Pose3(np.array([tag.x, tag.y, tag.z]), Rotation.from_matrix(m))
+    return Pose3(np.array([tag.x, tag.y, tag.z]), Rotation.from_matrix(np.array(tag.axes())))
 
 
 def camera_link_in_base(robot: RobotModel) -> Pose3:

@@ -35,6 +35,8 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.errors import ConfigError
+from pushlog.models import OBJECTS
+from pushlog.types.log import CloudFrames
 
 if TYPE_CHECKING:
     from pushlog.models import ObjectModel
@@ -466,3 +468,78 @@ def heading_spikes(
         med = nb[int(np.argmin(d.sum(axis=1)))]
         out[k] = abs(math.remainder(th[k] - med, 2 * math.pi)) > limit
     return out
+
+
+def registrar_for(
+    model: str | None, object_name: str, params: RegistrationParams, where: str
+) -> Registrar:
+    """Return a registrar for the object's mesh: ``model`` (a file), else the built-in one.
+
+    Raises:
+        ConfigError: if neither is there (``where`` names the log or topic map).
+    """
+    if model:
+        mesh = load_model_mesh(Path(model))
+    elif object_name in OBJECTS:
+        mesh = model_mesh_of(OBJECTS[object_name])
+    else:
+        raise ConfigError(
+            where,
+            f"object.cloud: no model given and no built-in model {object_name!r}",
+            "give object.cloud.model: the object's mesh (PLY/OBJ/STL, metres, object frame)",
+        )
+    return Registrar(ModelCloud.of_mesh(mesh, params), params)
+
+
+@dataclass(frozen=True, slots=True)
+class CloudTrack:
+    """The object poses registered from a log's clouds, and what gave none."""
+
+    t_ns: npt.NDArray[np.int64]
+    poses: FloatArray  # (N, 3) in the map
+    lost: int  # clouds without a transform into the map
+    unfit: int  # clouds without a good fit
+
+
+def register_clouds(
+    frames: CloudFrames, registrar: Registrar, prior_max_age_s: float
+) -> CloudTrack:
+    """Register every cloud with the object's model: one pose measurement per good fit.
+
+    Each cloud is moved into the map frame (the camera's position with it), the robot's own
+    points are cut (its footprint at its pose then), and the model is registered from the
+    last good fit when it is at most ``prior_max_age_s`` old, globally otherwise or when
+    that fails (:meth:`Registrar.locate`). Clouds without a good fit give no measurement;
+    the tracker fills their frames.
+    """
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415
+
+    outline = frames.robot_outline if len(frames.robot_outline) else None
+    t_out: list[int] = []
+    poses: list[np.ndarray] = []
+    lost = rejected = 0
+    last: np.ndarray | None = None
+    last_t = 0
+    age_ns = int(prior_max_age_s * 1e9)
+    for i, cloud in enumerate(frames.points):
+        if not frames.ok[i]:
+            lost += 1
+            continue
+        t = int(frames.t_ns[i])
+        pts = Rotation.from_quat(frames.rotation[i]).apply(cloud) + frames.translation[i]
+        cam = frames.translation[i]
+        pose_r = frames.robot[i] if frames.robot is not None and outline is not None else None
+        prior = last if last is not None and t - last_t <= age_ns else None
+        fit = registrar.locate(pts, cam, prior, pose_r, outline)
+        if not fit.ok:
+            rejected += 1
+            continue
+        t_out.append(t)
+        poses.append(fit.pose)
+        last, last_t = fit.pose, t
+    return CloudTrack(
+        np.array(t_out, dtype=np.int64),
+        np.array(poses, dtype=np.float64).reshape(-1, 3),
+        lost,
+        rejected,
+    )

@@ -34,6 +34,8 @@ class ExtractedLog:
     # the robot's outline (base_link) and the object's where the robot can touch it, for
     # the tracker's contact model; None: no contact model
     outlines: tuple[np.ndarray, np.ndarray] | None = None
+    # depth clouds still to be registered into ``object`` (which is empty until then)
+    clouds: CloudFrames | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,3 +61,28 @@ class Timeline:
     def dt(self) -> float:
         """Return the grid step in seconds."""
         return float((self.t_ns[1] - self.t_ns[0]) / 1e9) if self.t_ns.size > 1 else 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class CloudFrames:
+    """A log's depth clouds, read and placed in the map but not yet registered.
+
+    ``points[i]`` (M, 3) float32 in the sensor frame; ``rotation`` (N, 4) quaternions
+    (x, y, z, w) and ``translation`` (N, 3) the map ← sensor transform at each stamp, valid
+    where ``ok``; ``robot`` (N, 3) the robot's pose at each stamp and ``robot_outline``
+    (K, 2) its footprint in base_link (K = 0: none known, nothing is cut).
+    """
+
+    topic: str
+    t_ns: IntArray
+    points: tuple[npt.NDArray[np.float32], ...]
+    rotation: FloatArray
+    translation: FloatArray
+    ok: BoolArray
+    robot: FloatArray | None
+    robot_outline: FloatArray
+    total: int  # clouds on the topic (the frames may be the first few only)
+
+    def __len__(self) -> int:
+        """Return the number of clouds."""
+        return int(self.t_ns.size)
