@@ -40,6 +40,8 @@ def _scrub(obj: Any) -> Any:  # noqa: ANN401 - any JSON value
         return {k: ("<clock>" if CLOCK_KEY.search(str(k)) else _scrub(v)) for k, v in obj.items()}
     if isinstance(obj, list):
         return [_scrub(v) for v in obj]
+    if isinstance(obj, str) and str(ROOT) in obj:  # the checkout's path (model files)
+        return _scrub(obj.replace(str(ROOT), "<root>"))
     if isinstance(obj, str) and obj[:1] in "{[":
         try:
             return json.dumps(_scrub(json.loads(obj)), sort_keys=True)
@@ -98,7 +100,8 @@ def _run(work: Path, args: list[str], ok: tuple[int, ...] = (0,)) -> str:
     except ValueError:
         out = proc.stdout
     err = re.sub(r"\d+:\d\d:\d\d|-:--:--", "<eta>", proc.stderr)  # progress bars
-    return _unclock(out + "\n--\n" + err).replace(str(work), "<work>")
+    text = _unclock(out + "\n--\n" + err).replace(str(work), "<work>")
+    return text.replace(str(ROOT), "<root>")
 
 
 def _unclock(text: str) -> str:

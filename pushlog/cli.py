@@ -341,11 +341,7 @@ def record_cmd(
       pushlog record --sensing tags --format ros1 --out chair_tags.bag   # as a real robot
       pushlog record --sensing depth --out chair_depth.mcap    # point clouds instead of tags
     """
-    from pushlog.sim.recorder import (  # noqa: PLC0415 - imports pybullet
-        RecordParams,
-        check_record_args,
-        record,
-    )
+    from pushlog.sim.recorder import RecordParams  # noqa: PLC0415 - imports pybullet
 
     params = RecordParams(
         object_name=object_name,
@@ -362,24 +358,25 @@ def record_cmd(
     if sessions != 1:
         _record_sessions(params, sessions, out, fmt, demos, resume, force, executor)
         return
+    _record_one(params, out, fmt, demos, resume=resume, force=force)
+
+
+def _record_one(
+    params: Any,  # noqa: ANN401 - RecordParams, imported with pybullet
+    out: Path,
+    fmt: str | None,
+    demos: tuple[Path, ...],
+    *,
+    resume: bool,
+    force: bool,
+) -> None:
+    from pushlog.sim.recorder import check_record_args, record  # noqa: PLC0415 - pybullet
+
     check_record_args(params, out, len(demos), resume=resume, overwrite=force)
     log_format = LogFormat(fmt) if fmt else format_for_path(out)
     console = Console(stderr=True)
-    with Progress(
-        TextColumn("[bold]record[/bold] {task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("trials"),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        console=console,
-        transient=False,
-    ) as bar:
-        task = bar.add_task(object_name, total=(configs + len(demos)) * trials)
-
-        def progress(done: int, total: int) -> None:
-            bar.update(task, completed=done, total=total)
-
+    with _progress(console, "record", unit="trials") as bar:
+        task = bar.add_task(params.object_name, total=(params.configs + len(demos)) * params.trials)
         session, messages, wall = record(
             params,
             out,
@@ -387,7 +384,7 @@ def record_cmd(
             resume=resume,
             overwrite=force,
             demonstrations=demos,
-            progress=progress,
+            progress=lambda done, total: bar.update(task, completed=done, total=total),
         )
     n = session.done
     console.print(
@@ -432,11 +429,12 @@ def _record_sessions(
     )
 
 
-def _progress(console: Console, what: str) -> Progress:
+def _progress(console: Console, what: str, unit: str | None = None) -> Progress:
     return Progress(
         TextColumn(f"[bold]{what}[/bold] {{task.description}}"),
         BarColumn(),
         MofNCompleteColumn(),
+        *([TextColumn(unit)] if unit else []),
         TimeElapsedColumn(),
         TimeRemainingColumn(),
         console=console,

@@ -13,7 +13,7 @@ import numpy as np
 
 from pushlog.geometry import se2
 from pushlog.io.store.library import FORMAT_VERSION, describe
-from pushlog.types.library import Library
+from pushlog.types.library import Library, LibrarySequence
 
 EXPORT_FORMAT_VERSION = 1
 
@@ -92,6 +92,63 @@ def export(lib: Library) -> dict[str, Any]:
     }
 
 
+def _draw_sequence(ax: Any, s: LibrarySequence, mpl: Any) -> None:  # noqa: ANN401 - matplotlib
+    """Draw one sequence: robot start and path, object path, mean, 3σ ellipse, ids."""
+    q = s.sequence
+    alpha, ls = (1.0, "-") if s.kept else (0.35, "--")
+    # ℘O₁ is the identity, so the robot's start pose in S is ℘R₁
+    robot0 = se2.compose(q.object_in_start[0], q.robot_in_object[0])
+    ax.add_patch(mpl.patches.Circle((robot0[0], robot0[1]), 0.05, color="#1f77b4", alpha=alpha))
+    ax.arrow(
+        robot0[0],
+        robot0[1],
+        0.12 * math.cos(robot0[2]),
+        0.12 * math.sin(robot0[2]),
+        width=0.008,
+        color="#1f77b4",
+        alpha=alpha,
+    )
+    ax.text(
+        robot0[0] - 0.07,
+        robot0[1] - 0.07,
+        str(s.sequence_id),
+        color="#1f77b4",
+        fontsize=8,
+        ha="center",
+        va="center",
+    )
+    k = q.keyframes
+    robot_path = se2.compose(q.object_in_start[k], q.robot_in_object[k])
+    ax.plot(robot_path[:, 0], robot_path[:, 1], color="#1f77b4", lw=0.6, alpha=alpha, ls=ls)
+    ax.plot(
+        q.object_in_start[k, 0],
+        q.object_in_start[k, 1],
+        color="#2ca02c",
+        lw=1.0,
+        alpha=alpha,
+        ls=ls,
+    )
+    mean = s.stats.mean
+    ax.add_patch(
+        mpl.patches.Rectangle(
+            (mean[0] - 0.04, mean[1] - 0.04), 0.08, 0.08, color="#2ca02c", alpha=alpha
+        )
+    )
+    ax.arrow(
+        mean[0],
+        mean[1],
+        0.12 * math.cos(mean[2]),
+        0.12 * math.sin(mean[2]),
+        width=0.008,
+        color="#bcbd22",
+        alpha=alpha,
+    )
+    if s.stats.n >= 2:
+        e = se2.covariance_ellipse(mean, s.stats.covariance, n=64)
+        ax.plot(e[:, 0], e[:, 1], color="#d62728", lw=1.0, alpha=alpha, ls=ls)
+    ax.text(mean[0], mean[1] + 0.08, str(s.sequence_id), color="#2ca02c", fontsize=8, ha="center")
+
+
 def plot(lib: Library, out: Path, *, show_dropped: bool = True) -> None:
     """Draw robot start poses, object trajectories, mean final poses with 3σ ellipses, ids."""
     import matplotlib as mpl  # noqa: PLC0415 - plotting is optional at import time
@@ -103,63 +160,8 @@ def plot(lib: Library, out: Path, *, show_dropped: bool = True) -> None:
     fp = np.vstack([lib.object_footprint, lib.object_footprint[:1]])
     ax.fill(fp[:, 0], fp[:, 1], color="#d62728", alpha=0.35, label=f"{lib.object_name} at S")
     for s in lib.sequences:
-        if not s.kept and not show_dropped:
-            continue
-        q = s.sequence
-        alpha, ls = (1.0, "-") if s.kept else (0.35, "--")
-        # ℘O₁ is the identity, so the robot's start pose in S is ℘R₁
-        robot0 = se2.compose(q.object_in_start[0], q.robot_in_object[0])
-        ax.add_patch(mpl.patches.Circle((robot0[0], robot0[1]), 0.05, color="#1f77b4", alpha=alpha))
-        ax.arrow(
-            robot0[0],
-            robot0[1],
-            0.12 * math.cos(robot0[2]),
-            0.12 * math.sin(robot0[2]),
-            width=0.008,
-            color="#1f77b4",
-            alpha=alpha,
-        )
-        ax.text(
-            robot0[0] - 0.07,
-            robot0[1] - 0.07,
-            str(s.sequence_id),
-            color="#1f77b4",
-            fontsize=8,
-            ha="center",
-            va="center",
-        )
-        k = q.keyframes
-        robot_path = se2.compose(q.object_in_start[k], q.robot_in_object[k])
-        ax.plot(robot_path[:, 0], robot_path[:, 1], color="#1f77b4", lw=0.6, alpha=alpha, ls=ls)
-        ax.plot(
-            q.object_in_start[k, 0],
-            q.object_in_start[k, 1],
-            color="#2ca02c",
-            lw=1.0,
-            alpha=alpha,
-            ls=ls,
-        )
-        mean = s.stats.mean
-        ax.add_patch(
-            mpl.patches.Rectangle(
-                (mean[0] - 0.04, mean[1] - 0.04), 0.08, 0.08, color="#2ca02c", alpha=alpha
-            )
-        )
-        ax.arrow(
-            mean[0],
-            mean[1],
-            0.12 * math.cos(mean[2]),
-            0.12 * math.sin(mean[2]),
-            width=0.008,
-            color="#bcbd22",
-            alpha=alpha,
-        )
-        if s.stats.n >= 2:
-            e = se2.covariance_ellipse(mean, s.stats.covariance, n=64)
-            ax.plot(e[:, 0], e[:, 1], color="#d62728", lw=1.0, alpha=alpha, ls=ls)
-        ax.text(
-            mean[0], mean[1] + 0.08, str(s.sequence_id), color="#2ca02c", fontsize=8, ha="center"
-        )
+        if s.kept or show_dropped:
+            _draw_sequence(ax, s, mpl)
     ax.set_aspect("equal")
     ax.grid(True, lw=0.3)
     ax.set_xlabel("x in S (m)")

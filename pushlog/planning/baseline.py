@@ -84,19 +84,23 @@ def baseline_plan(
     means = np.array([q.stats.mean for q in kept])
     idx = np.arange(len(kept), dtype=np.int64)
     path = object_path(world, fp, s, g)
-    if path is None:
+
+    def result(status: Status, steps: list[PlanStep], iterations: int, why: str = "") -> Plan:
         return Plan(
-            Status.NO_PLAN,
-            (),
+            status,
+            tuple(steps),
             s,
             g,
-            0,
-            0,
+            len(steps),
+            iterations,
             time.perf_counter() - t0,
             seed,
             {"planner": "baseline"},
-            "no geometric path for the object",
+            why,
         )
+
+    if path is None:
+        return result(Status.NO_PLAN, [], 0, "no geometric path for the object")
     steps: list[PlanStep] = []
     x = s.copy()
     k = 1
@@ -104,17 +108,7 @@ def baseline_plan(
     for i in range(max_steps):
         d_goal = math.hypot(*(x[:2] - g[:2]))
         if d_goal <= params.delta and abs(float(se2.wrap(x[2] - g[2]))) <= params.omega:
-            return Plan(
-                Status.EXACT,
-                tuple(steps),
-                s,
-                g,
-                len(steps),
-                i,
-                time.perf_counter() - t0,
-                seed,
-                {"planner": "baseline"},
-            )
+            return result(Status.EXACT, steps, i)
         # the next waypoint: past the nearest one, and past any within 0.5 m
         nearest = int(np.argmin(np.hypot(path[:, 0] - x[0], path[:, 1] - x[1])))
         k = max(k, min(nearest + 1, len(path) - 1))
@@ -137,15 +131,4 @@ def baseline_plan(
             PlanStep(i, q.sequence_id, x.copy(), finals[best].copy(), cov, r1, np.array([r1]))
         )
         x = finals[best].copy()
-    return Plan(
-        Status.NO_PLAN,
-        tuple(steps),
-        s,
-        g,
-        len(steps),
-        max_steps,
-        time.perf_counter() - t0,
-        seed,
-        {"planner": "baseline"},
-        f"path not tracked within {max_steps} pushes",
-    )
+    return result(Status.NO_PLAN, steps, max_steps, f"path not tracked within {max_steps} pushes")

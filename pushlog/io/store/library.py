@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any, Final
 
 import numpy as np
+import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.parquet as pq
 
@@ -161,6 +162,63 @@ def save_library(lib: Library, out: Path, *, overwrite: bool = False) -> None:
         write_manifest(tmp, manifest(lib))
 
 
+def _outcomes(trials: list[dict[str, Any]]) -> dict[int, list[TrialOutcome]]:
+    """Return every trial's outcome, by sequence id, in table order."""
+    by_seq: dict[int, list[TrialOutcome]] = {}
+    for t in trials:
+        by_seq.setdefault(int(t["sequence_id"]), []).append(
+            TrialOutcome(
+                t["log"],
+                int(t["log_trial"]),
+                (t["final_x"], t["final_y"], t["final_theta"]),
+                bool(t["used"]),
+                t["reason"],
+            )
+        )
+    return by_seq
+
+
+def _library_sequence(
+    r: dict[str, Any],
+    frames: dict[str, list[Any]],
+    sel: npt.NDArray[np.int64],
+    outcomes: tuple[TrialOutcome, ...],
+) -> LibrarySequence:
+    """Rebuild one sequence from its row of the sequences table and its frames (``sel``)."""
+
+    def col(name: str) -> np.ndarray:
+        out: np.ndarray = np.asarray(frames[name])[sel]
+        return out
+
+    def pose(prefix: str) -> np.ndarray:
+        return np.column_stack([col(f"{prefix}_x"), col(f"{prefix}_y"), col(f"{prefix}_theta")])
+
+    seq = Sequence(
+        sequence_id=int(r["sequence_id"]),
+        t_ns=col("t_rel_ns").astype(np.int64),
+        robot_in_object=pose("robot_in_object"),
+        object_in_start=pose("object_in_start"),
+        command=np.column_stack([col("cmd_vx"), col("cmd_vy"), col("cmd_omega")]),
+        keyframes=np.flatnonzero(col("keyframe")),
+    )
+    stats = OutcomeStats(
+        int(r["n"]),
+        np.array([r["mean_x"], r["mean_y"], r["mean_theta"]]),
+        np.array([r[m] for m in _M2]).reshape(3, 3),
+    )
+    return LibrarySequence(
+        seq,
+        stats,
+        bool(r["kept"]),
+        str(r["reason"]),
+        int(r["batch"]),
+        str(r["source_log"]),
+        int(r["source_configuration"]),
+        int(r["source_trial"]),
+        outcomes,
+    )
+
+
 def load_library(path: Path) -> Library:
     """Read a library written by :func:`save_library`.
 
@@ -191,17 +249,7 @@ def load_library(path: Path) -> Library:
     except (OSError, pa.ArrowException, KeyError, TypeError, ValueError) as err:
         raise LibraryError(f"{path}: damaged library ({type(err).__name__}: {err}); {fix}") from err
     sid = np.asarray(frames["sequence_id"], dtype=np.int64)
-    by_seq_trials: dict[int, list[TrialOutcome]] = {}
-    for t in trials:
-        by_seq_trials.setdefault(int(t["sequence_id"]), []).append(
-            TrialOutcome(
-                t["log"],
-                int(t["log_trial"]),
-                (t["final_x"], t["final_y"], t["final_theta"]),
-                bool(t["used"]),
-                t["reason"],
-            )
-        )
+    outcomes = _outcomes(trials)
     out = []
     try:
         for r in seqs:
@@ -212,42 +260,7 @@ def load_library(path: Path) -> Library:
                     f"{path}: sequence {k} has {sel.size} frames, {SEQUENCES} says "
                     f"{r['frames']}; {fix}"
                 )
-
-            def col(name: str, sel: np.ndarray = sel) -> np.ndarray:
-                out: np.ndarray = np.asarray(frames[name])[sel]
-                return out
-
-            def pose(prefix: str) -> np.ndarray:
-                return np.column_stack(
-                    [col(f"{prefix}_x"), col(f"{prefix}_y"), col(f"{prefix}_theta")]
-                )
-
-            seq = Sequence(
-                sequence_id=k,
-                t_ns=col("t_rel_ns").astype(np.int64),
-                robot_in_object=pose("robot_in_object"),
-                object_in_start=pose("object_in_start"),
-                command=np.column_stack([col("cmd_vx"), col("cmd_vy"), col("cmd_omega")]),
-                keyframes=np.flatnonzero(col("keyframe")),
-            )
-            stats = OutcomeStats(
-                int(r["n"]),
-                np.array([r["mean_x"], r["mean_y"], r["mean_theta"]]),
-                np.array([r[m] for m in _M2]).reshape(3, 3),
-            )
-            out.append(
-                LibrarySequence(
-                    seq,
-                    stats,
-                    bool(r["kept"]),
-                    str(r["reason"]),
-                    int(r["batch"]),
-                    str(r["source_log"]),
-                    int(r["source_configuration"]),
-                    int(r["source_trial"]),
-                    tuple(by_seq_trials.get(k, [])),
-                )
-            )
+            out.append(_library_sequence(r, frames, sel, tuple(outcomes.get(k, []))))
     except (KeyError, TypeError, ValueError, PushlogError) as err:
         if isinstance(err, LibraryError):
             raise

@@ -37,6 +37,7 @@ from pushlog.io.store import MANIFEST, content_hash
 from pushlog.io.typestores import PLAN_STEP_MSGTYPE, ros2_typestore
 from pushlog.io.writer import TrialLogWriter
 from pushlog.planning.world import World
+from pushlog.types import Sequence
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, PlanStep, Status
 
@@ -212,6 +213,144 @@ def _occupancy_grid(log: TrialLogWriter, world: World, t_ns: int) -> None:
     log.write_message("/map", "nav_msgs/msg/OccupancyGrid", t_ns, msg)
 
 
+def _plan_markers(plan: Plan, lib: Library, world: World) -> list[m.MarkerSpec]:
+    """Return obstacles, start, goal, and per step the ghosts, 3σ ellipse and id."""
+    by_id = {s.sequence_id: s for s in lib.sequences}
+    fp = lib.object_footprint
+    specs = [
+        m.MarkerSpec(
+            "obstacles",
+            k,
+            topics.MAP_FRAME,
+            tuple((float(x), float(y)) for x, y in np.asarray(o.exterior.coords)[:-1]),
+            (0.5, 0.5, 0.5, 1.0),
+        )
+        for k, o in enumerate(world.obstacles)
+    ]
+    specs.append(
+        m.MarkerSpec(
+            "start", 0, topics.MAP_FRAME, _placed(fp, plan.start), (0.2, 0.4, 1.0, 1.0), 0.03
+        )
+    )
+    specs.append(
+        m.MarkerSpec(
+            "goal", 0, topics.MAP_FRAME, _placed(fp, plan.goal), (0.1, 0.9, 0.2, 1.0), 0.04
+        )
+    )
+    for step in plan.steps:
+        seq = by_id[step.sequence_id].sequence
+        for j, kf in enumerate(seq.keyframes):
+            ghost = se2.compose(step.start, seq.object_in_start[kf])
+            specs.append(
+                m.MarkerSpec(
+                    f"ghosts/{step.index}",
+                    j,
+                    topics.MAP_FRAME,
+                    _placed(fp, ghost),
+                    (0.3, 0.5, 1.0, 0.35),
+                    0.01,
+                )
+            )
+        ellipse = _points(se2.covariance_ellipse(step.expected, step.covariance))
+        specs.append(
+            m.MarkerSpec(
+                "ellipses", step.index, topics.MAP_FRAME, ellipse, (1.0, 0.1, 0.1, 1.0), 0.02
+            )
+        )
+        specs.append(
+            m.MarkerSpec(
+                "ids",
+                step.index,
+                topics.MAP_FRAME,
+                ((float(step.expected[0]), float(step.expected[1])),),
+                (1.0, 1.0, 1.0, 1.0),
+                text=str(step.sequence_id),
+                z=0.5,
+            )
+        )
+    return specs
+
+
+def _write_tree(log: TrialLogWriter, plan: Plan, t: int) -> None:
+    """Write the search tree as one LINE_LIST marker."""
+    store = log.store
+    pts = [
+        m.default_message(store, "geometry_msgs/msg/Point", x=float(p[0]), y=float(p[1]), z=0.0)
+        for k, c in enumerate(plan.tree_parent)
+        if c >= 0
+        for p in (plan.tree_poses[c], plan.tree_poses[k])
+    ]
+    marker = m.default_message(
+        store,
+        "visualization_msgs/msg/Marker",
+        header=m.header(store, t, topics.MAP_FRAME),
+        ns="tree",
+        id=0,
+        type=5,
+        pose=m.pose3(store, (0.0, 0.0, 0.0)),
+        scale=store.types["geometry_msgs/msg/Vector3"](x=0.01, y=0.0, z=0.0),
+        color=store.types["std_msgs/msg/ColorRGBA"](r=0.6, g=0.6, b=0.6, a=0.6),
+        points=pts,
+    )
+    log.write_message(
+        PLAN_TREE,
+        topics.MARKERS_MSGTYPE,
+        t,
+        store.types["visualization_msgs/msg/MarkerArray"](markers=[marker]),
+    )
+
+
+def _write_step(log: TrialLogWriter, step: PlanStep, seq: Sequence, name: str, t: int) -> int:
+    """Write one step (its PlanStep, approach path, and motion timed for replay) from ``t``.
+
+    Returns the stamp after the step.
+    """
+    store = log.store
+    kf = seq.keyframes
+    rate = 1e9 / float(np.median(np.diff(seq.t_ns))) if len(seq) > 1 else 30.0
+    robot_kf = se2.compose(seq.object_in_start[kf], seq.robot_in_object[kf])
+    msg = store.types[PLAN_STEP_MSGTYPE](
+        header=m.header(store, t, topics.MAP_FRAME),
+        index=step.index,
+        sequence_id=step.sequence_id,
+        start=np.asarray(step.start, dtype=np.float64),
+        expected=np.asarray(step.expected, dtype=np.float64),
+        covariance=np.asarray(step.covariance, dtype=np.float64).reshape(9),
+        robot_start=np.asarray(step.robot_start, dtype=np.float64),
+        approach=np.asarray(step.approach, dtype=np.float64).reshape(-1),
+        command_rate_hz=float(rate),
+        commands=np.asarray(seq.command, dtype=np.float64).reshape(-1),
+        object_keyframes=np.asarray(seq.object_in_start[kf], dtype=np.float64).reshape(-1),
+        robot_keyframes=np.asarray(robot_kf, dtype=np.float64).reshape(-1),
+    )
+    log.write_message(PLAN_TOPIC, PLAN_STEP_MSGTYPE, t, msg)
+    poses = [m.pose_stamped(store, t, topics.MAP_FRAME, p) for p in step.approach]
+    log.write_message(
+        PLAN_APPROACH,
+        "nav_msgs/msg/Path",
+        t,
+        store.types["nav_msgs/msg/Path"](header=m.header(store, t, topics.MAP_FRAME), poses=poses),
+    )
+    # lay the approach out in time, then the push at its own rate
+    for a, b in zip(step.approach[:-1], step.approach[1:], strict=True):
+        dt = max(float(np.hypot(*(b[:2] - a[:2]))) / APPROACH_SPEED, 0.05)
+        t += int(dt * 1e9)
+        log.write_tf(
+            t, [(topics.MAP_FRAME, topics.BASE_FRAME, b), (topics.MAP_FRAME, name, step.start)]
+        )
+    tick = int(1e9 / rate)
+    for i, cmd in enumerate(seq.command):
+        log.write_command(t + i * tick, cmd)
+    for kfi in kf:
+        obj = se2.compose(step.start, seq.object_in_start[kfi])
+        rob = se2.compose(obj, seq.robot_in_object[kfi])
+        log.write_tf(
+            t + int(seq.t_ns[kfi]),
+            [(topics.MAP_FRAME, topics.BASE_FRAME, rob), (topics.MAP_FRAME, name, obj)],
+        )
+    return t + int(seq.t_ns[-1]) + tick
+
+
 def write_plan(
     path: Path,
     plan: Plan,
@@ -224,159 +363,18 @@ def write_plan(
 ) -> None:
     """Write a plan file (atomic; refuses an existing one unless ``overwrite``)."""
     by_id = {s.sequence_id: s for s in lib.sequences}
-    name = lib.object_name
     with TrialLogWriter(path, overwrite=overwrite) as log:
-        store = log.store
         meta = {**metadata, **plan.to_json(), "pushlog_version": pushlog.__version__}
         log.set_metadata(
             "pushlog.plan", {k: v if isinstance(v, str) else json.dumps(v) for k, v in meta.items()}
         )
         t = T0_NS
         _occupancy_grid(log, world, t)
-        specs = [
-            m.MarkerSpec(
-                "obstacles",
-                k,
-                topics.MAP_FRAME,
-                tuple((float(x), float(y)) for x, y in np.asarray(o.exterior.coords)[:-1]),
-                (0.5, 0.5, 0.5, 1.0),
-            )
-            for k, o in enumerate(world.obstacles)
-        ]
-        specs.append(
-            m.MarkerSpec(
-                "start",
-                0,
-                topics.MAP_FRAME,
-                _placed(lib.object_footprint, plan.start),
-                (0.2, 0.4, 1.0, 1.0),
-                0.03,
-            )
-        )
-        specs.append(
-            m.MarkerSpec(
-                "goal",
-                0,
-                topics.MAP_FRAME,
-                _placed(lib.object_footprint, plan.goal),
-                (0.1, 0.9, 0.2, 1.0),
-                0.04,
-            )
-        )
-        for step in plan.steps:
-            seq = by_id[step.sequence_id].sequence
-            for j, kf in enumerate(seq.keyframes):
-                ghost = se2.compose(step.start, seq.object_in_start[kf])
-                specs.append(
-                    m.MarkerSpec(
-                        f"ghosts/{step.index}",
-                        j,
-                        topics.MAP_FRAME,
-                        _placed(lib.object_footprint, ghost),
-                        (0.3, 0.5, 1.0, 0.35),
-                        0.01,
-                    )
-                )
-            specs.append(
-                m.MarkerSpec(
-                    "ellipses",
-                    step.index,
-                    topics.MAP_FRAME,
-                    _points(se2.covariance_ellipse(step.expected, step.covariance)),
-                    (1.0, 0.1, 0.1, 1.0),
-                    0.02,
-                )
-            )
-            specs.append(
-                m.MarkerSpec(
-                    "ids",
-                    step.index,
-                    topics.MAP_FRAME,
-                    ((float(step.expected[0]), float(step.expected[1])),),
-                    (1.0, 1.0, 1.0, 1.0),
-                    text=str(step.sequence_id),
-                    z=0.5,
-                )
-            )
-        log.write_markers(t, specs, topic=PLAN_MARKERS)
+        log.write_markers(t, _plan_markers(plan, lib, world), topic=PLAN_MARKERS)
         if tree and plan.tree_poses.size:
-            pts = [
-                m.default_message(
-                    store, "geometry_msgs/msg/Point", x=float(p[0]), y=float(p[1]), z=0.0
-                )
-                for k, c in enumerate(plan.tree_parent)
-                if c >= 0
-                for p in (plan.tree_poses[c], plan.tree_poses[k])
-            ]
-            marker = m.default_message(
-                store,
-                "visualization_msgs/msg/Marker",
-                header=m.header(store, t, topics.MAP_FRAME),
-                ns="tree",
-                id=0,
-                type=5,
-                pose=m.pose3(store, (0.0, 0.0, 0.0)),
-                scale=store.types["geometry_msgs/msg/Vector3"](x=0.01, y=0.0, z=0.0),
-                color=store.types["std_msgs/msg/ColorRGBA"](r=0.6, g=0.6, b=0.6, a=0.6),
-                points=pts,
-            )
-            log.write_message(
-                PLAN_TREE,
-                topics.MARKERS_MSGTYPE,
-                t,
-                store.types["visualization_msgs/msg/MarkerArray"](markers=[marker]),
-            )
+            _write_tree(log, plan, t)
         for step in plan.steps:
-            seq = by_id[step.sequence_id].sequence
-            kf = seq.keyframes
-            rate = 1e9 / float(np.median(np.diff(seq.t_ns))) if len(seq) > 1 else 30.0
-            robot_kf = se2.compose(seq.object_in_start[kf], seq.robot_in_object[kf])
-            msg = store.types[PLAN_STEP_MSGTYPE](
-                header=m.header(store, t, topics.MAP_FRAME),
-                index=step.index,
-                sequence_id=step.sequence_id,
-                start=np.asarray(step.start, dtype=np.float64),
-                expected=np.asarray(step.expected, dtype=np.float64),
-                covariance=np.asarray(step.covariance, dtype=np.float64).reshape(9),
-                robot_start=np.asarray(step.robot_start, dtype=np.float64),
-                approach=np.asarray(step.approach, dtype=np.float64).reshape(-1),
-                command_rate_hz=float(rate),
-                commands=np.asarray(seq.command, dtype=np.float64).reshape(-1),
-                object_keyframes=np.asarray(seq.object_in_start[kf], dtype=np.float64).reshape(-1),
-                robot_keyframes=np.asarray(robot_kf, dtype=np.float64).reshape(-1),
-            )
-            log.write_message(PLAN_TOPIC, PLAN_STEP_MSGTYPE, t, msg)
-            poses = [m.pose_stamped(store, t, topics.MAP_FRAME, p) for p in step.approach]
-            log.write_message(
-                PLAN_APPROACH,
-                "nav_msgs/msg/Path",
-                t,
-                store.types["nav_msgs/msg/Path"](
-                    header=m.header(store, t, topics.MAP_FRAME), poses=poses
-                ),
-            )
-            # lay the approach out in time, then the push at its own rate
-            for a, b in zip(step.approach[:-1], step.approach[1:], strict=True):
-                dt = max(float(np.hypot(*(b[:2] - a[:2]))) / APPROACH_SPEED, 0.05)
-                t += int(dt * 1e9)
-                log.write_tf(
-                    t,
-                    [
-                        (topics.MAP_FRAME, topics.BASE_FRAME, b),
-                        (topics.MAP_FRAME, name, step.start),
-                    ],
-                )
-            tick = int(1e9 / rate)
-            for i, cmd in enumerate(seq.command):
-                log.write_command(t + i * tick, cmd)
-            for kfi in kf:
-                obj = se2.compose(step.start, seq.object_in_start[kfi])
-                rob = se2.compose(obj, seq.robot_in_object[kfi])
-                log.write_tf(
-                    t + int(seq.t_ns[kfi]),
-                    [(topics.MAP_FRAME, topics.BASE_FRAME, rob), (topics.MAP_FRAME, name, obj)],
-                )
-            t += int(seq.t_ns[-1]) + tick
+            t = _write_step(log, step, by_id[step.sequence_id].sequence, lib.object_name, t)
 
 
 def _not_a_plan(path: Path) -> None:
