@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+from scipy.stats import binomtest
 
 from pushlog.errors import ConfigError
 from pushlog.evaluate import random_free_poses
@@ -81,14 +82,12 @@ def load_suite(path: Path) -> dict[str, Any]:
     return doc
 
 
-def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
-    """Return the 95 % Wilson score interval of a success rate."""
+def wilson(successes: int, n: int) -> tuple[float, float]:
+    """Return the 95 % Wilson score interval of a success rate (scipy's binomtest)."""
     if n == 0:
         return (math.nan, math.nan)
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    ci = binomtest(successes, n).proportion_ci(confidence_level=0.95, method="wilson")
+    return (float(ci.low), float(ci.high))
 
 
 def tasks(

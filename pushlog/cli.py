@@ -1159,9 +1159,12 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
     for k, v in rv.summary.items():
         console.print(f"  {k}: {v}")
     if rv.d2:
-        flagged = sum(v > 7.81 for v in rv.d2)
+        from pushlog.execution.monitor import CHI2_3_95  # noqa: PLC0415
+
+        flagged = sum(v > CHI2_3_95 for v in rv.d2)
         console.print(
-            f"  d² per step: {', '.join(f'{v:.1f}' for v in rv.d2)} ({flagged} above 7.81)"
+            f"  d² per step: {', '.join(f'{v:.1f}' for v in rv.d2)} "
+            f"({flagged} above {CHI2_3_95:.2f})"
         )
     if html_out is not None:
         console.print(f"wrote {html_out}")

@@ -28,7 +28,6 @@ import importlib
 import os
 import pickle
 import sys
-import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -380,13 +379,3 @@ def make_executor(name: str, workers: int = 0, address: str | None = None) -> Ex
         import_ray()
         return RayExecutor(address, workers)
     raise ConfigError("--executor", f"unknown executor {name!r}", f"use one of {EXECUTORS}")
-
-
-def timed_map(
-    executor: Executor, fn: TaskFn, context: object, tasks: Sequence[Task]
-) -> tuple[dict[str, Any], float]:
-    """Run ``tasks`` once on ``executor``; return the results and the wall seconds."""
-    t0 = time.perf_counter()
-    with executor.bind(context) as pool:
-        out = pool.map(fn, tasks)
-    return out, time.perf_counter() - t0

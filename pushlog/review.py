@@ -18,13 +18,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from pushlog.execution.monitor import CHI2_3_95
 from pushlog.io.extract import extract
 from pushlog.io.messages import read_review_markers
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap
 
 FloatArray = npt.NDArray[np.float64]
-CHI2 = 7.81
+CHI2 = CHI2_3_95  # the monitor's threshold, χ²₃ at p = 0.05
 
 
 @dataclass
@@ -172,7 +173,7 @@ def _svg_d2(values: list[float], width: int = 640, height: int = 200) -> str:
     return (
         f'<svg id="d2" xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" style="background:#fafafa">'
         f'<line x1="20" y1="{thr:.1f}" x2="{width - 20}" y2="{thr:.1f}" stroke="#999" stroke-dasharray="4"/>'
-        f'<text x="{width - 150}" y="{thr - 4:.1f}" font-size="11">χ² threshold 7.81</text>'
+        f'<text x="{width - 150}" y="{thr - 4:.1f}" font-size="11">χ² threshold {CHI2:.2f}</text>'
         f'<polyline points="{line}" fill="none" stroke="#555"/>{dots}</svg>'
     )
 

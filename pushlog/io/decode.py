@@ -22,7 +22,6 @@ decoders and is read from the resulting objects.
 
 from __future__ import annotations
 
-import math
 import struct
 from collections.abc import Callable
 from enum import Enum
@@ -457,12 +456,3 @@ def fast_decoder(msgtype: str, encoding: str, msgdef_matches: bool) -> RawDecode
     if encoding == "ros1":
         return _ROS1_FAST.get(name)
     return None
-
-
-def is_finite_sample(s: Sample) -> bool:
-    """Return whether every number in a sample is finite."""
-    if isinstance(s, FrameSample):
-        return all(math.isfinite(v) for v in (s.tx, s.ty, s.tz, s.qx, s.qy, s.qz, s.qw))
-    if isinstance(s, CommandSample):
-        return math.isfinite(s.vx) and math.isfinite(s.vy) and math.isfinite(s.wz)
-    return True

@@ -27,7 +27,7 @@ from pushlog.stages.stats import (
     welford,
 )
 from pushlog.stages.trials import ClusterParams, same_configuration
-from pushlog.types import IntArray, Sequence
+from pushlog.types import FloatArray, IntArray, Sequence
 from pushlog.types.library import Library, LibrarySequence, TrialOutcome
 from pushlog.types.trials import TrialFrames, TrialsDataset
 
@@ -153,6 +153,36 @@ def build_library(ds: TrialsDataset, params: BuildParams) -> Library:
     )
 
 
+def _matching(
+    sequences: list[LibrarySequence],
+    robot_in_object0: FloatArray,
+    command: FloatArray,
+    params: BuildParams,
+) -> int | None:
+    """Return the index of the sequence a push of this start and commands belongs to."""
+    return next(
+        (
+            i
+            for i, s in enumerate(sequences)
+            if same_configuration(
+                s.sequence.robot_in_object[0],
+                s.sequence.command,
+                robot_in_object0,
+                command,
+                params.cluster,
+            )
+        ),
+        None,
+    )
+
+
+def _next_ids(sequences: list[LibrarySequence]) -> tuple[int, int]:
+    """Return the next free sequence id and batch number."""
+    next_id = max((s.sequence_id for s in sequences), default=-1) + 1
+    next_batch = max((s.batch for s in sequences), default=-1) + 1
+    return next_id, next_batch
+
+
 def update_library(lib: Library, ds: TrialsDataset, params: BuildParams) -> Library:
     """Merge new trials into a library without its old trials (parallel Welford).
 
@@ -162,25 +192,11 @@ def update_library(lib: Library, ds: TrialsDataset, params: BuildParams) -> Libr
     the inliers' statistics are merged. Others become new sequences in new batches.
     """
     sequences = list(lib.sequences)
-    next_id = max((s.sequence_id for s in sequences), default=-1) + 1
-    next_batch = max((s.batch for s in sequences), default=-1) + 1
+    next_id, next_batch = _next_ids(sequences)
     fresh = 0
     for trials in _group(ds):
         first = trials[0]
-        match = next(
-            (
-                i
-                for i, s in enumerate(sequences)
-                if same_configuration(
-                    s.sequence.robot_in_object[0],
-                    s.sequence.command,
-                    first.robot_in_object[0],
-                    first.command,
-                    params.cluster,
-                )
-            ),
-            None,
-        )
+        match = _matching(sequences, first.robot_in_object[0], first.command, params)
         finals = np.array([t.final for t in trials])
         out = mad_outliers(finals, params.outliers)
         if match is None:
@@ -243,24 +259,12 @@ def merge_libraries(libs: list[Library], params: BuildParams) -> Library:
                 f"{base.object_name!r}; merge libraries of one object"
             )
     sequences = list(base.sequences)
-    next_id = max((s.sequence_id for s in sequences), default=-1) + 1
-    next_batch = max((s.batch for s in sequences), default=-1) + 1
+    next_id, next_batch = _next_ids(sequences)
     fresh = 0
     for lib in libs[1:]:
         for new in lib.sequences:
-            match = next(
-                (
-                    i
-                    for i, s in enumerate(sequences)
-                    if same_configuration(
-                        s.sequence.robot_in_object[0],
-                        s.sequence.command,
-                        new.sequence.robot_in_object[0],
-                        new.sequence.command,
-                        params.cluster,
-                    )
-                ),
-                None,
+            match = _matching(
+                sequences, new.sequence.robot_in_object[0], new.sequence.command, params
             )
             if match is None:
                 sequences.append(
