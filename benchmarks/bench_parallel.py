@@ -31,7 +31,8 @@ from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
 from pushlog.parallel import Executor, LocalExecutor, RayExecutor
 from pushlog.planning.world import load_world
-from pushlog.sim.recorder import RecordParams, record
+from pushlog.sim.configurations import RecordParams
+from pushlog.sim.recorder import record
 from pushlog.types.library import Library
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -29,7 +29,8 @@ from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import Grid, World, load_world, scene_world
-from pushlog.sim.recorder import RecordParams, record
+from pushlog.sim.configurations import RecordParams
+from pushlog.sim.recorder import record
 from pushlog.types.library import Library
 from pushlog.types.plan import Status
 

@@ -25,7 +25,9 @@ from pathlib import Path
 import numpy as np
 
 from pushlog.geometry import se2
-from pushlog.sim.recorder import RecordParams, TrialRecord, new_session, record_session
+from pushlog.sim.configurations import RecordParams
+from pushlog.sim.session import new_session, record_session
+from pushlog.sim.trial import TrialRecord
 
 
 def analyse(work: Path, n_trials: int) -> dict[str, float]:

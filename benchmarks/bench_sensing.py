@@ -39,7 +39,8 @@ from pushlog.io.writer import LogFormat
 from pushlog.parallel import LocalExecutor
 from pushlog.score import Errors, score_log
 from pushlog.sim import sensing
-from pushlog.sim.recorder import RecordParams, record
+from pushlog.sim.configurations import RecordParams
+from pushlog.sim.recorder import record
 from pushlog.stages.tracker import TrackerParams
 from pushlog.types import EventKind
 

@@ -34,8 +34,9 @@ from pushlog.planning.baseline import baseline_plan
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, load_world
+from pushlog.sim.configurations import RecordParams
 from pushlog.sim.executor import execute
-from pushlog.sim.recorder import RecordParams, record
+from pushlog.sim.recorder import record
 from pushlog.sim.sensing import execution_std
 from pushlog.types.library import Library
 from pushlog.types.plan import Status

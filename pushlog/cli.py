@@ -341,7 +341,7 @@ def record_cmd(
       pushlog record --sensing tags --format ros1 --out chair_tags.bag   # as a real robot
       pushlog record --sensing depth --out chair_depth.mcap    # point clouds instead of tags
     """
-    from pushlog.sim.recorder import RecordParams  # noqa: PLC0415 - imports pybullet
+    from pushlog.sim.configurations import RecordParams  # noqa: PLC0415 - imports pybullet
 
     params = RecordParams(
         object_name=object_name,

@@ -90,7 +90,8 @@ def tiny_suite(tasks_per_scene: int) -> dict[str, object]:
 def chair(tmp_path_factory: pytest.TempPathFactory) -> Library:
     """A library recorded in pybullet: the chair, 7 configurations × 3 trials."""
     from pushlog.io.writer import LogFormat
-    from pushlog.sim.recorder import RecordParams, record
+    from pushlog.sim.configurations import RecordParams
+    from pushlog.sim.recorder import record
 
     log = tmp_path_factory.mktemp("rec") / "chair.mcap"
     record(RecordParams(configs=7, trials=3, seed=0), log, LogFormat.MCAP)

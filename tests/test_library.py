@@ -162,7 +162,8 @@ def test_cli_ingest_build_show_export_plot(tmp_path: Path) -> None:
 
 @pytest.mark.sim
 def test_recorded_log_segments_and_groups_like_its_events(tmp_path: Path) -> None:
-    from pushlog.sim.recorder import RecordParams, record
+    from pushlog.sim.configurations import RecordParams
+    from pushlog.sim.recorder import record
 
     log = tmp_path / "rec.mcap"
     record(RecordParams(configs=3, trials=3, seed=5), log, LogFormat.MCAP)

@@ -1,0 +1,207 @@
+"""Push configurations: initiation poses around the object, durations, demonstrations.
+
+The recorder's parameters (:class:`RecordParams`) and the m configurations it draws
+(docs/method.md, "Learning").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Final
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+from shapely.affinity import affine_transform
+
+from pushlog.errors import ConfigError
+from pushlog.geometry import se2
+from pushlog.models import FLOORS, OBJECTS, ROBOT, ObjectModel
+from pushlog.sim.sensing import SensingParams
+from pushlog.sim.ticks import (
+    LOG_RATE_HZ,
+)
+
+FloatArray = npt.NDArray[np.float64]
+
+
+APPROACH_SPEED: Final = 0.3
+
+
+@dataclass(frozen=True, slots=True)
+class PushConfiguration:
+    """A push configuration ς: where the robot starts relative to the object and what it does.
+
+    ``commands`` (N, 3) body-frame (vx, vy, ω) at 30 Hz, generated on the first trial.
+    """
+
+    config_id: int
+    robot_in_object: tuple[float, float, float]
+    duration_s: float
+    speed: float
+    demonstration: bool = False
+    commands: tuple[tuple[float, float, float], ...] = ()
+
+    def command_profile(self) -> FloatArray:
+        """Return the commands (N, 3): given ones, else a straight push with 0.2 s ramps."""
+        if self.commands:
+            return np.array(self.commands, dtype=np.float64)
+        n = max(1, round(self.duration_s * LOG_RATE_HZ))
+        ramp = max(1, round(0.2 * LOG_RATE_HZ))
+        k = np.arange(n)
+        scale = np.minimum(1.0, np.minimum((k + 1) / ramp, (n - k) / ramp))
+        out = np.zeros((n, 3))
+        out[:, 0] = self.speed * scale
+        return out
+
+
+@dataclass(frozen=True, slots=True)
+class RecordParams:
+    """Parameters of a recording; stored in the log's metadata."""
+
+    object_name: str = "chair"
+    configs: int = 7
+    trials: int = 5
+    seed: int = 0
+    floor: str = "hard"
+    duration_range: tuple[float, float] = (1.0, 3.0)
+    speed: float = 0.3
+    noise_xy: float = 0.01
+    noise_yaw_deg: float = 1.0
+    gap_range: tuple[float, float] = (0.03, 0.08)
+    session: int = 0  # of `record --sessions N`: same configurations, own noise
+    sensing: str = "ideal"  # ideal: true poses; tags: localization + fiducials (sensing.py)
+
+    def validate(self) -> None:
+        """Check the parameters; raise a one-line error with the fix."""
+        if self.object_name not in OBJECTS:
+            raise ConfigError(
+                "--object", f"unknown object {self.object_name!r}", f"use one of {sorted(OBJECTS)}"
+            )
+        if self.floor not in FLOORS:
+            raise ConfigError(
+                "--floor", f"unknown floor {self.floor!r}", f"use one of {sorted(FLOORS)}"
+            )
+        lo, hi = self.duration_range
+        if not (0 < lo <= hi):
+            raise ConfigError(
+                "--duration-range", f"bad range {lo}..{hi} s", "give 0 < MIN <= MAX, e.g. 1 3"
+            )
+        if self.trials < 1:
+            raise ConfigError("--trials", f"must be >= 1, got {self.trials}", "pass --trials 5")
+        if self.noise_xy < 0 or self.noise_yaw_deg < 0:
+            raise ConfigError("--noise", "noise must be >= 0", "pass e.g. --noise 0.01 1.0")
+        SensingParams(self.sensing).validate()
+
+
+# ----------------------------------------------------------------------------------------
+# Push configurations: pure functions of a seeded generator
+
+
+def _polygon(points: Sequence[tuple[float, float]], pose: npt.ArrayLike) -> shapely.Polygon:
+    p = np.asarray(pose, dtype=np.float64)
+    c, s = math.cos(p[2]), math.sin(p[2])
+    return affine_transform(shapely.Polygon(points), [c, -s, s, c, float(p[0]), float(p[1])])
+
+
+def initiation_pose(
+    model: ObjectModel, direction: float, heading_offset: float, lateral: float, gap: float
+) -> FloatArray:
+    """Return a robot pose facing the object from ``direction`` with ``gap`` metres clearance.
+
+    The robot heads at ``direction + π + heading_offset``, its line of travel passes
+    ``lateral`` metres beside the object's centre, and it stands where its footprint is
+    ``gap`` metres from the object's footprint (bisection on the exact polygon distance).
+    """
+    heading = float(se2.wrap(direction + math.pi + heading_offset))
+    fwd = np.array([math.cos(heading), math.sin(heading)])
+    side = np.array([-fwd[1], fwd[0]])
+    obj = shapely.Polygon(model.footprint)
+    lo, hi = 0.0, 5.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        xy = -fwd * mid + side * lateral
+        dist = _polygon(ROBOT.footprint, (xy[0], xy[1], heading)).distance(obj)
+        if dist < gap:
+            lo = mid
+        else:
+            hi = mid
+    xy = -fwd * hi + side * lateral
+    return np.array([xy[0], xy[1], heading])
+
+
+def random_configurations(
+    params: RecordParams, rng: np.random.Generator, count: int, first_id: int = 0
+) -> list[PushConfiguration]:
+    """Draw ``count`` random push configurations around the object."""
+    model = OBJECTS[params.object_name]
+    out = []
+    for k in range(count):
+        direction = float(rng.uniform(-math.pi, math.pi))
+        heading_offset = float(rng.uniform(-math.radians(20), math.radians(20)))
+        lateral = float(rng.uniform(-0.12, 0.12))
+        gap = float(rng.uniform(*params.gap_range))
+        duration = float(rng.uniform(*params.duration_range))
+        pose = initiation_pose(model, direction, heading_offset, lateral, gap)
+        out.append(
+            PushConfiguration(
+                first_id + k,
+                (round(float(pose[0]), 6), round(float(pose[1]), 6), round(float(pose[2]), 6)),
+                round(duration, 3),
+                params.speed,
+            )
+        )
+    return out
+
+
+def load_demonstration(path: Path, config_id: int) -> PushConfiguration:
+    """Read a demonstration (joystick command profile) as a push configuration.
+
+    YAML/JSON: ``{robot_in_object: [x, y, θ], commands: [[vx, vy, ω], ...]}`` at 30 Hz, or
+    CSV with a header ``vx,vy,omega`` (the robot then starts straight behind the object).
+    """
+    import yaml  # noqa: PLC0415 - only for demonstrations
+
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ConfigError(
+            path, f"cannot read the demonstration ({err.strerror})", "check the path"
+        ) from err
+    try:
+        if path.suffix == ".csv":
+            rows = [line.split(",") for line in text.strip().splitlines()]
+            header = [h.strip() for h in rows[0]]
+            idx = [header.index(h) for h in ("vx", "vy", "omega")]
+            commands = [tuple(float(r[i]) for i in idx) for r in rows[1:]]
+            start = tuple(initiation_pose(OBJECTS["chair"], math.pi, 0.0, 0.0, 0.03))
+        else:
+            doc = yaml.safe_load(text)
+            commands = [tuple(float(v) for v in c) for c in doc["commands"]]
+            start = tuple(float(v) for v in doc["robot_in_object"])
+    except (ValueError, KeyError, IndexError, TypeError, yaml.YAMLError) as err:
+        raise ConfigError(
+            path,
+            f"not a demonstration ({type(err).__name__}: {err})",
+            "write {robot_in_object: [x, y, theta], commands: [[vx, vy, omega], ...]} "
+            "or a CSV with columns vx,vy,omega",
+        ) from err
+    if (
+        not commands
+        or any(len(c) != 3 or not all(math.isfinite(v) for v in c) for c in commands)
+        or len(start) != 3
+    ):
+        raise ConfigError(
+            path, "needs a start pose of 3 numbers and finite (vx, vy, omega) rows", "fix the file"
+        )
+    return PushConfiguration(
+        config_id,
+        (start[0], start[1], start[2]),
+        len(commands) / LOG_RATE_HZ,
+        0.0,
+        demonstration=True,
+        commands=tuple((c[0], c[1], c[2]) for c in commands),
+    )
