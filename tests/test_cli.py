@@ -171,3 +171,27 @@ def test_help_shows_examples_verbatim(command: str) -> None:
     assert result.exit_code == 0
     assert "Examples:\n    pushlog " in result.output
     assert "\\b" not in result.output
+
+
+def test_pipeline_variables_profiles_and_their_errors(tmp_path: Path) -> None:
+    from pushlog.errors import ConfigError
+    from pushlog.pipeline import load_pipeline
+
+    pipe = tmp_path / "p.yaml"
+    pipe.write_text(
+        "vars: {dir: out, start: [1, 2, 0]}\n"
+        "profiles: {far: {start: [7, 8, 1.5]}}\n"
+        "stages:\n"
+        "  - {name: plan, run: [plan, --start, '{start}', --out, '{out}'], out: '{dir}/p.mcap'}\n"
+        "  - {name: show, run: [library, show, '{dir}/lib']}\n"
+    )
+    plan, show = load_pipeline(pipe)
+    assert plan.run == ("plan", "--start", "1", "2", "0", "--out", "out/p.mcap")
+    assert plan.out == Path("out/p.mcap") and show.out is None
+    far = load_pipeline(pipe, profile="far", overrides={"dir": "x"})[0]
+    assert far.run[2:5] == ("7", "8", "1.5") and far.out == Path("x/p.mcap")
+    with pytest.raises(ConfigError, match="no profile 'near'"):
+        load_pipeline(pipe, profile="near")
+    pipe.write_text("stages:\n  - {name: a, run: [info, '{nope}'], out: o}\n")
+    with pytest.raises(ConfigError, match="unknown variable"):
+        load_pipeline(pipe)

@@ -371,9 +371,8 @@ def execute_policy(
         observed = loop.belief
         reason = _stop_reason(robot, result, observed, goal, params)
         if reason is None and loop.k_step >= len(loop.current.steps):
-            reason = _replan_step(
-                robot, world, lib, observed, goal, plan_params, params, seed, result, loop
-            )
+            task = _Task(world, lib, goal, plan_params, params, seed)
+            reason = _replan_step(robot, task, observed, result, loop)
         if reason is not None:
             result.reason = reason
             break
@@ -402,29 +401,33 @@ def execute_policy(
     return result
 
 
+@dataclass(frozen=True, slots=True)
+class _Task:
+    """What an execution is asked to do, and with what: fixed for the whole run."""
+
+    world: World
+    lib: Library
+    goal: FloatArray
+    plan_params: PlanParams
+    params: ExecuteParams
+    seed: int
+
+
 def _replan_step(
-    robot: Robot,
-    world: World,
-    lib: Library,
-    observed: FloatArray,
-    goal: FloatArray,
-    plan_params: PlanParams,
-    params: ExecuteParams,
-    seed: int,
-    result: Execution,
-    loop: _Loop,
+    robot: Robot, task: _Task, observed: FloatArray, result: Execution, loop: _Loop
 ) -> str | None:
     """Replace a used-up or abandoned plan; return why execution stops (None: it goes on)."""
+    params = task.params
     if result.replans >= params.max_replans:
         return f"replan limit {params.max_replans} reached"
     loop.current = replan(
-        world,
-        lib,
+        task.world,
+        task.lib,
         observed,
-        goal,
-        plan_params,
+        task.goal,
+        task.plan_params,
         params,
-        seed + result.replans + 1,
+        task.seed + result.replans + 1,
         robot.pose(),
         robot.goal_margin(),
     )

@@ -12,7 +12,7 @@ import pytest
 
 from pushlog import api
 from pushlog.errors import PushlogError
-from pushlog.io.store import MANIFEST, StoreError, content_hash, read_manifest
+from pushlog.io.store import MANIFEST, StoreError, StoreKind, content_hash, read_manifest
 from pushlog.io.store.library import LibraryError, save_library
 from pushlog.io.store.plan import plan_inputs, read_plan
 from pushlog.types.library import Library
@@ -96,24 +96,17 @@ def test_plans_that_recorded_the_manifest_hash_still_verify(
 def test_one_manifest_check_for_every_store(tmp_path: Path) -> None:
     d = tmp_path / "s"
     d.mkdir()
-    kw = {
-        "kind": "pushlog library",
-        "format_version": 1,
-        "error": LibraryError,
-        "what": "library",
-        "made_by": "`pushlog build-library`",
-        "fix": "rebuild it",
-    }
+    lib = StoreKind("pushlog library", 1, LibraryError, "library", "`pushlog build-library`")
     with pytest.raises(LibraryError, match=r"not a library \(no manifest.json\)"):
-        read_manifest(d, **kw)  # type: ignore[arg-type]
+        read_manifest(d, lib, "rebuild it")
     (d / MANIFEST).write_text("{")
     with pytest.raises(LibraryError, match=r"damaged manifest\.json"):
-        read_manifest(d, **kw)  # type: ignore[arg-type]
+        read_manifest(d, lib, "rebuild it")
     (d / MANIFEST).write_text(json.dumps({"kind": "pushlog trials", "format_version": 1}))
     with pytest.raises(StoreError, match="kind 'pushlog trials'"):
-        read_manifest(d, **kw)  # type: ignore[arg-type]
+        read_manifest(d, lib, "rebuild it")
     (d / MANIFEST).write_text(json.dumps({"kind": "pushlog library", "format_version": 2}))
     with pytest.raises(StoreError, match="format version 2 is newer than this pushlog reads"):
-        read_manifest(d, **kw)  # type: ignore[arg-type]
+        read_manifest(d, lib, "rebuild it")
     (d / MANIFEST).write_text(json.dumps({"kind": "pushlog library", "format_version": 1}))
-    assert read_manifest(d, **kw)["format_version"] == 1  # type: ignore[arg-type]
+    assert read_manifest(d, lib, "rebuild it")["format_version"] == 1

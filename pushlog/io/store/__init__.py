@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
 
@@ -42,24 +43,27 @@ def write_manifest(directory: Path, doc: dict[str, Any]) -> None:
     (directory / MANIFEST).write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
 
 
-def read_manifest(
-    path: Path,
-    *,
-    kind: str,
-    format_version: int,
-    error: type[StoreError],
-    what: str,
-    made_by: str,
-    fix: str,
-) -> dict[str, Any]:
-    """Read and check a store's manifest: present, parseable, of ``kind``, not newer.
+@dataclass(frozen=True, slots=True)
+class StoreKind:
+    """What a directory store's manifest must say, and how its errors name it."""
 
-    ``what`` names the store in messages ("library", "trials dataset"), ``made_by`` the
-    command that makes one, ``fix`` what to do about a damaged one.
+    kind: str  # the manifest's "kind"
+    format_version: int  # the newest format this pushlog reads
+    error: type[StoreError]
+    what: str  # the store in messages: "library", "trials dataset"
+    made_by: str  # the command that makes one
+
+
+def read_manifest(path: Path, store: StoreKind, fix: str) -> dict[str, Any]:
+    """Read and check a store's manifest: present, parseable, of its kind, not newer.
+
+    ``fix`` says what to do about a damaged one.
 
     Raises:
-        StoreError: (as ``error``) naming the store, the problem and the way out.
+        StoreError: (as ``store.error``) naming the store, the problem and the way out.
     """
+    error, what, made_by = store.error, store.what, store.made_by
+    kind, format_version = store.kind, store.format_version
     try:
         doc = json.loads((path / MANIFEST).read_text())
     except FileNotFoundError as err:

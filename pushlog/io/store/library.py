@@ -27,7 +27,7 @@ import pyarrow.parquet as pq
 
 from pushlog.errors import PushlogError
 from pushlog.io.atomic import atomic_path
-from pushlog.io.store import StoreError, read_manifest, write_manifest
+from pushlog.io.store import StoreError, StoreKind, read_manifest, write_manifest
 from pushlog.types import OutcomeStats, Sequence
 from pushlog.types.library import Library, LibrarySequence, TrialOutcome
 
@@ -41,6 +41,9 @@ _M2 = [f"m2_{a}{b}" for a in "xyt" for b in "xyt"]
 
 class LibraryError(StoreError):
     """A library is missing, damaged, of a newer format, or empty."""
+
+
+LIBRARY: Final = StoreKind(KIND, FORMAT_VERSION, LibraryError, "library", "`pushlog build-library`")
 
 
 def _sequences_table(lib: Library) -> pa.Table:
@@ -226,15 +229,7 @@ def load_library(path: Path) -> Library:
         LibraryError: if it is missing, damaged, or of a newer format version.
     """
     fix = f"rebuild it with `pushlog build-library TRIALS --out {path} --force`"
-    doc = read_manifest(
-        path,
-        kind=KIND,
-        format_version=FORMAT_VERSION,
-        error=LibraryError,
-        what="library",
-        made_by="`pushlog build-library`",
-        fix=fix,
-    )
+    doc = read_manifest(path, LIBRARY, fix)
     try:
         seqs = pq.read_table(path / SEQUENCES).to_pylist()
         frames = pq.read_table(path / FRAMES).to_pydict()

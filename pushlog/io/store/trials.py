@@ -20,7 +20,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from pushlog.io.atomic import atomic_path
-from pushlog.io.store import StoreError, content_hash, read_manifest, write_manifest
+from pushlog.io.store import StoreError, StoreKind, content_hash, read_manifest, write_manifest
 from pushlog.types.trials import DroppedTrial, LogRecord, ObjectInfo, TrialFrames, TrialsDataset
 
 FORMAT_VERSION: Final = 1
@@ -38,6 +38,11 @@ _POSE_COLUMNS = {
 
 class TrialsError(StoreError):
     """A trials dataset is missing, damaged or of a newer format."""
+
+
+TRIALS_STORE: Final = StoreKind(
+    KIND, FORMAT_VERSION, TrialsError, "trials dataset", "`pushlog ingest`"
+)
 
 
 def _frames_table(ds: TrialsDataset) -> pa.Table:
@@ -176,15 +181,7 @@ def load_trials(path: Path) -> TrialsDataset:
         TrialsError: if it is missing, damaged, or of a newer format version.
     """
     fix = f"re-run `pushlog ingest ... --out {path}`"
-    doc = read_manifest(
-        path,
-        kind=KIND,
-        format_version=FORMAT_VERSION,
-        error=TrialsError,
-        what="trials dataset",
-        made_by="`pushlog ingest`",
-        fix=fix,
-    )
+    doc = read_manifest(path, TRIALS_STORE, fix)
     try:
         frames = pq.read_table(path / FRAMES).to_pydict()
         trials = pq.read_table(path / TRIALS).to_pylist()
