@@ -994,7 +994,12 @@ def execute_cmd(
     show_default=True,
     help="Stop adding batches once this share of goals is reached.",
 )
-@click.option("--time-limit", default=10.0, show_default=True, help="Seconds per planning attempt.")
+@click.option(
+    "--time-limit",
+    default=120.0,
+    show_default=True,
+    help="Safety net, seconds per planning attempt (the node cap decides; never reached normally).",
+)
 @click.option("--seed", default=0, show_default=True, help="Seed of start and goals.")
 @executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")

@@ -43,7 +43,7 @@ class EvaluateParams:
     attempts: int = 10
     target_share: float = 0.9
     seed: int = 0
-    time_limit_s: float = 10.0
+    time_limit_s: float = 120.0  # a safety net only: the node cap decides, not the clock
     node_cap: int = 33_750
 
 

@@ -106,3 +106,26 @@ def reachable_goal(lib: Library, start: np.ndarray) -> np.ndarray:
 
     best = min(lib.kept, key=lambda q: float(np.hypot(*q.stats.std[:2])) + float(q.stats.std[2]))
     return se2.compose(start, best.stats.mean)
+
+
+@pytest.fixture
+def cpu_hog() -> object:
+    """Keep every core busy for the test (busy processes, each ending by itself in 10 min).
+
+    Results that must not depend on the machine's load are compared with this running.
+    """
+    import os
+    import subprocess
+    import sys
+
+    code = "import time\nt = time.time() + 600\nwhile time.time() < t:\n    pass\n"
+    hogs = [
+        subprocess.Popen([sys.executable, "-c", code]) for _ in range(max(2, os.cpu_count() or 2))
+    ]
+    try:
+        yield hogs
+    finally:
+        for h in hogs:
+            h.kill()
+        for h in hogs:
+            h.wait(timeout=30)

@@ -92,7 +92,7 @@ def _rows(lib: Library, executor: LocalExecutor | RayExecutor) -> list[dict[str,
         world,
         lib,
         (1.2, 1.2, 0.0),
-        EvaluateParams(goals=4, attempts=3, target_share=1.01, time_limit_s=5.0),
+        EvaluateParams(goals=4, attempts=3, target_share=1.01),
         executor=executor,
     )
     rows = [dataclasses.asdict(r) for r in ev.rows]
@@ -102,8 +102,9 @@ def _rows(lib: Library, executor: LocalExecutor | RayExecutor) -> list[dict[str,
 
 
 def test_evaluate_is_identical_in_process_on_a_pool_and_on_ray(
-    library: Library, ray_instance: Any
+    library: Library, ray_instance: Any, cpu_hog: object
 ) -> None:
+    """The same rows wherever the attempts run, with every core busy (no clock decides)."""
     inline = _rows(library, LocalExecutor(1))
     assert len(inline) == 2 and inline[0]["goals"] == 4
     assert _rows(library, LocalExecutor(2)) == inline

@@ -365,3 +365,30 @@ def test_execution_noise_widens_the_sigma_points(library: Library) -> None:
     wider = np.abs(noisy.sigma - noisy.mean[:, None, :]).max(axis=(1, 2))
     assert (wider > spread).all()
     assert np.array_equal(plain.cov, noisy.cov)  # the library's statistics stay as learned
+
+
+def test_ompl_queries_stop_on_a_check_count_not_the_clock(library: Library) -> None:
+    from pushlog.planning.robot import RobotPlanner, SE2Query, se2_path, seed_ompl
+
+    world = load_world(MAPS / "doorways.yaml")
+    robots = RobotPlanner(world, Footprint.of(library.robot_footprint), library.object_footprint)
+    far_obj = np.array([1.0, 1.0, 0.0])
+    a, b = np.array([2.5, 2.5, 0.0]), np.array([12.5, 12.5, 1.0])  # through both doors
+    runs = []
+    for _ in range(2):
+        seed_ompl(7)
+        runs.append(robots.path(a, b, far_obj))
+    assert runs[0] is not None and runs[1] is not None
+    assert np.array_equal(runs[0], runs[1])  # same seed, same path
+    # the same query on a budget of 200 checks stops on the count, long before any clock
+    # (OMPL asks the condition between iterations, so one motion check may overrun it)
+    obj = polygon_at(robots.object_outline, far_obj)
+    seed_ompl(7)
+    query = SE2Query(max_checks=200)
+    found = se2_path(world.bounds, lambda x, y, th: robots.valid((x, y, th), obj), a, b, query)
+    assert found is None and 200 <= query.checks < 1000 and not query.timed_out
+    seed_ompl(7)
+    again = SE2Query(max_checks=200)
+    se2_path(world.bounds, lambda x, y, th: robots.valid((x, y, th), obj), a, b, again)
+    assert again.checks == query.checks  # the overrun too is a function of the seed
+    assert robots.timeouts == 0

@@ -20,7 +20,7 @@ import numpy.typing as npt
 from pushlog.geometry import se2
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.kernels import outcomes
-from pushlog.planning.robot import se2_path, seed_ompl
+from pushlog.planning.robot import ROBOT_MAX_CHECKS, SE2Query, se2_path, seed_ompl
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
 from pushlog.types.library import Library
@@ -34,15 +34,18 @@ def object_path(
     footprint: Footprint,
     start: FloatArray,
     goal: FloatArray,
-    time_limit_s: float = 2.0,
+    max_checks: int = 2 * ROBOT_MAX_CHECKS,
 ) -> FloatArray | None:
-    """Return a collision-free SE(2) path (N, 3) for the object's footprint, or None."""
+    """Return a collision-free SE(2) path (N, 3) for the object's footprint, or None.
+
+    OMPL stops after ``max_checks`` validity checks (about the former 2 s on an idle machine).
+    """
     checker = Checker(world.grid)
 
     def valid(x: float, y: float, th: float) -> bool:
         return bool(checker.free(footprint, np.array([x, y, th])))
 
-    return se2_path(world.bounds, valid, start, goal, time_limit_s, spacing=0.5)
+    return se2_path(world.bounds, valid, start, goal, SE2Query(max_checks), spacing=0.5)
 
 
 def _error(poses: FloatArray, goal: FloatArray) -> FloatArray:

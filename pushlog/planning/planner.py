@@ -91,6 +91,12 @@ def plan(
         seed_ompl(seed)
     while True:
         status, node = rrt.solve(s, g, deadline)
+        if status is not Status.EXACT and robots is not None and robots.timeouts:
+            return done(
+                Status.TIMEOUT,
+                message=f"robot repositioning hit the {robots.time_limit_s:.0f} s safety net "
+                f"{robots.timeouts} time(s)",
+            )
         if status is not Status.EXACT:
             return done(
                 status,

@@ -14,8 +14,10 @@ does not depend on OMPL at all.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +28,16 @@ from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.world import World, polygon_at
 
 FloatArray = npt.NDArray[np.float64]
+
+# Every OMPL query stops after this many state validity checks, a count, so that its answer
+# depends on its seed only, never on the machine's load (issue: results that do not depend
+# on the clock). Measured on four 15 m maps (148 approach queries): a solved query takes
+# 4 400 checks median, 15 000 at p99, 86 000 at most; 200 000 is about what the former 1 s
+# limit allowed on an idle machine (5–8 µs a check).
+ROBOT_MAX_CHECKS: Final = 200_000
+# A wall-clock limit stays only as a safety net against a pathological query; a query that
+# reaches it is counted (``RobotPlanner.timeouts``) and reported as TIMEOUT by the planner.
+SAFETY_TIME_LIMIT_S: Final = 60.0
 
 
 def ompl_modules() -> tuple[Any, Any, Any]:
@@ -50,14 +62,21 @@ class RobotPlanner:
     """Plan the robot's own collision-free path, with the object at rest as an obstacle."""
 
     def __init__(
-        self, world: World, robot: Footprint, object_outline: FloatArray, time_limit_s: float = 1.0
+        self,
+        world: World,
+        robot: Footprint,
+        object_outline: FloatArray,
+        max_checks: int = ROBOT_MAX_CHECKS,
+        time_limit_s: float = SAFETY_TIME_LIMIT_S,
     ) -> None:
-        """Prepare; each :meth:`path` call is one OMPL query."""
+        """Prepare; each :meth:`path` call is one OMPL query of at most ``max_checks``."""
         self.world = world
         self.checker = Checker(world.grid)
         self.robot = robot
         self.object_outline = object_outline
+        self.max_checks = max_checks
         self.time_limit_s = time_limit_s
+        self.timeouts = 0  # queries stopped by the wall-clock safety net, not the budget
         centroid = shapely.Polygon(object_outline).centroid
         reach = float(np.hypot(object_outline[:, 0], object_outline[:, 1]).max())
         self._object_radius = reach + math.hypot(centroid.x, centroid.y)
@@ -128,9 +147,22 @@ class RobotPlanner:
         return np.array([*head, *middle, *tail])
 
     def _ompl_path(self, a: FloatArray, b: FloatArray, obj: shapely.Polygon) -> FloatArray | None:
-        return se2_path(
-            self.world.bounds, lambda x, y, th: self.valid((x, y, th), obj), a, b, self.time_limit_s
+        query = SE2Query(self.max_checks, self.time_limit_s)
+        found = se2_path(
+            self.world.bounds, lambda x, y, th: self.valid((x, y, th), obj), a, b, query
         )
+        self.timeouts += query.timed_out
+        return found
+
+
+@dataclass
+class SE2Query:
+    """The budget of one OMPL query, and how it ended."""
+
+    max_checks: int
+    time_limit_s: float = SAFETY_TIME_LIMIT_S
+    checks: int = 0
+    timed_out: bool = False
 
 
 def se2_path(
@@ -138,14 +170,16 @@ def se2_path(
     valid: Callable[[float, float, float], bool],
     start: FloatArray,
     goal: FloatArray,
-    time_limit_s: float,
+    query: SE2Query,
     spacing: float | None = None,
 ) -> FloatArray | None:
     """Solve one SE(2) query with OMPL's RRTConnect and simplify the path.
 
-    ``valid(x, y, θ)`` is the state validity check; motions are checked every 5 cm. With
-    ``spacing`` the path is interpolated to about that many metres between states. Returns
-    the path (N, 3), or None when OMPL finds no exact solution within the time limit.
+    ``valid(x, y, θ)`` is the state validity check; motions are checked every 5 cm. The
+    search stops after ``query.max_checks`` checks (deterministic given OMPL's seed), or at
+    the safety net ``query.time_limit_s`` (then ``query.timed_out``). With ``spacing`` the
+    path is interpolated to about that many metres between states. Returns the path (N, 3),
+    or None when OMPL finds no exact solution within the budget.
     """
     ob, og, _ = ompl_modules()
     x0, y0, x1, y1 = bounds
@@ -159,7 +193,18 @@ def se2_path(
     si = ob.SpaceInformation(space)
 
     def is_valid(state: Any) -> bool:  # noqa: ANN401 - an OMPL state
+        query.checks += 1
         return valid(state.getX(), state.getY(), state.getYaw())
+
+    deadline = time.perf_counter() + query.time_limit_s
+
+    def stop() -> bool:
+        if query.checks >= query.max_checks:
+            return True
+        if time.perf_counter() > deadline:
+            query.timed_out = True
+            return True
+        return False
 
     si.setStateValidityChecker(is_valid)
     si.setStateValidityCheckingResolution(0.05 / max(x1 - x0, y1 - y0))
@@ -172,7 +217,8 @@ def se2_path(
         st.setYaw(float(pose[2]))
     ss.setStartAndGoalStates(s, g)
     ss.setPlanner(og.RRTConnect(si))
-    solved = ss.solve(time_limit_s)
+    # OMPL's Python bindings have no iteration condition; a callable one counts our checks
+    solved = ss.solve(ob.PlannerTerminationCondition(stop))
     out: FloatArray | None = None
     if solved and str(solved) == "Exact solution":
         ss.simplifySolution()
@@ -181,5 +227,5 @@ def se2_path(
             path.interpolate(max(2, math.ceil(path.length() / spacing)))
         out = np.array([(q.getX(), q.getY(), q.getYaw()) for q in path.getStates()])
         del path
-    del ss, si, space, is_valid
+    del ss, si, space, is_valid, stop
     return out

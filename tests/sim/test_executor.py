@@ -130,3 +130,27 @@ def test_bench_runs_both_planners_through_the_executor(tmp_path: Path) -> None:
     assert len(table) == 3  # header, pushlog, baseline
     lo, hi = wilson(9, 10)
     assert 0.59 < lo < 0.6 and 0.98 < hi <= 1.0
+
+
+def test_a_bench_task_gives_the_same_row_in_process_and_on_a_pool_under_load(
+    cpu_hog: object,
+) -> None:
+    """Closed-loop rows do not depend on the machine's load (OMPL stops on a check count)."""
+    import dataclasses
+
+    from pushlog.bench import run_suite
+    from pushlog.parallel import LocalExecutor
+
+    suite = tiny_suite(1)
+
+    def rows(executor: LocalExecutor) -> list[dict[str, object]]:
+        out = []
+        for r in run_suite(suite, executor=executor):
+            d = dataclasses.asdict(r)
+            for k in [k for k in d if "time" in k and k != "sim_time_s"]:
+                del d[k]  # measured, not computed
+            out.append({k: repr(v) for k, v in d.items()})  # repr: NaN equals NaN
+        return out
+
+    inline = rows(LocalExecutor(1))
+    assert rows(LocalExecutor(2)) == inline
