@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-from collections.abc import Callable
+import os
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -108,22 +112,19 @@ def reachable_goal(lib: Library, start: np.ndarray) -> np.ndarray:
     return se2.compose(start, best.stats.mean)
 
 
-@pytest.fixture
-def cpu_hog() -> object:
-    """Keep every core busy for the test (busy processes, each ending by itself in 10 min).
+@contextlib.contextmanager
+def cpu_hog() -> Iterator[None]:
+    """Keep every core busy while the block runs (busy processes, each ending in 10 min).
 
-    Results that must not depend on the machine's load are compared with this running.
+    Results that must not depend on the machine's load are computed with this running and
+    compared with results computed on an idle machine. (Ray runs its workers niced: a
+    hog at normal priority starves them, so Ray's rows are computed without it.)
     """
-    import os
-    import subprocess
-    import sys
-
     code = "import time\nt = time.time() + 600\nwhile time.time() < t:\n    pass\n"
-    hogs = [
-        subprocess.Popen([sys.executable, "-c", code]) for _ in range(max(2, os.cpu_count() or 2))
-    ]
+    n = max(2, os.cpu_count() or 2)
+    hogs = [subprocess.Popen([sys.executable, "-c", code]) for _ in range(n)]
     try:
-        yield hogs
+        yield
     finally:
         for h in hogs:
             h.kill()

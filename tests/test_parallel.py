@@ -25,7 +25,7 @@ from pushlog.library.build import BuildParams, build_library, merge_libraries
 from pushlog.parallel import LocalExecutor, RayExecutor, Task, make_executor, task_seed
 from pushlog.planning.world import load_world
 from pushlog.types.library import Library
-from tests.conftest import record_cmd, tiny_suite
+from tests.conftest import cpu_hog, record_cmd, tiny_suite
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
 
@@ -92,7 +92,7 @@ def _rows(lib: Library, executor: LocalExecutor | RayExecutor) -> list[dict[str,
         world,
         lib,
         (1.2, 1.2, 0.0),
-        EvaluateParams(goals=4, attempts=3, target_share=1.01),
+        EvaluateParams(goals=4, attempts=3, target_share=1.01, node_cap=10_000),
         executor=executor,
     )
     rows = [dataclasses.asdict(r) for r in ev.rows]
@@ -102,12 +102,14 @@ def _rows(lib: Library, executor: LocalExecutor | RayExecutor) -> list[dict[str,
 
 
 def test_evaluate_is_identical_in_process_on_a_pool_and_on_ray(
-    library: Library, ray_instance: Any, cpu_hog: object
+    library: Library, ray_instance: Any
 ) -> None:
-    """The same rows wherever the attempts run, with every core busy (no clock decides)."""
+    """The same rows wherever the attempts run, and with every core busy (no clock decides)."""
     inline = _rows(library, LocalExecutor(1))
     assert len(inline) == 2 and inline[0]["goals"] == 4
-    assert _rows(library, LocalExecutor(2)) == inline
+    with cpu_hog():
+        assert _rows(library, LocalExecutor(1)) == inline
+        assert _rows(library, LocalExecutor(2)) == inline
     assert ray_instance.is_initialized()
     assert _rows(library, RayExecutor(workers=2)) == inline
 

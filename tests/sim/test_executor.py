@@ -15,7 +15,7 @@ from pushlog.planning.world import load_world, scene_world
 from pushlog.sim.executor import execute, prisms_of
 from pushlog.types.library import Library
 from pushlog.types.plan import Status
-from tests.conftest import reachable_goal, tiny_suite
+from tests.conftest import cpu_hog, reachable_goal, tiny_suite
 
 pytestmark = pytest.mark.sim
 MAPS = Path(__file__).resolve().parents[2] / "datasets" / "maps"
@@ -132,9 +132,7 @@ def test_bench_runs_both_planners_through_the_executor(tmp_path: Path) -> None:
     assert 0.59 < lo < 0.6 and 0.98 < hi <= 1.0
 
 
-def test_a_bench_task_gives_the_same_row_in_process_and_on_a_pool_under_load(
-    cpu_hog: object,
-) -> None:
+def test_a_bench_task_gives_the_same_row_in_process_and_on_a_pool_under_load() -> None:
     """Closed-loop rows do not depend on the machine's load (OMPL stops on a check count)."""
     import dataclasses
 
@@ -153,4 +151,5 @@ def test_a_bench_task_gives_the_same_row_in_process_and_on_a_pool_under_load(
         return out
 
     inline = rows(LocalExecutor(1))
-    assert rows(LocalExecutor(2)) == inline
+    with cpu_hog():
+        assert rows(LocalExecutor(2)) == inline
