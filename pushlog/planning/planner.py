@@ -91,29 +91,35 @@ def plan(
         seed_ompl(seed)
     while True:
         status, node = rrt.solve(s, g, deadline)
-        if status is not Status.EXACT and robots is not None and robots.timeouts:
-            return done(
-                Status.TIMEOUT,
-                message=f"robot repositioning hit the {robots.time_limit_s:.0f} s safety net "
-                f"{robots.timeouts} time(s)",
-            )
         if status is not Status.EXACT:
-            return done(
-                status,
-                message={
-                    Status.NO_PLAN: (
-                        "no sequence is achievable from any node of the tree "
-                        f"({rrt.tree.size} nodes): the start is hemmed in"
-                        if rrt.exhausted
-                        else f"no plan within the node cap of {params.node_cap} nodes"
-                    ),
-                    Status.TIMEOUT: f"no plan within --time-limit {params.time_limit_s} s",
-                }.get(status, ""),
-            )
+            if robots is not None and robots.timeouts:
+                status = Status.TIMEOUT
+            return done(status, message=_failure(status, rrt, params, robots))
         steps, failed = _steps(rrt, node, robots, robot_start)
         if failed is None:
             return done(Status.EXACT, tuple(steps))
         rrt.tree.kill_subtree(failed)
+
+
+def _failure(
+    status: Status, rrt: SequenceRRT, params: PlanParams, robots: RobotPlanner | None
+) -> str:
+    """Return why planning ended without a plan."""
+    if status is Status.TIMEOUT and robots is not None and robots.timeouts:
+        return (
+            f"robot repositioning hit the {robots.time_limit_s:.0f} s safety net "
+            f"{robots.timeouts} time(s)"
+        )
+    if status is Status.TIMEOUT:
+        return f"no plan within --time-limit {params.time_limit_s} s"
+    if status is Status.NO_PLAN and rrt.exhausted:
+        return (
+            "no sequence is achievable from any node of the tree "
+            f"({rrt.tree.size} nodes): the start is hemmed in"
+        )
+    if status is Status.NO_PLAN:
+        return f"no plan within the node cap of {params.node_cap} nodes"
+    return ""
 
 
 def _steps(
