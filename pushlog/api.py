@@ -30,7 +30,7 @@ from pushlog.io.reader import expand_logs
 from pushlog.io.store.library import load_library, require_kept, save_library
 from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
 from pushlog.io.store.trials import load_trials, save_trials
-from pushlog.io.topicmap import TopicMap, load_topic_map
+from pushlog.io.topicmap import TopicMap
 from pushlog.library.build import BuildParams, build_library, update_library
 from pushlog.parallel import Executor
 from pushlog.pipeline import Report, Runner, load_pipeline, run_pipeline
@@ -46,12 +46,6 @@ if TYPE_CHECKING:
 
 Pose = tuple[float, float, float]
 DEMO_PIPELINE = Path("pipelines/demo.yaml")
-
-
-def topic_map_for(pipeline: Path | None, object_name: str | None) -> TopicMap:
-    """Return the topic map of a pipeline file (default: the canonical topics) for an object."""
-    tm = load_topic_map(pipeline) if pipeline is not None else TopicMap()
-    return tm.with_object(object_name) if object_name else tm
 
 
 def ingest_logs(

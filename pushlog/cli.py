@@ -31,9 +31,6 @@ from rich.table import Table
 
 import pushlog
 from pushlog.errors import PushlogError
-from pushlog.info import describe_log
-from pushlog.io.reader import expand_logs, open_log
-from pushlog.io.topicmap import TopicMap, load_topic_map
 from pushlog.io.writer import LogFormat, format_for_path
 from pushlog.models import FLOORS, OBJECTS
 from pushlog.parallel import Executor, make_executor
@@ -102,11 +99,6 @@ def executor_options(f: Callable[..., None]) -> Callable[..., None]:
         show_default=True,
         help="Where tasks run: a local process pool, or Ray (pip install 'pushlog[ray]').",
     )(g)
-
-
-def _topic_map(pipeline: Path | None, object_name: str | None) -> TopicMap:
-    tm = load_topic_map(pipeline) if pipeline is not None else TopicMap()
-    return tm.with_object(object_name) if object_name else tm
 
 
 def _stamp(t_ns: int) -> str:
@@ -213,7 +205,11 @@ def info(
       pushlog info --pipeline pipelines/sim.yaml 'logs/*.bag'
       pushlog info --salvage --json damaged.mcap | jq .salvage
     """
-    topic_map = _topic_map(pipeline, object_name)
+    from pushlog.info import describe_log  # noqa: PLC0415
+    from pushlog.io.reader import expand_logs, open_log  # noqa: PLC0415
+    from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415 - only this command needs it
+
+    topic_map = topic_map_for(pipeline, object_name)
     described = []
     for path in expand_logs(logs):
         with open_log(path, salvage=salvage) as reader:
@@ -479,9 +475,10 @@ def ingest_cmd(
       pushlog ingest chair.mcap --pipeline pipelines/sim.yaml --out trials/
       pushlog ingest 'logs/*.bag' --object chair --out trials/ --force
     """
-    from pushlog.api import ingest_logs, topic_map_for  # noqa: PLC0415
+    from pushlog.api import ingest_logs  # noqa: PLC0415
     from pushlog.ingest import IngestParams  # noqa: PLC0415
     from pushlog.io.store.trials import counts  # noqa: PLC0415
+    from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415
     from pushlog.stages.timeline import ResampleParams  # noqa: PLC0415
 
     params = IngestParams(resample=ResampleParams(rate_hz=rate_hz))

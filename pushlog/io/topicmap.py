@@ -405,3 +405,9 @@ def load_topic_map(path: Path | str) -> TopicMap:
     except yaml.YAMLError as err:
         raise ConfigError(p, f"not valid YAML ({err})", "fix the syntax") from err
     return parse_topic_map(doc, p)
+
+
+def topic_map_for(pipeline: Path | None, object_name: str | None) -> TopicMap:
+    """Return the topic map of a pipeline file (default: the canonical topics) for an object."""
+    tm = load_topic_map(pipeline) if pipeline is not None else TopicMap()
+    return tm.with_object(object_name) if object_name else tm
