@@ -29,7 +29,8 @@ from pushlog.execution.robot import Robot
 from pushlog.geometry import se2
 from pushlog.models import APPROACH_DISTANCE
 from pushlog.planning.collision import Footprint
-from pushlog.planning.planner import plan_shortest
+from pushlog.planning.escape import escape_step
+from pushlog.planning.planner import HEMMED_IN, plan_shortest
 from pushlog.planning.robot import RobotPlanner, seed_ompl
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
@@ -216,7 +217,8 @@ def replan(
 
     Near obstacles every sequence can fail the 3σ sigma-point test, leaving the object stuck
     where the last push put it. The paper is silent on this; pushlog then tries ζ = 1 and
-    ζ = 0 (the mean only) before giving up, so that a push away from the obstacle is found.
+    ζ = 0 (the mean only), and when even that leaves the start hemmed in, one push out
+    checked on the scene's exact geometry (:func:`pushlog.planning.escape.escape_step`).
     """
     base = relaxed(plan_params, observed, goal, world.dmax, params.delta, params.omega)
     if within(observed, goal, base.delta, base.omega):
@@ -246,6 +248,12 @@ def replan(
         if result.status is Status.EXACT:
             return result
     assert result is not None
+    if result.status is Status.NO_PLAN and result.message.endswith(HEMMED_IN):
+        # no plan under the conservative checks: one push out, checked on exact geometry
+        robots = RobotPlanner(world, Footprint.of(lib.robot_footprint), lib.object_footprint)
+        escape = escape_step(world, lib, observed, goal, robot, robots)
+        if escape.status is Status.EXACT:
+            return escape
     return result
 
 

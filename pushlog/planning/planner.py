@@ -25,6 +25,7 @@ from pushlog.types.library import Library
 from pushlog.types.plan import Plan, PlanStep, Status
 
 FloatArray = npt.NDArray[np.float64]
+HEMMED_IN = "the start is hemmed in"  # the end of a NO_PLAN message: no node can extend
 
 
 def plan(
@@ -115,7 +116,7 @@ def _failure(
     if status is Status.NO_PLAN and rrt.exhausted:
         return (
             "no sequence is achievable from any node of the tree "
-            f"({rrt.tree.size} nodes): the start is hemmed in"
+            f"({rrt.tree.size} nodes): {HEMMED_IN}"
         )
     if status is Status.NO_PLAN:
         return f"no plan within the node cap of {params.node_cap} nodes"

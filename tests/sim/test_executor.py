@@ -153,3 +153,42 @@ def test_a_bench_task_gives_the_same_row_in_process_and_on_a_pool_under_load() -
     inline = rows(LocalExecutor(1))
     with cpu_hog():
         assert rows(LocalExecutor(2)) == inline
+
+
+def test_a_chair_hemmed_in_at_a_wall_gets_out_and_is_placed(chair: Library) -> None:
+    """Near a wall no sequence passes the planner's 6 cm margin; one push out on exact
+    geometry gets the chair free, and the run goes on to place it."""
+    from pushlog.geometry import se2
+    from pushlog.planning.collision import Footprint
+    from pushlog.planning.escape import escape_step
+    from pushlog.planning.robot import RobotPlanner
+    from pushlog.types.plan import Plan
+
+    world = load_world(MAPS / "small_room.yaml")
+    fp = chair.object_footprint
+    start = np.array([-fp[:, 0].min() + 0.02, 3.0, 0.0])  # the seat 2 cm from the west wall
+    near = plan(
+        world,
+        chair,
+        start,
+        start + np.array([2.0, 0.0, 0.0]),
+        PlanParams(zeta=0.0),
+        seed=0,
+        check_start=False,
+    )
+    assert near.status is Status.NO_PLAN and near.message.endswith("hemmed in")
+    robots = RobotPlanner(world, Footprint.of(chair.robot_footprint), fp)
+    robot0 = se2.compose(start, np.array([1.2, 0.0, np.pi]))
+    out = escape_step(world, chair, start, start, robot0, robots)
+    assert out.status is Status.EXACT and len(out.steps) == 1
+    assert out.steps[0].expected[0] > start[0] + 0.1  # away from the wall
+    # the goal: one reliable push beyond where the escape should leave the chair
+    best = min(chair.kept, key=lambda q: float(np.hypot(*q.stats.std[:2])))
+    goal = se2.compose(out.steps[0].expected, best.stats.mean)
+    first = Plan(Status.EXACT, (), start, goal, 0, 0, 0.0, 0)  # nothing to do but replan
+    result = execute(
+        world, chair, start, goal, first, ExecuteParams(max_pushes=12), PlanParams(), seed=0
+    )
+    assert "hemmed in" not in result.reason
+    assert result.success, result.reason
+    assert result.collisions == 0
