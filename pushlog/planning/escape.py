@@ -4,7 +4,9 @@ The sequence-RRT's checks keep a safety margin of about 6 cm (docs/method.md, "P
 near a wall every sequence can fail them, even with ζ = 0, and the object would stay where
 the last push left it. From such a pose :func:`escape_step` checks each reliable sequence
 on the scene's exact polygons instead (shapely, a 1 cm clearance): the robot's start and
-every keyframe of robot and object, and the object at its mean final pose. Of the pushes
+every keyframe of the robot, and the object at its mean final pose, must keep the
+clearance; the object's keyframes too, or — when it rests against an obstacle — overlap it
+no more than it does at rest. Of the pushes
 that pass and that the robot can reach, it takes the one whose outcome lies farthest from
 the obstacles (the raster's distance field), ties broken by the distance to the goal. The
 executor pushes once and plans again from where the object then rests.
@@ -43,6 +45,26 @@ def _exactly_free(
     return bool(min(shapely.distance(obstacles, polys)) > clearance)
 
 
+def _object_clear(
+    obstacles: BaseGeometry | None,
+    start: shapely.Polygon,
+    polys: list[shapely.Polygon],
+    clearance: float,
+) -> bool:
+    """Return whether the object's keyframes keep clear, or at least get no deeper.
+
+    An object resting against an obstacle (as a push can leave it) touches it at the
+    start; its first keyframes may touch it too, as long as they overlap it no more than the
+    start does (the push moves it off, not into it).
+    """
+    if obstacles is None:
+        return True
+    if float(shapely.distance(obstacles, start)) > clearance:
+        return bool(min(shapely.distance(obstacles, polys)) > clearance)
+    allowed = float(shapely.intersection(obstacles, start).area) + 1e-6
+    return all(float(shapely.intersection(obstacles, p).area) <= allowed for p in polys)
+
+
 def _candidate(
     world: World,
     lib: Library,
@@ -57,10 +79,13 @@ def _candidate(
     obj = se2.compose(start, seq.object_in_start[kf])
     rob = se2.compose(obj, seq.robot_in_object[kf])
     final = se2.compose(start, q.stats.mean)
-    polys = [polygon_at(lib.object_footprint, p) for p in obj[1:]]  # the first is the start
-    polys += [polygon_at(lib.robot_footprint, p) for p in rob]
-    polys.append(polygon_at(lib.object_footprint, final))
-    if not _exactly_free(world, obstacles, polys, clearance):
+    robot_polys = [polygon_at(lib.robot_footprint, p) for p in rob]
+    end = polygon_at(lib.object_footprint, final)
+    if not _exactly_free(world, obstacles, [*robot_polys, end], clearance):
+        return None
+    object_polys = [polygon_at(lib.object_footprint, p) for p in obj[1:]]  # [0] is the start
+    here = polygon_at(lib.object_footprint, start)
+    if not _object_clear(obstacles, here, object_polys, clearance):
         return None
     return final, se2.compose(start, seq.robot_in_object[0])
 
