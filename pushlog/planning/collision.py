@@ -17,6 +17,7 @@ intersection on random poses in the tests). The price is a margin of about 6 cm.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -44,7 +45,18 @@ class Footprint:
 
     @staticmethod
     def of(outline: npt.ArrayLike, spacing: float = 0.04) -> Footprint:
-        """Sample a footprint: interior grid and outline points, ``spacing`` apart."""
+        """Sample a footprint: interior grid and outline points, ``spacing`` apart.
+
+        Sampling takes about 5 ms a footprint and every plan needs two, so the result is
+        cached by the outline's values: the footprint is shared, never modify its arrays
+        (they stay writable because the compiled kernels take them as they are).
+        """
+        a = np.ascontiguousarray(outline, dtype=np.float64)
+        return _sampled(a.tobytes(), a.shape, spacing)
+
+    @staticmethod
+    def sample(outline: npt.ArrayLike, spacing: float = 0.04) -> Footprint:
+        """Sample a footprint without the cache (see :meth:`of`)."""
         poly = shapely.Polygon(np.asarray(outline, dtype=np.float64))
         if not poly.is_valid or poly.area <= 0:
             raise ValueError(f"footprint is not a valid polygon: {np.asarray(outline).tolist()}")
@@ -73,9 +85,12 @@ class Footprint:
         nearest, _ = cKDTree(points).query(dense)
         cover = float(np.max(nearest)) + fine
         radius = float(np.hypot(points[:, 0], points[:, 1]).max())
-        return Footprint(
-            np.asarray(outline, dtype=np.float64), radius, points, cover, len(boundary)
-        )
+        return Footprint(np.array(outline, dtype=np.float64), radius, points, cover, len(boundary))
+
+
+@functools.lru_cache(maxsize=64)
+def _sampled(outline: bytes, shape: tuple[int, ...], spacing: float) -> Footprint:
+    return Footprint.sample(np.frombuffer(outline, dtype=np.float64).reshape(shape), spacing)
 
 
 class Checker:
