@@ -19,6 +19,7 @@ from typing import Any, TypeVar
 import click
 import numpy as np
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -105,36 +106,47 @@ def _stamp(t_ns: int) -> str:
     return datetime.fromtimestamp(t_ns / 1e9, tz=UTC).isoformat(timespec="milliseconds")
 
 
+def _s(value: object) -> str:
+    """Return text from a log or a file safe to print.
+
+    Rich markup in it is escaped, and control characters (terminal escape sequences) are
+    shown as escapes instead of reaching the terminal.
+    """
+    text = "".join(c if c.isprintable() or c == "\t" else repr(c)[1:-1] for c in str(value))
+    return escape(text)
+
+
 def _print_info(console: Console, d: dict[str, Any]) -> None:
-    console.print(f"[bold]{d['path']}[/bold]")
-    console.print(f"  format:    {d['format']}   size: {d['size_bytes'] / 1e6:.2f} MB")
+    console.print(f"[bold]{_s(d['path'])}[/bold]")
+    console.print(f"  format:    {_s(d['format'])}   size: {d['size_bytes'] / 1e6:.2f} MB")
     console.print(
         f"  span:      {_stamp(d['start_ns'])} → {_stamp(d['end_ns'])}  ({d['duration_s']:.3f} s)"
     )
     console.print(f"  messages:  {d['messages']}")
     if "salvage" in d:
-        console.print(f"  [yellow]salvage:   {d['salvage']['summary']}[/yellow]")
+        console.print(f"  [yellow]salvage:   {_s(d['salvage']['summary'])}[/yellow]")
     topics = Table("topic", "type", "count", "encoding", box=None, pad_edge=False)
     for t in d["topics"]:
-        topics.add_row(t["topic"], t["type"], str(t["count"]), t["encoding"])
+        topics.add_row(_s(t["topic"]), _s(t["type"]), str(t["count"]), _s(t["encoding"]))
     console.print("  topics:")
     console.print(topics)
     if d["tf"]:
         tf = Table("parent", "child", "count", "", box=None, pad_edge=False)
         for e in d["tf"]:
-            tf.add_row(e["parent"], e["child"], str(e["count"]), "static" if e["static"] else "")
+            static = "static" if e["static"] else ""
+            tf.add_row(_s(e["parent"]), _s(e["child"]), str(e["count"]), static)
         console.print("  tf frames:")
         console.print(tf)
     roles = Table("role", "source", "status", box=None, pad_edge=False)
     for r in d["roles"]:
         if not r["resolved"]:
-            status = f"[red]{r['detail']}[/red]"
+            status = f"[red]{_s(r['detail'])}[/red]"
         elif r["detail"] != "ok":
-            status = f"[green]ok[/green] {r['detail'][2:].strip()}"
+            status = f"[green]ok[/green] {_s(r['detail'][2:].strip())}"
         else:
             status = f"[green]ok[/green] ({r['samples']} samples)"
-        roles.add_row(r["role"], r["source"], status)
-    console.print(f"  roles ({d['topic_map']}):")
+        roles.add_row(r["role"], _s(r["source"]), status)
+    console.print(f"  roles ({_s(d['topic_map'])}):")
     console.print(roles)
     if d["trials"]:
         trials = Table("object", "config", "trial", "start (s)", "push", "at rest", box=None)
@@ -145,7 +157,7 @@ def _print_info(console: Console, d: dict[str, Any]) -> None:
                 return f"{(row[key] - t0) / 1e9:.2f}" if key in row else "-"
 
             trials.add_row(
-                tr["object"],
+                _s(tr["object"]),
                 str(tr["configuration"]),
                 str(tr["trial"]),
                 rel("trial_start_ns"),
@@ -157,7 +169,8 @@ def _print_info(console: Console, d: dict[str, Any]) -> None:
     if d["metadata"]:
         console.print("  metadata:")
         for name, record in d["metadata"].items():
-            console.print(f"    {name}: " + ", ".join(f"{k}={v}" for k, v in record.items()))
+            line = ", ".join(f"{k}={v}" for k, v in record.items())
+            console.print(f"    {_s(name)}: {_s(line)}")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -504,7 +517,7 @@ def ingest_cmd(
         f"{c['dropped']} dropped"
     )
     for reason, n in c["dropped_by_reason"].items():
-        console.print(f"  dropped {n:4d}: {reason}")
+        console.print(f"  dropped {n:4d}: {_s(reason)}")
 
 
 @cli.command("build-library")
@@ -660,11 +673,11 @@ def library_show(lib: Path, as_json: bool) -> None:
             f"{m[0]:6.3f} {m[1]:6.3f} {math.degrees(m[2]):6.1f}",
             std,
             "[green]yes[/green]" if r["kept"] else "[red]no[/red]",
-            "" if r["kept"] else r["reason"],
+            "" if r["kept"] else _s(r["reason"]),
         )
     console = Console(width=max(Console().width, 130))
     console.print(
-        f"{lib}: {library.object_name}, keyframe every {library.keyframe_every}, "
+        f"{_s(lib)}: {_s(library.object_name)}, keyframe every {library.keyframe_every}, "
         f"batches of {library.batch_size}"
     )
     console.print(table)
@@ -842,7 +855,7 @@ def plan_cmd(
             if out is not None:
                 console.print(f"wrote {out}")
         else:
-            console.print(f"[red]{result.status.value}[/red]: {result.message}")
+            console.print(f"[red]{result.status.value}[/red]: {_s(result.message)}")
     if result.status is not Status.EXACT:
         sys.exit(EXIT_CODES[result.status])
 
@@ -1157,9 +1170,9 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
         )
         return
     console = Console()
-    console.print(f"[bold]{rv.path}[/bold]: {rv.kind}")
+    console.print(f"[bold]{_s(rv.path)}[/bold]: {_s(rv.kind)}")
     for k, v in rv.summary.items():
-        console.print(f"  {k}: {v}")
+        console.print(f"  {_s(k)}: {_s(v)}")
     if rv.d2:
         from pushlog.execution.monitor import CHI2_3_95  # noqa: PLC0415
 

@@ -195,3 +195,25 @@ def test_pipeline_variables_profiles_and_their_errors(tmp_path: Path) -> None:
     pipe.write_text("stages:\n  - {name: a, run: [info, '{nope}'], out: o}\n")
     with pytest.raises(ConfigError, match="unknown variable"):
         load_pipeline(pipe)
+
+
+def test_hostile_text_in_a_log_is_printed_not_interpreted(tmp_path: Path) -> None:
+    """Rich markup and terminal escapes in topic names and metadata reach no terminal."""
+    from mcap.writer import Writer
+
+    path = tmp_path / "hostile.mcap"
+    with path.open("wb") as f:
+        w = Writer(f)
+        w.start(profile="", library="test")
+        sid = w.register_schema(name="x[/red]", encoding="jsonschema", data=b"{}")
+        ch = w.register_channel(
+            topic="/a[/red]\x1b[31m[bold]", message_encoding="json", schema_id=sid
+        )
+        w.add_message(ch, log_time=1, data=b"{}", publish_time=1)
+        w.add_metadata("pushlog.record[/]", {"object": "[/bold]\x1b]0;pwned\x07"})
+        w.finish()
+    result = CliRunner().invoke(cli, ["info", str(path)])
+    assert result.exit_code == 0, result.output
+    assert "\x1b" not in result.output and "\x07" not in result.output
+    assert "/a[/red]\\x1b[31m[bold]" in result.output  # shown as it is, escapes visible
+    assert "[/bold]" in result.output
