@@ -253,7 +253,13 @@ def info(
     help="Random push configurations m (m + demonstrations must be prime).",
 )
 @click.option("--trials", default=5, show_default=True, help="Trials per configuration n.")
-@click.option("--seed", default=0, show_default=True, help="Seed of configurations and noise.")
+@click.option(
+    "--seed",
+    default=0,
+    show_default=True,
+    type=click.IntRange(min=0),
+    help="Seed of configurations and noise.",
+)
 @click.option(
     "--out",
     type=click.Path(path_type=Path),
@@ -463,7 +469,14 @@ def _progress(console: Console, what: str, unit: str | None = None) -> Progress:
 @click.option(
     "--out", type=click.Path(path_type=Path), required=True, help="Output trials dataset directory."
 )
-@click.option("--rate", "rate_hz", default=30.0, show_default=True, help="Resampling rate, Hz.")
+@click.option(
+    "--rate",
+    "rate_hz",
+    default=30.0,
+    show_default=True,
+    type=click.FloatRange(min=0.0, max=1000.0, min_open=True),
+    help="Resampling rate, Hz (at most 1000).",
+)
 @executor_options
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
@@ -750,7 +763,9 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
     help="Robot pose before the first push (default: at the first push's start).",
 )
 @click.option("--out", type=click.Path(path_type=Path), default=None, help="Plan MCAP to write.")
-@click.option("--seed", default=0, show_default=True, help="Seed of the planner.")
+@click.option(
+    "--seed", default=0, show_default=True, type=click.IntRange(min=0), help="Seed of the planner."
+)
 @click.option(
     "--time-limit",
     type=float,
@@ -759,7 +774,7 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
 )
 @click.option(
     "--node-cap",
-    type=int,
+    type=click.IntRange(min=1, max=5_000_000),
     default=33_750,
     show_default=True,
     help="Give up at this many nodes (status NO_PLAN).",
@@ -786,6 +801,7 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
     "--tries",
     default=1,
     show_default=True,
+    type=click.IntRange(min=1, max=1000),
     help="Plan this many times (seeds SEED…) and keep the fewest pushes.",
 )
 @click.option("--tree", is_flag=True, help="Add the search tree to the plan file.")
@@ -887,9 +903,27 @@ def plan_cmd(
 @click.option(
     "--out", type=click.Path(path_type=Path), default=None, help="Execution log MCAP to write."
 )
-@click.option("--seed", default=0, show_default=True, help="Seed of the (re)planner.")
-@click.option("--max-pushes", default=60, show_default=True, help="Stop after this many pushes.")
-@click.option("--max-replans", default=20, show_default=True, help="Stop after this many replans.")
+@click.option(
+    "--seed",
+    default=0,
+    show_default=True,
+    type=click.IntRange(min=0),
+    help="Seed of the (re)planner.",
+)
+@click.option(
+    "--max-pushes",
+    default=60,
+    show_default=True,
+    type=click.IntRange(min=1, max=10_000),
+    help="Stop after this many pushes.",
+)
+@click.option(
+    "--max-replans",
+    default=20,
+    show_default=True,
+    type=click.IntRange(min=0, max=10_000),
+    help="Stop after this many replans.",
+)
 @click.option(
     "--max-sim-time",
     default=1800.0,
@@ -995,9 +1029,19 @@ def execute_cmd(
     help="Object start pose (default: a random free pose).",
 )
 @click.option(
-    "--goals", default=20, show_default=True, help="Random collision-free goals per batch."
+    "--goals",
+    default=20,
+    show_default=True,
+    type=click.IntRange(min=1, max=10_000),
+    help="Random collision-free goals per batch.",
 )
-@click.option("--attempts", default=10, show_default=True, help="Planning attempts per goal.")
+@click.option(
+    "--attempts",
+    default=10,
+    show_default=True,
+    type=click.IntRange(min=1, max=1000),
+    help="Planning attempts per goal.",
+)
 @click.option(
     "--target-share",
     default=0.9,
@@ -1010,7 +1054,13 @@ def execute_cmd(
     show_default=True,
     help="Safety net, seconds per planning attempt (the node cap decides; never reached normally).",
 )
-@click.option("--seed", default=0, show_default=True, help="Seed of start and goals.")
+@click.option(
+    "--seed",
+    default=0,
+    show_default=True,
+    type=click.IntRange(min=0),
+    help="Seed of start and goals.",
+)
 @executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")

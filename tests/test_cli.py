@@ -217,3 +217,58 @@ def test_hostile_text_in_a_log_is_printed_not_interpreted(tmp_path: Path) -> Non
     assert "\x1b" not in result.output and "\x07" not in result.output
     assert "/a[/red]\\x1b[31m[bold]" in result.output  # shown as it is, escapes visible
     assert "[/bold]" in result.output
+
+
+@pytest.mark.parametrize(
+    ("args", "option"),
+    [
+        (
+            [
+                "plan",
+                "--library",
+                "l",
+                "--map",
+                "m",
+                "--start",
+                "0",
+                "0",
+                "0",
+                "--goal",
+                "1",
+                "1",
+                "0",
+                "--node-cap",
+                "0",
+            ],
+            "--node-cap",
+        ),
+        (
+            [
+                "plan",
+                "--library",
+                "l",
+                "--map",
+                "m",
+                "--start",
+                "0",
+                "0",
+                "0",
+                "--goal",
+                "1",
+                "1",
+                "0",
+                "--seed",
+                "-1",
+            ],
+            "--seed",
+        ),
+        (["ingest", "x.mcap", "--out", "t", "--rate", "0"], "--rate"),
+        (["ingest", "x.mcap", "--out", "t", "--rate", "1e6"], "--rate"),
+        (["execute", "p.mcap", "--max-pushes", "0"], "--max-pushes"),
+    ],
+)
+def test_numbers_out_of_range_are_refused_before_any_work(args: list[str], option: str) -> None:
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code == 2
+    assert f"Invalid value for '{option}'" in result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit)
