@@ -29,6 +29,9 @@ FloatArray = npt.NDArray[np.float64]
 
 
 APPROACH_SPEED: Final = 0.3
+MAX_PUSH_S: Final = 60.0  # a push lasts 1–3 s in the paper; longer ones are a typo
+MAX_SPEED: Final = 2.0  # m/s, the base's push speed
+MAX_COUNT: Final = 10_000  # configurations or trials per configuration
 
 
 @dataclass(frozen=True, slots=True)
@@ -86,13 +89,23 @@ class RecordParams:
                 "--floor", f"unknown floor {self.floor!r}", f"use one of {sorted(FLOORS)}"
             )
         lo, hi = self.duration_range
-        if not (0 < lo <= hi):
+        if not (0 < lo <= hi <= MAX_PUSH_S):
             raise ConfigError(
-                "--duration-range", f"bad range {lo}..{hi} s", "give 0 < MIN <= MAX, e.g. 1 3"
+                "--duration-range",
+                f"bad range {lo}..{hi} s",
+                f"give 0 < MIN <= MAX <= {MAX_PUSH_S:.0f}, e.g. 1 3",
             )
-        if self.trials < 1:
-            raise ConfigError("--trials", f"must be >= 1, got {self.trials}", "pass --trials 5")
-        if self.noise_xy < 0 or self.noise_yaw_deg < 0:
+        if not (0 < self.speed <= MAX_SPEED):
+            raise ConfigError(
+                "--speed", f"{self.speed} m/s is out of range", f"give 0 < speed <= {MAX_SPEED}"
+            )
+        if not (1 <= self.trials <= MAX_COUNT and 0 <= self.configs <= MAX_COUNT):
+            raise ConfigError(
+                "--trials/--configs",
+                f"{self.configs} configurations × {self.trials} trials is out of range",
+                f"give at most {MAX_COUNT} of each, e.g. --configs 7 --trials 5",
+            )
+        if not (0 <= self.noise_xy < math.inf and 0 <= self.noise_yaw_deg < math.inf):
             raise ConfigError("--noise", "noise must be >= 0", "pass e.g. --noise 0.01 1.0")
         SensingParams(self.sensing).validate()
 

@@ -192,3 +192,27 @@ def test_shipped_models_are_in_sync() -> None:
     for name, model in OBJECTS.items():
         assert (root / f"{name}.urdf").read_text() == object_urdf(model), "run `make objects`"
         assert (root / f"{name}.yaml").read_text() == describe(name)
+
+
+@pytest.mark.parametrize(
+    ("changes", "option"),
+    [
+        ({"duration_range": (1e9, 1e9)}, "--duration-range"),
+        ({"duration_range": (2.0, 1.0)}, "--duration-range"),
+        ({"speed": 0.0}, "--speed"),
+        ({"trials": 1_000_000}, "--trials"),
+        ({"trials": 0}, "--trials"),
+        ({"noise_xy": float("nan")}, "--noise"),
+    ],
+)
+def test_record_parameters_out_of_range_are_one_line_errors(
+    changes: dict[str, object], option: str
+) -> None:
+    import dataclasses
+
+    from pushlog.errors import ConfigError
+
+    params = dataclasses.replace(RecordParams(), **changes)  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match=option):
+        params.validate()
+    RecordParams().validate()  # the defaults pass
