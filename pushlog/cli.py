@@ -68,6 +68,13 @@ def sensing_option(help_text: str) -> Callable[[F], F]:
     )
 
 
+def seed_option(help_text: str) -> Callable[[F], F]:
+    """Return the --seed option (a non-negative integer, default 0) with its help."""
+    return click.option(
+        "--seed", default=0, show_default=True, type=click.IntRange(min=0), help=help_text
+    )
+
+
 def executor_options(f: Callable[..., None]) -> Callable[..., None]:
     """Add --executor, --workers and --address; the command receives ``executor``."""
 
@@ -253,13 +260,7 @@ def info(
     help="Random push configurations m (m + demonstrations must be prime).",
 )
 @click.option("--trials", default=5, show_default=True, help="Trials per configuration n.")
-@click.option(
-    "--seed",
-    default=0,
-    show_default=True,
-    type=click.IntRange(min=0),
-    help="Seed of configurations and noise.",
-)
+@seed_option("Seed of configurations and noise.")
 @click.option(
     "--out",
     type=click.Path(path_type=Path),
@@ -763,9 +764,7 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
     help="Robot pose before the first push (default: at the first push's start).",
 )
 @click.option("--out", type=click.Path(path_type=Path), default=None, help="Plan MCAP to write.")
-@click.option(
-    "--seed", default=0, show_default=True, type=click.IntRange(min=0), help="Seed of the planner."
-)
+@seed_option("Seed of the planner.")
 @click.option(
     "--time-limit",
     type=float,
@@ -903,13 +902,7 @@ def plan_cmd(
 @click.option(
     "--out", type=click.Path(path_type=Path), default=None, help="Execution log MCAP to write."
 )
-@click.option(
-    "--seed",
-    default=0,
-    show_default=True,
-    type=click.IntRange(min=0),
-    help="Seed of the (re)planner.",
-)
+@seed_option("Seed of the (re)planner.")
 @click.option(
     "--max-pushes",
     default=60,
@@ -1054,13 +1047,7 @@ def execute_cmd(
     show_default=True,
     help="Safety net, seconds per planning attempt (the node cap decides; never reached normally).",
 )
-@click.option(
-    "--seed",
-    default=0,
-    show_default=True,
-    type=click.IntRange(min=0),
-    help="Seed of start and goals.",
-)
+@seed_option("Seed of start and goals.")
 @executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")

@@ -219,49 +219,14 @@ def test_hostile_text_in_a_log_is_printed_not_interpreted(tmp_path: Path) -> Non
     assert "[/bold]" in result.output
 
 
+PLAN = ["plan", "--library", "l", "--map", "m", "--start", "0", "0", "0", "--goal", "1", "1", "0"]
+
+
 @pytest.mark.parametrize(
     ("args", "option"),
     [
-        (
-            [
-                "plan",
-                "--library",
-                "l",
-                "--map",
-                "m",
-                "--start",
-                "0",
-                "0",
-                "0",
-                "--goal",
-                "1",
-                "1",
-                "0",
-                "--node-cap",
-                "0",
-            ],
-            "--node-cap",
-        ),
-        (
-            [
-                "plan",
-                "--library",
-                "l",
-                "--map",
-                "m",
-                "--start",
-                "0",
-                "0",
-                "0",
-                "--goal",
-                "1",
-                "1",
-                "0",
-                "--seed",
-                "-1",
-            ],
-            "--seed",
-        ),
+        ([*PLAN, "--node-cap", "0"], "--node-cap"),
+        ([*PLAN, "--seed", "-1"], "--seed"),
         (["ingest", "x.mcap", "--out", "t", "--rate", "0"], "--rate"),
         (["ingest", "x.mcap", "--out", "t", "--rate", "1e6"], "--rate"),
         (["execute", "p.mcap", "--max-pushes", "0"], "--max-pushes"),
