@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 import tempfile
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -31,8 +33,10 @@ from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, merge_libraries
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
+from pushlog.planning.collision import Footprint
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.rrt import PlanParams
+from pushlog.planning.scenes import connected, generated_world, spec_from
 from pushlog.planning.world import World, load_world
 from pushlog.sim.configurations import RecordParams
 from pushlog.sim.executor import execute
@@ -50,6 +54,7 @@ class Run:
 
     planner: str
     scene: str
+    family: str
     object: str
     task: int
     start: list[float]
@@ -57,8 +62,12 @@ class Run:
     planned: bool
     success: bool
     pushes: int
+    first_plan_pushes: int
     replans: int
     collisions: int
+    approach_collisions: int
+    push_collisions: int
+    hits: str  # each onset as phase:body>obstacle@step (clearance planned), "; "-separated
     planning_time_s: float
     position_error_m: float
     reason: str
@@ -92,17 +101,43 @@ def wilson(successes: int, n: int) -> tuple[float, float]:
 
 
 def tasks(
-    world: World, lib: Library, n: int, distance: tuple[float, float], seed: int
+    world: World,
+    lib: Library,
+    n: int,
+    distance: tuple[float, float],
+    seed: int,
+    clearance: float = 0.0,
 ) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Draw ``n`` seeded start/goal pairs, collision-free, ``distance`` apart."""
+    """Draw ``n`` seeded start/goal pairs ``distance`` apart.
+
+    Start and goal are collision-free for the object with at least ``clearance`` m to every
+    obstacle, and connected through free space wide enough for the object's circumradius
+    (a task no planner could solve measures nothing).
+
+    Raises:
+        ConfigError: when the scene does not give ``n`` such pairs in 4000 draws.
+    """
     rng = np.random.default_rng(seed)
+    radius = Footprint.of(lib.object_footprint).radius
     out: list[tuple[np.ndarray, np.ndarray]] = []
-    for _ in range(2000):
+    for _ in range(4000):
         if len(out) == n:
             break
         a, b = random_free_poses(world, lib, 2, rng, margin=1.0)
-        if distance[0] <= math.hypot(*(a[:2] - b[:2])) <= distance[1]:
+        if not distance[0] <= math.hypot(*(a[:2] - b[:2])) <= distance[1]:
+            continue
+        if clearance > 0 and min(world.clearance_of(lib.object_footprint, p) for p in (a, b)) < (
+            clearance
+        ):
+            continue
+        if connected(world, a, b, radius):
             out.append((a, b))
+    if len(out) < n:
+        raise ConfigError(
+            world.source,
+            f"only {len(out)} of {n} tasks {distance[0]}–{distance[1]} m apart in 4000 draws",
+            "ask for fewer tasks or a shorter distance, or use a scene with more free space",
+        )
     return out
 
 
@@ -144,7 +179,8 @@ def _check_sessions(name: str, spec: dict[str, Any]) -> int:
 @dataclass(frozen=True, slots=True)
 class _Context:
     libraries: dict[str, Library]
-    worlds: dict[str, World]
+    worlds: dict[str, World]  # by scene name
+    families: dict[str, str]  # by scene name: a generated scene's family, else its name
     params: ExecuteParams
     sensing: dict[str, str]  # per object: how it was recorded and how the executor sees it
 
@@ -169,7 +205,8 @@ def _run_task(
         first = baseline_plan(world, lib, s, g, plan_params, seed)
     row = Run(
         planner,
-        Path(scene).stem,
+        scene,
+        ctx.families[scene],
         name,
         k,
         start,
@@ -177,8 +214,12 @@ def _run_task(
         first.status is Status.EXACT,
         False,
         0,
+        len(first.steps),
         0,
         0,
+        0,
+        0,
+        "",
         first.planning_time_s,
         math.nan,
         first.message,
@@ -199,6 +240,12 @@ def _run_task(
             ex.pushes,
             ex.replans,
             ex.collisions,
+        )
+        log = ex.collision_log
+        row.approach_collisions = sum(c.phase == "approach" for c in log)
+        row.push_collisions = sum(c.phase == "push" for c in log)
+        row.hits = "; ".join(
+            f"{c.phase}:{c.body}>{c.obstacle}@{c.step} ({c.planned_clearance_m:.2f} m)" for c in log
         )
         row.planning_time_s, row.position_error_m, row.reason = (
             ex.planning_time_s,
@@ -248,15 +295,16 @@ def run_suite(
         n: merge_libraries([built[t.key] for t in sessions if t.args[0] == n], BuildParams())
         for n in objects
     }
-    worlds = {str(scene): load_world(Path(scene)) for scene in suite["scenes"]}
+    worlds, families = suite_scenes(suite)
     jobs: list[Task] = []
+    n_tasks, clearance = int(suite.get("tasks_per_scene", 4)), float(suite.get("clearance", 0.0))
     for name, lib in libs.items():
         for scene, world in worlds.items():
             for k, (start, goal) in enumerate(
-                tasks(world, lib, int(suite.get("tasks_per_scene", 4)), (lo, hi), seed)
+                tasks(world, lib, n_tasks, (lo, hi), seed, clearance)
             ):
                 for planner in ("pushlog", "baseline"):
-                    key = f"{name}/{Path(scene).stem}/task{k}/{planner}"
+                    key = f"{name}/{scene}/task{k}/{planner}"
                     jobs.append(
                         Task(
                             key,
@@ -265,49 +313,228 @@ def run_suite(
                     )
     count[:] = [count[0], count[1] + len(jobs)]
     sensing = {n: str((spec or {}).get("sensing", "ideal")) for n, spec in objects.items()}
-    with executor.bind(_Context(libs, worlds, params, sensing)) as pool:
+    with executor.bind(_Context(libs, worlds, families, params, sensing)) as pool:
         res = pool.map(_run_task, jobs, on_done=one_done)
     return [res[t.key] for t in jobs]
+
+
+def suite_scenes(suite: dict[str, Any]) -> tuple[dict[str, World], dict[str, str]]:
+    """Return the suite's worlds and families by scene name (files and generated scenes).
+
+    Raises:
+        ConfigError: on a missing scene file, a malformed generated scene or a name twice.
+    """
+    worlds: dict[str, World] = {}
+    families: dict[str, str] = {}
+    for k, entry in enumerate(suite["scenes"]):
+        if isinstance(entry, dict):
+            spec = spec_from(entry, f"suite scenes[{k}]")
+            name, world, family = spec.name, generated_world(spec), spec.family
+        else:
+            world = load_world(Path(str(entry)))
+            name = family = Path(str(entry)).stem
+        if name in worlds:
+            raise ConfigError(
+                f"suite scenes[{k}]", f"scene {name!r} is listed twice", "give each once"
+            )
+        worlds[name], families[name] = world, family
+    return worlds, families
+
+
+PLANNERS = ("pushlog", "baseline")
+
+
+def _rate(rs: list[Run]) -> dict[str, Any]:
+    ok = sum(r.success for r in rs)
+    lo, hi = wilson(ok, len(rs))
+    return {
+        "runs": len(rs),
+        "placed": ok,
+        "success": ok / len(rs) if rs else math.nan,
+        "ci95": [lo, hi],
+    }
+
+
+def _mean(values: list[float]) -> float:
+    return float(np.mean(values)) if values else math.nan
 
 
 def summary(runs: list[Run]) -> list[dict[str, Any]]:
     """Return one summary row per planner."""
     out = []
-    for planner in ("pushlog", "baseline"):
+    for planner in PLANNERS:
         rs = [r for r in runs if r.planner == planner]
-        ok = sum(r.success for r in rs)
-        lo, hi = wilson(ok, len(rs))
+        executed = [r for r in rs if r.planned and r.first_plan_pushes > 0]
         out.append(
             {
                 "planner": planner,
-                "runs": len(rs),
-                "success": ok / len(rs) if rs else math.nan,
-                "ci95": [lo, hi],
-                "mean_pushes": float(np.mean([r.pushes for r in rs])) if rs else math.nan,
-                "mean_replans": float(np.mean([r.replans for r in rs])) if rs else math.nan,
+                **_rate(rs),
+                "mean_pushes": _mean([r.pushes for r in rs]),
+                "pushes_over_first_plan": _mean(
+                    [r.pushes / r.first_plan_pushes for r in executed if r.success]
+                ),
+                "mean_replans": _mean([r.replans for r in rs]),
                 "collisions": int(sum(r.collisions for r in rs)),
-                "mean_planning_time_s": float(np.mean([r.planning_time_s for r in rs]))
-                if rs
-                else math.nan,
+                "approach_collisions": int(sum(r.approach_collisions for r in rs)),
+                "push_collisions": int(sum(r.push_collisions for r in rs)),
+                "mean_planning_time_s": _mean([r.planning_time_s for r in rs]),
             }
         )
     return out
 
 
-def _markdown_row(s: dict[str, Any]) -> str:
+def breakdown(runs: list[Run], key: str) -> list[dict[str, Any]]:
+    """Return placed rates and collisions per value of ``key`` (object, family) and planner."""
+    out: list[dict[str, Any]] = []
+    for value in dict.fromkeys(getattr(r, key) for r in runs):
+        for planner in PLANNERS:
+            rs = [r for r in runs if r.planner == planner and getattr(r, key) == value]
+            if rs:
+                out.append(
+                    {
+                        key: value,
+                        "planner": planner,
+                        **_rate(rs),
+                        "collisions": int(sum(r.collisions for r in rs)),
+                        "mean_replans": _mean([r.replans for r in rs]),
+                    }
+                )
+    return out
+
+
+def failure_reason(r: Run) -> str:
+    """Return a failed run's reason with its numbers removed, so that equal causes count once."""
+    text = r.reason if r.planned else f"no first plan: {r.reason}"
+    text = re.sub(r"\([^()]*\bhemmed in\)", "(hemmed in)", text)
+    text = re.sub(r"-?\d+(\.\d+)?", "#", text)
+    return text[:120]
+
+
+def failures(runs: list[Run]) -> list[dict[str, Any]]:
+    """Return failed runs counted by reason, per planner, most frequent first."""
+    out: list[dict[str, Any]] = []
+    for planner in PLANNERS:
+        counts = Counter(failure_reason(r) for r in runs if r.planner == planner and not r.success)
+        out.extend({"planner": planner, "reason": k, "runs": n} for k, n in counts.most_common())
+    return out
+
+
+def collisions(runs: list[Run]) -> list[dict[str, Any]]:
+    """Return collision onsets counted by planner, phase, body and what was hit."""
+    counts: Counter[tuple[str, str, str, str]] = Counter()
+    for r in runs:
+        for hit in filter(None, r.hits.split("; ")):
+            m = re.match(r"(\w+):(\w+)>(.+?)(?: \d+)?@", hit)
+            if m:
+                counts[(r.planner, m[1], m[2], m[3])] += 1
+    return [
+        {"planner": p, "phase": ph, "body": b, "hit": h, "onsets": n}
+        for (p, ph, b, h), n in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))
+    ]
+
+
+def paired(runs: list[Run]) -> dict[str, Any]:
+    """Compare the planners on the same tasks: placed by both, by one, by neither.
+
+    The p-value is McNemar's exact test (a two-sided binomial test on the tasks only one
+    planner placed).
+    """
+    by_task: dict[tuple[str, str, int], dict[str, bool]] = {}
+    for r in runs:
+        by_task.setdefault((r.object, r.scene, r.task), {})[r.planner] = r.success
+    both = [t for t in by_task.values() if len(t) == len(PLANNERS)]
+    only_p = sum(t["pushlog"] and not t["baseline"] for t in both)
+    only_b = sum(t["baseline"] and not t["pushlog"] for t in both)
+    p = binomtest(only_p, only_p + only_b).pvalue if only_p + only_b else 1.0
+    return {
+        "tasks": len(both),
+        "both": sum(t["pushlog"] and t["baseline"] for t in both),
+        "only_pushlog": only_p,
+        "only_baseline": only_b,
+        "neither": sum(not t["pushlog"] and not t["baseline"] for t in both),
+        "mcnemar_p": float(p),
+    }
+
+
+def _ci(s: dict[str, Any]) -> str:
     lo, hi = s["ci95"]
-    ci = f"{100 * s['success']:.0f} % ({100 * lo:.0f}–{100 * hi:.0f} %)"
-    return (
-        f"| {s['planner']} | {s['runs']} | {ci} | {s['mean_pushes']:.1f} "
-        f"| {s['mean_replans']:.2f} | {s['collisions']} | {s['mean_planning_time_s']:.2f} s |"
-    )
+    return f"{100 * s['success']:.0f} % ({100 * lo:.0f}–{100 * hi:.0f} %)"
 
 
-def write_bench(runs: list[Run], out: Path, *, overwrite: bool = False) -> list[dict[str, Any]]:
-    """Write ``runs.csv`` and ``summary.md`` into ``out``; return the summary rows."""
+def summary_markdown(runs: list[Run]) -> str:
+    """Return ``summary.md``: overall, per object and family, failures, collisions, pairs."""
+    rows = summary(runs)
+    lines = [
+        (
+            "| planner | runs | placed (95 % CI) | mean pushes | executed / first plan "
+            "| mean replans | collisions (approach + push) | mean planning time |"
+        ),
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {s['planner']} | {s['runs']} | {_ci(s)} | {s['mean_pushes']:.1f} "
+        f"| {s['pushes_over_first_plan']:.2f} | {s['mean_replans']:.2f} "
+        f"| {s['collisions']} ({s['approach_collisions']} + {s['push_collisions']}) "
+        f"| {s['mean_planning_time_s']:.2f} s |"
+        for s in rows
+    ]
+    lines += [
+        "",
+        (
+            f"The paper's robot replanned {PAPER_MEAN_REPLANS} times on average in its three "
+            "showcase runs. *executed / first plan*: pushes executed over the first plan's, "
+            "mean over placed runs."
+        ),
+    ]
+    for key, title in (("object", "Per object"), ("family", "Per scene family")):
+        lines += [
+            "",
+            f"## {title}",
+            "",
+            f"| {key} | planner | runs | placed (95 % CI) | mean replans | collisions |",
+            "|---|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {b[key]} | {b['planner']} | {b['runs']} | {_ci(b)} | {b['mean_replans']:.2f} "
+            f"| {b['collisions']} |"
+            for b in breakdown(runs, key)
+        ]
+    pair = paired(runs)
+    lines += [
+        "",
+        "## Paired on the same tasks",
+        "",
+        (
+            f"{pair['tasks']} tasks: both placed {pair['both']}, only pushlog "
+            f"{pair['only_pushlog']}, only the baseline {pair['only_baseline']}, neither "
+            f"{pair['neither']} (McNemar exact p = {pair['mcnemar_p']:.2g})."
+        ),
+        "",
+        "## Failures by reason",
+        "",
+        "| planner | runs | reason |",
+        "|---|---|---|",
+    ]
+    lines += [f"| {f['planner']} | {f['runs']} | {f['reason']} |" for f in failures(runs)]
+    lines += [
+        "",
+        "## Collision onsets",
+        "",
+        "| planner | phase | body | hit | onsets |",
+        "|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {c['planner']} | {c['phase']} | {c['body']} | {c['hit']} | {c['onsets']} |"
+        for c in collisions(runs)
+    ]
+    lines += ["", "Each onset with its step and the clearance the plan left: `hits` in runs.csv."]
+    return "\n".join(lines) + "\n"
+
+
+def write_bench(runs: list[Run], out: Path, *, overwrite: bool = False) -> dict[str, Any]:
+    """Write ``runs.csv`` and ``summary.md`` into ``out``; return the summary."""
     from pushlog.io.atomic import atomic_path  # noqa: PLC0415
 
-    rows = summary(runs)
     with atomic_path(out, overwrite=overwrite) as tmp:
         tmp.mkdir()
         with (tmp / "runs.csv").open("w", newline="") as f:
@@ -315,16 +542,12 @@ def write_bench(runs: list[Run], out: Path, *, overwrite: bool = False) -> list[
             w.writeheader()
             for r in runs:
                 w.writerow(asdict(r))
-        header = (
-            "| planner | runs | success (95 % CI) | mean pushes | mean replans | collisions "
-            "| mean planning time |"
-        )
-        lines = [header, "|---|---|---|---|---|---|---|"]
-        lines.extend(_markdown_row(s) for s in rows)
-        lines.append("")
-        lines.append(
-            f"The paper's robot replanned {PAPER_MEAN_REPLANS} times on average in its three "
-            "showcase runs."
-        )
-        (tmp / "summary.md").write_text("\n".join(lines) + "\n")
-    return rows
+        (tmp / "summary.md").write_text(summary_markdown(runs))
+    return {
+        "summary": summary(runs),
+        "per_object": breakdown(runs, "object"),
+        "per_family": breakdown(runs, "family"),
+        "paired": paired(runs),
+        "failures": failures(runs),
+        "collisions": collisions(runs),
+    }

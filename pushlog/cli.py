@@ -1165,11 +1165,9 @@ def bench_cmd(
             progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
             executor=executor,
         )
-    rows = write_bench(runs, out, overwrite=force)
+    result = write_bench(runs, out, overwrite=force)
     if as_json:
-        click.echo(
-            json.dumps({"summary": rows, "paper_mean_replans": PAPER_MEAN_REPLANS}, indent=2)
-        )
+        click.echo(json.dumps({**result, "paper_mean_replans": PAPER_MEAN_REPLANS}, indent=2))
         return
     console.print((out / "summary.md").read_text())
     console.print(f"wrote {out}/runs.csv and {out}/summary.md")

@@ -77,8 +77,8 @@ class KinematicRobot:
     def event(self, kind: int, step: int, detail: str = "") -> None:
         self.events.append((kind, step, detail))
 
-    def collisions(self) -> int:
-        return 0
+    def collisions(self) -> list:
+        return []
 
     def elapsed_s(self) -> float:
         return self.t

@@ -25,7 +25,7 @@ import shapely
 
 import pushlog
 from pushlog.execution.monitor import CHI2_3_95, deviation2, expected_outcome, relaxed, within
-from pushlog.execution.robot import Robot
+from pushlog.execution.robot import Contact, Robot
 from pushlog.geometry import se2
 from pushlog.models import APPROACH_DISTANCE
 from pushlog.planning.collision import Footprint
@@ -79,6 +79,25 @@ class StepOutcome:
     approach_planned: bool = True  # False: OMPL found no path and the robot drove straight
 
 
+@dataclass(frozen=True, slots=True)
+class CollisionRecord:
+    """A contact onset, attributed: which step, in which phase, and what the plan expected.
+
+    ``planned_clearance_m`` is the clearance the plan left for the body that hit: for a
+    push, the smallest distance from the object's outline to any obstacle over the step's
+    mean-outcome keyframes; for an approach, the smallest over the robot's planned path.
+    """
+
+    step: int
+    phase: str  # "approach" or "push"
+    body: str
+    obstacle: str
+    x: float
+    y: float
+    t_s: float
+    planned_clearance_m: float
+
+
 @dataclass
 class Execution:
     """The result of ``pushlog execute``."""
@@ -91,6 +110,7 @@ class Execution:
     pushes: int = 0
     replans: int = 0
     collisions: int = 0
+    collision_log: list[CollisionRecord] = field(default_factory=list)
     planning_time_s: float = 0.0
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
@@ -175,12 +195,13 @@ def approach(
     observed: FloatArray,
     target: FloatArray,
     speed: float,
-) -> bool:
-    """Drive the robot to a push's start pose; return False (without moving) if it can't.
+) -> list[FloatArray] | None:
+    """Drive the robot to a push's start pose; return the paths it followed (None: it can't).
 
     As when the sequence was recorded: reach a pose 0.4 m behind the start, then drive
     straight up to it. With no room behind, plan to the start pose itself. ``planners`` are
-    tried in order (:func:`approach_planners`).
+    tried in order (:func:`approach_planners`). Returns None without moving when no planner
+    finds a path.
     """
     pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
     here = robot.pose()
@@ -189,14 +210,16 @@ def approach(
             path = planner.path(here, goal, observed)
             if path is not None:
                 robot.follow(path, speed)
+                followed = [path]
                 if goal is pre:
                     final, seen = _look_before_pushing(robot, observed, target)
                     now = robot.pose()
                     # the corrected start only if the robot itself can get there from here
                     last = planners[-1].path(now, final, seen) if seen is not None else None
-                    robot.follow(last if last is not None else np.array([pre, target]), speed)
-                return True
-    return False  # the robot cannot get there from here: the caller replans
+                    followed.append(last if last is not None else np.array([pre, target]))
+                    robot.follow(followed[-1], speed)
+                return followed
+    return None  # the robot cannot get there from here: the caller replans
 
 
 def replan(
@@ -306,13 +329,13 @@ def _push(
     step: PlanStep,
     observed: FloatArray,
     result: Execution,
-    c0: int,
+    approach_collisions: int,
     chi2_max: float,
 ) -> FloatArray | None:
     """Push, wait for rest, observe and test one step; return the observed pose."""
     robot.stop(0.5)
     robot.event(EventKind.PUSH_START, result.pushes, f"sequence {step.sequence_id}")
-    c1 = robot.collisions()
+    c1 = len(robot.collisions())
     robot.play(q.sequence.command)
     robot.event(EventKind.PUSH_END, result.pushes)
     rested = robot.wait_at_rest()
@@ -336,13 +359,55 @@ def _push(
             seen.tolist(),
             d2,
             deviated,
-            c1 - c0,
-            robot.collisions() - c1,
+            approach_collisions,
+            len(robot.collisions()) - c1,
             True,
         )
     )
     result.expected.append((expected, cov))
     return seen
+
+
+def _attribute(
+    onsets: list[Contact],
+    since: tuple[int, int],
+    step: int,
+    world: World,
+    lib: Library,
+    paths: list[FloatArray] | None,
+    q: LibrarySequence,
+    at: FloatArray,
+) -> list[CollisionRecord]:
+    """Attribute the contact onsets of one step (from ``since`` = (approach, push) on).
+
+    Each gets its phase and the clearance the plan left for the body that hit (computed
+    only when there is an onset: it needs the exact geometry).
+    """
+    c0, c1 = since
+    if len(onsets) <= c0:
+        return []
+    planned = _planned_clearance(world, lib, paths, q, at)
+    return [
+        CollisionRecord(step, phase, c.body, c.obstacle, c.x, c.y, c.t_s, planned[k][c.body])
+        for k, (phase, part) in enumerate((("approach", onsets[c0:c1]), ("push", onsets[c1:])))
+        for c in part
+    ]
+
+
+def _planned_clearance(
+    world: World, lib: Library, paths: list[FloatArray] | None, q: LibrarySequence, at: FloatArray
+) -> tuple[dict[str, float], dict[str, float]]:
+    """Return the clearance per body the plan left: on the approach paths, and in the push."""
+    robot_fp = np.asarray(lib.robot_footprint)
+    obj = se2.compose(at, q.sequence.object_in_start[q.sequence.keyframes])
+    robot_in_push = se2.compose(obj, q.sequence.robot_in_object[q.sequence.keyframes])
+    approach_robot = world.clearance_of(robot_fp, np.vstack(paths)) if paths else float("nan")
+    at_rest = world.clearance_of(lib.object_footprint, at)
+    push = {
+        "robot": world.clearance_of(robot_fp, robot_in_push),
+        "object": world.clearance_of(lib.object_footprint, obj),
+    }
+    return {"robot": approach_robot, "object": at_rest}, push
 
 
 def execute_policy(
@@ -387,8 +452,9 @@ def execute_policy(
         step = loop.current.steps[loop.k_step]
         q = by_id[step.sequence_id]
         target = se2.compose(observed, q.sequence.robot_in_object[0])
-        c0 = robot.collisions()
-        if not approach(robot, planners, observed, target, params.approach_speed):
+        c0 = len(robot.collisions())
+        paths = approach(robot, planners, observed, target, params.approach_speed)
+        if paths is None:
             loop.unreachable += 1
             if loop.unreachable > 3:
                 result.reason = "the robot cannot reach any push start from where it is"
@@ -397,14 +463,18 @@ def execute_policy(
             loop.k_step = len(loop.current.steps)
             continue
         loop.unreachable = 0
-        seen = _push(robot, q, step, observed, result, c0, params.chi2)
+        c1 = len(robot.collisions())
+        seen = _push(robot, q, step, observed, result, c1 - c0, params.chi2)
+        result.collision_log += _attribute(
+            robot.collisions(), (c0, c1), result.pushes - 1, world, lib, paths, q, observed
+        )
         if seen is None:
             result.reason = "the camera lost sight of the object"
             break
         loop.belief = seen
         deviated = result.steps[-1].deviated
         loop.k_step = len(loop.current.steps) if deviated else loop.k_step + 1
-    result.collisions = robot.collisions()
+    result.collisions = len(robot.collisions())
     result.sim_time_s = robot.elapsed_s()
     return result
 

@@ -10,12 +10,24 @@ unchanged.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class Contact:
+    """A contact with an obstacle that began: when, which body, what it hit and where."""
+
+    t_s: float  # since the execution began
+    body: str  # "robot" or "object"
+    obstacle: str  # e.g. "wall", "obstacle 3", "parked chair 0"
+    x: float  # the contact point in the map frame, m
+    y: float
 
 
 class Robot(Protocol):
@@ -58,8 +70,8 @@ class Robot(Protocol):
         """Record a trial event (``pushlog.types.EventKind``) of step ``step`` in the log."""
         ...
 
-    def collisions(self) -> int:
-        """Return how many contacts with obstacles began so far (robot or object)."""
+    def collisions(self) -> list[Contact]:
+        """Return the contacts with obstacles that began so far (robot or object), in order."""
         ...
 
     def elapsed_s(self) -> float:

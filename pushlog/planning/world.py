@@ -127,6 +127,35 @@ class World:
         x0, y0 = self.grid.origin
         return (x0, y0, x0 + self.width, y0 + self.height)
 
+    def clearance_of(self, outline: npt.ArrayLike, poses: npt.ArrayLike) -> float:
+        """Return the smallest distance (m) from an outline at any of ``poses`` to an obstacle.
+
+        Exact (shapely) for scene worlds, walls included; a raster world's lower bound from
+        its distance field at the outline's vertices and edge points 2 cm apart. Negative
+        or 0: the outline touches an obstacle at one of the poses.
+        """
+        ring = np.asarray(outline, dtype=np.float64)
+        ps = np.atleast_2d(np.asarray(poses, dtype=np.float64))
+        if self.obstacles:
+            x0, y0, x1, y1 = self.bounds
+            walls = shapely.box(x0, y0, x1, y1).exterior
+            polys = [polygon_at(ring, p) for p in ps]
+            hits = [min(walls.distance(q), *(q.distance(o) for o in self.obstacles)) for q in polys]
+            return float(min(hits))
+        closed = np.vstack([ring, ring[:1]])
+        steps = np.hypot(*np.diff(closed, axis=0).T)
+        pts = np.vstack(
+            [
+                a + (b - a) * t
+                for a, b, d in zip(closed[:-1], closed[1:], steps, strict=True)
+                for t in np.linspace(0.0, 1.0, max(2, math.ceil(d / 0.02)), endpoint=False)
+            ]
+        )
+        c, s = np.cos(ps[:, 2]), np.sin(ps[:, 2])
+        xs = ps[:, None, 0] + c[:, None] * pts[None, :, 0] - s[:, None] * pts[None, :, 1]
+        ys = ps[:, None, 1] + s[:, None] * pts[None, :, 0] + c[:, None] * pts[None, :, 1]
+        return float(self.grid.clearance(np.stack([xs, ys], axis=-1)).min())
+
     def exact_free(self, polygon: shapely.Polygon) -> bool:
         """Return whether a polygon is inside the map and clear of every obstacle (exact).
 

@@ -19,9 +19,11 @@ from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
+import shapely
 from shapely.ops import triangulate
 
 from pushlog.execution.policy import ExecuteParams, Execution, approach_planners, execute_policy
+from pushlog.execution.robot import Contact
 from pushlog.geometry import se2
 from pushlog.io import topics
 from pushlog.io.messages import MarkerSpec
@@ -130,16 +132,21 @@ class SimRobot:
         observer: Observer,
         sensing: str,
         perturb: tuple[int, tuple[float, float, float]] | None = None,
+        world: PlanWorld | None = None,
     ) -> None:
-        """Drive ``sim``'s robot, seeing through ``observer``, logging as object ``name``."""
+        """Drive ``sim``'s robot, seeing through ``observer``, logging as object ``name``.
+
+        ``world``: the planning world ``sim`` was built from, to name what a contact hit.
+        """
         self.sim = sim
+        self.world = world
         self.name = name
         self.observer = observer
         self.sensing = sensing
         self.perturb = perturb
         self.record = _Record()
         self.contacts: set[tuple[int, int]] = set()
-        self.onsets = 0
+        self.onsets: list[Contact] = []
         self.pushes = 0
         self.ticker = Ticker(sim, self.record, T0_NS, self._after_tick)
 
@@ -225,9 +232,9 @@ class SimRobot:
         """Record an event at the current stamp."""
         self.record.events.append(TrialEvent(self.ticker.t_ns, kind, self.name, -1, step, detail))
 
-    def collisions(self) -> int:
+    def collisions(self) -> list[Contact]:
         """Return the contact onsets so far."""
-        return self.onsets
+        return list(self.onsets)
 
     def elapsed_s(self) -> float:
         """Return the simulated time."""
@@ -260,10 +267,35 @@ class SimRobot:
         now: set[tuple[int, int]] = set()
         for body in (self.sim.robot_id, self.sim.object_id):
             for obstacle in self.sim.obstacle_ids:
-                if pb.getContactPoints(body, obstacle, physicsClientId=self.sim.cid):
+                points = pb.getContactPoints(body, obstacle, physicsClientId=self.sim.cid)
+                if points:
                     now.add((body, obstacle))
-        self.onsets += len(now - self.contacts)
+                    if (body, obstacle) not in self.contacts:
+                        x, y = float(points[0][6][0]), float(points[0][6][1])
+                        self.onsets.append(
+                            Contact(
+                                self.sim.sim_time,
+                                "robot" if body == self.sim.robot_id else "object",
+                                self._obstacle_name(obstacle, x, y),
+                                x,
+                                y,
+                            )
+                        )
         self.contacts = now
+
+    def _obstacle_name(self, body: int, x: float, y: float) -> str:
+        """Name a pybullet obstacle body: a wall, or the planning world's nearest obstacle."""
+        if self.sim.obstacle_ids.index(body) < len(self.sim.params.obstacles):
+            return "wall"
+        world = self.world
+        if world is None or not world.obstacles:
+            return "obstacle"
+        point = shapely.Point(x, y)
+        k = int(np.argmin([poly.distance(point) for poly in world.obstacles]))
+        n_scene = len(world.obstacles) - len(world.objects)
+        if k >= n_scene:
+            return f"parked {world.objects[k - n_scene]['type']} {k - n_scene}"
+        return f"obstacle {k}"
 
 
 def _robot_start(robots: RobotPlanner, obj: FloatArray, push_start: FloatArray) -> FloatArray:
@@ -330,7 +362,7 @@ def execute(
     if scene is not None:
         observer.attach(scene)
     observer.prior = s
-    robot = SimRobot(sim, lib.object_name, observer, params.sensing, perturb)
+    robot = SimRobot(sim, lib.object_name, observer, params.sensing, perturb, sim_world or world)
     try:
         sim.place_object(s)
         sim.settle(0.5)

@@ -120,14 +120,13 @@ def test_bench_runs_both_planners_through_the_executor(tmp_path: Path) -> None:
     runs = run_suite(suite)
     assert [r.planner for r in runs] == ["pushlog", "baseline"]
     assert all(r.pushes >= 1 for r in runs if r.planned)
-    rows = write_bench(runs, tmp_path / "bench")
-    assert [r["planner"] for r in rows] == ["pushlog", "baseline"]
-    table = [
-        ln
-        for ln in (tmp_path / "bench" / "summary.md").read_text().splitlines()
-        if ln.startswith("| ")
-    ]
-    assert len(table) == 3  # header, pushlog, baseline
+    result = write_bench(runs, tmp_path / "bench")
+    assert [r["planner"] for r in result["summary"]] == ["pushlog", "baseline"]
+    text = (tmp_path / "bench" / "summary.md").read_text()
+    table = text.split("\n\n")[0].splitlines()
+    assert len(table) == 4  # header, rule, pushlog, baseline
+    assert "## Per object" in text and "## Paired on the same tasks" in text
+    assert result["paired"]["tasks"] == 1
     lo, hi = wilson(9, 10)
     assert 0.59 < lo < 0.6 and 0.98 < hi <= 1.0
 

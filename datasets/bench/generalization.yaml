@@ -1,0 +1,23 @@
+# Generalization suite of `pushlog bench`: generated scenes nobody tuned the planner on.
+# 8 scenes of four families (pushlog/planning/scenes.py) × the three objects × 8 tasks,
+# pushlog and the baseline on the same tasks: 192 tasks, 384 executions.
+#   pushlog bench --suite datasets/bench/generalization.yaml --out bench-gen/
+objects:
+  chair: {configs: 11, trials: 8, sessions: 2, seed: 0}
+  cart: {configs: 11, trials: 8, sessions: 2, seed: 0}
+  trolley: {configs: 11, trials: 8, sessions: 2, seed: 0}
+scenes:
+  - {generate: office, seed: 0}
+  - {generate: office, seed: 1}
+  - {generate: ward, seed: 0}
+  - {generate: ward, seed: 1}
+  - {generate: doorways, seed: 0}
+  - {generate: doorways, seed: 1}
+  - {generate: corridor, seed: 0}
+  - {generate: corridor, seed: 1}
+tasks_per_scene: 8          # per scene and object
+distance: [4.0, 7.0]        # metres between start and goal
+clearance: 0.2              # start and goal at least this far from every obstacle
+seed: 100
+max_pushes: 60
+max_replans: 20
