@@ -34,7 +34,7 @@ from pushlog.library.build import BuildParams, build_library, merge_libraries
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
 from pushlog.planning.collision import Footprint
-from pushlog.planning.planner import plan_shortest
+from pushlog.planning.planner import HEMMED_IN, plan_shortest
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.scenes import connected, generated_world, spec_from
 from pushlog.planning.world import World, load_world
@@ -183,6 +183,7 @@ class _Context:
     families: dict[str, str]  # by scene name: a generated scene's family, else its name
     params: ExecuteParams
     sensing: dict[str, str]  # per object: how it was recorded and how the executor sees it
+    plan: PlanParams  # the suite's planner parameters (extra_std set per object)
 
 
 def _run_task(
@@ -198,7 +199,7 @@ def _run_task(
     """Plan and execute one task with one planner."""
     world, lib = ctx.worlds[scene], ctx.libraries[name]
     s, g = np.array(start), np.array(goal)
-    plan_params = PlanParams(extra_std=execution_std(ctx.sensing[name]))
+    plan_params = replace(ctx.plan, extra_std=execution_std(ctx.sensing[name]))
     if planner == "pushlog":
         first = plan_shortest(world, lib, s, g, plan_params, seed, tries=8)
     else:
@@ -232,7 +233,7 @@ def _run_task(
             g,
             first,
             replace(ctx.params, planner=planner, sensing=ctx.sensing[name]),
-            PlanParams(),
+            ctx.plan,
             seed,
         )
         row.success, row.pushes, row.replans, row.collisions = (
@@ -283,18 +284,24 @@ def run_suite(
         if progress is not None:
             progress(key, count[0], count[1])
 
+    given = {n: _given_library(n, spec) for n, spec in objects.items() if "library" in spec}
     sessions = [
         Task(f"library/{n}/session{k}", (n, dict(spec or {}), k))
         for n, spec in objects.items()
+        if n not in given
         for k in range(_check_sessions(n, dict(spec or {})))
     ]
     count[1] = len(sessions)
     with executor.bind(None) as pool:
         built = pool.map(_session_task, sessions, on_done=one_done)
     libs = {
-        n: merge_libraries([built[t.key] for t in sessions if t.args[0] == n], BuildParams())
+        n: given[n]
+        if n in given
+        else merge_libraries([built[t.key] for t in sessions if t.args[0] == n], BuildParams())
         for n in objects
     }
+    plan = plan_params(suite)
+    planners = _planners(suite)
     worlds, families = suite_scenes(suite)
     jobs: list[Task] = []
     n_tasks, clearance = int(suite.get("tasks_per_scene", 4)), float(suite.get("clearance", 0.0))
@@ -303,7 +310,7 @@ def run_suite(
             for k, (start, goal) in enumerate(
                 tasks(world, lib, n_tasks, (lo, hi), seed, clearance)
             ):
-                for planner in ("pushlog", "baseline"):
+                for planner in planners:
                     key = f"{name}/{scene}/task{k}/{planner}"
                     jobs.append(
                         Task(
@@ -313,9 +320,52 @@ def run_suite(
                     )
     count[:] = [count[0], count[1] + len(jobs)]
     sensing = {n: str((spec or {}).get("sensing", "ideal")) for n, spec in objects.items()}
-    with executor.bind(_Context(libs, worlds, families, params, sensing)) as pool:
+    with executor.bind(_Context(libs, worlds, families, params, sensing, plan)) as pool:
         res = pool.map(_run_task, jobs, on_done=one_done)
     return [res[t.key] for t in jobs]
+
+
+def _given_library(name: str, spec: dict[str, Any]) -> Library:
+    """Load an object's library named in the suite (``library: DIR``) instead of recording."""
+    from pushlog.io.store.library import load_library, require_kept  # noqa: PLC0415
+
+    lib = load_library(Path(str(spec["library"])))
+    require_kept(lib, str(spec["library"]))
+    if lib.object_name != name:
+        raise ConfigError(
+            f"suite objects.{name}",
+            f"the library {spec['library']} is of the {lib.object_name}, not the {name}",
+            f"name the object {lib.object_name} or give a library of the {name}",
+        )
+    return lib
+
+
+def plan_params(suite: dict[str, Any]) -> PlanParams:
+    """Return the planner parameters of a suite (``plan: {clearance: 0.1, …}``).
+
+    Raises:
+        ConfigError: on an unknown or malformed parameter.
+    """
+    given = suite.get("plan") or {}
+    known = {f for f in PlanParams.__dataclass_fields__ if f not in ("extra_std", "time_limit_s")}
+    if not isinstance(given, dict) or set(given) - known:
+        raise ConfigError(
+            "suite plan", f"unknown planner parameters in {given!r:.80}", f"use {sorted(known)}"
+        )
+    try:
+        values = {k: type(getattr(PlanParams(), k))(v) for k, v in given.items()}
+    except (TypeError, ValueError) as err:
+        raise ConfigError("suite plan", f"malformed value ({err})", "give numbers") from err
+    return PlanParams(**values)
+
+
+def _planners(suite: dict[str, Any]) -> tuple[str, ...]:
+    planners = suite.get("planners", list(PLANNERS))
+    if not isinstance(planners, list) or not planners or set(planners) - set(PLANNERS):
+        raise ConfigError(
+            "suite planners", f"unknown planners {planners!r:.80}", f"use some of {PLANNERS}"
+        )
+    return tuple(p for p in PLANNERS if p in planners)
 
 
 def suite_scenes(suite: dict[str, Any]) -> tuple[dict[str, World], dict[str, str]]:
@@ -405,7 +455,8 @@ def breakdown(runs: list[Run], key: str) -> list[dict[str, Any]]:
 def failure_reason(r: Run) -> str:
     """Return a failed run's reason with its numbers removed, so that equal causes count once."""
     text = r.reason if r.planned else f"no first plan: {r.reason}"
-    text = re.sub(r"\([^()]*\bhemmed in\)", "(hemmed in)", text)
+    if HEMMED_IN in text:  # the planner's long explanation, shortened
+        text = text[: text.index("(")].rstrip() + ": hemmed in (no sequence achievable from it)"
     text = re.sub(r"-?\d+(\.\d+)?", "#", text)
     return text[:120]
 

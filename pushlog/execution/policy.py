@@ -239,9 +239,10 @@ def replan(
     that sees through a camera stops only when its estimate is that much inside).
 
     Near obstacles every sequence can fail the 3σ sigma-point test, leaving the object stuck
-    where the last push put it. The paper is silent on this; pushlog then tries ζ = 1 and
-    ζ = 0 (the mean only), and when even that leaves the start hemmed in, one push out
-    checked on the scene's exact geometry (:func:`pushlog.planning.escape.escape_step`).
+    where the last push put it. The paper is silent on this; pushlog then drops the planning
+    clearance, then tries ζ = 1 and ζ = 0 (the mean only), and when even that leaves the
+    start hemmed in, one push out checked on the scene's exact geometry
+    (:func:`pushlog.planning.escape.escape_step`).
     """
     base = relaxed(plan_params, observed, goal, world.dmax, params.delta, params.omega)
     if within(observed, goal, base.delta, base.omega):
@@ -256,13 +257,14 @@ def replan(
 
         return baseline_plan(world, lib, observed, goal, base, seed)
     result = None
-    for zeta in dict.fromkeys((base.zeta, 1.0, 0.0)):
+    ladder = ((base.zeta, base.clearance), (base.zeta, 0.0), (1.0, 0.0), (0.0, 0.0))
+    for zeta, clearance in dict.fromkeys(ladder):
         result = plan_shortest(
             world,
             lib,
             observed,
             goal,
-            replace(base, zeta=zeta),
+            replace(base, zeta=zeta, clearance=clearance),
             seed,
             tries=params.plan_tries,
             robot_start=robot,

@@ -47,6 +47,10 @@ class PlanParams:
     # execution noise (σ of x, y, θ) added to every outcome covariance for the sigma points:
     # a robot that sees the object through a camera starts its pushes a little off
     extra_std: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # the object's keyframes and sigma points keep this far (m) from obstacles, on top of
+    # the raster's own margin: room for what the keyframes and 3σ do not see (the swept
+    # motion between keyframes, an outcome a few trials under-estimated)
+    clearance: float = 0.0
 
 
 @dataclass
@@ -173,8 +177,8 @@ class SequenceRRT:
         margin = g.resolution * math.sqrt(2.0)
         fps = np.array(
             [
-                self.object_fp.radius,
-                self.object_fp.cover + margin,
+                self.object_fp.radius + p.clearance,
+                self.object_fp.cover + margin + p.clearance,
                 self.robot_fp.radius,
                 self.robot_fp.cover + margin,
             ]

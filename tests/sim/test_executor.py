@@ -103,6 +103,13 @@ def test_collisions_are_counted(chair: Library) -> None:
     )
     assert result.collisions >= 1
     assert not result.success
+    # every onset attributed: its step, phase, body, what it hit, and the plan's clearance
+    log = result.collision_log
+    assert len(log) == result.collisions
+    assert {c.phase for c in log} <= {"approach", "push"}
+    hits = [c for c in log if c.obstacle == "obstacle 0"]  # the wall the planner did not know
+    assert hits and all(c.planned_clearance_m > 0.05 for c in hits)
+    assert all(abs(c.x - 2.3) < 0.2 for c in hits)  # the contact point is on that wall
 
 
 def test_ros_map_becomes_walls() -> None:

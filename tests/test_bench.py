@@ -1,0 +1,130 @@
+"""The bench's report: rates per object and family, failures by reason, pairs, collisions."""
+
+from __future__ import annotations
+
+import pytest
+
+from pushlog.bench import (
+    Run,
+    breakdown,
+    collisions,
+    failures,
+    paired,
+    plan_params,
+    suite_scenes,
+    summary_markdown,
+)
+from pushlog.errors import ConfigError
+
+
+def run(planner: str, task: int, success: bool, **kw: object) -> Run:
+    base: dict[str, object] = {
+        "planner": planner,
+        "scene": "office-0",
+        "family": "office",
+        "object": "chair",
+        "task": task,
+        "start": [1.0, 1.0, 0.0],
+        "goal": [5.0, 1.0, 0.0],
+        "planned": True,
+        "success": success,
+        "pushes": 10,
+        "first_plan_pushes": 8,
+        "replans": 2,
+        "collisions": 0,
+        "approach_collisions": 0,
+        "push_collisions": 0,
+        "hits": "",
+        "planning_time_s": 0.1,
+        "position_error_m": 0.1 if success else 2.0,
+        "reason": "object within 0.2 m and π/9 of the goal"
+        if success
+        else "replan limit 20 reached",
+    }
+    base.update(kw)
+    return Run(**base)  # type: ignore[arg-type]
+
+
+def test_paired_counts_the_discordant_tasks() -> None:
+    runs = [run("pushlog", k, True) for k in range(10)] + [
+        run("baseline", k, k < 2) for k in range(10)
+    ]
+    pair = paired(runs)
+    assert (pair["both"], pair["only_pushlog"], pair["only_baseline"], pair["neither"]) == (
+        2,
+        8,
+        0,
+        0,
+    )
+    assert pair["mcnemar_p"] == pytest.approx(2 * 0.5**8)  # exact two-sided binomial
+    # a task run by one planner only is not a pair
+    assert paired([*runs, run("pushlog", 99, True)])["tasks"] == 10
+
+
+def test_failures_count_equal_causes_once() -> None:
+    hemmed = (
+        "no plan from the observed pose (NO_PLAN: no sequence is achievable from any node of "
+        "the tree ({} nodes): the start is hemmed in)"
+    )
+    runs = [
+        run("pushlog", 0, False, reason=hemmed.format(1)),
+        run("pushlog", 1, False, reason=hemmed.format(37)),
+        run("pushlog", 2, False),
+        run("pushlog", 3, True),
+        run("baseline", 0, False, planned=False, reason="no geometric path for the object"),
+    ]
+    rows = failures(runs)
+    assert rows[0]["runs"] == 2 and "hemmed in" in rows[0]["reason"]
+    assert rows[1] == {"planner": "pushlog", "reason": "replan limit # reached", "runs": 1}
+    assert rows[2]["reason"].startswith("no first plan:")
+
+
+def test_collisions_split_by_phase_and_body() -> None:
+    runs = [
+        run(
+            "pushlog",
+            0,
+            False,
+            collisions=3,
+            hits="push:object>obstacle 3@4 (0.01 m); approach:robot>wall@1 (0.20 m); "
+            "push:object>obstacle 7@5 (0.00 m)",
+        ),
+        run("baseline", 0, False, collisions=1, hits="push:robot>parked chair 1@2 (0.30 m)"),
+    ]
+    rows = collisions(runs)
+    assert rows[0] == {
+        "planner": "pushlog",
+        "phase": "push",
+        "body": "object",
+        "hit": "obstacle",
+        "onsets": 2,
+    }
+    assert {(r["phase"], r["body"], r["hit"]) for r in rows[1:]} == {
+        ("approach", "robot", "wall"),
+        ("push", "robot", "parked chair"),
+    }
+
+
+def test_breakdown_and_summary_per_family() -> None:
+    runs = [run("pushlog", k, k % 2 == 0, family="ward" if k < 4 else "office") for k in range(8)]
+    rows = breakdown(runs, "family")
+    assert [(r["family"], r["runs"], r["placed"]) for r in rows] == [
+        ("ward", 4, 2),
+        ("office", 4, 2),
+    ]
+    text = summary_markdown(runs)
+    assert "| ward | pushlog | 4 | 50 % (15–85 %)" in text
+    assert "## Failures by reason" in text
+    # executed over first-plan pushes: 10 / 8 over the placed runs
+    assert "| 1.25 |" in text
+    assert [r["planner"] for r in breakdown(runs, "object")] == ["pushlog"]  # no baseline rows
+
+
+def test_suite_parameters_are_checked() -> None:
+    assert plan_params({"plan": {"clearance": 0.1, "node_cap": 500}}).clearance == 0.1
+    with pytest.raises(ConfigError, match="unknown planner parameters"):
+        plan_params({"plan": {"clearence": 0.1}})
+    with pytest.raises(ConfigError, match="malformed"):
+        plan_params({"plan": {"zeta": "three"}})
+    with pytest.raises(ConfigError, match="listed twice"):
+        suite_scenes({"scenes": [{"generate": "ward", "seed": 1}, {"generate": "ward", "seed": 1}]})
