@@ -13,6 +13,7 @@ import numpy as np
 
 from pushlog.geometry import se2
 from pushlog.io.store.library import FORMAT_VERSION, describe
+from pushlog.planning.world import World
 from pushlog.types.library import Library, LibrarySequence
 
 EXPORT_FORMAT_VERSION = 1
@@ -179,3 +180,33 @@ def plot(lib: Library, out: Path, *, show_dropped: bool = True) -> None:
     fig.savefig(tmp)
     plt.close(fig)
     tmp.replace(out)
+
+
+def draw_world(world: World, out: Path, title: str) -> None:
+    """Draw a planning world top-down (obstacles in grey, parked objects in orange) to a PNG."""
+    import matplotlib as mpl  # noqa: PLC0415 - plotting is optional at import time
+
+    mpl.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    fig, ax = plt.subplots(figsize=(7, 7 * world.height / world.width), dpi=110)
+    n_scene = len(world.obstacles) - len(world.objects)
+    for k, poly in enumerate(world.obstacles):
+        xy = np.asarray(poly.exterior.coords)
+        parked = k >= n_scene
+        ax.fill(xy[:, 0], xy[:, 1], color="#ff7f0e" if parked else "#555555", alpha=0.8)
+        if not parked:
+            c = poly.representative_point()
+            ax.annotate(str(k), (c.x, c.y), color="white", fontsize=7, ha="center", va="center")
+    x0, y0, x1, y1 = world.bounds
+    ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="black", lw=2)
+    ax.set_aspect("equal")
+    ax.set_xlim(x0 - 0.2, x1 + 0.2)
+    ax.set_ylim(y0 - 0.2, y1 + 0.2)
+    ax.grid(True, lw=0.3)
+    ax.set_xlabel("x (m, map frame)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{title}: obstacles numbered as in collision logs; parked objects orange")
+    fig.tight_layout()
+    fig.savefig(out, format="png")
+    plt.close(fig)

@@ -164,6 +164,7 @@ def test_run_pipeline_redoes_only_what_changed(
         "review",
         "run",
         "demo",
+        "scene",
     ],
 )
 def test_help_shows_examples_verbatim(command: str) -> None:
@@ -237,3 +238,18 @@ def test_numbers_out_of_range_are_refused_before_any_work(args: list[str], optio
     assert result.exit_code == 2
     assert f"Invalid value for '{option}'" in result.output
     assert result.exception is None or isinstance(result.exception, SystemExit)
+
+
+def test_scene_writes_a_scene_the_planner_reads(tmp_path: Path) -> None:
+    from pushlog.planning.scenes import SceneSpec, generated_world
+    from pushlog.planning.world import load_world
+
+    out, png = tmp_path / "ward-2.yaml", tmp_path / "ward-2.png"
+    args = ["scene", "ward", "--seed", "2", "--out", str(out), "--png", str(png)]
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code == 0, result.output
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    world = load_world(out)
+    same = generated_world(SceneSpec("ward", 2))  # the suite's {generate: ward, seed: 2}
+    assert (world.grid.occupied == same.grid.occupied).all()
+    assert CliRunner().invoke(cli, args).exit_code != 0  # exists: refused without --force

@@ -111,7 +111,13 @@ def spec_from(doc: Any, where: str) -> SceneSpec:  # noqa: ANN401 - a parsed YAM
 
 
 def _box(cx: float, cy: float, sx: float, sy: float, yaw: float = 0.0) -> dict[str, Any]:
-    return {"box": {"center": [round(cx, 3), round(cy, 3)], "size": [sx, sy], "yaw": yaw}}
+    return {
+        "box": {
+            "center": [round(cx, 3), round(cy, 3)],
+            "size": [round(sx, 3), round(sy, 3)],
+            "yaw": yaw,
+        }
+    }
 
 
 def _circle(cx: float, cy: float, r: float) -> dict[str, Any]:
