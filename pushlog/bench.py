@@ -14,6 +14,7 @@ import csv
 import math
 import re
 import tempfile
+import time
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
@@ -71,6 +72,7 @@ class Run:
     planning_time_s: float
     position_error_m: float
     reason: str
+    wall_time_s: float = math.nan  # planning and simulation of this run, on its worker
 
 
 def load_suite(path: Path) -> dict[str, Any]:
@@ -197,6 +199,7 @@ def _run_task(
     seed: int,
 ) -> Run:
     """Plan and execute one task with one planner."""
+    t0 = time.perf_counter()
     world, lib = ctx.worlds[scene], ctx.libraries[name]
     s, g = np.array(start), np.array(goal)
     plan_params = replace(ctx.plan, extra_std=execution_std(ctx.sensing[name]))
@@ -253,6 +256,7 @@ def _run_task(
             ex.position_error_m,
             ex.reason,
         )
+    row.wall_time_s = time.perf_counter() - t0
     return row
 
 

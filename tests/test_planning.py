@@ -392,3 +392,33 @@ def test_ompl_queries_stop_on_a_check_count_not_the_clock(library: Library) -> N
     se2_path(world.bounds, lambda x, y, th: robots.valid((x, y, th), obj), a, b, again)
     assert again.checks == query.checks  # the overrun too is a function of the seed
     assert robots.timeouts == 0
+
+
+@pytest.mark.parametrize("clearance", [0.0, 0.15])
+def test_every_step_of_a_plan_passes_the_executors_recheck(
+    library: Library, clearance: float
+) -> None:
+    """The executor re-asks the planner's test before each push: at the plan's own nodes it
+    must agree with the planner (same thresholds, same clearance), else executions would
+    replan for nothing."""
+    from pushlog.planning.index import build_index
+    from pushlog.planning.rrt import achievable_from
+
+    world = load_world(MAPS / "cluttered_room.yaml")
+    params = PlanParams(clearance=clearance)
+    result = plan(world, library, (1.5, 1.5, 0.0), (5.0, 5.0, 1.5), params, seed=3)
+    assert result.status is Status.EXACT, result.message
+    index = build_index(library, params.zeta)
+    ob, rb = Footprint.of(library.object_footprint), Footprint.of(library.robot_footprint)
+    for step in result.steps:
+        ok = achievable_from(world, ob, rb, index, step.start, clearance)
+        assert ok[np.flatnonzero(index.ids == step.sequence_id)[0]]
+        # and the clearance is kept: on exact geometry, at every keyframe of the step
+        q = next(s for s in library.sequences if s.sequence_id == step.sequence_id)
+        keyframes = se2.compose(step.start, q.sequence.object_in_start[q.sequence.keyframes][1:])
+        assert world.clearance_of(library.object_footprint, keyframes) >= clearance
+    # against a wall, the pushes that would drive the object into it are not achievable
+    at_wall = np.array([0.45, 7.5, math.pi])  # facing the wall at x = 0, 10 cm from it
+    free_there = achievable_from(world, ob, rb, index, at_wall)
+    forward = [i for i, s in enumerate(index.sequences) if s.stats.mean[0] > 0.2]
+    assert forward and not free_there[forward].any()

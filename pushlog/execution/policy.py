@@ -30,9 +30,10 @@ from pushlog.geometry import se2
 from pushlog.models import APPROACH_DISTANCE
 from pushlog.planning.collision import Footprint
 from pushlog.planning.escape import escape_step
+from pushlog.planning.index import SequenceIndex, build_index
 from pushlog.planning.planner import HEMMED_IN, plan_shortest
 from pushlog.planning.robot import RobotPlanner, seed_ompl
-from pushlog.planning.rrt import PlanParams
+from pushlog.planning.rrt import PlanParams, achievable_from
 from pushlog.planning.world import World
 from pushlog.types import EventKind
 from pushlog.types.library import Library, LibrarySequence
@@ -288,8 +289,54 @@ class _Loop:
 
     current: Plan
     belief: FloatArray | None
+    checks: _Recheck
     k_step: int = 0
     unreachable: int = 0
+
+
+class _Recheck:
+    """The planner's achievability test, asked again before a push from the observed pose.
+
+    A plan's step k > 0 was checked from the pose the plan expected the object at; the
+    monitor accepts any rest inside the χ² region around it, and from there the same push
+    can graze an obstacle (measured on generated scenes: most push collisions had 0 m of
+    clearance from the observed pose, though the plan had left 0.1–0.3 m). So each step
+    after a plan's first is tested from where the object rests, with the planner's own
+    parameters (ζ, clearance, execution noise) recorded in the plan; failing, the
+    execution replans from there. The baseline's plans are not tested (it is the
+    achievability-unaware planner).
+    """
+
+    def __init__(self, world: World, lib: Library) -> None:
+        self.world, self.lib = world, lib
+        self.object_fp = Footprint.of(lib.object_footprint)
+        self.robot_fp = Footprint.of(lib.robot_footprint)
+        self.indexes: dict[tuple[float, tuple[float, ...]], SequenceIndex] = {}
+
+    def still_achievable(
+        self, loop: _Loop, q: LibrarySequence, observed: FloatArray, params: ExecuteParams
+    ) -> bool:
+        planned = loop.current.params.get("plan")
+        if loop.k_step == 0 or params.planner != "pushlog" or not isinstance(planned, dict):
+            return True
+        zeta = float(planned.get("zeta", 3.0))
+        extra = tuple(float(v) for v in planned.get("extra_std", (0.0, 0.0, 0.0)))
+        key = (zeta, extra)
+        if key not in self.indexes:
+            self.indexes[key] = build_index(self.lib, zeta, None, extra)  # type: ignore[arg-type]
+        index = self.indexes[key]
+        at = np.flatnonzero(index.ids == q.sequence_id)
+        if at.size == 0:
+            return True
+        ok = achievable_from(
+            self.world,
+            self.object_fp,
+            self.robot_fp,
+            index,
+            observed,
+            float(planned.get("clearance", 0.0)),
+        )
+        return bool(ok[at[0]])
 
 
 def _record_truth(
@@ -435,24 +482,19 @@ def execute_policy(
     if extra is not None:
         plan_params = replace(plan_params, extra_std=extra)
     robot.event(EventKind.TRIAL_START, 0, "plan")
-    loop = _Loop(first_plan, robot.observe())
+    loop = _Loop(first_plan, robot.observe(), _Recheck(world, lib))
+    task = _Task(world, lib, goal, plan_params, params, seed)
     while True:
-        _record_truth(robot, result, goal, loop.belief)
-        if loop.belief is None:  # not in view at the start: look where it was placed
-            loop.belief = look_again(robot, start)
-            if loop.belief is None:
-                result.reason = "the camera lost sight of the object"
-                break
-        observed = loop.belief
-        reason = _stop_reason(robot, result, observed, goal, params)
-        if reason is None and loop.k_step >= len(loop.current.steps):
-            task = _Task(world, lib, goal, plan_params, params, seed)
-            reason = _replan_step(robot, task, observed, result, loop)
-        if reason is not None:
-            result.reason = reason
+        reason = _before_push(robot, task, start, result, loop)
+        if reason is not None or loop.belief is None:
+            result.reason = reason or "the camera lost sight of the object"
             break
+        observed = loop.belief
         step = loop.current.steps[loop.k_step]
         q = by_id[step.sequence_id]
+        if not loop.checks.still_achievable(loop, q, observed, params):
+            _abandon(robot, loop, result, f"sequence {q.sequence_id} is not achievable from here")
+            continue
         target = se2.compose(observed, q.sequence.robot_in_object[0])
         c0 = len(robot.collisions())
         paths = approach(robot, planners, observed, target, params.approach_speed)
@@ -461,8 +503,7 @@ def execute_policy(
             if loop.unreachable > 3:
                 result.reason = "the robot cannot reach any push start from where it is"
                 break
-            robot.event(EventKind.TRIAL_ABORTED, result.pushes, "push start unreachable: replan")
-            loop.k_step = len(loop.current.steps)
+            _abandon(robot, loop, result, "push start unreachable")
             continue
         loop.unreachable = 0
         c1 = len(robot.collisions())
@@ -479,6 +520,31 @@ def execute_policy(
     result.collisions = len(robot.collisions())
     result.sim_time_s = robot.elapsed_s()
     return result
+
+
+def _before_push(
+    robot: Robot, task: _Task, start: FloatArray, result: Execution, loop: _Loop
+) -> str | None:
+    """Record where the object is, test for a stop, replan if the plan is used up.
+
+    Returns why the execution stops (None: it goes on with ``loop.current``'s next step).
+    """
+    _record_truth(robot, result, task.goal, loop.belief)
+    if loop.belief is None:  # not in view at the start: look where it was placed
+        loop.belief = look_again(robot, start)
+        if loop.belief is None:
+            return "the camera lost sight of the object"
+    observed = loop.belief
+    reason = _stop_reason(robot, result, observed, task.goal, task.params)
+    if reason is None and loop.k_step >= len(loop.current.steps):
+        reason = _replan_step(robot, task, observed, result, loop)
+    return reason
+
+
+def _abandon(robot: Robot, loop: _Loop, result: Execution, why: str) -> None:
+    """Give up the plan in use before its next push: the loop replans from here."""
+    robot.event(EventKind.TRIAL_ABORTED, result.pushes, f"{why}: replan")
+    loop.k_step = len(loop.current.steps)
 
 
 @dataclass(frozen=True, slots=True)

@@ -27,7 +27,7 @@ import numpy.typing as npt
 
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.kernels import bucket_insert, grow
+from pushlog.planning.kernels import achievable, bucket_insert, grow
 from pushlog.planning.world import World
 from pushlog.types.plan import Status
 
@@ -51,6 +51,61 @@ class PlanParams:
     # the raster's own margin: room for what the keyframes and 3σ do not see (the swept
     # motion between keyframes, an outcome a few trials under-estimated)
     clearance: float = 0.0
+
+
+def thresholds(
+    resolution: float, object_fp: Footprint, robot_fp: Footprint, clearance: float
+) -> FloatArray:
+    """Return the kernels' (object radius, object threshold, robot radius, robot threshold).
+
+    A footprint is free where its centre is farther than its radius from every occupied
+    cell, or else where every sample point is farther than the threshold (its cover radius
+    plus a cell diagonal); the object's both grow by ``clearance``.
+    """
+    margin = resolution * math.sqrt(2.0)
+    return np.array(
+        [
+            object_fp.radius + clearance,
+            object_fp.cover + margin + clearance,
+            robot_fp.radius,
+            robot_fp.cover + margin,
+        ]
+    )
+
+
+def achievable_from(
+    world: World,
+    object_fp: Footprint,
+    robot_fp: Footprint,
+    index: SequenceIndex,
+    pose: npt.ArrayLike,
+    clearance: float = 0.0,
+) -> npt.NDArray[np.bool_]:
+    """Return, per sequence of ``index``, whether it is achievable from ``pose``.
+
+    The planner's own test (robot and object keyframes, the sigma points of the outcome):
+    the executor asks it again before each push from where the object actually rests.
+    """
+    g = world.grid
+    fps = thresholds(g.resolution, object_fp, robot_fp, clearance)
+    objects = np.ascontiguousarray(np.concatenate([index.object_keyframes[:, 1:], index.sigma], 1))
+    out: npt.NDArray[np.bool_] = achievable(
+        np.asarray(pose, dtype=np.float64),
+        np.arange(len(index), dtype=np.int64),
+        objects,
+        index.robot_keyframes,
+        fps[0],
+        object_fp.points,
+        fps[1],
+        fps[2],
+        robot_fp.points,
+        fps[3],
+        g.dist,
+        g.origin[0],
+        g.origin[1],
+        g.resolution,
+    )
+    return out
 
 
 @dataclass
@@ -174,15 +229,7 @@ class SequenceRRT:
         assert t.buckets is not None
         head, nxt, _, _, cell = t.buckets
         g = self.world.grid
-        margin = g.resolution * math.sqrt(2.0)
-        fps = np.array(
-            [
-                self.object_fp.radius + p.clearance,
-                self.object_fp.cover + margin + p.clearance,
-                self.robot_fp.radius,
-                self.robot_fp.cover + margin,
-            ]
-        )
+        fps = thresholds(g.resolution, self.object_fp, self.robot_fp, p.clearance)
         params = np.array([p.goal_bias, p.delta, p.omega, self.world.dmax, float(p.node_cap)])
         size = np.array([t.size], dtype=np.int64)
         bounds = np.array(self.world.bounds, dtype=np.float64)
