@@ -159,12 +159,27 @@ def _session_task(_ctx: object, name: str, spec: dict[str, Any], session: int) -
                 seed=int(spec.get("seed", 0)),
                 session=session,
                 sensing=str(spec.get("sensing", "ideal")),
+                duration_range=_durations(name, spec),
             ),
             log,
             LogFormat.MCAP,
         )
         topic_map = TopicMap.for_sensing(name, str(spec.get("sensing", "ideal")))
         return build_library(ingest([log], topic_map, IngestParams()), BuildParams())
+
+
+def _durations(name: str, spec: dict[str, Any]) -> tuple[float, float]:
+    """Return an object's push durations in the suite (``duration_range: [0.4, 3.0]``)."""
+    value = spec.get("duration_range", RecordParams().duration_range)
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError) as err:
+        raise ConfigError(
+            f"suite objects.{name}.duration_range",
+            f"expected two numbers, got {value!r:.60}",
+            "e.g. duration_range: [0.4, 3.0]",
+        ) from err
+    return (lo, hi)
 
 
 def _check_sessions(name: str, spec: dict[str, Any]) -> int:

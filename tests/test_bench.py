@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from pushlog.bench import (
@@ -15,6 +17,7 @@ from pushlog.bench import (
     summary_markdown,
 )
 from pushlog.errors import ConfigError
+from pushlog.types.library import Library
 
 
 def run(planner: str, task: int, success: bool, **kw: object) -> Run:
@@ -128,3 +131,13 @@ def test_suite_parameters_are_checked() -> None:
         plan_params({"plan": {"zeta": "three"}})
     with pytest.raises(ConfigError, match="listed twice"):
         suite_scenes({"scenes": [{"generate": "ward", "seed": 1}, {"generate": "ward", "seed": 1}]})
+
+
+def test_a_suite_can_name_a_library_of_the_right_object(chair: Library, tmp_path: Path) -> None:
+    from pushlog.bench import _given_library
+    from pushlog.io.store.library import save_library
+
+    save_library(chair, tmp_path / "lib")
+    assert len(_given_library("chair", {"library": str(tmp_path / "lib")}).kept) == len(chair.kept)
+    with pytest.raises(ConfigError, match="is of the chair, not the cart"):
+        _given_library("cart", {"library": str(tmp_path / "lib")})
