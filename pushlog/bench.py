@@ -431,7 +431,7 @@ def _mean(values: list[float]) -> float:
 def summary(runs: list[Run]) -> list[dict[str, Any]]:
     """Return one summary row per planner."""
     out = []
-    for planner in PLANNERS:
+    for planner in dict.fromkeys(r.planner for r in runs):
         rs = [r for r in runs if r.planner == planner]
         executed = [r for r in rs if r.planned and r.first_plan_pushes > 0]
         out.append(

@@ -1209,12 +1209,27 @@ def evaluate_cmd(
     required=True,
     help="Output directory (runs.csv, summary.md).",
 )
+@click.option(
+    "--tasks-per-scene",
+    type=click.IntRange(1, 1000),
+    default=None,
+    help="Run the first N tasks of each scene and object only (the suite's draw, cut short).",
+)
+@click.option(
+    "--planner",
+    "planners",
+    type=click.Choice(["pushlog", "baseline"]),
+    multiple=True,
+    help="Run only this planner (repeat for both; default: the suite's).",
+)
 @executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 def bench_cmd(
     suite: Path,
     out: Path,
+    tasks_per_scene: int | None,
+    planners: tuple[str, ...],
     executor: Executor,
     as_json: bool,
     force: bool,
@@ -1224,6 +1239,8 @@ def bench_cmd(
     \b
     Examples:
       pushlog bench --out bench/
+      pushlog bench --suite datasets/bench/generalization.yaml --out bench-gen/
+      pushlog bench --suite datasets/bench/generalization.yaml --tasks-per-scene 2 --out quick/
       pushlog bench --suite my_suite.yaml --out bench/ --json
       pushlog bench --out bench/ --executor ray --address auto
     """
@@ -1232,6 +1249,10 @@ def bench_cmd(
 
     check_target(out, overwrite=force)
     doc = load_suite(suite)
+    if tasks_per_scene is not None:  # the draw is prefix-stable: the suite's first N tasks
+        doc["tasks_per_scene"] = tasks_per_scene
+    if planners:
+        doc["planners"] = list(planners)
     console = Console(stderr=True)
     with _progress(console, "bench") as bar:
         task = bar.add_task("runs", total=None)
@@ -1244,8 +1265,8 @@ def bench_cmd(
     if as_json:
         click.echo(json.dumps({**result, "paper_mean_replans": PAPER_MEAN_REPLANS}, indent=2))
         return
-    console.print((out / "summary.md").read_text())
-    console.print(f"wrote {out}/runs.csv and {out}/summary.md")
+    click.echo((out / "summary.md").read_text())  # as is: markdown, not wrapped
+    click.echo(f"wrote {out}/runs.csv and {out}/summary.md", err=True)
 
 
 @cli.command("review")

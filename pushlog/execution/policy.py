@@ -34,7 +34,7 @@ from pushlog.planning.index import SequenceIndex, build_index
 from pushlog.planning.planner import HEMMED_IN, plan_shortest
 from pushlog.planning.robot import RobotPlanner, seed_ompl
 from pushlog.planning.rrt import PlanParams, achievable_from
-from pushlog.planning.world import World
+from pushlog.planning.world import World, polygon_at
 from pushlog.types import EventKind
 from pushlog.types.library import Library, LibrarySequence
 from pushlog.types.plan import Plan, PlanStep, Status
@@ -200,13 +200,18 @@ def approach(
     """Drive the robot to a push's start pose; return the paths it followed (None: it can't).
 
     As when the sequence was recorded: reach a pose 0.4 m behind the start, then drive
-    straight up to it. With no room behind, plan to the start pose itself. ``planners`` are
+    straight up to it. With no room behind (the robot there would touch an obstacle or
+    the object), plan to the start pose itself. ``planners`` are
     tried in order (:func:`approach_planners`). Returns None without moving when no planner
     finds a path.
     """
     pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
     here = robot.pose()
-    for goal in (pre, target):
+    obj = polygon_at(planners[-1].object_outline, observed)
+    # the pose behind the start only where the robot is clear there (a planner would
+    # otherwise end its path at it unchecked, as it does at a push start next to the object)
+    goals = (pre, target) if planners[-1].valid(pre, obj) else (target,)
+    for goal in goals:
         for planner in planners:
             path = planner.path(here, goal, observed)
             if path is not None:
