@@ -872,6 +872,13 @@ def scene_cmd(
 )
 @click.option("--zeta", type=float, default=3.0, show_default=True, help="Sigma-point spread.")
 @click.option(
+    "--clearance",
+    type=click.FloatRange(0.0, 1.0),
+    default=0.0,
+    show_default=True,
+    help="Metres the object's keyframes and sigma points keep from obstacles (beyond 6 cm).",
+)
+@click.option(
     "--tries",
     default=1,
     show_default=True,
@@ -895,6 +902,7 @@ def plan_cmd(
     delta: float,
     omega: float,
     zeta: float,
+    clearance: float,
     tries: int,
     tree: bool,
     as_json: bool,
@@ -916,7 +924,7 @@ def plan_cmd(
     from pushlog.planning.rrt import PlanParams  # noqa: PLC0415
     from pushlog.types.plan import EXIT_CODES, Status  # noqa: PLC0415
 
-    params = PlanParams(goal_bias, delta, omega, zeta, node_cap, time_limit)
+    params = PlanParams(goal_bias, delta, omega, zeta, node_cap, time_limit, clearance=clearance)
     result = plan_to_file(
         library_path,
         map_path,

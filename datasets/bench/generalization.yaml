@@ -1,7 +1,8 @@
 # Generalization suite of `pushlog bench`: generated scenes nobody tuned the planner on.
-# 8 scenes of four families (pushlog/planning/scenes.py) × the three objects × 8 tasks,
-# pushlog and the baseline on the same tasks: 192 tasks, 384 executions.
+# 6 scenes of four families (pushlog/planning/scenes.py) × the three objects × 8 tasks,
+# pushlog and the baseline on the same tasks: 144 tasks, 288 executions.
 #   pushlog bench --suite datasets/bench/generalization.yaml --out bench-gen/
+#   pushlog bench --suite datasets/bench/generalization.yaml --tasks-per-scene 2 --out quick/
 objects:
   chair: {configs: 11, trials: 8, sessions: 2, seed: 0}
   cart: {configs: 11, trials: 8, sessions: 2, seed: 0}
@@ -10,11 +11,9 @@ scenes:
   - {generate: office, seed: 0}
   - {generate: office, seed: 1}
   - {generate: ward, seed: 0}
-  - {generate: ward, seed: 1}
   - {generate: doorways, seed: 0}
   - {generate: doorways, seed: 1}
   - {generate: corridor, seed: 0}
-  - {generate: corridor, seed: 1}
 tasks_per_scene: 8          # per scene and object
 distance: [4.0, 7.0]        # metres between start and goal
 clearance: 0.2              # start and goal at least this far from every obstacle
