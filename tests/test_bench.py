@@ -141,3 +141,15 @@ def test_a_suite_can_name_a_library_of_the_right_object(chair: Library, tmp_path
     assert len(_given_library("chair", {"library": str(tmp_path / "lib")}).kept) == len(chair.kept)
     with pytest.raises(ConfigError, match="is of the chair, not the cart"):
         _given_library("cart", {"library": str(tmp_path / "lib")})
+
+
+def test_the_generalization_suite_has_the_promised_shape() -> None:
+    from pushlog.bench import load_suite
+
+    root = Path(__file__).resolve().parent.parent
+    suite = load_suite(root / "datasets" / "bench" / "generalization.yaml")
+    worlds, families = suite_scenes(suite)
+    assert len(worlds) >= 6 and len(set(families.values())) >= 3
+    assert set(suite["objects"]) == {"chair", "cart", "trolley"}
+    assert suite["tasks_per_scene"] >= 8
+    assert all(w.source.startswith("generated:") for w in worlds.values())
