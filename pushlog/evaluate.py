@@ -43,7 +43,7 @@ class EvaluateParams:
     attempts: int = 10
     target_share: float = 0.9
     seed: int = 0
-    time_limit_s: float = 120.0  # a safety net only: the node cap decides, not the clock
+    time_limit_s: float | None = 120.0  # a safety net only (None: none); the node cap decides
     node_cap: int = 33_750
 
 

@@ -92,7 +92,9 @@ def _rows(lib: Library, executor: LocalExecutor | RayExecutor) -> list[dict[str,
         world,
         lib,
         (1.2, 1.2, 0.0),
-        EvaluateParams(goals=4, attempts=3, target_share=1.01, node_cap=10_000),
+        # no clock at all: Ray's workers run at a low priority (nice), and on a machine busy
+        # with other work an attempt can take minutes; the node cap alone decides
+        EvaluateParams(goals=4, attempts=3, target_share=1.01, node_cap=10_000, time_limit_s=None),
         executor=executor,
     )
     rows = [dataclasses.asdict(r) for r in ev.rows]
