@@ -193,7 +193,8 @@ def test_bench_rows_are_identical_in_process_and_on_a_pool() -> None:
     rows = []
     for ex in (LocalExecutor(1), LocalExecutor(2)):
         runs = run_suite(suite, executor=ex)
-        rows.append([{**dataclasses.asdict(r), "planning_time_s": None} for r in runs])
+        measured = {"planning_time_s": None, "wall_time_s": None}  # clocks, not results
+        rows.append([{**dataclasses.asdict(r), **measured} for r in runs])
     assert [(r["task"], r["planner"]) for r in rows[0]] == [
         (0, "pushlog"),
         (0, "baseline"),
