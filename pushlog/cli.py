@@ -792,7 +792,7 @@ def scene_cmd(
     Examples:
       pushlog scene office --seed 3 --out office-3.yaml --png office-3.png
       pushlog scene doorways --seed 1 --density 1.5 --out doorways-1.yaml
-      pushlog plan --library lib/ --map office-3.yaml --start 2 2 0 --goal 9 7 1.57 --out plan.mcap
+      pushlog plan --library lib/ --map office-3.yaml --start 2 2 0 --goal 11 5 0 --out plan.mcap
     """
     import yaml  # noqa: PLC0415
 
