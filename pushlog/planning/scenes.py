@@ -206,6 +206,36 @@ class _Layout:
         }
 
 
+def _against(
+    side: int, along: float, length: float, depth: float, size: tuple[float, float]
+) -> dict[str, Any]:
+    """Return a box flush against outer wall ``side`` (0 bottom, 1 top, 2 left, 3 right)."""
+    w, h = size
+    return (
+        _box(along, depth / 2, length, depth),
+        _box(along, h - depth / 2, length, depth),
+        _box(depth / 2, along, depth, length),
+        _box(w - depth / 2, along, depth, length),
+    )[side]
+
+
+def _rotated_box(
+    rng: np.random.Generator,
+    size: tuple[float, float],
+    sides: tuple[tuple[float, float], tuple[float, float]],
+    yaw: float,
+) -> dict[str, Any]:
+    """Return a box drawn uniformly 1 m inside the room, its sides and yaw (±) in ranges."""
+    w, h = size
+    return _box(
+        float(rng.uniform(1.0, w - 1.0)),
+        float(rng.uniform(1.0, h - 1.0)),
+        float(rng.uniform(*sides[0])),
+        float(rng.uniform(*sides[1])),
+        round(float(rng.uniform(-yaw, yaw)), 3),
+    )
+
+
 def _against_walls(lay: _Layout, n: int, depth: float, lengths: tuple[float, float]) -> None:
     """Shelves or benches flush against the outer walls, ``MIN_GAP`` from other pieces."""
     w, h = lay.spec.size
@@ -215,14 +245,7 @@ def _against_walls(lay: _Layout, n: int, depth: float, lengths: tuple[float, flo
             side = int(rng.integers(4))
             length = float(rng.uniform(*lengths))
             along = float(rng.uniform(length / 2 + 0.5, (w if side < 2 else h) - length / 2 - 0.5))
-            if side == 0:
-                item = _box(along, depth / 2, length, depth)
-            elif side == 1:
-                item = _box(along, h - depth / 2, length, depth)
-            elif side == 2:
-                item = _box(depth / 2, along, depth, length)
-            else:
-                item = _box(w - depth / 2, along, depth, length)
+            item = _against(side, along, length, depth, (w, h))
             if lay.clear(_shape(item).buffer(-1e-6), MIN_GAP, 0.0):
                 lay.fixed(item)
                 break
@@ -234,13 +257,7 @@ def _office(lay: _Layout) -> None:
     _against_walls(lay, lay.count(2), 0.6, (1.5, 3.0))
 
     def desk() -> dict[str, Any]:
-        return _box(
-            float(rng.uniform(1.0, w - 1.0)),
-            float(rng.uniform(1.0, h - 1.0)),
-            float(rng.uniform(1.4, 2.0)),
-            float(rng.uniform(0.7, 0.9)),
-            round(float(rng.uniform(-math.pi / 2, math.pi / 2)), 3),
-        )
+        return _rotated_box(rng, (w, h), ((1.4, 2.0), (0.7, 0.9)), math.pi / 2)
 
     def table() -> dict[str, Any]:
         return _circle(
@@ -298,13 +315,7 @@ def _doorways(lay: _Layout) -> None:
             lay.fixed(_box(at, mid, 0.2, length) if vertical else _box(mid, at, length, 0.2))
 
     def furniture() -> dict[str, Any]:
-        return _box(
-            float(rng.uniform(1.0, w - 1.0)),
-            float(rng.uniform(1.0, h - 1.0)),
-            float(rng.uniform(0.8, 1.8)),
-            float(rng.uniform(0.5, 1.0)),
-            round(float(rng.uniform(-0.4, 0.4)), 3),
-        )
+        return _rotated_box(rng, (w, h), ((0.8, 1.8), (0.5, 1.0)), 0.4)
 
     lay.place(furniture, lay.count(4))
     lay.park("chair", lay.spec.parked)
@@ -324,12 +335,7 @@ def _corridor(lay: _Layout) -> None:
                 rng.uniform(width + length / 2, (w if side < 2 else h) - width - length / 2)
             )
             d = 0.5
-            item = (
-                _box(along, d / 2, length, d),
-                _box(along, h - d / 2, length, d),
-                _box(d / 2, along, d, length),
-                _box(w - d / 2, along, d, length),
-            )[side]
+            item = _against(side, along, length, d, (w, h))
             others = lay.shapes[1:]  # the central block is the corridor's other wall
             if all(_shape(item).distance(s) >= MIN_GAP for s in others):
                 lay.fixed(item)
