@@ -13,6 +13,7 @@ The simulator (pybullet) is imported only by the functions that run it.
 
 from __future__ import annotations
 
+import json
 import math
 import shutil
 from collections.abc import Callable, Iterable, Sequence
@@ -22,10 +23,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+import pushlog
 from pushlog.errors import OutputExistsError, PushlogError
 from pushlog.evaluate import EvaluateParams, Evaluation, evaluate, write_evaluation
 from pushlog.ingest import IngestParams, ingest
-from pushlog.io.atomic import check_target
+from pushlog.io.atomic import OutputKindError, check_target
 from pushlog.io.reader import expand_logs
 from pushlog.io.store.library import load_library, require_kept, save_library
 from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
@@ -46,6 +48,7 @@ if TYPE_CHECKING:
 
 Pose = tuple[float, float, float]
 DEMO_PIPELINE = Path("pipelines/demo.yaml")
+DEMO_MARKER = "pushlog-demo.json"  # marks a directory `pushlog demo --force` may replace
 
 
 def ingest_logs(
@@ -233,13 +236,28 @@ def demo(
             f"{DEMO_PIPELINE}: the demo's pipeline is missing; run the demo from the pushlog "
             "checkout"
         )
-    if out.exists():
-        if not force:
-            raise OutputExistsError(out)
-        report(f"replacing {out}/ (--force)")
-        shutil.rmtree(out)
     overrides: dict[str, str | list[str]] = {"dir": str(out)}
     if not quick:
         overrides["trials"] = str(trials)
     stages = load_pipeline(DEMO_PIPELINE, profile="quick" if quick else None, overrides=overrides)
+    # every input first: nothing is removed for a demo that cannot run
+    made = {s.out for s in stages if s.out is not None}
+    for dep in (d for s in stages for d in s.deps if d not in made):
+        if not dep.exists():
+            raise PushlogError(
+                f"{dep}: an input of the demo is missing; run the demo from the pushlog checkout"
+            )
+    marker = out / DEMO_MARKER
+    if out.exists() or out.is_symlink():
+        if not force:
+            raise OutputExistsError(out)
+        if not out.is_dir() or (any(out.iterdir()) and not marker.is_file()):
+            raise OutputKindError(out, f"it is not a pushlog demo directory (no {DEMO_MARKER})")
+        report(f"replacing {out}/ (--force)")
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    marker.write_text(
+        json.dumps({"pushlog_version": pushlog.__version__, "quick": quick, "trials": trials})
+        + "\n"
+    )
     return run_pipeline(stages, runner, report)

@@ -317,6 +317,17 @@ class _RayPool:
         return out
 
 
+def normal_priority_workers() -> None:
+    """Have a local Ray instance started after this run its workers at normal priority.
+
+    Ray starts workers niced (15): on a machine busy with anything else they get a few per
+    cent of a core and a run that takes a minute idle takes an hour. pushlog's tasks are the
+    job the user is waiting for, so a local instance runs them like the driver. An
+    explicit ``RAY_worker_niceness`` in the environment is kept.
+    """
+    os.environ.setdefault("RAY_worker_niceness", "0")
+
+
 @dataclass
 class RayExecutor:
     """A Ray cluster at ``address`` (or ``RAY_ADDRESS``), else a local Ray instance."""
@@ -345,6 +356,7 @@ class RayExecutor:
             }
             if address is None:
                 kwargs["num_cpus"] = self.workers
+                normal_priority_workers()
             try:
                 ray.init(address=address, **kwargs)
             except ConnectionError as err:

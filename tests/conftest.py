@@ -117,8 +117,7 @@ def cpu_hog() -> Iterator[None]:
     """Keep every core busy while the block runs (busy processes, each ending in 10 min).
 
     Results that must not depend on the machine's load are computed with this running and
-    compared with results computed on an idle machine. (Ray runs its workers niced: a
-    hog at normal priority starves them, so Ray's rows are computed without it.)
+    compared with results computed on an idle machine.
     """
     code = "import time\nt = time.time() + 600\nwhile time.time() < t:\n    pass\n"
     n = max(2, os.cpu_count() or 2)

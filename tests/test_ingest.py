@@ -157,13 +157,13 @@ def test_damaged_and_newer_datasets(tmp_path: Path) -> None:
     save_trials(ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams()), out)
     manifest = (out / "manifest.json").read_text()
     (out / "manifest.json").write_text(
-        manifest.replace('"format_version": 1', '"format_version": 99')
+        manifest.replace('"format_version": 2', '"format_version": 99')
     )
     with pytest.raises(TrialsError, match="newer than this pushlog reads"):
         load_trials(out)
     (out / "manifest.json").write_text(manifest)
     (out / "frames.parquet").write_bytes(b"PAR1 not really")
-    with pytest.raises(TrialsError, match="damaged Parquet table"):
+    with pytest.raises(TrialsError, match=r"frames\.parquet: fails its checksum"):
         load_trials(out)
     with pytest.raises(TrialsError, match="not a trials dataset"):
         load_trials(tmp_path)

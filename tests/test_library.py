@@ -108,7 +108,7 @@ def test_damaged_and_newer_libraries(tmp_path: Path) -> None:
         save_library(lib, out)
     manifest = (out / "manifest.json").read_text()
     (out / "manifest.json").write_text(
-        manifest.replace('"format_version": 1', '"format_version": 7')
+        manifest.replace('"format_version": 2', '"format_version": 7')
     )
     with pytest.raises(LibraryError, match="format version 7 is newer"):
         load_library(out)
@@ -117,7 +117,7 @@ def test_damaged_and_newer_libraries(tmp_path: Path) -> None:
         load_library(out)
     (out / "manifest.json").write_text(manifest)
     (out / "frames.parquet").unlink()
-    with pytest.raises(LibraryError, match="damaged library"):
+    with pytest.raises(LibraryError, match=r"frames\.parquet: cannot read"):
         load_library(out)
     with pytest.raises(LibraryError, match="not a library"):
         load_library(tmp_path)

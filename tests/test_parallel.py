@@ -46,6 +46,9 @@ def _tree_hash(path: Path) -> str:
 def ray_instance() -> Iterator[Any]:
     """A local Ray instance with two CPUs, shared by this module's tests."""
     ray = pytest.importorskip("ray")
+    from pushlog.parallel import normal_priority_workers
+
+    normal_priority_workers()  # as pushlog's own local instances: a busy machine cannot starve it
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
     yield ray
     ray.shutdown()
@@ -92,8 +95,8 @@ def _rows(lib: Library, executor: LocalExecutor | RayExecutor) -> list[dict[str,
         world,
         lib,
         (1.2, 1.2, 0.0),
-        # no clock at all: Ray's workers run at a low priority (nice), and on a machine busy
-        # with other work an attempt can take minutes; the node cap alone decides
+        # no clock at all: on a machine busy with other work an attempt can take minutes;
+        # the node cap alone decides
         EvaluateParams(goals=4, attempts=3, target_share=1.01, node_cap=10_000, time_limit_s=None),
         executor=executor,
     )
@@ -112,8 +115,8 @@ def test_evaluate_is_identical_in_process_on_a_pool_and_on_ray(
     with cpu_hog():
         assert _rows(library, LocalExecutor(1)) == inline
         assert _rows(library, LocalExecutor(2)) == inline
-    assert ray_instance.is_initialized()
-    assert _rows(library, RayExecutor(workers=2)) == inline
+        assert ray_instance.is_initialized()
+        assert _rows(library, RayExecutor(workers=2)) == inline
 
 
 def test_ingest_is_identical_in_process_on_a_pool_and_on_ray(

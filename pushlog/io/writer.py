@@ -58,7 +58,9 @@ class _McapBackend:
     def __init__(self, path: Path) -> None:
         self.store = ros2_writer_typestore()
         self._file: IO[bytes] = path.open("wb")
-        self._writer = McapWriter(self._file, compression=CompressionType.ZSTD)
+        self._writer = McapWriter(
+            self._file, compression=CompressionType.ZSTD, enable_data_crcs=True
+        )
         self._writer.start(profile="ros2", library=f"pushlog {pushlog.__version__}")
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}

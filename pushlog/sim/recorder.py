@@ -32,6 +32,7 @@ import numpy.typing as npt
 
 from pushlog.errors import ConfigError, PushlogError
 from pushlog.io.atomic import check_target
+from pushlog.io.atomic import replace as atomic_replace
 from pushlog.io.writer import LogFormat
 from pushlog.parallel import Executor, Task
 from pushlog.sim.configurations import RecordParams
@@ -195,8 +196,7 @@ def record_sessions(
     with executor.bind(None) as pool:
         res = pool.map(_session_task, tasks, tick=tick)
     tick()
-    if out.exists():
-        check_target(out, overwrite=overwrite)
-        shutil.rmtree(out) if out.is_dir() else out.unlink()
-    work.rename(out)
+    atomic_replace(work, out, overwrite=overwrite)  # the old directory, if any, moves to work
+    if work.exists():
+        shutil.rmtree(work)
     return [(session_path(out, k, fmt), *res[t.key]) for k, t in enumerate(tasks)]

@@ -65,6 +65,46 @@ def check_array(name: str, values: npt.ArrayLike, width: int, n: int | None = No
     return a
 
 
+MAX_FOOTPRINT_POINTS: Final = 1000
+MAX_FOOTPRINT_EXTENT_M: Final = 20.0  # a pushed object or a mobile robot, not a building
+
+
+def check_footprint(name: str, values: object) -> FloatArray:
+    """Return a footprint outline as a read-only (N, 2) float64 array of a simple polygon.
+
+    Raises:
+        DataError: on a wrong shape, fewer than 3 or more than ``MAX_FOOTPRINT_POINTS``
+            points, a NaN, an extent over ``MAX_FOOTPRINT_EXTENT_M``, a self-intersecting
+            outline or zero area.
+    """
+    import shapely  # noqa: PLC0415 - only loaders need it
+
+    try:
+        a = np.ascontiguousarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise DataError(f"{name}: footprint is not a list of [x, y] points ({err})") from err
+    if a.ndim != 2 or a.shape[1] != 2 or not 3 <= a.shape[0] <= MAX_FOOTPRINT_POINTS:
+        raise DataError(
+            f"{name}: footprint must be 3 to {MAX_FOOTPRINT_POINTS} [x, y] points, got shape "
+            f"{a.shape}"
+        )
+    if not np.isfinite(a).all():
+        raise DataError(f"{name}: footprint holds NaN or inf")
+    extent = float(np.ptp(a, axis=0).max())
+    if extent > MAX_FOOTPRINT_EXTENT_M:
+        raise DataError(
+            f"{name}: footprint is {extent:.3g} m across (at most {MAX_FOOTPRINT_EXTENT_M} m)"
+        )
+    poly = shapely.Polygon(a)
+    if not poly.is_valid or poly.area <= 0:
+        raise DataError(
+            f"{name}: footprint is not a simple polygon with area (self-intersecting or "
+            "degenerate outline)"
+        )
+    _readonly(a)
+    return a
+
+
 @dataclass(frozen=True, slots=True)
 class PoseTrack:
     """A stamped planar pose track of one frame in another (``frame`` seen from ``parent``)."""

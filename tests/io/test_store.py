@@ -12,7 +12,15 @@ import pytest
 
 from pushlog import api
 from pushlog.errors import PushlogError
-from pushlog.io.store import MANIFEST, StoreError, StoreKind, content_hash, read_manifest
+from pushlog.io.store import (
+    MANIFEST,
+    StoreError,
+    StoreKind,
+    content_hash,
+    read_manifest,
+    read_verified,
+    write_manifest,
+)
 from pushlog.io.store.library import LibraryError, save_library
 from pushlog.io.store.plan import plan_inputs, read_plan
 from pushlog.types.library import Library
@@ -96,17 +104,39 @@ def test_plans_that_recorded_the_manifest_hash_still_verify(
 def test_one_manifest_check_for_every_store(tmp_path: Path) -> None:
     d = tmp_path / "s"
     d.mkdir()
-    lib = StoreKind("pushlog library", 1, LibraryError, "library", "`pushlog build-library`")
+    lib = StoreKind("pushlog library", 2, LibraryError, "library", "`pushlog build-library`")
     with pytest.raises(LibraryError, match=r"not a library \(no manifest.json\)"):
         read_manifest(d, lib, "rebuild it")
     (d / MANIFEST).write_text("{")
     with pytest.raises(LibraryError, match=r"damaged manifest\.json"):
         read_manifest(d, lib, "rebuild it")
-    (d / MANIFEST).write_text(json.dumps({"kind": "pushlog trials", "format_version": 1}))
+    (d / MANIFEST).write_text(json.dumps({"kind": "pushlog trials", "format_version": 2}))
     with pytest.raises(StoreError, match="kind 'pushlog trials'"):
         read_manifest(d, lib, "rebuild it")
-    (d / MANIFEST).write_text(json.dumps({"kind": "pushlog library", "format_version": 2}))
-    with pytest.raises(StoreError, match="format version 2 is newer than this pushlog reads"):
+    (d / MANIFEST).write_text(json.dumps({"kind": "pushlog library", "format_version": 3}))
+    with pytest.raises(StoreError, match="format version 3 is newer than this pushlog reads"):
         read_manifest(d, lib, "rebuild it")
+    for version in (None, "2", 2.0, True, 0):
+        (d / MANIFEST).write_text(
+            json.dumps({"kind": "pushlog library", "format_version": version})
+        )
+        with pytest.raises(StoreError, match="damaged manifest.json .format_version"):
+            read_manifest(d, lib, "rebuild it")
     (d / MANIFEST).write_text(json.dumps({"kind": "pushlog library", "format_version": 1}))
-    assert read_manifest(d, lib, "rebuild it")["format_version"] == 1
+    with pytest.raises(StoreError, match="format version 1 predates checksums.*rebuild it"):
+        read_manifest(d, lib, "rebuild it")
+    (d / "t.parquet").write_bytes(b"table")
+    write_manifest(d, {"kind": "pushlog library", "format_version": 2, "x": 1.5})
+    doc = read_manifest(d, lib, "rebuild it")
+    assert doc["x"] == 1.5
+    assert read_verified(d, "t.parquet", doc, lib, "rebuild it") == b"table"
+    (d / "t.parquet").write_bytes(b"tablf")
+    with pytest.raises(LibraryError, match=r"t\.parquet: fails its checksum.*rebuild it"):
+        read_verified(d, "t.parquet", doc, lib, "rebuild it")
+    text = (d / MANIFEST).read_text()
+    (d / MANIFEST).write_text(text.replace("1.5", "2.5"))
+    with pytest.raises(LibraryError, match="manifest.json fails its checksum"):
+        read_manifest(d, lib, "rebuild it")
+    (d / MANIFEST).write_text(text.replace("1.5", "NaN"))
+    with pytest.raises(LibraryError, match="damaged manifest.json"):
+        read_manifest(d, lib, "rebuild it")

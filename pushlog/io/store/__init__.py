@@ -2,8 +2,11 @@
 
 The two directory stores (:mod:`~pushlog.io.store.trials`, :mod:`~pushlog.io.store.library`)
 share one layout rule: Parquet tables next to a ``manifest.json`` whose ``kind`` and
-``format_version`` are checked by :func:`read_manifest` before anything else is read. Every
-store is written atomically (:mod:`pushlog.io.atomic`). A store's identity is
+``format_version`` are checked by :func:`read_manifest` before anything else is read. The
+manifest carries the sha256 of every other file (``files``) and of itself
+(``manifest_sha256``, over its canonical JSON without that key); :func:`read_table` verifies a
+table's digest before Parquet parses it, so a flipped bit anywhere in a store is an error, not a
+changed value. Every store is written atomically (:mod:`pushlog.io.atomic`). A store's identity is
 :func:`content_hash` of all its files; a plan file records its library's identity, and
 ``pushlog execute`` verifies it (:mod:`~pushlog.io.store.plan`). Formats: docs/formats.md.
 """
@@ -16,9 +19,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
 
+import numpy as np
+import numpy.typing as npt
+import pyarrow as pa
+import pyarrow.parquet as pq
+
 from pushlog.errors import PushlogError
+from pushlog.types import FloatArray
 
 MANIFEST: Final = "manifest.json"
+SELF_DIGEST: Final = "manifest_sha256"
+FILES: Final = "files"
+MAX_MANIFEST_BYTES: Final = 64 << 20  # a manifest lists parameters and sources: far below this
 
 
 class StoreError(PushlogError):
@@ -38,9 +50,29 @@ def content_hash(path: Path) -> str:
     return h.hexdigest()
 
 
+def _canonical(doc: dict[str, Any]) -> bytes:
+    body = {k: v for k, v in doc.items() if k != SELF_DIGEST}
+    return json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
 def write_manifest(directory: Path, doc: dict[str, Any]) -> None:
-    """Write ``doc`` as the store's manifest (sorted keys, so equal content is equal bytes)."""
-    (directory / MANIFEST).write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    """Write ``doc`` as the store's manifest, with the digests of its files and of itself.
+
+    Every other file in ``directory`` must be written first: their sha256 go into ``files``.
+    Keys are sorted, so equal content is equal bytes.
+    """
+    files = {
+        f.name: _sha256(f.read_bytes())
+        for f in sorted(directory.iterdir())
+        if f.is_file() and f.name != MANIFEST
+    }
+    full = {**doc, FILES: files}
+    full[SELF_DIGEST] = _sha256(_canonical(full))
+    (directory / MANIFEST).write_text(json.dumps(full, indent=2, sort_keys=True) + "\n")
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,14 +96,23 @@ def read_manifest(path: Path, store: StoreKind, fix: str) -> dict[str, Any]:
     """
     error, what, made_by = store.error, store.what, store.made_by
     kind, format_version = store.kind, store.format_version
+    if not path.is_dir():
+        raise error(
+            f"{path}: not a {what} ({'no such directory' if not path.exists() else 'a file'}); "
+            f"pass a directory made by {made_by}"
+        )
     try:
-        doc = json.loads((path / MANIFEST).read_text())
+        size = (path / MANIFEST).stat().st_size
+        if size > MAX_MANIFEST_BYTES:
+            raise error(f"{path}: damaged {MANIFEST} ({size} bytes, not a pushlog manifest); {fix}")
+        # parse_constant: NaN and Infinity are not JSON, and pushlog never writes them
+        doc = json.loads((path / MANIFEST).read_bytes(), parse_constant=_no_constant)
     except FileNotFoundError as err:
         raise error(
             f"{path}: not a {what} (no {MANIFEST}); pass a directory made by {made_by}"
         ) from err
-    except (OSError, ValueError) as err:
-        raise error(f"{path}: damaged {MANIFEST} ({err}); {fix}") from err
+    except (OSError, ValueError, RecursionError) as err:
+        raise error(f"{path}: damaged {MANIFEST} ({_first_line(err)}); {fix}") from err
     if not isinstance(doc, dict) or doc.get("kind") != kind:
         found = doc.get("kind") if isinstance(doc, dict) else None
         raise error(
@@ -79,9 +120,83 @@ def read_manifest(path: Path, store: StoreKind, fix: str) -> dict[str, Any]:
             f"{made_by}"
         )
     version = doc.get("format_version")
-    if not isinstance(version, int) or version > format_version:
+    if not isinstance(version, int) or isinstance(version, bool) or version < 1:
+        raise error(f"{path}: damaged {MANIFEST} (format_version {version!r}); {fix}")
+    if version > format_version:
         raise error(
-            f"{path}: {what} format version {version!r} is newer than this pushlog reads "
+            f"{path}: {what} format version {version} is newer than this pushlog reads "
             f"({format_version}); upgrade pushlog"
         )
+    if version < format_version:
+        raise error(
+            f"{path}: {what} format version {version} predates checksums (this pushlog reads "
+            f"{format_version}); {fix}"
+        )
+    if doc.get(SELF_DIGEST) != _sha256(_canonical(doc)):
+        raise error(f"{path}: {MANIFEST} fails its checksum (damaged or edited); {fix}")
+    files = doc.get(FILES)
+    if not isinstance(files, dict) or not all(isinstance(v, str) for v in files.values()):
+        raise error(f"{path}: damaged {MANIFEST} (no file checksums); {fix}")
     return doc
+
+
+def _no_constant(name: str) -> None:
+    raise ValueError(f"{name} is not JSON")
+
+
+def _first_line(err: BaseException) -> str:
+    text = " ".join(str(err).split())
+    return f"{type(err).__name__}: {text[:200]}"
+
+
+def read_verified(path: Path, name: str, doc: dict[str, Any], store: StoreKind, fix: str) -> bytes:
+    """Return the bytes of a store's file ``name`` after checking them against the manifest.
+
+    Raises:
+        StoreError: (as ``store.error``) if the file is missing, unlisted or fails its checksum.
+    """
+    expected = doc[FILES].get(name)
+    if expected is None:
+        raise store.error(f"{path}: {MANIFEST} lists no {name}; {fix}")
+    try:
+        data = (path / name).read_bytes()
+    except OSError as err:
+        raise store.error(f"{path / name}: cannot read ({_first_line(err)}); {fix}") from err
+    if _sha256(data) != expected:
+        raise store.error(f"{path / name}: fails its checksum (damaged or edited); {fix}")
+    return data
+
+
+def read_table(path: Path, name: str, doc: dict[str, Any], store: StoreKind, fix: str) -> pa.Table:
+    """Read a store's Parquet table ``name``, verified against the manifest's digest.
+
+    Raises:
+        StoreError: (as ``store.error``) if the file fails its checksum or is not Parquet.
+    """
+    data = read_verified(path, name, doc, store, fix)
+    try:
+        return pq.read_table(pa.BufferReader(data))
+    except (pa.ArrowException, OSError, ValueError) as err:
+        raise store.error(
+            f"{path / name}: damaged Parquet table ({_first_line(err)}); {fix}"
+        ) from err
+
+
+def check_finite(
+    path: Path, what: str, values: npt.ArrayLike, error: type[StoreError], fix: str
+) -> FloatArray:
+    """Return ``values`` as float64, failing unless every one is finite.
+
+    A store never holds NaN or inf; a hand-edited or damaged one that does must not reach a
+    planner.
+
+    Raises:
+        StoreError: (as ``error``) naming the store, the column and the fix.
+    """
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise error(f"{path}: {what} holds a non-number ({_first_line(err)}); {fix}") from err
+    if not np.isfinite(arr).all():
+        raise error(f"{path}: {what} holds NaN or inf; {fix}")
+    return arr

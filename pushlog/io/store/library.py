@@ -1,6 +1,6 @@
 """The library on disk: a directory with ``manifest.json`` and Parquet tables.
 
-Layout (format version 1)::
+Layout (format version 2)::
 
     LIB/manifest.json       format_version, kind, pushlog_version, object name, object and
                             robot footprints, keyframe step, batch size, parameters
@@ -11,8 +11,11 @@ Layout (format version 1)::
                             ℘O (object_in_start_*), ℘R (robot_in_object_*), command (cmd_*)
     LIB/trials.parquet      every trial's final pose, used or excluded (outlier) and why
 
-Writes build a temporary directory and rename it into place; an existing library is only
-replaced with ``overwrite``. Loading checks the format version and every table.
+The manifest holds every table's sha256 and its own (:mod:`pushlog.io.store`). Writes build a
+temporary directory and switch it into place; an existing library is only replaced with
+``overwrite``. Loading checks the format version and the digests, then the values: finite
+numbers, valid footprints, positive semi-definite m2, counts and keyframes in range, so that
+nothing a planner reads can be NaN, inf or out of shape.
 """
 
 from __future__ import annotations
@@ -25,13 +28,20 @@ import numpy.typing as npt
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from pushlog.errors import PushlogError
+from pushlog.errors import DataError, PushlogError
 from pushlog.io.atomic import atomic_path
-from pushlog.io.store import StoreError, StoreKind, read_manifest, write_manifest
-from pushlog.types import OutcomeStats, Sequence
+from pushlog.io.store import (
+    StoreError,
+    StoreKind,
+    check_finite,
+    read_manifest,
+    read_table,
+    write_manifest,
+)
+from pushlog.types import OutcomeStats, Sequence, check_footprint
 from pushlog.types.library import Library, LibrarySequence, TrialOutcome
 
-FORMAT_VERSION: Final = 1
+FORMAT_VERSION: Final = 2  # 2: checksums
 KIND: Final = "pushlog library"
 SEQUENCES: Final = "sequences.parquet"
 FRAMES: Final = "frames.parquet"
@@ -230,36 +240,45 @@ def load_library(path: Path) -> Library:
     """
     fix = f"rebuild it with `pushlog build-library TRIALS --out {path} --force`"
     doc = read_manifest(path, LIBRARY, fix)
+    seqs = read_table(path, SEQUENCES, doc, LIBRARY, fix).to_pylist()
+    frames = read_table(path, FRAMES, doc, LIBRARY, fix).to_pydict()
+    trials = read_table(path, TRIALS, doc, LIBRARY, fix).to_pylist()
     try:
-        seqs = pq.read_table(path / SEQUENCES).to_pylist()
-        frames = pq.read_table(path / FRAMES).to_pydict()
-        trials = pq.read_table(path / TRIALS).to_pylist()
-        footprint = np.asarray(doc["object"]["footprint"], dtype=np.float64)
-        robot = np.asarray(doc["robot"]["footprint"], dtype=np.float64)
-        name, every, batch = (
-            str(doc["object"]["name"]),
-            int(doc["keyframe_every"]),
-            int(doc["batch_size"]),
-        )
-    except (OSError, pa.ArrowException, KeyError, TypeError, ValueError) as err:
+        return _library(path, doc, (seqs, frames, trials), fix)
+    except LibraryError:
+        raise
+    except (KeyError, TypeError, ValueError, OverflowError, DataError, PushlogError) as err:
         raise LibraryError(f"{path}: damaged library ({type(err).__name__}: {err}); {fix}") from err
+
+
+def _library(
+    path: Path,
+    doc: dict[str, Any],
+    tables: tuple[list[dict[str, Any]], dict[str, list[Any]], list[dict[str, Any]]],
+    fix: str,
+) -> Library:
+    """Build the library from its verified manifest and tables, checking every value."""
+    seqs, frames, trials = tables
+    footprint = check_footprint("the object", doc["object"]["footprint"])
+    robot = check_footprint("the robot", doc["robot"]["footprint"])
+    name = doc["object"]["name"]
+    every, batch = _count(doc, "keyframe_every"), _count(doc, "batch_size")
+    if not isinstance(name, str) or not isinstance(doc.get("sources", []), list):
+        raise TypeError("object name or sources of the wrong type")
+    for column in FRAMES_NUMERIC:
+        check_finite(path / FRAMES, f"column {column}", frames[column], LibraryError, fix)
     sid = np.asarray(frames["sequence_id"], dtype=np.int64)
     outcomes = _outcomes(trials)
     out = []
-    try:
-        for r in seqs:
-            k = int(r["sequence_id"])
-            sel = np.flatnonzero(sid == k)
-            if sel.size != r["frames"]:
-                raise LibraryError(
-                    f"{path}: sequence {k} has {sel.size} frames, {SEQUENCES} says "
-                    f"{r['frames']}; {fix}"
-                )
-            out.append(_library_sequence(r, frames, sel, tuple(outcomes.get(k, []))))
-    except (KeyError, TypeError, ValueError, PushlogError) as err:
-        if isinstance(err, LibraryError):
-            raise
-        raise LibraryError(f"{path}: damaged library ({type(err).__name__}: {err}); {fix}") from err
+    for r in seqs:
+        k = int(r["sequence_id"])
+        sel = np.flatnonzero(sid == k)
+        if sel.size != r["frames"]:
+            raise LibraryError(
+                f"{path}: sequence {k} has {sel.size} frames, {SEQUENCES} says {r['frames']}; {fix}"
+            )
+        out.append(_library_sequence(r, frames, sel, tuple(outcomes.get(k, []))))
+        _check_m2(path, out[-1], fix)
     return Library(
         name,
         footprint,
@@ -271,6 +290,39 @@ def load_library(path: Path) -> Library:
         tuple(doc.get("sources") or ()),
         str(doc.get("pushlog_version")),
     )
+
+
+FRAMES_NUMERIC: Final = (
+    "t_rel_ns",
+    *(f"{p}_{a}" for p in ("robot_in_object", "object_in_start") for a in ("x", "y", "theta")),
+    "cmd_vx",
+    "cmd_vy",
+    "cmd_omega",
+)
+
+
+def _count(doc: dict[str, Any], key: str) -> int:
+    """Return a manifest's positive integer ``key`` (JSON gives floats, bools, strings too)."""
+    v = doc[key]
+    if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 1_000_000:
+        raise ValueError(f"{key} {v!r} is not an integer from 1 to 1000000")
+    return v
+
+
+def _check_m2(path: Path, s: LibrarySequence, fix: str) -> None:
+    """Fail unless a sequence's m2 is symmetric positive semi-definite and its count >= 1.
+
+    Welford's m2 is a sum of outer products: symmetric and PSD up to rounding, so anything
+    beyond a relative 1e-9 is damage, and a planner would invert it.
+    """
+    m2, n = s.stats.m2, s.stats.n
+    scale = max(1.0, float(np.abs(m2).max()))
+    tol = 1e-9 * scale
+    if n < 1 or np.abs(m2 - m2.T).max() > tol or np.linalg.eigvalsh(m2).min() < -tol:
+        raise LibraryError(
+            f"{path}: sequence {s.sequence_id} has a count of {n} or an m2 that is not "
+            f"positive semi-definite; {fix}"
+        )
 
 
 def require_kept(lib: Library, where: Path | str) -> None:

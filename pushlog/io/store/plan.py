@@ -26,7 +26,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from rosbags.highlevel import AnyReader
 
 import pushlog
 from pushlog.errors import LogFormatError, PushlogError
@@ -383,51 +382,112 @@ def _not_a_plan(path: Path) -> None:
     )
 
 
+MAX_PLAN_BYTES = 1 << 30  # a plan of thousands of pushes is a few MB
+
+
+def _plan_records(path: Path) -> tuple[list[Any], dict[str, str]]:
+    """Return a plan file's PlanStep messages and its ``pushlog.plan`` metadata, CRC-checked.
+
+    One pass of mcap's stream reader over the data section with every chunk's CRC and the
+    data section's CRC verified, and the values taken from that pass (not through the summary
+    section, which the CRC does not cover), so a flipped bit anywhere they come from is an
+    error. A plan without a data section CRC (pushlog < 0.2 wrote none) is refused too.
+    """
+    from mcap.records import Channel, DataEnd, Message, Metadata, Schema  # noqa: PLC0415
+    from mcap.stream_reader import StreamReader  # noqa: PLC0415
+
+    store = ros2_typestore()
+    schemas: dict[int, str] = {}
+    channels: dict[int, tuple[str, int]] = {}
+    raw: list[tuple[int, bytes]] = []
+    meta: dict[str, str] = {}
+    crc = 0
+    with path.open("rb") as f:
+        for record in StreamReader(f, validate_crcs=True).records:
+            if isinstance(record, Schema):
+                schemas[record.id] = record.name
+            elif isinstance(record, Channel):
+                channels[record.id] = (record.topic, record.schema_id)
+            elif isinstance(record, Message):
+                topic, _ = channels.get(record.channel_id, ("", 0))
+                if topic == PLAN_TOPIC:
+                    raw.append((record.channel_id, record.data))
+            elif isinstance(record, Metadata) and record.name == "pushlog.plan":
+                meta = dict(record.metadata)
+            elif isinstance(record, DataEnd):
+                crc = record.data_section_crc
+                break  # the summary section repeats schemas and channels, unchecked
+    if not raw and PLAN_TOPIC not in {t for t, _ in channels.values()}:
+        _not_a_plan(path)
+    if crc == 0:
+        raise LogFormatError(
+            path,
+            "the plan has no data checksum (written by an older pushlog)",
+            "re-run `pushlog plan`",
+        )
+    steps = [store.deserialize_cdr(data, schemas[channels[cid][1]]) for cid, data in raw]
+    return steps, meta
+
+
+def _step(s: Any) -> StoredStep:  # noqa: ANN401 - a deserialized PlanStep
+    """Return one stored step, its arrays shaped and checked finite (covariance PSD)."""
+
+    def arr(name: str, shape: tuple[int, ...]) -> FloatArray:
+        a = np.asarray(getattr(s, name), dtype=np.float64)
+        if shape[-1] and a.size % shape[-1]:
+            raise ValueError(f"{name} has {a.size} values, not a multiple of {shape[-1]}")
+        a = a.reshape(shape)
+        if not np.isfinite(a).all():
+            raise ValueError(f"{name} holds NaN or inf")
+        return a
+
+    cov = arr("covariance", (3, 3))
+    tol = 1e-9 * max(1.0, float(np.abs(cov).max()))
+    if np.abs(cov - cov.T).max() > tol or np.linalg.eigvalsh(cov).min() < -tol:
+        raise ValueError(f"step {int(s.index)}: covariance is not positive semi-definite")
+    rate = float(s.command_rate_hz)
+    if not (np.isfinite(rate) and rate > 0):
+        raise ValueError(f"step {int(s.index)}: command rate {rate} Hz")
+    return StoredStep(
+        int(s.index),
+        int(s.sequence_id),
+        arr("start", (3,)),
+        arr("expected", (3,)),
+        cov,
+        arr("robot_start", (3,)),
+        arr("approach", (-1, 3)),
+        rate,
+        arr("commands", (-1, 3)),
+        arr("object_keyframes", (-1, 3)),
+        arr("robot_keyframes", (-1, 3)),
+    )
+
+
 def read_plan(path: Path) -> StoredPlan:
-    """Read a plan file written by :func:`write_plan`.
+    """Read a plan file written by :func:`write_plan`, its checksums and values verified.
 
     Raises:
-        PushlogError: if the file is not a pushlog plan or is damaged.
+        PushlogError: if the file is not a pushlog plan, is damaged or holds bad values.
     """
     from pushlog.io.reader import detect_format  # noqa: PLC0415
 
     if detect_format(path) != "mcap":
         raise LogFormatError(path, "a plan is an MCAP file", "pass the output of `pushlog plan`")
+    size = path.stat().st_size
+    if size > MAX_PLAN_BYTES:
+        raise LogFormatError(
+            path, f"{size} bytes is more than a plan holds ({MAX_PLAN_BYTES})", "pass a plan file"
+        )
     try:
-        with AnyReader([path], default_typestore=ros2_typestore()) as reader:
-            conns = [c for c in reader.connections if c.topic == PLAN_TOPIC]
-            if not conns:
-                _not_a_plan(path)
-            steps = []
-            for conn, _t, raw in reader.messages(connections=conns):
-                s: Any = reader.deserialize(raw, conn.msgtype)
-                steps.append(
-                    StoredStep(
-                        int(s.index),
-                        int(s.sequence_id),
-                        np.asarray(s.start),
-                        np.asarray(s.expected),
-                        np.asarray(s.covariance).reshape(3, 3),
-                        np.asarray(s.robot_start),
-                        np.asarray(s.approach).reshape(-1, 3),
-                        float(s.command_rate_hz),
-                        np.asarray(s.commands).reshape(-1, 3),
-                        np.asarray(s.object_keyframes).reshape(-1, 3),
-                        np.asarray(s.robot_keyframes).reshape(-1, 3),
-                    )
-                )
+        msgs, meta = _plan_records(path)
+        steps = [_step(s) for s in msgs]
     except PushlogError:
         raise
-    except Exception as err:  # rosbags raises many types on damaged files
+    except Exception as err:  # mcap and rosbags raise many types on damaged files
+        text = " ".join(str(err).split())[:200]
         raise LogFormatError(
-            path, f"cannot read the plan ({type(err).__name__}: {err})", "re-run `pushlog plan`"
+            path, f"damaged plan ({type(err).__name__}: {text})", "re-run `pushlog plan`"
         ) from err
-    from mcap.reader import make_reader  # noqa: PLC0415
-
-    with path.open("rb") as f:
-        meta = {r.name: dict(r.metadata) for r in make_reader(f).iter_metadata()}.get(
-            "pushlog.plan", {}
-        )
     decoded: dict[str, Any] = {}
     for k, v in meta.items():
         try:

@@ -6,7 +6,9 @@ index), ``log_trial``, ``configuration``, ``frame``, ``t_ns``, ``t_rel_ns``, wor
 ``robot_in_object_{x,y,theta}`` (℘R), ``object_in_start_{x,y,theta}`` (℘O), and the command
 ``cmd_{vx,vy,omega}``. ``trials.parquet``: one row per trial, kept or dropped, with its
 reason. ``manifest.json``: format version, pushlog version, parameters, the topic map, the
-source logs with their sha256, the object's footprints and keyframe step, counts.
+source logs with their sha256, the object's footprints and keyframe step, counts, and the
+sha256 of both tables and of itself (format version 2), verified on load before any value is
+read; the values are then checked finite.
 """
 
 from __future__ import annotations
@@ -19,11 +21,21 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from pushlog.errors import DataError, PushlogError
 from pushlog.io.atomic import atomic_path
-from pushlog.io.store import StoreError, StoreKind, content_hash, read_manifest, write_manifest
+from pushlog.io.store import (
+    StoreError,
+    StoreKind,
+    check_finite,
+    content_hash,
+    read_manifest,
+    read_table,
+    write_manifest,
+)
+from pushlog.types import check_footprint
 from pushlog.types.trials import DroppedTrial, LogRecord, ObjectInfo, TrialFrames, TrialsDataset
 
-FORMAT_VERSION: Final = 1
+FORMAT_VERSION: Final = 2  # 2: checksums
 FRAMES: Final = "frames.parquet"
 TRIALS: Final = "trials.parquet"
 KIND: Final = "pushlog trials"
@@ -182,11 +194,29 @@ def load_trials(path: Path) -> TrialsDataset:
     """
     fix = f"re-run `pushlog ingest ... --out {path}`"
     doc = read_manifest(path, TRIALS_STORE, fix)
+    frames = read_table(path, FRAMES, doc, TRIALS_STORE, fix).to_pydict()
+    trials = read_table(path, TRIALS, doc, TRIALS_STORE, fix).to_pylist()
     try:
-        frames = pq.read_table(path / FRAMES).to_pydict()
-        trials = pq.read_table(path / TRIALS).to_pylist()
-    except (OSError, pa.ArrowException) as err:
-        raise TrialsError(f"{path}: damaged Parquet table ({err}); {fix}") from err
+        return _dataset(path, doc, frames, trials, fix)
+    except TrialsError:
+        raise
+    except (KeyError, TypeError, ValueError, OverflowError, DataError, PushlogError) as err:
+        raise TrialsError(
+            f"{path}: damaged trials dataset ({type(err).__name__}: {err}); {fix}"
+        ) from err
+
+
+def _dataset(
+    path: Path,
+    doc: dict[str, Any],
+    frames: dict[str, list[Any]],
+    trials: list[dict[str, Any]],
+    fix: str,
+) -> TrialsDataset:
+    """Build the dataset from its verified manifest and tables, checking the values."""
+    for column, values in frames.items():
+        if column.endswith(("_x", "_y", "_theta", "_ns")) or column.startswith("cmd_"):
+            check_finite(path / FRAMES, f"column {column}", values, TrialsError, fix)
     ds = TrialsDataset(
         pushlog_version=str(doc.get("pushlog_version")),
         params=doc.get("params") or {},
@@ -194,6 +224,13 @@ def load_trials(path: Path) -> TrialsDataset:
         source_sha256=content_hash(path),
     )
     ds.obj = ObjectInfo(**doc["object"]) if doc.get("object") else None
+    if ds.obj is not None:
+        check_footprint(f"{path}: the object", ds.obj.object_footprint)
+        check_footprint(f"{path}: the robot", ds.obj.robot_footprint)
+        for key in ("keyframe_every", "batch_size"):
+            v = getattr(ds.obj, key)
+            if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 1_000_000:
+                raise TrialsError(f"{path}: {key} {v!r} is not an integer from 1 to 1000000; {fix}")
     ds.logs = [LogRecord(**r) for r in doc.get("logs", [])]
     kept = sorted((r for r in trials if r["status"] == "kept"), key=lambda r: r["trial"])
     trial_col = np.asarray(frames["trial"], dtype=np.int64)

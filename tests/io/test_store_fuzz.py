@@ -1,0 +1,192 @@
+"""Damaged stores: every bit flip or truncation is an error, or the values read are unchanged.
+
+Each case damages one file of a store (the trials dataset, the library, the plan file) — a
+single-bit flip, a few random bytes, or a truncation — and loads it. A clean error passes; so
+does a load whose values equal the original's exactly. Anything else (a changed value, a
+traceback of another type) fails. ``PUSHLOG_FUZZ_CASES`` sets the cases per store (default 60).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from pushlog import api
+from pushlog.errors import PushlogError
+from pushlog.ingest import IngestParams, ingest
+from pushlog.io.store import MANIFEST, write_manifest
+from pushlog.io.store.library import LibraryError, load_library, save_library
+from pushlog.io.store.plan import read_plan
+from pushlog.io.store.trials import load_trials, save_trials
+from pushlog.io.topicmap import TopicMap
+from pushlog.types.library import Library
+from tests.conftest import reachable_goal
+
+N_CASES = int(os.environ.get("PUSHLOG_FUZZ_CASES", "60"))
+ROOT = Path(__file__).resolve().parents[2]
+SAMPLES = ROOT / "datasets" / "samples"
+
+
+def _fingerprint(x: object) -> object:
+    """A comparable image of a loaded store: arrays by shape, dtype and bytes."""
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return tuple(
+            (f.name, _fingerprint(getattr(x, f.name)))
+            for f in dataclasses.fields(x)
+            if f.name not in {"source", "source_sha256"}  # where it was read from
+        )
+    if isinstance(x, np.ndarray):
+        return (x.shape, x.dtype.str, x.tobytes())
+    if isinstance(x, list | tuple):
+        return tuple(_fingerprint(v) for v in x)
+    if isinstance(x, dict):
+        return tuple(sorted((str(k), _fingerprint(v)) for k, v in x.items()))
+    return repr(x)
+
+
+def _damage(original: bytes, rng: np.random.Generator, case: int) -> bytes:
+    data = bytearray(original)
+    if case % 3 == 0:
+        pos = int(rng.integers(0, len(data)))
+        data[pos] ^= 1 << int(rng.integers(0, 8))
+    elif case % 3 == 1:
+        for pos in rng.integers(0, len(data), size=int(rng.integers(2, 8))):
+            data[int(pos)] ^= int(rng.integers(1, 256))
+    else:
+        data = data[: int(rng.integers(0, len(data)))]
+    return bytes(data)
+
+
+def _fuzz(files: list[Path], load: Callable[[], object], seed: int) -> dict[str, int]:
+    truth = _fingerprint(load())
+    originals = {f: f.read_bytes() for f in files}
+    rng = np.random.default_rng(seed)
+    outcomes = {"error": 0, "unchanged": 0}
+    for case in range(N_CASES):
+        target = files[case % len(files)]
+        target.write_bytes(_damage(originals[target], rng, case))
+        try:
+            got = load()
+        except PushlogError as err:
+            assert "\n" not in str(err), str(err)
+            outcomes["error"] += 1
+        else:
+            assert _fingerprint(got) == truth, f"case {case}: {target.name} damaged, values changed"
+            outcomes["unchanged"] += 1
+        finally:
+            target.write_bytes(originals[target])
+    return outcomes
+
+
+def test_a_damaged_library_is_detected(library: Library, tmp_path: Path) -> None:
+    out = tmp_path / "lib"
+    save_library(library, out)
+    files = sorted(out.iterdir())
+    outcomes = _fuzz(files, lambda: load_library(out), seed=1)
+    assert outcomes["error"] >= N_CASES * 0.9, outcomes
+
+
+def test_a_damaged_trials_dataset_is_detected(tmp_path: Path) -> None:
+    out = tmp_path / "trials"
+    save_trials(ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams()), out)
+    files = sorted(out.iterdir())
+    outcomes = _fuzz(files, lambda: load_trials(out), seed=2)
+    assert outcomes["error"] >= N_CASES * 0.9, outcomes
+
+
+def test_a_damaged_plan_is_detected(library: Library, tmp_path: Path) -> None:
+    lib_dir = tmp_path / "lib"
+    save_library(library, lib_dir)
+    start = np.array([7.5, 7.5, 0.0])
+    out = tmp_path / "plan.mcap"
+    api.plan_to_file(
+        lib_dir,
+        ROOT / "datasets" / "maps" / "empty_15x15.yaml",
+        tuple(start),
+        tuple(reachable_goal(library, start)),
+        out=out,
+    )
+    outcomes = _fuzz([out], lambda: read_plan(out), seed=3)
+    # flips in the summary section after the data section leave the values unchanged
+    assert outcomes["error"] >= N_CASES * 0.5, outcomes
+
+
+def _restamped(out: Path, edit: Callable[[dict[str, object]], None]) -> None:
+    """Edit a library's manifest and re-sign it: damage that checksums cannot see."""
+    doc = json.loads((out / MANIFEST).read_text())
+    doc.pop("manifest_sha256")
+    doc.pop("files")
+    edit(doc)
+    (out / MANIFEST).unlink()
+    write_manifest(out, doc)
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda d: d.update(keyframe_every=1e300), "keyframe_every"),
+        (lambda d: d.update(keyframe_every=0), "keyframe_every"),
+        (lambda d: d.update(batch_size=True), "batch_size"),
+        (lambda d: d.update(sources=5), "sources"),
+        (lambda d: d["object"].update(footprint=[[0, 0], [1, 0]]), "footprint must be 3"),
+        (
+            lambda d: d["object"].update(footprint=[[0, 0], [1, 1], [1, 0], [0, 1]]),
+            "not a simple polygon",
+        ),
+        (lambda d: d["robot"].update(footprint=[[0, 0], [1e6, 0], [0, 1]]), "m across"),
+        (lambda d: d["object"].update(name=["chair"]), "wrong type"),
+    ],
+)
+def test_signed_but_invalid_manifests_are_refused(
+    library: Library, tmp_path: Path, edit: Callable[[dict[str, object]], None], message: str
+) -> None:
+    out = tmp_path / "lib"
+    save_library(library, out)
+    _restamped(out, edit)
+    with pytest.raises(LibraryError, match=message):
+        load_library(out)
+
+
+@pytest.mark.parametrize(
+    ("table", "column", "value", "message"),
+    [
+        ("frames.parquet", "robot_in_object_theta", float("nan"), "NaN or inf"),
+        ("frames.parquet", "cmd_vx", float("inf"), "NaN or inf"),
+        ("sequences.parquet", "m2_xx", -1.0, "not positive semi-definite"),
+        ("sequences.parquet", "m2_xy", 5.0, "not positive semi-definite"),
+        ("sequences.parquet", "n", 0, "count of 0"),
+        ("trials.parquet", "sequence_id", None, "damaged library"),
+    ],
+)
+def test_signed_but_invalid_tables_are_refused(
+    library: Library, tmp_path: Path, table: str, column: str, value: object, message: str
+) -> None:
+    out = tmp_path / "lib"
+    save_library(library, out)
+    t = pq.read_table(out / table)
+    values = t.column(column).to_pylist()
+    values[0] = value
+    t = t.set_column(t.schema.get_field_index(column), column, pa.array(values, t[column].type))
+    pq.write_table(t, out / table)
+    _restamped(out, lambda d: None)
+    with pytest.raises(LibraryError, match=message):
+        load_library(out)
+
+
+def test_a_renamed_store_still_loads(library: Library, tmp_path: Path) -> None:
+    # the checksums cover content, not the directory's name or place
+    out = tmp_path / "lib"
+    save_library(library, out)
+    moved = tmp_path / "elsewhere" / "renamed"
+    moved.parent.mkdir()
+    shutil.move(out, moved)
+    assert _fingerprint(load_library(moved)) == _fingerprint(library)
