@@ -30,12 +30,24 @@ while True:
 """
 
 
+def _write_file(path: Path, data: bytes, *, overwrite: bool = False) -> None:
+    with atomic_path(path, overwrite=overwrite) as tmp:
+        tmp.write_bytes(data)
+
+
+def _write_dir(path: Path, files: dict[str, str]) -> None:
+    with atomic_path(path, overwrite=True) as tmp:
+        tmp.mkdir()
+        for name, text in files.items():
+            (tmp / name).write_text(text)
+
+
 def _ids(lib: Library) -> list[tuple[int, int]]:
     return [(s.sequence_id, s.stats.n) for s in lib.sequences]
 
 
 def _rewriter(library: Library, out: Path, tmp_path: Path) -> subprocess.Popen[str]:
-    import pickle  # noqa: PLC0415
+    import pickle
 
     blob = tmp_path / "lib.pickle"
     blob.write_bytes(pickle.dumps(library))
@@ -84,8 +96,7 @@ def test_a_second_writer_of_the_same_output_fails_at_once(tmp_path: Path) -> Non
     with atomic_path(out) as tmp:
         tmp.write_bytes(b"\x89MCAP0\r\n")
         with pytest.raises(PushlogError, match="another pushlog is writing this output"):
-            with atomic_path(out, overwrite=True):
-                pass
+            _write_file(out, b"second", overwrite=True)
     assert out.read_bytes() == b"\x89MCAP0\r\n"
     with atomic_path(out, overwrite=True) as tmp:  # the lock is released
         tmp.write_bytes(b"\x89MCAP0\r\nnew")
@@ -114,20 +125,14 @@ def test_force_replaces_only_an_output_of_the_same_kind(library: Library, tmp_pa
     (bench / "summary.md").write_text("old")
     (bench / "mine.txt").write_text("mine")
     with pytest.raises(OutputKindError, match=r"holds mine\.txt that pushlog would not write"):
-        with atomic_path(bench, overwrite=True) as tmp:
-            tmp.mkdir()
-            (tmp / "summary.md").write_text("new")
-    with atomic_path(bench, overwrite=True) as tmp:
-        tmp.mkdir()
-        (tmp / "summary.md").write_text("new")
-        (tmp / "mine.txt").write_text("pushlog writes this one too")
+        _write_dir(bench, {"summary.md": "new"})
+    _write_dir(bench, {"summary.md": "new", "mine.txt": "pushlog writes this one too"})
     assert (bench / "summary.md").read_text() == "new"
 
     notes = tmp_path / "notes.mcap"
     notes.write_text("plain text, not MCAP")
-    with pytest.raises(OutputKindError, match="it is a text .mcap file, the new output an MCAP"):
-        with atomic_path(notes, overwrite=True) as tmp:
-            tmp.write_bytes(b"\x89MCAP0\r\n")
+    with pytest.raises(OutputKindError, match=r"it is a text \.mcap file, the new output an MCAP"):
+        _write_file(notes, b"\x89MCAP0\r\n", overwrite=True)
     assert notes.read_text() == "plain text, not MCAP"
 
     lib = tmp_path / "lib"

@@ -120,10 +120,10 @@ def test_one_manifest_check_for_every_store(tmp_path: Path) -> None:
         (d / MANIFEST).write_text(
             json.dumps({"kind": "pushlog library", "format_version": version})
         )
-        with pytest.raises(StoreError, match="damaged manifest.json .format_version"):
+        with pytest.raises(StoreError, match=r"damaged manifest\.json .format_version"):
             read_manifest(d, lib, "rebuild it")
     (d / MANIFEST).write_text(json.dumps({"kind": "pushlog library", "format_version": 1}))
-    with pytest.raises(StoreError, match="format version 1 predates checksums.*rebuild it"):
+    with pytest.raises(StoreError, match=r"format version 1 predates checksums.*rebuild it"):
         read_manifest(d, lib, "rebuild it")
     (d / "t.parquet").write_bytes(b"table")
     write_manifest(d, {"kind": "pushlog library", "format_version": 2, "x": 1.5})
@@ -135,8 +135,8 @@ def test_one_manifest_check_for_every_store(tmp_path: Path) -> None:
         read_verified(d, "t.parquet", doc, lib, "rebuild it")
     text = (d / MANIFEST).read_text()
     (d / MANIFEST).write_text(text.replace("1.5", "2.5"))
-    with pytest.raises(LibraryError, match="manifest.json fails its checksum"):
+    with pytest.raises(LibraryError, match=r"manifest\.json fails its checksum"):
         read_manifest(d, lib, "rebuild it")
     (d / MANIFEST).write_text(text.replace("1.5", "NaN"))
-    with pytest.raises(LibraryError, match="damaged manifest.json"):
+    with pytest.raises(LibraryError, match=r"damaged manifest\.json"):
         read_manifest(d, lib, "rebuild it")

@@ -71,19 +71,21 @@ def _fuzz(files: list[Path], load: Callable[[], object], seed: int) -> dict[str,
     originals = {f: f.read_bytes() for f in files}
     rng = np.random.default_rng(seed)
     outcomes = {"error": 0, "unchanged": 0}
+    lines: list[str] = []
     for case in range(N_CASES):
         target = files[case % len(files)]
         target.write_bytes(_damage(originals[target], rng, case))
         try:
             got = load()
         except PushlogError as err:
-            assert "\n" not in str(err), str(err)
+            lines.append(str(err))
             outcomes["error"] += 1
         else:
             assert _fingerprint(got) == truth, f"case {case}: {target.name} damaged, values changed"
             outcomes["unchanged"] += 1
         finally:
             target.write_bytes(originals[target])
+    assert not [e for e in lines if "\n" in e], "an error of more than one line"
     return outcomes
 
 
@@ -177,7 +179,7 @@ def test_signed_but_invalid_tables_are_refused(
     values[0] = value
     t = t.set_column(t.schema.get_field_index(column), column, pa.array(values, t[column].type))
     pq.write_table(t, out / table)
-    _restamped(out, lambda d: None)
+    _restamped(out, lambda _: None)
     with pytest.raises(LibraryError, match=message):
         load_library(out)
 
