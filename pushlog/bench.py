@@ -22,7 +22,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from scipy.stats import binomtest
 
 from pushlog.errors import ConfigError
@@ -32,6 +31,7 @@ from pushlog.ingest import IngestParams, ingest
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, merge_libraries
+from pushlog.limits import load_yaml
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
 from pushlog.planning.collision import Footprint
@@ -81,12 +81,7 @@ def load_suite(path: Path) -> dict[str, Any]:
     Raises:
         ConfigError: on a malformed suite.
     """
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(
-            path, f"cannot read the suite ({err})", "see datasets/bench/suite.yaml"
-        ) from err
+    doc = load_yaml(path, "the suite", "see datasets/bench/suite.yaml")
     if not isinstance(doc, dict) or not doc.get("objects") or not doc.get("scenes"):
         raise ConfigError(
             path, "a suite needs 'objects' and 'scenes'", "see datasets/bench/suite.yaml"

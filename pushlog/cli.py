@@ -842,9 +842,9 @@ def scene_cmd(
 @seed_option("Seed of the planner.")
 @click.option(
     "--time-limit",
-    type=float,
+    type=click.FloatRange(min=0, min_open=True, max=86_400),
     default=None,
-    help="Give up after this many seconds (status TIMEOUT).",
+    help="Give up after this many seconds for the whole command, all --tries (status TIMEOUT).",
 )
 @click.option(
     "--node-cap",
@@ -1126,6 +1126,7 @@ def execute_cmd(
 )
 @click.option(
     "--time-limit",
+    type=click.FloatRange(min=0, min_open=True, max=86_400),
     default=120.0,
     show_default=True,
     help="Safety net, seconds per planning attempt (the node cap decides; never reached normally).",
@@ -1424,18 +1425,33 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
     )
 
 
+def _one_line(text: str) -> str:
+    """Collapse a message to one line (YAML, Parquet and click messages span several).
+
+    Control characters left (terminal escapes in a file name) are shown as escapes.
+    """
+    flat = " ".join(text.split())
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in flat)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Run the CLI; turn pushlog's errors into one line on stderr and exit code 2."""
     try:
         cli.main(args=argv, prog_name="pushlog", standalone_mode=False)
     except PushlogError as err:
-        click.echo(f"pushlog: error: {err}", err=True)
+        click.echo(f"pushlog: error: {_one_line(str(err))}", err=True)
         sys.exit(EXIT_USAGE_OR_INPUT)
     except click.exceptions.Abort:
         click.echo("pushlog: aborted", err=True)
         sys.exit(130)
+    except click.UsageError as err:
+        ctx = err.ctx
+        where = f"`{ctx.command_path} --help`" if ctx is not None else "`pushlog --help`"
+        message = _one_line(err.format_message()).rstrip(".")
+        click.echo(f"pushlog: error: {message}; see {where}", err=True)
+        sys.exit(err.exit_code)
     except click.ClickException as err:
-        err.show()
+        click.echo(f"pushlog: error: {_one_line(err.format_message())}", err=True)
         sys.exit(err.exit_code)
     except click.exceptions.Exit as err:
         sys.exit(err.exit_code)

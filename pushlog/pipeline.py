@@ -24,11 +24,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 import pushlog
 from pushlog.errors import ConfigError
 from pushlog.io.store import content_hash
+from pushlog.limits import load_yaml
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,12 +92,7 @@ def load_pipeline(
     Raises:
         ConfigError: on a malformed pipeline or an unknown variable or profile.
     """
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(
-            path, f"cannot read the pipeline ({err})", "see pipelines/demo.yaml"
-        ) from err
+    doc = load_yaml(path, "the pipeline", "see pipelines/demo.yaml")
     if not isinstance(doc, dict) or not isinstance(doc.get("stages"), list):
         raise _bad(path, "a pipeline needs a list of 'stages'")
     variables = _vars(path, doc, profile, overrides or {})
@@ -106,6 +100,7 @@ def load_pipeline(
     for k, raw in enumerate(doc["stages"]):
         if not isinstance(raw, dict) or not {"name", "run"} <= set(raw):
             raise _bad(path, f"stages[{k}] needs name and run (and out, unless it reports)")
+        _check_stage(path, k, raw)
         out = _expand(path, str(raw["out"]), variables, many=False)[0] if "out" in raw else None
         local = {**variables, "out": out} if out is not None else variables
         stages.append(
@@ -122,6 +117,32 @@ def load_pipeline(
             )
         )
     return stages
+
+
+_STAGE_LISTS = {"run": (str, int, float), "deps": (str,), "ok_codes": (int,)}
+
+
+def _check_stage(path: Path, k: int, raw: dict[str, Any]) -> None:
+    """Fail unless a stage's entries have their types (lists of strings, codes as integers).
+
+    Raises:
+        ConfigError: naming the stage and the entry.
+    """
+    for key, types in _STAGE_LISTS.items():
+        value = raw.get(key, [])
+        if not isinstance(value, list) or not all(
+            isinstance(v, types) and not isinstance(v, bool) for v in value
+        ):
+            kinds = " or ".join(t.__name__ for t in types)
+            raise _bad(path, f"stages[{k}].{key} must be a list of {kinds}, got {value!r:.80}")
+    if not isinstance(raw.get("force", True), bool):
+        raise _bad(path, f"stages[{k}].force must be true or false")
+    if raw["run"] and str(raw["run"][0]) in {"run", "demo"}:
+        raise ConfigError(
+            path,
+            f"stages[{k}] runs a pipeline (`pushlog {raw['run'][0]}`), which could run itself",
+            "list that pipeline's stages here instead",
+        )
 
 
 def stage_key(stage: Stage) -> str:
@@ -161,11 +182,7 @@ def run_pipeline(stages: list[Stage], runner: Runner, report: Report) -> dict[st
             done["ran"].append(stage.name)
             continue
         stamp = stamp_path(stage.out)
-        if (
-            stage.out.exists()
-            and stamp.is_file()
-            and json.loads(stamp.read_text()).get("key") == key
-        ):
+        if stage.out.exists() and _stamped_key(stamp) == key:
             report(f"skipped {stage.name}: {stage.out} is up to date")
             done["skipped"].append(stage.name)
             continue
@@ -181,6 +198,16 @@ def run_pipeline(stages: list[Stage], runner: Runner, report: Report) -> dict[st
         )
         done["ran"].append(stage.name)
     return done
+
+
+def _stamped_key(stamp: Path) -> str | None:
+    """Return the key a stamp records; a missing or damaged stamp records none (re-run)."""
+    try:
+        doc = json.loads(stamp.read_text())
+    except (OSError, ValueError, RecursionError):
+        return None
+    key = doc.get("key") if isinstance(doc, dict) else None
+    return key if isinstance(key, str) else None
 
 
 def _run_stage(stage: Stage, args: tuple[str, ...], runner: Runner, where: Path) -> None:

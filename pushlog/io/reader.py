@@ -26,7 +26,6 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, Self
 
-import yaml
 import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.decoder import DecoderFactory as McapDecoderFactory
@@ -39,7 +38,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-from pushlog.errors import LogFormatError, SchemaError
+from pushlog.errors import ConfigError, LogFormatError, SchemaError
 from pushlog.io.decode import (
     RawDecoder,
     Sample,
@@ -48,6 +47,7 @@ from pushlog.io.decode import (
     samples_from_object,
 )
 from pushlog.io.typestores import ros1_typestore, ros2_typestore
+from pushlog.limits import load_yaml
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 BAG_MAGIC = b"#ROSBAG V2.0\n"
@@ -708,9 +708,9 @@ class BagLog(LogReader):
         meta: dict[str, dict[str, str]] = {}
         if self.format == "ros2":
             try:
-                doc = yaml.safe_load((self.path / "metadata.yaml").read_text())
+                doc: Any = load_yaml(self.path / "metadata.yaml", "the bag's metadata", "")
                 custom = doc["rosbag2_bagfile_information"].get("custom_data") or {}
-            except (OSError, yaml.YAMLError, KeyError, TypeError):
+            except (ConfigError, KeyError, TypeError, AttributeError):
                 return meta
             for key, value in custom.items():
                 try:

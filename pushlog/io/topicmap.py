@@ -21,10 +21,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from pushlog.errors import ConfigError
 from pushlog.io import topics
+from pushlog.limits import load_yaml
 from pushlog.stages.registration import RegistrationParams
 from pushlog.stages.tracker import TrackerParams
 
@@ -228,8 +228,8 @@ def _tag_source(path: Path, raw: Any, object_name: str) -> TagSource:  # noqa: A
     if isinstance(layout, str):
         file = (path.parent / layout) if not Path(layout).is_absolute() else Path(layout)
         try:
-            doc = yaml.safe_load(file.read_text(encoding="utf-8"))
-        except (OSError, yaml.YAMLError) as err:
+            doc = load_yaml(file, "the tag layout", "fix the layout file")
+        except ConfigError as err:
             raise ConfigError(
                 path,
                 f"object.tags.layout: cannot read {file} ({err})",
@@ -396,14 +396,7 @@ def load_topic_map(path: Path | str) -> TopicMap:
         ConfigError: if the file is missing, not YAML, or malformed.
     """
     p = Path(path)
-    try:
-        doc = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise ConfigError(
-            p, f"cannot read the topic map ({err.strerror})", "check the path"
-        ) from err
-    except yaml.YAMLError as err:
-        raise ConfigError(p, f"not valid YAML ({err})", "fix the syntax") from err
+    doc = load_yaml(p, "the topic map", "fix the syntax")
     return parse_topic_map(doc, p)
 
 

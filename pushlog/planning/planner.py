@@ -8,7 +8,7 @@ the robot as well as for the object.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from itertools import pairwise
 from typing import Any
 
@@ -166,13 +166,25 @@ def plan_shortest(
     The sequence-RRT returns its first solution, whose length varies a lot from seed to
     seed; at tens of milliseconds a plan, a few tries buy much shorter plans. The object-level
     search runs without robot repositioning; the winning seed is then planned in full.
+    ``params.time_limit_s`` bounds all of it together (the tries stop when it runs out).
     """
     if tries <= 1:
         return plan(world, lib, start, goal, params, seed, **kwargs)
     light = {k: v for k, v in kwargs.items() if k != "reposition"}
+    deadline = None if params.time_limit_s is None else time.perf_counter() + params.time_limit_s
+
+    def within() -> PlanParams:
+        if deadline is None:
+            return params
+        return replace(params, time_limit_s=max(1e-3, deadline - time.perf_counter()))
+
     best_seed, best_len = seed, None
     for k in range(tries):
-        r = plan(world, lib, start, goal, params, seed + k, reposition=False, **light)
+        if deadline is not None and time.perf_counter() >= deadline:
+            break  # the safety net: keep the best so far
+        r = plan(world, lib, start, goal, within(), seed + k, reposition=False, **light)
         if r.status is Status.EXACT and (best_len is None or len(r.steps) < best_len):
             best_seed, best_len = seed + k, len(r.steps)
-    return plan(world, lib, start, goal, params, best_seed, **kwargs)
+    out = plan(world, lib, start, goal, within(), best_seed, **kwargs)
+    out.params["plan"] = asdict(params)  # the parameters asked for, not the time left
+    return out

@@ -23,6 +23,7 @@ it; occupied and unknown cells are obstacles.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,11 +31,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import shapely
-import yaml
 from scipy import ndimage
 from shapely.affinity import affine_transform
 
 from pushlog.errors import ConfigError
+from pushlog.limits import MAP_CELLS, OBSTACLES, load_yaml
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -170,17 +171,18 @@ class World:
 def _rasterize(polys: list[shapely.Polygon], width: float, height: float, res: float) -> BoolArray:
     w, h = math.ceil(width / res), math.ceil(height / res)
     occ = np.zeros((h, w), dtype=bool)
-    xs = (np.arange(w) + 0.5) * res
-    ys = (np.arange(h) + 0.5) * res
-    gx, gy = np.meshgrid(xs, ys)
     half_diag = res * math.sqrt(2.0) / 2.0
     for poly in polys:
-        # a cell touches the polygon if its centre is within half a diagonal of it
+        # a cell touches the polygon if its centre is within half a diagonal of it; only the
+        # cells under the polygon's bounds are tested (a window, not the whole grid)
         grown = poly.buffer(half_diag * 1.0001)
         x0, y0, x1, y1 = grown.bounds
-        sel = (gx >= x0) & (gx <= x1) & (gy >= y0) & (gy <= y1)
-        if sel.any():
-            occ[sel] |= shapely.contains_xy(grown, gx[sel], gy[sel])
+        i0, i1 = max(0, math.floor(y0 / res - 0.5)), min(h, math.ceil(y1 / res + 0.5))
+        j0, j1 = max(0, math.floor(x0 / res - 0.5)), min(w, math.ceil(x1 / res + 0.5))
+        if i0 >= i1 or j0 >= j1:
+            continue
+        gx, gy = np.meshgrid((np.arange(j0, j1) + 0.5) * res, (np.arange(i0, i1) + 0.5) * res)
+        occ[i0:i1, j0:j1] |= shapely.contains_xy(grown, gx, gy)
     return occ
 
 
@@ -190,15 +192,22 @@ def _num(path: Path, where: str, value: Any, n: int | None = None) -> list[float
         out = [float(v) for v in vals]
     except (TypeError, ValueError) as err:
         raise ConfigError(
-            path, f"{where}: expected numbers, got {value!r}", "fix the scene file"
+            path, f"{where}: expected numbers, got {_short(value)}", "fix the scene file"
         ) from err
     if n is not None and len(out) != n:
         raise ConfigError(
-            path, f"{where}: expected {n} numbers, got {value!r}", "fix the scene file"
+            path, f"{where}: expected {n} numbers, got {_short(value)}", "fix the scene file"
         )
     if not all(math.isfinite(v) for v in out):
-        raise ConfigError(path, f"{where}: non-finite value in {value!r}", "fix the scene file")
+        raise ConfigError(
+            path, f"{where}: non-finite value in {_short(value)}", "fix the scene file"
+        )
     return out
+
+
+def _short(value: Any) -> str:  # noqa: ANN401
+    text = repr(value)
+    return text if len(text) <= 80 else text[:80] + " …"
 
 
 def _obstacle(path: Path, k: int, item: Any) -> shapely.Polygon:  # noqa: ANN401
@@ -206,10 +215,14 @@ def _obstacle(path: Path, k: int, item: Any) -> shapely.Polygon:  # noqa: ANN401
     if not isinstance(item, dict) or len(item) != 1:
         raise ConfigError(
             path,
-            f"{where}: expected one of box/circle/polygon, got {item!r}",
+            f"{where}: expected one of box/circle/polygon, got {_short(item)}",
             "see the scene format in the README",
         )
     kind, spec = next(iter(item.items()))
+    if not isinstance(spec, dict):
+        raise ConfigError(
+            path, f"{where}.{kind}: expected a mapping, got {_short(spec)}", "fix the scene file"
+        )
     if kind == "box":
         cx, cy = _num(path, f"{where}.box.center", spec.get("center"), 2)
         sx, sy = _num(path, f"{where}.box.size", spec.get("size"), 2)
@@ -225,19 +238,19 @@ def _obstacle(path: Path, k: int, item: Any) -> shapely.Polygon:  # noqa: ANN401
         if not isinstance(pts, list) or len(pts) < 3:
             raise ConfigError(
                 path,
-                f"{where}.polygon.points: need at least 3 points, got {pts!r}",
+                f"{where}.polygon.points: need at least 3 points, got {_short(pts)}",
                 "fix the scene file",
             )
         poly = shapely.Polygon([_num(path, f"{where}.polygon.points", p, 2) for p in pts])
         if not poly.is_valid:
             raise ConfigError(
                 path,
-                f"{where}.polygon: self-intersecting polygon {pts!r}",
+                f"{where}.polygon: self-intersecting polygon {_short(pts)}",
                 "list the points in order around it",
             )
         return poly
     raise ConfigError(
-        path, f"{where}: unknown obstacle kind {kind!r}", "use box, circle or polygon"
+        path, f"{where}: unknown obstacle kind {_short(kind)}", "use box, circle or polygon"
     )
 
 
@@ -251,14 +264,26 @@ def scene_world(doc: Any, path: Path, resolution: float = DEFAULT_RESOLUTION) ->
         )
     width, height = _num(path, "size", doc["size"], 2)
     if width <= 0 or height <= 0:
-        raise ConfigError(path, f"size must be positive, got {doc['size']!r}", "fix the scene file")
-    polys = [_obstacle(path, k, o) for k, o in enumerate(doc.get("obstacles") or [])]
-    objects = []
-    for k, o in enumerate(doc.get("objects") or []):
-        kind = o.get("type") if isinstance(o, dict) else None
-        if kind not in OBJECTS:
+        raise ConfigError(
+            path, f"size must be positive, got {_short(doc['size'])}", "fix the scene file"
+        )
+    if not (math.isfinite(resolution) and resolution > 0):
+        raise ConfigError(path, f"resolution {resolution} m", "use a positive resolution")
+    MAP_CELLS.check(path, (width / resolution) * (height / resolution), "the scene's raster")
+    items, placed = doc.get("obstacles") or [], doc.get("objects") or []
+    for key, value in (("obstacles", items), ("objects", placed)):
+        if not isinstance(value, list):
             raise ConfigError(
-                path, f"objects[{k}]: unknown type {kind!r}", f"use one of {sorted(OBJECTS)}"
+                path, f"{key}: expected a list, got {_short(value)}", "see the scene format"
+            )
+    OBSTACLES.check(path, len(items) + len(placed), "the number of obstacles")
+    polys = [_obstacle(path, k, o) for k, o in enumerate(items)]
+    objects = []
+    for k, o in enumerate(placed):
+        kind = o.get("type") if isinstance(o, dict) else None
+        if not isinstance(kind, str) or kind not in OBJECTS:
+            raise ConfigError(
+                path, f"objects[{k}]: unknown type {_short(kind)}", f"use one of {sorted(OBJECTS)}"
             )
         pose = _num(path, f"objects[{k}].pose", o.get("pose"), 3)
         polys.append(polygon_at(OBJECTS[kind].footprint, pose))
@@ -280,22 +305,39 @@ def ros_map_world(doc: dict[str, Any], path: Path) -> World:
         occ_t = float(doc.get("occupied_thresh", 0.65))
         free_t = float(doc.get("free_thresh", 0.196))
         mode = str(doc.get("mode", "trinary"))
-    except (KeyError, TypeError, ValueError) as err:
+    except (KeyError, TypeError, ValueError, OverflowError) as err:
         raise ConfigError(
             path,
-            f"not a map_server map ({type(err).__name__}: {err})",
+            f"not a map_server map ({type(err).__name__}: {_short(str(err))})",
             "give image, resolution and origin",
         ) from err
+    if len(origin) != 3 or not all(math.isfinite(v) for v in origin):
+        raise ConfigError(
+            path, f"origin {_short(origin)} is not 3 finite numbers", "write origin: [x, y, yaw]"
+        )
+    if not (math.isfinite(res) and 0 < res <= 10.0):
+        raise ConfigError(
+            path, f"resolution {res} m is not in (0, 10]", "give the cell size in metres, e.g. 0.05"
+        )
+    if not (math.isfinite(free_t) and 0 <= free_t <= 1):
+        raise ConfigError(path, f"free_thresh {free_t} is not in [0, 1]", "use e.g. 0.196")
     if abs(origin[2]) > 1e-9:
         raise ConfigError(
             path,
             f"rotated map origins (yaw {origin[2]}) are not supported",
             "re-save the map with yaw 0",
         )
+    Image.MAX_IMAGE_PIXELS = MAP_CELLS.value  # Pillow's own bomb check, at pushlog's limit
     try:
-        with Image.open(image) as im:
-            pixels = np.asarray(im.convert("L"), dtype=np.float64)
-    except OSError as err:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # checked below
+            with Image.open(image) as im:  # reads the header only: the size is checked first
+                MAP_CELLS.check(path, float(im.size[0]) * float(im.size[1]), "the map image")
+                pixels = np.asarray(im.convert("L"), dtype=np.float64)
+    except Image.DecompressionBombError as err:
+        MAP_CELLS.check(path, math.inf, f"the map image {str(image)!r}")
+        raise AssertionError from err  # not reached: the check above raises
+    except (OSError, ValueError) as err:
         raise ConfigError(
             path, f"cannot read the map image {str(image)!r} ({err})", "check the 'image' entry"
         ) from err
@@ -318,12 +360,7 @@ def load_world(path: Path | str, resolution: float = DEFAULT_RESOLUTION) -> Worl
         ConfigError: on a missing, malformed or unsupported file.
     """
     p = Path(path)
-    try:
-        doc = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise ConfigError(p, f"cannot read the map ({err.strerror})", "check the path") from err
-    except yaml.YAMLError as err:
-        raise ConfigError(p, f"not valid YAML ({err})", "fix the syntax") from err
+    doc = load_yaml(p, "the map", "fix the syntax")
     if isinstance(doc, dict) and "image" in doc:
         return ros_map_world(doc, p)
     return scene_world(doc, p, resolution)

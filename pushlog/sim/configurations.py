@@ -10,7 +10,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Final
+from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
@@ -19,6 +19,7 @@ from shapely.affinity import affine_transform
 
 from pushlog.errors import ConfigError
 from pushlog.geometry import se2
+from pushlog.limits import parse_yaml
 from pushlog.models import FLOORS, OBJECTS, ROBOT, ObjectModel
 from pushlog.sim.sensing import SensingParams
 from pushlog.sim.ticks import (
@@ -176,8 +177,6 @@ def load_demonstration(path: Path, config_id: int) -> PushConfiguration:
     YAML/JSON: ``{robot_in_object: [x, y, θ], commands: [[vx, vy, ω], ...]}`` at 30 Hz, or
     CSV with a header ``vx,vy,omega`` (the robot then starts straight behind the object).
     """
-    import yaml  # noqa: PLC0415 - only for demonstrations
-
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as err:
@@ -192,10 +191,10 @@ def load_demonstration(path: Path, config_id: int) -> PushConfiguration:
             commands = [tuple(float(r[i]) for i in idx) for r in rows[1:]]
             start = tuple(initiation_pose(OBJECTS["chair"], math.pi, 0.0, 0.0, 0.03))
         else:
-            doc = yaml.safe_load(text)
+            doc: Any = parse_yaml(text, path, "the demonstration", "fix the YAML")
             commands = [tuple(float(v) for v in c) for c in doc["commands"]]
             start = tuple(float(v) for v in doc["robot_in_object"])
-    except (ValueError, KeyError, IndexError, TypeError, yaml.YAMLError) as err:
+    except (ValueError, KeyError, IndexError, TypeError, AttributeError, ConfigError) as err:
         raise ConfigError(
             path,
             f"not a demonstration ({type(err).__name__}: {err})",

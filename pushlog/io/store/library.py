@@ -175,6 +175,13 @@ def save_library(lib: Library, out: Path, *, overwrite: bool = False) -> None:
         write_manifest(tmp, manifest(lib))
 
 
+def _flag(value: object, name: str) -> bool:
+    """Return a table's boolean (a string "no" would read as true through ``bool``)."""
+    if not isinstance(value, bool):
+        raise TypeError(f"{name} is {value!r:.40}, not true or false")
+    return value
+
+
 def _outcomes(trials: list[dict[str, Any]]) -> dict[int, list[TrialOutcome]]:
     """Return every trial's outcome, by sequence id, in table order."""
     by_seq: dict[int, list[TrialOutcome]] = {}
@@ -184,7 +191,7 @@ def _outcomes(trials: list[dict[str, Any]]) -> dict[int, list[TrialOutcome]]:
                 t["log"],
                 int(t["log_trial"]),
                 (t["final_x"], t["final_y"], t["final_theta"]),
-                bool(t["used"]),
+                _flag(t["used"], "used"),
                 t["reason"],
             )
         )
@@ -222,7 +229,7 @@ def _library_sequence(
     return LibrarySequence(
         seq,
         stats,
-        bool(r["kept"]),
+        _flag(r["kept"], "kept"),
         str(r["reason"]),
         int(r["batch"]),
         str(r["source_log"]),

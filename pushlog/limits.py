@@ -1,0 +1,147 @@
+"""Limits on what a file may make pushlog allocate or compute, and the one YAML reader.
+
+A scene, map, topic map, pipeline or suite of a few kilobytes must not ask for gigabytes or
+hours: every file pushlog reads goes through :func:`load_yaml` (a size cap, YAML alias
+expansion and nesting counted on the parsed node graph before anything is built from it), and
+the builders check their own limits (raster cells, image pixels, obstacles) before they
+allocate. A limit exceeded is a one-line error naming the limit and the environment variable
+that raises it, e.g. ``PUSHLOG_MAX_MAP_CELLS=100000000 pushlog plan ...``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Final
+
+import yaml
+
+from pushlog.errors import ConfigError
+
+
+@dataclass(frozen=True, slots=True)
+class Limit:
+    """A bound with its default and the environment variable that overrides it."""
+
+    name: str  # what is bounded, in messages
+    env: str
+    default: int
+
+    @property
+    def value(self) -> int:
+        """Return the bound in force (the environment's, else the default)."""
+        raw = os.environ.get(self.env)
+        if raw is None:
+            return self.default
+        try:
+            v = int(float(raw))
+        except (ValueError, OverflowError) as err:
+            raise ConfigError(
+                self.env,
+                f"must be a positive integer, got {raw!r}",
+                f"unset it or set {self.env}=N",
+            ) from err
+        if v < 1:
+            raise ConfigError(
+                self.env,
+                f"must be a positive integer, got {raw!r}",
+                f"unset it or set {self.env}=N",
+            )
+        return v
+
+    def check(self, path: Path | str, amount: float, what: str) -> None:
+        """Fail if ``amount`` exceeds the bound.
+
+        Raises:
+            ConfigError: naming the file, the amount, the limit and how to raise it.
+        """
+        bound = self.value
+        if not amount <= bound:  # also catches NaN
+            size = f"is {amount:.4g}" if math.isfinite(amount) else "is larger"
+            raise ConfigError(
+                path,
+                f"{what} {size}, more than the limit of {bound} {self.name}",
+                f"check the file, or raise the limit with {self.env}={_suggest(amount, bound)}",
+            )
+
+
+def _suggest(amount: float, bound: int) -> int:
+    if not math.isfinite(amount):
+        return bound * 10
+    return max(bound * 2, int(amount) + 1)
+
+
+FILE_BYTES: Final = Limit("bytes", "PUSHLOG_MAX_FILE_BYTES", 16 << 20)
+YAML_NODES: Final = Limit("YAML values (aliases expanded)", "PUSHLOG_MAX_YAML_NODES", 1_000_000)
+YAML_DEPTH: Final = Limit("levels of YAML nesting", "PUSHLOG_MAX_YAML_DEPTH", 64)
+# ~40 bytes a cell over a world's arrays: 16M cells (80 m × 80 m at 2 cm) stay under 1 GB
+MAP_CELLS: Final = Limit("map cells", "PUSHLOG_MAX_MAP_CELLS", 16_000_000)
+OBSTACLES: Final = Limit("obstacles", "PUSHLOG_MAX_OBSTACLES", 10_000)
+
+
+def _expanded(node: yaml.Node, depth: int, path: Path | str, memo: dict[int, int]) -> int:
+    """Count the values a node stands for with every alias expanded (memoised, so linear)."""
+    key = id(node)
+    if key in memo:
+        return memo[key]
+    if depth > YAML_DEPTH.value:
+        YAML_DEPTH.check(path, depth, "the nesting")
+    n = 1
+    if isinstance(node, yaml.SequenceNode):
+        n += sum(_expanded(c, depth + 1, path, memo) for c in node.value)
+    elif isinstance(node, yaml.MappingNode):
+        n += sum(
+            _expanded(k, depth + 1, path, memo) + _expanded(v, depth + 1, path, memo)
+            for k, v in node.value
+        )
+    memo[key] = n
+    if n > YAML_NODES.value:
+        YAML_NODES.check(path, n, "the document")
+    return n
+
+
+def load_yaml(path: Path, what: str, fix: str) -> object:
+    """Parse a YAML file within the limits; ``what`` names it in errors (``"the scene"``).
+
+    Raises:
+        ConfigError: one line, naming the file, on a missing, unreadable, oversized, invalid
+            or too deeply nested / too expanding document, with ``fix`` as the way out.
+    """
+    try:
+        size = path.stat().st_size
+    except OSError as err:
+        raise ConfigError(path, f"cannot read {what} ({err.strerror})", "check the path") from err
+    FILE_BYTES.check(path, size, f"{what}'s size")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(path, f"cannot read {what} ({_one_line(err)})", fix) from err
+    return parse_yaml(text, path, what, fix)
+
+
+def parse_yaml(text: str, path: Path | str, what: str, fix: str) -> object:
+    """Parse YAML text within the limits (see :func:`load_yaml`).
+
+    Raises:
+        ConfigError: as :func:`load_yaml`.
+    """
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _expanded(node, 0, path, {})
+        return loader.construct_document(node)
+    except yaml.YAMLError as err:
+        raise ConfigError(path, f"{what} is not valid YAML ({_one_line(err)})", fix) from err
+    except RecursionError as err:
+        raise ConfigError(path, f"{what} is nested too deeply", fix) from err
+    finally:
+        loader.dispose()
+
+
+def _one_line(err: BaseException) -> str:
+    text = " ".join(str(err).replace('in "<unicode string>", ', "at ").split())
+    return text if len(text) <= 300 else text[:300] + " …"
