@@ -202,7 +202,16 @@ def _num(path: Path, where: str, value: Any, n: int | None = None) -> list[float
         raise ConfigError(
             path, f"{where}: non-finite value in {_short(value)}", "fix the scene file"
         )
+    if not all(abs(v) <= MAX_COORDINATE_M for v in out):
+        raise ConfigError(
+            path,
+            f"{where}: {_short(value)} is beyond ±{MAX_COORDINATE_M:g} m",
+            "give metres in the scene's frame",
+        )
     return out
+
+
+MAX_COORDINATE_M = 1e6  # a scene is a building, not a continent
 
 
 def _short(value: Any) -> str:  # noqa: ANN401
