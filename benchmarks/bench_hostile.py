@@ -291,10 +291,13 @@ def _cli_cases(n: int, rng: np.random.Generator) -> Iterator[Case]:
         (["record", "--out", "x.mcap"], ["--speed", "--noise", "--trials", "--configs"]),
         (["evaluate", "--library", "nolib", "--map", "nomap"], ["--goals", "--time-limit"]),
     ]
-    values = ["nan", "inf", "-inf", "-1", "0", "1e308", "1e9", "x", "", "1.5", "-0", "3"]
+    invalid = ["nan", "inf", "-inf", "-1", "0", "1e308", "1e9", "x", ""]
+    values = [*invalid, "1.5", "-0", "3"]
     for _ in range(n):
         base, opts = options[int(rng.integers(0, len(options)))]
-        argv = [*base, str(rng.choice(opts)), str(rng.choice(values))]
+        # a valid number for record starts a real recording: only invalid ones there
+        pool = invalid if base[0] == "record" else values
+        argv = [*base, str(rng.choice(opts)), str(rng.choice(pool))]
 
         def read(argv: list[str] = argv) -> object:
             os.chdir(tempfile.mkdtemp())
@@ -379,7 +382,7 @@ def main() -> None:
             by_kind[kind][out.split(" ")[0]] += 1
             peak[kind], slow[kind] = max(peak[kind], mb), max(slow[kind], dt)
             if out not in ("ok", "error"):
-                bad.append(f"{kind}: {out}")
+                bad.append(f"{kind} (case {len(bad)}): {out}")
         total = time.perf_counter() - t0
     rows = [
         {"kind": k, "cases": sum(c.values()), **dict(c), "peak_mb": round(peak[k]),

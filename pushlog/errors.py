@@ -9,6 +9,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+MAX_PROBLEM_CHARS = 400  # a bag's message definition or a parser's dump, cut to a line
+
+
+def one_line(text: str) -> str:
+    """Return ``text`` on one line (whitespace runs joined), cut at ``MAX_PROBLEM_CHARS``."""
+    flat = " ".join(str(text).split())
+    return flat if len(flat) <= MAX_PROBLEM_CHARS else flat[:MAX_PROBLEM_CHARS] + " …"
+
 
 class PushlogError(Exception):
     """Root of every error pushlog raises on purpose.
@@ -16,6 +24,10 @@ class PushlogError(Exception):
     Errors cross process boundaries (a task's error on a pool or Ray worker is re-raised in
     the driver), so each is rebuilt from the arguments it was made with, not its message.
     """
+
+    def __str__(self) -> str:
+        """Return the message on one line (a wrapped library message joined)."""
+        return " ".join(super().__str__().split())
 
     def __reduce__(self) -> tuple[type, tuple[object, ...]]:
         """Pickle as the class and its constructor arguments."""
@@ -31,7 +43,7 @@ class LogFormatError(PushlogError):
         self.path = Path(path)
         self.problem = problem
         self.fix = fix
-        super().__init__(f"{self.path}: {problem}; {fix}")
+        super().__init__(f"{self.path}: {one_line(problem)}; {fix}")
 
 
 class SchemaError(PushlogError):
@@ -43,7 +55,7 @@ class SchemaError(PushlogError):
         self.path = Path(path)
         self.problem = problem
         self.fix = fix
-        super().__init__(f"{self.path}: {problem}; {fix}")
+        super().__init__(f"{self.path}: {one_line(problem)}; {fix}")
 
 
 class TransformError(SchemaError):
@@ -57,7 +69,7 @@ class ConfigError(PushlogError):
         """Build the message from the file, what is wrong and what to do."""
         self._init_args = (path, problem, fix)
         self.path = Path(path)
-        super().__init__(f"{self.path}: {problem}; {fix}")
+        super().__init__(f"{self.path}: {one_line(problem)}; {fix}")
 
 
 class OutputExistsError(PushlogError):
