@@ -128,8 +128,9 @@ def plan_to_file(
     """Plan from ``start`` to ``goal``; write an EXACT plan to ``out`` with its provenance."""
     if out is not None:
         check_target(out, overwrite=force)
-    for name, pose in (("--start", start), ("--goal", goal)):
-        _finite_pose(name, pose)
+    for name, pose in (("--start", start), ("--goal", goal), ("--robot-start", robot_start)):
+        if pose is not None:
+            _finite_pose(name, pose)
     lib, world = load_planning_inputs(library_path, map_path)
     result = plan_shortest(
         world, lib, start, goal, params or PlanParams(), seed, tries, robot_start=robot_start

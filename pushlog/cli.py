@@ -113,6 +113,19 @@ def _stamp(t_ns: int) -> str:
     return datetime.fromtimestamp(t_ns / 1e9, tz=UTC).isoformat(timespec="milliseconds")
 
 
+class FiniteRange(click.FloatRange):
+    """A float range that also refuses NaN (click's comparisons let it through)."""
+
+    name = "finite float range"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:  # noqa: ANN401
+        """Convert, refusing NaN and infinities, then check the range."""
+        rv = super().convert(value, param, ctx)
+        if not math.isfinite(rv):
+            self.fail(f"{rv} is not a finite number", param, ctx)
+        return rv
+
+
 def _s(value: object) -> str:
     """Return text from a log or a file safe to print.
 
@@ -475,7 +488,7 @@ def _progress(console: Console, what: str, unit: str | None = None) -> Progress:
     "rate_hz",
     default=30.0,
     show_default=True,
-    type=click.FloatRange(min=0.0, max=1000.0, min_open=True),
+    type=FiniteRange(min=0.0, max=1000.0, min_open=True),
     help="Resampling rate, Hz (at most 1000).",
 )
 @executor_options
@@ -544,32 +557,35 @@ def ingest_cmd(
     help="TRIALS is an existing library: merge NEW_TRIALS into it (in place, or into --out).",
 )
 @click.option(
-    "--keyframe-every", type=int, default=None, help="Keyframe step k (default: the object's)."
+    "--keyframe-every",
+    type=click.IntRange(min=1, max=10_000),
+    default=None,
+    help="Keyframe step k (default: the object's).",
 )
 @click.option(
     "--max-std-xy",
-    type=float,
+    type=FiniteRange(min=0, min_open=True, max=100),
     default=0.2,
     show_default=True,
     help="Reliability: largest std of final x and y, m.",
 )
 @click.option(
     "--max-std-theta",
-    type=float,
+    type=FiniteRange(min=0, min_open=True, max=10),
     default=math.pi / 9,
     show_default=True,
     help="Reliability: largest std of final heading, rad.",
 )
 @click.option(
     "--min-trials",
-    type=int,
+    type=click.IntRange(min=2, max=1_000_000),
     default=2,
     show_default=True,
     help="Fewest trials for a sequence to be judged.",
 )
 @click.option(
     "--batch-size",
-    type=int,
+    type=click.IntRange(min=1, max=1_000_000),
     default=None,
     help="Sequences per batch m for evaluation (default: the recording's).",
 )
@@ -751,14 +767,14 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
 @click.option(
     "--size",
     nargs=2,
-    type=click.FloatRange(8.0, 40.0),
+    type=FiniteRange(8.0, 40.0),
     default=(15.0, 15.0),
     show_default=True,
     help="Width and height, m.",
 )
 @click.option(
     "--density",
-    type=click.FloatRange(0.0, 3.0),
+    type=FiniteRange(0.0, 3.0),
     default=1.0,
     show_default=True,
     help="How much furniture (1: the family's usual).",
@@ -842,7 +858,7 @@ def scene_cmd(
 @seed_option("Seed of the planner.")
 @click.option(
     "--time-limit",
-    type=click.FloatRange(min=0, min_open=True, max=86_400),
+    type=FiniteRange(min=0, min_open=True, max=86_400),
     default=None,
     help="Give up after this many seconds for the whole command, all --tries (status TIMEOUT).",
 )
@@ -855,25 +871,35 @@ def scene_cmd(
 )
 @click.option(
     "--goal-bias",
-    type=float,
+    type=FiniteRange(0.0, 1.0),
     default=0.2,
     show_default=True,
     help="Probability of sampling the goal.",
 )
 @click.option(
-    "--delta", type=float, default=0.2, show_default=True, help="Goal position tolerance, m."
+    "--delta",
+    type=FiniteRange(min=0, min_open=True, max=100),
+    default=0.2,
+    show_default=True,
+    help="Goal position tolerance, m.",
 )
 @click.option(
     "--omega",
-    type=float,
+    type=FiniteRange(min=0, min_open=True, max=math.pi),
     default=math.pi / 9,
     show_default=True,
     help="Goal heading tolerance, rad.",
 )
-@click.option("--zeta", type=float, default=3.0, show_default=True, help="Sigma-point spread.")
+@click.option(
+    "--zeta",
+    type=FiniteRange(0.0, 10.0),
+    default=3.0,
+    show_default=True,
+    help="Sigma-point spread.",
+)
 @click.option(
     "--clearance",
-    type=click.FloatRange(0.0, 1.0),
+    type=FiniteRange(0.0, 1.0),
     default=0.0,
     show_default=True,
     help="Metres the object's keyframes and sigma points keep from obstacles (beyond 6 cm).",
@@ -1126,7 +1152,7 @@ def execute_cmd(
 )
 @click.option(
     "--time-limit",
-    type=click.FloatRange(min=0, min_open=True, max=86_400),
+    type=FiniteRange(min=0, min_open=True, max=86_400),
     default=120.0,
     show_default=True,
     help="Safety net, seconds per planning attempt (the node cap decides; never reached normally).",

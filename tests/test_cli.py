@@ -231,6 +231,14 @@ PLAN = ["plan", "--library", "l", "--map", "m", "--start", "0", "0", "0", "--goa
         (["ingest", "x.mcap", "--out", "t", "--rate", "0"], "--rate"),
         (["ingest", "x.mcap", "--out", "t", "--rate", "1e6"], "--rate"),
         (["execute", "p.mcap", "--max-pushes", "0"], "--max-pushes"),
+        (["build-library", "t", "--out", "l", "--keyframe-every", "0"], "--keyframe-every"),
+        (["build-library", "t", "--out", "l", "--batch-size", "0"], "--batch-size"),
+        (["build-library", "t", "--out", "l", "--min-trials", "1"], "--min-trials"),
+        (["build-library", "t", "--out", "l", "--max-std-xy", "nan"], "--max-std-xy"),
+        ([*PLAN, "--time-limit", "-1"], "--time-limit"),
+        ([*PLAN, "--time-limit", "nan"], "--time-limit"),
+        ([*PLAN, "--zeta", "nan"], "--zeta"),
+        ([*PLAN, "--goal-bias", "1.5"], "--goal-bias"),
     ],
 )
 def test_numbers_out_of_range_are_refused_before_any_work(args: list[str], option: str) -> None:
