@@ -14,27 +14,19 @@ import sys
 from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
-import numpy as np
-from rich.console import Console
-from rich.markup import escape
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
-from rich.table import Table
 
 import pushlog
 from pushlog.errors import PushlogError
-from pushlog.io.writer import LogFormat, format_for_path
+from pushlog.io.logformat import LogFormat, format_for_path
 from pushlog.models import FLOORS, OBJECTS
 from pushlog.parallel import Executor, make_executor
+
+if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
+    from rich.console import Console
+    from rich.progress import Progress
 
 EXIT_USAGE_OR_INPUT = 2
 
@@ -132,11 +124,15 @@ def _s(value: object) -> str:
     Rich markup in it is escaped, and control characters (terminal escape sequences) are
     shown as escapes instead of reaching the terminal.
     """
+    from rich.markup import escape  # noqa: PLC0415
+
     text = "".join(c if c.isprintable() or c == "\t" else repr(c)[1:-1] for c in str(value))
     return escape(text)
 
 
 def _print_info(console: Console, d: dict[str, Any]) -> None:
+    from rich.table import Table  # noqa: PLC0415
+
     console.print(f"[bold]{_s(d['path'])}[/bold]")
     console.print(f"  format:    {_s(d['format'])}   size: {d['size_bytes'] / 1e6:.2f} MB")
     console.print(
@@ -238,6 +234,8 @@ def info(
       pushlog info --pipeline pipelines/sim.yaml 'logs/*.bag'
       pushlog info --salvage --json damaged.mcap | jq .salvage
     """
+    from rich.console import Console  # noqa: PLC0415
+
     from pushlog.info import describe_log  # noqa: PLC0415
     from pushlog.io.reader import expand_logs, open_log  # noqa: PLC0415
     from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415 - only this command needs it
@@ -399,6 +397,8 @@ def _record_one(
     resume: bool,
     force: bool,
 ) -> None:
+    from rich.console import Console  # noqa: PLC0415
+
     from pushlog.sim.recorder import check_record_args, record  # noqa: PLC0415 - pybullet
 
     check_record_args(params, out, len(demos), resume=resume, overwrite=force)
@@ -433,6 +433,8 @@ def _record_sessions(
     force: bool,
     executor: Executor,
 ) -> None:
+    from rich.console import Console  # noqa: PLC0415
+
     from pushlog.sim.recorder import record_sessions  # noqa: PLC0415 - imports pybullet
 
     log_format = LogFormat(fmt) if fmt else LogFormat.MCAP
@@ -459,6 +461,15 @@ def _record_sessions(
 
 
 def _progress(console: Console, what: str, unit: str | None = None) -> Progress:
+    from rich.progress import (  # noqa: PLC0415
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
     return Progress(
         TextColumn(f"[bold]{what}[/bold] {{task.description}}"),
         BarColumn(),
@@ -515,6 +526,8 @@ def ingest_cmd(
       pushlog ingest chair.mcap --pipeline pipelines/sim.yaml --out trials/
       pushlog ingest 'logs/*.bag' --object chair --out trials/ --force
     """
+    from rich.console import Console  # noqa: PLC0415
+
     from pushlog.api import ingest_logs  # noqa: PLC0415
     from pushlog.ingest import IngestParams  # noqa: PLC0415
     from pushlog.io.store.trials import counts  # noqa: PLC0415
@@ -681,6 +694,9 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")
 def library_show(lib: Path, as_json: bool) -> None:
     """Print a table of the sequences: trials, mean final pose, stds, kept or dropped and why."""
+    from rich.console import Console  # noqa: PLC0415
+    from rich.table import Table  # noqa: PLC0415
+
     from pushlog.io.store.library import load_library  # noqa: PLC0415
     from pushlog.report import show_rows  # noqa: PLC0415
 
@@ -946,6 +962,9 @@ def plan_cmd(
       pushlog plan --library libs/chair --map datasets/maps/ros/cluttered_room.yaml \\
           --start 2 2 0 --goal 12 8 1.57 --json
     """
+    import numpy as np  # noqa: PLC0415
+    from rich.console import Console  # noqa: PLC0415
+
     from pushlog.api import plan_to_file  # noqa: PLC0415
     from pushlog.planning.rrt import PlanParams  # noqa: PLC0415
     from pushlog.types.plan import EXIT_CODES, Status  # noqa: PLC0415
@@ -1072,6 +1091,8 @@ def execute_cmd(
       pushlog execute --library libs/chair --map datasets/maps/small_room.yaml \\
           --start 1.5 1.5 0 --goal 4.2 2 1 --out run.mcap --json
     """
+    from rich.console import Console  # noqa: PLC0415
+
     from pushlog.api import execute_plan  # noqa: PLC0415
     from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
 
@@ -1185,6 +1206,9 @@ def evaluate_cmd(
       pushlog evaluate --library libs/chair --map datasets/maps/cluttered_room.yaml \\
           --executor ray --address auto --out eval/
     """
+    from rich.console import Console  # noqa: PLC0415
+    from rich.table import Table  # noqa: PLC0415
+
     from pushlog.api import evaluate_to_dir  # noqa: PLC0415
     from pushlog.evaluate import EvaluateParams  # noqa: PLC0415
 
@@ -1279,6 +1303,8 @@ def bench_cmd(
       pushlog bench --suite my_suite.yaml --out bench/ --json
       pushlog bench --out bench/ --executor ray --address auto
     """
+    from rich.console import Console  # noqa: PLC0415
+
     from pushlog.bench import PAPER_MEAN_REPLANS, load_suite, run_suite, write_bench  # noqa: PLC0415
     from pushlog.io.atomic import check_target  # noqa: PLC0415
 
@@ -1322,6 +1348,8 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
       pushlog review pushlog-demo/run.mcap
       pushlog review pushlog-demo/plan.mcap --html plan.html
     """
+    from rich.console import Console  # noqa: PLC0415
+
     from pushlog.review import review, to_html  # noqa: PLC0415
 
     rv = review(file)

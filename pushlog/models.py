@@ -18,8 +18,6 @@ import math
 from dataclasses import dataclass, field
 from typing import Final
 
-import shapely
-
 
 @dataclass(frozen=True, slots=True)
 class Box:
@@ -92,6 +90,8 @@ class ObjectModel:
                 corners.append((part.center[0] + c * x - s * y, part.center[1] + s * x + c * y))
         if len(corners) < 3:
             return self.footprint
+        import shapely  # noqa: PLC0415 - here only: the CLI imports the models to start
+
         hull = shapely.MultiPoint(corners).convex_hull
         if not isinstance(hull, shapely.Polygon):  # the parts' corners are all on a line
             return self.footprint

@@ -261,3 +261,14 @@ def test_scene_writes_a_scene_the_planner_reads(tmp_path: Path) -> None:
     same = generated_world(SceneSpec("ward", 2))  # the suite's {generate: ward, seed: 2}
     assert (world.grid.occupied == same.grid.occupied).all()
     assert CliRunner().invoke(cli, args).exit_code != 0  # exists: refused without --force
+
+
+def test_the_cli_starts_without_the_heavy_libraries() -> None:
+    """`pushlog --help` must not pay for numpy, rich, mcap, shapely … (start-up ≤ 0.4 s)."""
+    import subprocess
+    import sys
+
+    heavy = ("numpy", "rich", "mcap", "rosbags", "shapely", "pyarrow", "pybullet", "ompl", "yaml")
+    code = f"import sys, pushlog.cli\nprint(' '.join(m for m in {heavy!r} if m in sys.modules))\n"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == []

@@ -15,7 +15,6 @@ from __future__ import annotations
 import contextlib
 import json
 from collections.abc import Mapping
-from enum import StrEnum
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, Protocol, Self
@@ -33,16 +32,11 @@ from pushlog.errors import ConfigError
 from pushlog.io import messages as m
 from pushlog.io import topics
 from pushlog.io.atomic import atomic_path
+from pushlog.io.logformat import LogFormat, format_for_path
 from pushlog.io.typestores import EVENT_MSGTYPE, ros1_writer_typestore, ros2_writer_typestore
 from pushlog.types import TrialEvent
 
-
-class LogFormat(StrEnum):
-    """Output formats of the trial-log writer."""
-
-    MCAP = "mcap"
-    ROS1 = "ros1"
-    ROS2 = "ros2"
+__all__ = ["LogFormat", "TrialLogWriter", "format_for_path", "pushlog_metadata"]
 
 
 class _Backend(Protocol):
@@ -152,15 +146,6 @@ class _Ros1Backend:
                 self.store.serialize_ros1(msg, topics.STRING_MSGTYPE),
             )
         self._writer.close()
-
-
-def format_for_path(path: Path) -> LogFormat:
-    """Guess the output format from a path: ``.mcap``, ``.bag``, otherwise a ROS 2 bag dir."""
-    if path.suffix == ".mcap":
-        return LogFormat.MCAP
-    if path.suffix == ".bag":
-        return LogFormat.ROS1
-    return LogFormat.ROS2
 
 
 class TrialLogWriter:
