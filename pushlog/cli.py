@@ -118,6 +118,20 @@ class FiniteRange(click.FloatRange):
         return rv
 
 
+def _console(*, stderr: bool = False, min_width: int = 0) -> Console:
+    """Return a rich console that wraps only for a terminal.
+
+    Piped or redirected, rich would wrap at 80 columns and split a timestamp or a JSON value
+    mid-line; there each line is printed whole.
+    """
+    from rich.console import Console  # noqa: PLC0415
+
+    probe = Console(stderr=stderr)
+    if not probe.is_terminal:
+        return Console(stderr=stderr, width=100_000, soft_wrap=True)
+    return Console(stderr=stderr, width=max(probe.width, min_width))
+
+
 def _s(value: object) -> str:
     """Return text from a log or a file safe to print.
 
@@ -234,8 +248,6 @@ def info(
       pushlog info --pipeline pipelines/sim.yaml 'logs/*.bag'
       pushlog info --salvage --json damaged.mcap | jq .salvage
     """
-    from rich.console import Console  # noqa: PLC0415
-
     from pushlog.info import describe_log  # noqa: PLC0415
     from pushlog.io.reader import expand_logs, open_log  # noqa: PLC0415
     from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415 - only this command needs it
@@ -250,7 +262,7 @@ def info(
             json.dumps({"pushlog_version": pushlog.__version__, "logs": described}, indent=2)
         )
         return
-    console = Console()
+    console = _console()
     for d in described:
         _print_info(console, d)
 
@@ -397,13 +409,12 @@ def _record_one(
     resume: bool,
     force: bool,
 ) -> None:
-    from rich.console import Console  # noqa: PLC0415
 
     from pushlog.sim.recorder import check_record_args, record  # noqa: PLC0415 - pybullet
 
     check_record_args(params, out, len(demos), resume=resume, overwrite=force)
     log_format = LogFormat(fmt) if fmt else format_for_path(out)
-    console = Console(stderr=True)
+    console = _console(stderr=True)
     with _progress(console, "record", unit="trials") as bar:
         task = bar.add_task(params.object_name, total=(params.configs + len(demos)) * params.trials)
         session, messages, wall = record(
@@ -433,12 +444,11 @@ def _record_sessions(
     force: bool,
     executor: Executor,
 ) -> None:
-    from rich.console import Console  # noqa: PLC0415
 
     from pushlog.sim.recorder import record_sessions  # noqa: PLC0415 - imports pybullet
 
     log_format = LogFormat(fmt) if fmt else LogFormat.MCAP
-    console = Console(stderr=True)
+    console = _console(stderr=True)
     with _progress(console, "record") as bar:
         task = bar.add_task(f"{params.object_name} × {sessions} sessions", total=None)
         done = record_sessions(
@@ -526,8 +536,6 @@ def ingest_cmd(
       pushlog ingest chair.mcap --pipeline pipelines/sim.yaml --out trials/
       pushlog ingest 'logs/*.bag' --object chair --out trials/ --force
     """
-    from rich.console import Console  # noqa: PLC0415
-
     from pushlog.api import ingest_logs  # noqa: PLC0415
     from pushlog.ingest import IngestParams  # noqa: PLC0415
     from pushlog.io.store.trials import counts  # noqa: PLC0415
@@ -535,7 +543,7 @@ def ingest_cmd(
     from pushlog.stages.timeline import ResampleParams  # noqa: PLC0415
 
     params = IngestParams(resample=ResampleParams(rate_hz=rate_hz))
-    console = Console(stderr=True)
+    console = _console(stderr=True)
     with _progress(console, "ingest") as bar:
         task = bar.add_task("logs", total=None)
         ds = ingest_logs(
@@ -694,7 +702,6 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")
 def library_show(lib: Path, as_json: bool) -> None:
     """Print a table of the sequences: trials, mean final pose, stds, kept or dropped and why."""
-    from rich.console import Console  # noqa: PLC0415
     from rich.table import Table  # noqa: PLC0415
 
     from pushlog.io.store.library import load_library  # noqa: PLC0415
@@ -721,7 +728,7 @@ def library_show(lib: Path, as_json: bool) -> None:
             "[green]yes[/green]" if r["kept"] else "[red]no[/red]",
             "" if r["kept"] else _s(r["reason"]),
         )
-    console = Console(width=max(Console().width, 130))
+    console = _console(min_width=130)
     console.print(
         f"{_s(lib)}: {_s(library.object_name)}, keyframe every {library.keyframe_every}, "
         f"batches of {library.batch_size}"
@@ -963,7 +970,6 @@ def plan_cmd(
           --start 2 2 0 --goal 12 8 1.57 --json
     """
     import numpy as np  # noqa: PLC0415
-    from rich.console import Console  # noqa: PLC0415
 
     from pushlog.api import plan_to_file  # noqa: PLC0415
     from pushlog.planning.rrt import PlanParams  # noqa: PLC0415
@@ -986,7 +992,7 @@ def plan_cmd(
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
-        console = Console(stderr=True)
+        console = _console(stderr=True)
         if result.status is Status.EXACT:
             console.print(
                 f"[green]EXACT[/green]: {len(result.steps)} pushes, {result.nodes} nodes, "
@@ -1091,8 +1097,6 @@ def execute_cmd(
       pushlog execute --library libs/chair --map datasets/maps/small_room.yaml \\
           --start 1.5 1.5 0 --goal 4.2 2 1 --out run.mcap --json
     """
-    from rich.console import Console  # noqa: PLC0415
-
     from pushlog.api import execute_plan  # noqa: PLC0415
     from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
 
@@ -1121,7 +1125,7 @@ def execute_cmd(
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
-        console = Console(stderr=True)
+        console = _console(stderr=True)
         verdict = "[green]placed[/green]" if result.success else "[red]not placed[/red]"
         console.print(
             f"{verdict}: {result.reason}; error {result.position_error_m:.3f} m / "
@@ -1206,14 +1210,13 @@ def evaluate_cmd(
       pushlog evaluate --library libs/chair --map datasets/maps/cluttered_room.yaml \\
           --executor ray --address auto --out eval/
     """
-    from rich.console import Console  # noqa: PLC0415
     from rich.table import Table  # noqa: PLC0415
 
     from pushlog.api import evaluate_to_dir  # noqa: PLC0415
     from pushlog.evaluate import EvaluateParams  # noqa: PLC0415
 
     params = EvaluateParams(goals, attempts, target_share, seed, time_limit)
-    console = Console(stderr=True)
+    console = _console(stderr=True)
     with _progress(console, "evaluate") as bar:
         task = bar.add_task("plans", total=None)
         ev = evaluate_to_dir(
@@ -1303,8 +1306,6 @@ def bench_cmd(
       pushlog bench --suite my_suite.yaml --out bench/ --json
       pushlog bench --out bench/ --executor ray --address auto
     """
-    from rich.console import Console  # noqa: PLC0415
-
     from pushlog.bench import PAPER_MEAN_REPLANS, load_suite, run_suite, write_bench  # noqa: PLC0415
     from pushlog.io.atomic import check_target  # noqa: PLC0415
 
@@ -1314,7 +1315,7 @@ def bench_cmd(
         doc["tasks_per_scene"] = tasks_per_scene
     if planners:
         doc["planners"] = list(planners)
-    console = Console(stderr=True)
+    console = _console(stderr=True)
     with _progress(console, "bench") as bar:
         task = bar.add_task("runs", total=None)
         runs = run_suite(
@@ -1348,8 +1349,6 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
       pushlog review pushlog-demo/run.mcap
       pushlog review pushlog-demo/plan.mcap --html plan.html
     """
-    from rich.console import Console  # noqa: PLC0415
-
     from pushlog.review import review, to_html  # noqa: PLC0415
 
     rv = review(file)
@@ -1363,7 +1362,7 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
             json.dumps({"path": rv.path, "kind": rv.kind, **rv.summary, "d2": rv.d2}, indent=2)
         )
         return
-    console = Console()
+    console = _console()
     console.print(f"[bold]{_s(rv.path)}[/bold]: {_s(rv.kind)}")
     for k, v in rv.summary.items():
         console.print(f"  {_s(k)}: {_s(v)}")
