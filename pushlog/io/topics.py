@@ -32,6 +32,11 @@ ROBOT_POSE: Final = "/robot/pose"
 MARKERS: Final = "/pushlog/markers"
 EVENTS: Final = "/pushlog/events"
 METADATA: Final = "/pushlog/metadata"
+MAP: Final = "/map"
+
+# Published once and kept for late subscribers (ROS 2 transient_local, ROS 1 latched): a
+# player re-offers them with that QoS, so a subscriber that joins later still gets them.
+LATCHED: Final = frozenset({TF_STATIC, MAP, METADATA})
 
 TF_MSGTYPE: Final = "tf2_msgs/msg/TFMessage"
 TWIST_MSGTYPE: Final = "geometry_msgs/msg/Twist"

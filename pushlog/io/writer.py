@@ -22,9 +22,18 @@ from typing import IO, Any, Protocol, Self
 import numpy.typing as npt
 from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 from rosbags.rosbag1 import Writer as Bag1Writer
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Bag2Writer
+from rosbags.rosbag2.metadata import dump_qos_v8
 from rosbags.typesys.store import Typestore
 
 import pushlog
@@ -37,6 +46,23 @@ from pushlog.io.typestores import EVENT_MSGTYPE, ros1_writer_typestore, ros2_wri
 from pushlog.types import TrialEvent
 
 __all__ = ["LogFormat", "TrialLogWriter", "format_for_path", "pushlog_metadata"]
+
+
+def _qos(topic: str) -> Qos:
+    """Return the QoS a topic is offered with: reliable, keep-last; transient_local if latched."""
+    latched = topic in topics.LATCHED
+    zero = QosTime(0, 0)  # unspecified: the middleware's default (infinite)
+    return Qos(
+        QosHistory.KEEP_LAST,
+        1 if latched else 10,
+        QosReliability.RELIABLE,
+        QosDurability.TRANSIENT_LOCAL if latched else QosDurability.VOLATILE,
+        zero,
+        zero,
+        QosLiveliness.AUTOMATIC,
+        zero,
+        False,
+    )
 
 
 class _Backend(Protocol):
@@ -67,7 +93,10 @@ class _McapBackend:
                 name=msgtype, encoding="ros2msg", data=text.encode()
             )
         self._channels[topic] = self._writer.register_channel(
-            topic=topic, message_encoding="cdr", schema_id=self._schemas[msgtype]
+            topic=topic,
+            message_encoding="cdr",
+            schema_id=self._schemas[msgtype],
+            metadata={"offered_qos_profiles": dump_qos_v8([_qos(topic)])},  # the ros2 profile's
         )
         self._sequence[topic] = 0
 
@@ -95,12 +124,17 @@ class _Ros2Backend:
     def __init__(self, path: Path, storage: str) -> None:
         self.store = ros2_writer_typestore()
         plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
-        self._writer = Bag2Writer(path, version=9, storage_plugin=plugin)
+        # Version 8, not rosbags' default 9: version 9 writes offered_qos_profiles as a YAML
+        # list, which Humble's rosbag2 (it reads a string for every version >= 4) refuses;
+        # Jazzy reads the string form for versions 4-8 and ignores nothing Humble needs.
+        self._writer = Bag2Writer(path, version=8, storage_plugin=plugin)
         self._writer.open()
         self._conns: dict[str, Any] = {}
 
     def add_topic(self, topic: str, msgtype: str) -> None:
-        self._conns[topic] = self._writer.add_connection(topic, msgtype, typestore=self.store)
+        self._conns[topic] = self._writer.add_connection(
+            topic, msgtype, typestore=self.store, offered_qos_profiles=[_qos(topic)]
+        )
 
     def write(self, topic: str, t_ns: int, msgtype: str, message: object) -> None:
         self._writer.write(self._conns[topic], t_ns, self.store.serialize_cdr(message, msgtype))
@@ -123,7 +157,9 @@ class _Ros1Backend:
         self._first_t: int | None = None
 
     def add_topic(self, topic: str, msgtype: str) -> None:
-        self._conns[topic] = self._writer.add_connection(topic, msgtype, typestore=self.store)
+        self._conns[topic] = self._writer.add_connection(
+            topic, msgtype, typestore=self.store, latching=1 if topic in topics.LATCHED else None
+        )
 
     def write(self, topic: str, t_ns: int, msgtype: str, message: object) -> None:
         if self._first_t is None:
@@ -136,7 +172,7 @@ class _Ros1Backend:
     def close(self) -> None:
         if self._metadata:
             conn = self._writer.add_connection(
-                topics.METADATA, topics.STRING_MSGTYPE, typestore=self.store
+                topics.METADATA, topics.STRING_MSGTYPE, typestore=self.store, latching=1
             )
             text = json.dumps(self._metadata, sort_keys=True)
             msg = m.string(self.store, text)

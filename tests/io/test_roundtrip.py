@@ -147,3 +147,50 @@ def test_sample_logs_are_reproducible(tmp_path: Path) -> None:
     path = tmp_path / "chair_pushes.mcap"
     write_session(path)
     assert path.read_bytes() == (SAMPLES / "chair_pushes.mcap").read_bytes()
+
+
+def _qos_log(path: Path) -> None:
+    with TrialLogWriter(path) as log:
+        log.write_tf(1_000, [("map", "base_link", (0.0, 0.0, 0.0))])
+        log.write_tf(1_000, [("base_link", "camera_link", (0.1, 0.0, 0.0))], static=True)
+        log.set_metadata("pushlog.test", {"k": "v"})
+
+
+def test_ros2_bags_are_version_8_with_qos_strings_humble_and_jazzy_read(tmp_path: Path) -> None:
+    """Humble's rosbag2 reads offered_qos_profiles as a string (a list fails); Jazzy too below 9."""
+    import yaml
+
+    bag = tmp_path / "qos"
+    _qos_log(bag)
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["version"] == 8
+    qos = {
+        t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"]
+        for t in info["topics_with_message_count"]
+    }
+    assert all(isinstance(v, str) for v in qos.values())
+    durability = {k: yaml.safe_load(v)[0]["durability"] for k, v in qos.items()}
+    assert durability == {"/tf": 2, "/tf_static": 1}  # volatile, transient_local (rmw values)
+    assert all(isinstance(t["topic_metadata"]["type_description_hash"], str)
+               for t in info["topics_with_message_count"])  # fmt: skip
+    with AnyReader([bag], default_typestore=ros2_typestore()) as reader:
+        assert {c.topic for c in reader.connections} == {"/tf", "/tf_static"}
+
+
+def test_mcap_channels_offer_qos_and_ros1_bags_latch(tmp_path: Path) -> None:
+    import yaml
+    from rosbags.rosbag1 import Reader as Bag1Reader
+
+    path = tmp_path / "qos.mcap"
+    _qos_log(path)
+    with path.open("rb") as f:
+        channels = make_reader(f).get_summary().channels.values()  # type: ignore[union-attr]
+        qos = {c.topic: yaml.safe_load(c.metadata["offered_qos_profiles"]) for c in channels}
+    assert qos["/tf_static"][0]["durability"] == 1 and qos["/tf_static"][0]["depth"] == 1
+    assert qos["/tf"][0]["durability"] == 2
+
+    bag = tmp_path / "qos.bag"
+    _qos_log(bag)
+    with Bag1Reader(bag) as reader:
+        latching = {c.topic: c.ext.latching for c in reader.connections}
+    assert latching == {"/tf": None, "/tf_static": 1, "/pushlog/metadata": 1}

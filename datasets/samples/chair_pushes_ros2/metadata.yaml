@@ -24,7 +24,10 @@ rosbag2_bagfile_information:
   - message_count: 536
     topic_metadata:
       name: /tf
-      offered_qos_profiles: []
+      offered_qos_profiles: "- avoid_ros_namespace_conventions: false\n  deadline:
+        {nsec: 0, sec: 0}\n  depth: 10\n  durability: 2\n  history: 1\n  lifespan:
+        {nsec: 0, sec: 0}\n  liveliness: 1\n  liveliness_lease_duration: {nsec: 0,
+        sec: 0}\n  reliability: 1"
       serialization_format: cdr
       type: tf2_msgs/msg/TFMessage
       type_description_hash: 
@@ -32,7 +35,10 @@ rosbag2_bagfile_information:
   - message_count: 536
     topic_metadata:
       name: /cmd_vel
-      offered_qos_profiles: []
+      offered_qos_profiles: "- avoid_ros_namespace_conventions: false\n  deadline:
+        {nsec: 0, sec: 0}\n  depth: 10\n  durability: 2\n  history: 1\n  lifespan:
+        {nsec: 0, sec: 0}\n  liveliness: 1\n  liveliness_lease_duration: {nsec: 0,
+        sec: 0}\n  reliability: 1"
       serialization_format: cdr
       type: geometry_msgs/msg/Twist
       type_description_hash: 
@@ -40,7 +46,10 @@ rosbag2_bagfile_information:
   - message_count: 536
     topic_metadata:
       name: /robot/pose
-      offered_qos_profiles: []
+      offered_qos_profiles: "- avoid_ros_namespace_conventions: false\n  deadline:
+        {nsec: 0, sec: 0}\n  depth: 10\n  durability: 2\n  history: 1\n  lifespan:
+        {nsec: 0, sec: 0}\n  liveliness: 1\n  liveliness_lease_duration: {nsec: 0,
+        sec: 0}\n  reliability: 1"
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
@@ -48,7 +57,10 @@ rosbag2_bagfile_information:
   - message_count: 536
     topic_metadata:
       name: /chair/pose
-      offered_qos_profiles: []
+      offered_qos_profiles: "- avoid_ros_namespace_conventions: false\n  deadline:
+        {nsec: 0, sec: 0}\n  depth: 10\n  durability: 2\n  history: 1\n  lifespan:
+        {nsec: 0, sec: 0}\n  liveliness: 1\n  liveliness_lease_duration: {nsec: 0,
+        sec: 0}\n  reliability: 1"
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
@@ -56,7 +68,10 @@ rosbag2_bagfile_information:
   - message_count: 18
     topic_metadata:
       name: /pushlog/markers
-      offered_qos_profiles: []
+      offered_qos_profiles: "- avoid_ros_namespace_conventions: false\n  deadline:
+        {nsec: 0, sec: 0}\n  depth: 10\n  durability: 2\n  history: 1\n  lifespan:
+        {nsec: 0, sec: 0}\n  liveliness: 1\n  liveliness_lease_duration: {nsec: 0,
+        sec: 0}\n  reliability: 1"
       serialization_format: cdr
       type: visualization_msgs/msg/MarkerArray
       type_description_hash: 
@@ -64,9 +79,12 @@ rosbag2_bagfile_information:
   - message_count: 15
     topic_metadata:
       name: /pushlog/events
-      offered_qos_profiles: []
+      offered_qos_profiles: "- avoid_ros_namespace_conventions: false\n  deadline:
+        {nsec: 0, sec: 0}\n  depth: 10\n  durability: 2\n  history: 1\n  lifespan:
+        {nsec: 0, sec: 0}\n  liveliness: 1\n  liveliness_lease_duration: {nsec: 0,
+        sec: 0}\n  reliability: 1"
       serialization_format: cdr
       type: pushlog_msgs/msg/TrialEvent
       type_description_hash: 
         RIHS01_d58963cc00d31148644330159187d85f4a5e961cd22d631b8ec6a9a8ed51d47c
-  version: 9
+  version: 8

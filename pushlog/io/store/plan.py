@@ -209,7 +209,7 @@ def _occupancy_grid(log: TrialLogWriter, world: World, t_ns: int) -> None:
     msg = store.types["nav_msgs/msg/OccupancyGrid"](
         header=m.header(store, t_ns, topics.MAP_FRAME), info=info, data=data
     )
-    log.write_message("/map", "nav_msgs/msg/OccupancyGrid", t_ns, msg)
+    log.write_message(topics.MAP, "nav_msgs/msg/OccupancyGrid", t_ns, msg)
 
 
 def _plan_markers(plan: Plan, lib: Library, world: World) -> list[m.MarkerSpec]:
