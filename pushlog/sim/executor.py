@@ -27,6 +27,7 @@ from pushlog.execution.robot import Contact
 from pushlog.geometry import se2
 from pushlog.io import topics
 from pushlog.io.messages import MarkerSpec
+from pushlog.io.store.plan import scene_markers, write_occupancy_grid
 from pushlog.io.writer import TrialLogWriter
 from pushlog.models import OBJECTS, ROBOT
 from pushlog.planning.robot import RobotPlanner
@@ -374,15 +375,33 @@ def execute(
             scene.close()
     result.wall_time_s = time.perf_counter() - t_wall
     if log_path is not None:
-        _write_log(log_path, robot, lib, result, overwrite=overwrite)
+        _write_log(log_path, robot, lib, result, (world, s, g), overwrite=overwrite)
     return result
 
 
+SCENE_TOPIC = "/pushlog/execute/scene"
+EXPECTED_TOPIC = "/pushlog/execute/expected"
+
+
 def _write_log(
-    path: Path, robot: SimRobot, lib: Library, result: Execution, *, overwrite: bool
+    path: Path,
+    robot: SimRobot,
+    lib: Library,
+    result: Execution,
+    task: tuple[PlanWorld, FloatArray, FloatArray],
+    *,
+    overwrite: bool,
 ) -> None:
+    """Write the execution log: ticks, events, the map and scene, each step's expectation.
+
+    The log is self-contained: ``/map`` and the obstacles, start and goal
+    (``/pushlog/execute/scene``) at the first instant, and each push's 3σ ellipse of the
+    expected pose on ``/pushlog/execute/expected`` at the instant that push starts (markers
+    persist in Foxglove, so the ellipses accumulate as the execution plays).
+    """
     name = lib.object_name
     rec = robot.record
+    world, start, goal = task
     with TrialLogWriter(path, overwrite=overwrite) as log:
         log.set_metadata(
             "pushlog.execute",
@@ -395,8 +414,18 @@ def _write_log(
             MarkerSpec("footprint", 1, topics.BASE_FRAME, robot_fp, (0.2, 0.6, 1.0, 1.0)),
         ]
         write_ticks(log, name, rec, rec.events, footprints)
-        markers = [
-            MarkerSpec(
+        t0 = rec.t_ns[0] if rec.t_ns else 0
+        write_occupancy_grid(log, world, t0)
+        log.write_markers(
+            t0, scene_markers(world, lib.object_footprint, start, goal), topic=SCENE_TOPIC
+        )
+        push_starts = [
+            e.t_ns
+            for e in sorted(rec.events, key=lambda e: e.t_ns)
+            if e.kind == EventKind.PUSH_START
+        ]
+        for k, (mean, cov) in enumerate(result.expected):
+            marker = MarkerSpec(
                 "expected",
                 k,
                 topics.MAP_FRAME,
@@ -404,10 +433,8 @@ def _write_log(
                 (1.0, 0.2, 0.2, 1.0),
                 0.02,
             )
-            for k, (mean, cov) in enumerate(result.expected)
-        ]
-        if markers and rec.t_ns:
-            log.write_markers(rec.t_ns[-1], markers, topic="/pushlog/execute/expected")
+            at = push_starts[k] if k < len(push_starts) else (rec.t_ns[-1] if rec.t_ns else 0)
+            log.write_markers(at, [marker], topic=EXPECTED_TOPIC)
         store = log.store
         rests = [
             e.t_ns for e in sorted(rec.events, key=lambda e: e.t_ns) if e.kind == EventKind.AT_REST

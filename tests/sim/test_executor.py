@@ -55,7 +55,38 @@ def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path, sensing:
         "/pushlog/events",
         "/pushlog/execute/d2",
         "/pushlog/execute/expected",
+        "/pushlog/execute/scene",
+        "/map",
     } <= topics
+    _check_self_contained(out, result.pushes)
+
+
+def _check_self_contained(out: Path, pushes: int) -> None:
+    """The log carries its map and scene at the start and each push's ellipse at its start."""
+    from mcap_ros2.decoder import DecoderFactory
+
+    from pushlog.types import EventKind
+
+    wanted = ["/map", "/pushlog/execute/scene", "/pushlog/execute/expected", "/pushlog/events"]
+    with out.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        msgs = [
+            (ch.topic, m.log_time, d)
+            for _, ch, m, d in reader.iter_decoded_messages(topics=[*wanted, "/tf"])
+        ]
+    first = min(t for topic, t, _ in msgs if topic == "/tf")
+    (grid,) = [(t, d) for topic, t, d in msgs if topic == "/map"]
+    assert grid[0] == first and grid[1].info.width > 0
+    (scene,) = [d for topic, _, d in msgs if topic == "/pushlog/execute/scene"]
+    assert {"start", "goal"} <= {mk.ns for mk in scene.markers}
+    starts = [
+        t for topic, t, d in msgs if topic == "/pushlog/events" and d.kind == EventKind.PUSH_START
+    ]
+    ellipses = [
+        (t, d.markers[0].id) for topic, t, d in msgs if topic == "/pushlog/execute/expected"
+    ]
+    assert [k for _, k in ellipses] == list(range(pushes))
+    assert [t for t, _ in ellipses] == starts[:pushes]  # each at the start of its push
 
 
 def test_a_perturbed_object_triggers_a_replan(chair: Library) -> None:

@@ -192,7 +192,8 @@ def _placed(outline: FloatArray, pose: FloatArray) -> tuple[tuple[float, float],
     return tuple((float(x), float(y)) for x, y, _ in pts)
 
 
-def _occupancy_grid(log: TrialLogWriter, world: World, t_ns: int) -> None:
+def write_occupancy_grid(log: TrialLogWriter, world: World, t_ns: int) -> None:
+    """Write the world's planning raster on ``/map`` (``nav_msgs/msg/OccupancyGrid``, latched)."""
     store = log.store
     g = world.grid
     h, w = g.occupied.shape
@@ -212,10 +213,10 @@ def _occupancy_grid(log: TrialLogWriter, world: World, t_ns: int) -> None:
     log.write_message(topics.MAP, "nav_msgs/msg/OccupancyGrid", t_ns, msg)
 
 
-def _plan_markers(plan: Plan, lib: Library, world: World) -> list[m.MarkerSpec]:
-    """Return obstacles, start, goal, and per step the ghosts, 3σ ellipse and id."""
-    by_id = {s.sequence_id: s for s in lib.sequences}
-    fp = lib.object_footprint
+def scene_markers(
+    world: World, outline: FloatArray, start: FloatArray, goal: FloatArray
+) -> list[m.MarkerSpec]:
+    """Return the obstacles (grey), the object at the start (blue) and at the goal (green)."""
     specs = [
         m.MarkerSpec(
             "obstacles",
@@ -228,14 +229,22 @@ def _plan_markers(plan: Plan, lib: Library, world: World) -> list[m.MarkerSpec]:
     ]
     specs.append(
         m.MarkerSpec(
-            "start", 0, topics.MAP_FRAME, _placed(fp, plan.start), (0.2, 0.4, 1.0, 1.0), 0.03
+            "start", 0, topics.MAP_FRAME, _placed(outline, start), (0.2, 0.4, 1.0, 1.0), 0.03
         )
     )
     specs.append(
         m.MarkerSpec(
-            "goal", 0, topics.MAP_FRAME, _placed(fp, plan.goal), (0.1, 0.9, 0.2, 1.0), 0.04
+            "goal", 0, topics.MAP_FRAME, _placed(outline, goal), (0.1, 0.9, 0.2, 1.0), 0.04
         )
     )
+    return specs
+
+
+def _plan_markers(plan: Plan, lib: Library, world: World) -> list[m.MarkerSpec]:
+    """Return obstacles, start, goal, and per step the ghosts, 3σ ellipse and id."""
+    by_id = {s.sequence_id: s for s in lib.sequences}
+    fp = lib.object_footprint
+    specs = scene_markers(world, fp, plan.start, plan.goal)
     for step in plan.steps:
         seq = by_id[step.sequence_id].sequence
         for j, kf in enumerate(seq.keyframes):
@@ -368,7 +377,7 @@ def write_plan(
             "pushlog.plan", {k: v if isinstance(v, str) else json.dumps(v) for k, v in meta.items()}
         )
         t = T0_NS
-        _occupancy_grid(log, world, t)
+        write_occupancy_grid(log, world, t)
         log.write_markers(t, _plan_markers(plan, lib, world), topic=PLAN_MARKERS)
         if tree and plan.tree_poses.size:
             _write_tree(log, plan, t)
