@@ -140,3 +140,46 @@ def test_one_manifest_check_for_every_store(tmp_path: Path) -> None:
     (d / MANIFEST).write_text(text.replace("1.5", "NaN"))
     with pytest.raises(LibraryError, match=r"damaged manifest\.json"):
         read_manifest(d, lib, "rebuild it")
+
+
+def test_tables_say_their_units_and_frames(library: Library, tmp_path: Path) -> None:
+    """Each numeric column carries unit and frame in Parquet and in the manifest's features."""
+    import pyarrow.parquet as pq
+
+    from pushlog.ingest import IngestParams, ingest
+    from pushlog.io.store.trials import save_trials
+    from pushlog.io.topicmap import TopicMap
+
+    lib_dir = tmp_path / "lib"
+    save_library(library, lib_dir)
+    frames = pq.read_schema(lib_dir / "frames.parquet")
+    assert frames.field("robot_in_object_x").metadata[b"unit"] == b"m"
+    assert frames.field("robot_in_object_theta").metadata[b"unit"] == b"rad"
+    assert frames.field("robot_in_object_x").metadata[b"frame"].startswith(b"object")
+    assert frames.field("object_in_start_y").metadata[b"frame"].startswith(b"S")
+    assert frames.field("cmd_omega").metadata == {
+        b"unit": b"rad/s",
+        b"frame": b"base_link (the commanded body twist)",
+    }
+    assert frames.field("t_rel_ns").metadata[b"unit"] == b"ns"
+    assert frames.field("sequence_id").metadata is None
+    sequences = pq.read_schema(lib_dir / "sequences.parquet")
+    assert sequences.field("m2_xt").metadata[b"unit"] == "m·rad".encode()
+    assert sequences.field("m2_tt").metadata[b"unit"] == "rad²".encode()
+    doc = json.loads((lib_dir / MANIFEST).read_text())
+    assert set(doc["features"]["frames.parquet"]) == set(frames.names)
+    assert doc["features"]["frames.parquet"]["cmd_vx"] == {
+        "dtype": "double",
+        "unit": "m/s",
+        "frame": "base_link (the commanded body twist)",
+    }
+
+    trials = tmp_path / "trials"
+    save_trials(
+        ingest([Path(__file__).parents[2] / "datasets/samples/chair_pushes.mcap"], TopicMap(),
+               IngestParams()),
+        trials,
+    )  # fmt: skip
+    schema = pq.read_schema(trials / "frames.parquet")
+    assert schema.field("robot_x").metadata[b"frame"].startswith(b"map")
+    assert schema.field("t_ns").metadata[b"unit"] == b"ns"

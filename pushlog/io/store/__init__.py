@@ -50,6 +50,60 @@ def content_hash(path: Path) -> str:
     return h.hexdigest()
 
 
+# What a column holds, from its name: unit and frame, written as Parquet field metadata
+# (``unit``, ``frame``) and listed in the manifest's ``features``, so that a table read with
+# pandas or pyarrow alone says what its numbers are.
+_FRAMES = {
+    "robot": "map (base_link's pose)",
+    "object": "map (the object's pose)",
+    "robot_in_object": "object (℘R: the robot in the object's frame)",
+    "object_in_start": "S (℘O: the object in its start-rest frame)",
+    "mean": "S (the outcome's mean, the object in its start-rest frame)",
+    "std": "S",
+    "final": "S (the trial's final rest pose)",
+    "m2": "S (Welford's sum of squared deviations of x, y, theta)",
+    "cmd": "base_link (the commanded body twist)",
+}
+_UNITS = {"x": "m", "y": "m", "theta": "rad", "vx": "m/s", "vy": "m/s", "omega": "rad/s"}
+_M2_UNITS = {"xx": "m²", "yy": "m²", "tt": "rad²"}
+
+
+def column_meta(name: str) -> dict[str, str]:
+    """Return the unit and frame of a store column (empty for ids, flags and text)."""
+    if name.endswith("_ns"):
+        return {"unit": "ns"}
+    if name.endswith("_s"):
+        return {"unit": "s"}
+    prefix, _, axis = name.rpartition("_")
+    if prefix == "m2":
+        return {
+            "unit": _M2_UNITS.get(axis, "m·rad" if "t" in axis else "m²"),
+            "frame": _FRAMES["m2"],
+        }
+    if prefix in _FRAMES and axis in _UNITS:
+        return {"unit": _UNITS[axis], "frame": _FRAMES[prefix]}
+    return {}
+
+
+def described(table: pa.Table) -> pa.Table:
+    """Return ``table`` with each column's unit and frame as Parquet field metadata."""
+    fields = [
+        f.with_metadata({k: v.encode() for k, v in column_meta(f.name).items()})
+        if column_meta(f.name)
+        else f
+        for f in table.schema
+    ]
+    return pa.Table.from_arrays(table.columns, schema=pa.schema(fields))
+
+
+def features(tables: dict[str, pa.Table]) -> dict[str, dict[str, Any]]:
+    """Return the manifest's ``features``: per table, per column its dtype, unit and frame."""
+    return {
+        name: {f.name: {"dtype": str(f.type), **column_meta(f.name)} for f in t.schema}
+        for name, t in tables.items()
+    }
+
+
 def _canonical(doc: dict[str, Any]) -> bytes:
     body = {k: v for k, v in doc.items() if k != SELF_DIGEST}
     return json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False).encode()

@@ -34,6 +34,8 @@ from pushlog.io.store import (
     StoreError,
     StoreKind,
     check_finite,
+    described,
+    features,
     read_manifest,
     read_table,
     write_manifest,
@@ -167,12 +169,16 @@ def save_library(lib: Library, out: Path, *, overwrite: bool = False) -> None:
     """Write a library directory atomically."""
     if not lib.sequences:
         raise LibraryError(f"{out}: refusing to write an empty library; ingest some trials first")
+    tables = {
+        SEQUENCES: described(_sequences_table(lib)),
+        FRAMES: described(_frames_table(lib)),
+        TRIALS: described(_trials_table(lib)),
+    }
     with atomic_path(out, overwrite=overwrite) as tmp:
         tmp.mkdir()
-        pq.write_table(_sequences_table(lib), tmp / SEQUENCES, compression="zstd")
-        pq.write_table(_frames_table(lib), tmp / FRAMES, compression="zstd")
-        pq.write_table(_trials_table(lib), tmp / TRIALS, compression="zstd")
-        write_manifest(tmp, manifest(lib))
+        for name, table in tables.items():
+            pq.write_table(table, tmp / name, compression="zstd")
+        write_manifest(tmp, {**manifest(lib), "features": features(tables)})
 
 
 def _flag(value: object, name: str) -> bool:

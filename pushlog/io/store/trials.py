@@ -28,6 +28,8 @@ from pushlog.io.store import (
     StoreKind,
     check_finite,
     content_hash,
+    described,
+    features,
     read_manifest,
     read_table,
     write_manifest,
@@ -179,11 +181,12 @@ def manifest(ds: TrialsDataset) -> dict[str, Any]:
 
 def save_trials(ds: TrialsDataset, out: Path, *, overwrite: bool = False) -> None:
     """Write a trials dataset directory atomically (refuses an existing one unless told)."""
+    tables = {FRAMES: described(_frames_table(ds)), TRIALS: described(_trials_table(ds))}
     with atomic_path(out, overwrite=overwrite) as tmp:
         tmp.mkdir()
-        pq.write_table(_frames_table(ds), tmp / FRAMES, compression="zstd")
-        pq.write_table(_trials_table(ds), tmp / TRIALS, compression="zstd")
-        write_manifest(tmp, manifest(ds))
+        for name, table in tables.items():
+            pq.write_table(table, tmp / name, compression="zstd")
+        write_manifest(tmp, {**manifest(ds), "features": features(tables)})
 
 
 def load_trials(path: Path) -> TrialsDataset:
