@@ -180,6 +180,7 @@ def test_tables_say_their_units_and_frames(library: Library, tmp_path: Path) -> 
                IngestParams()),
         trials,
     )  # fmt: skip
+    assert json.loads((trials / MANIFEST).read_text())["rate_hz"] == 30.0
     schema = pq.read_schema(trials / "frames.parquet")
     assert schema.field("robot_x").metadata[b"frame"].startswith(b"map")
     assert schema.field("t_ns").metadata[b"unit"] == b"ns"

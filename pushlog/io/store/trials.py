@@ -179,6 +179,14 @@ def manifest(ds: TrialsDataset) -> dict[str, Any]:
     }
 
 
+def _rate(ds: TrialsDataset) -> float | None:
+    """Return the frames' rate (Hz) from the ingest parameters, for the dataset card."""
+    ingest = ds.params.get("ingest")
+    resample = ingest.get("resample") if isinstance(ingest, dict) else None
+    rate = resample.get("rate_hz") if isinstance(resample, dict) else None
+    return float(rate) if isinstance(rate, int | float) else None
+
+
 def save_trials(ds: TrialsDataset, out: Path, *, overwrite: bool = False) -> None:
     """Write a trials dataset directory atomically (refuses an existing one unless told)."""
     tables = {FRAMES: described(_frames_table(ds)), TRIALS: described(_trials_table(ds))}
@@ -186,7 +194,8 @@ def save_trials(ds: TrialsDataset, out: Path, *, overwrite: bool = False) -> Non
         tmp.mkdir()
         for name, table in tables.items():
             pq.write_table(table, tmp / name, compression="zstd")
-        write_manifest(tmp, {**manifest(ds), "features": features(tables)})
+        card = {"features": features(tables), "rate_hz": _rate(ds)}
+        write_manifest(tmp, {**manifest(ds), **card})
 
 
 def load_trials(path: Path) -> TrialsDataset:
