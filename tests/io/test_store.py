@@ -146,8 +146,7 @@ def test_tables_say_their_units_and_frames(library: Library, tmp_path: Path) -> 
     """Each numeric column carries unit and frame in Parquet and in the manifest's features."""
     import pyarrow.parquet as pq
 
-    from pushlog.ingest import IngestParams, ingest
-    from pushlog.io.store.trials import save_trials
+    from pushlog.ingest import IngestParams
     from pushlog.io.topicmap import TopicMap
 
     lib_dir = tmp_path / "lib"
@@ -175,11 +174,8 @@ def test_tables_say_their_units_and_frames(library: Library, tmp_path: Path) -> 
     }
 
     trials = tmp_path / "trials"
-    save_trials(
-        ingest([Path(__file__).parents[2] / "datasets/samples/chair_pushes.mcap"], TopicMap(),
-               IngestParams()),
-        trials,
-    )  # fmt: skip
+    sample = str(Path(__file__).parents[2] / "datasets/samples/chair_pushes.mcap")
+    api.ingest_logs([sample], TopicMap(), trials, IngestParams())
     assert json.loads((trials / MANIFEST).read_text())["rate_hz"] == 30.0
     schema = pq.read_schema(trials / "frames.parquet")
     assert schema.field("robot_x").metadata[b"frame"].startswith(b"map")
