@@ -262,3 +262,36 @@ def demo(
         + "\n"
     )
     return run_pipeline(stages, runner, report)
+
+
+def export_tum(source: Path, out: Path, topic_map: TopicMap, *, force: bool = False) -> list[Path]:
+    """Export the robot's and the object's trajectories in the map frame as TUM files.
+
+    ``source`` is a trials dataset (``trial_0000_robot.tum``, ``trial_0000_chair.tum``, … per
+    kept trial) or a log (``robot.tum`` and ``OBJECT.tum`` over the whole log, the roles
+    found by ``topic_map``). Returns the files written.
+
+    Raises:
+        PushlogError: on an unreadable source or an existing ``out`` without ``force``.
+    """
+    from pushlog.io.extract import extract  # noqa: PLC0415
+    from pushlog.io.reader import open_log  # noqa: PLC0415
+    from pushlog.io.tum import Track, write_tum_dir  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    if (source / "manifest.json").is_file():
+        ds = load_trials(source)
+        name = ds.obj.name if ds.obj is not None else "object"
+        tracks = [
+            Track(f"trial_{k:04d}_{role}", t.t_ns, poses)
+            for k, t in enumerate(ds.trials)
+            for role, poses in (("robot", t.robot_in_map), (name, t.object_in_map))
+        ]
+    else:
+        with open_log(source) as reader:
+            ex = extract(reader, topic_map)
+        tracks = [
+            Track("robot", ex.robot.t_ns, ex.robot.poses),
+            Track(ex.object_name, ex.object.t_ns, ex.object.poses),
+        ]
+    return write_tum_dir(out, tracks, overwrite=force)

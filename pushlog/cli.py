@@ -663,6 +663,49 @@ def build_library_cmd(
     )
 
 
+@cli.command("export")
+@click.argument("source", type=click.Path(path_type=Path))
+@click.option(
+    "--out", type=click.Path(path_type=Path), required=True, help="Directory of .tum files."
+)
+@click.option(
+    "--pipeline",
+    type=click.Path(path_type=Path),
+    help="Topic map or pipeline YAML, for a log (default: the canonical topics).",
+)
+@click.option("--object", "object_name", help="Name of the pushed object, for a log.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option("--json", "as_json", is_flag=True, help="Print the files written as JSON.")
+def export_cmd(
+    source: Path,
+    out: Path,
+    pipeline: Path | None,
+    object_name: str | None,
+    force: bool,
+    as_json: bool,
+) -> None:
+    """Export robot and object trajectories (map frame) as TUM files, for evo and friends.
+
+    SOURCE is a trials dataset (one file per kept trial and body) or a log (.mcap, .bag,
+    ROS 2 bag: robot.tum and OBJECT.tum over the whole log). Each line is
+    `timestamp x y z qx qy qz qw` in seconds and metres (z = 0, rotation about z).
+
+    \b
+    Examples:
+      pushlog export datasets/samples/chair_pushes.mcap --out traj/
+      evo_traj tum traj/robot.tum traj/chair.tum --plot
+      pushlog export trials/ --out traj_trials/ --force
+    """
+    from pushlog.api import export_tum  # noqa: PLC0415
+    from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415
+
+    files = export_tum(source, out, topic_map_for(pipeline, object_name), force=force)
+    if as_json:
+        click.echo(json.dumps({"out": str(out), "files": [str(f) for f in files]}, indent=2))
+        return
+    click.echo(f"wrote {len(files)} TUM file(s) to {out}/", err=True)
+
+
 @cli.group("library")
 def library_group() -> None:
     """Inspect, export, plot and merge sequence libraries."""
