@@ -611,6 +611,7 @@ def ingest_cmd(
     help="Sequences per batch m for evaluation (default: the recording's).",
 )
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 def build_library_cmd(
     trials: Path,
     new_trials: Path | None,
@@ -622,6 +623,7 @@ def build_library_cmd(
     min_trials: int,
     batch_size: int | None,
     force: bool,
+    as_json: bool,
 ) -> None:
     """Build a sequence library: keyframes, outcome statistics, reliability filter.
 
@@ -656,6 +658,10 @@ def build_library_cmd(
         lib = build_library_dir(trials, out, params, force=force)
         target = out
     kept = len(lib.kept)
+    if as_json:
+        summary = {"out": str(target), "sequences": len(lib.sequences), "reliable": kept}
+        click.echo(json.dumps({**summary, "dropped": len(lib.sequences) - kept}, indent=2))
+        return
     click.echo(
         f"wrote {target}: {len(lib.sequences)} sequences, {kept} reliable, "
         f"{len(lib.sequences) - kept} dropped",
@@ -715,7 +721,8 @@ def library_group() -> None:
 @click.argument("libs", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--out", type=click.Path(path_type=Path), required=True, help="Merged library.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
-def library_merge(libs: tuple[Path, ...], out: Path, force: bool) -> None:
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+def library_merge(libs: tuple[Path, ...], out: Path, force: bool, as_json: bool) -> None:
     """Merge libraries of independent sessions of one object (parallel Welford merge).
 
     Matching sequences (same first frame and command profile) merge their statistics and
@@ -733,6 +740,10 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool) -> None:
     lib = merge_libraries([load_library(p) for p in libs], BuildParams())
     save_library(lib, out, overwrite=force)
     kept = len(lib.kept)
+    if as_json:
+        summary = {"out": str(out), "merged": len(libs), "sequences": len(lib.sequences)}
+        click.echo(json.dumps({**summary, "reliable": kept}, indent=2))
+        return
     click.echo(
         f"wrote {out}: {len(libs)} libraries merged into {len(lib.sequences)} sequences, "
         f"{kept} reliable",
@@ -1451,7 +1462,10 @@ def _assignments(pairs: tuple[str, ...]) -> dict[str, str | list[str]]:
     metavar="NAME=VALUE",
     help="Set a pipeline variable; repeatable.",
 )
-def run_cmd(pipeline_file: Path, profile: str | None, assignments: tuple[str, ...]) -> None:
+@click.option("--json", "as_json", is_flag=True, help="Print what ran and was skipped as JSON.")
+def run_cmd(
+    pipeline_file: Path, profile: str | None, assignments: tuple[str, ...], as_json: bool
+) -> None:
     """Run a pipeline of pushlog stages; re-runs redo only what changed (like make).
 
     \b
@@ -1466,6 +1480,9 @@ def run_cmd(pipeline_file: Path, profile: str | None, assignments: tuple[str, ..
         _in_process,
         lambda line: click.echo(line, err=True),
     )
+    if as_json:
+        click.echo(json.dumps(done, indent=2))
+        return
     click.echo(
         f"ran {len(done['ran'])} stage(s), skipped {len(done['skipped'])} up to date", err=True
     )

@@ -139,8 +139,18 @@ def test_cli_ingest_build_show_export_plot(tmp_path: Path) -> None:
     )
     assert r.exit_code == 0, r.output
     assert json.loads(r.output[r.output.index("{") :])["kept"] == 9
-    r = runner.invoke(cli, ["build-library", str(trials), "--out", str(lib)])
+    r = runner.invoke(cli, ["build-library", str(trials), "--out", str(lib), "--json"])
     assert r.exit_code == 0, r.output
+    assert json.loads(r.stdout) == {"out": str(lib), "sequences": 3, "reliable": 3, "dropped": 0}
+    merged = tmp_path / "merged"
+    r = runner.invoke(cli, ["library", "merge", str(lib), str(lib), "--out", str(merged), "--json"])
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.stdout) == {"out": str(merged), "merged": 2, "sequences": 3, "reliable": 3}
+    pipe = tmp_path / "p.yaml"
+    pipe.write_text(f"stages:\n  - {{name: show, run: [library, show, '{lib}']}}\n")
+    r = runner.invoke(cli, ["run", str(pipe), "--json"])
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.stdout[r.stdout.rindex('{\n  "ran"') :]) == {"ran": ["show"], "skipped": []}
     r = runner.invoke(cli, ["library", "show", str(lib), "--json"])
     rows = json.loads(r.output)
     assert [x["trials"] for x in rows] == [3, 3, 3] and all(x["kept"] for x in rows)
