@@ -347,6 +347,7 @@ def info(
 )
 @executor_options
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 def record_cmd(
     object_name: str,
     configs: int,
@@ -364,6 +365,7 @@ def record_cmd(
     sessions: int,
     executor: Executor,
     force: bool,
+    as_json: bool,
 ) -> None:
     """Record pushing trials in a headless pybullet world (docs/method.md, "Learning").
 
@@ -395,9 +397,11 @@ def record_cmd(
         sensing=sensing,
     )
     if sessions != 1:
-        _record_sessions(params, sessions, out, fmt, demos, resume, force, executor)
-        return
-    _record_one(params, out, fmt, demos, resume=resume, force=force)
+        summary = _record_sessions(params, sessions, out, fmt, demos, resume, force, executor)
+    else:
+        summary = _record_one(params, out, fmt, demos, resume=resume, force=force)
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
 
 
 def _record_one(
@@ -408,7 +412,7 @@ def _record_one(
     *,
     resume: bool,
     force: bool,
-) -> None:
+) -> dict[str, Any]:
 
     from pushlog.sim.recorder import check_record_args, record  # noqa: PLC0415 - pybullet
 
@@ -432,6 +436,14 @@ def _record_one(
         f"configurations, {messages} messages, {wall:.1f} s "
         f"({60 * n / max(wall, 1e-9):.0f} trials/min)"
     )
+    return {
+        "out": str(out),
+        "format": log_format.value,
+        "trials": n,
+        "configurations": len(session.configurations),
+        "messages": messages,
+        "wall_time_s": round(wall, 3),
+    }
 
 
 def _record_sessions(
@@ -443,7 +455,7 @@ def _record_sessions(
     resume: bool,
     force: bool,
     executor: Executor,
-) -> None:
+) -> dict[str, Any]:
 
     from pushlog.sim.recorder import record_sessions  # noqa: PLC0415 - imports pybullet
 
@@ -468,6 +480,12 @@ def _record_sessions(
         f"{executor.name} executor with {executor.workers} workers; ingest them together: "
         f"pushlog ingest {out} --out trials/"
     )
+    return {
+        "out": str(out),
+        "format": log_format.value,
+        "sessions": [str(d[0]) for d in done],
+        "trials": trials,
+    }
 
 
 def _progress(console: Console, what: str, unit: str | None = None) -> Progress:

@@ -216,3 +216,19 @@ def test_record_parameters_out_of_range_are_one_line_errors(
     with pytest.raises(ConfigError, match=option):
         params.validate()
     RecordParams().validate()  # the defaults pass
+
+
+def test_record_json_reports_what_it_wrote(tmp_path: Path) -> None:
+    import json
+
+    from click.testing import CliRunner
+
+    from pushlog.cli import cli
+
+    out = tmp_path / "r.mcap"
+    args = ["record", "--configs", "2", "--trials", "1", "--out", str(out), "--json"]
+    r = CliRunner().invoke(cli, args)
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["out"] == str(out) and doc["format"] == "mcap"
+    assert doc["trials"] == 2 and doc["configurations"] == 2 and doc["messages"] > 0
