@@ -85,25 +85,31 @@ OBSTACLES: Final = Limit("obstacles", "PUSHLOG_MAX_OBSTACLES", 10_000)
 _LOADER: Final = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-def _expanded(node: yaml.Node, depth: int, path: Path | str, memo: dict[int, int]) -> int:
-    """Count the values a node stands for with every alias expanded (memoised, so linear)."""
-    key = id(node)
-    if key in memo:
-        return memo[key]
-    if depth > YAML_DEPTH.value:
-        YAML_DEPTH.check(path, depth, "the nesting")
-    n = 1
-    if isinstance(node, yaml.SequenceNode):
-        n += sum(_expanded(c, depth + 1, path, memo) for c in node.value)
-    elif isinstance(node, yaml.MappingNode):
-        n += sum(
-            _expanded(k, depth + 1, path, memo) + _expanded(v, depth + 1, path, memo)
-            for k, v in node.value
-        )
-    memo[key] = n
-    if n > YAML_NODES.value:
-        YAML_NODES.check(path, n, "the document")
-    return n
+def _expanded(node: yaml.Node, path: Path | str) -> int:
+    """Count the values a node stands for with every alias expanded (memoised, so linear).
+
+    Both bounds are read once: the walk visits every node of a document of up to a million.
+    """
+    max_depth, max_nodes = YAML_DEPTH.value, YAML_NODES.value
+    memo: dict[int, int] = {}
+
+    def walk(node: yaml.Node, depth: int) -> int:
+        key = id(node)
+        if key in memo:
+            return memo[key]
+        if depth > max_depth:
+            YAML_DEPTH.check(path, depth, "the nesting")
+        n = 1
+        if isinstance(node, yaml.SequenceNode):
+            n += sum(walk(c, depth + 1) for c in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            n += sum(walk(k, depth + 1) + walk(v, depth + 1) for k, v in node.value)
+        memo[key] = n
+        if n > max_nodes:
+            YAML_NODES.check(path, n, "the document")
+        return n
+
+    return walk(node, 0)
 
 
 def load_yaml(path: Path, what: str, fix: str) -> object:
@@ -136,7 +142,7 @@ def parse_yaml(text: str, path: Path | str, what: str, fix: str) -> object:
         node = loader.get_single_node()
         if node is None:
             return None
-        _expanded(node, 0, path, {})
+        _expanded(node, path)
         return loader.construct_document(node)
     except yaml.YAMLError as err:
         raise ConfigError(path, f"{what} is not valid YAML ({_one_line(err)})", fix) from err
