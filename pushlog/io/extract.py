@@ -55,6 +55,12 @@ def _check_type(reader: LogReader, topic: str, kinds: set[Kind], role: str) -> N
 
 
 def _check_finite(path: str, what: str, t: IntArray, values: np.ndarray) -> None:
+    """Fail on a NaN or inf, and on a rotation quaternion that is not of unit length.
+
+    Transforms (x, y, z, qx, qy, qz, qw) follow tf2's rule: a quaternion whose squared norm is
+    more than 0.01 from 1 is refused (tf2 drops it as TF_DENORMALIZED_QUATERNION); one of zero
+    or enormous length has no rotation to normalise to (a flipped bit in a bag can make one).
+    """
     bad = ~np.all(np.isfinite(values), axis=1)
     if bad.any():
         i = int(np.argmax(bad))
@@ -63,6 +69,17 @@ def _check_finite(path: str, what: str, t: IntArray, values: np.ndarray) -> None
             f"{what} has a non-finite value {values[i].tolist()} at stamp {int(t[i])} ns",
             "fix the recorder or drop the bad messages before ingesting",
         )
+    if values.ndim == 2 and values.shape[1] == 7:
+        with np.errstate(over="ignore"):
+            off = ~(np.abs(np.sum(values[:, 3:] ** 2, axis=1) - 1.0) <= 0.01)
+        if off.any():
+            i = int(np.argmax(off))
+            raise SchemaError(
+                path,
+                f"{what} has a rotation quaternion {values[i, 3:].tolist()} that is not of unit "
+                f"length at stamp {int(t[i])} ns",
+                "normalise the quaternions in the recorder (tf2 drops such transforms too)",
+            )
 
 
 def _check_monotonic(path: str, what: str, t: IntArray) -> None:

@@ -209,6 +209,24 @@ def test_nan_pose(tmp_path: Path) -> None:
         extract(reader, TopicMap())
 
 
+@pytest.mark.parametrize("bad", [(0, 0, 0, 0), (0, 0, 1e200, 1), (0, 0, 0, 1.1)])
+def test_a_quaternion_not_of_unit_length_is_an_error_not_a_traceback(
+    tmp_path: Path, bad: tuple[float, float, float, float]
+) -> None:
+    path = tmp_path / "bad_q.mcap"
+    with TrialLogWriter(path) as log:
+        for k, q in enumerate([(0, 0, 0, 1), bad, (0, 0, 0, 1.005)]):
+            t = (k + 1) * 10
+            log.write_tf(t, [("map", "base_link", (0.0, 0.0, 0.0))])
+            log.write_tf3(t, [("map", "chair", (1.0, 0.0, 0.0), q)])
+            log.write_command(t, (0.0, 0.0, 0.0))
+    with (
+        open_log(path) as reader,
+        pytest.raises(SchemaError, match=r"map -> chair has a rotation quaternion .* not of unit"),
+    ):
+        extract(reader, TopicMap())
+
+
 def test_infinite_pose_on_topic(tmp_path: Path) -> None:
     path = tmp_path / "inf.mcap"
     with TrialLogWriter(path) as log:
