@@ -584,6 +584,12 @@ def ingest_cmd(
     )
     for reason, n in c["dropped_by_reason"].items():
         console.print(f"  dropped {n:4d}: {_s(reason)}")
+    for lib_id, e in c["executed"].items():
+        console.print(
+            f"  executed with library {lib_id}: {e['attributed']} pushes are trials of their "
+            f"sequences, {e['off_sequence']} started off their sequence's start (new "
+            "configurations)"
+        )
 
 
 @cli.command("build-library")
@@ -650,9 +656,15 @@ def build_library_cmd(
       pushlog build-library trials/ --out libs/chair
       pushlog build-library trials/ --out libs/chair --keyframe-every 5 --force
       pushlog build-library --update libs/chair more_trials/
+
+    \b
+    An execution's pushes are trials of the sequences it replayed:
+      pushlog execute plan.mcap --out run.mcap
+      pushlog ingest run.mcap --out run_trials
+      pushlog build-library --update libs/chair run_trials/
     """
     from pushlog.api import build_library_dir, update_library_dir  # noqa: PLC0415
-    from pushlog.library.build import BuildParams, KeyframeParams  # noqa: PLC0415
+    from pushlog.library.build import BuildParams, KeyframeParams, trial_origins  # noqa: PLC0415
     from pushlog.stages.stats import ReliabilityParams  # noqa: PLC0415
 
     params = BuildParams(
@@ -676,13 +688,18 @@ def build_library_cmd(
         lib = build_library_dir(trials, out, params, force=force)
         target = out
     kept = len(lib.kept)
+    origins = trial_origins(lib)
     if as_json:
         summary = {"out": str(target), "sequences": len(lib.sequences), "reliable": kept}
-        click.echo(json.dumps({**summary, "dropped": len(lib.sequences) - kept}, indent=2))
+        summary["dropped"] = len(lib.sequences) - kept
+        click.echo(json.dumps({**summary, "trials": origins}, indent=2))
         return
+    executed = origins["executed"]
     click.echo(
         f"wrote {target}: {len(lib.sequences)} sequences, {kept} reliable, "
-        f"{len(lib.sequences) - kept} dropped",
+        f"{len(lib.sequences) - kept} dropped; trials: {origins['recorded']['trials']} "
+        f"recorded, {executed['trials']} executed in {executed['sequences']} sequences "
+        f"({executed['outliers']} outliers)",
         err=True,
     )
 

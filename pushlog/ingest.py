@@ -14,7 +14,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import numpy as np
+
 from pushlog.errors import SchemaError
+from pushlog.geometry import se2
 from pushlog.io.extract import extract
 from pushlog.io.reader import LogReader, open_log
 from pushlog.io.store import content_hash
@@ -25,8 +28,16 @@ from pushlog.stages.segment import SegmentParams, segment
 from pushlog.stages.timeline import ResampleParams, resample
 from pushlog.stages.trials import ClusterParams, cluster, push_frames
 from pushlog.types import PoseTrack
+from pushlog.types.library import EXECUTED
 from pushlog.types.log import CloudFrames, ExtractedLog
-from pushlog.types.trials import DroppedTrial, LogRecord, ObjectInfo, TrialFrames, TrialsDataset
+from pushlog.types.trials import (
+    DroppedTrial,
+    FloatArray,
+    LogRecord,
+    ObjectInfo,
+    TrialFrames,
+    TrialsDataset,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,6 +109,70 @@ def configuration_set(metadata: dict[str, dict[str, str]], name: str) -> str:
     return name
 
 
+@dataclass(frozen=True, slots=True)
+class ExecutionSource:
+    """What an execution log says of the library it used (metadata ``pushlog.execute``)."""
+
+    library_id: str
+    sequence_starts: dict[int, FloatArray]
+
+
+def execution_source(metadata: dict[str, dict[str, str]], path: str) -> ExecutionSource | None:
+    """Return the library an execution log used, or None for a log that is not an execution.
+
+    Raises:
+        SchemaError: if the execution's metadata does not say which library it used.
+    """
+    rec = metadata.get("pushlog.execute")
+    if rec is None:
+        return None
+    fix = "re-run the execution with this pushlog version (its log names its library)"
+    try:
+        starts = json.loads(rec["sequence_starts"])
+        library_id = rec["library_id"]
+        parsed = {int(k): np.array(v, dtype=np.float64).reshape(3) for k, v in starts.items()}
+    except (KeyError, TypeError, ValueError, AttributeError) as err:
+        raise SchemaError(
+            path, f"execution metadata without its library ({type(err).__name__}: {err})", fix
+        ) from err
+    if not all(np.isfinite(v).all() for v in parsed.values()):
+        raise SchemaError(path, "execution metadata has a non-finite sequence start", fix)
+    return ExecutionSource(str(library_id), parsed)
+
+
+def attribute_executed(
+    trials: list[TrialFrames], keys: list[GroupKey], src: ExecutionSource, p: ClusterParams
+) -> tuple[list[TrialFrames], list[GroupKey], int]:
+    """Attribute an execution's pushes to the sequences they replayed.
+
+    A push whose start ℘R₁ is within the clustering tolerances (``p.position``,
+    ``p.heading``) of its sequence's recorded start is a trial of it: it is grouped with
+    the other executions' pushes of that sequence under the library's id. One that started
+    farther away is not (the robot pushed elsewhere on the object): it is kept as a push of
+    its own configuration, grouped by clustering, and counted. Returns the trials, their
+    group keys and that count.
+    """
+    out: list[TrialFrames] = []
+    out_keys: list[GroupKey] = []
+    off = 0
+    for t, key in zip(trials, keys, strict=True):
+        rec = src.sequence_starts.get(t.source_configuration)
+        start = t.robot_in_object[0]
+        near = rec is not None and (
+            float(np.hypot(*(start[:2] - rec[:2]))) <= p.position
+            and abs(float(se2.wrap(start[2] - rec[2]))) <= p.heading
+        )
+        if key is not None and near:
+            seq = t.source_configuration
+            out.append(replace(t, origin=EXECUTED, sequence_id=seq, library=src.library_id))
+            out_keys.append((f"execution:{src.library_id}", seq))
+        else:
+            off += 1
+            out.append(replace(t, origin=EXECUTED, library=src.library_id))
+            out_keys.append(None)
+    return out, out_keys, off
+
+
 def register_object(
     path: str, frames: CloudFrames, topic_map: TopicMap
 ) -> tuple[PoseTrack, dict[str, int]]:
@@ -152,6 +227,10 @@ def ingest_log(path: Path, topic_map: TopicMap, params: IngestParams) -> LogPart
     keys: list[GroupKey] = [
         (group, push.configuration) if push.from_events else None for push in pushes
     ]
+    executed = execution_source(metadata, name)
+    off = 0
+    if executed is not None:
+        trials, keys, off = attribute_executed(trials, keys, executed, params.cluster)
     dropped = [
         DroppedTrial(
             name,
@@ -164,7 +243,19 @@ def ingest_log(path: Path, topic_map: TopicMap, params: IngestParams) -> LogPart
         for i, d in enumerate(dropped_pushes)
     ]
     grouping = "events" if any(p.from_events for p in pushes) else "clustered"
-    record = LogRecord(name, content_hash(path), fmt, messages, len(pushes), len(dropped), grouping)
+    if executed is not None:
+        grouping = "executed"
+    record = LogRecord(
+        name,
+        content_hash(path),
+        fmt,
+        messages,
+        len(pushes),
+        len(dropped),
+        grouping,
+        executed.library_id if executed else "",
+        off,
+    )
     return LogPart(trials, keys, dropped, record, obj)
 
 

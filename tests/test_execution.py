@@ -74,7 +74,7 @@ class KinematicRobot:
     def wait_at_rest(self) -> bool:
         return True
 
-    def event(self, kind: int, step: int, detail: str = "") -> None:
+    def event(self, kind: int, step: int, detail: str = "", sequence: int = -1) -> None:
         self.events.append((kind, step, detail))
 
     def collisions(self) -> list:

@@ -388,10 +388,11 @@ def _push(
 ) -> FloatArray | None:
     """Push, wait for rest, observe and test one step; return the observed pose."""
     robot.stop(0.5)
-    robot.event(EventKind.PUSH_START, result.pushes, f"sequence {step.sequence_id}")
+    seq = step.sequence_id
+    robot.event(EventKind.PUSH_START, result.pushes, f"sequence {seq}", seq)
     c1 = len(robot.collisions())
     robot.play(q.sequence.command)
-    robot.event(EventKind.PUSH_END, result.pushes)
+    robot.event(EventKind.PUSH_END, result.pushes, "", seq)
     rested = robot.wait_at_rest()
     result.pushes += 1
     expected, cov = expected_outcome(observed, q.stats.mean, q.stats.covariance)
@@ -403,7 +404,7 @@ def _push(
         return None
     d2 = deviation2(seen, expected, cov + robot.observation_cov())
     deviated = (not rested) or d2 > chi2_max
-    robot.event(EventKind.AT_REST, result.pushes - 1, f"d2={d2:.3f}")
+    robot.event(EventKind.AT_REST, result.pushes - 1, f"d2={d2:.3f}", seq)
     result.steps.append(
         StepOutcome(
             result.pushes - 1,
@@ -486,7 +487,7 @@ def execute_policy(
     extra = robot.execution_std()
     if extra is not None:
         plan_params = replace(plan_params, extra_std=extra)
-    robot.event(EventKind.TRIAL_START, 0, "plan")
+    robot.event(EventKind.TRIAL_START, -1, "plan")  # the plan's events: step -1, no sequence
     loop = _Loop(first_plan, robot.observe(), _Recheck(world, lib))
     task = _Task(world, lib, goal, plan_params, params, seed)
     while True:
@@ -548,7 +549,7 @@ def _before_push(
 
 def _abandon(robot: Robot, loop: _Loop, result: Execution, why: str) -> None:
     """Give up the plan in use before its next push: the loop replans from here."""
-    robot.event(EventKind.TRIAL_ABORTED, result.pushes, f"{why}: replan")
+    robot.event(EventKind.TRIAL_ABORTED, -1, f"{why} (before push {result.pushes}): replan")
     loop.k_step = len(loop.current.steps)
 
 
@@ -586,8 +587,8 @@ def _replan_step(
     result.planning_time_s += loop.current.planning_time_s
     robot.event(
         EventKind.TRIAL_START,
-        result.pushes,
-        f"replan {result.replans}: {loop.current.status.value}",
+        -1,
+        f"replan {result.replans} (before push {result.pushes}): {loop.current.status.value}",
     )
     loop.k_step = 0
     if loop.current.status is not Status.EXACT or not loop.current.steps:

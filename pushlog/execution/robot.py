@@ -66,8 +66,12 @@ class Robot(Protocol):
         """Wait until the object rests; return False if it does not within the rest timeout."""
         ...
 
-    def event(self, kind: int, step: int, detail: str = "") -> None:
-        """Record a trial event (``pushlog.types.EventKind``) of step ``step`` in the log."""
+    def event(self, kind: int, step: int, detail: str = "", sequence: int = -1) -> None:
+        """Record an event (``pushlog.types.EventKind``) of push ``step`` in the log.
+
+        A push's events carry the library ``sequence`` it replays (so that the log's pushes
+        are trials of their sequences); the plan's events (step -1) carry none.
+        """
         ...
 
     def collisions(self) -> list[Contact]:

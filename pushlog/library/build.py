@@ -28,7 +28,7 @@ from pushlog.stages.stats import (
 )
 from pushlog.stages.trials import ClusterParams, same_configuration
 from pushlog.types import FloatArray, IntArray, Sequence
-from pushlog.types.library import Library, LibrarySequence, TrialOutcome
+from pushlog.types.library import EXECUTED, RECORDED, Library, LibrarySequence, TrialOutcome
 from pushlog.types.trials import TrialFrames, TrialsDataset
 
 
@@ -80,9 +80,57 @@ def _outcomes(trials: list[TrialFrames], outliers: np.ndarray) -> tuple[TrialOut
             (float(t.final[0]), float(t.final[1]), float(t.final[2])),
             not bool(o),
             "outlier: far from the other trials of its configuration" if o else "",
+            t.origin,
         )
         for t, o in zip(trials, outliers, strict=True)
     )
+
+
+def _merged_into(
+    old: LibrarySequence, trials: list[TrialFrames], params: BuildParams
+) -> LibrarySequence:
+    """Merge a configuration's trials into a sequence's statistics (parallel Welford).
+
+    The trials are tested for outliers among themselves (robust z) and, once the sequence
+    has ``min_n_mahalanobis`` trials, against its statistics (Mahalanobis d² ≤ χ²); the
+    inliers' statistics are merged and the reliability filter decides again.
+    """
+    finals = np.array([t.final for t in trials])
+    out = mad_outliers(finals, params.outliers)
+    if old.stats.n >= params.outliers.min_n_mahalanobis:
+        far = np.array([mahalanobis2(old.stats, f) > params.outliers.chi2_max for f in finals])
+        out = out | far
+    merged = merge(old.stats, welford(finals[~out]) if (~out).any() else EMPTY)
+    kept, why = reliability(merged, params.reliability)
+    return replace(
+        old, stats=merged, kept=kept, reason=why, trials=old.trials + _outcomes(trials, out)
+    )
+
+
+def _new_sequence(
+    trials: list[TrialFrames], sequence_id: int, batch: int, every: int, params: BuildParams
+) -> LibrarySequence:
+    """Make a new sequence of a configuration's trials (its first trial's frames)."""
+    finals = np.array([t.final for t in trials])
+    out = mad_outliers(finals, params.outliers)
+    stats = welford(finals[~out])
+    kept, why = reliability(stats, params.reliability)
+    first = trials[0]
+    return LibrarySequence(
+        sequence=sequence_of(first, sequence_id, every),
+        stats=stats,
+        kept=kept,
+        reason=why,
+        batch=batch,
+        source_log=first.log,
+        source_configuration=first.source_configuration,
+        source_trial=first.log_trial,
+        trials=_outcomes(trials, out),
+    )
+
+
+def _executed(trials: list[TrialFrames]) -> bool:
+    return all(t.origin == EXECUTED for t in trials)
 
 
 def _group(ds: TrialsDataset) -> list[list[TrialFrames]]:
@@ -120,26 +168,16 @@ def build_library(ds: TrialsDataset, params: BuildParams) -> Library:
         )
     every = params.keyframes.every or ds.obj.keyframe_every
     batch = params.batch_size or ds.obj.batch_size
-    sequences = []
-    for k, trials in enumerate(_group(ds)):
-        finals = np.array([t.final for t in trials])
-        out = mad_outliers(finals, params.outliers)
-        stats = welford(finals[~out])
-        kept, why = reliability(stats, params.reliability)
-        first = trials[0]
-        sequences.append(
-            LibrarySequence(
-                sequence=sequence_of(first, k, every),
-                stats=stats,
-                kept=kept,
-                reason=why,
-                batch=k // batch,
-                source_log=first.log,
-                source_configuration=first.source_configuration,
-                source_trial=first.log_trial,
-                trials=_outcomes(trials, out),
-            )
-        )
+    sequences: list[LibrarySequence] = []
+    for trials in _group(ds):
+        if _executed(trials):  # an execution's pushes of a sequence: merge into it
+            first = trials[0]
+            match = _matching(sequences, first.robot_in_object[0], first.command, params)
+            if match is not None:
+                sequences[match] = _merged_into(sequences[match], trials, params)
+                continue
+        k = len(sequences)
+        sequences.append(_new_sequence(trials, k, k // batch, every, params))
     return Library(
         object_name=ds.obj.name,
         object_footprint=np.asarray(ds.obj.object_footprint, dtype=np.float64),
@@ -183,50 +221,71 @@ def _next_ids(sequences: list[LibrarySequence]) -> tuple[int, int]:
     return next_id, next_batch
 
 
+def trial_origins(lib: Library) -> dict[str, dict[str, int]]:
+    """Count a library's trials by origin: trials, sequences with one, outliers."""
+    out = {}
+    for origin in (RECORDED, EXECUTED):
+        seqs = [[t for t in s.trials if t.origin == origin] for s in lib.sequences]
+        out[origin] = {
+            "trials": sum(len(ts) for ts in seqs),
+            "sequences": sum(1 for ts in seqs if ts),
+            "outliers": sum(1 for ts in seqs for t in ts if not t.used),
+        }
+    return out
+
+
+def _check_update(lib: Library, ds: TrialsDataset) -> None:
+    """Refuse trials of another object, or executions made with another library."""
+    if ds.obj is not None and ds.obj.name != lib.object_name:
+        raise PushlogError(
+            f"the trials are of {ds.obj.name!r}, the library of {lib.object_name!r}; "
+            "update a library with trials of its own object"
+        )
+    ident = lib.content_id()
+    others = sorted({t.library for t in ds.trials if t.origin == EXECUTED} - {ident})
+    if others:
+        raise PushlogError(
+            f"the trials hold executions made with library {others[0]}, not this one "
+            f"({ident}); update the library those executions used (`pushlog info` on the "
+            "execution log names it), once"
+        )
+
+
 def update_library(lib: Library, ds: TrialsDataset, params: BuildParams) -> Library:
     """Merge new trials into a library without its old trials (parallel Welford).
 
-    A new configuration whose first trial matches a sequence (initial robot-in-object pose
-    and command profile within the clustering tolerances) updates it: its trials are tested
-    (robust z among themselves; Mahalanobis against the stored statistics once n ≥ 4) and
-    the inliers' statistics are merged. Others become new sequences in new batches.
+    An execution's pushes attributed to a sequence (``pushlog ingest`` of an execution log
+    of this library) merge into that sequence. Any other configuration whose first trial
+    matches a sequence (initial robot-in-object pose and command profile within the
+    clustering tolerances) updates it. Merged trials are tested for outliers (robust z
+    among themselves; Mahalanobis against the stored statistics once n ≥ 4) and the
+    inliers' statistics are merged. Others become new sequences in new batches. Updating
+    with executions equals building from the recorded and executed trials at once (the
+    same merge, in the same order; tested).
+
+    Raises:
+        PushlogError: if the trials are of another object, or executions of another library.
     """
+    _check_update(lib, ds)
     sequences = list(lib.sequences)
     next_id, next_batch = _next_ids(sequences)
     fresh = 0
     for trials in _group(ds):
         first = trials[0]
-        match = _matching(sequences, first.robot_in_object[0], first.command, params)
-        finals = np.array([t.final for t in trials])
-        out = mad_outliers(finals, params.outliers)
-        if match is None:
-            stats = welford(finals[~out])
-            kept, why = reliability(stats, params.reliability)
-            sequences.append(
-                LibrarySequence(
-                    sequence_of(first, next_id, lib.keyframe_every),
-                    stats,
-                    kept,
-                    why,
-                    next_batch + fresh // lib.batch_size,
-                    first.log,
-                    first.source_configuration,
-                    first.log_trial,
-                    _outcomes(trials, out),
-                )
+        match = None
+        if _executed(trials) and first.sequence_id >= 0:
+            match = next(
+                (i for i, s in enumerate(sequences) if s.sequence_id == first.sequence_id), None
             )
+        if match is None:
+            match = _matching(sequences, first.robot_in_object[0], first.command, params)
+        if match is None:
+            batch = next_batch + fresh // lib.batch_size
+            sequences.append(_new_sequence(trials, next_id, batch, lib.keyframe_every, params))
             next_id += 1
             fresh += 1
             continue
-        old = sequences[match]
-        if old.stats.n >= params.outliers.min_n_mahalanobis:
-            far = np.array([mahalanobis2(old.stats, f) > params.outliers.chi2_max for f in finals])
-            out = out | far
-        merged = merge(old.stats, welford(finals[~out]) if (~out).any() else EMPTY)
-        kept, why = reliability(merged, params.reliability)
-        sequences[match] = replace(
-            old, stats=merged, kept=kept, reason=why, trials=old.trials + _outcomes(trials, out)
-        )
+        sequences[match] = _merged_into(sequences[match], trials, params)
     return replace(
         lib,
         sequences=tuple(sequences),

@@ -229,9 +229,11 @@ class SimRobot:
         self.pushes += 1
         return rested
 
-    def event(self, kind: int, step: int, detail: str = "") -> None:
-        """Record an event at the current stamp."""
-        self.record.events.append(TrialEvent(self.ticker.t_ns, kind, self.name, -1, step, detail))
+    def event(self, kind: int, step: int, detail: str = "", sequence: int = -1) -> None:
+        """Record an event at the current stamp (configuration: the sequence pushed)."""
+        self.record.events.append(
+            TrialEvent(self.ticker.t_ns, kind, self.name, sequence, step, detail)
+        )
 
     def collisions(self) -> list[Contact]:
         """Return the contact onsets so far."""
@@ -379,6 +381,27 @@ def execute(
     return result
 
 
+def execution_metadata(lib: Library, result: Execution) -> dict[str, str]:
+    """Return the ``pushlog.execute`` metadata record: the summary and the library used.
+
+    ``library_id`` is :meth:`Library.content_id`; ``sequence_starts`` maps each sequence
+    the execution pushed to its recorded start ℘R₁ (x, y, θ), so that ``pushlog ingest``
+    can tell an executed push that started where its sequence did (a trial of it) from one
+    that did not.
+    """
+    by_id = {q.sequence_id: q for q in lib.sequences}
+    used = sorted({st.sequence_id for st in result.steps})
+    meta: dict[str, object] = {
+        **result.to_json(),
+        "library_id": lib.content_id(),
+        "object": lib.object_name,
+        "sequence_starts": {
+            str(i): [float(v) for v in by_id[i].sequence.robot_in_object[0]] for i in used
+        },
+    }
+    return {k: v if isinstance(v, str) else json.dumps(v) for k, v in meta.items()}
+
+
 SCENE_TOPIC = "/pushlog/execute/scene"
 EXPECTED_TOPIC = "/pushlog/execute/expected"
 
@@ -403,10 +426,7 @@ def _write_log(
     rec = robot.record
     world, start, goal = task
     with TrialLogWriter(path, overwrite=overwrite) as log:
-        log.set_metadata(
-            "pushlog.execute",
-            {k: v if isinstance(v, str) else json.dumps(v) for k, v in result.to_json().items()},
-        )
+        log.set_metadata("pushlog.execute", execution_metadata(lib, result))
         outline = tuple((float(x), float(y)) for x, y in lib.object_footprint)
         robot_fp = tuple((float(x), float(y)) for x, y in lib.robot_footprint)
         footprints = [

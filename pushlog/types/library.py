@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
@@ -12,16 +13,24 @@ from pushlog.types import OutcomeStats, Sequence
 
 FloatArray = npt.NDArray[np.float64]
 
+RECORDED: Final = "recorded"  # a trial of a recording session
+EXECUTED: Final = "executed"  # a push of an execution (``pushlog execute``, ``bench``)
+
 
 @dataclass(frozen=True, slots=True)
 class TrialOutcome:
-    """One trial's final pose ℘O and whether it updated its sequence's statistics."""
+    """One trial's final pose ℘O, whether it updated its sequence's statistics, its origin.
+
+    ``origin`` is :data:`RECORDED` (a recording session's trial) or :data:`EXECUTED` (a push
+    of an execution, ``log`` being the execution log).
+    """
 
     log: str
     log_trial: int
     final: tuple[float, float, float]
     used: bool
     reason: str = ""
+    origin: str = RECORDED
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,3 +76,26 @@ class Library:
     def kept(self) -> tuple[LibrarySequence, ...]:
         """Return the sequences that passed the reliability filter."""
         return tuple(s for s in self.sequences if s.kept)
+
+    def content_id(self) -> str:
+        """Return the identity of what plans use: the object, the sequences and their stats.
+
+        The sha256 (first 16 hex digits) of the object's name and footprints and, per
+        sequence, its id, frames, commands, keyframes, outcome statistics and kept flag —
+        not paths, parameters or the version. An execution log names the library it used by
+        it, and a library updated with an execution's pushes gets a new one (so the same
+        executions cannot be merged twice).
+        """
+        h = hashlib.sha256(self.object_name.encode())
+        arrays: list[npt.NDArray[Any]] = [self.object_footprint, self.robot_footprint]
+        for s in self.sequences:
+            q = s.sequence
+            arrays += [
+                np.array([q.sequence_id, s.stats.n, int(s.kept)], dtype="<i8"),
+                q.t_ns, q.robot_in_object, q.object_in_start, q.command, q.keyframes,
+                s.stats.mean, s.stats.m2,
+            ]  # fmt: skip
+        for a in arrays:
+            c = np.ascontiguousarray(a)
+            h.update(c.astype(c.dtype.newbyteorder("<"), copy=False).tobytes())
+        return h.hexdigest()[:16]

@@ -27,6 +27,9 @@ class TrialFrames:
     command: FloatArray
     robot_in_object: FloatArray
     object_in_start: FloatArray
+    origin: str = "recorded"  # or "executed": a push of an execution log
+    sequence_id: int = -1  # executed: the library sequence it replayed (-1: not attributed)
+    library: str = ""  # executed: the content id of the library the execution used
 
     def __len__(self) -> int:
         """Return the number of frames."""
@@ -61,6 +64,8 @@ class LogRecord:
     pushes: int
     dropped: int
     grouping: str
+    library: str = ""  # an execution log: the content id of the library it used
+    off_sequence: int = 0  # an execution log: pushes started too far from their sequence's
 
 
 @dataclass

@@ -41,7 +41,7 @@ from pushlog.io.store import (
     write_manifest,
 )
 from pushlog.types import OutcomeStats, Sequence, check_footprint
-from pushlog.types.library import Library, LibrarySequence, TrialOutcome
+from pushlog.types.library import EXECUTED, RECORDED, Library, LibrarySequence, TrialOutcome
 
 FORMAT_VERSION: Final = 2  # 2: checksums
 KIND: Final = "pushlog library"
@@ -124,6 +124,7 @@ def _trials_table(lib: Library) -> pa.Table:
             "final_theta": t.final[2],
             "used": t.used,
             "reason": t.reason,
+            "origin": t.origin,
         }
         for s in lib.sequences
         for t in s.trials
@@ -137,6 +138,7 @@ def _trials_table(lib: Library) -> pa.Table:
         pa.field("final_theta", pa.float64()),
         pa.field("used", pa.bool_()),
         pa.field("reason", pa.string()),
+        pa.field("origin", pa.string()),
     ]
     schema = pa.schema(fields)
     return pa.Table.from_pylist(rows, schema=schema)
@@ -188,6 +190,15 @@ def _flag(value: object, name: str) -> bool:
     return value
 
 
+def _origin(value: object) -> str:
+    """Return a trial's origin (a library without the column holds recordings only)."""
+    if value is None:
+        return RECORDED
+    if value not in (RECORDED, EXECUTED):
+        raise TypeError(f"origin is {value!r:.40}, not {RECORDED!r} or {EXECUTED!r}")
+    return str(value)
+
+
 def _outcomes(trials: list[dict[str, Any]]) -> dict[int, list[TrialOutcome]]:
     """Return every trial's outcome, by sequence id, in table order."""
     by_seq: dict[int, list[TrialOutcome]] = {}
@@ -199,6 +210,7 @@ def _outcomes(trials: list[dict[str, Any]]) -> dict[int, list[TrialOutcome]]:
                 (t["final_x"], t["final_y"], t["final_theta"]),
                 _flag(t["used"], "used"),
                 t["reason"],
+                _origin(t.get("origin")),
             )
         )
     return by_seq

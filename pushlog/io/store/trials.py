@@ -35,6 +35,7 @@ from pushlog.io.store import (
     write_manifest,
 )
 from pushlog.types import check_footprint
+from pushlog.types.library import EXECUTED, RECORDED
 from pushlog.types.trials import DroppedTrial, LogRecord, ObjectInfo, TrialFrames, TrialsDataset
 
 FORMAT_VERSION: Final = 2  # 2: checksums
@@ -111,6 +112,9 @@ def _trials_table(ds: TrialsDataset) -> pa.Table:
                 "final_x": float(t.final[0]),
                 "final_y": float(t.final[1]),
                 "final_theta": float(t.final[2]),
+                "origin": t.origin,
+                "sequence_id": t.sequence_id,
+                "library": t.library,
             }
         )
     rows.extend(
@@ -129,6 +133,9 @@ def _trials_table(ds: TrialsDataset) -> pa.Table:
             "final_x": float("nan"),
             "final_y": float("nan"),
             "final_theta": float("nan"),
+            "origin": "",
+            "sequence_id": -1,
+            "library": "",
         }
         for d in ds.dropped
     )
@@ -147,6 +154,9 @@ def _trials_table(ds: TrialsDataset) -> pa.Table:
         pa.field("final_x", pa.float64()),
         pa.field("final_y", pa.float64()),
         pa.field("final_theta", pa.float64()),
+        pa.field("origin", pa.string()),
+        pa.field("sequence_id", pa.int32()),
+        pa.field("library", pa.string()),
     ]
     schema = pa.schema(fields)
     return pa.Table.from_pylist(rows, schema=schema)
@@ -158,11 +168,17 @@ def counts(ds: TrialsDataset) -> dict[str, Any]:
     for d in ds.dropped:
         key = d.reason.split(":")[0] if d.reason.startswith("trial aborted") else d.reason
         by_reason[key] = by_reason.get(key, 0) + 1
+    executed: dict[str, dict[str, int]] = {}
+    for t in ds.trials:
+        if t.origin == EXECUTED:
+            e = executed.setdefault(t.library, {"attributed": 0, "off_sequence": 0})
+            e["attributed" if t.sequence_id >= 0 else "off_sequence"] += 1
     return {
         "kept": len(ds.trials),
         "dropped": len(ds.dropped),
         "dropped_by_reason": dict(sorted(by_reason.items())),
         "configurations": len(set(ds.configurations)),
+        "executed": executed,
     }
 
 
@@ -216,6 +232,19 @@ def load_trials(path: Path) -> TrialsDataset:
         raise TrialsError(
             f"{path}: damaged trials dataset ({type(err).__name__}: {err}); {fix}"
         ) from err
+
+
+def _origin(row: dict[str, Any]) -> dict[str, Any]:
+    """Return a kept trial's origin fields (a dataset without them holds recordings)."""
+    origin = row.get("origin") or RECORDED
+    if origin not in (RECORDED, EXECUTED):
+        raise TypeError(f"origin is {origin!r:.40}, not {RECORDED!r} or {EXECUTED!r}")
+    seq = row.get("sequence_id")
+    return {
+        "origin": origin,
+        "sequence_id": -1 if seq is None else int(seq),
+        "library": str(row.get("library") or ""),
+    }
 
 
 def _dataset(
@@ -276,6 +305,7 @@ def _dataset(
                 command=cmd[sl],
                 robot_in_object=poses["robot_in_object"][sl],
                 object_in_start=poses["object_in_start"][sl],
+                **_origin(r),
             )
         )
         ds.configurations.append(int(r["configuration"]))
