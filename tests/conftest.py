@@ -91,15 +91,21 @@ def tiny_suite(tasks_per_scene: int) -> dict[str, object]:
 
 
 @pytest.fixture(scope="session")
-def chair(tmp_path_factory: pytest.TempPathFactory) -> Library:
-    """A library recorded in pybullet: the chair, 7 configurations × 3 trials."""
+def chair_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A recording in pybullet: the chair, 7 configurations × 3 trials (read it only)."""
     from pushlog.io.writer import LogFormat
     from pushlog.sim.configurations import RecordParams
     from pushlog.sim.recorder import record
 
     log = tmp_path_factory.mktemp("rec") / "chair.mcap"
     record(RecordParams(configs=7, trials=3, seed=0), log, LogFormat.MCAP)
-    lib = build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
+    return log
+
+
+@pytest.fixture(scope="session")
+def chair(chair_log: Path) -> Library:
+    """The library of :func:`chair_log`."""
+    lib = build_library(ingest([chair_log], TopicMap(), IngestParams()), BuildParams())
     assert len(lib.kept) >= 5
     return lib
 

@@ -141,7 +141,9 @@ def test_cli_ingest_build_show_export_plot(tmp_path: Path) -> None:
     assert json.loads(r.output[r.output.index("{") :])["kept"] == 9
     r = runner.invoke(cli, ["build-library", str(trials), "--out", str(lib), "--json"])
     assert r.exit_code == 0, r.output
-    assert json.loads(r.stdout) == {"out": str(lib), "sequences": 3, "reliable": 3, "dropped": 0}
+    built = json.loads(r.stdout)
+    assert built.pop("trials")["recorded"] == {"trials": 9, "sequences": 3, "outliers": 0}
+    assert built == {"out": str(lib), "sequences": 3, "reliable": 3, "dropped": 0}
     merged = tmp_path / "merged"
     r = runner.invoke(cli, ["library", "merge", str(lib), str(lib), "--out", str(merged), "--json"])
     assert r.exit_code == 0, r.output
