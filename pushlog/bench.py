@@ -27,10 +27,10 @@ from scipy.stats import binomtest
 from pushlog.errors import ConfigError
 from pushlog.evaluate import random_free_poses
 from pushlog.execution.policy import ExecuteParams
-from pushlog.ingest import IngestParams, ingest
+from pushlog.ingest import IngestParams, LogPart, ingest, ingest_log, merge_parts
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
-from pushlog.library.build import BuildParams, build_library, merge_libraries
+from pushlog.library.build import BuildParams, build_library, merge_libraries, update_library
 from pushlog.limits import load_yaml
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
@@ -73,6 +73,9 @@ class Run:
     position_error_m: float
     reason: str
     wall_time_s: float = math.nan  # planning and simulation of this run, on its worker
+    round: int = 0  # --rounds: the learning round (1, 2, …), 0 without rounds
+    task_set: str = ""  # --rounds: "same" (the suite's tasks every round) or "fresh"
+    d2: str = ""  # each push's sequence and d² of its outcome, "seq:d2; …"
 
 
 def load_suite(path: Path) -> dict[str, Any]:
@@ -209,6 +212,43 @@ def _run_task(
     seed: int,
 ) -> Run:
     """Plan and execute one task with one planner."""
+    return _run(ctx, name, scene, k, start, goal, planner, seed, None)
+
+
+def _learning_task(
+    ctx: _Context,
+    name: str,
+    scene: str,
+    k: int,
+    start: list[float],
+    goal: list[float],
+    seed: int,
+) -> tuple[Run, LogPart | None]:
+    """Plan and execute one task with pushlog, logging it; return the row and its trials.
+
+    The execution log is ingested as a user would (``pushlog ingest``): its pushes come
+    back as trials of the sequences they replayed, to update the library.
+    """
+    with tempfile.TemporaryDirectory(prefix="pushlog-bench-round-") as tmp:
+        log = Path(tmp) / "run.mcap"
+        row = _run(ctx, name, scene, k, start, goal, "pushlog", seed, log)
+        if not log.exists():
+            return row, None
+        return row, ingest_log(log, TopicMap.for_sensing(name, "ideal"), IngestParams())
+
+
+def _run(
+    ctx: _Context,
+    name: str,
+    scene: str,
+    k: int,
+    start: list[float],
+    goal: list[float],
+    planner: str,
+    seed: int,
+    log_path: Path | None,
+) -> Run:
+    """Plan and execute one task with one planner (writing the execution to ``log_path``)."""
     t0 = time.perf_counter()
     world, lib = ctx.worlds[scene], ctx.libraries[name]
     s, g = np.array(start), np.array(goal)
@@ -248,7 +288,9 @@ def _run_task(
             replace(ctx.params, planner=planner, sensing=ctx.sensing[name]),
             ctx.plan,
             seed,
+            log_path,
         )
+        row.d2 = "; ".join(f"{st.sequence_id}:{st.d2:.3f}" for st in ex.steps)
         row.success, row.pushes, row.replans, row.collisions = (
             ex.success,
             ex.pushes,
@@ -286,11 +328,7 @@ def run_suite(
     """
     executor = executor or LocalExecutor(1)
     seed = int(suite.get("seed", 0))
-    lo, hi = (float(v) for v in suite.get("distance", [3.0, 5.0]))
-    params = ExecuteParams(
-        max_pushes=int(suite.get("max_pushes", 60)), max_replans=int(suite.get("max_replans", 20))
-    )
-    objects = dict(suite["objects"].items())
+    (lo, hi), params, sensing, n_tasks, clearance = _suite_setup(suite)
     count = [0, 0]
 
     def one_done(key: str, _result: object) -> None:
@@ -298,27 +336,11 @@ def run_suite(
         if progress is not None:
             progress(key, count[0], count[1])
 
-    given = {n: _given_library(n, spec) for n, spec in objects.items() if "library" in spec}
-    sessions = [
-        Task(f"library/{n}/session{k}", (n, dict(spec or {}), k))
-        for n, spec in objects.items()
-        if n not in given
-        for k in range(_check_sessions(n, dict(spec or {})))
-    ]
-    count[1] = len(sessions)
-    with executor.bind(None) as pool:
-        built = pool.map(_session_task, sessions, on_done=one_done)
-    libs = {
-        n: given[n]
-        if n in given
-        else merge_libraries([built[t.key] for t in sessions if t.args[0] == n], BuildParams())
-        for n in objects
-    }
+    libs = suite_libraries(suite, executor, count, one_done)
     plan = plan_params(suite)
     planners = _planners(suite)
     worlds, families = suite_scenes(suite)
     jobs: list[Task] = []
-    n_tasks, clearance = int(suite.get("tasks_per_scene", 4)), float(suite.get("clearance", 0.0))
     for name, lib in libs.items():
         for scene, world in worlds.items():
             for k, (start, goal) in enumerate(
@@ -333,10 +355,145 @@ def run_suite(
                         )
                     )
     count[:] = [count[0], count[1] + len(jobs)]
-    sensing = {n: str((spec or {}).get("sensing", "ideal")) for n, spec in objects.items()}
     with executor.bind(_Context(libs, worlds, families, params, sensing, plan)) as pool:
         res = pool.map(_run_task, jobs, on_done=one_done)
     return [res[t.key] for t in jobs]
+
+
+def suite_libraries(
+    suite: dict[str, Any],
+    executor: Executor,
+    count: list[int],
+    on_done: Callable[[str, object], None],
+) -> dict[str, Library]:
+    """Record (one task per session) and build each object's library, or load a given one.
+
+    ``count`` = [done, total] is advanced for the progress display.
+    """
+    objects = dict(suite["objects"].items())
+    given = {n: _given_library(n, spec) for n, spec in objects.items() if "library" in spec}
+    sessions = [
+        Task(f"library/{n}/session{k}", (n, dict(spec or {}), k))
+        for n, spec in objects.items()
+        if n not in given
+        for k in range(_check_sessions(n, dict(spec or {})))
+    ]
+    count[1] += len(sessions)
+    with executor.bind(None) as pool:
+        built = pool.map(_session_task, sessions, on_done=on_done)
+    return {
+        n: given[n]
+        if n in given
+        else merge_libraries([built[t.key] for t in sessions if t.args[0] == n], BuildParams())
+        for n in objects
+    }
+
+
+def _suite_setup(
+    suite: dict[str, Any],
+) -> tuple[tuple[float, float], ExecuteParams, dict[str, str], int, float]:
+    """Return the suite's task distance, execution limits, sensing, tasks and clearance."""
+    lo, hi = (float(v) for v in suite.get("distance", [3.0, 5.0]))
+    params = ExecuteParams(
+        max_pushes=int(suite.get("max_pushes", 60)), max_replans=int(suite.get("max_replans", 20))
+    )
+    sensing = {n: str((spec or {}).get("sensing", "ideal")) for n, spec in suite["objects"].items()}
+    return (
+        (lo, hi),
+        params,
+        sensing,
+        int(suite.get("tasks_per_scene", 4)),
+        float(suite.get("clearance", 0.0)),
+    )
+
+
+FRESH_SEED = 7919  # round r's fresh tasks are drawn with the suite's seed + r × this
+
+
+@dataclass
+class Rounds:
+    """What ``pushlog bench --rounds N`` produced: every run, and each round's libraries.
+
+    ``libraries[name][r]`` is the library round r + 1 planned with (index 0: as recorded);
+    the last one has every round's executions merged in.
+    """
+
+    runs: list[Run]
+    libraries: dict[str, list[Library]]
+
+
+def run_rounds(
+    suite: dict[str, Any],
+    rounds: int,
+    progress: ProgressFn | None = None,
+    executor: Executor | None = None,
+) -> Rounds:
+    """Learn from use: run the suite's tasks ``rounds`` times, updating the libraries.
+
+    Each round runs pushlog's planner on the suite's tasks (the same every round) and on
+    as many fresh ones (drawn anew each round), every execution logged and ingested; then
+    each object's library is updated with that round's executed pushes (``build-library
+    --update``: each push merges into the sequence it replayed) and the next round plans
+    with the updated libraries. Task seeds are as in :func:`run_suite`; rows come back in
+    round, then suite order.
+
+    Raises:
+        ConfigError: on a malformed suite or ``rounds`` < 1.
+    """
+    if rounds < 1:
+        raise ConfigError("--rounds", f"{rounds} rounds", "pass --rounds 1 or more")
+    executor = executor or LocalExecutor(1)
+    seed = int(suite.get("seed", 0))
+    distance, params, sensing, n_tasks, clearance = _suite_setup(suite)
+    count = [0, 0]
+
+    def one_done(key: str, _result: object) -> None:
+        count[0] += 1
+        if progress is not None:
+            progress(key, count[0], count[1])
+
+    libs = suite_libraries(suite, executor, count, one_done)
+    history = {n: [lib] for n, lib in libs.items()}
+    plan = plan_params(suite)
+    worlds, families = suite_scenes(suite)
+    same = {
+        (n, scene): tasks(world, lib, n_tasks, distance, seed, clearance)
+        for n, lib in libs.items()
+        for scene, world in worlds.items()
+    }
+    count[1] += rounds * 2 * n_tasks * len(same)
+    runs: list[Run] = []
+    for r in range(1, rounds + 1):
+        jobs: list[Task] = []
+        for (name, scene), drawn in same.items():
+            fresh = tasks(
+                worlds[scene], libs[name], n_tasks, distance, seed + r * FRESH_SEED, clearance
+            )
+            for task_set, pairs, task_seed in (
+                ("same", drawn, seed),
+                ("fresh", fresh, seed + r * FRESH_SEED),
+            ):
+                for k, (start, goal) in enumerate(pairs):
+                    key = f"round{r}/{name}/{scene}/{task_set}{k}"
+                    jobs.append(
+                        Task(key, (name, scene, k, start.tolist(), goal.tolist(), task_seed + k))
+                    )
+        ctx = _Context(libs, worlds, families, params, sensing, plan)
+        with executor.bind(ctx) as pool:
+            res = pool.map(_learning_task, jobs, on_done=one_done)
+        parts: dict[str, list[LogPart]] = {n: [] for n in libs}
+        for job in jobs:
+            row, part = res[job.key]
+            row.round, row.task_set = r, job.key.split("/")[-1].rstrip("0123456789")
+            runs.append(row)
+            if part is not None and part.trials:
+                parts[row.object].append(part)
+        for name, got in parts.items():
+            if got:
+                ds = merge_parts(got, IngestParams())
+                libs[name] = update_library(libs[name], ds, BuildParams())
+            history[name].append(libs[name])
+    return Rounds(runs, history)
 
 
 def _given_library(name: str, spec: dict[str, Any]) -> Library:

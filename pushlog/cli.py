@@ -1373,6 +1373,15 @@ def evaluate_cmd(
     multiple=True,
     help="Run only this planner (repeat for both; default: the suite's).",
 )
+@click.option(
+    "--rounds",
+    type=click.IntRange(1, 100),
+    default=None,
+    help=(
+        "Learn from use: run pushlog's planner N rounds on the same and on fresh tasks, "
+        "updating the libraries with each round's executions."
+    ),
+)
 @executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -1381,6 +1390,7 @@ def bench_cmd(
     out: Path,
     tasks_per_scene: int | None,
     planners: tuple[str, ...],
+    rounds: int | None,
     executor: Executor,
     as_json: bool,
     force: bool,
@@ -1394,6 +1404,11 @@ def bench_cmd(
       pushlog bench --suite datasets/bench/generalization.yaml --tasks-per-scene 2 --out quick/
       pushlog bench --suite my_suite.yaml --out bench/ --json
       pushlog bench --out bench/ --executor ray --address auto
+      pushlog bench --suite datasets/bench/learning.yaml --rounds 3 --out learning/
+
+    With --rounds, each round's executions are ingested and merge into the libraries the
+    next round plans with; --out gets the learning curve (summary.md, learning.png),
+    calibration.csv per sequence, and every round's library under libraries/.
     """
     from pushlog.bench import PAPER_MEAN_REPLANS, load_suite, run_suite, write_bench  # noqa: PLC0415
     from pushlog.io.atomic import check_target  # noqa: PLC0415
@@ -1405,6 +1420,11 @@ def bench_cmd(
     if planners:
         doc["planners"] = list(planners)
     console = _console(stderr=True)
+    if rounds is not None:
+        if set(planners) - {"pushlog"}:
+            raise click.UsageError("--rounds runs pushlog's planner only; drop --planner baseline")
+        _bench_rounds(doc, rounds, out, executor, console, as_json=as_json, force=force)
+        return
     with _progress(console, "bench") as bar:
         task = bar.add_task("runs", total=None)
         runs = run_suite(
@@ -1418,6 +1438,39 @@ def bench_cmd(
         return
     click.echo((out / "summary.md").read_text())  # as is: markdown, not wrapped
     click.echo(f"wrote {out}/runs.csv and {out}/summary.md", err=True)
+
+
+def _bench_rounds(
+    doc: dict[str, Any],
+    rounds: int,
+    out: Path,
+    executor: Executor,
+    console: Console,
+    *,
+    as_json: bool,
+    force: bool,
+) -> None:
+    """Run ``pushlog bench --rounds`` and write its learning curve."""
+    from pushlog.bench import run_rounds  # noqa: PLC0415
+    from pushlog.learning import write_rounds  # noqa: PLC0415
+
+    with _progress(console, "bench") as bar:
+        task = bar.add_task("runs", total=None)
+        result = run_rounds(
+            doc,
+            rounds,
+            progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
+            executor=executor,
+        )
+    summary = write_rounds(result, out, overwrite=force)
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+        return
+    click.echo((out / "summary.md").read_text())
+    click.echo(
+        f"wrote {out}/runs.csv, calibration.csv, summary.md, learning.png and libraries/",
+        err=True,
+    )
 
 
 @cli.command("review")

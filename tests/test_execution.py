@@ -42,7 +42,7 @@ class KinematicRobot:
         self.me = se2.compose(self.obj, np.array([-1.0, 0.0, 0.0]))
         self.offsets = offsets
         self.pushes = 0
-        self.events: list[tuple[int, int, str]] = []
+        self.events: list[tuple[int, int, str, int]] = []
         self.t = 0.0
 
     exact = True
@@ -75,7 +75,7 @@ class KinematicRobot:
         return True
 
     def event(self, kind: int, step: int, detail: str = "", sequence: int = -1) -> None:
-        self.events.append((kind, step, detail))
+        self.events.append((kind, step, detail, sequence))
 
     def collisions(self) -> list:
         return []
@@ -123,8 +123,12 @@ def test_pushes_that_land_where_expected_follow_the_plan(library: Library) -> No
     assert result.replans == 0 and result.pushes == len(first.steps)
     assert [s.sequence_id for s in result.steps] == [s.sequence_id for s in first.steps]
     assert all(s.d2 < 1e-9 and not s.deviated for s in result.steps)
-    kinds = [k for k, _, _ in robot.events]
+    kinds = [k for k, _, _, _ in robot.events]
     assert kinds.count(EventKind.PUSH_START) == result.pushes == kinds.count(EventKind.AT_REST)
+    # a push's events carry its sequence (and its index); the plan's events neither
+    pushed = [(st, q) for k, st, _, q in robot.events if k == EventKind.PUSH_START]
+    assert pushed == [(i, s.sequence_id) for i, s in enumerate(first.steps)]
+    assert all(st == -1 == q for k, st, _, q in robot.events if k == EventKind.TRIAL_START)
 
 
 def test_a_push_outside_its_ellipse_replans_and_one_inside_does_not(library: Library) -> None:
@@ -139,7 +143,7 @@ def test_a_push_outside_its_ellipse_replans_and_one_inside_does_not(library: Lib
     assert result2.replans >= 1
     # the next push starts from where the object was seen, not from where the plan said
     assert np.allclose(result2.steps[1].start, result2.steps[0].observed)
-    assert any(k == EventKind.TRIAL_START and "replan 1" in d for k, _, d in robot2.events)
+    assert any(k == EventKind.TRIAL_START and "replan 1" in d for k, _, d, _ in robot2.events)
     assert result2.success, result2.reason
     assert len(first.steps) >= 1
 

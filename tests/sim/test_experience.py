@@ -141,7 +141,7 @@ def test_the_cli_updates_a_library_from_an_execution(
     assert sum(t.origin == EXECUTED for s in lib.sequences for t in s.trials) == run[1].pushes
     again = subprocess.run(
         [*exe, "build-library", "--update", str(lib_dir), str(trials_dir)],
-        capture_output=True, text=True,
+        capture_output=True, text=True, check=False,
     )  # fmt: skip
     assert again.returncode != 0 and "Traceback" not in again.stderr
     assert "executions made with library" in again.stderr
