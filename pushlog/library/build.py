@@ -91,15 +91,27 @@ def _merged_into(
 ) -> LibrarySequence:
     """Merge a configuration's trials into a sequence's statistics (parallel Welford).
 
-    The trials are tested for outliers among themselves (robust z) and, once the sequence
-    has ``min_n_mahalanobis`` trials, against its statistics (Mahalanobis d² ≤ χ²); the
-    inliers' statistics are merged and the reliability filter decides again.
+    Executed pushes get the rule recorded trials get: robust z among all the sequence's
+    trials (its used finals and these), so that only a botched push is rejected. Other
+    trials (a later recording session) are tested among themselves (robust z) and, once the
+    sequence has ``min_n_mahalanobis`` trials, against its statistics (Mahalanobis d² ≤ χ²).
+    The inliers' statistics are merged and the reliability filter decides again.
+
+    Executions are not tested against the stored covariance: a library recorded with few
+    trials is overconfident, and that test would reject exactly the outcomes that show it
+    (measured with ``pushlog bench --rounds``: most executed pushes of a 4-trial sequence
+    were rejected, and its calibration did not move).
     """
     finals = np.array([t.final for t in trials])
-    out = mad_outliers(finals, params.outliers)
-    if old.stats.n >= params.outliers.min_n_mahalanobis:
-        far = np.array([mahalanobis2(old.stats, f) > params.outliers.chi2_max for f in finals])
-        out = out | far
+    if _executed(trials):
+        used = [t.final for t in old.trials if t.used]
+        both = np.vstack([np.asarray(used, dtype=np.float64).reshape(-1, 3), finals])
+        out = mad_outliers(both, params.outliers)[len(used) :]
+    else:
+        out = mad_outliers(finals, params.outliers)
+        if old.stats.n >= params.outliers.min_n_mahalanobis:
+            far = np.array([mahalanobis2(old.stats, f) > params.outliers.chi2_max for f in finals])
+            out = out | far
     merged = merge(old.stats, welford(finals[~out]) if (~out).any() else EMPTY)
     kept, why = reliability(merged, params.reliability)
     return replace(
