@@ -153,3 +153,22 @@ def test_the_generalization_suite_has_the_promised_shape() -> None:
     assert set(suite["objects"]) == {"chair", "cart", "trolley"}
     assert suite["tasks_per_scene"] >= 8
     assert all(w.source.startswith("generated:") for w in worlds.values())
+
+
+def test_calibration_is_the_share_of_pushes_inside_the_95_percent_ellipsoid() -> None:
+    from pushlog.learning import round_rows, sequence_rows, step_d2
+
+    def run(rnd: int, task_set: str, d2: str) -> Run:
+        return Run(
+            "pushlog", "s", "s", "chair", 0, [0, 0, 0], [1, 0, 0], True, True, 2, 2, 0, 0, 0,
+            0, "", 0.1, 0.0, "", round=rnd, task_set=task_set, d2=d2,
+        )  # fmt: skip
+
+    runs = [run(1, "same", "3:7.80; 4:7.82; 3:1.0"), run(1, "fresh", "3:0.5"), run(2, "same", "4:9.0")]
+    assert step_d2(runs[0]) == [(3, 7.80), (4, 7.82), (3, 1.0)]
+    rows = {(r["round"], r["tasks"]): r for r in round_rows(runs)}
+    assert rows[(1, "same")]["calibration"] == 2 / 3  # 7.80 inside, 7.82 outside χ²₃(0.95)
+    assert rows[(1, "all")]["calibration"] == 3 / 4 and rows[(1, "all")]["pushes_judged"] == 4
+    assert rows[(2, "same")]["calibration"] == 0.0 and (2, "fresh") not in rows
+    per_seq = {(s["sequence"], s["round"]): s["calibration"] for s in sequence_rows(runs)}
+    assert per_seq == {(3, 1): 1.0, (4, 1): 0.0, (4, 2): 0.0}

@@ -20,7 +20,8 @@ from pushlog.library.build import BuildParams, build_library, keyframe_indices, 
 from pushlog.samples import default_pushes, write_session
 from pushlog.stages.segment import SegmentParams, segment_data, segment_events
 from pushlog.stages.timeline import ResampleParams, resample
-from pushlog.types.trials import TrialsDataset
+from pushlog.types.library import EXECUTED, RECORDED
+from pushlog.types.trials import TrialFrames, TrialsDataset
 from tests.conftest import SAMPLES
 
 
@@ -202,3 +203,44 @@ def test_recorded_log_segments_and_groups_like_its_events(tmp_path: Path) -> Non
     assert [s.stats.n for s in lib.sequences] == [3, 3, 3]
     for s in lib.sequences:
         assert s.stats.std[0] < 0.3 and s.stats.std[2] < math.radians(30)
+
+
+def _executed_like(t: TrialFrames, lib_id: str, seq: int, dx: float) -> TrialFrames:
+    """A copy of a recorded trial as an execution's push of ``seq``, its rest moved by dx."""
+    obj = t.object_in_start.copy()
+    obj[-1, 0] += dx
+    return dataclasses.replace(
+        t,
+        object_in_start=obj,
+        origin=EXECUTED,
+        sequence_id=seq,
+        library=lib_id,
+        log="run.mcap",
+    )
+
+
+def test_executed_pushes_widen_an_overconfident_sequence_and_botched_ones_are_rejected(
+    tmp_path: Path,
+) -> None:
+    ds = _repeated(tmp_path)
+    lib = build_library(ds, BuildParams())
+    old = lib.sequences[1]
+    t = next(t for t, c in zip(ds.trials, ds.configurations, strict=True) if c == 1)
+    base = float(old.stats.mean[0] - t.final[0])  # shifts relative to the sequence's mean
+    shifts = [0.08, -0.08, 0.08, -0.08, 0.08, -0.08, 0.60]  # the last one botched
+    pushes = [_executed_like(t, lib.content_id(), 1, base + d) for d in shifts]
+    new_ds = TrialsDataset(trials=pushes, configurations=[0] * len(pushes), obj=ds.obj)
+    updated = update_library(lib, new_ds, BuildParams())
+    seq = updated.sequences[1]
+    added = seq.trials[len(old.trials) :]
+    assert [a.origin for a in added] == [EXECUTED] * len(shifts)
+    assert [a.used for a in added] == [True] * 6 + [False]
+    assert seq.stats.n == old.stats.n + 6
+    assert seq.stats.std[0] > 3 * old.stats.std[0]  # the spread it had not seen
+    # the recorded trials keep their origin; the other sequences are untouched
+    assert {a.origin for a in seq.trials[: len(old.trials)]} == {RECORDED}
+    assert updated.sequences[0] == lib.sequences[0]
+    save_library(updated, tmp_path / "updated")
+    back = load_library(tmp_path / "updated")
+    assert [a.origin for a in back.sequences[1].trials] == [a.origin for a in seq.trials]
+    assert back.content_id() == updated.content_id() != lib.content_id()

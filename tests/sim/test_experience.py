@@ -33,9 +33,7 @@ MAPS = Path(__file__).resolve().parents[2] / "datasets" / "maps"
 
 
 @pytest.fixture(scope="module")
-def run(
-    chair: Library, tmp_path_factory: pytest.TempPathFactory
-) -> tuple[Path, Execution]:
+def run(chair: Library, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Execution]:
     """An execution of a three-push plan with the chair library, and its log."""
     world = load_world(MAPS / "empty_15x15.yaml")
     start = np.array([7.5, 7.5, 0.0])
@@ -146,3 +144,44 @@ def test_the_cli_updates_a_library_from_an_execution(
     assert again.returncode != 0 and "Traceback" not in again.stderr
     assert "executions made with library" in again.stderr
     assert len(again.stderr.strip().splitlines()) == 1
+
+
+def test_rounds_plan_with_the_libraries_their_executions_updated(
+    chair: Library, tmp_path: Path
+) -> None:
+    from pushlog.bench import run_rounds
+    from pushlog.learning import round_rows, write_rounds
+
+    save_library(chair, tmp_path / "chair")
+    suite = {
+        "objects": {"chair": {"library": str(tmp_path / "chair")}},
+        "scenes": [str(MAPS / "empty_15x15.yaml")],
+        "tasks_per_scene": 1,
+        "distance": [1.0, 2.0],
+        "max_pushes": 5,
+        "max_replans": 2,
+    }
+    result = run_rounds(suite, 2)
+    assert [(r.round, r.task_set) for r in result.runs] == [
+        (1, "same"), (1, "fresh"), (2, "same"), (2, "fresh")
+    ]  # fmt: skip
+    same = [r for r in result.runs if r.task_set == "same"]
+    fresh = [r for r in result.runs if r.task_set == "fresh"]
+    assert same[0].start == same[1].start and same[0].goal == same[1].goal
+    assert fresh[0].start != fresh[1].start  # drawn anew each round
+    libs = result.libraries["chair"]
+    assert len(libs) == 3 and libs[0].content_id() == chair.content_id()
+    for r in (1, 2):  # each round's pushes are in the next library, as executed trials
+        pushes = sum(x.pushes for x in result.runs if x.round == r)
+
+        def executed(lib: Library) -> int:
+            return sum(t.origin == EXECUTED for s in lib.sequences for t in s.trials)
+
+        assert executed(libs[r]) - executed(libs[r - 1]) == pushes > 0
+    rows = {(x["round"], x["tasks"]): x for x in round_rows(result.runs)}
+    assert rows[(1, "all")]["pushes_judged"] == sum(x.pushes for x in result.runs if x.round == 1)
+    write_rounds(result, tmp_path / "out")
+    assert "Learning from executions" in (tmp_path / "out" / "summary.md").read_text()
+    assert (tmp_path / "out" / "learning.png").stat().st_size > 10_000
+    back = load_library(tmp_path / "out" / "libraries" / "chair" / "round2")
+    assert back.content_id() == libs[2].content_id()
