@@ -786,6 +786,60 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool, as_json: bool)
     )
 
 
+@library_group.command("prune")
+@click.argument("lib", type=click.Path(path_type=Path))
+@click.option(
+    "--max",
+    "max_sequences",
+    type=click.IntRange(1, 1_000_000),
+    required=True,
+    help="Sequences to keep.",
+)
+@click.option("--out", type=click.Path(path_type=Path), required=True, help="Pruned library.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option("--json", "as_json", is_flag=True, help="Print the choice as JSON.")
+def library_prune(lib: Path, max_sequences: int, out: Path, force: bool, as_json: bool) -> None:
+    """Keep the N reliable sequences that cover the library's motions best.
+
+    Greedy facility location on the sequences' outcome means (a heading change counted as
+    the arc of the object's circumradius) plus each one's spread: the first chosen is the
+    most useful. The pruned library's batches follow that order, so `pushlog evaluate` on
+    it draws the proficiency of the best N first.
+
+    \b
+    Examples:
+      pushlog library prune libs/chair --max 14 --out libs/chair-14
+      pushlog evaluate libs/chair-14 --map datasets/maps/empty_15x15.yaml --out eval-14/
+    """
+    from pushlog.io.atomic import check_target  # noqa: PLC0415
+    from pushlog.io.store.library import load_library, save_library  # noqa: PLC0415
+    from pushlog.library.select import prune  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    source = load_library(lib)
+    pruned, sel = prune(source, max_sequences)
+    save_library(pruned, out, overwrite=force)
+    summary = {
+        "out": str(out),
+        "from": len(source.sequences),
+        "reliable": len(source.kept),
+        "kept": list(sel.ids),
+        "cost": list(sel.cost),
+        "cost_none": sel.cost_none,
+    }
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+        return
+    full = sel.cost[-1] if len(sel.ids) == len(source.kept) else None
+    left = f"{100 * (1 - sel.cost[-1] / sel.cost_none):.0f} %"
+    click.echo(
+        f"wrote {out}: {len(sel.ids)} of {len(source.kept)} reliable sequences "
+        f"(ids {', '.join(map(str, sel.ids))}); motion cost cut by {left} of what not moving "
+        f"costs{' (all kept)' if full is not None else ''}",
+        err=True,
+    )
+
+
 @library_group.command("show")
 @click.argument("lib", type=click.Path(path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")

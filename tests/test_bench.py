@@ -164,7 +164,11 @@ def test_calibration_is_the_share_of_pushes_inside_the_95_percent_ellipsoid() ->
             0, "", 0.1, 0.0, "", round=rnd, task_set=task_set, d2=d2,
         )  # fmt: skip
 
-    runs = [run(1, "same", "3:7.80; 4:7.82; 3:1.0"), run(1, "fresh", "3:0.5"), run(2, "same", "4:9.0")]
+    runs = [
+        run(1, "same", "3:7.80; 4:7.82; 3:1.0"),
+        run(1, "fresh", "3:0.5"),
+        run(2, "same", "4:9.0"),
+    ]
     assert step_d2(runs[0]) == [(3, 7.80), (4, 7.82), (3, 1.0)]
     rows = {(r["round"], r["tasks"]): r for r in round_rows(runs)}
     assert rows[(1, "same")]["calibration"] == 2 / 3  # 7.80 inside, 7.82 outside χ²₃(0.95)
