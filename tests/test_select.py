@@ -25,9 +25,12 @@ def _cost(lib: Library, ids: tuple[int, ...]) -> float:
     by_id = {q.sequence_id: q for q in lib.kept}
     total = 0.0
     for t in lib.kept:
-        options = [float(motion_distance(np.zeros(3), t.stats.mean, rho))]
+        moved = float(motion_distance(np.zeros(3), t.stats.mean, rho))
+        size = max(moved, 0.2 + rho * np.pi / 9)  # a motion below the goal tolerance counts as it
+        options = [moved / size]
         options += [
-            float(motion_distance(by_id[i].stats.mean, t.stats.mean, rho)) + spread(by_id[i], rho)
+            (float(motion_distance(by_id[i].stats.mean, t.stats.mean, rho)) + spread(by_id[i], rho))
+            / size
             for i in ids
         ]
         total += min(options)

@@ -5,16 +5,20 @@ A library's use to the planner is the set of motions its reliable sequences give
 facility-location problem on those motions: every reliable sequence t is a motion the
 library can make; a subset S serves it with its closest member,
 
-    cost(s, t) = d(μₛ, μₜ) + σₛ,   d(a, b) = ‖a_xy − b_xy‖ + ρ · |wrap(a_θ − b_θ)|,
-    σₛ = √(σ²ₓ + σ²ᵧ) + ρ · σ_θ,
+    cost(s, t) = (d(μₛ, μₜ) + σₛ) / max(‖μₜ‖, δ),
+    d(a, b) = ‖a_xy − b_xy‖ + ρ · |wrap(a_θ − b_θ)|,   σₛ = √(σ²ₓ + σ²ᵧ) + ρ · σ_θ,
 
-with ρ the object's circumradius (a heading change as the arc its corner travels), or with
-no member at all by not moving (cost ‖μₜ‖ in the same metric). The greedy choice — add the
-sequence that lowers the total cost most, N times — keeps the facility-location objective
-within (1 − 1/e) of the best subset (it is submodular), and its order ranks the sequences:
-the pruned library's batches are that order, so ``pushlog evaluate`` on it draws the
-proficiency curve of the most useful sequences first. Written by hand: the objective is
-ours, and the greedy loop over a few hundred sequences is a few lines of numpy.
+with ρ the object's circumradius (a heading change as the arc its corner travels), ‖μₜ‖ the
+motion's own size in that metric and δ that of the goal tolerance (0.2 m, π/9): errors count
+relative to the motion, so that a nudge needs a nudge to stand for it (with absolute errors
+the nudges, cheap to miss, were pruned first, and plans lost their last precise push). No
+member at all serves a motion by not moving, at cost ‖μₜ‖ / max(‖μₜ‖, δ) ≤ 1. The greedy
+choice — add the sequence that lowers the total cost most, N times — keeps the
+facility-location objective within (1 − 1/e) of the best subset (it is submodular), and its
+order ranks the sequences: the pruned library's batches are that order, so ``pushlog
+evaluate`` on it draws the proficiency curve of the most useful sequences first. Written by
+hand: the objective is ours, and the greedy loop over a few hundred sequences is a few lines
+of numpy.
 """
 
 from __future__ import annotations
@@ -31,6 +35,9 @@ from pushlog.geometry import se2
 from pushlog.types.library import Library, LibrarySequence
 
 FloatArray = npt.NDArray[np.float64]
+
+TOLERANCE_XY = 0.2  # m: the planner's default goal tolerance, the smallest motion that counts
+TOLERANCE_TH = float(np.pi / 9)
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,12 +82,13 @@ def select(lib: Library, n: int) -> Selection:
         raise PushlogError(f"cannot keep {n} sequences; pass --max 1 or more")
     rho = _motion_metric(lib)
     means = np.array([q.stats.mean for q in kept])
-    # cost[s, t]: sequence s serving motion t
+    size = np.maximum(motion_distance(np.zeros(3), means, rho), TOLERANCE_XY + rho * TOLERANCE_TH)
+    # cost[s, t]: sequence s serving motion t, relative to the motion's size
     cost = (
         motion_distance(means[:, None, :], means[None, :, :], rho)
         + np.array([spread(q, rho) for q in kept])[:, None]
-    )
-    best = motion_distance(np.zeros(3), means, rho)  # served by not moving
+    ) / size[None, :]
+    best = motion_distance(np.zeros(3), means, rho) / size  # served by not moving (≤ 1)
     none = float(best.sum())
     chosen: list[int] = []
     totals: list[float] = []
