@@ -326,7 +326,10 @@ def info(
     "demos",
     multiple=True,
     type=click.Path(path_type=Path),
-    help="A demonstration (YAML or CSV command profile) added as a configuration; repeatable.",
+    help=(
+        "A demonstration (YAML or CSV command profile) added as a configuration, or a list "
+        "of configurations (`pushlog library suggest` writes one); repeatable."
+    ),
 )
 @click.option(
     "--resume",
@@ -381,6 +384,7 @@ def record_cmd(
       pushlog record --configs 7 --trials 8 --sessions 4 --out chair_logs/   # 4 in parallel
       pushlog record --sensing tags --format ros1 --out chair_tags.bag   # as a real robot
       pushlog record --sensing depth --out chair_depth.mcap    # point clouds instead of tags
+      pushlog record --configs 0 --commands suggested.yaml --trials 8 --out more.mcap
     """
     from pushlog.sim.configurations import RecordParams  # noqa: PLC0415 - imports pybullet
 
@@ -414,13 +418,15 @@ def _record_one(
     force: bool,
 ) -> dict[str, Any]:
 
+    from pushlog.sim.configurations import load_configurations  # noqa: PLC0415
     from pushlog.sim.recorder import check_record_args, record  # noqa: PLC0415 - pybullet
 
-    check_record_args(params, out, len(demos), resume=resume, overwrite=force)
+    n_given = len(load_configurations(demos, 0))
+    check_record_args(params, out, n_given, resume=resume, overwrite=force)
     log_format = LogFormat(fmt) if fmt else format_for_path(out)
     console = _console(stderr=True)
     with _progress(console, "record", unit="trials") as bar:
-        task = bar.add_task(params.object_name, total=(params.configs + len(demos)) * params.trials)
+        task = bar.add_task(params.object_name, total=(params.configs + n_given) * params.trials)
         session, messages, wall = record(
             params,
             out,
@@ -838,6 +844,56 @@ def library_prune(lib: Path, max_sequences: int, out: Path, force: bool, as_json
         f"costs{' (all kept)' if full is not None else ''}",
         err=True,
     )
+
+
+@library_group.command("suggest")
+@click.argument("lib", type=click.Path(path_type=Path))
+@click.option("--n", "count", type=click.IntRange(1, 1000), default=7, show_default=True,
+              help="Configurations to propose.")  # fmt: skip
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Seed of the candidate configurations.")  # fmt: skip
+@click.option("--out", type=click.Path(path_type=Path), required=True,
+              help="List file for `pushlog record --commands`.")  # fmt: skip
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option("--json", "as_json", is_flag=True, help="Print the proposals as JSON.")
+def library_suggest(
+    lib: Path, count: int, seed: int, out: Path, force: bool, as_json: bool
+) -> None:
+    """Propose push configurations to record next: what the library lacks or cannot trust.
+
+    Shorter variants of sequences whose outcomes spread too wide (at most half), then the
+    pushes farthest from every recorded one in push direction, off-centre offset and
+    duration. The file is a list `pushlog record --commands` takes (with --configs 0, N must
+    be prime — 5, 7, 11 …).
+
+    \b
+    Examples:
+      pushlog library suggest libs/chair --n 7 --out suggested.yaml
+      pushlog record --configs 0 --commands suggested.yaml --trials 8 --out more.mcap
+      pushlog ingest more.mcap --out more_trials && pushlog build-library more_trials --out more
+      pushlog library merge libs/chair more --out libs/chair-2
+    """
+    from pushlog.io.atomic import atomic_path, check_target  # noqa: PLC0415
+    from pushlog.io.store.library import load_library  # noqa: PLC0415
+    from pushlog.sim.suggest import suggest, suggestions_yaml  # noqa: PLC0415 - pybullet
+
+    check_target(out, overwrite=force)
+    library = load_library(lib)
+    proposals = suggest(library, count, seed)
+    command = f"pushlog library suggest {lib} --n {count} --seed {seed} --out {out}"
+    with atomic_path(out, overwrite=force) as tmp:
+        tmp.write_text(suggestions_yaml(library, proposals, command), encoding="utf-8")
+    if as_json:
+        rows = [
+            {"robot_in_object": list(s.robot_in_object), "duration_s": s.duration_s,
+             "speed": s.speed, "why": s.why}
+            for s in proposals
+        ]  # fmt: skip
+        click.echo(json.dumps({"out": str(out), "configurations": rows}, indent=2))
+        return
+    for s in proposals:
+        click.echo(f"  {s.why}")
+    click.echo(f"wrote {out}: {len(proposals)} configurations to record", err=True)
 
 
 @library_group.command("show")

@@ -171,6 +171,62 @@ def random_configurations(
     return out
 
 
+def load_configurations(paths: Sequence[Path], first_id: int) -> list[PushConfiguration]:
+    """Read ``record --commands`` files: demonstrations, or lists of push configurations.
+
+    A list file (``pushlog library suggest`` writes one) is YAML
+    ``{configurations: [{robot_in_object: [x, y, θ], duration_s: T, speed: v}, …]}``: each
+    entry is a straight push of the recorder's kind from that start. Any other file is one
+    demonstration (:func:`load_demonstration`). Ids follow in file order from ``first_id``.
+    """
+    out: list[PushConfiguration] = []
+    for path in paths:
+        listed = _listed(path, first_id + len(out))
+        out.extend(
+            listed if listed is not None else [load_demonstration(path, first_id + len(out))]
+        )
+    return out
+
+
+def _listed(path: Path, first_id: int) -> list[PushConfiguration] | None:
+    """Return a list file's configurations, or None if ``path`` is not a list file."""
+    if path.suffix == ".csv":
+        return None
+    try:
+        doc: Any = parse_yaml(
+            path.read_text(encoding="utf-8"), path, "the configurations", "fix the YAML"
+        )
+    except OSError as err:
+        raise ConfigError(path, f"cannot read it ({err.strerror})", "check the path") from err
+    if not isinstance(doc, dict) or "configurations" not in doc:
+        return None
+    fix = "write {configurations: [{robot_in_object: [x, y, theta], duration_s: T, speed: v}]}"
+    entries = doc["configurations"]
+    if not isinstance(entries, list) or not entries:
+        raise ConfigError(path, "'configurations' is not a non-empty list", fix)
+    out = []
+    for k, e in enumerate(entries):
+        try:
+            pose = tuple(float(v) for v in e["robot_in_object"])
+            duration, speed = float(e["duration_s"]), float(e["speed"])
+        except (KeyError, TypeError, ValueError) as err:
+            raise ConfigError(path, f"configuration {k}: {type(err).__name__}: {err}", fix) from err
+        if (
+            len(pose) != 3
+            or not all(math.isfinite(v) for v in pose)
+            or not 0 < duration <= MAX_PUSH_S
+            or not 0 < speed <= MAX_SPEED
+        ):
+            raise ConfigError(
+                path,
+                f"configuration {k}: pose {pose}, {duration} s, {speed} m/s out of range",
+                f"give 3 finite numbers, 0 < duration_s <= {MAX_PUSH_S:.0f}, "
+                f"0 < speed <= {MAX_SPEED}",
+            )
+        out.append(PushConfiguration(first_id + k, (pose[0], pose[1], pose[2]), duration, speed))
+    return out
+
+
 def load_demonstration(path: Path, config_id: int) -> PushConfiguration:
     """Read a demonstration (joystick command profile) as a push configuration.
 

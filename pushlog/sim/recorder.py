@@ -35,7 +35,7 @@ from pushlog.io.atomic import check_target
 from pushlog.io.atomic import replace as atomic_replace
 from pushlog.io.writer import LogFormat
 from pushlog.parallel import Executor, Task
-from pushlog.sim.configurations import RecordParams
+from pushlog.sim.configurations import RecordParams, load_configurations
 from pushlog.sim.recorded_log import write_log
 from pushlog.sim.session import (
     ProgressFn,
@@ -90,7 +90,9 @@ def record(
 ) -> tuple[Session, int, float]:
     """Record a whole session into ``out``; return the session, messages and wall seconds."""
     work = partial_dir(out)
-    check_record_args(params, out, len(demonstrations), resume=resume, overwrite=overwrite)
+    check_record_args(
+        params, out, len(load_configurations(demonstrations, 0)), resume=resume, overwrite=overwrite
+    )
     if resume:
         session = load_session(work)
         if session.params != params:
@@ -132,7 +134,8 @@ def _session_task(
     out = Path(path)
     if out.exists():
         with open_log(out) as reader:
-            return (params.trials * (params.configs + len(demos)), reader.message_count, 0.0)
+            n = params.configs + len(load_configurations([Path(d) for d in demos], 0))
+            return (params.trials * n, reader.message_count, 0.0)
     session, messages, wall = record(
         params,
         out,
@@ -162,12 +165,14 @@ def record_sessions(
     into one library. The directory appears complete or not at all: sessions are written
     into ``OUT.partial/`` and it is renamed at the end; ``resume`` continues it.
     """
-    check_record_args(params, out, len(demonstrations), resume=resume, overwrite=overwrite)
+    check_record_args(
+        params, out, len(load_configurations(demonstrations, 0)), resume=resume, overwrite=overwrite
+    )
     if sessions < 1:
         raise ConfigError("--sessions", f"must be >= 1, got {sessions}", "pass --sessions 2")
     work = partial_dir(out)
     work.mkdir(parents=True, exist_ok=True)
-    per_session = params.trials * (params.configs + len(demonstrations))
+    per_session = params.trials * (params.configs + len(load_configurations(demonstrations, 0)))
     paths = [session_path(work, k, fmt) for k in range(sessions)]
     tasks = [
         Task(

@@ -22,7 +22,7 @@ from pushlog.io.atomic import atomic_path
 from pushlog.sim.configurations import (
     PushConfiguration,
     RecordParams,
-    load_demonstration,
+    load_configurations,
     random_configurations,
 )
 from pushlog.sim.ticks import (
@@ -101,10 +101,10 @@ def partial_dir(out: Path) -> Path:
 
 def new_session(params: RecordParams, demonstrations: Sequence[Path] = ()) -> Session:
     """Draw the configurations and the schedule; build the world once to take its rest state."""
-    total = params.configs + len(demonstrations)
     rng = np.random.default_rng(params.seed)
     configs = random_configurations(params, rng, params.configs)
-    configs += [load_demonstration(p, params.configs + k) for k, p in enumerate(demonstrations)]
+    configs += load_configurations(demonstrations, params.configs)
+    total = len(configs)
     if params.session:
         # Another session of the same configurations: its own noise, derived from the
         # run's seed and the session's number only (session 0 keeps the stream above).
