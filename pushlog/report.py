@@ -80,6 +80,7 @@ def export(lib: Library) -> dict[str, Any]:
                         "final": list(t.final),
                         "used": t.used,
                         "reason": t.reason,
+                        "origin": t.origin,
                     }
                     for t in s.trials
                 ],

@@ -8,8 +8,8 @@ all of them is unknown, and it is what the library lacks. ``suggest`` proposes K
 
 1. **Shorter variants of the untrusted.** A sequence dropped as unreliable, or kept with a
    spread above half the reliability thresholds, was a push that coasts too much to be
-   repeated: the same start with half the duration (at least the shortest recorded) is
-   proposed first, widest spread first, at most half of K.
+   repeated: the same start with half the duration (at least the shortest candidate) is
+   proposed first — dropped ones, then the widest — at most half of K.
 2. **Gaps in (h, l, T).** The rest are chosen from 4000 of the recorder's own random
    configurations (its distributions of direction, offset, gap and duration, seeded) by
    greedy maximin: each time, the candidate farthest from every recorded sequence and every
@@ -103,8 +103,7 @@ def suggest(
             for q, d in zip(lib.sequences, durations, strict=True)
             if not q.kept or wide(q) > 0.5
         ),
-        key=lambda qd: wide(qd[0]),
-        reverse=True,
+        key=lambda qd: (qd[0].kept, -wide(qd[0])),  # dropped ones first, then the widest
     )
     for q, d in untrusted[: k // 2]:
         short = max(t_range[0], 0.5 * d)

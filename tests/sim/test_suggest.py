@@ -1,0 +1,87 @@
+"""What to record next (pushlog.sim.suggest) and recording it (record --commands LIST)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pushlog.errors import ConfigError, PushlogError
+from pushlog.io.reader import open_log
+from pushlog.io.writer import LogFormat
+from pushlog.sim.configurations import RecordParams, load_configurations
+from pushlog.sim.recorder import record
+from pushlog.sim.suggest import push_features, suggest, suggestions_yaml
+from pushlog.types.library import Library
+
+pytestmark = pytest.mark.sim
+
+
+def test_gaps_are_the_farthest_pushes_from_the_recorded_ones(chair: Library) -> None:
+    out = suggest(chair, 5, seed=3)
+    assert len(out) == 5 and out == suggest(chair, 5, seed=3)  # deterministic
+    assert out != suggest(chair, 5, seed=4)
+    gaps = [s for s in out if s.why.startswith("gap")]
+    assert gaps
+    durations = [
+        float(np.count_nonzero(np.any(np.abs(q.sequence.command) > 1e-3, axis=1))) / 30
+        for q in chair.sequences
+    ]
+    t_range = (max(0.3, 0.5 * min(durations)), max(durations))
+    have = np.array(
+        [
+            push_features(q.sequence.robot_in_object[0], d, t_range)
+            for q, d in zip(chair.sequences, durations, strict=True)
+        ]
+    )
+    rng = np.random.default_rng(0)
+
+    def nearest(s: object) -> float:
+        f = push_features(s.robot_in_object, s.duration_s, t_range)  # type: ignore[attr-defined]
+        return float(np.min(np.linalg.norm(have - f, axis=1)))
+
+    # the first gap is farther from what was recorded than random pushes of the recorder
+    from pushlog.sim.configurations import random_configurations
+
+    params = RecordParams(object_name=chair.object_name, duration_range=t_range)
+    randoms = random_configurations(params, rng, 200)
+    assert nearest(gaps[0]) > np.quantile([nearest(c) for c in randoms], 0.95)
+
+
+def test_an_untrusted_sequence_gets_a_shorter_variant_first(chair: Library) -> None:
+    wide = chair.sequences[2]
+    lib = dataclasses.replace(
+        chair,
+        sequences=tuple(
+            dataclasses.replace(q, kept=False, reason="spread") if q is wide else q
+            for q in chair.sequences
+        ),
+    )
+    first = suggest(lib, 4)[0]
+    assert first.why.startswith(f"shorter variant of sequence {wide.sequence_id}")
+    assert np.allclose(first.robot_in_object, wide.sequence.robot_in_object[0], atol=1e-6)
+    with pytest.raises(PushlogError, match="--n 1"):
+        suggest(lib, 0)
+
+
+def test_record_takes_the_suggested_list(chair: Library, tmp_path: Path) -> None:
+    proposals = suggest(chair, 5)
+    plan = tmp_path / "suggested.yaml"
+    plan.write_text(suggestions_yaml(chair, proposals, "test"))
+    configs = load_configurations([plan], 0)
+    assert [c.robot_in_object for c in configs] == [
+        tuple(round(v, 6) for v in s.robot_in_object) for s in proposals
+    ]
+    assert [c.duration_s for c in configs] == [s.duration_s for s in proposals]
+    log = tmp_path / "more.mcap"
+    record(RecordParams(configs=0, trials=1, seed=1), log, LogFormat.MCAP, demonstrations=[plan])
+    with open_log(log) as reader:
+        recorded = json.loads(reader.metadata["pushlog.record"]["configurations"])
+    assert [tuple(c["robot_in_object"]) for c in recorded] == [c.robot_in_object for c in configs]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("configurations:\n  - {robot_in_object: [0, 0], duration_s: 1, speed: 0.3}\n")
+    with pytest.raises(ConfigError, match="configuration 0"):
+        load_configurations([bad], 0)
