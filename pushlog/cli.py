@@ -912,7 +912,16 @@ def library_show(lib: Path, as_json: bool) -> None:
         click.echo(json.dumps(rows, indent=2))
         return
     table = Table(
-        "id", "batch", "n", "outliers", "mean x y θ°", "std x y θ°", "kept", "why", box=None
+        "id",
+        "batch",
+        "n",
+        "outliers",
+        "executed",
+        "mean x y θ°",
+        "std x y θ°",
+        "kept",
+        "why",
+        box=None,
     )
     for r in rows:
         m, sd = r["mean"], r["std"]
@@ -922,6 +931,7 @@ def library_show(lib: Path, as_json: bool) -> None:
             str(r["batch"]),
             str(r["trials"]),
             str(r["outliers"]),
+            str(r["executed"]),
             f"{m[0]:6.3f} {m[1]:6.3f} {math.degrees(m[2]):6.1f}",
             std,
             "[green]yes[/green]" if r["kept"] else "[red]no[/red]",

@@ -30,6 +30,7 @@ def show_rows(lib: Library) -> list[dict[str, Any]]:
                 "batch": s.batch,
                 "trials": s.stats.n,
                 "outliers": s.outliers,
+                "executed": sum(t.origin == "executed" for t in s.trials),
                 "mean": [round(float(v), 4) for v in s.stats.mean],
                 "std": [None if math.isnan(v) else round(float(v), 4) for v in std],
                 "kept": s.kept,

@@ -137,6 +137,11 @@ def test_the_cli_updates_a_library_from_an_execution(
     assert summary["trials"]["executed"]["trials"] == run[1].pushes
     lib = load_library(lib_dir)
     assert sum(t.origin == EXECUTED for s in lib.sequences for t in s.trials) == run[1].pushes
+    shown = subprocess.run(
+        [*exe, "library", "show", str(lib_dir), "--json"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    assert sum(r["executed"] for r in json.loads(shown.stdout)) == run[1].pushes
     again = subprocess.run(
         [*exe, "build-library", "--update", str(lib_dir), str(trials_dir)],
         capture_output=True, text=True, check=False,
