@@ -229,7 +229,11 @@ def read_table(path: Path, name: str, doc: dict[str, Any], store: StoreKind, fix
     """
     data = read_verified(path, name, doc, store, fix)
     try:
-        return pq.read_table(pa.BufferReader(data))
+        # One thread: Arrow's CPU pool, once started, can abort the process at exit
+        # ("terminate called without an active exception", apache/arrow#34314; seen once
+        # here after a one-line error of `build-library --update` under load). Our tables
+        # are small, and decoded from memory.
+        return pq.read_table(pa.BufferReader(data), use_threads=False)
     except (pa.ArrowException, OSError, ValueError) as err:
         raise store.error(
             f"{path / name}: damaged Parquet table ({_first_line(err)}); {fix}"
