@@ -3,12 +3,14 @@
     .venv/bin/python benchmarks/bench_suggest.py [--keep DIR] [--seeds 2] [--sizes 7 13]
 
 A base chair library (7 configurations × 8 trials, pushes of 0.5–3 s, seed 0) grows by
-K = 7 configurations proposed by ``pushlog library suggest`` (recorded with 8 trials each),
+K = 7 configurations proposed by ``pushlog library suggest`` (recorded with 8 trials each;
+once without a map, once with the first scene as ``--map``),
 or by random configurations of the recorder (``--sizes`` of them, each with ``--seeds``
 different seeds, 8 trials each). Every grown library (base + new, ``library merge``) is
 evaluated as in ``pushlog evaluate`` (one batch, ``--goals`` goals × ``--attempts``
 attempts in each generated scene) and the base alone too. Printed: new trials, attempts
-succeeded and goals reached (mean over scenes), mean pushes.
+succeeded and goals reached (mean over scenes), mean pushes, and per scene the share of 400
+free poses within 0.4 m of an obstacle from which no sequence is achievable (hemmed in).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from pushlog.planning.scenes import generated_world, spec_from
 from pushlog.planning.world import World
 from pushlog.sim.configurations import RecordParams
 from pushlog.sim.recorder import record
-from pushlog.sim.suggest import suggest, suggestions_yaml
+from pushlog.sim.suggest import hemmed, near_obstacle_poses, suggest, suggestions_yaml
 from pushlog.types.library import Library
 
 TRIALS = 8
@@ -78,6 +80,12 @@ def main() -> None:
     plan = args.keep / "suggested.yaml"
     plan.write_text(suggestions_yaml(base, suggest(base, 7, seed=0), "bench_suggest.py"))
     grown = {"suggested 7": [_recorded(args.keep / "suggested.mcap", 0, 1, [plan])]}
+    tag = args.scenes[0].replace(":", "")
+    with_map = args.keep / f"suggested-map-{tag}.yaml"
+    proposals = suggest(base, 7, seed=0, world=scenes[0])
+    with_map.write_text(suggestions_yaml(base, proposals, "bench_suggest.py --map"))
+    mapped = args.keep / f"suggested-map-{tag}.mcap"
+    grown[f"suggested 7, map {args.scenes[0]}"] = [_recorded(mapped, 0, 1, [with_map])]
     for n in args.sizes:
         grown[f"random {n}"] = [
             _recorded(args.keep / f"random{n}-{s}.mcap", n, 100 + s, []) for s in range(args.seeds)
@@ -86,23 +94,32 @@ def main() -> None:
         f"base: {len(base.sequences)} sequences ({len(base.kept)} reliable), {TRIALS} trials "
         f"each; scenes {', '.join(args.scenes)}; {args.goals} goals × {args.attempts} attempts"
     )
-    print(f"{'library':<14} {'new trials':>10} {'attempts ok':>12} {'reached':>8} {'pushes':>7}")
+    near = [near_obstacle_poses(w, base, 400, 0) for w in scenes]
+    print(
+        f"{'library':<26} {'new trials':>10} {'attempts ok':>12} {'reached':>8} {'pushes':>7}  "
+        "hemmed in (per scene: share of poses next to obstacles)"
+    )
+
+    def hemmed_in(lib: Library) -> str:
+        shares = [float(hemmed(w, lib, p).mean()) for w, p in zip(scenes, near, strict=True)]
+        return " ".join(f"{100 * x:3.0f}%" for x in shares)
+
     b = _score(base, scenes, args.goals, args.attempts)
     print(
-        f"{'base':<14} {0:>10} {100 * b['ok']:11.0f}% {100 * b['reached']:7.0f}% {b['pushes']:7.1f}"
+        f"{'base':<26} {0:>10} {100 * b['ok']:11.0f}% {100 * b['reached']:7.0f}% "
+        f"{b['pushes']:7.1f}  {hemmed_in(base)}"
     )
     for name, libs in grown.items():
-        scores = [
-            _score(merge_libraries([base, new], BuildParams()), scenes, args.goals, args.attempts)
-            for new in libs
-        ]
+        merged = [merge_libraries([base, new], BuildParams()) for new in libs]
+        scores = [_score(m, scenes, args.goals, args.attempts) for m in merged]
         new_trials = sum(q.stats.n for q in libs[0].sequences)
         ok = [s["ok"] for s in scores]
         spread = f"±{100 * statistics.stdev(ok):.0f}" if len(ok) > 1 else ""
         print(
-            f"{name:<14} {new_trials:>10} {100 * statistics.mean(ok):8.0f}{spread:>3}% "
+            f"{name:<26} {new_trials:>10} {100 * statistics.mean(ok):8.0f}{spread:>3}% "
             f"{100 * statistics.mean(s['reached'] for s in scores):7.0f}% "
-            f"{statistics.mean(s['pushes'] for s in scores):7.1f}"
+            f"{statistics.mean(s['pushes'] for s in scores):7.1f}  "
+            + " | ".join(hemmed_in(m) for m in merged)
         )
 
 

@@ -852,35 +852,44 @@ def library_prune(lib: Path, max_sequences: int, out: Path, force: bool, as_json
               help="Configurations to propose.")  # fmt: skip
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="Seed of the candidate configurations.")  # fmt: skip
+@click.option("--map", "map_path", type=click.Path(path_type=Path), default=None,
+              help="Scene or ROS map: first propose pushes that free the object where the "
+                   "library leaves it hemmed in next to obstacles.")  # fmt: skip
 @click.option("--out", type=click.Path(path_type=Path), required=True,
               help="List file for `pushlog record --commands`.")  # fmt: skip
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 @click.option("--json", "as_json", is_flag=True, help="Print the proposals as JSON.")
 def library_suggest(
-    lib: Path, count: int, seed: int, out: Path, force: bool, as_json: bool
+    lib: Path, count: int, seed: int, map_path: Path | None, out: Path, force: bool, as_json: bool
 ) -> None:
     """Propose push configurations to record next: what the library lacks or cannot trust.
 
-    Shorter variants of sequences whose outcomes spread too wide (at most half), then the
-    pushes farthest from every recorded one in push direction, off-centre offset and
-    duration. The file is a list `pushlog record --commands` takes (with --configs 0, N must
-    be prime — 5, 7, 11 …).
+    Shorter variants of sequences whose outcomes spread too wide (at most half); with
+    --map, pushes that would get the object out where no sequence is achievable next to
+    obstacles (their outcome predicted from the library's pushes of similar direction and
+    offset); then the pushes farthest from every recorded one in push direction, off-centre
+    offset and duration. The file is a list `pushlog record --commands` takes (with
+    --configs 0, N must be prime — 5, 7, 11 …).
 
     \b
     Examples:
       pushlog library suggest libs/chair --n 7 --out suggested.yaml
+      pushlog library suggest libs/chair --map office-3.yaml --n 7 --out suggested.yaml
       pushlog record --configs 0 --commands suggested.yaml --trials 8 --out more.mcap
       pushlog ingest more.mcap --out more_trials && pushlog build-library more_trials --out more
       pushlog library merge libs/chair more --out libs/chair-2
     """
     from pushlog.io.atomic import atomic_path, check_target  # noqa: PLC0415
     from pushlog.io.store.library import load_library  # noqa: PLC0415
+    from pushlog.planning.world import load_world  # noqa: PLC0415
     from pushlog.sim.suggest import suggest, suggestions_yaml  # noqa: PLC0415 - pybullet
 
     check_target(out, overwrite=force)
     library = load_library(lib)
-    proposals = suggest(library, count, seed)
-    command = f"pushlog library suggest {lib} --n {count} --seed {seed} --out {out}"
+    world = load_world(map_path) if map_path is not None else None
+    proposals = suggest(library, count, seed, world=world)
+    where = f" --map {map_path}" if map_path is not None else ""
+    command = f"pushlog library suggest {lib}{where} --n {count} --seed {seed} --out {out}"
     with atomic_path(out, overwrite=force) as tmp:
         tmp.write_text(suggestions_yaml(library, proposals, command), encoding="utf-8")
     if as_json:

@@ -10,7 +10,14 @@ all of them is unknown, and it is what the library lacks. ``suggest`` proposes K
    spread above half the reliability thresholds, was a push that coasts too much to be
    repeated: the same start with half the duration (at least the shortest candidate) is
    proposed first — dropped ones, then the widest — at most half of K.
-2. **Gaps in (h, l, T).** The rest are chosen from 4000 of the recorder's own random
+2. **Ways out, with a map.** Free object poses within 0.4 m of an obstacle where no
+   sequence is achievable (the planner's own test) are where plans end "hemmed in". For
+   each candidate (below) its rest pose is predicted from the library — the outcome per
+   second of its pushes of similar heading and offset, kernel-weighted — and it would free
+   such a pose if its robot start is free there and the object's straight path to the
+   predicted rest is free with 5 cm to spare; of the first 1000 candidates, those that free
+   the most poses not yet freed are proposed (greedy cover) until none frees another.
+3. **Gaps in (h, l, T).** The rest are chosen from 4000 of the recorder's own random
    configurations (its distributions of direction, offset, gap and duration, seeded) by
    greedy maximin: each time, the candidate farthest from every recorded sequence and every
    proposal so far, in the features (cos h, sin h, l / 0.12 m, (T − T_min) / (T_max − T_min)),
@@ -27,9 +34,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+import shapely
 
 from pushlog.errors import PushlogError
-from pushlog.sim.configurations import RecordParams, random_configurations
+from pushlog.geometry import se2
+from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.index import build_index
+from pushlog.planning.rrt import achievable_from
+from pushlog.planning.world import World
+from pushlog.sim.configurations import PushConfiguration, RecordParams, random_configurations
 from pushlog.sim.ticks import LOG_RATE_HZ
 from pushlog.stages.stats import ReliabilityParams
 from pushlog.types.library import Library, LibrarySequence
@@ -38,6 +51,9 @@ FloatArray = npt.NDArray[np.float64]
 
 LATERAL_SCALE = 0.12  # m: the recorder's largest lateral offset
 CANDIDATES = 4000
+NEAR_M = 0.4  # m beyond the object's circumradius: "next to an obstacle"
+HEMMED_SAMPLES = 400
+MAP_CANDIDATES = 1000
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,10 +87,112 @@ def _speed(q: LibrarySequence) -> float:
     return float(np.max(np.hypot(q.sequence.command[:, 0], q.sequence.command[:, 1])))
 
 
+def near_obstacle_poses(world: World, lib: Library, n: int, seed: int) -> FloatArray:
+    """Draw up to ``n`` free object poses within 0.4 m of an obstacle (seeded)."""
+    rng = np.random.default_rng([seed, 7])
+    fp = Footprint.of(lib.object_footprint)
+    checker = Checker(world.grid)
+    x0, y0, x1, y1 = world.bounds
+    xy = rng.uniform([x0 + 0.3, y0 + 0.3], [x1 - 0.3, y1 - 0.3], size=(20 * n, 2))
+    poses = np.column_stack([xy, rng.uniform(-math.pi, math.pi, len(xy))])
+    free = checker.free(fp, poses)
+    near = free & (world.grid.clearance(poses[:, :2]) < fp.radius + NEAR_M)
+    return np.asarray(poses[near][:n], dtype=np.float64)
+
+
+def hemmed(
+    world: World, lib: Library, poses: FloatArray, zeta: float = 3.0
+) -> npt.NDArray[np.bool_]:
+    """Return, per pose, whether no reliable sequence of ``lib`` is achievable from it.
+
+    The planner's own test (:func:`pushlog.planning.rrt.achievable_from`, ζ = 3).
+    """
+    index = build_index(lib, zeta)
+    object_fp, robot_fp = Footprint.of(lib.object_footprint), Footprint.of(lib.robot_footprint)
+    return np.array(
+        [not achievable_from(world, object_fp, robot_fp, index, p).any() for p in poses]
+    )
+
+
+def _predicted(lib: Library, candidates: list[PushConfiguration]) -> FloatArray:
+    """Predict each candidate's final ℘O from the library (kernel regression).
+
+    Per recorded straight push, its outcome per second of pushing in its own push frame
+    (along, across, turn); a candidate gets the Gaussian-kernel average over the recorded
+    pushes' heading h (σ 25°) and offset l (σ 4 cm), times its duration, turned back by h.
+    """
+    rec = []
+    for q in lib.kept:
+        x, y, h = (float(v) for v in q.sequence.robot_in_object[0])
+        d = max(_duration(q), 1e-3)
+        m = q.stats.mean
+        c, s_ = math.cos(h), math.sin(h)
+        lateral = c * (-y) - s_ * (-x)
+        rec.append((h, lateral, (c * m[0] + s_ * m[1]) / d, (-s_ * m[0] + c * m[1]) / d, m[2] / d))
+    r = np.array(rec)
+    out = np.zeros((len(candidates), 3))
+    for j, cfg in enumerate(candidates):
+        x, y, h = cfg.robot_in_object
+        c, s_ = math.cos(h), math.sin(h)
+        lateral = c * (-y) - s_ * (-x)
+        dh = np.angle(np.exp(1j * (r[:, 0] - h)))
+        w = np.exp(-0.5 * ((dh / math.radians(25.0)) ** 2 + ((r[:, 1] - lateral) / 0.04) ** 2))
+        w = w / w.sum() if w.sum() > 1e-12 else np.full(len(r), 1.0 / len(r))
+        along, across, turn = (w @ r[:, 2:5]) * cfg.duration_s
+        out[j] = (c * along - s_ * across, s_ * along + c * across, turn)
+    return out
+
+
+def _unhemming(
+    world: World, lib: Library, candidates: list[PushConfiguration], k: int, seed: int
+) -> tuple[list[tuple[int, int]], int]:
+    """Choose up to ``k`` candidates that free the most hemmed-in poses (greedy cover).
+
+    At each pose where the library has no achievable push, a candidate would free it if
+    the robot's start is free and the object's straight path to its predicted rest (5
+    poses) is free with 5 cm to spare. Returns (candidate index, poses freed).
+    """
+    poses = near_obstacle_poses(world, lib, HEMMED_SAMPLES, seed)
+    if len(poses) == 0 or k < 1:
+        return [], 0
+    stuck = poses[hemmed(world, lib, poses)]
+    if len(stuck) == 0:
+        return [], 0
+    checker = Checker(world.grid)
+    grown = shapely.Polygon(np.asarray(lib.object_footprint)).buffer(0.05, join_style="mitre")
+    object_fp = Footprint.of(np.asarray(grown.exterior.coords[:-1], dtype=np.float64))
+    robot_fp = Footprint.of(lib.robot_footprint)
+    final = _predicted(lib, candidates)
+    frees = np.zeros((len(candidates), len(stuck)), dtype=bool)
+    for j, cfg in enumerate(candidates):
+        robot_ok = checker.free(robot_fp, se2.compose(stuck, np.array(cfg.robot_in_object)))
+        path = [se2.compose(stuck, se2.interpolate(np.zeros(3), final[j], np.array([t]))[0])
+                for t in (0.25, 0.5, 0.75, 1.0)]  # fmt: skip
+        obj_ok = np.all([checker.free(object_fp, p) for p in path], axis=0)
+        frees[j] = robot_ok & obj_ok
+    chosen: list[tuple[int, int]] = []
+    left = np.ones(len(stuck), dtype=bool)
+    for _ in range(k):
+        gain = (frees & left).sum(axis=1)
+        j = int(np.argmax(gain))
+        if gain[j] == 0:
+            break
+        chosen.append((j, int(gain[j])))
+        left &= ~frees[j]
+    return chosen, len(stuck)
+
+
 def suggest(
-    lib: Library, k: int, seed: int = 0, reliability: ReliabilityParams | None = None
+    lib: Library,
+    k: int,
+    seed: int = 0,
+    reliability: ReliabilityParams | None = None,
+    world: World | None = None,
 ) -> list[Suggestion]:
     """Propose ``k`` configurations to record for ``lib`` (see the module docstring).
+
+    With ``world``, the pushes that would get the object out of where it is hemmed in
+    there come before the gaps.
 
     Raises:
         PushlogError: if ``k`` < 1 or the library has no sequence.
@@ -124,6 +242,22 @@ def suggest(
     params = RecordParams(object_name=lib.object_name, duration_range=t_range, speed=speed)
     candidates = random_configurations(params, np.random.default_rng(seed), CANDIDATES)
     cand = np.array([push_features(c.robot_in_object, c.duration_s, t_range) for c in candidates])
+    if world is not None:
+        pool = candidates[:MAP_CANDIDATES]  # the map's checks cost more per candidate
+        chosen, n_stuck = _unhemming(world, lib, pool, k - len(out), seed)
+        for j, freed in chosen:
+            c = candidates[j]
+            out.append(
+                Suggestion(
+                    c.robot_in_object,
+                    c.duration_s,
+                    c.speed,
+                    f"near obstacles: pushing at {math.degrees(c.robot_in_object[2]):.0f}° for "
+                    f"{c.duration_s:.2f} s would free {freed} of the {n_stuck} sampled poses "
+                    "next to obstacles where no sequence of the library is achievable",
+                )
+            )
+            feats.append(cand[j])
     have = np.array(feats)
     nearest = np.min(np.linalg.norm(cand[:, None, :] - have[None, :, :], axis=2), axis=1)
     near_id = np.argmin(

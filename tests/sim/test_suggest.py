@@ -85,3 +85,27 @@ def test_record_takes_the_suggested_list(chair: Library, tmp_path: Path) -> None
     bad.write_text("configurations:\n  - {robot_in_object: [0, 0], duration_s: 1, speed: 0.3}\n")
     with pytest.raises(ConfigError, match="configuration 0"):
         load_configurations([bad], 0)
+
+
+def test_with_a_map_the_ways_out_of_hemmed_in_poses_come_before_the_gaps(chair: Library) -> None:
+    from pushlog.planning.world import load_world
+    from pushlog.sim.suggest import hemmed, near_obstacle_poses
+
+    maps = Path(__file__).resolve().parents[2] / "datasets" / "maps"
+    room = load_world(maps / "cluttered_room.yaml")
+    poses = near_obstacle_poses(room, chair, 60, 0)
+    assert len(poses) == 60
+    r = float(np.hypot(*chair.object_footprint.T).max())
+    assert np.all(room.grid.clearance(poses[:, :2]) < r + 0.4)  # next to an obstacle
+    stuck = hemmed(room, chair, poses)
+    assert 0 < stuck.sum() < len(poses)
+    empty = load_world(maps / "empty_15x15.yaml")
+    assert not hemmed(empty, chair, np.array([[7.5, 7.5, 0.3]])).any()  # open floor
+    out = suggest(chair, 5, world=room)
+    ways = [s for s in out if s.why.startswith("near obstacles")]
+    assert ways, [s.why for s in out]
+    freed = [int(s.why.split(" would free ")[1].split()[0]) for s in ways]
+    assert freed == sorted(freed, reverse=True) and freed[-1] > 0  # greedy cover
+    order = ["shorter variant", "near obstacles", "gap"]
+    kinds = [next(i for i, k in enumerate(order) if s.why.startswith(k)) for s in out]
+    assert kinds == sorted(kinds)
