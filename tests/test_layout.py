@@ -9,7 +9,7 @@ from pushlog.io import topics
 from pushlog.io.store.plan import PLAN_APPROACH, PLAN_MARKERS, PLAN_TREE
 from pushlog.models import OBJECTS
 from pushlog.sim import sensing
-from pushlog.sim.executor import EXPECTED_TOPIC, SCENE_TOPIC
+from pushlog.sim.executor import EXPECTED_TOPIC, PLAN_PATH_TOPIC, SCENE_TOPIC
 
 LAYOUT = Path(__file__).resolve().parents[1] / "foxglove" / "pushlog-layout.json"
 
@@ -26,7 +26,7 @@ def test_every_drawn_topic_is_in_the_3d_panel_and_every_panel_is_configured() ->
     shown = set(layout["configById"]["3D!pushlog"]["topics"])
     drawn = {
         topics.MAP, topics.MARKERS, topics.ROBOT_POSE, PLAN_MARKERS, PLAN_APPROACH, PLAN_TREE,
-        EXPECTED_TOPIC, SCENE_TOPIC, sensing.AMCL_POSE, sensing.GROUND_TRUTH_ROBOT,
+        EXPECTED_TOPIC, SCENE_TOPIC, PLAN_PATH_TOPIC, sensing.AMCL_POSE, sensing.GROUND_TRUTH_ROBOT,
         sensing.DEPTH_TOPIC,
         *(f"/{name}/pose" for name in OBJECTS),
         *(sensing.ground_truth_topic(name) for name in OBJECTS),

@@ -118,11 +118,13 @@ class Execution:
     steps: list[StepOutcome] = field(default_factory=list)
     # per step, the expected pose (3,) and its covariance in the map (3, 3), for the log
     expected: list[tuple[FloatArray, FloatArray]] = field(default_factory=list, repr=False)
+    # the first plan and every replan, each with the push count before it, for the log
+    plans: list[tuple[int, Plan]] = field(default_factory=list, repr=False)
 
     def to_json(self) -> dict[str, Any]:
         """Return the summary of ``pushlog execute --json``."""
-        d = asdict(self)
-        del d["expected"]
+        d = asdict(replace(self, expected=[], plans=[]))
+        del d["expected"], d["plans"]
         d["pushlog_version"] = pushlog.__version__
         return d
 
@@ -480,7 +482,7 @@ def execute_policy(
 
     The robot stands where it should start; the object rests near ``start``.
     """
-    result = Execution(planning_time_s=first_plan.planning_time_s)
+    result = Execution(planning_time_s=first_plan.planning_time_s, plans=[(0, first_plan)])
     by_id = {q.sequence_id: q for q in lib.sequences}
     planners = approach_planners(world, lib)
     seed_ompl(seed)
@@ -585,6 +587,7 @@ def _replan_step(
     )
     result.replans += 1
     result.planning_time_s += loop.current.planning_time_s
+    result.plans.append((result.pushes, loop.current))
     robot.event(
         EventKind.TRIAL_START,
         -1,

@@ -27,7 +27,7 @@ from pushlog.execution.robot import Contact
 from pushlog.geometry import se2
 from pushlog.io import topics
 from pushlog.io.messages import MarkerSpec
-from pushlog.io.store.plan import scene_markers, write_occupancy_grid
+from pushlog.io.store.plan import scene_markers, write_occupancy_grid, write_plan_steps
 from pushlog.io.writer import TrialLogWriter
 from pushlog.models import OBJECTS, ROBOT
 from pushlog.planning.robot import RobotPlanner
@@ -403,6 +403,8 @@ def execution_metadata(lib: Library, result: Execution) -> dict[str, str]:
 
 
 SCENE_TOPIC = "/pushlog/execute/scene"
+PLAN_TOPIC = "/pushlog/execute/plan"  # every plan's steps, at the instant it was made
+PLAN_PATH_TOPIC = "/pushlog/execute/plan/path"  # its object route (nav_msgs/Path)
 EXPECTED_TOPIC = "/pushlog/execute/expected"
 
 
@@ -455,6 +457,14 @@ def _write_log(
             )
             at = push_starts[k] if k < len(push_starts) else (rec.t_ns[-1] if rec.t_ns else 0)
             log.write_markers(at, [marker], topic=EXPECTED_TOPIC)
+        replans = [
+            e.t_ns
+            for e in sorted(rec.events, key=lambda e: e.t_ns)
+            if e.kind == EventKind.TRIAL_START and e.detail.startswith("replan")
+        ]
+        for k, (_, plan) in enumerate(result.plans):
+            at = t0 if k == 0 else (replans[k - 1] if k - 1 < len(replans) else t0)
+            write_plan_steps(log, plan, lib, at, PLAN_TOPIC, PLAN_PATH_TOPIC)
         store = log.store
         rests = [
             e.t_ns for e in sorted(rec.events, key=lambda e: e.t_ns) if e.kind == EventKind.AT_REST

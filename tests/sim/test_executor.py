@@ -57,8 +57,34 @@ def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path, sensing:
         "/pushlog/execute/expected",
         "/pushlog/execute/scene",
         "/map",
+        "/pushlog/execute/plan",
+        "/pushlog/execute/plan/path",
     } <= topics
     _check_self_contained(out, result.pushes)
+    _check_plans(out, first, result.replans)
+
+
+def _check_plans(out: Path, first: object, replans: int) -> None:
+    """The log carries the first plan's steps at its start and every replan's route."""
+    from mcap_ros2.decoder import DecoderFactory
+
+    with out.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        msgs = [
+            (ch.topic, m.log_time, d)
+            for _, ch, m, d in reader.iter_decoded_messages(
+                topics=["/pushlog/execute/plan", "/pushlog/execute/plan/path", "/tf"]
+            )
+        ]
+    t0 = min(t for topic, t, _ in msgs if topic == "/tf")
+    steps = [(t, d) for topic, t, d in msgs if topic == "/pushlog/execute/plan"]
+    at_start = [d for t, d in steps if t == t0]
+    planned = first.steps  # type: ignore[attr-defined]
+    assert [d.sequence_id for d in at_start] == [st.sequence_id for st in planned]
+    assert np.allclose(at_start[0].expected, planned[0].expected)
+    routes = [d for topic, _, d in msgs if topic == "/pushlog/execute/plan/path"]
+    assert len(routes) == 1 + replans
+    assert len(routes[0].poses) == len(planned) + 1
 
 
 def _check_self_contained(out: Path, pushes: int) -> None:

@@ -308,16 +308,13 @@ def _write_tree(log: TrialLogWriter, plan: Plan, t: int) -> None:
     )
 
 
-def _write_step(log: TrialLogWriter, step: PlanStep, seq: Sequence, name: str, t: int) -> int:
-    """Write one step (its PlanStep, approach path, and motion timed for replay) from ``t``.
-
-    Returns the stamp after the step.
-    """
+def plan_step_message(log: TrialLogWriter, step: PlanStep, seq: Sequence, t: int) -> Any:  # noqa: ANN401 - a rosbags message
+    """Return the ``pushlog_msgs/msg/PlanStep`` of one step, stamped ``t``."""
     store = log.store
     kf = seq.keyframes
     rate = 1e9 / float(np.median(np.diff(seq.t_ns))) if len(seq) > 1 else 30.0
     robot_kf = se2.compose(seq.object_in_start[kf], seq.robot_in_object[kf])
-    msg = store.types[PLAN_STEP_MSGTYPE](
+    return store.types[PLAN_STEP_MSGTYPE](
         header=m.header(store, t, topics.MAP_FRAME),
         index=step.index,
         sequence_id=step.sequence_id,
@@ -331,7 +328,43 @@ def _write_step(log: TrialLogWriter, step: PlanStep, seq: Sequence, name: str, t
         object_keyframes=np.asarray(seq.object_in_start[kf], dtype=np.float64).reshape(-1),
         robot_keyframes=np.asarray(robot_kf, dtype=np.float64).reshape(-1),
     )
-    log.write_message(PLAN_TOPIC, PLAN_STEP_MSGTYPE, t, msg)
+
+
+def write_plan_steps(
+    log: TrialLogWriter, plan: Plan, lib: Library, t: int, topic: str, path_topic: str
+) -> None:
+    """Write a plan's steps (``PlanStep``) on ``topic`` and its object route on ``path_topic``.
+
+    The route (``nav_msgs/msg/Path``: each step's start and the last expected pose) is what
+    Foxglove's 3D panel draws; a newer plan's route replaces the older one there.
+    """
+    store = log.store
+    by_id = {s.sequence_id: s.sequence for s in lib.sequences}
+    for step in plan.steps:
+        log.write_message(
+            topic, PLAN_STEP_MSGTYPE, t, plan_step_message(log, step, by_id[step.sequence_id], t)
+        )
+    route = [np.asarray(st.start, dtype=np.float64) for st in plan.steps]
+    if plan.steps:
+        route.append(np.asarray(plan.steps[-1].expected, dtype=np.float64))
+    poses = [m.pose_stamped(store, t, topics.MAP_FRAME, p) for p in route]
+    log.write_message(
+        path_topic,
+        "nav_msgs/msg/Path",
+        t,
+        store.types["nav_msgs/msg/Path"](header=m.header(store, t, topics.MAP_FRAME), poses=poses),
+    )
+
+
+def _write_step(log: TrialLogWriter, step: PlanStep, seq: Sequence, name: str, t: int) -> int:
+    """Write one step (its PlanStep, approach path, and motion timed for replay) from ``t``.
+
+    Returns the stamp after the step.
+    """
+    store = log.store
+    kf = seq.keyframes
+    rate = 1e9 / float(np.median(np.diff(seq.t_ns))) if len(seq) > 1 else 30.0
+    log.write_message(PLAN_TOPIC, PLAN_STEP_MSGTYPE, t, plan_step_message(log, step, seq, t))
     poses = [m.pose_stamped(store, t, topics.MAP_FRAME, p) for p in step.approach]
     log.write_message(
         PLAN_APPROACH,
