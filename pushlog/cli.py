@@ -126,10 +126,11 @@ def _console(*, stderr: bool = False, min_width: int = 0) -> Console:
     """
     from rich.console import Console  # noqa: PLC0415
 
+    quiet = stderr and _quiet()  # -q: nothing on stderr but errors
     probe = Console(stderr=stderr)
     if not probe.is_terminal:
-        return Console(stderr=stderr, width=100_000, soft_wrap=True)
-    return Console(stderr=stderr, width=max(probe.width, min_width))
+        return Console(stderr=stderr, width=100_000, soft_wrap=True, quiet=quiet)
+    return Console(stderr=stderr, width=max(probe.width, min_width), quiet=quiet)
 
 
 def _s(value: object) -> str:
@@ -203,16 +204,42 @@ def _print_info(console: Console, d: dict[str, Any]) -> None:
             console.print(f"    {_s(name)}: {_s(line)}")
 
 
+_VERBOSITY = [0]  # -1: -q, 0: normal, 1: -v (one process runs one command line at a time)
+
+
+def _quiet() -> bool:
+    return _VERBOSITY[0] < 0
+
+
+def _info(text: str) -> None:
+    """Say what a command did (on stderr; not with -q)."""
+    if not _quiet():
+        click.echo(text, err=True)
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(pushlog.__version__, prog_name="pushlog")
-def cli() -> None:
+@click.option(
+    "-q",
+    "--quiet",
+    is_flag=True,
+    help="No progress bars or notes on stderr; results and errors only.",
+)
+@click.option("-v", "--verbose", is_flag=True, help="On an error, print its traceback too.")
+def cli(quiet: bool, verbose: bool) -> None:
     """pushlog: turn logged robot pushing trials into achievable push plans.
+
+    Poses are X Y THETA in the map frame, in metres and radians (ROS REP 103); an option
+    that takes an angle in degrees says so.
 
     \b
     Examples:
       pushlog info datasets/samples/chair_pushes.mcap
       pushlog info --json datasets/samples/chair_pushes.bag
+      pushlog -q ingest chair.mcap --out trials/ --json     # only the JSON on stdout
+      pushlog -v plan --library libs/chair --map room.yaml --start 1 1 0 --goal 5 5 0
     """
+    _VERBOSITY[0] = -1 if quiet else (1 if verbose else 0)
 
 
 @cli.command()
@@ -319,7 +346,7 @@ def info(
     type=float,
     default=(0.01, 1.0),
     show_default=True,
-    help="Start-pose noise: sigma in metres and degrees.",
+    help="Start-pose noise: sigma of position (m) and of heading (degrees).",
 )
 @click.option(
     "--commands",
@@ -512,6 +539,7 @@ def _progress(console: Console, what: str, unit: str | None = None) -> Progress:
         TimeElapsedColumn(),
         TimeRemainingColumn(),
         console=console,
+        disable=_quiet(),
     )
 
 
@@ -701,12 +729,11 @@ def build_library_cmd(
         click.echo(json.dumps({**summary, "trials": origins}, indent=2))
         return
     executed = origins["executed"]
-    click.echo(
+    _info(
         f"wrote {target}: {len(lib.sequences)} sequences, {kept} reliable, "
         f"{len(lib.sequences) - kept} dropped; trials: {origins['recorded']['trials']} "
         f"recorded, {executed['trials']} executed in {executed['sequences']} sequences "
-        f"({executed['outliers']} outliers)",
-        err=True,
+        f"({executed['outliers']} outliers)"
     )
 
 
@@ -750,7 +777,7 @@ def export_cmd(
     if as_json:
         click.echo(json.dumps({"out": str(out), "files": [str(f) for f in files]}, indent=2))
         return
-    click.echo(f"wrote {len(files)} TUM file(s) to {out}/", err=True)
+    _info(f"wrote {len(files)} TUM file(s) to {out}/")
 
 
 @cli.group("library")
@@ -785,10 +812,9 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool, as_json: bool)
         summary = {"out": str(out), "merged": len(libs), "sequences": len(lib.sequences)}
         click.echo(json.dumps({**summary, "reliable": kept}, indent=2))
         return
-    click.echo(
+    _info(
         f"wrote {out}: {len(libs)} libraries merged into {len(lib.sequences)} sequences, "
-        f"{kept} reliable",
-        err=True,
+        f"{kept} reliable"
     )
 
 
@@ -838,11 +864,10 @@ def library_prune(lib: Path, max_sequences: int, out: Path, force: bool, as_json
         return
     full = sel.cost[-1] if len(sel.ids) == len(source.kept) else None
     left = f"{100 * (1 - sel.cost[-1] / sel.cost_none):.0f} %"
-    click.echo(
+    _info(
         f"wrote {out}: {len(sel.ids)} of {len(source.kept)} reliable sequences "
         f"(ids {', '.join(map(str, sel.ids))}); motion cost cut by {left} of what not moving "
-        f"costs{' (all kept)' if full is not None else ''}",
-        err=True,
+        f"costs{' (all kept)' if full is not None else ''}"
     )
 
 
@@ -902,7 +927,7 @@ def library_suggest(
         return
     for s in proposals:
         click.echo(f"  {s.why}")
-    click.echo(f"wrote {out}: {len(proposals)} configurations to record", err=True)
+    _info(f"wrote {out}: {len(proposals)} configurations to record")
 
 
 @library_group.command("show")
@@ -999,7 +1024,7 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
     from pushlog.report import plot  # noqa: PLC0415
 
     plot(load_library(lib), out, show_dropped=not kept_only)
-    click.echo(f"wrote {out}", err=True)
+    _info(f"wrote {out}")
 
 
 @cli.command("scene")
@@ -1069,11 +1094,10 @@ def scene_cmd(
         with atomic_path(png, overwrite=True) as tmp:
             draw_world(world, tmp, f"{family}-{seed}")
     free = 100.0 * (1.0 - float(world.grid.occupied.mean()))
-    click.echo(
+    _info(
         f"wrote {out}: {family}-{seed}, {world.width:g} m × {world.height:g} m, "
         f"{len(doc['obstacles'])} obstacles, {len(doc['objects'])} parked objects, "
-        f"{free:.0f} % free" + (f"; drawn in {png}" if png else ""),
-        err=True,
+        f"{free:.0f} % free" + (f"; drawn in {png}" if png else "")
     )
 
 
@@ -1087,7 +1111,13 @@ def scene_cmd(
     required=True,
     help="Object start pose X Y THETA (map, m and rad).",
 )
-@click.option("--goal", nargs=3, type=float, required=True, help="Object goal pose X Y THETA.")
+@click.option(
+    "--goal",
+    nargs=3,
+    type=float,
+    required=True,
+    help="Object goal pose X Y THETA (map, m and rad).",
+)
 @click.option(
     "--robot-start",
     nargs=3,
@@ -1246,10 +1276,14 @@ def plan_cmd(
     nargs=3,
     type=float,
     default=None,
-    help="Object start X Y THETA (without a plan file).",
+    help="Object start X Y THETA (map, m and rad; without a plan file).",
 )
 @click.option(
-    "--goal", nargs=3, type=float, default=None, help="Object goal X Y THETA (without a plan file)."
+    "--goal",
+    nargs=3,
+    type=float,
+    default=None,
+    help="Object goal X Y THETA (map, m and rad; without a plan file).",
 )
 @click.option(
     "--out", type=click.Path(path_type=Path), default=None, help="Execution log MCAP to write."
@@ -1566,7 +1600,7 @@ def bench_cmd(
         click.echo(json.dumps({**result, "paper_mean_replans": PAPER_MEAN_REPLANS}, indent=2))
         return
     click.echo((out / "summary.md").read_text())  # as is: markdown, not wrapped
-    click.echo(f"wrote {out}/runs.csv and {out}/summary.md", err=True)
+    _info(f"wrote {out}/runs.csv and {out}/summary.md")
 
 
 def _bench_rounds(
@@ -1596,10 +1630,7 @@ def _bench_rounds(
         click.echo(json.dumps(summary, indent=2))
         return
     click.echo((out / "summary.md").read_text())
-    click.echo(
-        f"wrote {out}/runs.csv, calibration.csv, summary.md, learning.png and libraries/",
-        err=True,
-    )
+    _info(f"wrote {out}/runs.csv, calibration.csv, summary.md, learning.png and libraries/")
 
 
 @cli.command("review")
@@ -1650,9 +1681,13 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
 
 
 def _in_process(args: list[str]) -> int:
-    """Run one pushlog command line in this process; return its exit code."""
+    """Run one pushlog command line in this process; return its exit code.
+
+    The stage runs with the outer command's -q / -v.
+    """
+    flags = {-1: ["-q"], 0: [], 1: ["-v"]}[_VERBOSITY[0]]
     try:
-        cli.main(args=args, prog_name="pushlog", standalone_mode=False)
+        cli.main(args=[*flags, *args], prog_name="pushlog", standalone_mode=False)
     except SystemExit as stop:
         return int(stop.code or 0)
     return 0
@@ -1695,14 +1730,12 @@ def run_cmd(
     done = run_pipeline(
         load_pipeline(pipeline_file, profile=profile, overrides=_assignments(assignments)),
         _in_process,
-        lambda line: click.echo(line, err=True),
+        _info,
     )
     if as_json:
         click.echo(json.dumps(done, indent=2))
         return
-    click.echo(
-        f"ran {len(done['ran'])} stage(s), skipped {len(done['skipped'])} up to date", err=True
-    )
+    _info(f"ran {len(done['ran'])} stage(s), skipped {len(done['skipped'])} up to date")
 
 
 @cli.command("demo")
@@ -1732,7 +1765,7 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
     from pushlog.api import demo  # noqa: PLC0415
 
     def report(line: str) -> None:
-        click.echo(f"\n{line}", err=True)
+        _info(f"\n{line}")
 
     demo(out, _in_process, report, trials=trials, quick=quick, force=force)
     log, trials_dir, lib, fig = (
@@ -1742,7 +1775,7 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
         out / "library.png",
     )
     plan_file, run_file = out / "plan.mcap", out / "run.mcap"
-    click.echo(
+    _info(
         "\nartifacts:\n"
         f"  {log}  the trial log: open it in Foxglove (File → Open local file) and add a 3D panel\n"
         f"  {trials_dir}/  the trials dataset (frames.parquet, trials.parquet, manifest.json)\n"
@@ -1750,8 +1783,7 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
         f"  {fig}  the library drawn like the paper's Fig. 2(b)\n"
         f"  {plan_file}  the plan: map, ghosts, 3σ ellipses, approach paths (Foxglove)\n"
         f"  {run_file}  the execution in pybullet: robot and object moving, expected ellipses, d²\n"
-        "  Foxglove layout for all of them: foxglove/pushlog-layout.json",
-        err=True,
+        "  Foxglove layout for all of them: foxglove/pushlog-layout.json"
     )
 
 
@@ -1769,6 +1801,10 @@ def main(argv: list[str] | None = None) -> None:
     try:
         cli.main(args=argv, prog_name="pushlog", standalone_mode=False)
     except PushlogError as err:
+        if _VERBOSITY[0] > 0:  # -v: the traceback too, for a bug report
+            import traceback  # noqa: PLC0415
+
+            traceback.print_exc()
         click.echo(f"pushlog: error: {_one_line(str(err))}", err=True)
         sys.exit(EXIT_USAGE_OR_INPUT)
     except click.exceptions.Abort:

@@ -272,3 +272,20 @@ def test_the_cli_starts_without_the_heavy_libraries() -> None:
     code = f"import sys, pushlog.cli\nprint(' '.join(m for m in {heavy!r} if m in sys.modules))\n"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == []
+
+
+def test_quiet_prints_results_and_errors_only_and_verbose_adds_the_traceback(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "trials"
+    main(["-q", "ingest", str(SAMPLES / "chair_pushes.mcap"), "--out", str(out), "--json"])
+    got = capsys.readouterr()
+    assert got.err == "" and json.loads(got.out)["kept"] > 0 and (out / "manifest.json").is_file()
+    main(["ingest", str(SAMPLES / "chair_pushes.mcap"), "--out", str(tmp_path / "t2")])
+    assert "wrote" in capsys.readouterr().err  # without -q, the note is there
+    for flags, traceback in (["-q"], False), (["-v"], True):
+        with pytest.raises(SystemExit) as exc:
+            main([*flags, "ingest", str(tmp_path / "missing.mcap"), "--out", str(tmp_path / "x")])
+        err = capsys.readouterr().err
+        assert exc.value.code == 2 and err.rstrip().splitlines()[-1].startswith("pushlog: error: ")
+        assert ("Traceback" in err) is traceback
