@@ -1123,7 +1123,10 @@ def scene_cmd(
     nargs=3,
     type=float,
     default=None,
-    help="Robot pose before the first push (default: at the first push's start).",
+    help=(
+        "Robot pose X Y THETA before the first push (map, m and rad; default: at the first "
+        "push's start)."
+    ),
 )
 @click.option("--out", type=click.Path(path_type=Path), default=None, help="Plan MCAP to write.")
 @seed_option("Seed of the planner.")
