@@ -5,6 +5,7 @@ int32 sequence_id                   # the library sequence replayed
 float64[3] start                    # object rest pose X before the push (x, y, theta in map)
 float64[3] expected                 # expected final pose X ⊕ μ
 float64[9] covariance               # its covariance J Σ Jᵀ in map, row-major over (x, y, theta)
+float64[3] sigma                    # √ of its diagonal: σx, σy (m), σθ (rad), to plot per step
 float64[3] robot_start              # push start pose of the robot X ⊕ ℘R₁
 float64[] approach                  # robot path to robot_start: (x, y, theta) triples
 float64 command_rate_hz             # rate of the commands

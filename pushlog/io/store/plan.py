@@ -321,6 +321,7 @@ def plan_step_message(log: TrialLogWriter, step: PlanStep, seq: Sequence, t: int
         start=np.asarray(step.start, dtype=np.float64),
         expected=np.asarray(step.expected, dtype=np.float64),
         covariance=np.asarray(step.covariance, dtype=np.float64).reshape(9),
+        sigma=np.sqrt(np.clip(np.diag(np.asarray(step.covariance, dtype=np.float64)), 0.0, None)),
         robot_start=np.asarray(step.robot_start, dtype=np.float64),
         approach=np.asarray(step.approach, dtype=np.float64).reshape(-1),
         command_rate_hz=float(rate),
