@@ -2,9 +2,12 @@
 
 The kind is told from the file: a plan has ``/pushlog/plan``, an execution log the
 ``pushlog.execute`` metadata, a trial log ``/pushlog/events``. The report needs no network
-(no CDN, no script): one HTML file with an inline SVG top-down view (obstacles, robot and
-object trajectories, plan ghosts, 3σ ellipses, start and goal) and, for executions, an SVG
-chart of d² per step against the χ² threshold.
+(no CDN, no script): one HTML file with the summary (numbers with their units, headings in
+degrees), a top-down view drawn by matplotlib as inline SVG (axes in metres and a grid,
+obstacles, robot and object trajectories, plan ghosts, 3σ ellipses with their step ids,
+start and goal, a legend) and, for executions, d² per step with its values against the χ²
+threshold. Each drawn element has an SVG id (``obstacles-0``, ``expected-3``,
+``object-path``, …) so that a test or a script can find it.
 """
 
 from __future__ import annotations
@@ -112,80 +115,147 @@ def review(path: Path) -> Review:
     return Review(str(path), kind, meta, summary, shapes, robot, obj, d2)
 
 
-def _svg_map(rv: Review, size: int = 640) -> str:
+# What each marker namespace is, how it is drawn, in order (obstacles underneath).
+_LAYERS = (
+    ("obstacles", "obstacles", {"facecolor": "#bbbbbb", "edgecolor": "#777777"}),
+    ("ghosts", "plan: object at each keyframe", {"facecolor": "none", "edgecolor": "#4477ff",
+                                                 "alpha": 0.35, "linewidth": 0.6}),
+    ("ellipses", "plan: 3σ ellipse of each step", {"facecolor": "none", "edgecolor": "#d62728"}),
+    ("expected", "executed: 3σ ellipse of each step", {"facecolor": "none",
+                                                       "edgecolor": "#d62728"}),
+    ("start", "object at the start", {"facecolor": "none", "edgecolor": "#1f77b4",
+                                      "linewidth": 2.0}),
+    ("goal", "object at the goal", {"facecolor": "none", "edgecolor": "#2ca02c",
+                                    "linewidth": 2.0}),
+)  # fmt: skip
+
+
+def _svg(fig: Any) -> str:  # noqa: ANN401 - a matplotlib figure
+    """Return a figure as inline SVG (no XML prolog, no external reference)."""
+    import io  # noqa: PLC0415
+
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
+    plt.close(fig)
+    text = buf.getvalue()
+    return text[text.index("<svg") :]
+
+
+def _pyplot() -> Any:  # noqa: ANN401 - the pyplot module
+    import matplotlib as mpl  # noqa: PLC0415 - plotting only when a report is drawn
+
+    mpl.use("Agg")
+    mpl.rcParams["svg.hashsalt"] = "pushlog"  # the same file for the same input
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    return plt
+
+
+def _svg_map(rv: Review) -> str:
+    """Draw the top-down view in the map frame: axes in metres, grid, legend, step ids."""
+    from matplotlib.patches import Polygon  # noqa: PLC0415
+
     pts = [p for group in rv.shapes.values() for shape in group for p in shape]
-    pts += [(float(x), float(y)) for x, y, _ in rv.robot_path] + [
-        (float(x), float(y)) for x, y, _ in rv.object_path
-    ]
+    pts += [(float(x), float(y)) for x, y, _ in rv.robot_path]
+    pts += [(float(x), float(y)) for x, y, _ in rv.object_path]
     if not pts:
         return "<p>nothing to draw</p>"
-    xy = np.array(pts)
-    x0, y0 = xy.min(axis=0) - 0.5
-    x1, y1 = xy.max(axis=0) + 0.5
-    scale = size / max(x1 - x0, y1 - y0)
-
-    def tx(p: tuple[float, float]) -> str:
-        return f"{(p[0] - x0) * scale:.1f},{(y1 - p[1]) * scale:.1f}"
-
-    styles = {
-        "obstacles": 'fill="#bbb" stroke="#777"',
-        "ghosts": 'fill="none" stroke="#4477ff" stroke-opacity="0.35"',
-        "ellipses": 'fill="none" stroke="#d62728"',
-        "expected": 'fill="none" stroke="#d62728"',
-        "start": 'fill="none" stroke="#1f77b4" stroke-width="2"',
-        "goal": 'fill="none" stroke="#2ca02c" stroke-width="2"',
-    }
-    parts = [
-        f'<svg id="map" xmlns="http://www.w3.org/2000/svg" width="{size}" height="{size}" style="background:#fafafa">'
-    ]
-    for kind, group in rv.shapes.items():
-        style = styles.get(kind, 'fill="none" stroke="#999"')
-        parts.extend(
-            f'<polygon class="{html.escape(kind)}" points="{" ".join(tx(p) for p in shape)}" {style}/>'
-            for shape in group
-        )
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 7.5), dpi=100)
+    for kind, label, style in _LAYERS:
+        shapes = [s for s in rv.shapes.get(kind, []) if len(s) >= 3]
+        for k, shape in enumerate(shapes):
+            patch = Polygon(shape, closed=True, label=label if k == 0 else None, **style)
+            patch.set_gid(f"{kind}-{k}")
+            ax.add_patch(patch)
+        if kind in ("ellipses", "expected"):  # step ids at the ellipses' centres
+            for k, shape in enumerate(shapes):
+                cx, cy = np.mean(np.asarray(shape), axis=0)
+                ax.annotate(str(k), (cx, cy), fontsize=7, ha="center", va="center",
+                            color="#d62728")  # fmt: skip
     for name, path, colour in (
         ("robot", rv.robot_path, "#1f77b4"),
         ("object", rv.object_path, "#ff7f0e"),
     ):
         if len(path):
             step = max(1, len(path) // 2000)
-            line = " ".join(tx((float(p[0]), float(p[1]))) for p in path[::step])
-            parts.append(
-                f'<polyline class="{name}" points="{line}" fill="none" stroke="{colour}" stroke-width="1.5"/>'
-            )
-    parts.append("</svg>")
-    return "\n".join(parts)
+            (line,) = ax.plot(path[::step, 0], path[::step, 1], color=colour, lw=1.2,
+                              label=f"{name} path")  # fmt: skip
+            line.set_gid(f"{name}-path")
+    xy = np.array(pts)
+    lo, hi = xy.min(axis=0) - 0.5, xy.max(axis=0) + 0.5
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, map frame)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=8, loc="best", framealpha=0.85)
+    return _svg(fig)
 
 
-def _svg_d2(values: list[float], width: int = 640, height: int = 200) -> str:
+def _svg_d2(values: list[float]) -> str:
+    """Draw d² per step against the χ² threshold, values labelled."""
     if not values:
         return ""
-    top = max(*(min(v, 100.0) for v in values), CHI2) * 1.1
-    xs = [20 + i * (width - 40) / max(1, len(values) - 1) for i in range(len(values))]
-    ys = [height - 20 - min(v, 100.0) / top * (height - 40) for v in values]
-    thr = height - 20 - CHI2 / top * (height - 40)
-    dots = "".join(
-        f'<circle cx="{x:.1f}" cy="{y:.1f}" r="3" fill="{"#d62728" if v > CHI2 else "#2ca02c"}"/>'
-        for x, y, v in zip(xs, ys, values, strict=True)
-    )
-    line = " ".join(f"{x:.1f},{y:.1f}" for x, y in zip(xs, ys, strict=True))
-    return (
-        f'<svg id="d2" xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" style="background:#fafafa">'
-        f'<line x1="20" y1="{thr:.1f}" x2="{width - 20}" y2="{thr:.1f}" stroke="#999" stroke-dasharray="4"/>'
-        f'<text x="{width - 150}" y="{thr - 4:.1f}" font-size="11">χ² threshold {CHI2:.2f}</text>'
-        f'<polyline points="{line}" fill="none" stroke="#555"/>{dots}</svg>'
-    )
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 3.0), dpi=100)
+    steps = np.arange(len(values))
+    v = np.asarray(values, dtype=np.float64)
+    ok = v <= CHI2
+    ax.scatter(steps[ok], v[ok], color="#2ca02c", label="within the 95 % ellipsoid", zorder=3)
+    ax.scatter(steps[~ok], v[~ok], color="#d62728", label="deviated: replan", zorder=3)
+    ax.plot(steps, v, color="#555555", lw=0.8)
+    ax.axhline(CHI2, color="#999999", ls="--", lw=1.0, label=f"χ²₃(0.95) = {CHI2:.2f}")
+    for x, y in zip(steps, v, strict=True):
+        ax.annotate(f"{y:.2f}", (x, y), textcoords="offset points", xytext=(0, 6),
+                    fontsize=7, ha="center")  # fmt: skip
+    ax.set_yscale("symlog", linthresh=10.0)
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel("step")
+    ax.set_ylabel("d² of the outcome")
+    ax.set_xticks(steps)
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=8)
+    return _svg(fig)
+
+
+def _label(key: str) -> str:
+    """Return a summary key as a table header (its unit goes with the value)."""
+    for suffix in ("_rad", "_m", "_s"):
+        key = key.removesuffix(suffix)
+    return key.replace("_", " ")
+
+
+def _cell(key: str, value: Any) -> str:  # noqa: ANN401 - a summary value
+    """Format a summary value with its unit: metres, seconds, headings in degrees."""
+    if isinstance(value, bool) or value is None:
+        return str(value).lower() if isinstance(value, bool) else "–"
+    if isinstance(value, float):
+        if key.endswith("_rad"):
+            return f"{np.degrees(value):.1f}°"
+        unit = " m" if key.endswith("_m") else " s" if key.endswith("_s") else ""
+        return f"{value:.3g}{unit}" if abs(value) < 1000 else f"{value:,.0f}{unit}"
+    if (
+        isinstance(value, list)
+        and len(value) == 3
+        and all(isinstance(v, int | float) for v in value)
+    ):
+        x, y, th = (float(v) for v in value)
+        return f"({x:.2f} m, {y:.2f} m, {np.degrees(th):.1f}°)"
+    return str(value)
 
 
 def to_html(rv: Review) -> str:
     """Return the self-contained HTML report."""
     rows = "".join(
-        f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(json.dumps(v))}</td></tr>"
+        f"<tr><th>{html.escape(_label(str(k)))}</th><td>{html.escape(_cell(str(k), v))}</td></tr>"
         for k, v in rv.summary.items()
     )
     d2 = _svg_d2(rv.d2)
-    d2_block = f"<h2>d² per step</h2>{d2}" if d2 else ""
+    d2_block = f'<h2>d² per step</h2><div id="d2">{d2}</div>' if d2 else ""
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>pushlog review: {html.escape(Path(rv.path).name)}</title>
 <style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}th,td{{padding:2px 8px;text-align:left;border-bottom:1px solid #ddd}}</style>
@@ -193,8 +263,8 @@ def to_html(rv: Review) -> str:
 <h1>{html.escape(rv.kind)}: {html.escape(Path(rv.path).name)}</h1>
 <table id="summary">{rows}</table>
 <h2>top-down view (map frame)</h2>
-{_svg_map(rv)}
-<p>blue: robot path; orange: object path; grey: obstacles; faint blue: plan ghosts; red: 3σ ellipses; blue/green outlines: start and goal</p>
+<div id="map">{_svg_map(rv)}</div>
+<p>The legend names what is drawn; numbers at the red ellipses are step ids (from 0).</p>
 {d2_block}
 </body></html>
 """

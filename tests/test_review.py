@@ -6,6 +6,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -32,8 +33,9 @@ def test_review_of_a_trial_log() -> None:
     assert rv.summary["trials"] == 3
     assert len(rv.object_path) == len(rv.robot_path) > 100
     page = to_html(rv)
-    assert "<svg" in page and 'class="object"' in page
-    assert "http://" not in page.replace("http://www.w3.org/2000/svg", "")  # no network needed
+    assert "<svg" in page and 'id="object-path"' in page and 'id="robot-path"' in page
+    assert 'id="xtick_1"' in page and "x (m, map frame)" in page  # axes in metres
+    assert 'xlink:href="http' not in page and "<script" not in page  # no network needed
 
 
 def test_review_cli_json() -> None:
@@ -58,7 +60,8 @@ def test_html_report_loads_and_draws_in_chromium(tmp_path: Path) -> None:
         check=False,
     )
     assert dom.returncode == 0, dom.stderr[-500:]
-    assert '<svg id="map"' in dom.stdout and "<polyline" in dom.stdout
+    assert '<div id="map"><svg' in dom.stdout and 'id="object-path"' in dom.stdout
+    assert 'id="axes_1"' in dom.stdout and 'id="legend_1"' in dom.stdout
     assert "Uncaught" not in dom.stderr
     shot = tmp_path / "shot.png"
     subprocess.run(
@@ -75,3 +78,7 @@ def test_html_report_loads_and_draws_in_chromium(tmp_path: Path) -> None:
         check=False,
     )
     assert shot.read_bytes()[:4] == b"\x89PNG" and shot.stat().st_size > 5000
+    from PIL import Image
+
+    pixels = np.asarray(Image.open(shot).convert("L"))
+    assert pixels.std() > 10 and (pixels < 128).mean() > 0.005  # something dark is drawn

@@ -368,7 +368,12 @@ def read_review_markers(
     """Return the map-frame outlines of the review markers by namespace, and the d² values."""
     out: dict[str, list[list[tuple[float, float]]]] = {}
     values: list[float] = []
-    wanted = {"/pushlog/plan/markers", "/pushlog/execute/expected", "/pushlog/execute/d2"}
+    wanted = {
+        "/pushlog/plan/markers",
+        "/pushlog/execute/expected",
+        "/pushlog/execute/scene",
+        "/pushlog/execute/d2",
+    }
     from rosbags.highlevel import AnyReader  # noqa: PLC0415
 
     from pushlog.io.typestores import ros2_typestore  # noqa: PLC0415

@@ -62,6 +62,21 @@ def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path, sensing:
     } <= topics
     _check_self_contained(out, result.pushes)
     _check_plans(out, first, result.replans)
+    if sensing == "ideal":
+        _check_report(out, result.pushes)
+
+
+def _check_report(out: Path, pushes: int) -> None:
+    """The execution's report draws its scene, each step's ellipse with its id, and d²."""
+    from pushlog.review import review, to_html
+
+    rv = review(out)
+    assert {"start", "goal", "expected"} <= set(rv.shapes) and len(rv.shapes["expected"]) == pushes
+    page = to_html(rv)
+    for gid in ("start-0", "goal-0", "expected-0", f"expected-{pushes - 1}", "object-path"):
+        assert f'id="{gid}"' in page, gid
+    assert "χ²₃(0.95) = 7.81" in page and "d² of the outcome" in page
+    assert "heading error</th><td>" in page and "°</td>" in page  # degrees, unit in the value
 
 
 def _check_plans(out: Path, first: object, replans: int) -> None:
