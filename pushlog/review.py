@@ -212,8 +212,11 @@ def _svg_d2(values: list[float]) -> str:
     for x, y in zip(steps, v, strict=True):
         ax.annotate(f"{y:.2f}", (x, y), textcoords="offset points", xytext=(0, 6),
                     fontsize=7, ha="center")  # fmt: skip
-    ax.set_yscale("symlog", linthresh=10.0)
-    ax.set_ylim(bottom=0.0)
+    if v.max() > 3 * CHI2:  # a deviation far above: linear to 10, logarithmic beyond
+        ax.set_yscale("symlog", linthresh=10.0)
+        ax.set_ylim(bottom=0.0)
+    else:
+        ax.set_ylim(0.0, 1.2 * max(float(v.max()), CHI2))
     ax.set_xlabel("step")
     ax.set_ylabel("d² of the outcome")
     ax.set_xticks(steps)
