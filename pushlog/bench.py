@@ -201,20 +201,6 @@ class _Context:
     plan: PlanParams  # the suite's planner parameters (extra_std set per object)
 
 
-def _run_task(
-    ctx: _Context,
-    name: str,
-    scene: str,
-    k: int,
-    start: list[float],
-    goal: list[float],
-    planner: str,
-    seed: int,
-) -> Run:
-    """Plan and execute one task with one planner."""
-    return _run(ctx, name, scene, k, start, goal, planner, seed, None)
-
-
 def _learning_task(
     ctx: _Context,
     name: str,
@@ -231,13 +217,13 @@ def _learning_task(
     """
     with tempfile.TemporaryDirectory(prefix="pushlog-bench-round-") as tmp:
         log = Path(tmp) / "run.mcap"
-        row = _run(ctx, name, scene, k, start, goal, "pushlog", seed, log)
+        row = _run_task(ctx, name, scene, k, start, goal, "pushlog", seed, log)
         if not log.exists():
             return row, None
         return row, ingest_log(log, TopicMap.for_sensing(name, "ideal"), IngestParams())
 
 
-def _run(
+def _run_task(
     ctx: _Context,
     name: str,
     scene: str,
@@ -246,7 +232,7 @@ def _run(
     goal: list[float],
     planner: str,
     seed: int,
-    log_path: Path | None,
+    log_path: Path | None = None,
 ) -> Run:
     """Plan and execute one task with one planner (writing the execution to ``log_path``)."""
     t0 = time.perf_counter()
@@ -753,17 +739,22 @@ def summary_markdown(runs: list[Run]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def write_runs_csv(runs: list[Run], path: Path) -> None:
+    """Write one row per run (every field of :class:`Run`)."""
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(asdict(runs[0]).keys()) if runs else ["planner"])
+        w.writeheader()
+        for r in runs:
+            w.writerow(asdict(r))
+
+
 def write_bench(runs: list[Run], out: Path, *, overwrite: bool = False) -> dict[str, Any]:
     """Write ``runs.csv`` and ``summary.md`` into ``out``; return the summary."""
     from pushlog.io.atomic import atomic_path  # noqa: PLC0415
 
     with atomic_path(out, overwrite=overwrite) as tmp:
         tmp.mkdir()
-        with (tmp / "runs.csv").open("w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(asdict(runs[0]).keys()) if runs else ["planner"])
-            w.writeheader()
-            for r in runs:
-                w.writerow(asdict(r))
+        write_runs_csv(runs, tmp / "runs.csv")
         (tmp / "summary.md").write_text(summary_markdown(runs))
     return {
         "summary": summary(runs),

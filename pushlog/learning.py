@@ -15,7 +15,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pushlog.bench import Rounds, Run, summary_markdown, wilson
+from pushlog.bench import Rounds, Run, summary_markdown, wilson, write_runs_csv
 from pushlog.execution.monitor import CHI2_3_95
 
 TARGET_CALIBRATION = 0.95
@@ -147,20 +147,13 @@ def write_rounds(result: Rounds, out: Path, *, overwrite: bool = False) -> dict[
 
     ``libraries/NAME/round0`` is the recorded library, ``roundR`` the one after round R.
     """
-    from dataclasses import asdict  # noqa: PLC0415
-
     from pushlog.io.atomic import atomic_path  # noqa: PLC0415
     from pushlog.io.store.library import save_library  # noqa: PLC0415
 
     rounds, seqs = round_rows(result.runs), sequence_rows(result.runs)
     with atomic_path(out, overwrite=overwrite) as tmp:
         tmp.mkdir()
-        fields = list(asdict(result.runs[0]).keys()) if result.runs else ["planner"]
-        with (tmp / "runs.csv").open("w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=fields)
-            w.writeheader()
-            for run in result.runs:
-                w.writerow(asdict(run))
+        write_runs_csv(result.runs, tmp / "runs.csv")
         with (tmp / "calibration.csv").open("w", newline="") as f:
             cols = ["object", "sequence", "round", "pushes_judged", "calibration"]
             w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")

@@ -70,12 +70,16 @@ def push_features(
     robot_in_object: npt.ArrayLike, duration_s: float, t_range: tuple[float, float]
 ) -> FloatArray:
     """Return (cos h, sin h, l / 0.12, T scaled to [0, 1]) of a straight push."""
-    x, y, h = (float(v) for v in np.asarray(robot_in_object, dtype=np.float64))
-    fwd = (math.cos(h), math.sin(h))
-    lateral = fwd[0] * (0.0 - y) - fwd[1] * (0.0 - x)  # the centre's side of the travel line
+    h = float(np.asarray(robot_in_object, dtype=np.float64)[2])
     lo, hi = t_range
     t = 0.0 if hi <= lo else (duration_s - lo) / (hi - lo)
-    return np.array([fwd[0], fwd[1], lateral / LATERAL_SCALE, t])
+    return np.array([math.cos(h), math.sin(h), _lateral(robot_in_object) / LATERAL_SCALE, t])
+
+
+def _lateral(robot_in_object: npt.ArrayLike) -> float:
+    """Return the signed distance of the object's centre from the push's line of travel."""
+    x, y, h = (float(v) for v in np.asarray(robot_in_object, dtype=np.float64))
+    return math.cos(h) * -y + math.sin(h) * x
 
 
 def _duration(q: LibrarySequence) -> float:
@@ -123,18 +127,19 @@ def _predicted(lib: Library, candidates: list[PushConfiguration]) -> FloatArray:
     """
     rec = []
     for q in lib.kept:
-        x, y, h = (float(v) for v in q.sequence.robot_in_object[0])
+        start = q.sequence.robot_in_object[0]
+        h = float(start[2])
         d = max(_duration(q), 1e-3)
         m = q.stats.mean
         c, s_ = math.cos(h), math.sin(h)
-        lateral = c * (-y) - s_ * (-x)
+        lateral = _lateral(start)
         rec.append((h, lateral, (c * m[0] + s_ * m[1]) / d, (-s_ * m[0] + c * m[1]) / d, m[2] / d))
     r = np.array(rec)
     out = np.zeros((len(candidates), 3))
     for j, cfg in enumerate(candidates):
-        x, y, h = cfg.robot_in_object
+        h = cfg.robot_in_object[2]
         c, s_ = math.cos(h), math.sin(h)
-        lateral = c * (-y) - s_ * (-x)
+        lateral = _lateral(cfg.robot_in_object)
         dh = np.angle(np.exp(1j * (r[:, 0] - h)))
         w = np.exp(-0.5 * ((dh / math.radians(25.0)) ** 2 + ((r[:, 1] - lateral) / 0.04) ** 2))
         w = w / w.sum() if w.sum() > 1e-12 else np.full(len(r), 1.0 / len(r))
