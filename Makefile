@@ -8,7 +8,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 
-.PHONY: demo test lint typecheck check samples objects maps bench system browser clean
+.PHONY: demo test package lint typecheck check samples objects maps bench system browser clean
 
 # Debian packages the Python dependencies need: venv support, and the shared libraries
 # open3d-cpu (depth point clouds) loads at import
@@ -43,6 +43,22 @@ demo: $(STAMP)
 
 test: $(STAMP) browser
 	$(BIN)/python -m pytest -q
+	@$(MAKE) --no-print-directory package
+
+# the package as a user installs it: build the wheel, install it into a fresh virtualenv
+# and run the quick demo from an empty directory, far from the checkout
+package: $(STAMP)
+	@set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	echo "package: building the wheel and installing it into a fresh virtualenv"; \
+	$(BIN)/python -m pip wheel -q --disable-pip-version-check --no-deps -w "$$tmp/dist" . \
+	  >"$$tmp/wheel.log" 2>&1 || { cat "$$tmp/wheel.log"; exit 1; }; \
+	$(PYTHON) -m venv "$$tmp/venv"; \
+	"$$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check "$$tmp"/dist/pushlog-*.whl \
+	  >"$$tmp/pip.log" 2>&1 || { cat "$$tmp/pip.log"; exit 1; }; \
+	mkdir "$$tmp/empty"; cd "$$tmp/empty"; \
+	"$$tmp/venv/bin/pushlog" -q demo --quick --out demo; \
+	test -s demo/run.mcap && test -s demo/libs/chair/manifest.json; \
+	echo "package: the installed wheel ran the quick demo from an empty directory"
 
 lint: $(STAMP)
 	$(BIN)/ruff check pushlog tests benchmarks datasets

@@ -39,6 +39,7 @@ from pushlog.pipeline import Report, Runner, load_pipeline, run_pipeline
 from pushlog.planning.planner import plan, plan_shortest
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, load_world
+from pushlog.shipped import resolve, shipped
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, Status
 from pushlog.types.trials import TrialsDataset
@@ -47,7 +48,7 @@ if TYPE_CHECKING:
     from pushlog.execution.policy import ExecuteParams, Execution
 
 Pose = tuple[float, float, float]
-DEMO_PIPELINE = Path("pipelines/demo.yaml")
+DEMO_PIPELINE = shipped("pipelines/demo.yaml")  # in the package: the demo runs anywhere
 DEMO_MARKER = "pushlog-demo.json"  # marks a directory `pushlog demo --force` may replace
 
 
@@ -230,12 +231,12 @@ def demo(
 
     Raises:
         OutputExistsError: if ``out`` exists and not ``force``.
-        PushlogError: if the demo's pipeline is missing (run it from the checkout).
+        PushlogError: if the demo's pipeline or one of its inputs is missing from the package.
     """
     if not DEMO_PIPELINE.is_file():
         raise PushlogError(
-            f"{DEMO_PIPELINE}: the demo's pipeline is missing; run the demo from the pushlog "
-            "checkout"
+            f"{DEMO_PIPELINE}: the demo's pipeline is missing from the installed package; "
+            "reinstall pushlog (pip install --force-reinstall pushlog)"
         )
     overrides: dict[str, str | list[str]] = {"dir": str(out)}
     if not quick:
@@ -244,9 +245,10 @@ def demo(
     # every input first: nothing is removed for a demo that cannot run
     made = {s.out for s in stages if s.out is not None}
     for dep in (d for s in stages for d in s.deps if d not in made):
-        if not dep.exists():
+        if not resolve(dep).exists():
             raise PushlogError(
-                f"{dep}: an input of the demo is missing; run the demo from the pushlog checkout"
+                f"{dep}: an input of the demo is missing from the installed package; "
+                "reinstall pushlog (pip install --force-reinstall pushlog)"
             )
     marker = out / DEMO_MARKER
     if out.exists() or out.is_symlink():

@@ -39,6 +39,7 @@ from pushlog.planning.planner import HEMMED_IN, plan_shortest
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.scenes import connected, generated_world, spec_from
 from pushlog.planning.world import World, load_world
+from pushlog.shipped import resolve
 from pushlog.sim.configurations import RecordParams
 from pushlog.sim.executor import execute
 from pushlog.sim.recorder import record
@@ -84,7 +85,7 @@ def load_suite(path: Path) -> dict[str, Any]:
     Raises:
         ConfigError: on a malformed suite.
     """
-    doc = load_yaml(path, "the suite", "see datasets/bench/suite.yaml")
+    doc = load_yaml(resolve(path), "the suite", "see datasets/bench/suite.yaml")
     if not isinstance(doc, dict) or not doc.get("objects") or not doc.get("scenes"):
         raise ConfigError(
             path, "a suite needs 'objects' and 'scenes'", "see datasets/bench/suite.yaml"

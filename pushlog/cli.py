@@ -1766,6 +1766,7 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
       pushlog demo --quick --out /tmp/demo --force
     """
     from pushlog.api import demo  # noqa: PLC0415
+    from pushlog.shipped import resolve  # noqa: PLC0415
 
     def report(line: str) -> None:
         _info(f"\n{line}")
@@ -1786,8 +1787,44 @@ def demo_cmd(out: Path, trials: int, quick: bool, force: bool) -> None:
         f"  {fig}  the library drawn like the paper's Fig. 2(b)\n"
         f"  {plan_file}  the plan: map, ghosts, 3σ ellipses, approach paths (Foxglove)\n"
         f"  {run_file}  the execution in pybullet: robot and object moving, expected ellipses, d²\n"
-        "  Foxglove layout for all of them: foxglove/pushlog-layout.json"
+        f"  Foxglove layout for all of them: {resolve('foxglove/pushlog-layout.json')}"
     )
+
+
+@cli.command("data")
+@click.argument("name", required=False)
+@click.option("--json", "as_json", is_flag=True, help="Print the list (or the path) as JSON.")
+def data_cmd(name: str | None, as_json: bool) -> None:
+    """List the data pushlog ships, or print where one shipped file is installed.
+
+    Maps, bench suites, pipelines, object models and the Foxglove layout ship inside the
+    package. Every command takes them by their checkout names (datasets/maps/…,
+    pipelines/…) or as package://pushlog/… from any directory; a file of yours with the
+    same path wins.
+
+    \b
+    Examples:
+      pushlog data
+      pushlog data datasets/maps/small_room.yaml
+      cp "$(pushlog data foxglove/pushlog-layout.json)" .
+    """
+    from pushlog.shipped import catalogue, resolve  # noqa: PLC0415
+
+    if name is not None:
+        found = resolve(name)
+        if not found.is_file():
+            raise PushlogError(f"{name}: not a shipped file; list them with `pushlog data`")
+        where = str(found.resolve())
+        click.echo(json.dumps({"name": name, "path": where}) if as_json else where)
+        return
+    files = catalogue()
+    if as_json:
+        click.echo(json.dumps(files, indent=2))
+        return
+    for folder, names in files.items():
+        click.echo(f"{folder}:")
+        for n in names:
+            click.echo(f"  {n}")
 
 
 def _one_line(text: str) -> str:

@@ -28,6 +28,7 @@ import pushlog
 from pushlog.errors import ConfigError
 from pushlog.io.store import content_hash
 from pushlog.limits import load_yaml
+from pushlog.shipped import resolve
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,7 +93,7 @@ def load_pipeline(
     Raises:
         ConfigError: on a malformed pipeline or an unknown variable or profile.
     """
-    doc = load_yaml(path, "the pipeline", "see pipelines/demo.yaml")
+    doc = load_yaml(resolve(path), "the pipeline", "see pipelines/demo.yaml")
     if not isinstance(doc, dict) or not isinstance(doc.get("stages"), list):
         raise _bad(path, "a pipeline needs a list of 'stages'")
     variables = _vars(path, doc, profile, overrides or {})
@@ -151,14 +152,15 @@ def stage_key(stage: Stage) -> str:
     h.update(pushlog.__version__.encode())
     h.update(json.dumps(stage.run).encode())
     for dep in stage.deps:
-        if not dep.exists():
+        found = resolve(dep)  # a shipped file (pipelines/sim.yaml) from any directory
+        if not found.exists():
             raise ConfigError(
                 dep,
                 f"stage {stage.name!r} depends on a missing file",
                 "run the stage that makes it first",
             )
         h.update(str(dep).encode())
-        h.update(content_hash(dep).encode())
+        h.update(content_hash(found).encode())
     return h.hexdigest()
 
 

@@ -108,8 +108,9 @@ def test_tf_parent_must_be_world_frame(tmp_path: Path, capsys: pytest.CaptureFix
 
 
 @pytest.mark.sim
-def test_demo_quick_runs_end_to_end(tmp_path: Path) -> None:
-    out = tmp_path / "demo"
+def test_demo_quick_runs_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)  # no checkout here: the demo's inputs come from the package
+    out = Path("demo")
     result = CliRunner().invoke(cli, ["demo", "--quick", "--out", str(out)])
     assert result.exit_code == 0, result.output
     assert (out / "chair.mcap").is_file()
@@ -165,6 +166,7 @@ def test_run_pipeline_redoes_only_what_changed(
         "run",
         "demo",
         "scene",
+        "data",
     ],
 )
 def test_help_shows_examples_verbatim(command: str) -> None:

@@ -25,6 +25,7 @@ import numpy as np
 from pushlog.errors import ConfigError
 from pushlog.io import topics
 from pushlog.limits import load_yaml
+from pushlog.shipped import resolve
 from pushlog.stages.registration import RegistrationParams
 from pushlog.stages.tracker import TrackerParams
 
@@ -395,7 +396,7 @@ def load_topic_map(path: Path | str) -> TopicMap:
     Raises:
         ConfigError: if the file is missing, not YAML, or malformed.
     """
-    p = Path(path)
+    p = resolve(path)
     doc = load_yaml(p, "the topic map", "fix the syntax")
     return parse_topic_map(doc, p)
 

@@ -36,6 +36,7 @@ from shapely.affinity import affine_transform
 
 from pushlog.errors import ConfigError
 from pushlog.limits import MAP_CELLS, OBSTACLES, load_yaml
+from pushlog.shipped import resolve
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -368,7 +369,7 @@ def load_world(path: Path | str, resolution: float = DEFAULT_RESOLUTION) -> Worl
     Raises:
         ConfigError: on a missing, malformed or unsupported file.
     """
-    p = Path(path)
+    p = resolve(path)
     doc = load_yaml(p, "the map", "fix the syntax")
     if isinstance(doc, dict) and "image" in doc:
         return ros_map_world(doc, p)

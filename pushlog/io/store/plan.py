@@ -36,6 +36,7 @@ from pushlog.io.store import MANIFEST, content_hash
 from pushlog.io.typestores import PLAN_STEP_MSGTYPE, ros2_typestore
 from pushlog.io.writer import TrialLogWriter
 from pushlog.planning.world import World
+from pushlog.shipped import resolve
 from pushlog.types import Sequence
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, PlanStep, Status
@@ -113,7 +114,7 @@ def provenance(
         "library": str(library),
         "library_sha256": content_hash(library),
         "map": str(world),
-        "map_sha256": content_hash(world),
+        "map_sha256": content_hash(resolve(world)),
         "object": object_name,
         "params": params,
     }
@@ -132,9 +133,14 @@ def _matches(path: Path, sha256: str | None) -> bool:
 
 
 def _located(recorded: str, plan_path: Path, sha256: str | None) -> Path | None:
-    """Return the first of the recorded path, or it next to the plan file, with that content."""
+    """Return the first of the recorded path, it next to the plan file, or its shipped copy.
+
+    Only a candidate with the recorded content is returned.
+    """
     p = Path(recorded)
-    candidates = [p] if p.is_absolute() else [p, plan_path.parent / p, plan_path.parent / p.name]
+    candidates = (
+        [p] if p.is_absolute() else [p, plan_path.parent / p, plan_path.parent / p.name, resolve(p)]
+    )
     for c in candidates:
         if c.exists() and _matches(c, sha256):
             return c
@@ -162,6 +168,7 @@ def plan_inputs(
         recorded, sha = str(meta.get(key, "")), meta.get(f"{key}_sha256")
         sha = str(sha) if sha else None
         if given is not None:
+            given = resolve(given)  # noqa: PLW2901 - a shipped map by its checkout name
             if not given.exists():
                 raise PushlogError(f"{given}: the {what} does not exist; pass {option}")
             if not _matches(given, sha):

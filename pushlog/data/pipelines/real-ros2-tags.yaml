@@ -14,7 +14,7 @@ topics:
     name: chair
     tags:
       frame_prefix: "tag36h11:"            # apriltag_ros names the tag frames <family>:<id>
-      layout: ../datasets/objects/chair.yaml   # tags: [{id, xyz, rpy}] of the tag frames on the chair
+      layout: ../objects/chair.yaml   # tags: [{id, xyz, rpy}] of the tag frames on the chair
   tracker: {max_gap_s: 1.0, gate_p: 0.001}
   command: {topic: /cmd_vel}
   events: {topic: /pushlog/events}         # optional: without it pushes are segmented from the data
