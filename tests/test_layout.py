@@ -38,4 +38,10 @@ def test_every_drawn_topic_is_in_the_3d_panel_and_every_panel_is_configured() ->
         for cfg in layout["configById"].values()
         for p in cfg.get("paths", [])
     }
-    assert {"/pushlog/execute/d2", topics.CMD_VEL, topics.EVENTS, sensing.AMCL_POSE} <= plotted
+    assert {
+        "/pushlog/execute/d2",
+        "/pushlog/plan",
+        topics.CMD_VEL,
+        topics.EVENTS,
+        sensing.AMCL_POSE,
+    } <= plotted

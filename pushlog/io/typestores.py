@@ -23,9 +23,10 @@ def event_msgdef() -> str:
     return files("pushlog.io").joinpath("msg/TrialEvent.msg").read_text(encoding="utf-8")
 
 
-def plan_step_msgdef() -> str:
-    """Return the text of ``pushlog_msgs/msg/PlanStep``."""
-    return files("pushlog.io").joinpath("msg/PlanStep.msg").read_text(encoding="utf-8")
+def plan_step_msgdef(*, flat: bool = False) -> str:
+    """Return the text of ``pushlog_msgs/msg/PlanStep`` (``flat``: as pushlog 0.1 wrote it)."""
+    name = "msg/PlanStepFlat.msg" if flat else "msg/PlanStep.msg"
+    return files("pushlog.io").joinpath(name).read_text(encoding="utf-8")
 
 
 @cache
@@ -34,6 +35,14 @@ def ros2_typestore() -> Typestore:
     store = get_typestore(Stores.ROS2_HUMBLE)
     store.register(get_types_from_msg(event_msgdef(), EVENT_MSGTYPE))
     store.register(get_types_from_msg(plan_step_msgdef(), PLAN_STEP_MSGTYPE))
+    return store
+
+
+@cache
+def ros2_flat_plan_typestore() -> Typestore:
+    """Return the ROS 2 store that reads plans written before PlanStep held Pose2D fields."""
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    store.register(get_types_from_msg(plan_step_msgdef(flat=True), PLAN_STEP_MSGTYPE))
     return store
 
 

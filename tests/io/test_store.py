@@ -180,3 +180,45 @@ def test_tables_say_their_units_and_frames(library: Library, tmp_path: Path) -> 
     schema = pq.read_schema(trials / "frames.parquet")
     assert schema.field("robot_x").metadata[b"frame"].startswith(b"map")
     assert schema.field("t_ns").metadata[b"unit"] == b"ns"
+
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+def test_plan_steps_hold_plottable_pose2d_fields(library: Library, tmp_path: Path) -> None:
+    """What Foxglove decodes from the file's own schema: Pose2D fields, one per keyframe."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from pushlog.io.store.plan import PLAN_TOPIC
+
+    _, _, out = _planned(library, tmp_path)
+    stored = read_plan(out)
+    with out.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        msgs = [m for _, _, _, m in reader.iter_decoded_messages(topics=[PLAN_TOPIC])]
+    assert len(msgs) == len(stored.steps)
+    for msg, step in zip(msgs, stored.steps, strict=True):
+        assert [msg.expected.x, msg.expected.y, msg.expected.theta] == step.expected.tolist()
+        assert [msg.start.x, msg.start.y, msg.start.theta] == step.start.tolist()
+        kf = [[p.x, p.y, p.theta] for p in msg.object_keyframes]
+        assert kf == step.object_keyframes.tolist()
+        assert [[p.x, p.y, p.theta] for p in msg.robot_keyframes] == step.robot_keyframes.tolist()
+        cmds = [[c.linear.x, c.linear.y, c.angular.z] for c in msg.commands]
+        assert cmds == step.commands.tolist()
+        times = list(msg.keyframe_times)
+        assert len(times) == len(kf) and times == sorted(times) and times[0] == 0.0
+        assert times[-1] <= len(cmds) / step.command_rate_hz
+        assert list(msg.sigma) == pytest.approx(np.sqrt(np.diag(step.covariance)).tolist())
+
+
+def test_plans_written_with_flat_step_arrays_still_read() -> None:
+    """A plan from pushlog 0.1 before Pose2D steps reads as that pushlog read it."""
+    old = json.loads((DATA / "plan-flat-0.1.json").read_text())
+    stored = read_plan(DATA / "plan-flat-0.1.mcap")
+    assert stored.metadata["map"] == old["metadata_map"]
+    assert len(stored.steps) == len(old["steps"]) == 11
+    for step, want in zip(stored.steps, old["steps"], strict=True):
+        for field in dataclasses.fields(step):
+            got = getattr(step, field.name)
+            assert (got.tolist() if isinstance(got, np.ndarray) else got) == want[field.name]

@@ -96,7 +96,8 @@ def _check_plans(out: Path, first: object, replans: int) -> None:
     at_start = [d for t, d in steps if t == t0]
     planned = first.steps  # type: ignore[attr-defined]
     assert [d.sequence_id for d in at_start] == [st.sequence_id for st in planned]
-    assert np.allclose(at_start[0].expected, planned[0].expected)
+    e = at_start[0].expected  # a Pose2D: plottable as .expected.x in Foxglove
+    assert np.allclose([e.x, e.y, e.theta], planned[0].expected)
     sigma = np.sqrt(np.diag(np.asarray(planned[0].covariance)))
     assert np.allclose(at_start[0].sigma, sigma)  # plottable per step
     routes = [d for topic, _, d in msgs if topic == "/pushlog/execute/plan/path"]

@@ -33,7 +33,7 @@ from pushlog.geometry import se2
 from pushlog.io import messages as m
 from pushlog.io import topics
 from pushlog.io.store import MANIFEST, content_hash
-from pushlog.io.typestores import PLAN_STEP_MSGTYPE, ros2_typestore
+from pushlog.io.typestores import PLAN_STEP_MSGTYPE, ros2_flat_plan_typestore, ros2_typestore
 from pushlog.io.writer import TrialLogWriter
 from pushlog.planning.world import World
 from pushlog.shipped import resolve
@@ -321,20 +321,37 @@ def plan_step_message(log: TrialLogWriter, step: PlanStep, seq: Sequence, t: int
     kf = seq.keyframes
     rate = 1e9 / float(np.median(np.diff(seq.t_ns))) if len(seq) > 1 else 30.0
     robot_kf = se2.compose(seq.object_in_start[kf], seq.robot_in_object[kf])
+    pose2d, twist, vec = (
+        store.types["geometry_msgs/msg/Pose2D"],
+        store.types["geometry_msgs/msg/Twist"],
+        store.types["geometry_msgs/msg/Vector3"],
+    )
+
+    def p2(pose: npt.ArrayLike) -> Any:  # noqa: ANN401 - a rosbags message
+        x, y, th = (float(v) for v in np.asarray(pose, dtype=np.float64).reshape(3))
+        return pose2d(x=x, y=y, theta=th)
+
     return store.types[PLAN_STEP_MSGTYPE](
         header=m.header(store, t, topics.MAP_FRAME),
         index=step.index,
         sequence_id=step.sequence_id,
-        start=np.asarray(step.start, dtype=np.float64),
-        expected=np.asarray(step.expected, dtype=np.float64),
+        start=p2(step.start),
+        expected=p2(step.expected),
         covariance=np.asarray(step.covariance, dtype=np.float64).reshape(9),
         sigma=np.sqrt(np.clip(np.diag(np.asarray(step.covariance, dtype=np.float64)), 0.0, None)),
-        robot_start=np.asarray(step.robot_start, dtype=np.float64),
-        approach=np.asarray(step.approach, dtype=np.float64).reshape(-1),
+        robot_start=p2(step.robot_start),
+        approach=[p2(p) for p in np.asarray(step.approach, dtype=np.float64).reshape(-1, 3)],
         command_rate_hz=float(rate),
-        commands=np.asarray(seq.command, dtype=np.float64).reshape(-1),
-        object_keyframes=np.asarray(seq.object_in_start[kf], dtype=np.float64).reshape(-1),
-        robot_keyframes=np.asarray(robot_kf, dtype=np.float64).reshape(-1),
+        commands=[
+            twist(
+                linear=vec(x=float(c[0]), y=float(c[1]), z=0.0),
+                angular=vec(x=0.0, y=0.0, z=float(c[2])),
+            )
+            for c in np.asarray(seq.command, dtype=np.float64)
+        ],
+        keyframe_times=np.asarray(seq.t_ns[kf], dtype=np.float64) * 1e-9,
+        object_keyframes=[p2(p) for p in seq.object_in_start[kf]],
+        robot_keyframes=[p2(p) for p in robot_kf],
     )
 
 
@@ -446,8 +463,7 @@ def _plan_records(path: Path) -> tuple[list[Any], dict[str, str]]:
     from mcap.records import Channel, DataEnd, Message, Metadata, Schema  # noqa: PLC0415
     from mcap.stream_reader import StreamReader  # noqa: PLC0415
 
-    store = ros2_typestore()
-    schemas: dict[int, str] = {}
+    schemas: dict[int, tuple[str, bool]] = {}  # name, whether written with flat arrays
     channels: dict[int, tuple[str, int]] = {}
     raw: list[tuple[int, bytes]] = []
     meta: dict[str, str] = {}
@@ -455,7 +471,7 @@ def _plan_records(path: Path) -> tuple[list[Any], dict[str, str]]:
     with path.open("rb") as f:
         for record in StreamReader(f, validate_crcs=True).records:
             if isinstance(record, Schema):
-                schemas[record.id] = record.name
+                schemas[record.id] = (record.name, b"geometry_msgs/Pose2D" not in record.data)
             elif isinstance(record, Channel):
                 channels[record.id] = (record.topic, record.schema_id)
             elif isinstance(record, Message):
@@ -475,15 +491,33 @@ def _plan_records(path: Path) -> tuple[list[Any], dict[str, str]]:
             "the plan has no data checksum (written by an older pushlog)",
             "re-run `pushlog plan`",
         )
-    steps = [store.deserialize_cdr(data, schemas[channels[cid][1]]) for cid, data in raw]
+    steps = []
+    for cid, data in raw:
+        name, flat = schemas[channels[cid][1]]
+        store = ros2_flat_plan_typestore() if flat else ros2_typestore()
+        steps.append(store.deserialize_cdr(data, name))
     return steps, meta
+
+
+def _values(field: Any) -> FloatArray:  # noqa: ANN401 - a deserialized field
+    """Return a PlanStep field's numbers: Pose2D → (x, y, θ), Twist → (vx, vy, ω), lists stacked.
+
+    Plans written before the Pose2D fields hold flat arrays, returned as they are.
+    """
+    if isinstance(field, list):  # flattened; the caller shapes it
+        return np.concatenate([_values(f) for f in field]) if field else np.zeros(0)
+    if hasattr(field, "theta"):
+        return np.array([field.x, field.y, field.theta], dtype=np.float64)
+    if hasattr(field, "angular"):
+        return np.array([field.linear.x, field.linear.y, field.angular.z], dtype=np.float64)
+    return np.asarray(field, dtype=np.float64)
 
 
 def _step(s: Any) -> StoredStep:  # noqa: ANN401 - a deserialized PlanStep
     """Return one stored step, its arrays shaped and checked finite (covariance PSD)."""
 
     def arr(name: str, shape: tuple[int, ...]) -> FloatArray:
-        a = np.asarray(getattr(s, name), dtype=np.float64)
+        a = _values(getattr(s, name))
         if shape[-1] and a.size % shape[-1]:
             raise ValueError(f"{name} has {a.size} values, not a multiple of {shape[-1]}")
         a = a.reshape(shape)
