@@ -1055,6 +1055,7 @@ def library_plot(lib: Path, out: Path, kept_only: bool) -> None:
 @click.option("--out", type=click.Path(path_type=Path), required=True, help="Scene YAML.")
 @click.option("--png", type=click.Path(path_type=Path), default=None, help="Also draw it.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option("--json", "as_json", is_flag=True, help="Print what was written as JSON.")
 def scene_cmd(
     family: str,
     seed: int,
@@ -1064,6 +1065,7 @@ def scene_cmd(
     out: Path,
     png: Path | None,
     force: bool,
+    as_json: bool,
 ) -> None:
     """Generate a scene of a seeded family (office, ward, doorways, corridor).
 
@@ -1094,6 +1096,19 @@ def scene_cmd(
         with atomic_path(png, overwrite=True) as tmp:
             draw_world(world, tmp, f"{family}-{seed}")
     free = 100.0 * (1.0 - float(world.grid.occupied.mean()))
+    if as_json:
+        summary = {
+            "path": str(out),
+            "family": family,
+            "seed": seed,
+            "size_m": [world.width, world.height],
+            "obstacles": len(doc["obstacles"]),
+            "parked_objects": len(doc["objects"]),
+            "free_percent": round(free, 2),
+            "png": str(png) if png else None,
+        }
+        click.echo(json.dumps(summary, indent=2))
+        return
     _info(
         f"wrote {out}: {family}-{seed}, {world.width:g} m × {world.height:g} m, "
         f"{len(doc['obstacles'])} obstacles, {len(doc['objects'])} parked objects, "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -84,3 +85,19 @@ def test_suite_entries_are_checked() -> None:
     ):
         with pytest.raises(ConfigError, match=word):
             spec_from(bad, "suite scenes[0]")
+
+
+def test_scene_command_writes_a_loadable_scene_and_reports_it_as_json(tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from pushlog.cli import cli
+    from pushlog.planning.world import load_world
+
+    out = tmp_path / "ward-2.yaml"
+    result = CliRunner().invoke(cli, ["scene", "ward", "--seed", "2", "--out", str(out), "--json"])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.output)
+    world = load_world(out)
+    assert doc["size_m"] == [world.width, world.height] == [15.0, 15.0]
+    assert doc["obstacles"] == len(generate(SceneSpec("ward", 2))["obstacles"]) > 0
+    assert 0 < doc["free_percent"] < 100
