@@ -26,7 +26,7 @@ from scipy.stats import binomtest
 
 from pushlog.errors import ConfigError
 from pushlog.evaluate import random_free_poses
-from pushlog.execution.policy import ExecuteParams
+from pushlog.execution.policy import MONITORS, REPLAN_CAUSES, ExecuteParams
 from pushlog.ingest import IngestParams, LogPart, ingest, ingest_log, merge_parts
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
@@ -77,6 +77,7 @@ class Run:
     round: int = 0  # --rounds: the learning round (1, 2, …), 0 without rounds
     task_set: str = ""  # --rounds: "same" (the suite's tasks every round) or "fresh"
     d2: str = ""  # each push's sequence and d² of its outcome, "seq:d2; …"
+    replan_causes: str = ""  # why each replan was made, in order, "; "-separated
 
 
 def load_suite(path: Path) -> dict[str, Any]:
@@ -278,6 +279,7 @@ def _run_task(
             log_path,
         )
         row.d2 = "; ".join(f"{st.sequence_id}:{st.d2:.3f}" for st in ex.steps)
+        row.replan_causes = "; ".join(ex.replan_causes)
         row.success, row.pushes, row.replans, row.collisions = (
             ex.success,
             ex.pushes,
@@ -381,8 +383,13 @@ def _suite_setup(
 ) -> tuple[tuple[float, float], ExecuteParams, dict[str, str], int, float]:
     """Return the suite's task distance, execution limits, sensing, tasks and clearance."""
     lo, hi = (float(v) for v in suite.get("distance", [3.0, 5.0]))
+    monitor = str(suite.get("monitor", "predictive"))
+    if monitor not in MONITORS:
+        raise ConfigError("the suite", f"monitor {monitor!r} is not one of {MONITORS}", "fix it")
     params = ExecuteParams(
-        max_pushes=int(suite.get("max_pushes", 60)), max_replans=int(suite.get("max_replans", 20))
+        max_pushes=int(suite.get("max_pushes", 60)),
+        max_replans=int(suite.get("max_replans", 20)),
+        monitor=monitor,
     )
     sensing = {n: str((spec or {}).get("sensing", "ideal")) for n, spec in suite["objects"].items()}
     return (
@@ -582,6 +589,9 @@ def summary(runs: list[Run]) -> list[dict[str, Any]]:
                     [r.pushes / r.first_plan_pushes for r in executed if r.success]
                 ),
                 "mean_replans": _mean([r.replans for r in rs]),
+                "replans_by_cause": {
+                    k: v for k, v in replan_causes(rs)[0].items() if k != "planner"
+                },
                 "collisions": int(sum(r.collisions for r in rs)),
                 "approach_collisions": int(sum(r.approach_collisions for r in rs)),
                 "push_collisions": int(sum(r.push_collisions for r in rs)),
@@ -607,6 +617,16 @@ def breakdown(runs: list[Run], key: str) -> list[dict[str, Any]]:
                         "mean_replans": _mean([r.replans for r in rs]),
                     }
                 )
+    return out
+
+
+def replan_causes(runs: list[Run]) -> list[dict[str, Any]]:
+    """Return the mean replans per run by cause (REPLAN_CAUSES), per planner."""
+    out: list[dict[str, Any]] = []
+    for planner in dict.fromkeys(r.planner for r in runs):
+        rs = [r for r in runs if r.planner == planner]
+        counts = Counter(c for r in rs for c in filter(None, r.replan_causes.split("; ")))
+        out.append({"planner": planner, **{c: counts[c] / len(rs) for c in REPLAN_CAUSES}})
     return out
 
 
@@ -708,6 +728,26 @@ def summary_markdown(runs: list[Run]) -> str:
             f"| {b['collisions']} |"
             for b in breakdown(runs, key)
         ]
+    lines += [
+        "",
+        "## Replans by cause",
+        "",
+        "| planner | " + " | ".join(REPLAN_CAUSES) + " |",
+        "|---|" + "---|" * len(REPLAN_CAUSES),
+    ]
+    lines += [
+        f"| {c['planner']} | " + " | ".join(f"{c[k]:.2f}" for k in REPLAN_CAUSES) + " |"
+        for c in replan_causes(runs)
+    ]
+    lines += [
+        "",
+        (
+            "Mean per run. *deviation*: the monitor flagged the outcome; *not achievable*: the "
+            "next step failed the achievability test from where the object rested; "
+            "*unreachable*: the robot found no path to the next push's start; *plan used up*: "
+            "the plan ended short of the goal."
+        ),
+    ]
     pair = paired(runs)
     lines += [
         "",

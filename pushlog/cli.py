@@ -1322,6 +1322,14 @@ def plan_cmd(
     help="Stop after this many replans.",
 )
 @click.option(
+    "--monitor",
+    default="predictive",
+    show_default=True,
+    type=click.Choice(["predictive", "chi2"]),
+    help="Deviation test after each push: the 95 % prediction region of the sequence's n "
+    "trials (Hotelling T²; 25.6 at n = 8), or the paper's fixed χ²₃ = 7.81.",
+)
+@click.option(
     "--max-sim-time",
     default=1800.0,
     show_default=True,
@@ -1351,13 +1359,14 @@ def execute_cmd(
     seed: int,
     max_pushes: int,
     max_replans: int,
+    monitor: str,
     max_sim_time: float,
     floor: str,
     sensing: str,
     as_json: bool,
     force: bool,
 ) -> None:
-    """Execute a plan in pybullet: replay, monitor (χ², p = 0.05), replan (paper §3.4).
+    """Execute a plan in pybullet: replay, monitor (p = 0.05), replan (paper §3.4).
 
     Exit codes: 0 placed (0.2 m, π/9), 8 not placed (a limit or no plan), 2 bad input.
 
@@ -1377,6 +1386,7 @@ def execute_cmd(
     params = ExecuteParams(
         max_pushes=max_pushes,
         max_replans=max_replans,
+        monitor=monitor,
         max_sim_s=max_sim_time,
         floor=floor,
         sensing=sensing,

@@ -16,7 +16,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pushlog.execution.monitor import CHI2_3_95, deviation2, expected_outcome, relaxed, within
+from pushlog.execution.monitor import (
+    CHI2_3_95,
+    deviation2,
+    expected_outcome,
+    prediction_threshold,
+    relaxed,
+    within,
+)
 from pushlog.execution.policy import ExecuteParams, execute_policy
 from pushlog.geometry import se2
 from pushlog.planning.planner import plan
@@ -96,7 +103,12 @@ class KinematicRobot:
         return None
 
 
-def _run(library: Library, offsets: dict[int, np.ndarray], max_pushes: int = 12):
+def _run(
+    library: Library,
+    offsets: dict[int, np.ndarray],
+    max_pushes: int = 12,
+    monitor: str = "predictive",
+):
     world = load_world(MAPS / "empty_15x15.yaml")
     start = np.array([7.5, 7.5, 0.0])
     goal = se2.compose(reachable_goal(library, start), library.kept[0].stats.mean)
@@ -110,7 +122,7 @@ def _run(library: Library, offsets: dict[int, np.ndarray], max_pushes: int = 12)
         start,
         goal,
         first,
-        ExecuteParams(max_pushes=max_pushes),
+        ExecuteParams(max_pushes=max_pushes, monitor=monitor),
         PlanParams(),
         seed=0,
     )
@@ -180,6 +192,84 @@ def test_the_covariance_is_rotated_into_the_map_by_the_start_heading() -> None:
     along = deviation2(np.array([step, step, math.pi / 4]), mean, cov_map)
     across = deviation2(np.array([step, -step, math.pi / 4]), mean, cov_map)
     assert along < 1.0 < CHI2_3_95 < across
+
+
+def test_prediction_threshold_on_worked_numbers() -> None:
+    # n = 8, p = 3: (9/8) · 3·7/5 · F(0.95; 3, 5), F from the tables = 5.409
+    assert prediction_threshold(8) == pytest.approx(9 / 8 * 21 / 5 * 5.409, rel=1e-3)
+    assert prediction_threshold(8) == pytest.approx(25.56, abs=0.01)
+    # n = 20: (21/20) · 3·19/17 · F(0.95; 3, 17) = 3.197
+    assert prediction_threshold(20) == pytest.approx(21 / 20 * 57 / 17 * 3.197, rel=1e-3)
+    assert prediction_threshold(3) == prediction_threshold(2) == CHI2_3_95  # not estimable
+    ns = [5, 6, 8, 12, 24, 100, 10_000]
+    values = [prediction_threshold(n) for n in ns]
+    assert values == sorted(values, reverse=True)  # more trials, a tighter region
+    assert values[-1] == pytest.approx(CHI2_3_95, rel=2e-3)
+
+
+def test_prediction_threshold_covers_95_percent_of_new_outcomes() -> None:
+    """Seeded Monte Carlo: 8 Gaussian trials give μ̂, Σ̂; a 9th outcome is tested."""
+    rng = np.random.default_rng(7)
+    n, reps = 8, 40_000
+    cov = np.array([[4e-3, 1e-3, 0.0], [1e-3, 2e-3, 5e-4], [0.0, 5e-4, 3e-3]])
+    chol = np.linalg.cholesky(cov)
+    trials = rng.standard_normal((reps, n, 3)) @ chol.T
+    new = rng.standard_normal((reps, 3)) @ chol.T
+    mean = trials.mean(axis=1)
+    dev = trials - mean[:, None, :]
+    s = np.einsum("rni,rnj->rij", dev, dev) / (n - 1)
+    e = new - mean
+    d2 = np.einsum("ri,rij,rj->r", e, np.linalg.inv(s), e)
+    covered = float((d2 <= prediction_threshold(n)).mean())
+    assert covered == pytest.approx(0.95, abs=0.005)  # SE 0.0011
+    assert float((d2 <= CHI2_3_95).mean()) < 0.75  # the χ² test, on an 8-trial estimate
+
+
+@pytest.fixture(scope="module")
+def library8(tmp_path_factory: pytest.TempPathFactory) -> Library:
+    """Scripted pushes with 8 trials each, so the prediction region is wider than χ²."""
+    import dataclasses
+
+    from pushlog.ingest import IngestParams, ingest
+    from pushlog.io.topicmap import TopicMap
+    from pushlog.library.build import BuildParams, build_library
+    from pushlog.samples import SyntheticPush, write_session
+
+    configs = [
+        SyntheticPush(-1, (-0.9, 0.0, 0.0), 0.4, d, w) for d in (1.0, 2.0) for w in (-0.3, 0.0, 0.3)
+    ]
+    pushes = [
+        dataclasses.replace(p, deceleration=0.6 * (1 + 0.04 * k)) for k in range(8) for p in configs
+    ]
+    log = tmp_path_factory.mktemp("lib8") / "lib8.bag"
+    write_session(log, pushes=pushes, events=False)
+    lib = build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
+    assert all(q.stats.n >= 6 for q in lib.kept)
+    return lib
+
+
+def test_an_outcome_between_chi2_and_the_prediction_region_replans_only_under_chi2(
+    library8: Library,
+) -> None:
+    world = load_world(MAPS / "empty_15x15.yaml")
+    start = np.array([7.5, 7.5, 0.0])
+    first = plan(world, library8, start, reachable_goal(library8, start), PlanParams(), seed=0)
+    q = {s.sequence_id: s for s in library8.kept}[first.steps[0].sequence_id]
+    # an offset along x whose d² is midway between 7.81 and the sequence's threshold
+    after = se2.compose(start, q.stats.mean)
+    _, cov_map = expected_outcome(start, q.stats.mean, q.stats.covariance)
+    unit = np.array([0.01, 0.0, 0.0])
+    d2_unit = deviation2(se2.compose(after, unit), after, cov_map)
+    target = (CHI2_3_95 + prediction_threshold(q.stats.n)) / 2
+    offset = unit * math.sqrt(target / d2_unit)
+    lax, _, _ = _run(library8, {0: offset}, max_pushes=30)
+    strict, _, _ = _run(library8, {0: offset}, max_pushes=30, monitor="chi2")
+    for r in (lax, strict):
+        assert r.steps[0].d2 == pytest.approx(target, rel=0.05)
+    assert not lax.steps[0].deviated and lax.steps[0].threshold == prediction_threshold(q.stats.n)
+    assert strict.steps[0].deviated and strict.steps[0].threshold == CHI2_3_95
+    assert strict.replan_causes[0] == "deviation"
+    assert "deviation" not in lax.replan_causes[:1]
 
 
 def test_the_policy_does_not_import_the_simulator() -> None:

@@ -4,7 +4,11 @@ After each push the observed pose x_o is tested against the expected one, μ = t
 start (observed) ⊕ the sequence's mean, with the outcome covariance rotated into the map
 (J Σ Jᵀ)::
 
-    d² = (x_o − μ)ᵀ Σ⁻¹ (x_o − μ) ≤ χ²₃(0.95) ≈ 7.81
+    d² = (x_o − μ)ᵀ Σ⁻¹ (x_o − μ) ≤ χ²₃(0.95) ≈ 7.81          (the paper; ``monitor="chi2"``)
+
+By default the threshold is the 95 % prediction region of a new outcome when μ and Σ are
+estimated from the sequence's n trials (:func:`prediction_threshold`, Hotelling's T²),
+which is wider than χ²₃ for few trials and tends to it as n grows.
 
 A significant deviation, or a plan used up short of the goal, triggers a new plan from x_o
 with the goal tolerances relaxed by the distance to the goal (Eqs. 8–9)::
@@ -19,7 +23,7 @@ from dataclasses import replace
 
 import numpy as np
 import numpy.typing as npt
-from scipy.stats import chi2
+from scipy.stats import chi2, f
 
 from pushlog.geometry import se2
 from pushlog.planning.rrt import PlanParams
@@ -30,6 +34,23 @@ FloatArray = npt.NDArray[np.float64]
 CHI2_3_95 = float(chi2.ppf(0.95, 3))  # 7.8147: the 95 % quantile of χ² with 3 dof
 MIN_STD_XY = 0.01
 MIN_STD_THETA = math.radians(1.0)
+
+
+def prediction_threshold(n: int, level: float = 0.95, dims: int = 3) -> float:
+    """Return the d² below which a new outcome falls with probability ``level``.
+
+    With the mean and covariance estimated from ``n`` Gaussian trials, a new outcome x
+    satisfies n/(n+1) · (x − x̄)ᵀ S⁻¹ (x − x̄) · (n − p)/(p(n − 1)) ~ F(p, n − p), so the
+    region is d² ≤ (n+1)/n · p(n−1)/(n−p) · F⁻¹(level; p, n−p) (Hotelling's T² prediction
+    region). At n = 8 it is 25.6 where χ²₃(0.95) is 7.81: the χ² test, which treats the
+    estimate as the truth, flags 29 % of outcomes of a perfectly modelled 8-trial push. It
+    tends to χ²₃ as n grows (8.6 at n = 100). With n ≤ p the spread cannot be estimated (the
+    covariance floor governs) and χ²_p is returned.
+    """
+    if n <= dims:
+        return float(chi2.ppf(level, dims))
+    scale = (n + 1) / n * dims * (n - 1) / (n - dims)
+    return scale * float(f.ppf(level, dims, n - dims))
 
 
 def deviation2(observed: FloatArray, expected: FloatArray, cov_map: FloatArray) -> float:

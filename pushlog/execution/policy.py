@@ -24,7 +24,14 @@ import numpy.typing as npt
 import shapely
 
 import pushlog
-from pushlog.execution.monitor import CHI2_3_95, deviation2, expected_outcome, relaxed, within
+from pushlog.execution.monitor import (
+    CHI2_3_95,
+    deviation2,
+    expected_outcome,
+    prediction_threshold,
+    relaxed,
+    within,
+)
 from pushlog.execution.robot import Contact, Robot
 from pushlog.geometry import se2
 from pushlog.models import APPROACH_DISTANCE
@@ -41,6 +48,13 @@ from pushlog.types.plan import Plan, PlanStep, Status
 
 FloatArray = npt.NDArray[np.float64]
 
+# Why the executor replans: the monitor flagged the push's outcome; the next step failed the
+# achievability test from where the object rests; the robot could not reach the next push's
+# start; the plan ran out short of the goal.
+REPLAN_CAUSES = ("deviation", "not achievable", "unreachable", "plan used up")
+# The monitor's test: the prediction region of the sequence's n trials, or the paper's χ²₃
+MONITORS = ("predictive", "chi2")
+
 # The path follower's tracking error: approach paths are planned for a robot this much
 # larger first (measured: a robot corner cut 7 cm into an obstacle's 6 cm margin).
 TRACKING_MARGIN = 0.08
@@ -51,7 +65,8 @@ LOOK_AGAIN_MAX_M = 0.1  # a second look that moved the object farther is not tru
 class ExecuteParams:
     """Limits and tests of an execution."""
 
-    chi2: float = CHI2_3_95
+    monitor: str = "predictive"  # or "chi2": the paper's fixed χ²₃(0.95) threshold
+    chi2: float = CHI2_3_95  # the threshold of monitor="chi2"
     delta: float = 0.2
     omega: float = math.pi / 9
     max_pushes: int = 60
@@ -75,6 +90,7 @@ class StepOutcome:
     observed: list[float]
     d2: float
     deviated: bool
+    threshold: float  # the d² above which the outcome counted as a deviation
     approach_collisions: int = 0  # contact onsets while the robot drove to the push
     push_collisions: int = 0  # contact onsets while pushing and coasting
     approach_planned: bool = True  # False: OMPL found no path and the robot drove straight
@@ -110,6 +126,8 @@ class Execution:
     heading_error_rad: float = math.nan
     pushes: int = 0
     replans: int = 0
+    # why each replan was made, in order: see REPLAN_CAUSES
+    replan_causes: list[str] = field(default_factory=list)
     collisions: int = 0
     collision_log: list[CollisionRecord] = field(default_factory=list)
     planning_time_s: float = 0.0
@@ -299,6 +317,7 @@ class _Loop:
     checks: _Recheck
     k_step: int = 0
     unreachable: int = 0
+    cause: str = "plan used up"  # why the next replan is made (REPLAN_CAUSES)
 
 
 class _Recheck:
@@ -386,7 +405,7 @@ def _push(
     observed: FloatArray,
     result: Execution,
     approach_collisions: int,
-    chi2_max: float,
+    params: ExecuteParams,
 ) -> FloatArray | None:
     """Push, wait for rest, observe and test one step; return the observed pose."""
     robot.stop(0.5)
@@ -405,8 +424,9 @@ def _push(
     if seen is None:
         return None
     d2 = deviation2(seen, expected, cov + robot.observation_cov())
-    deviated = (not rested) or d2 > chi2_max
-    robot.event(EventKind.AT_REST, result.pushes - 1, f"d2={d2:.3f}", seq)
+    threshold = monitor_threshold(params, q.stats.n)
+    deviated = (not rested) or d2 > threshold
+    robot.event(EventKind.AT_REST, result.pushes - 1, f"d2={d2:.3f} threshold={threshold:.3f}", seq)
     result.steps.append(
         StepOutcome(
             result.pushes - 1,
@@ -416,6 +436,7 @@ def _push(
             seen.tolist(),
             d2,
             deviated,
+            threshold,
             approach_collisions,
             len(robot.collisions()) - c1,
             True,
@@ -423,6 +444,13 @@ def _push(
     )
     result.expected.append((expected, cov))
     return seen
+
+
+def monitor_threshold(params: ExecuteParams, n: int) -> float:
+    """Return the monitor's d² threshold for a sequence of ``n`` trials under ``params``."""
+    if params.monitor == "chi2":
+        return params.chi2
+    return prediction_threshold(n)
 
 
 def _attribute(
@@ -502,6 +530,7 @@ def execute_policy(
         q = by_id[step.sequence_id]
         if not loop.checks.still_achievable(loop, q, observed, params):
             _abandon(robot, loop, result, f"sequence {q.sequence_id} is not achievable from here")
+            loop.cause = "not achievable"
             continue
         target = se2.compose(observed, q.sequence.robot_in_object[0])
         c0 = len(robot.collisions())
@@ -512,10 +541,11 @@ def execute_policy(
                 result.reason = "the robot cannot reach any push start from where it is"
                 break
             _abandon(robot, loop, result, "push start unreachable")
+            loop.cause = "unreachable"
             continue
         loop.unreachable = 0
         c1 = len(robot.collisions())
-        seen = _push(robot, q, step, observed, result, c1 - c0, params.chi2)
+        seen = _push(robot, q, step, observed, result, c1 - c0, params)
         result.collision_log += _attribute(
             robot.collisions(), (c0, c1), result.pushes - 1, world, lib, paths, q, observed
         )
@@ -525,6 +555,7 @@ def execute_policy(
         loop.belief = seen
         deviated = result.steps[-1].deviated
         loop.k_step = len(loop.current.steps) if deviated else loop.k_step + 1
+        loop.cause = "deviation" if deviated else "plan used up"
     result.collisions = len(robot.collisions())
     result.sim_time_s = robot.elapsed_s()
     return result
@@ -586,6 +617,8 @@ def _replan_step(
         robot.goal_margin(),
     )
     result.replans += 1
+    result.replan_causes.append(loop.cause)
+    loop.cause = "plan used up"
     result.planning_time_s += loop.current.planning_time_s
     result.plans.append((result.pushes, loop.current))
     robot.event(
