@@ -422,3 +422,42 @@ def test_every_step_of_a_plan_passes_the_executors_recheck(
     free_there = achievable_from(world, ob, rb, index, at_wall)
     forward = [i for i, s in enumerate(index.sequences) if s.stats.mean[0] > 0.2]
     assert forward and not free_there[forward].any()
+
+
+def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library: Library) -> None:
+    from pushlog.planning.robot import RobotPlanner, seed_ompl
+    from pushlog.planning.world import scene_world
+
+    fp = Footprint.of(library.robot_footprint)
+    far_obj = np.array([1.0, 1.0, 0.0])
+    a, b = np.array([2.5, 2.5, 0.0]), np.array([12.5, 12.5, 1.0])
+    world = load_world(MAPS / "doorways.yaml")  # through both doors: wide enough for the disk
+    robots = RobotPlanner(world, fp, library.object_footprint)
+    path = robots.path(a, b, far_obj)
+    assert path is not None and (robots.raster_queries, robots.ompl_queries) == (1, 0)
+    obj = polygon_at(robots.object_outline, far_obj)
+    assert np.array_equal(path[0], a) and np.array_equal(path[-1], b)
+    assert all(robots.segment_valid(p, q, obj) for p, q in zip(path[:-1], path[1:], strict=False))
+    assert np.array_equal(robots.path(a, b, far_obj), path)  # no seed involved: the same
+    # a wall whose gap (0.68 m) is narrower than the robot's disk (0.93 m with the margin)
+    # and its length (0.70 m) but wider than it is across (0.56 m): the robot starts and ends
+    # broadside, so only OMPL, turning it to pass, gets through
+    gap = 0.68
+    wall = {
+        "size": [8.0, 6.0],
+        "obstacles": [
+            {"box": {"center": [4.0, 1.5 - gap / 4], "size": [0.2, 3.0 - gap / 2]}},
+            {"box": {"center": [4.0, 4.5 + gap / 4], "size": [0.2, 3.0 - gap / 2]}},
+        ],
+    }
+    slot = scene_world(wall, Path("slot"))
+    robots = RobotPlanner(slot, fp, library.object_footprint)
+    seed_ompl(3)
+    broadside = math.pi / 2
+    through = robots.path(np.array([2.0, 3.0, broadside]), np.array([6.0, 3.0, broadside]), far_obj)
+    assert through is not None and (robots.raster_queries, robots.ompl_queries) == (0, 1)
+    slot_obj = polygon_at(robots.object_outline, far_obj)
+    assert all(
+        robots.segment_valid(p, q, slot_obj)
+        for p, q in zip(through[:-1], through[1:], strict=False)
+    )

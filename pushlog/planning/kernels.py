@@ -8,6 +8,7 @@ cannot. They compute exactly what :class:`pushlog.planning.collision.Checker` an
 
 from __future__ import annotations
 
+import heapq
 import math
 
 import numpy as np
@@ -407,3 +408,69 @@ def grow(
         if math.hypot(f[0] - gx, f[1] - gy) <= delta and abs(dg) <= omega:
             return 1, child, it + 1
     return 0, -1, draws.shape[0]
+
+
+@njit(cache=True)
+def grid_astar(
+    free: BoolArray, si: int, sj: int, gi: int, gj: int, max_expansions: int
+) -> npt.NDArray[np.int64]:
+    """Return the cells (K, 2) of a shortest 8-connected path on ``free`` (A*, octile).
+
+    Written here because the robot's repositioning needs a search over the raster in about a
+    millisecond, deterministic (ties broken by insertion order), with a count budget; scipy's
+    csgraph needs the graph built first (tens of ms on a 15 m map). Empty when the goal is
+    not reached within ``max_expansions`` expanded cells.
+    """
+    h, w = free.shape
+    inf = np.inf
+    g = np.full((h, w), inf)
+    parent = np.full((h, w), -1, dtype=np.int64)
+    closed = np.zeros((h, w), dtype=np.bool_)
+    di = np.array([-1, -1, -1, 0, 0, 1, 1, 1])
+    dj = np.array([-1, 0, 1, -1, 1, -1, 0, 1])
+    cost = np.array(
+        [math.sqrt(2.0), 1.0, math.sqrt(2.0), 1.0, 1.0, math.sqrt(2.0), 1.0, math.sqrt(2.0)]
+    )
+    g[si, sj] = 0.0
+    heap = [(0.0, 0, si * w + sj)]
+    count = 1
+    expanded = 0
+    while heap:
+        _, _, node = heapq.heappop(heap)
+        i, j = node // w, node % w
+        if closed[i, j]:
+            continue
+        closed[i, j] = True
+        if i == gi and j == gj:
+            break
+        expanded += 1
+        if expanded > max_expansions:
+            return np.zeros((0, 2), dtype=np.int64)
+        for k in range(8):
+            ni, nj = i + di[k], j + dj[k]
+            if ni < 0 or nj < 0 or ni >= h or nj >= w or not free[ni, nj] or closed[ni, nj]:
+                continue
+            if di[k] != 0 and dj[k] != 0 and not (free[i, nj] and free[ni, j]):
+                continue  # no corner cutting between two blocked cells
+            ng = g[i, j] + cost[k]
+            if ng < g[ni, nj]:
+                g[ni, nj] = ng
+                parent[ni, nj] = node
+                a, b = abs(ni - gi), abs(nj - gj)
+                hh = max(a, b) + (math.sqrt(2.0) - 1.0) * min(a, b)
+                heapq.heappush(heap, (ng + hh, count, ni * w + nj))
+                count += 1
+    if not closed[gi, gj]:
+        return np.zeros((0, 2), dtype=np.int64)
+    n = 1
+    node = gi * w + gj
+    while node != si * w + sj:
+        node = parent[node // w, node % w]
+        n += 1
+    out = np.zeros((n, 2), dtype=np.int64)
+    node = gi * w + gj
+    for k in range(n - 1, -1, -1):
+        out[k, 0], out[k, 1] = node // w, node % w
+        if k:
+            node = parent[node // w, node % w]
+    return out

@@ -25,9 +25,11 @@ import shapely
 
 from pushlog.geometry import se2
 from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.kernels import grid_astar
 from pushlog.planning.world import World, polygon_at
 
 FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 
 # Every OMPL query stops after this many state validity checks, a count, so that its answer
 # depends on its seed only, never on the machine's load (issue: results that do not depend
@@ -38,6 +40,12 @@ ROBOT_MAX_CHECKS: Final = 200_000
 # A wall-clock limit stays only as a safety net against a pathological query; a query that
 # reaches it is counted (``RobotPlanner.timeouts``) and reported as TIMEOUT by the planner.
 SAFETY_TIME_LIMIT_S: Final = 60.0
+# The raster search first (the robot's circumscribed disk: valid at any heading), OMPL only
+# where it finds nothing: a budget of expanded cells (a 15 m map has 22 500), and how
+# many nearest free cells are tried to join a pose that touches the object to the raster.
+GRID_MAX_EXPANSIONS: Final = 100_000
+COARSE_CELL_M: Final = 0.1  # the search's cell: 150 × 150 on a 15 m map
+ENTRY_CANDIDATES: Final = 24
 
 
 def ompl_modules() -> tuple[Any, Any, Any]:
@@ -77,6 +85,11 @@ class RobotPlanner:
         self.max_checks = max_checks
         self.time_limit_s = time_limit_s
         self.timeouts = 0  # queries stopped by the wall-clock safety net, not the budget
+        self.raster_queries = 0  # queries the raster search answered
+        self.ompl_queries = 0  # queries the raster search left to OMPL
+        self._static_free: BoolArray | None = None
+        self._coarse = max(1, round(COARSE_CELL_M / world.grid.resolution))
+        self._coarse_res = self._coarse * world.grid.resolution
         centroid = shapely.Polygon(object_outline).centroid
         reach = float(np.hypot(object_outline[:, 0], object_outline[:, 1]).max())
         self._object_radius = reach + math.hypot(centroid.x, centroid.y)
@@ -140,11 +153,132 @@ class RobotPlanner:
         if np.allclose(a_clear, b_clear) or self.segment_valid(a_clear, b_clear, obj):
             middle = [a_clear, b_clear]
         else:
-            found = self._ompl_path(a_clear, b_clear, obj)
+            found = self._grid_path(a_clear, b_clear, obj)
+            self.raster_queries += found is not None
+            if found is None:
+                found = self._ompl_path(a_clear, b_clear, obj)
+                self.ompl_queries += 1
             if found is None:
                 return None
             middle = list(found)
         return np.array([*head, *middle, *tail])
+
+    def _disk_free(self, obj: shapely.Polygon) -> BoolArray:
+        """Return the coarse cells where the robot fits at any heading (its circumscribed disk).
+
+        A coarse cell (``COARSE_CELL_M``) is free when every raster cell in it is, so any
+        point in it keeps the disk clear of the map; computed once. The object at rest blocks
+        the cells whose centre lies within the robot's radius (plus half a cell diagonal) of
+        its outline.
+        """
+        g, k, res = self.checker.grid, self._coarse, self._coarse_res
+        if self._static_free is None:
+            fine = g.dist - self.checker.margin > self.robot.radius
+            h, w = (-(-n // k) for n in fine.shape)
+            padded = np.zeros((h * k, w * k), dtype=np.bool_)
+            padded[: fine.shape[0], : fine.shape[1]] = fine
+            self._static_free = np.asarray(padded.reshape(h, k, w, k).all(axis=(1, 3)))
+        free: BoolArray = self._static_free.copy()
+        x0, y0, x1, y1 = obj.bounds
+        reach = self.robot.radius + res * 0.75
+        h, w = free.shape
+        j0 = max(int((x0 - reach - g.origin[0]) / res), 0)
+        j1 = min(int((x1 + reach - g.origin[0]) / res) + 1, w)
+        i0 = max(int((y0 - reach - g.origin[1]) / res), 0)
+        i1 = min(int((y1 + reach - g.origin[1]) / res) + 1, h)
+        if j0 < j1 and i0 < i1:
+            jj, ii = np.meshgrid(np.arange(j0, j1), np.arange(i0, i1))
+            cx = g.origin[0] + (jj + 0.5) * res
+            cy = g.origin[1] + (ii + 0.5) * res
+            near = shapely.distance(obj, shapely.points(cx, cy)) <= reach
+            free[i0:i1, j0:j1] &= ~near
+        return free
+
+    def _cell(self, pose: FloatArray, shape: tuple[int, ...]) -> tuple[int, int]:
+        """Return the coarse cell (row, column) holding ``pose``, clipped to the raster."""
+        g, res = self.checker.grid, self._coarse_res
+        j = min(max(int((pose[0] - g.origin[0]) / res), 0), shape[1] - 1)
+        i = min(max(int((pose[1] - g.origin[1]) / res), 0), shape[0] - 1)
+        return i, j
+
+    def _entry(
+        self, pose: FloatArray, free: BoolArray, obj: shapely.Polygon, *, into: bool
+    ) -> FloatArray | None:
+        """Return the nearest disk-free cell centre joined to ``pose`` by a valid straight move.
+
+        Within 1 m, nearest first; the joint keeps ``pose``'s heading. ``into``: the move
+        runs from the cell to ``pose`` (the approach's end), else from ``pose`` to the cell.
+        """
+        g, res = self.checker.grid, self._coarse_res
+        i, j = self._cell(pose, free.shape)
+        r = math.ceil(1.0 / res)
+        h, w = free.shape
+        i0, i1, j0, j1 = max(i - r, 0), min(i + r + 1, h), max(j - r, 0), min(j + r + 1, w)
+        ii, jj = np.nonzero(free[i0:i1, j0:j1])
+        if ii.size == 0:
+            return None
+        cx = g.origin[0] + (jj + j0 + 0.5) * res
+        cy = g.origin[1] + (ii + i0 + 0.5) * res
+        order = np.argsort(np.hypot(cx - pose[0], cy - pose[1]), kind="stable")
+        for k in order[:ENTRY_CANDIDATES]:
+            cell = np.array([cx[k], cy[k], pose[2]])
+            a, b = (cell, pose) if into else (pose, cell)
+            if self.segment_valid(a, b, obj):
+                return cell
+        return None
+
+    def _grid_path(self, a: FloatArray, b: FloatArray, obj: shapely.Polygon) -> FloatArray | None:
+        """Return a path a → b through cells where the robot fits at any heading, or None.
+
+        A* on the raster (deterministic, a count budget), joined to ``a`` and ``b`` by
+        straight moves, the heading turned from a's to b's along the way, then shortened
+        by straight shortcuts that the footprint check accepts. None sends the query to
+        OMPL (tight spots where only the footprint, not its disk, passes).
+        """
+        free = self._disk_free(obj)
+        ea = self._entry(a, free, obj, into=False)
+        eb = self._entry(b, free, obj, into=True)
+        if ea is None or eb is None:
+            return None
+        (si, sj), (gi, gj) = self._cell(ea, free.shape), self._cell(eb, free.shape)
+        cells = grid_astar(free, si, sj, gi, gj, GRID_MAX_EXPANSIONS)
+        if len(cells) == 0:
+            return None
+        g, res = self.checker.grid, self._coarse_res
+        xy = np.column_stack(
+            [g.origin[0] + (cells[:, 1] + 0.5) * res, g.origin[1] + (cells[:, 0] + 0.5) * res]
+        )  # the first is ea's cell centre, the last eb's: the joints' ends
+        run = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
+        share = run / run[-1] if run[-1] > 0 else np.zeros(len(run))
+        turn = float(se2.wrap(b[2] - a[2]))
+        inner = np.column_stack([xy, a[2] + turn * share])
+        return self._shortcut(np.vstack([a, inner, b]), obj)
+
+    def _shortcut(self, poses: FloatArray, obj: shapely.Polygon) -> FloatArray:
+        """Keep fewer waypoints: from each kept one, go straight as far as the check allows.
+
+        Every step between neighbours is valid already (joints checked, 8-connected cells
+        free at any heading, no corner cut), so only the shortcuts are checked: galloping
+        then bisecting for the farthest valid one (a few checks per waypoint, each chosen
+        shortcut checked itself).
+        """
+        out = [poses[0]]
+        k, n = 0, len(poses)
+        while k < n - 1:
+            good, step = k + 1, 1
+            while good + step < n and self.segment_valid(poses[k], poses[good + step], obj):
+                good += step
+                step *= 2
+            bad = min(good + step, n)
+            while bad - good > 1:
+                mid = (good + bad) // 2
+                if self.segment_valid(poses[k], poses[mid], obj):
+                    good = mid
+                else:
+                    bad = mid
+            out.append(poses[good])
+            k = good
+        return np.array(out)
 
     def _ompl_path(self, a: FloatArray, b: FloatArray, obj: shapely.Polygon) -> FloatArray | None:
         query = SE2Query(self.max_checks, self.time_limit_s)
