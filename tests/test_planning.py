@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import json
 import math
 import subprocess
@@ -437,7 +438,7 @@ def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library:
     assert path is not None and (robots.raster_queries, robots.ompl_queries) == (1, 0)
     obj = polygon_at(robots.object_outline, far_obj)
     assert np.array_equal(path[0], a) and np.array_equal(path[-1], b)
-    assert all(robots.segment_valid(p, q, obj) for p, q in zip(path[:-1], path[1:], strict=False))
+    assert all(robots.segment_valid(p, q, obj) for p, q in itertools.pairwise(path))
     assert np.array_equal(robots.path(a, b, far_obj), path)  # no seed involved: the same
     # a wall whose gap (0.68 m) is narrower than the robot's disk (0.93 m with the margin)
     # and its length (0.70 m) but wider than it is across (0.56 m): the robot starts and ends
@@ -457,7 +458,4 @@ def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library:
     through = robots.path(np.array([2.0, 3.0, broadside]), np.array([6.0, 3.0, broadside]), far_obj)
     assert through is not None and (robots.raster_queries, robots.ompl_queries) == (0, 1)
     slot_obj = polygon_at(robots.object_outline, far_obj)
-    assert all(
-        robots.segment_valid(p, q, slot_obj)
-        for p, q in zip(through[:-1], through[1:], strict=False)
-    )
+    assert all(robots.segment_valid(p, q, slot_obj) for p, q in itertools.pairwise(through))
