@@ -108,7 +108,7 @@ def main() -> None:
     print(f"library: {len(lib.sequences)} sequences, {len(lib.kept)} reliable")
     print(
         "map             queries  raster%  ours ms (med/p90)  OMPL-only ms (med/p90)  "
-        "path m ours/OMPL  failed o/O  whole plan ms (med/p90)"
+        "path m ours/OMPL  failed o/O  pruned  whole plan ms (med/p90)"
     )
     for name, world in worlds().items():
         ours, ompl = (
@@ -141,7 +141,7 @@ def main() -> None:
             f"{np.median(t_ours):8.1f} / {np.percentile(t_ours, 90):6.1f}"
             f"       {np.median(t_ompl):8.1f} / {np.percentile(t_ompl, 90):6.1f}"
             f"      {np.median(len_ours):5.2f} / {np.median(len_ompl):5.2f}"
-            f"      {fail[0]:3d}/{fail[1]:<3d}"
+            f"      {fail[0]:3d}/{fail[1]:<3d}   {ours.pruned_queries:5d}"
             f"   {np.median(plans_ms):7.0f} / {np.percentile(plans_ms, 90):6.0f}"
         )
 

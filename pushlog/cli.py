@@ -1888,5 +1888,29 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(err.exit_code)
 
 
+def entry() -> None:
+    """Run :func:`main` as a program (the ``pushlog`` script, ``python -m pushlog.cli``).
+
+    Once the command is done and the exit handlers have run, the process ends with
+    ``os._exit``: Arrow's native thread pools can abort the interpreter's own shutdown
+    (SIGABRT, "terminate called without an active exception", apache/arrow#34314), which
+    turned a finished command's exit code into -6 (seen under load, after `library show`).
+    """
+    import atexit  # noqa: PLC0415
+    import os  # noqa: PLC0415
+
+    try:
+        main()
+        code = 0
+    except SystemExit as stop:
+        code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 1)
+        if stop.code is not None and not isinstance(stop.code, int):
+            click.echo(str(stop.code), err=True)
+    atexit._run_exitfuncs()  # noqa: SLF001 - what finalization would run first
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    main()
+    entry()

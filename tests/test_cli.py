@@ -291,3 +291,20 @@ def test_quiet_prints_results_and_errors_only_and_verbose_adds_the_traceback(
         err = capsys.readouterr().err
         assert exc.value.code == 2 and err.rstrip().splitlines()[-1].startswith("pushlog: error: ")
         assert ("Traceback" in err) is traceback
+
+
+def test_the_program_entry_keeps_exit_codes_and_flushes_its_output() -> None:
+    """`python -m pushlog.cli` ends through os._exit: codes and piped output stay intact."""
+    import subprocess
+    import sys
+
+    def run(*args: str) -> subprocess.CompletedProcess[str]:
+        cmd = [sys.executable, "-m", "pushlog.cli", *args]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=300, check=False)
+
+    listed = run("data", "--json")
+    assert listed.returncode == 0 and "maps" in json.loads(listed.stdout)
+    bad = run("data", "nowhere.yaml")
+    assert bad.returncode == 2 and bad.stderr.startswith("pushlog: error: nowhere.yaml")
+    usage = run("no-such-command")
+    assert usage.returncode == 2 and "No such command" in usage.stderr

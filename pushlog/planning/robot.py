@@ -87,6 +87,10 @@ class RobotPlanner:
         self.timeouts = 0  # queries stopped by the wall-clock safety net, not the budget
         self.raster_queries = 0  # queries the raster search answered
         self.ompl_queries = 0  # queries the raster search left to OMPL
+        self.pruned_queries = 0  # queries proved unsolvable on the raster, OMPL not asked
+        self._some_free: BoolArray | None = None
+        robot_poly = shapely.Polygon(robot.outline)
+        self._inscribed = float(robot_poly.exterior.distance(shapely.Point(0.0, 0.0)))
         self._static_free: BoolArray | None = None
         self._coarse = max(1, round(COARSE_CELL_M / world.grid.resolution))
         self._coarse_res = self._coarse * world.grid.resolution
@@ -155,6 +159,9 @@ class RobotPlanner:
         else:
             found = self._grid_path(a_clear, b_clear, obj)
             self.raster_queries += found is not None
+            if found is None and not self._connected_at_all(a_clear, b_clear, obj):
+                self.pruned_queries += 1  # no path for the robot's inscribed disk: none at all
+                return None
             if found is None:
                 found = self._ompl_path(a_clear, b_clear, obj)
                 self.ompl_queries += 1
@@ -193,6 +200,50 @@ class RobotPlanner:
             near = shapely.distance(obj, shapely.points(cx, cy)) <= reach
             free[i0:i1, j0:j1] &= ~near
         return free
+
+    def _connected_at_all(self, a: FloatArray, b: FloatArray, obj: shapely.Polygon) -> bool:
+        """Return False only if no robot path a → b can exist: a necessary condition.
+
+        Every robot pose contains the robot's inscribed disk about its origin (radius r). The
+        object is checked exactly, so a valid pose keeps its origin at least r from it. The
+        map is checked at footprint samples whose cover radius is c, on a raster of cell
+        size s: an occupied cell centre closer than r − c to the origin has a sample within
+        c of it and fails, so the distance field at the origin's cell exceeds r − c − s√2.
+        A raster cell is open if it is that far from the map and not wholly closer than r
+        to the object; the 8-connected open cells then contain every real path, and no path
+        between a's and b's cells proves there is none (on the fine raster, not the coarse
+        one: the coarse cells' rounding would open gaps the robot cannot pass). Used to
+        spare OMPL a query it could only exhaust its budget on (an object parked in the only
+        doorway).
+        """
+        g = self.checker.grid
+        res = g.resolution
+        if self._some_free is None:
+            need = max(self._inscribed - self.robot.cover - res * math.sqrt(2.0), 0.0)
+            self._some_free = np.asarray(g.dist > need)
+        open_: BoolArray = self._some_free.copy()
+        too_close = self._inscribed - res * math.sqrt(2.0) / 2
+        x0, y0, x1, y1 = obj.bounds
+        h, w = open_.shape
+        j0 = max(int((x0 - too_close - g.origin[0]) / res), 0)
+        j1 = min(int((x1 + too_close - g.origin[0]) / res) + 1, w)
+        i0 = max(int((y0 - too_close - g.origin[1]) / res), 0)
+        i1 = min(int((y1 + too_close - g.origin[1]) / res) + 1, h)
+        if too_close > 0 and j0 < j1 and i0 < i1:
+            jj, ii = np.meshgrid(np.arange(j0, j1), np.arange(i0, i1))
+            cx = g.origin[0] + (jj + 0.5) * res
+            cy = g.origin[1] + (ii + 0.5) * res
+            inside = shapely.distance(obj, shapely.points(cx, cy)) < too_close
+            open_[i0:i1, j0:j1] &= ~inside
+
+        def cell(pose: FloatArray) -> tuple[int, int]:
+            j = min(max(int((pose[0] - g.origin[0]) / res), 0), w - 1)
+            i = min(max(int((pose[1] - g.origin[1]) / res), 0), h - 1)
+            return i, j
+
+        (si, sj), (gi, gj) = cell(a), cell(b)
+        open_[si, sj] = open_[gi, gj] = True  # both are valid poses
+        return len(grid_astar(open_, si, sj, gi, gj, open_.size)) > 0
 
     def _cell(self, pose: FloatArray, shape: tuple[int, ...]) -> tuple[int, int]:
         """Return the coarse cell (row, column) holding ``pose``, clipped to the raster."""

@@ -20,7 +20,7 @@ topics:
     name: chair
     cloud:
       topic: /camera/depth/points          # realsense2_camera: /camera/camera/depth/color/points
-      model: ../datasets/objects/chair.ply # the object's mesh: metres, object frame, z up from the floor
+      model: ../objects/chair.ply # the object's mesh: metres, object frame, z up from the floor
       min_z: 0.12                          # m: below is floor (and the casters, which swivel)
       crop_radius: 0.8                     # m around the last fix
       min_fitness: 0.9
