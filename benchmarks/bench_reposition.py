@@ -110,6 +110,8 @@ def main() -> None:
         "map             queries  raster%  ours ms (med/p90)  OMPL-only ms (med/p90)  "
         "path m ours/OMPL  failed o/O  pruned  whole plan ms (med/p90)"
     )
+    ompl_checks: list[int] = []
+    failed_checks: list[int] = []
     for name, world in worlds().items():
         ours, ompl = (
             RobotPlanner(world, robot_fp, lib.object_footprint),
@@ -135,6 +137,9 @@ def main() -> None:
             plan(world, lib, a, b, PlanParams(), seed=k, reposition=True)
             plans_ms.append(1e3 * (time.perf_counter() - t0))
         n = len(t_ours)
+        solved = [c for c, ok in ours.ompl_log if ok]
+        ompl_checks.extend(solved)
+        failed_checks.extend(c for c, ok in ours.ompl_log if not ok)
         raster = 100.0 * ours.raster_queries / max(ours.raster_queries + ours.ompl_queries, 1)
         print(
             f"{name:15s} {n:7d} {raster:7.0f}  "
@@ -144,6 +149,10 @@ def main() -> None:
             f"      {fail[0]:3d}/{fail[1]:<3d}   {ours.pruned_queries:5d}"
             f"   {np.median(plans_ms):7.0f} / {np.percentile(plans_ms, 90):6.0f}"
         )
+    if ompl_checks:
+        q = np.percentile(ompl_checks, [50, 90, 100]).astype(int).tolist()
+        print(f"OMPL fallback: {len(ompl_checks)} solved, checks median/p90/max {q}; ", end="")
+    print(f"{len(failed_checks)} exhausted the budget")
 
 
 if __name__ == "__main__":

@@ -88,6 +88,7 @@ class RobotPlanner:
         self.raster_queries = 0  # queries the raster search answered
         self.ompl_queries = 0  # queries the raster search left to OMPL
         self.pruned_queries = 0  # queries proved unsolvable on the raster, OMPL not asked
+        self.ompl_log: list[tuple[int, bool]] = []  # per OMPL query: checks used, solved
         self._some_free: BoolArray | None = None
         robot_poly = shapely.Polygon(robot.outline)
         self._inscribed = float(robot_poly.exterior.distance(shapely.Point(0.0, 0.0)))
@@ -337,6 +338,7 @@ class RobotPlanner:
             self.world.bounds, lambda x, y, th: self.valid((x, y, th), obj), a, b, query
         )
         self.timeouts += query.timed_out
+        self.ompl_log.append((query.checks, found is not None))
         return found
 
 
