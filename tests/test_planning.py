@@ -459,3 +459,13 @@ def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library:
     assert through is not None and (robots.raster_queries, robots.ompl_queries) == (0, 1)
     slot_obj = polygon_at(robots.object_outline, far_obj)
     assert all(robots.segment_valid(p, q, slot_obj) for p, q in itertools.pairwise(through))
+
+
+def test_the_index_sigma_points_equal_the_one_by_one_function(library: Library) -> None:
+    from pushlog.planning.index import build_index
+
+    extra = (0.02, 0.01, 0.03)
+    index = build_index(library, 3.0, None, extra)
+    floor = np.diag(np.square(extra))
+    one_by_one = [sigma_points(s.stats.mean, s.stats.covariance + floor, 3.0) for s in library.kept]
+    assert np.array_equal(index.sigma, np.array(one_by_one))

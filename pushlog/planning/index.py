@@ -36,6 +36,21 @@ def sigma_points(mean: npt.ArrayLike, cov: npt.ArrayLike, zeta: float) -> FloatA
     return pts
 
 
+def _sigma_all(means: FloatArray, covs: FloatArray, zeta: float) -> FloatArray:
+    """Return :func:`sigma_points` of every sequence (S, 7, 3), one batched Cholesky.
+
+    A stack with a singular Σ falls back to the one-by-one function (its jitter).
+    """
+    try:
+        roots = np.linalg.cholesky(covs)
+    except np.linalg.LinAlgError:
+        return np.array([sigma_points(m, c, zeta) for m, c in zip(means, covs, strict=True)])
+    cols = zeta * np.swapaxes(roots, 1, 2)  # (S, 3, 3): rows are the columns of √Σ
+    pts = np.concatenate([means[:, None, :], means[:, None, :] + cols, means[:, None, :] - cols], 1)
+    pts[..., 2] = se2.wrap(pts[..., 2])
+    return pts
+
+
 @dataclass(frozen=True, slots=True)
 class SequenceIndex:
     """The kept sequences of a library as padded arrays."""
@@ -73,14 +88,13 @@ def build_index(
         k = np.concatenate([q.keyframes, np.full(k_max - q.keyframes.size, q.keyframes[-1])])
         obj[n] = q.object_in_start[k]
         rob[n] = se2.compose(q.object_in_start[k], q.robot_in_object[k])
+    covs = np.array([s.stats.covariance for s in seqs])
     return SequenceIndex(
         ids=np.array([s.sequence_id for s in seqs], dtype=np.int64),
         mean=np.array([s.stats.mean for s in seqs]),
-        cov=np.array([s.stats.covariance for s in seqs]),
+        cov=covs,
         object_keyframes=obj,
         robot_keyframes=rob,
-        sigma=np.array(
-            [sigma_points(s.stats.mean, s.stats.covariance + extra, zeta) for s in seqs]
-        ),
+        sigma=_sigma_all(np.array([s.stats.mean for s in seqs]), covs + extra, zeta),
         sequences=seqs,
     )
