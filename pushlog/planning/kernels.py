@@ -410,7 +410,9 @@ def grow(
     return 0, -1, draws.shape[0]
 
 
-@njit(cache=True)
+# compiled when the module is imported (an explicit signature), not at its first call, so
+# that a fresh checkout's first plan does not count the compilation as planning time
+@njit("int64[:, :](boolean[:, :], int64, int64, int64, int64, int64)", cache=True)
 def grid_astar(
     free: BoolArray, si: int, sj: int, gi: int, gj: int, max_expansions: int
 ) -> npt.NDArray[np.int64]:
