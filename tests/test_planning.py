@@ -469,3 +469,24 @@ def test_the_index_sigma_points_equal_the_one_by_one_function(library: Library) 
     floor = np.diag(np.square(extra))
     one_by_one = [sigma_points(s.stats.mean, s.stats.covariance + floor, 3.0) for s in library.kept]
     assert np.array_equal(index.sigma, np.array(one_by_one))
+
+
+def test_a_robot_query_no_path_can_solve_is_answered_without_ompl(library: Library) -> None:
+    """The object parked in the only doorway: the robot's inscribed disk cannot pass."""
+    from pushlog.planning.robot import RobotPlanner
+    from pushlog.planning.world import scene_world
+
+    door = 1.0  # a 1 m doorway in a wall across the room; the chair (0.7 m) stands in it
+    wall = {
+        "size": [8.0, 6.0],
+        "obstacles": [
+            {"box": {"center": [4.0, (3.0 - door / 2) / 2], "size": [0.2, 3.0 - door / 2]}},
+            {"box": {"center": [4.0, 6.0 - (3.0 - door / 2) / 2], "size": [0.2, 3.0 - door / 2]}},
+        ],
+    }
+    room = scene_world(wall, Path("door"))
+    robots = RobotPlanner(room, Footprint.of(library.robot_footprint), library.object_footprint)
+    a, b = np.array([2.0, 3.0, 0.0]), np.array([6.0, 3.0, 0.0])
+    assert robots.path(a, b, np.array([7.0, 1.0, 0.0])) is not None  # the door is open
+    assert robots.path(a, b, np.array([4.0, 3.0, 0.0])) is None  # the chair blocks it
+    assert (robots.pruned_queries, robots.ompl_queries) == (1, 0)
