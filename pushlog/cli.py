@@ -1689,7 +1689,16 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
             tmp.write_text(to_html(rv), encoding="utf-8")
     if as_json:
         click.echo(
-            json.dumps({"path": rv.path, "kind": rv.kind, **rv.summary, "d2": rv.d2}, indent=2)
+            json.dumps(
+                {
+                    "path": rv.path,
+                    "kind": rv.kind,
+                    **rv.summary,
+                    "d2": rv.d2,
+                    "thresholds": rv.thresholds,
+                },
+                indent=2,
+            )
         )
         return
     console = _console()
@@ -1697,12 +1706,11 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool) -> None:
     for k, v in rv.summary.items():
         console.print(f"  {_s(k)}: {_s(v)}")
     if rv.d2:
-        from pushlog.execution.monitor import CHI2_3_95  # noqa: PLC0415
-
-        flagged = sum(v > CHI2_3_95 for v in rv.d2)
+        flagged = sum(v > thr for v, thr in zip(rv.d2, rv.thresholds, strict=True))
+        limits = sorted({round(thr, 2) for thr in rv.thresholds})
         console.print(
             f"  d² per step: {', '.join(f'{v:.1f}' for v in rv.d2)} "
-            f"({flagged} above {CHI2_3_95:.2f})"
+            f"({flagged} above the step's threshold: {', '.join(map(str, limits))})"
         )
     if html_out is not None:
         console.print(f"wrote {html_out}")

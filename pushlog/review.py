@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,6 +27,7 @@ from pushlog.io.extract import extract
 from pushlog.io.messages import read_review_markers
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap
+from pushlog.types import EventKind
 
 FloatArray = npt.NDArray[np.float64]
 CHI2 = CHI2_3_95  # the monitor's threshold, χ²₃ at p = 0.05
@@ -43,6 +45,8 @@ class Review:
     robot_path: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
     object_path: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
     d2: list[float] = field(default_factory=list)
+    # the monitor's threshold of each step (its AT_REST event); χ²₃ for logs without them
+    thresholds: list[float] = field(default_factory=list)
 
 
 def _value(text: str) -> Any:  # noqa: ANN401 - JSON or a plain string
@@ -112,7 +116,24 @@ def review(path: Path) -> Review:
     else:
         summary["events"] = len(events)
         summary["trials"] = len({(e.configuration, e.trial) for e in events if e.trial >= 0})
-    return Review(str(path), kind, meta, summary, shapes, robot, obj, d2)
+    return Review(
+        str(path), kind, meta, summary, shapes, robot, obj, d2, step_thresholds(events, len(d2))
+    )
+
+
+def step_thresholds(events: Any, n: int) -> list[float]:  # noqa: ANN401 - TrialEvents
+    """Return each step's monitor threshold from its ``AT_REST`` event (``threshold=…``).
+
+    Logs written before the per-step threshold, or with fewer events than steps, give
+    χ²₃(0.95) for every step, the test they were monitored with.
+    """
+    found = []
+    for e in events:
+        if e.kind == EventKind.AT_REST:
+            m = re.search(r"threshold=([0-9.]+)", e.detail)
+            if m:
+                found.append(float(m[1]))
+    return found[:n] if len(found) >= n else [CHI2] * n
 
 
 # What each marker namespace is, how it is drawn, in order (obstacles underneath).
@@ -196,15 +217,19 @@ def _svg_map(rv: Review) -> str:
     return _svg(fig)
 
 
-def _svg_d2(values: list[float]) -> str:
-    """Draw d² per step against the χ² threshold, values labelled."""
+def _svg_d2(values: list[float], thresholds: list[float]) -> str:
+    """Draw d² per step against each step's threshold (and χ²₃), values labelled."""
     if not values:
         return ""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 3.0), dpi=100)
     steps = np.arange(len(values))
     v = np.asarray(values, dtype=np.float64)
-    ok = v <= CHI2
+    thr = np.asarray(thresholds if len(thresholds) == len(values) else [CHI2] * len(values))
+    ok = v <= thr
+    if not np.allclose(thr, CHI2):
+        ax.step(steps, thr, where="mid", color="#1f77b4", lw=1.0,
+                label="the step's threshold (prediction region of its trials)")  # fmt: skip
     ax.scatter(steps[ok], v[ok], color="#2ca02c", label="within the 95 % ellipsoid", zorder=3)
     ax.scatter(steps[~ok], v[~ok], color="#d62728", label="deviated: replan", zorder=3)
     ax.plot(steps, v, color="#555555", lw=0.8)
@@ -212,11 +237,11 @@ def _svg_d2(values: list[float]) -> str:
     for x, y in zip(steps, v, strict=True):
         ax.annotate(f"{y:.2f}", (x, y), textcoords="offset points", xytext=(0, 6),
                     fontsize=7, ha="center")  # fmt: skip
-    if v.max() > 3 * CHI2:  # a deviation far above: linear to 10, logarithmic beyond
+    if v.max() > 3 * max(CHI2, float(thr.max())):  # far above: linear to 10, log beyond
         ax.set_yscale("symlog", linthresh=10.0)
         ax.set_ylim(bottom=0.0)
     else:
-        ax.set_ylim(0.0, 1.2 * max(float(v.max()), CHI2))
+        ax.set_ylim(0.0, 1.2 * max(float(v.max()), float(thr.max())))
     ax.set_xlabel("step")
     ax.set_ylabel("d² of the outcome")
     ax.set_xticks(steps)
@@ -257,7 +282,7 @@ def to_html(rv: Review) -> str:
         f"<tr><th>{html.escape(_label(str(k)))}</th><td>{html.escape(_cell(str(k), v))}</td></tr>"
         for k, v in rv.summary.items()
     )
-    d2 = _svg_d2(rv.d2)
+    d2 = _svg_d2(rv.d2, rv.thresholds)
     d2_block = f'<h2>d² per step</h2><div id="d2">{d2}</div>' if d2 else ""
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>pushlog review: {html.escape(Path(rv.path).name)}</title>

@@ -82,3 +82,25 @@ def test_html_report_loads_and_draws_in_chromium(tmp_path: Path) -> None:
 
     pixels = np.asarray(Image.open(shot).convert("L"))
     assert pixels.std() > 10 and (pixels < 128).mean() > 0.005  # something dark is drawn
+
+
+def test_each_steps_threshold_comes_from_its_at_rest_event() -> None:
+    from pushlog.execution.monitor import CHI2_3_95
+    from pushlog.review import Review, step_thresholds
+    from pushlog.types import EventKind, TrialEvent
+
+    def rest(k: int, detail: str) -> TrialEvent:
+        return TrialEvent(k, EventKind.AT_REST, "chair", 3, k, detail)
+
+    events = [
+        TrialEvent(0, EventKind.PUSH_START, "chair", 3, 0, "sequence 3"),
+        rest(1, "d2=30.100 threshold=25.560"),
+        rest(2, "d2=2.000 threshold=33.900"),
+    ]
+    assert step_thresholds(events, 2) == [25.56, 33.9]
+    old = [rest(1, "d2=30.100"), rest(2, "d2=2.000")]  # logs from before the thresholds
+    assert step_thresholds(old, 2) == [CHI2_3_95, CHI2_3_95]
+    assert step_thresholds(events, 3) == [CHI2_3_95] * 3  # fewer events than steps
+    # the report's d² plot draws the per-step thresholds when they differ from χ²₃
+    page = to_html(Review("x.mcap", "execution", {}, d2=[30.1, 2.0], thresholds=[25.56, 33.9]))
+    assert "the step&#x27;s threshold" in page or "the step's threshold" in page

@@ -63,14 +63,15 @@ def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path, sensing:
     _check_self_contained(out, result.pushes)
     _check_plans(out, first, result.replans)
     if sensing == "ideal":
-        _check_report(out, result.pushes)
+        _check_report(out, result.pushes, [s.threshold for s in result.steps])
 
 
-def _check_report(out: Path, pushes: int) -> None:
+def _check_report(out: Path, pushes: int, thresholds: list[float]) -> None:
     """The execution's report draws its scene, each step's ellipse with its id, and d²."""
     from pushlog.review import review, to_html
 
     rv = review(out)
+    assert rv.thresholds == pytest.approx(thresholds, abs=1e-3)  # each step's, from its event
     assert {"start", "goal", "expected"} <= set(rv.shapes) and len(rv.shapes["expected"]) == pushes
     page = to_html(rv)
     for gid in ("start-0", "goal-0", "expected-0", f"expected-{pushes - 1}", "object-path"):
