@@ -161,9 +161,18 @@ def approach_planners(world: World, lib: Library) -> tuple[RobotPlanner, RobotPl
     First for a robot grown by the tracking error (its paths keep clear of obstacles when
     followed), then for the robot itself.
     """
-    robots = RobotPlanner(world, Footprint.of(lib.robot_footprint), lib.object_footprint)
+    # OMPL alone, not the raster search first: on the generalization suite the executions
+    # whose approach paths came from the raster search placed the object in 128 of 144 runs
+    # against 135 with OMPL's (paired: 9 placed only with OMPL's, 2 only with the raster's;
+    # McNemar p = 0.065): not proven worse, but not to be driven until it is understood
+    robots = RobotPlanner(
+        world, Footprint.of(lib.robot_footprint), lib.object_footprint, raster=False
+    )
     careful = RobotPlanner(
-        world, Footprint.of(inflated(lib.robot_footprint, TRACKING_MARGIN)), lib.object_footprint
+        world,
+        Footprint.of(inflated(lib.robot_footprint, TRACKING_MARGIN)),
+        lib.object_footprint,
+        raster=False,
     )
     return careful, robots
 

@@ -76,8 +76,15 @@ class RobotPlanner:
         object_outline: FloatArray,
         max_checks: int = ROBOT_MAX_CHECKS,
         time_limit_s: float = SAFETY_TIME_LIMIT_S,
+        *,
+        raster: bool = True,
     ) -> None:
-        """Prepare; each :meth:`path` call is one OMPL query of at most ``max_checks``."""
+        """Prepare; each :meth:`path` call is one OMPL query of at most ``max_checks``.
+
+        ``raster``: try the raster search before OMPL (the planner); the executor's approach
+        paths, which the robot drives, come from OMPL alone (see ``execution.policy``).
+        """
+        self.raster = raster
         self.world = world
         self.checker = Checker(world.grid)
         self.robot = robot
@@ -158,9 +165,9 @@ class RobotPlanner:
         if np.allclose(a_clear, b_clear) or self.segment_valid(a_clear, b_clear, obj):
             middle = [a_clear, b_clear]
         else:
-            found = self._grid_path(a_clear, b_clear, obj)
+            found = self._grid_path(a_clear, b_clear, obj) if self.raster else None
             self.raster_queries += found is not None
-            if found is None and not self._connected_at_all(a_clear, b_clear, obj):
+            if found is None and self.raster and not self._connected_at_all(a_clear, b_clear, obj):
                 self.pruned_queries += 1  # no path for the robot's inscribed disk: none at all
                 return None
             if found is None:
