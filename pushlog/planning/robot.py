@@ -194,19 +194,7 @@ class RobotPlanner:
             padded[: fine.shape[0], : fine.shape[1]] = fine
             self._static_free = np.asarray(padded.reshape(h, k, w, k).all(axis=(1, 3)))
         free: BoolArray = self._static_free.copy()
-        x0, y0, x1, y1 = obj.bounds
-        reach = self.robot.radius + res * 0.75
-        h, w = free.shape
-        j0 = max(int((x0 - reach - g.origin[0]) / res), 0)
-        j1 = min(int((x1 + reach - g.origin[0]) / res) + 1, w)
-        i0 = max(int((y0 - reach - g.origin[1]) / res), 0)
-        i1 = min(int((y1 + reach - g.origin[1]) / res) + 1, h)
-        if j0 < j1 and i0 < i1:
-            jj, ii = np.meshgrid(np.arange(j0, j1), np.arange(i0, i1))
-            cx = g.origin[0] + (jj + 0.5) * res
-            cy = g.origin[1] + (ii + 0.5) * res
-            near = shapely.distance(obj, shapely.points(cx, cy)) <= reach
-            free[i0:i1, j0:j1] &= ~near
+        _close_near(free, g.origin, res, obj, self.robot.radius + res * 0.75)
         return free
 
     def _connected_at_all(self, a: FloatArray, b: FloatArray, obj: shapely.Polygon) -> bool:
@@ -231,34 +219,15 @@ class RobotPlanner:
             self._some_free = np.asarray(g.dist > need)
         open_: BoolArray = self._some_free.copy()
         too_close = self._inscribed - res * math.sqrt(2.0) / 2
-        x0, y0, x1, y1 = obj.bounds
-        h, w = open_.shape
-        j0 = max(int((x0 - too_close - g.origin[0]) / res), 0)
-        j1 = min(int((x1 + too_close - g.origin[0]) / res) + 1, w)
-        i0 = max(int((y0 - too_close - g.origin[1]) / res), 0)
-        i1 = min(int((y1 + too_close - g.origin[1]) / res) + 1, h)
-        if too_close > 0 and j0 < j1 and i0 < i1:
-            jj, ii = np.meshgrid(np.arange(j0, j1), np.arange(i0, i1))
-            cx = g.origin[0] + (jj + 0.5) * res
-            cy = g.origin[1] + (ii + 0.5) * res
-            inside = shapely.distance(obj, shapely.points(cx, cy)) < too_close
-            open_[i0:i1, j0:j1] &= ~inside
-
-        def cell(pose: FloatArray) -> tuple[int, int]:
-            j = min(max(int((pose[0] - g.origin[0]) / res), 0), w - 1)
-            i = min(max(int((pose[1] - g.origin[1]) / res), 0), h - 1)
-            return i, j
-
-        (si, sj), (gi, gj) = cell(a), cell(b)
+        if too_close > 0:
+            _close_near(open_, g.origin, res, obj, too_close, inclusive=False)
+        (si, sj), (gi, gj) = (_cell_of(p, g.origin, res, open_.shape) for p in (a, b))
         open_[si, sj] = open_[gi, gj] = True  # both are valid poses
         return len(grid_astar(open_, si, sj, gi, gj, open_.size)) > 0
 
     def _cell(self, pose: FloatArray, shape: tuple[int, ...]) -> tuple[int, int]:
         """Return the coarse cell (row, column) holding ``pose``, clipped to the raster."""
-        g, res = self.checker.grid, self._coarse_res
-        j = min(max(int((pose[0] - g.origin[0]) / res), 0), shape[1] - 1)
-        i = min(max(int((pose[1] - g.origin[1]) / res), 0), shape[0] - 1)
-        return i, j
+        return _cell_of(pose, self.checker.grid.origin, self._coarse_res, shape)
 
     def _entry(
         self, pose: FloatArray, free: BoolArray, obj: shapely.Polygon, *, into: bool
@@ -347,6 +316,44 @@ class RobotPlanner:
         self.timeouts += query.timed_out
         self.ompl_log.append((query.checks, found is not None))
         return found
+
+
+def _cell_of(
+    pose: FloatArray, origin: tuple[float, float], res: float, shape: tuple[int, ...]
+) -> tuple[int, int]:
+    """Return the cell (row, column) of a raster of cell size ``res`` holding ``pose``, clipped."""
+    j = min(max(int((pose[0] - origin[0]) / res), 0), shape[1] - 1)
+    i = min(max(int((pose[1] - origin[1]) / res), 0), shape[0] - 1)
+    return i, j
+
+
+def _close_near(
+    mask: BoolArray,
+    origin: tuple[float, float],
+    res: float,
+    obj: shapely.Polygon,
+    within: float,
+    *,
+    inclusive: bool = True,
+) -> None:
+    """Close (in place) the cells of ``mask`` whose centre lies ``within`` of ``obj``.
+
+    ``inclusive``: a centre at exactly ``within`` is closed too. Only the window around the
+    object's bounds is measured.
+    """
+    x0, y0, x1, y1 = obj.bounds
+    h, w = mask.shape
+    j0 = max(int((x0 - within - origin[0]) / res), 0)
+    j1 = min(int((x1 + within - origin[0]) / res) + 1, w)
+    i0 = max(int((y0 - within - origin[1]) / res), 0)
+    i1 = min(int((y1 + within - origin[1]) / res) + 1, h)
+    if j0 >= j1 or i0 >= i1:
+        return
+    jj, ii = np.meshgrid(np.arange(j0, j1), np.arange(i0, i1))
+    d = shapely.distance(
+        obj, shapely.points(origin[0] + (jj + 0.5) * res, origin[1] + (ii + 0.5) * res)
+    )
+    mask[i0:i1, j0:j1] &= ~((d <= within) if inclusive else (d < within))
 
 
 @dataclass
