@@ -9,15 +9,15 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, replace
-from itertools import pairwise
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from pushlog.geometry import se2
+from pushlog.planning import lattice
 from pushlog.planning.collision import Footprint
-from pushlog.planning.index import build_index
+from pushlog.planning.index import SequenceIndex, build_index
 from pushlog.planning.robot import RobotPlanner, seed_ompl
 from pushlog.planning.rrt import PlanParams, SequenceRRT
 from pushlog.planning.world import World
@@ -90,16 +90,76 @@ def plan(
     robots = RobotPlanner(world, robot_fp, lib.object_footprint) if reposition else None
     if robots is not None:
         seed_ompl(seed)
+    tried_improve = params.improve <= 0
     while True:
         status, node = rrt.solve(s, g, deadline)
         if status is not Status.EXACT:
             if robots is not None and robots.timeouts:
                 status = Status.TIMEOUT
             return done(status, message=_failure(status, rrt, params, robots))
-        steps, failed = _steps(rrt, node, robots, robot_start)
+        chain = rrt.tree.chain(node)
+        poses, seqs = rrt.tree.poses[chain], [int(rrt.tree.seq[c]) for c in chain[1:]]
+        if not tried_improve:  # the anytime mode, once, from the first solution
+            tried_improve = True
+            record, shorter = _improve(
+                world, object_fp, robot_fp, index, s, g, params, robots, robot_start, len(seqs)
+            )
+            meta["improve"] = record
+            if shorter is not None:
+                return done(Status.EXACT, tuple(shorter))
+        steps, failed = _steps(index, poses, seqs, robots, robot_start)
         if failed is None:
             return done(Status.EXACT, tuple(steps))
-        rrt.tree.kill_subtree(failed)
+        rrt.tree.kill_subtree(chain[failed + 1])
+
+
+def _improve(
+    world: World,
+    object_fp: Footprint,
+    robot_fp: Footprint,
+    index: SequenceIndex,
+    start: FloatArray,
+    goal: FloatArray,
+    params: PlanParams,
+    robots: RobotPlanner | None,
+    robot_start: npt.ArrayLike | None,
+    first: int,
+) -> tuple[dict[str, Any], list[PlanStep] | None]:
+    """Return the anytime mode's record and a plan shorter than ``first`` pushes, if found.
+
+    The lattice search (:func:`pushlog.planning.lattice.improve`) runs within
+    ``params.improve`` expanded nodes; a plan whose approach the robot cannot drive forbids
+    that step's edge and the search goes on with what is left of the budget (at most 4
+    times). None: keep the first solution.
+    """
+    budget = params.improve
+    forbidden: list[int] = []
+    used = 0
+    best: list[PlanStep] | None = None
+    while used < budget and len(forbidden) < 4:
+        found, spent = lattice.improve(
+            world, object_fp, robot_fp, index, start, goal, params, first, budget - used, forbidden
+        )
+        used += spent
+        if found is None:
+            break
+        steps, failed = _steps(index, found.poses, found.sequences.tolist(), robots, robot_start)
+        if failed is None:
+            best = steps
+            break
+        forbidden.append(
+            lattice.cell_of(found.poses[failed], world, params.lattice_cell, params.lattice_bins)
+            * len(index)
+            + int(found.sequences[failed])
+        )
+    record = {
+        "first_pushes": first,
+        "pushes": first if best is None else len(best),
+        "expanded": used,
+        "budget": budget,
+        "rejected_by_robot": len(forbidden),
+    }
+    return record, best
 
 
 def _failure(
@@ -124,30 +184,33 @@ def _failure(
 
 
 def _steps(
-    rrt: SequenceRRT, goal_node: int, robots: RobotPlanner | None, robot_start: npt.ArrayLike | None
+    index: SequenceIndex,
+    poses: FloatArray,
+    seqs: list[int],
+    robots: RobotPlanner | None,
+    robot_start: npt.ArrayLike | None,
 ) -> tuple[list[PlanStep], int | None]:
-    """Return the plan's steps, or the first node whose approach the robot cannot drive."""
-    chain = rrt.tree.chain(goal_node)
+    """Return the steps of a chain of rest poses and sequences (indices into ``index``).
+
+    With ``robots``, also the first step whose approach the robot cannot drive (else None).
+    """
     steps: list[PlanStep] = []
     previous_robot = None if robot_start is None else np.asarray(robot_start, dtype=np.float64)
-    for k, (parent, child) in enumerate(pairwise(chain)):
-        si = int(rrt.tree.seq[child])
-        x = rrt.tree.poses[parent]
-        r1 = se2.compose(x, rrt.index.robot_keyframes[si, 0])
+    for k, si in enumerate(seqs):
+        x = poses[k]
+        r1 = se2.compose(x, index.robot_keyframes[si, 0])
         if robots is None or previous_robot is None:
             approach = np.array([r1]) if previous_robot is None else np.array([previous_robot, r1])
         else:
             found = robots.path(previous_robot, r1, x)
             if found is None:
-                return steps, child
+                return steps, k
             approach = found
-        cov = se2.rotate_covariance(rrt.index.cov[si], x[2])
+        cov = se2.rotate_covariance(index.cov[si], x[2])
         steps.append(
-            PlanStep(
-                k, int(rrt.index.ids[si]), x.copy(), rrt.tree.poses[child].copy(), cov, r1, approach
-            )
+            PlanStep(k, int(index.ids[si]), x.copy(), poses[k + 1].copy(), cov, r1, approach)
         )
-        previous_robot = se2.compose(x, rrt.index.robot_keyframes[si, -1])
+        previous_robot = se2.compose(x, index.robot_keyframes[si, -1])
     return steps, None
 
 
@@ -167,6 +230,7 @@ def plan_shortest(
     seed; at tens of milliseconds a plan, a few tries buy much shorter plans. The object-level
     search runs without robot repositioning; the winning seed is then planned in full.
     ``params.time_limit_s`` bounds all of it together (the tries stop when it runs out).
+    With ``params.improve``, the anytime mode then shortens the winner's plan.
     """
     if tries <= 1:
         return plan(world, lib, start, goal, params, seed, **kwargs)
@@ -182,7 +246,17 @@ def plan_shortest(
     for k in range(tries):
         if deadline is not None and time.perf_counter() >= deadline:
             break  # the safety net: keep the best so far
-        r = plan(world, lib, start, goal, within(), seed + k, reposition=False, **light)
+        # the tries compare first solutions; the anytime mode improves only the winner
+        r = plan(
+            world,
+            lib,
+            start,
+            goal,
+            replace(within(), improve=0),
+            seed + k,
+            reposition=False,
+            **light,
+        )
         if r.status is Status.EXACT and (best_len is None or len(r.steps) < best_len):
             best_seed, best_len = seed + k, len(r.steps)
     out = plan(world, lib, start, goal, within(), best_seed, **kwargs)

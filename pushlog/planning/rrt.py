@@ -51,6 +51,11 @@ class PlanParams:
     # the raster's own margin: room for what the keyframes and 3σ do not see (the swept
     # motion between keyframes, an outcome a few trials under-estimated)
     clearance: float = 0.0
+    # anytime mode (pushlog.planning.lattice.improve): after the first plan, look for one of
+    # fewer pushes within this many expanded lattice nodes (0: return the first plan)
+    improve: int = 0
+    lattice_cell: float = 0.1  # m: nodes in one cell and heading bin are merged
+    lattice_bins: int = 36  # headings per turn (10°)
 
 
 def thresholds(

@@ -63,12 +63,19 @@ class Plan:
     tree_poses: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
     tree_parent: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
+    @property
+    def approach_m(self) -> float:
+        """Return the robot's total approach distance over the steps, m (x, y path length)."""
+        return float(sum(np.hypot(*np.diff(s.approach[:, :2], axis=0).T).sum() for s in self.steps))
+
     def to_json(self) -> dict[str, Any]:
         """Return the plan summary of ``pushlog plan --json``."""
         return {
             "status": self.status.value,
             "message": self.message,
             "pushes": len(self.steps),
+            "approach_m": round(self.approach_m, 3),
+            "improve": self.params.get("improve"),
             "nodes": self.nodes,
             "iterations": self.iterations,
             "planning_time_s": round(self.planning_time_s, 6),

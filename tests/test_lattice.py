@@ -1,0 +1,202 @@
+"""The lattice search (the fewest pushes) and the planner's anytime mode (--improve)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pushlog.geometry import se2
+from pushlog.io.store.library import save_library
+from pushlog.planning import lattice
+from pushlog.planning.collision import Footprint
+from pushlog.planning.index import SequenceIndex, build_index
+from pushlog.planning.planner import plan
+from pushlog.planning.rrt import PlanParams, achievable_from
+from pushlog.planning.world import World, load_world
+from pushlog.types.library import Library
+from pushlog.types.plan import Plan, Status
+
+MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
+
+
+def _setup(library: Library, name: str) -> tuple[World, Footprint, Footprint, SequenceIndex]:
+    world = load_world(MAPS / name)
+    ob, rb = Footprint.of(library.object_footprint), Footprint.of(library.robot_footprint)
+    return world, ob, rb, build_index(library, 3.0)
+
+
+def _in_goal(pose: np.ndarray, goal: np.ndarray, p: PlanParams) -> bool:
+    return bool(
+        math.hypot(*(pose[:2] - goal[:2])) <= p.delta
+        and abs(se2.wrap(pose[2] - goal[2])) <= p.omega
+    )
+
+
+def _fewest_by_brute_force(
+    world: World,
+    ob: Footprint,
+    rb: Footprint,
+    index: SequenceIndex,
+    start: np.ndarray,
+    goal: np.ndarray,
+    p: PlanParams,
+    max_depth: int,
+) -> int:
+    """Breadth-first over every achievable sequence, no merging: the true fewest pushes."""
+    layer = [start]
+    for depth in range(1, max_depth + 1):
+        nxt = []
+        for x in layer:
+            ok = achievable_from(world, ob, rb, index, x)
+            x0, y0, x1, y1 = world.bounds
+            for child in se2.compose(x, index.mean[ok]):
+                if not (x0 <= child[0] <= x1 and y0 <= child[1] <= y1):
+                    continue
+                if _in_goal(child, goal, p):
+                    return depth
+                nxt.append(child)
+        layer = nxt
+    return -1
+
+
+def _assert_chain_is_achievable(
+    world: World,
+    ob: Footprint,
+    rb: Footprint,
+    index: SequenceIndex,
+    poses: np.ndarray,
+    seqs: list[int],
+    goal: np.ndarray,
+    p: PlanParams,
+) -> None:
+    for k, s in enumerate(seqs):
+        assert achievable_from(world, ob, rb, index, poses[k])[s]
+        np.testing.assert_allclose(poses[k + 1], se2.compose(poses[k], index.mean[s]), atol=1e-9)
+    assert _in_goal(poses[-1], goal, p)
+
+
+@pytest.mark.parametrize(
+    ("start", "goal"),
+    [
+        ((1.2, 1.2, 0.0), (2.9, 1.6, 0.4)),
+        ((1.2, 1.2, 0.0), (3.6, 2.0, 1.2)),
+        ((4.5, 1.5, math.pi / 2), (4.5, 3.4, 2.0)),
+    ],
+)
+def test_the_lattice_finds_the_fewest_pushes_a_brute_force_search_finds(
+    library: Library, start: tuple[float, ...], goal: tuple[float, ...]
+) -> None:
+    """Weight 1 on a fine lattice: exactly the breadth-first optimum (an inadmissible bound,
+    a goal test off the tolerance or merging of nodes that are not alike returns more)."""
+    world, ob, rb, index = _setup(library, "small_room.yaml")
+    p = PlanParams(lattice_cell=0.02, lattice_bins=180)
+    s, g = np.array(start), np.array(goal)
+    fewest = _fewest_by_brute_force(world, ob, rb, index, s, g, p, max_depth=4)
+    assert fewest >= 2  # not a trivial query
+    r = lattice.search(world, ob, rb, index, s, g, p, max_expansions=200_000)
+    assert r.found and r.complete
+    assert r.pushes == fewest
+    _assert_chain_is_achievable(world, ob, rb, index, r.poses, r.sequences.tolist(), g, p)
+    # a bound of that many pushes asks for fewer: none exists, and the search says it is sure
+    none = lattice.search(world, ob, rb, index, s, g, p, max_expansions=200_000, bound=fewest)
+    assert not none.found and none.complete
+    # a weight above 1 may return more pushes, never fewer
+    w3 = lattice.search(world, ob, rb, index, s, g, p, weight=3.0, max_expansions=200_000)
+    assert w3.found and w3.pushes >= fewest
+
+
+def test_a_forbidden_edge_is_not_used(library: Library) -> None:
+    world, ob, rb, index = _setup(library, "small_room.yaml")
+    p = PlanParams()
+    s, g = np.array([1.2, 1.2, 0.0]), np.array([3.6, 2.0, 1.2])
+    first = lattice.search(world, ob, rb, index, s, g, p)
+    assert first.found
+    edge = lattice.cell_of(s, world, p.lattice_cell, p.lattice_bins) * len(index) + int(
+        first.sequences[0]
+    )
+    other = lattice.search(world, ob, rb, index, s, g, p, forbidden=[edge])
+    assert other.found and int(other.sequences[0]) != int(first.sequences[0])
+
+
+def _signature(r: Plan) -> list[tuple[int, list[float]]]:
+    return [(st.sequence_id, st.expected.tolist()) for st in r.steps]
+
+
+def test_improve_shortens_the_first_plan_within_its_budget_deterministically(
+    library: Library,
+) -> None:
+    """On the cluttered room the RRT's first plan is long; the anytime mode returns a plan of
+    fewer pushes, every step achievable and reachable by the robot, the same every run."""
+    world, ob, rb, index = _setup(library, "cluttered_room.yaml")
+    s, g = (1.5, 1.5, 0.0), (8.0, 6.5, 1.5)
+    p0 = PlanParams()
+    first = plan(world, library, s, g, p0, seed=2, robot_start=(0.5, 0.5, 0.0))
+    assert first.status is Status.EXACT, first.message
+    p = replace(p0, improve=3000)
+    a = plan(world, library, s, g, p, seed=2, robot_start=(0.5, 0.5, 0.0))
+    b = plan(world, library, s, g, p, seed=2, robot_start=(0.5, 0.5, 0.0))
+    assert a.status is Status.EXACT
+    record = a.params["improve"]
+    assert record["first_pushes"] == len(first.steps)
+    assert record["pushes"] == len(a.steps) < len(first.steps)
+    assert 0 < record["expanded"] <= 3000
+    assert _signature(a) == _signature(b) and record == b.params["improve"]
+    poses = np.array([st.start for st in a.steps] + [a.steps[-1].expected])
+    seqs = [int(np.flatnonzero(index.ids == st.sequence_id)[0]) for st in a.steps]
+    _assert_chain_is_achievable(world, ob, rb, index, poses, seqs, np.array(g), p)
+    for prev, st in zip(a.steps, a.steps[1:], strict=False):
+        # the robot's approach starts where the previous push left it and ends at the push
+        q = index.robot_keyframes[seqs[prev.index], -1]
+        np.testing.assert_allclose(st.approach[0], se2.compose(prev.start, q), atol=1e-6)
+        np.testing.assert_allclose(st.approach[-1], st.robot_start, atol=1e-6)
+    # the robot drives less between fewer pushes
+    assert a.approach_m < first.approach_m
+    # a budget of one node changes little, a budget of 0 is the first plan itself
+    tiny = plan(world, library, s, g, replace(p0, improve=1), seed=2, reposition=False)
+    assert tiny.params["improve"]["expanded"] == 1
+    same = plan(world, library, s, g, p0, seed=2, robot_start=(0.5, 0.5, 0.0))
+    assert _signature(same) == _signature(first) and "improve" not in same.params
+
+
+def test_cli_plan_improve(library: Library, tmp_path: Path) -> None:
+    lib_dir = tmp_path / "lib"
+    save_library(library, lib_dir)
+    base = [
+        sys.executable,
+        "-m",
+        "pushlog.cli",
+        "plan",
+        "--library",
+        str(lib_dir),
+        "--map",
+        str(MAPS / "cluttered_room.yaml"),
+        "--start",
+        "1.5",
+        "1.5",
+        "0",
+        "--goal",
+        "8",
+        "6.5",
+        "1.5",
+        "--seed",
+        "2",
+        "--json",
+    ]
+    out = {}
+    for budget in ("0", "3000"):
+        r = subprocess.run([*base, "--improve", budget], capture_output=True, text=True, check=False)
+        assert r.returncode == 0, r.stderr
+        out[budget] = json.loads(r.stdout)
+    assert out["0"]["improve"] is None
+    assert out["3000"]["improve"]["first_pushes"] == out["0"]["pushes"]
+    assert out["3000"]["pushes"] < out["0"]["pushes"]
+    assert out["3000"]["approach_m"] < out["0"]["approach_m"]
+    bad = subprocess.run([*base, "--improve", "-1"], capture_output=True, text=True, check=False)
+    assert bad.returncode == 2 and "--improve" in bad.stderr
