@@ -191,7 +191,9 @@ def test_cli_plan_improve(library: Library, tmp_path: Path) -> None:
     ]
     out = {}
     for budget in ("0", "3000"):
-        r = subprocess.run([*base, "--improve", budget], capture_output=True, text=True, check=False)
+        r = subprocess.run(
+            [*base, "--improve", budget], capture_output=True, text=True, check=False
+        )
         assert r.returncode == 0, r.stderr
         out[budget] = json.loads(r.stdout)
     assert out["0"]["improve"] is None
