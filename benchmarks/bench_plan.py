@@ -1,6 +1,7 @@
-"""Planner benchmark: success, planning time and pushes per map.
+"""Planner benchmark: success, planning time and pushes per map; side by side with OMPL.
 
     .venv/bin/python benchmarks/bench_plan.py [--pairs 20] [--keep DIR]
+    .venv/bin/python benchmarks/bench_plan.py --vs-ompl [--sizes 7 31 61 127] [--pairs 15]
 
 Builds a chair library of 35 sequences (5 recorded sessions of 7 configurations × 5 trials,
 cached in --keep), then for each shipped 15 m × 15 m map plans 20 start/goal pairs at least
@@ -8,12 +9,21 @@ cached in --keep), then for each shipped 15 m × 15 m map plans 20 start/goal pa
 repositioning off, as in the reference figures; one extra pass with it on), and prints the
 success rate, median and p90 planning time, and median pushes. Finally one query whose
 goal is enclosed (unreachable) runs to the 33 750-node cap.
+
+With --vs-ompl: chair libraries recorded with a prime number of configurations (7, 31, 61,
+127; 4 trials each, cached in --keep), and on the same maps, sequences and queries pushlog's
+object-level plan against OMPL's ``oc.RRT`` with goal bias (``ompl_control.py``: the same
+achievability test as the propagator's edge check): per size and map solved queries, median
+time (pushlog's whole in-process call against OMPL's ``solve()`` alone), median pushes on
+the queries both solved, and their ratios; then the node-cap query per size.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
+import sys
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -67,6 +77,85 @@ def pairs(
     return out
 
 
+def sized_library(cache: Path, configs: int) -> Library:
+    """Return a chair library recorded with ``configs`` configurations × 4 trials."""
+    log = cache / f"plan_size_{configs}.mcap"
+    if not log.exists():
+        record(RecordParams(configs=configs, trials=4, seed=700 + configs), log, LogFormat.MCAP)
+    return build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
+
+
+def _pocket() -> World:
+    """Return a 15 m map whose goal pocket is free but unreachable (the node-cap query)."""
+    enclosed = scene_world(
+        {
+            "size": [15.0, 15.0],
+            "obstacles": [{"polygon": {"points": [[9, 9], [13, 9], [13, 13], [9, 13]]}}],
+        },
+        Path("enclosed"),
+    )
+    hole = enclosed.grid.occupied.copy()
+    res = enclosed.grid.resolution
+    i0, i1 = int(10.2 / res), int(11.8 / res)
+    hole[i0:i1, i0:i1] = False
+    return World(15.0, 15.0, Grid.from_occupied((0.0, 0.0), res, hole), (), "pocket")
+
+
+def vs_ompl(cache: Path, sizes: list[int], n_pairs: int) -> None:
+    """Print pushlog against OMPL's oc.RRT on the same sequences, maps and queries."""
+    from ompl_control import solve  # noqa: PLC0415 - imports OMPL's control module
+
+    from pushlog.planning.index import build_index  # noqa: PLC0415
+
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        libs = dict(zip(sizes, pool.map(sized_library, [cache] * len(sizes), sizes), strict=True))
+    params = PlanParams()
+    print(
+        "size kept  map             pushlog ok  OMPL ok  pushlog ms  OMPL ms  time ratio  "
+        "pushes ratio  OMPL propagations"
+    )
+    cap_rows = []
+    for size, lib in libs.items():
+        index = build_index(lib, params.zeta)
+        ob_, rb = Footprint.of(lib.object_footprint), Footprint.of(lib.robot_footprint)
+        for name in ("empty_15x15", "random_rects", "doorways", "cluttered_room"):
+            world = load_world(MAPS / f"{name}.yaml")
+            rows = []
+            for k, (a, b) in enumerate(pairs(name, lib, n_pairs, np.random.default_rng(0))):
+                r = plan(world, lib, a, b, params, seed=k, reposition=False)
+                o = solve(world, ob_, rb, index, a, b, params, seed=k)
+                rows.append(
+                    (
+                        r.status is Status.EXACT,
+                        o.solved,
+                        r.planning_time_s,
+                        o.time_s,
+                        len(r.steps),
+                        o.pushes,
+                        o.propagations,
+                    )
+                )
+            col = np.array(rows, dtype=float)
+            both = (col[:, 0] > 0) & (col[:, 1] > 0)
+            ratio = np.median(col[both, 4] / col[both, 5]) if both.any() else float("nan")
+            tp, to = np.median(col[:, 2]) * 1e3, np.median(col[:, 3]) * 1e3
+            print(
+                f"{size:4d} {len(lib.kept):4d}  {name:15s} {int(col[:, 0].sum()):5d}/{n_pairs:<4d}"
+                f" {int(col[:, 1].sum()):4d}/{n_pairs:<4d} {tp:9.1f} {to:9.1f} {tp / to:10.2f} "
+                f"{ratio:12.2f} {np.median(col[:, 6]):12.0f}"
+            )
+        t0 = time.perf_counter()
+        r = plan(
+            _pocket(), lib, (3.0, 3.0, 0.0), (11.0, 11.0, 0.0), params, seed=0, reposition=False
+        )
+        cap_rows.append((size, len(lib.kept), r.status.value, r.nodes, time.perf_counter() - t0))
+    for size, kept, status, nodes, took in cap_rows:
+        print(
+            f"node-cap query, {size} configurations ({kept} kept): {status} after {nodes} "
+            f"nodes, {took:.2f} s (target <= 2 s at 127)"
+        )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -74,7 +163,14 @@ def main() -> None:
     ap.add_argument("--pairs", type=int, default=20)
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("--keep", type=Path, default=Path(tempfile.gettempdir()) / "pushlog-bench-plan")
+    ap.add_argument("--vs-ompl", action="store_true", help="Only the comparison with OMPL.")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[7, 31, 61, 127])
     args = ap.parse_args()
+    if args.vs_ompl:
+        args.keep.mkdir(parents=True, exist_ok=True)
+        vs_ompl(args.keep, args.sizes, args.pairs)
+        sys.stdout.flush()
+        os._exit(0)  # OMPL's nanobind bindings report leaked callbacks at interpreter exit
     lib = library(args.keep)
     print(f"library: {len(lib.sequences)} sequences, {len(lib.kept)} reliable")
     print("map              success  median ms   p90 ms  median pushes  median nodes")
@@ -105,19 +201,8 @@ def main() -> None:
         "cluttered_room with OMPL repositioning (5 queries):",
         [(s, n, round(t, 2)) for s, n, t in with_robot],
     )
-    enclosed = scene_world(
-        {
-            "size": [15.0, 15.0],
-            "obstacles": [{"polygon": {"points": [[9, 9], [13, 9], [13, 13], [9, 13]]}}],
-        },
-        Path("enclosed"),
-    )
     # the goal sits in a pocket cut out of a solid block: free itself, unreachable from outside
-    hole = enclosed.grid.occupied.copy()
-    res = enclosed.grid.resolution
-    i0, i1 = int(10.2 / res), int(11.8 / res)
-    hole[i0:i1, i0:i1] = False
-    pocket = World(15.0, 15.0, Grid.from_occupied((0.0, 0.0), res, hole), (), "pocket")
+    pocket = _pocket()
     t0 = time.perf_counter()
     r = plan(
         pocket, lib, (3.0, 3.0, 0.0), (11.0, 11.0, 0.0), PlanParams(), seed=0, reposition=False

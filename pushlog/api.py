@@ -153,11 +153,12 @@ def execute_plan(
     seed: int = 0,
     out: Path | None = None,
     force: bool = False,
+    plan_params: PlanParams | None = None,
 ) -> Execution:
     """Execute a plan file (or plan from ``start`` to ``goal`` first) in pybullet.
 
     A plan file's library and map are found and verified (:func:`plan_inputs`); ``out`` is
-    the execution log.
+    the execution log; ``plan_params`` are the (re)planner's (default: the paper's).
 
     Raises:
         PushlogError: on missing inputs, a library that is not the plan's, or no first plan.
@@ -180,7 +181,7 @@ def execute_plan(
         if not p.exists():
             raise PushlogError(f"{p}: the {name} does not exist; pass --{name}")
     lib, world = load_planning_inputs(library_path, map_path)
-    plan_params = PlanParams()
+    plan_params = plan_params or PlanParams()
     if first is None:
         first = plan(world, lib, s, g, plan_params, seed)
         if first.status is not Status.EXACT:

@@ -1367,6 +1367,14 @@ def plan_cmd(
     "or its depth camera's cloud registered with the object's model (open3d ICP); tags "
     "and depth see through its noisy localization."
 )
+@click.option(
+    "--improve",
+    default=0,
+    show_default=True,
+    type=click.IntRange(min=0, max=10_000_000),
+    help="Plans and replans: search this many lattice nodes for fewer pushes after the "
+    "first solution (see pushlog plan --improve).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 def execute_cmd(
@@ -1383,6 +1391,7 @@ def execute_cmd(
     max_sim_time: float,
     floor: str,
     sensing: str,
+    improve: int,
     as_json: bool,
     force: bool,
 ) -> None:
@@ -1398,6 +1407,7 @@ def execute_cmd(
     """
     from pushlog.api import execute_plan  # noqa: PLC0415
     from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
+    from pushlog.planning.rrt import PlanParams  # noqa: PLC0415
 
     if plan_file is None and (
         library_path is None or map_path is None or start is None or goal is None
@@ -1421,6 +1431,7 @@ def execute_cmd(
         seed=seed,
         out=out,
         force=force,
+        plan_params=PlanParams(improve=improve),
     )
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))

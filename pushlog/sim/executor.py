@@ -15,7 +15,9 @@ import itertools
 import json
 import math
 import time
+from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -377,12 +379,17 @@ def execute(
             scene.close()
     result.wall_time_s = time.perf_counter() - t_wall
     if log_path is not None:
-        _write_log(log_path, robot, lib, result, (world, s, g), overwrite=overwrite)
+        settings = {"execute": asdict(params), "plan": asdict(plan_params), "seed": seed}
+        _write_log(log_path, robot, lib, result, (world, s, g), settings, overwrite=overwrite)
     return result
 
 
-def execution_metadata(lib: Library, result: Execution) -> dict[str, str]:
+def execution_metadata(
+    lib: Library, result: Execution, settings: dict[str, Any] | None = None
+) -> dict[str, str]:
     """Return the ``pushlog.execute`` metadata record: the summary and the library used.
+
+    ``settings``: the executor's and the (re)planner's parameters and the seed (``params``).
 
     ``library_id`` is :meth:`Library.content_id`; ``sequence_starts`` maps each sequence
     the execution pushed to its recorded start ℘R₁ (x, y, θ), so that ``pushlog ingest``
@@ -399,6 +406,8 @@ def execution_metadata(lib: Library, result: Execution) -> dict[str, str]:
             str(i): [float(v) for v in by_id[i].sequence.robot_in_object[0]] for i in used
         },
     }
+    if settings is not None:
+        meta["params"] = settings
     return {k: v if isinstance(v, str) else json.dumps(v) for k, v in meta.items()}
 
 
@@ -414,6 +423,7 @@ def _write_log(
     lib: Library,
     result: Execution,
     task: tuple[PlanWorld, FloatArray, FloatArray],
+    settings: dict[str, Any],
     *,
     overwrite: bool,
 ) -> None:
@@ -428,7 +438,7 @@ def _write_log(
     rec = robot.record
     world, start, goal = task
     with TrialLogWriter(path, overwrite=overwrite) as log:
-        log.set_metadata("pushlog.execute", execution_metadata(lib, result))
+        log.set_metadata("pushlog.execute", execution_metadata(lib, result, settings))
         outline = tuple((float(x), float(y)) for x, y in lib.object_footprint)
         robot_fp = tuple((float(x), float(y)) for x, y in lib.robot_footprint)
         footprints = [

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,8 @@ def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path, sensing:
     first = plan(world, chair, start, goal, PlanParams(), seed=0)
     assert first.status is Status.EXACT
     out = tmp_path / "run.mcap"
+    # the tags run replans with the anytime mode: its parameters reach the log
+    plan_params = PlanParams(improve=2000 if sensing == "tags" else 0)
     result = execute(
         world,
         chair,
@@ -38,7 +41,7 @@ def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path, sensing:
         goal,
         first,
         ExecuteParams(max_pushes=15, sensing=sensing),
-        PlanParams(),
+        plan_params,
         seed=0,
         log_path=out,
     )
@@ -49,6 +52,10 @@ def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path, sensing:
     with out.open("rb") as f:
         reader = make_reader(f)
         topics = {c.topic for c in reader.get_summary().channels.values()}  # type: ignore[union-attr]
+        (meta,) = [m.metadata for m in reader.iter_metadata() if m.name == "pushlog.execute"]
+    settings = json.loads(meta["params"])
+    assert settings["execute"]["sensing"] == sensing and settings["execute"]["max_pushes"] == 15
+    assert settings["plan"]["improve"] == plan_params.improve and settings["seed"] == 0
     assert {
         "/tf",
         "/cmd_vel",
