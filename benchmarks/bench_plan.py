@@ -27,6 +27,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -101,6 +102,43 @@ def _pocket() -> World:
     return World(15.0, 15.0, Grid.from_occupied((0.0, 0.0), res, hole), (), "pocket")
 
 
+def narrow_passage(gap: float) -> World:
+    """Return a 15 m map cut in two by a wall across x = 7.5 m with one gap of ``gap`` m."""
+    lo, hi = 7.5 - gap / 2, 7.5 + gap / 2
+    return scene_world(
+        {
+            "size": [15.0, 15.0],
+            "obstacles": [
+                {"box": {"center": [7.5, lo / 2], "size": [0.3, lo], "yaw": 0.0}},
+                {"box": {"center": [7.5, (15 + hi) / 2], "size": [0.3, 15 - hi], "yaw": 0.0}},
+            ],
+        },
+        Path(f"narrow-{gap:g}"),
+    )
+
+
+def _comparison_maps(
+    lib: Library, n: int
+) -> list[tuple[str, World, list[tuple[np.ndarray, np.ndarray]]]]:
+    """Return the shipped maps with their queries, and the narrow passage (1 m) with its own:
+    starts left of the wall, goals right of it, 4–11 m up."""
+    out = [
+        (name, load_world(MAPS / f"{name}.yaml"), pairs(name, lib, n, np.random.default_rng(0)))
+        for name in ("empty_15x15", "random_rects", "doorways", "cluttered_room")
+    ]
+    world = narrow_passage(1.0)
+    checker, fp = Checker(world.grid), Footprint.of(lib.object_footprint)
+    rng = np.random.default_rng(0)
+    queries: list[tuple[np.ndarray, np.ndarray]] = []
+    while len(queries) < n:
+        a = np.array([rng.uniform(3, 6), rng.uniform(4, 11), rng.uniform(-math.pi, math.pi)])
+        b = np.array([rng.uniform(9, 12), rng.uniform(4, 11), rng.uniform(-math.pi, math.pi)])
+        if checker.free(fp, np.stack([a, b])).all():
+            queries.append((a, b))
+    out.append(("narrow-1m", world, queries))
+    return out
+
+
 def vs_ompl(cache: Path, sizes: list[int], n_pairs: int) -> None:
     """Print pushlog against OMPL's oc.RRT on the same sequences, maps and queries."""
     from ompl_control import solve  # noqa: PLC0415 - imports OMPL's control module
@@ -112,17 +150,17 @@ def vs_ompl(cache: Path, sizes: list[int], n_pairs: int) -> None:
     params = PlanParams()
     print(
         "size kept  map             pushlog ok  OMPL ok  pushlog ms  OMPL ms  time ratio  "
-        "pushes ratio  OMPL propagations"
+        "pushes ratio  improve ratio  OMPL propagations"
     )
     cap_rows = []
     for size, lib in libs.items():
         index = build_index(lib, params.zeta)
         ob_, rb = Footprint.of(lib.object_footprint), Footprint.of(lib.robot_footprint)
-        for name in ("empty_15x15", "random_rects", "doorways", "cluttered_room"):
-            world = load_world(MAPS / f"{name}.yaml")
+        for name, world, queries in _comparison_maps(lib, n_pairs):
             rows = []
-            for k, (a, b) in enumerate(pairs(name, lib, n_pairs, np.random.default_rng(0))):
+            for k, (a, b) in enumerate(queries):
                 r = plan(world, lib, a, b, params, seed=k, reposition=False)
+                imp = plan(world, lib, a, b, replace(params, improve=3000), k, reposition=False)
                 o = solve(world, ob_, rb, index, a, b, params, seed=k)
                 rows.append(
                     (
@@ -133,16 +171,19 @@ def vs_ompl(cache: Path, sizes: list[int], n_pairs: int) -> None:
                         len(r.steps),
                         o.pushes,
                         o.propagations,
+                        len(imp.steps),
                     )
                 )
             col = np.array(rows, dtype=float)
             both = (col[:, 0] > 0) & (col[:, 1] > 0)
             ratio = np.median(col[both, 4] / col[both, 5]) if both.any() else float("nan")
+            improved = np.median(col[both, 7] / col[both, 5]) if both.any() else float("nan")
             tp, to = np.median(col[:, 2]) * 1e3, np.median(col[:, 3]) * 1e3
             print(
                 f"{size:4d} {len(lib.kept):4d}  {name:15s} {int(col[:, 0].sum()):5d}/{n_pairs:<4d}"
                 f" {int(col[:, 1].sum()):4d}/{n_pairs:<4d} {tp:9.1f} {to:9.1f} {tp / to:10.2f} "
-                f"{ratio:12.2f} {np.median(col[:, 6]):12.0f}"
+                f"{ratio:12.2f} {improved:14.2f} {np.median(col[:, 6]):12.0f}",
+                flush=True,
             )
         t0 = time.perf_counter()
         r = plan(

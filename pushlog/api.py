@@ -36,7 +36,7 @@ from pushlog.io.topicmap import TopicMap
 from pushlog.library.build import BuildParams, build_library, update_library
 from pushlog.parallel import Executor
 from pushlog.pipeline import Report, Runner, load_pipeline, run_pipeline
-from pushlog.planning.planner import plan, plan_shortest
+from pushlog.planning.planner import plan_shortest
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, load_world
 from pushlog.shipped import resolve, shipped
@@ -163,6 +163,7 @@ def execute_plan(
     Raises:
         PushlogError: on missing inputs, a library that is not the plan's, or no first plan.
     """
+    from pushlog.execution.policy import first_plan  # noqa: PLC0415
     from pushlog.sim.executor import execute  # noqa: PLC0415 - imports pybullet
 
     if out is not None:
@@ -183,7 +184,7 @@ def execute_plan(
     lib, world = load_planning_inputs(library_path, map_path)
     plan_params = plan_params or PlanParams()
     if first is None:
-        first = plan(world, lib, s, g, plan_params, seed)
+        first = first_plan(world, lib, s, g, plan_params, params, seed)
         if first.status is not Status.EXACT:
             raise PushlogError(f"no plan to execute: {first.status.value}: {first.message}")
     return execute(world, lib, s, g, first, params, plan_params, seed, out, overwrite=force)

@@ -26,7 +26,7 @@ from scipy.stats import binomtest
 
 from pushlog.errors import ConfigError
 from pushlog.evaluate import random_free_poses
-from pushlog.execution.policy import MONITORS, REPLAN_CAUSES, ExecuteParams
+from pushlog.execution.policy import MONITORS, REPLAN_CAUSES, ExecuteParams, first_plan
 from pushlog.ingest import IngestParams, LogPart, ingest, ingest_log, merge_parts
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
@@ -35,7 +35,7 @@ from pushlog.limits import load_yaml
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
 from pushlog.planning.collision import Footprint
-from pushlog.planning.planner import HEMMED_IN, plan_shortest
+from pushlog.planning.planner import HEMMED_IN
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.scenes import connected, generated_world, spec_from
 from pushlog.planning.world import World, load_world
@@ -242,7 +242,7 @@ def _run_task(
     s, g = np.array(start), np.array(goal)
     plan_params = replace(ctx.plan, extra_std=execution_std(ctx.sensing[name]))
     if planner == "pushlog":
-        first = plan_shortest(world, lib, s, g, plan_params, seed, tries=8)
+        first = first_plan(world, lib, s, g, plan_params, ctx.params, seed, tries=8)
     else:
         first = baseline_plan(world, lib, s, g, plan_params, seed)
     row = Run(

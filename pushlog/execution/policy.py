@@ -257,6 +257,56 @@ def approach(
     return None  # the robot cannot get there from here: the caller replans
 
 
+def first_plan(
+    world: World,
+    lib: Library,
+    start: FloatArray,
+    goal: FloatArray,
+    plan_params: PlanParams,
+    params: ExecuteParams,
+    seed: int,
+    tries: int = 1,
+) -> Plan:
+    """Return an execution's first plan: the planner's, else out of a hemmed-in start.
+
+    The object is where it is: a start inside the planner's safety margin that is free on
+    the scene's exact polygons is planned from as a replan would (not refused), and a
+    start from which no sequence passes the conservative checks gets :func:`replan`'s
+    ladder: ζ = 1, then ζ = 0, then one push out checked on exact geometry (to the strict
+    goal tolerance). The baseline gets its planner's answer as it is.
+    """
+    result = plan_shortest(world, lib, start, goal, plan_params, seed, tries=tries)
+    if params.planner != "pushlog":
+        return result
+    check_start = not (
+        result.status is Status.INVALID_START
+        and world.obstacles
+        and world.exact_free(polygon_at(lib.object_footprint, start))
+    )
+    if not check_start:
+        result = plan_shortest(
+            world, lib, start, goal, plan_params, seed, tries=tries, check_start=False
+        )
+    if not (result.status is Status.NO_PLAN and result.message.endswith(HEMMED_IN)):
+        return result
+    for zeta in dict.fromkeys((min(plan_params.zeta, 1.0), 0.0)):
+        again = plan_shortest(
+            world,
+            lib,
+            start,
+            goal,
+            replace(plan_params, zeta=zeta, clearance=0.0),
+            seed,
+            tries=tries,
+            check_start=check_start,
+        )
+        if again.status is Status.EXACT:
+            return again
+    robots = RobotPlanner(world, Footprint.of(lib.robot_footprint), lib.object_footprint)
+    escape = escape_step(world, lib, start, goal, None, robots)
+    return escape if escape.status is Status.EXACT else result
+
+
 def replan(
     world: World,
     lib: Library,

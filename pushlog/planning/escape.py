@@ -95,14 +95,18 @@ def escape_step(
     lib: Library,
     start: npt.ArrayLike,
     goal: npt.ArrayLike,
-    robot_pose: npt.ArrayLike,
+    robot_pose: npt.ArrayLike | None,
     robots: RobotPlanner,
     clearance: float = ESCAPE_CLEARANCE_M,
 ) -> Plan:
-    """Return a one-push plan out of ``start`` checked on exact geometry, or NO_PLAN."""
+    """Return a one-push plan out of ``start`` checked on exact geometry, or NO_PLAN.
+
+    ``robot_pose`` None: the robot is not anywhere yet (an execution's first plan) and
+    starts at the push.
+    """
     s = np.asarray(start, dtype=np.float64)
     g = np.asarray(goal, dtype=np.float64)
-    here = np.asarray(robot_pose, dtype=np.float64)
+    here = None if robot_pose is None else np.asarray(robot_pose, dtype=np.float64)
 
     def done(status: Status, steps: tuple[PlanStep, ...], message: str) -> Plan:
         return Plan(status, steps, s, g, len(steps), 0, 0.0, 0, {"planner": "escape"}, message)
@@ -120,7 +124,7 @@ def escape_step(
         ranked.append((-room, math.hypot(*(final[:2] - g[:2])), k, final, r1))
     for _, _, k, final, r1 in sorted(ranked, key=lambda c: (c[0], c[1], c[2])):
         q = lib.kept[k]
-        path = robots.path(here, r1, s)
+        path = np.array([r1]) if here is None else robots.path(here, r1, s)
         if path is None:
             continue
         cov = se2.rotate_covariance(q.stats.covariance, s[2])

@@ -274,6 +274,16 @@ def test_a_chair_hemmed_in_at_a_wall_gets_out_and_is_placed(chair: Library) -> N
     # the goal: one reliable push beyond where the escape should leave the chair
     best = min(chair.kept, key=lambda q: float(np.hypot(*q.stats.std[:2])))
     goal = se2.compose(out.steps[0].expected, best.stats.mean)
+    # an execution that starts there gets the same way out as its first plan
+    from pushlog.execution.policy import first_plan
+
+    opening = first_plan(world, chair, start, goal, PlanParams(), ExecuteParams(), seed=0)
+    assert opening.status is Status.EXACT and opening.params["planner"] == "escape"
+    np.testing.assert_allclose(opening.steps[0].approach[-1], opening.steps[0].robot_start)
+    plain = first_plan(
+        world, chair, start, goal, PlanParams(), ExecuteParams(planner="baseline"), seed=0
+    )
+    assert plain.status is not Status.EXACT or plain.params.get("planner") != "escape"
     first = Plan(Status.EXACT, (), start, goal, 0, 0, 0.0, 0)  # nothing to do but replan
     result = execute(
         world, chair, start, goal, first, ExecuteParams(max_pushes=12), PlanParams(), seed=0
