@@ -88,10 +88,10 @@ def main() -> None:
     ob, rb = Footprint.of(lib.object_footprint), Footprint.of(lib.robot_footprint)
     print(f"library: {len(lib.kept)} reliable sequences; --improve {args.budget}")
     print(
-        "map             solved  first/ref  improve/ref  open   first ms  improve ms  "
-        "time ratio  approach m (first → improve)"
+        "map             solved  first/ref  improve/ref  open   first ms  improve ms "
+        "(med / p90)  time ratio  approach m (first → improve)"
     )
-    all_first, all_imp, all_ratio = [], [], []
+    all_first, all_imp, all_ratio, all_t = [], [], [], []
     for name, world in worlds().items():
         rows: list[tuple[float, float, bool, float, float, float, float] | None] = []
         for seed, (a, b) in enumerate(pairs(world, lib, args.pairs, np.random.default_rng(0))):
@@ -127,17 +127,21 @@ def main() -> None:
         all_first += col[:, 0].tolist()
         all_imp += col[:, 1].tolist()
         all_ratio += (col[:, 4] / col[:, 3]).tolist()
+        all_t += col[:, 4].tolist()
         print(
             f"{name:15s} {len(done):3d}/{len(rows):<3d} {np.median(col[:, 0]):9.2f} "
             f"{np.median(col[:, 1]):12.2f} {int(col[:, 2].sum()):5d} "
-            f"{np.median(col[:, 3]) * 1e3:10.0f} {np.median(col[:, 4]) * 1e3:11.0f} "
+            f"{np.median(col[:, 3]) * 1e3:10.0f} {np.median(col[:, 4]) * 1e3:8.0f} / "
+            f"{np.percentile(col[:, 4], 90) * 1e3:<6.0f} "
             f"{np.median(col[:, 4] / col[:, 3]):11.2f}  "
             f"{np.median(col[:, 5]):6.1f} → {np.median(col[:, 6]):.1f}"
         )
     print(
         f"all maps: first/ref median {np.median(all_first):.2f}, improve/ref median "
         f"{np.median(all_imp):.2f} (p90 {np.percentile(all_imp, 90):.2f}), time ratio median "
-        f"{np.median(all_ratio):.2f} (p90 {np.percentile(all_ratio, 90):.2f})"
+        f"{np.median(all_ratio):.2f} (p90 {np.percentile(all_ratio, 90):.2f}); whole plan with "
+        f"--improve {np.median(all_t) * 1e3:.0f} ms median, p90 {np.percentile(all_t, 90) * 1e3:.0f}"
+        " ms"
     )
 
 
