@@ -140,8 +140,8 @@ def main() -> None:
         f"all maps: first/ref median {np.median(all_first):.2f}, improve/ref median "
         f"{np.median(all_imp):.2f} (p90 {np.percentile(all_imp, 90):.2f}), time ratio median "
         f"{np.median(all_ratio):.2f} (p90 {np.percentile(all_ratio, 90):.2f}); whole plan with "
-        f"--improve {np.median(all_t) * 1e3:.0f} ms median, p90 {np.percentile(all_t, 90) * 1e3:.0f}"
-        " ms"
+        f"--improve {np.median(all_t) * 1e3:.0f} ms median, "
+        f"p90 {np.percentile(all_t, 90) * 1e3:.0f} ms"
     )
 
 
