@@ -202,3 +202,40 @@ def test_cli_plan_improve(library: Library, tmp_path: Path) -> None:
     assert out["3000"]["approach_m"] < out["0"]["approach_m"]
     bad = subprocess.run([*base, "--improve", "-1"], capture_output=True, text=True, check=False)
     assert bad.returncode == 2 and "--improve" in bad.stderr
+
+
+def test_push_risk_on_worked_numbers() -> None:
+    """1 m cells, distance field 0.5 m at the query cell: clearance 0.5 − radius."""
+    from pushlog.planning.kernels import push_risk
+
+    dist = np.full((3, 3), 0.5)
+    risk = [push_risk(1.5, 1.5, dist, 0.0, 0.0, 1.0, r, 2.0, 0.4) for r in (0.5, 0.3, 0.1, 0.0)]
+    # clearance 0 → the whole weight; 0.2 of 0.4 → half of it; 0.4 and more → nothing
+    assert risk == pytest.approx([2.0, 1.0, 0.0, 0.0])
+    assert push_risk(1.5, 1.5, dist, 0.0, 0.0, 1.0, 0.5, 0.0, 0.4) == 0.0  # weight 0: off
+
+
+def _rest_clearance(world: World, library: Library, r: Plan) -> np.ndarray:
+    return np.array(
+        [world.clearance_of(library.object_footprint, st.expected) for st in r.steps]
+    )
+
+
+def test_a_risk_weight_trades_pushes_for_clearance(library: Library) -> None:
+    """With a cost on pushes that end near obstacles, the improved plan ends its pushes
+    farther from them than the fewest-pushes plan, at a cost no higher than the first's."""
+    world = load_world(MAPS / "cluttered_room.yaml")
+    s, g = (1.5, 1.5, 0.0), (8.0, 6.5, 1.5)
+    short = plan(world, library, s, g, PlanParams(improve=5000), seed=2, reposition=False)
+    safe = plan(
+        world, library, s, g, PlanParams(improve=5000, risk_weight=2.0), seed=2, reposition=False
+    )
+    assert short.status is Status.EXACT and safe.status is Status.EXACT
+    rec = safe.params["improve"]
+    assert rec["cost"] <= rec["first_cost"] and rec["first_pushes"] == short.params["improve"][
+        "first_pushes"
+    ]
+    near = 0.3  # the risk distance: pushes that end closer than this cost more
+    c_short, c_safe = _rest_clearance(world, library, short), _rest_clearance(world, library, safe)
+    assert (c_safe < near).sum() < (c_short < near).sum()
+    assert len(safe.steps) >= len(short.steps)

@@ -532,13 +532,13 @@ def _doubled(
     poses: FloatArray,
     parent: npt.NDArray[np.int64],
     seq: npt.NDArray[np.int64],
-    depth: npt.NDArray[np.int64],
+    depth: FloatArray,
     cells: npt.NDArray[np.int64],
 ) -> tuple[
     FloatArray,
     npt.NDArray[np.int64],
     npt.NDArray[np.int64],
-    npt.NDArray[np.int64],
+    FloatArray,
     npt.NDArray[np.int64],
 ]:
     """Return the node arrays with twice the room (their contents first)."""
@@ -547,7 +547,7 @@ def _doubled(
         np.concatenate((poses, np.empty((n, 3)))),
         np.concatenate((parent, np.empty(n, dtype=np.int64))),
         np.concatenate((seq, np.empty(n, dtype=np.int64))),
-        np.concatenate((depth, np.empty(n, dtype=np.int64))),
+        np.concatenate((depth, np.empty(n))),
         np.concatenate((cells, np.empty(n, dtype=np.int64))),
     )
 
@@ -584,9 +584,36 @@ def _edge_free(
 
 
 @njit(cache=True)
+def push_risk(
+    x: float,
+    y: float,
+    dist: FloatArray,
+    ox: float,
+    oy: float,
+    res: float,
+    radius: float,
+    weight: float,
+    reference: float,
+) -> float:
+    """Return the extra cost of a push that ends with the object at (x, y): near obstacles.
+
+    ``weight`` · max(0, 1 − c / ``reference``), c the clearance of the object's circumscribed
+    disk (distance field at the centre minus ``radius``): 0 from ``reference`` m on, ``weight``
+    in contact. The lattice search adds it to each push's cost of 1.
+    """
+    if weight <= 0.0:
+        return 0.0
+    h, w = dist.shape
+    j = min(max(int((x - ox) / res), 0), w - 1)
+    i = min(max(int((y - oy) / res), 0), h - 1)
+    c = float(dist[i, j]) - radius
+    return weight * max(0.0, 1.0 - c / reference)
+
+
+@njit(cache=True)
 def _children(
     x: FloatArray,
-    g: int,
+    g: float,
     best: float,
     parent_cell: int,
     goal: FloatArray,
@@ -606,11 +633,12 @@ def _children(
     steps: FloatArray,
     out: FloatArray,
 ) -> int:
-    """Write the children of node ``x`` (``g`` pushes) worth keeping into ``out``; their count.
+    """Write the children of node ``x`` (cost ``g``) worth keeping into ``out``; their count.
 
-    A child is kept when it stays in the map, can still beat ``best`` pushes, lands in a
-    cell not yet reached with as few pushes, and its edge is allowed and achievable; the
-    cheap tests first, the collision checks last. Rows: x, y, θ, sequence, cell, pushes left.
+    A child costs ``g`` + 1 + :func:`push_risk`. It is kept when it stays in the map, can
+    still beat ``best``, lands in a cell not yet reached as cheaply, and its edge is allowed
+    and achievable; the cheap tests first, the collision checks last. Rows: x, y, θ,
+    sequence, cell, pushes left (the heuristic), cost.
     """
     x0, y0, x1, y1 = bounds[0], bounds[1], bounds[2], bounds[3]
     cell, bins = search[2], int(search[3])
@@ -626,17 +654,20 @@ def _children(
         hc = _pushes_left(
             a, b, c, goal[0], goal[1], goal[2], search[0], search[1], steps[0], steps[1]
         )
-        if g + 1 + hc >= best:
+        cost = (
+            g + 1.0 + push_risk(a, b, dist, origin[0], origin[1], res, fps[0], search[7], search[8])
+        )
+        if cost + hc >= best:
             continue
         kc = _lattice_key(a, b, c, x0, y0, cell, nx, ny, bins)
-        if best_g.get(kc, 1 << 40) <= g + 1:
+        if best_g.get(kc, np.inf) <= cost:
             continue
         if _is_forbidden(forbidden, parent_cell * n_seq + s) or not _edge_free(
             x, s, object_poses, robot_poses, fps, obj_points, rob_points, dist, origin, res
         ):
             continue
         out[n, 0], out[n, 1], out[n, 2] = a, b, c
-        out[n, 3], out[n, 4], out[n, 5] = s, kc, hc
+        out[n, 3], out[n, 4], out[n, 5], out[n, 6] = s, kc, hc, cost
         n += 1
     return n
 
@@ -657,21 +688,23 @@ def lattice_search(
     origin: FloatArray,
     res: float,
     forbidden: npt.NDArray[np.int64],
-) -> tuple[int, FloatArray, npt.NDArray[np.int64], npt.NDArray[np.int64], int, int, int]:
-    """Weighted A* over the sequences on an (x, y, θ) lattice; the fewest pushes it finds.
+) -> tuple[int, FloatArray, npt.NDArray[np.int64], npt.NDArray[np.int64], int, int, int, float]:
+    """Weighted A* over the sequences on an (x, y, θ) lattice; the cheapest plan it finds.
 
-    Nodes keep their exact poses (X ⊕ μ, as the RRT's do); the lattice only merges nodes:
-    a child is dropped when its cell was already reached with as few pushes. Every edge is
-    checked with the RRT's own achievability test. ``search`` = (delta, omega, cell,
-    heading bins, weight, max expansions, bound): a child that cannot beat ``bound`` pushes
-    (pushes so far plus :func:`_pushes_left`) is pruned, so with weight 1 the result is the
-    fewest pushes on the lattice once the queue holds nothing under the best found.
+    A push costs 1 plus :func:`push_risk` (0 unless a clearance cost is asked for): without
+    it, the cost is the push count. Nodes keep their exact poses (X ⊕ μ, as the RRT's do);
+    the lattice only merges nodes: a child is dropped when its cell was already reached at
+    no higher cost. Every edge is checked with the RRT's own achievability test. ``search``
+    = (delta, omega, cell, heading bins, weight, max expansions, bound, risk weight, risk
+    reference distance): a child that cannot beat ``bound`` (its cost plus
+    :func:`_pushes_left`, which never over-estimates) is pruned, so with weight 1 the
+    result is the cheapest on the lattice once the queue holds nothing under the best found.
     ``forbidden``: sorted keys cell · S + sequence of edges the caller rejected.
 
-    Returns (code, poses, parents, sequences, goal node, expanded, generated): code 1 a
-    plan (the best found), 2 the queue ran empty without one, 0 the expansion budget ran
-    out without one. Written here because no library searches this kind of graph (edges
-    are composed poses, checked lazily against a distance field) within a node budget.
+    Returns (code, poses, parents, sequences, goal node, expanded, generated, cost): code 1
+    a plan (the best found, its cost), 2 the queue ran empty without one, 0 the expansion
+    budget ran out without one. Written here because no library searches this kind of graph
+    (edges are composed poses, checked lazily against a distance field) within a node budget.
     """
     cell, bins, weight, budget, bound = (
         search[2],
@@ -682,12 +715,12 @@ def lattice_search(
     )
     x0, y0, x1, y1 = bounds[0], bounds[1], bounds[2], bounds[3]
     steps = np.array(_largest_outcome(means))
-    best_g = Dict.empty(key_type=types.int64, value_type=types.int64)
+    best_g = Dict.empty(key_type=types.int64, value_type=types.float64)
     poses, parent, seq, depth, cells = _doubled(
         start.reshape(1, 3),
         np.full(1, -1),
         np.full(1, -1),
-        np.zeros(1, dtype=np.int64),
+        np.zeros(1),
         np.full(
             1,
             _lattice_key(
@@ -704,7 +737,7 @@ def lattice_search(
         ),
     )
     size = 1
-    best_g[cells[0]] = 0
+    best_g[cells[0]] = 0.0
     h0 = _pushes_left(
         start[0],
         start[1],
@@ -722,16 +755,16 @@ def lattice_search(
     goal_node = -1
     best = bound
     if h0 == 0.0:
-        return 1, poses[:1].copy(), parent[:1].copy(), seq[:1].copy(), 0, 0, 1
+        return 1, poses[:1].copy(), parent[:1].copy(), seq[:1].copy(), 0, 0, 1, 0.0
     expanded = 0
-    kids = np.empty((means.shape[0], 6))  # a node's children: pose, sequence, cell, h
+    kids = np.empty((means.shape[0], 7))  # a node's children: pose, sequence, cell, h, cost
     while heap:
         _, h, _, k = heapq.heappop(heap)
         g = depth[k]
         if g + h >= best:
             continue  # cannot beat the best plan found (or the bound)
-        if best_g.get(cells[k], -1) < g:
-            continue  # its cell was reached with fewer pushes since it was queued
+        if best_g.get(cells[k], -1.0) < g:
+            continue  # its cell was reached more cheaply since it was queued
         if expanded >= budget:
             break
         expanded += 1
@@ -761,14 +794,14 @@ def lattice_search(
             if size == poses.shape[0]:
                 poses, parent, seq, depth, cells = _doubled(poses, parent, seq, depth, cells)
             poses[size] = kids[t, :3]
-            parent[size], seq[size], depth[size] = k, int(kids[t, 3]), g + 1
+            parent[size], seq[size], depth[size] = k, int(kids[t, 3]), kids[t, 6]
             cells[size] = int(kids[t, 4])
-            best_g[cells[size]] = g + 1
+            best_g[cells[size]] = kids[t, 6]
             if kids[t, 5] == 0.0:
                 goal_node = size
-                best = g + 1
+                best = kids[t, 6]
             else:
-                heapq.heappush(heap, (g + 1 + weight * kids[t, 5], kids[t, 5], count, size))
+                heapq.heappush(heap, (kids[t, 6] + weight * kids[t, 5], kids[t, 5], count, size))
                 count += 1
             size += 1
     code = 1 if goal_node >= 0 else (2 if not heap else 0)
@@ -780,4 +813,5 @@ def lattice_search(
         goal_node,
         expanded,
         size,
+        best,
     )

@@ -9,7 +9,9 @@ weight 1 a search that empties its queue has found the fewest pushes on that lat
 
 :func:`improve` is the anytime mode: after the RRT's first plan of N pushes, weighted A* with
 falling weights (3, 2, 1.5, 1), each bounded by the best plan so far, within one budget of
-expanded nodes (a count, so the result does not depend on the machine).
+expanded nodes (a count, so the result does not depend on the machine). With
+``PlanParams.risk_weight`` a push that ends near obstacles costs more than 1
+(:func:`pushlog.planning.kernels.push_risk`): the search then trades pushes for clearance.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import numpy.typing as npt
 
 from pushlog.planning.collision import Footprint
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.kernels import lattice_search
+from pushlog.planning.kernels import lattice_search, push_risk
 from pushlog.planning.rrt import PlanParams, thresholds
 from pushlog.planning.world import World
 
@@ -39,8 +41,9 @@ class LatticeResult:
     sequences: npt.NDArray[np.int64]  # (P,) indices into the sequence index
     expanded: int  # nodes expanded (the budget's unit)
     generated: int  # nodes kept
-    complete: bool  # the queue emptied: nothing shorter exists on this lattice (weight 1)
+    complete: bool  # the queue emptied: nothing cheaper exists on this lattice (weight 1)
     weight: float
+    cost: float = math.inf  # pushes plus their risk (PlanParams.risk_weight)
 
     @property
     def found(self) -> bool:
@@ -97,9 +100,11 @@ def search(
             weight,
             float(max_expansions),
             bound,
+            params.risk_weight,
+            params.risk_distance,
         ]
     )
-    code, poses, parent, seq, node, expanded, generated = lattice_search(
+    code, poses, parent, seq, node, expanded, generated, cost = lattice_search(
         np.asarray(start, dtype=np.float64),
         np.asarray(goal, dtype=np.float64),
         np.array(world.bounds, dtype=np.float64),
@@ -127,7 +132,33 @@ def search(
         k = int(parent[k])
     chain.reverse()
     return LatticeResult(
-        poses[chain], seq[chain[1:]].astype(np.int64), expanded, generated, complete, weight
+        poses[chain], seq[chain[1:]].astype(np.int64), expanded, generated, complete, weight, cost
+    )
+
+
+def plan_cost(
+    world: World, object_fp: Footprint, poses: npt.ArrayLike, params: PlanParams
+) -> float:
+    """Return the lattice search's cost of a chain of rest poses (start first)."""
+    g = world.grid
+    radius = thresholds(g.resolution, object_fp, object_fp, params.clearance)[0]
+    rest = np.asarray(poses, dtype=np.float64)[1:]
+    return float(
+        sum(
+            1.0
+            + push_risk(
+                float(p[0]),
+                float(p[1]),
+                g.dist,
+                float(g.origin[0]),
+                float(g.origin[1]),
+                g.resolution,
+                float(radius),
+                params.risk_weight,
+                params.risk_distance,
+            )
+            for p in rest
+        )
     )
 
 
@@ -139,13 +170,15 @@ def improve(
     start: npt.ArrayLike,
     goal: npt.ArrayLike,
     params: PlanParams,
-    pushes: int,
+    bound: float,
     budget: int,
     forbidden: Sequence[int] = (),
 ) -> tuple[LatticeResult | None, int]:
-    """Look for a plan of fewer than ``pushes`` pushes within ``budget`` expanded nodes.
+    """Look for a plan cheaper than ``bound`` within ``budget`` expanded nodes.
 
-    Returns the shortest found (None when none beats ``pushes``) and the expansions used.
+    The cost is the push count, plus each push's risk with ``params.risk_weight``
+    (:func:`plan_cost`). Returns the cheapest found (None when none beats ``bound``) and
+    the expansions used.
     """
     best: LatticeResult | None = None
     used = 0
@@ -153,7 +186,6 @@ def improve(
         left = budget - used
         if left <= 0:
             break
-        bound = float(pushes if best is None else best.pushes)
         r = search(
             world,
             object_fp,
@@ -164,7 +196,7 @@ def improve(
             params,
             weight=w,
             max_expansions=left,
-            bound=bound,
+            bound=bound if best is None else best.cost,
             forbidden=forbidden,
         )
         used += r.expanded

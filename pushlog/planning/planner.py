@@ -102,7 +102,7 @@ def plan(
         if not tried_improve:  # the anytime mode, once, from the first solution
             tried_improve = True
             record, shorter = _improve(
-                world, object_fp, robot_fp, index, s, g, params, robots, robot_start, len(seqs)
+                world, object_fp, robot_fp, index, s, g, params, robots, robot_start, poses
             )
             meta["improve"] = record
             if shorter is not None:
@@ -123,9 +123,12 @@ def _improve(
     params: PlanParams,
     robots: RobotPlanner | None,
     robot_start: npt.ArrayLike | None,
-    first: int,
+    first_poses: FloatArray,
 ) -> tuple[dict[str, Any], list[PlanStep] | None]:
-    """Return the anytime mode's record and a plan shorter than ``first`` pushes, if found.
+    """Return the anytime mode's record and a plan cheaper than the first, if found.
+
+    ``first_poses``: the first solution's rest poses; the cost is its push count (plus the
+    pushes' risk with ``params.risk_weight``).
 
     The lattice search (:func:`pushlog.planning.lattice.improve`) runs within
     ``params.improve`` expanded nodes; a plan whose approach the robot cannot drive forbids
@@ -136,16 +139,28 @@ def _improve(
     forbidden: list[int] = []
     used = 0
     best: list[PlanStep] | None = None
+    first = len(first_poses) - 1
+    first_cost = lattice.plan_cost(world, object_fp, first_poses, params)
+    cost = first_cost
     while used < budget and len(forbidden) < 4:
         found, spent = lattice.improve(
-            world, object_fp, robot_fp, index, start, goal, params, first, budget - used, forbidden
+            world,
+            object_fp,
+            robot_fp,
+            index,
+            start,
+            goal,
+            params,
+            first_cost,
+            budget - used,
+            forbidden,
         )
         used += spent
         if found is None:
             break
         steps, failed = _steps(index, found.poses, found.sequences.tolist(), robots, robot_start)
         if failed is None:
-            best = steps
+            best, cost = steps, found.cost
             break
         forbidden.append(
             lattice.cell_of(found.poses[failed], world, params.lattice_cell, params.lattice_bins)
@@ -155,6 +170,8 @@ def _improve(
     record = {
         "first_pushes": first,
         "pushes": first if best is None else len(best),
+        "first_cost": round(first_cost, 6),
+        "cost": round(cost, 6),
         "expanded": used,
         "budget": budget,
         "rejected_by_robot": len(forbidden),

@@ -56,6 +56,10 @@ class PlanParams:
     improve: int = 0
     lattice_cell: float = 0.1  # m: nodes in one cell and heading bin are merged
     lattice_bins: int = 36  # headings per turn (10°)
+    # the anytime mode's cost of a push that ends near obstacles, in pushes: this much in
+    # contact, falling linearly to 0 at risk_distance m of clearance (0: count pushes only)
+    risk_weight: float = 0.0
+    risk_distance: float = 0.3
 
 
 def thresholds(
