@@ -216,9 +216,7 @@ def test_push_risk_on_worked_numbers() -> None:
 
 
 def _rest_clearance(world: World, library: Library, r: Plan) -> np.ndarray:
-    return np.array(
-        [world.clearance_of(library.object_footprint, st.expected) for st in r.steps]
-    )
+    return np.array([world.clearance_of(library.object_footprint, st.expected) for st in r.steps])
 
 
 def test_a_risk_weight_trades_pushes_for_clearance(library: Library) -> None:
@@ -232,9 +230,10 @@ def test_a_risk_weight_trades_pushes_for_clearance(library: Library) -> None:
     )
     assert short.status is Status.EXACT and safe.status is Status.EXACT
     rec = safe.params["improve"]
-    assert rec["cost"] <= rec["first_cost"] and rec["first_pushes"] == short.params["improve"][
-        "first_pushes"
-    ]
+    assert (
+        rec["cost"] <= rec["first_cost"]
+        and rec["first_pushes"] == short.params["improve"]["first_pushes"]
+    )
     near = 0.3  # the risk distance: pushes that end closer than this cost more
     c_short, c_safe = _rest_clearance(world, library, short), _rest_clearance(world, library, safe)
     assert (c_safe < near).sum() < (c_short < near).sum()
