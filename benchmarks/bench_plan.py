@@ -15,7 +15,10 @@ With --vs-ompl: chair libraries recorded with a prime number of configurations (
 object-level plan against OMPL's ``oc.RRT`` with goal bias (``ompl_control.py``: the same
 achievability test as the propagator's edge check): per size and map solved queries, median
 time (pushlog's whole in-process call against OMPL's ``solve()`` alone), median pushes on
-the queries both solved, and their ratios; then the node-cap query per size.
+the queries both solved and their ratios (pushlog's first solution, and with --improve 3000,
+over OMPL's), OMPL's propagations and pushlog's tree nodes; a narrow passage (a wall across
+the map with one 1 m gap, starts on one side, goals on the other) next to the shipped maps;
+then the node-cap query per size.
 """
 
 from __future__ import annotations
@@ -150,7 +153,7 @@ def vs_ompl(cache: Path, sizes: list[int], n_pairs: int) -> None:
     params = PlanParams()
     print(
         "size kept  map             pushlog ok  OMPL ok  pushlog ms  OMPL ms  time ratio  "
-        "pushes ratio  improve ratio  OMPL propagations"
+        "pushes ratio  improve ratio  OMPL propagations  pushlog nodes"
     )
     cap_rows = []
     for size, lib in libs.items():
@@ -172,6 +175,7 @@ def vs_ompl(cache: Path, sizes: list[int], n_pairs: int) -> None:
                         o.pushes,
                         o.propagations,
                         len(imp.steps),
+                        r.nodes,
                     )
                 )
             col = np.array(rows, dtype=float)
@@ -182,7 +186,8 @@ def vs_ompl(cache: Path, sizes: list[int], n_pairs: int) -> None:
             print(
                 f"{size:4d} {len(lib.kept):4d}  {name:15s} {int(col[:, 0].sum()):5d}/{n_pairs:<4d}"
                 f" {int(col[:, 1].sum()):4d}/{n_pairs:<4d} {tp:9.1f} {to:9.1f} {tp / to:10.2f} "
-                f"{ratio:12.2f} {improved:14.2f} {np.median(col[:, 6]):12.0f}",
+                f"{ratio:12.2f} {improved:14.2f} {np.median(col[:, 6]):12.0f} "
+                f"{np.median(col[:, 8]):13.0f}",
                 flush=True,
             )
         t0 = time.perf_counter()
