@@ -25,27 +25,27 @@ import numpy as np
 
 import pushlog
 from pushlog.errors import OutputExistsError, PushlogError
-from pushlog.evaluate import EvaluateParams, Evaluation, evaluate, write_evaluation
-from pushlog.ingest import IngestParams, ingest
 from pushlog.io.atomic import OutputKindError, check_target
-from pushlog.io.reader import expand_logs
 from pushlog.io.store.library import load_library, require_kept, save_library
 from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
-from pushlog.io.store.trials import load_trials, save_trials
-from pushlog.io.topicmap import TopicMap
-from pushlog.library.build import BuildParams, build_library, update_library
-from pushlog.parallel import Executor
-from pushlog.pipeline import Report, Runner, load_pipeline, run_pipeline
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, load_world
 from pushlog.shipped import resolve, shipped
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, Status
-from pushlog.types.trials import TrialsDataset
 
+# each command's own stages are imported by its function: `pushlog plan` does not load the
+# ingest stages (scipy.stats alone takes a second to import) nor pandas
 if TYPE_CHECKING:
+    from pushlog.evaluate import EvaluateParams, Evaluation
     from pushlog.execution.policy import ExecuteParams, Execution
+    from pushlog.ingest import IngestParams
+    from pushlog.io.topicmap import TopicMap
+    from pushlog.library.build import BuildParams
+    from pushlog.parallel import Executor
+    from pushlog.pipeline import Report, Runner
+    from pushlog.types.trials import TrialsDataset
 
 Pose = tuple[float, float, float]
 DEMO_PIPELINE = shipped("pipelines/demo.yaml")  # in the package: the demo runs anywhere
@@ -67,6 +67,10 @@ def ingest_logs(
 
     ``started`` is told how many logs there are before the first is read.
     """
+    from pushlog.ingest import ingest  # noqa: PLC0415
+    from pushlog.io.reader import expand_logs  # noqa: PLC0415
+    from pushlog.io.store.trials import save_trials  # noqa: PLC0415
+
     check_target(out, overwrite=force)
     paths = expand_logs(patterns)
     if started is not None:
@@ -81,6 +85,9 @@ def build_library_dir(
     trials: Path, out: Path, params: BuildParams, *, force: bool = False
 ) -> Library:
     """Build a library from a trials dataset into ``out``."""
+    from pushlog.io.store.trials import load_trials  # noqa: PLC0415
+    from pushlog.library.build import build_library  # noqa: PLC0415
+
     check_target(out, overwrite=force)
     lib = build_library(load_trials(trials), params)
     save_library(lib, out, overwrite=force)
@@ -91,6 +98,9 @@ def update_library_dir(
     library: Path, new_trials: Path, params: BuildParams, out: Path | None, *, force: bool = False
 ) -> Library:
     """Merge a trials dataset into a library, in place or into ``out``."""
+    from pushlog.io.store.trials import load_trials  # noqa: PLC0415
+    from pushlog.library.build import update_library  # noqa: PLC0415
+
     lib = update_library(load_library(library), load_trials(new_trials), params)
     save_library(lib, out or library, overwrite=True if out is None else force)
     return lib
@@ -202,6 +212,8 @@ def evaluate_to_dir(
     progress: Callable[[int, int], None] | None = None,
 ) -> Evaluation:
     """Run the proficiency evaluation of a library in a map and write it into ``out``."""
+    from pushlog.evaluate import evaluate, write_evaluation  # noqa: PLC0415
+
     check_target(out, overwrite=force)
     lib, world = load_planning_inputs(library_path, map_path)
     ev = evaluate(world, lib, start, params, progress=progress, executor=executor)
@@ -235,6 +247,8 @@ def demo(
         OutputExistsError: if ``out`` exists and not ``force``.
         PushlogError: if the demo's pipeline or one of its inputs is missing from the package.
     """
+    from pushlog.pipeline import load_pipeline, run_pipeline  # noqa: PLC0415
+
     if not DEMO_PIPELINE.is_file():
         raise PushlogError(
             f"{DEMO_PIPELINE}: the demo's pipeline is missing from the installed package; "
@@ -280,6 +294,7 @@ def export_tum(source: Path, out: Path, topic_map: TopicMap, *, force: bool = Fa
     """
     from pushlog.io.extract import extract  # noqa: PLC0415
     from pushlog.io.reader import open_log  # noqa: PLC0415
+    from pushlog.io.store.trials import load_trials  # noqa: PLC0415
     from pushlog.io.tum import Track, write_tum_dir  # noqa: PLC0415
 
     check_target(out, overwrite=force)

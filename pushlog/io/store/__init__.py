@@ -232,8 +232,9 @@ def read_table(path: Path, name: str, doc: dict[str, Any], store: StoreKind, fix
         # One thread: Arrow's CPU pool, once started, can abort the process at exit
         # ("terminate called without an active exception", apache/arrow#34314; seen once
         # here after a one-line error of `build-library --update` under load). Our tables
-        # are small, and decoded from memory.
-        return pq.read_table(pa.BufferReader(data), use_threads=False)
+        # are small, and decoded from memory. ParquetFile rather than pq.read_table: the
+        # latter goes through pyarrow.dataset, whose import loads pandas (0.5 s a command).
+        return pq.ParquetFile(pa.BufferReader(data)).read(use_threads=False)
     except (pa.ArrowException, OSError, ValueError) as err:
         raise store.error(
             f"{path / name}: damaged Parquet table ({_first_line(err)}); {fix}"
