@@ -9,6 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from pushlog.cli import cli, main
+from pushlog.types.library import Library
 from tests.conftest import SAMPLES
 
 
@@ -273,6 +274,33 @@ def test_the_cli_starts_without_the_heavy_libraries() -> None:
     heavy = ("numpy", "rich", "mcap", "rosbags", "shapely", "pyarrow", "pybullet", "ompl", "yaml")
     code = f"import sys, pushlog.cli\nprint(' '.join(m for m in {heavy!r} if m in sys.modules))\n"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == []
+
+
+def test_planning_loads_neither_the_ingest_stages_nor_pandas(
+    library: Library, tmp_path: Path
+) -> None:
+    """`pushlog plan` imports what planning needs: not scipy.stats (the tracker's, a second
+    to import), pandas or pyarrow.dataset (pq.read_table's)."""
+    import subprocess
+    import sys
+
+    from pushlog.io.store.library import save_library
+
+    maps = SAMPLES.parent / "maps"
+    lib_dir = tmp_path / "lib"
+    code = (
+        "import sys\n"
+        "from pathlib import Path\n"
+        "from pushlog import api\n"
+        f"lib, world = api.load_planning_inputs(Path({str(lib_dir)!r}), "
+        f"Path({str(maps / 'small_room.yaml')!r}))\n"
+        "print(' '.join(m for m in ('scipy.stats', 'pandas', 'pyarrow.dataset') "
+        "if m in sys.modules))\n"
+    )
+    save_library(library, lib_dir)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    assert out.returncode == 0, out.stderr
     assert out.stdout.split() == []
 
 
