@@ -490,3 +490,19 @@ def test_a_robot_query_no_path_can_solve_is_answered_without_ompl(library: Libra
     assert robots.path(a, b, np.array([7.0, 1.0, 0.0])) is not None  # the door is open
     assert robots.path(a, b, np.array([4.0, 3.0, 0.0])) is None  # the chair blocks it
     assert (robots.pruned_queries, robots.ompl_queries) == (1, 0)
+
+
+def test_the_sequence_index_is_built_once_per_library_and_parameters(library: Library) -> None:
+    import dataclasses as dc
+
+    from pushlog.planning.index import build_index, cached_index
+
+    a = cached_index(library, 3.0)
+    assert cached_index(library, 3.0) is a
+    assert cached_index(library, 1.0) is not a and cached_index(library, 1.0).sigma.shape == (
+        a.sigma.shape
+    )
+    np.testing.assert_array_equal(a.sigma, build_index(library, 3.0).sigma)
+    # another library object (even an equal one) gets its own
+    other = dc.replace(library)
+    assert cached_index(other, 3.0) is not a

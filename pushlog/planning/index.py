@@ -98,3 +98,30 @@ def build_index(
         sigma=_sigma_all(np.array([s.stats.mean for s in seqs]), covs + extra, zeta),
         sequences=seqs,
     )
+
+
+# the last few indexes built, with the library each was built from: a replan, a --tries run
+# or a bench task plans with the same library many times (10 ms at 127 sequences each)
+_CACHE: list[tuple[Library, tuple[float, int | None, tuple[float, ...]], SequenceIndex]] = []
+_CACHE_SIZE = 8
+
+
+def cached_index(
+    lib: Library,
+    zeta: float,
+    batches: int | None = None,
+    extra_std: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> SequenceIndex:
+    """Return :func:`build_index` of ``lib``, built once per library object and parameters.
+
+    Libraries are immutable (frozen dataclasses), so an index stays valid for as long as its
+    library object lives; the cache holds the last 8.
+    """
+    key = (float(zeta), batches, tuple(float(v) for v in extra_std))
+    for held, k, index in _CACHE:
+        if held is lib and k == key:
+            return index
+    index = build_index(lib, zeta, batches, extra_std)
+    _CACHE.append((lib, key, index))
+    del _CACHE[:-_CACHE_SIZE]
+    return index

@@ -17,7 +17,7 @@ import numpy.typing as npt
 from pushlog.geometry import se2
 from pushlog.planning import lattice
 from pushlog.planning.collision import Footprint
-from pushlog.planning.index import SequenceIndex, build_index
+from pushlog.planning.index import SequenceIndex, cached_index
 from pushlog.planning.robot import RobotPlanner, seed_ompl
 from pushlog.planning.rrt import PlanParams, SequenceRRT
 from pushlog.planning.world import World
@@ -48,7 +48,7 @@ def plan(
     s[2], g[2] = se2.wrap(s[2]), se2.wrap(g[2])
     object_fp = Footprint.of(lib.object_footprint)
     robot_fp = Footprint.of(lib.robot_footprint)
-    index = build_index(lib, params.zeta, batches, params.extra_std)
+    index = cached_index(lib, params.zeta, batches, params.extra_std)
     rng = np.random.default_rng(seed)
     rrt = SequenceRRT(world, object_fp, robot_fp, index, params, rng)
     meta = {"plan": asdict(params), "library_sequences": len(index), "batches": batches}
