@@ -289,6 +289,26 @@ def _add_node(
 
 
 @njit(cache=True)
+def _edge_free(
+    x: FloatArray,
+    s: int,
+    object_poses: FloatArray,
+    robot_poses: FloatArray,
+    fps: FloatArray,
+    obj_points: FloatArray,
+    rob_points: FloatArray,
+    dist: FloatArray,
+    origin: FloatArray,
+    res: float,
+) -> bool:
+    """Return whether sequence ``s`` is achievable from ``x`` (:func:`achievable`'s test)."""
+    ox, oy = origin[0], origin[1]
+    return _all_free(
+        x, robot_poses[s], fps[2], rob_points, fps[3], dist, ox, oy, res
+    ) and _all_free(x, object_poses[s], fps[0], obj_points, fps[1], dist, ox, oy, res)
+
+
+@njit(cache=True)
 def grow(
     draws: FloatArray,
     bounds: FloatArray,
@@ -356,31 +376,26 @@ def grow(
         finals, sim, hit = outcomes(x, means, untried, tx, ty, tth, dmax, gx, gy, gth, delta, omega)
         by_sim = np.argsort(-sim)
         order = np.concatenate((np.flatnonzero(hit), by_sim[~hit[by_sim]]))
-        # achievability, answered for every unknown sequence of this node at once
-        unknown = all_seq[known[near] == 0]
-        if unknown.size:
-            ok = achievable(
-                x,
-                unknown,
-                object_poses,
-                robot_poses,
-                footprints[0],
-                obj_points,
-                footprints[1],
-                footprints[2],
-                rob_points,
-                footprints[3],
-                dist,
-                grid_origin[0],
-                grid_origin[1],
-                res,
-            )
-            for t in range(unknown.size):
-                known[near, unknown[t]] = 1 if ok[t] else -1
+        # the first achievable one in that order; achievability is asked only of the
+        # sequences reached in the order (and remembered), not of all of them
         chosen = -1
         for t in range(order.size):
             s = untried[order[t]]
             tried[near, s] = True
+            if known[near, s] == 0:
+                free = _edge_free(
+                    x,
+                    s,
+                    object_poses,
+                    robot_poses,
+                    footprints,
+                    obj_points,
+                    rob_points,
+                    dist,
+                    grid_origin,
+                    res,
+                )
+                known[near, s] = 1 if free else -1
             if known[near, s] == 1:
                 chosen = t
                 break
@@ -561,26 +576,6 @@ def _largest_outcome(means: FloatArray) -> tuple[float, float]:
         step_xy = max(step_xy, math.hypot(means[s, 0], means[s, 1]))
         step_th = max(step_th, abs(means[s, 2]))
     return step_xy, step_th
-
-
-@njit(cache=True)
-def _edge_free(
-    x: FloatArray,
-    s: int,
-    object_poses: FloatArray,
-    robot_poses: FloatArray,
-    fps: FloatArray,
-    obj_points: FloatArray,
-    rob_points: FloatArray,
-    dist: FloatArray,
-    origin: FloatArray,
-    res: float,
-) -> bool:
-    """Return whether sequence ``s`` is achievable from ``x`` (:func:`achievable`'s test)."""
-    ox, oy = origin[0], origin[1]
-    return _all_free(
-        x, robot_poses[s], fps[2], rob_points, fps[3], dist, ox, oy, res
-    ) and _all_free(x, object_poses[s], fps[0], obj_points, fps[1], dist, ox, oy, res)
 
 
 @njit(cache=True)
