@@ -92,7 +92,6 @@ def solve(
     ou.RNG.setSeed(seed + 1)
     g = world.grid
     fps = thresholds(g.resolution, object_fp, robot_fp, params.clearance)
-    objects = np.ascontiguousarray(np.concatenate([index.object_keyframes[:, 1:], index.sigma], 1))
     x0, y0 = world.bounds[0], world.bounds[1]
     n_seq = len(index)
     space, cs = _spaces(world, n_seq)
@@ -110,7 +109,7 @@ def solve(
         ok = achievable(
             x,
             one,
-            objects,
+            index.object_checks,
             index.robot_keyframes,
             fps[0],
             object_fp.points,

@@ -62,6 +62,10 @@ class SequenceIndex:
     robot_keyframes: FloatArray  # (S, K, 3) ℘O ⊕ ℘R at keyframes: the robot in S
     sigma: FloatArray  # (S, 7, 3)
     sequences: tuple[LibrarySequence, ...]
+    # what the achievability test checks of the object, contiguous for the kernels: its
+    # keyframes after the first (℘O₁ = identity: the node itself, already checked, so that
+    # a replan can start inside the safety margin) and the sigma points (S, K − 1 + 7, 3)
+    object_checks: FloatArray
 
     def __len__(self) -> int:
         """Return the number of sequences."""
@@ -89,14 +93,16 @@ def build_index(
         obj[n] = q.object_in_start[k]
         rob[n] = se2.compose(q.object_in_start[k], q.robot_in_object[k])
     covs = np.array([s.stats.covariance for s in seqs])
+    sigma = _sigma_all(np.array([s.stats.mean for s in seqs]), covs + extra, zeta)
     return SequenceIndex(
         ids=np.array([s.sequence_id for s in seqs], dtype=np.int64),
         mean=np.array([s.stats.mean for s in seqs]),
         cov=covs,
         object_keyframes=obj,
         robot_keyframes=rob,
-        sigma=_sigma_all(np.array([s.stats.mean for s in seqs]), covs + extra, zeta),
+        sigma=sigma,
         sequences=seqs,
+        object_checks=np.ascontiguousarray(np.concatenate([obj[:, 1:], sigma], axis=1)),
     )
 
 

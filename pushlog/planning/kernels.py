@@ -523,7 +523,7 @@ def _pushes_left(
 
 
 @njit(cache=True)
-def _lattice_key(
+def lattice_key(
     x: float, y: float, th: float, x0: float, y0: float, cell: float, nx: int, ny: int, bins: int
 ) -> int:
     """Return the lattice cell of a pose: (row · nx + column) · bins + heading bin."""
@@ -654,7 +654,7 @@ def _children(
         )
         if cost + hc >= best:
             continue
-        kc = _lattice_key(a, b, c, x0, y0, cell, nx, ny, bins)
+        kc = lattice_key(a, b, c, x0, y0, cell, nx, ny, bins)
         if best_g.get(kc, np.inf) <= cost:
             continue
         if _is_forbidden(forbidden, parent_cell * n_seq + s) or not _edge_free(
@@ -718,7 +718,7 @@ def lattice_search(
         np.zeros(1),
         np.full(
             1,
-            _lattice_key(
+            lattice_key(
                 start[0],
                 start[1],
                 start[2],

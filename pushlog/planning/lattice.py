@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 from pushlog.planning.collision import Footprint
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.kernels import lattice_search, push_risk
+from pushlog.planning.kernels import lattice_key, lattice_search, push_risk
 from pushlog.planning.rrt import PlanParams, thresholds
 from pushlog.planning.world import World
 
@@ -62,10 +62,7 @@ def cell_of(pose: npt.ArrayLike, world: World, cell: float, bins: int) -> int:
     x0, y0, x1, y1 = world.bounds
     nx = math.ceil((x1 - x0) / cell) + 1
     ny = math.ceil((y1 - y0) / cell) + 1
-    i = min(max(int((x - x0) / cell), 0), nx - 1)
-    j = min(max(int((y - y0) / cell), 0), ny - 1)
-    t = int(((th + math.pi) % (2.0 * math.pi)) / (2.0 * math.pi) * bins) % bins
-    return (j * nx + i) * bins + t
+    return int(lattice_key(x, y, th, x0, y0, cell, nx, ny, bins))
 
 
 def search(
@@ -90,7 +87,6 @@ def search(
     """
     g = world.grid
     fps = thresholds(g.resolution, object_fp, robot_fp, params.clearance)
-    objects = np.ascontiguousarray(np.concatenate([index.object_keyframes[:, 1:], index.sigma], 1))
     knobs = np.array(
         [
             params.delta,
@@ -110,7 +106,7 @@ def search(
         np.array(world.bounds, dtype=np.float64),
         knobs,
         index.mean,
-        objects,
+        index.object_checks,
         index.robot_keyframes,
         fps,
         object_fp.points,

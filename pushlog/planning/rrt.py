@@ -97,11 +97,10 @@ def achievable_from(
     """
     g = world.grid
     fps = thresholds(g.resolution, object_fp, robot_fp, clearance)
-    objects = np.ascontiguousarray(np.concatenate([index.object_keyframes[:, 1:], index.sigma], 1))
     out: npt.NDArray[np.bool_] = achievable(
         np.asarray(pose, dtype=np.float64),
         np.arange(len(index), dtype=np.int64),
-        objects,
+        index.object_checks,
         index.robot_keyframes,
         fps[0],
         object_fp.points,
@@ -207,12 +206,6 @@ class SequenceRRT:
         self.checks = 0
         self.iterations = 0
         self.exhausted = False  # NO_PLAN because every node was retired (not the node cap)
-        # object keyframes and sigma points in one array, contiguous for the kernel; the
-        # first keyframe (℘O₁ = identity: the node itself, already checked) is left out, so
-        # that a replan can start where the object stands even inside the safety margin
-        self._object_poses = np.ascontiguousarray(
-            np.concatenate([index.object_keyframes[:, 1:], index.sigma], axis=1)
-        )
 
     # -- the steps ----------------------------------------------------------------------
 
@@ -263,7 +256,7 @@ class SequenceRRT:
                 self.tried,
                 self.achievable,
                 self.index.mean,
-                self._object_poses,
+                self.index.object_checks,
                 self.index.robot_keyframes,
                 fps,
                 self.object_fp.points,
