@@ -29,6 +29,11 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
     from rich.progress import Progress
 
 EXIT_USAGE_OR_INPUT = 2
+# `pushlog execute` plans and replans with the anytime mode and a push-risk cost: on the
+# generalization suite the same share placed with 14 % fewer pushes and fewer replans
+# (docs/commands.md, "pushlog bench"); `pushlog plan` keeps the paper's planner by default
+EXECUTE_IMPROVE = 3000
+EXECUTE_RISK_WEIGHT = 1.0
 
 # options shared by the planning commands
 LIBRARY_OPTION = click.option(
@@ -1209,6 +1214,14 @@ def scene_cmd(
     "(a count, not a time: the same plan on any machine; ~3000 shortens most plans by a "
     "third in ~20 ms).",
 )
+@click.option(
+    "--risk-weight",
+    default=0.0,
+    show_default=True,
+    type=FiniteRange(0.0, 100.0),
+    help="With --improve: a push that ends at an obstacle costs this many pushes more, "
+    "falling to 0 at 0.3 m of clearance (plans that keep away from obstacles).",
+)
 @click.option("--tree", is_flag=True, help="Add the search tree to the plan file.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -1229,6 +1242,7 @@ def plan_cmd(
     clearance: float,
     tries: int,
     improve: int,
+    risk_weight: float,
     tree: bool,
     as_json: bool,
     force: bool,
@@ -1254,7 +1268,15 @@ def plan_cmd(
     from pushlog.types.plan import EXIT_CODES, Status  # noqa: PLC0415
 
     params = PlanParams(
-        goal_bias, delta, omega, zeta, node_cap, time_limit, clearance=clearance, improve=improve
+        goal_bias,
+        delta,
+        omega,
+        zeta,
+        node_cap,
+        time_limit,
+        clearance=clearance,
+        improve=improve,
+        risk_weight=risk_weight,
     )
     result = plan_to_file(
         library_path,
@@ -1369,11 +1391,18 @@ def plan_cmd(
 )
 @click.option(
     "--improve",
-    default=0,
+    default=EXECUTE_IMPROVE,
     show_default=True,
     type=click.IntRange(min=0, max=10_000_000),
     help="Plans and replans: search this many lattice nodes for fewer pushes after the "
-    "first solution (see pushlog plan --improve).",
+    "first solution (see pushlog plan --improve; 0: the paper's first solutions).",
+)
+@click.option(
+    "--risk-weight",
+    default=EXECUTE_RISK_WEIGHT,
+    show_default=True,
+    type=FiniteRange(0.0, 100.0),
+    help="With --improve: the extra cost, in pushes, of a push that ends at an obstacle.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -1392,6 +1421,7 @@ def execute_cmd(
     floor: str,
     sensing: str,
     improve: int,
+    risk_weight: float,
     as_json: bool,
     force: bool,
 ) -> None:
@@ -1431,7 +1461,7 @@ def execute_cmd(
         seed=seed,
         out=out,
         force=force,
-        plan_params=PlanParams(improve=improve),
+        plan_params=PlanParams(improve=improve, risk_weight=risk_weight),
     )
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))

@@ -22,3 +22,4 @@ clearance: 0.2              # start and goal at least this far from every obstac
 seed: 100
 max_pushes: 60
 max_replans: 20
+plan: {improve: 3000, risk_weight: 1.0}   # the anytime mode, as pushlog execute plans

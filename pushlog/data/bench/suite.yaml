@@ -9,3 +9,4 @@ distance: [3.0, 5.0]        # metres between start and goal
 seed: 0
 max_pushes: 60
 max_replans: 20
+plan: {improve: 3000, risk_weight: 1.0}   # the anytime mode, as pushlog execute plans

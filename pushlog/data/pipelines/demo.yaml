@@ -36,7 +36,7 @@ stages:
     out: "{dir}/library.png"
   - name: plan
     deps: ["{dir}/libs/chair", "{scene}"]
-    run: [plan, --library, "{dir}/libs/chair", --map, "{scene}", --start, "{start}", --goal, "{goal}", --tries, "8", --out, "{out}"]
+    run: [plan, --library, "{dir}/libs/chair", --map, "{scene}", --start, "{start}", --goal, "{goal}", --tries, "8", --improve, "3000", --risk-weight, "1", --out, "{out}"]
     out: "{dir}/plan.mcap"
   - name: execute
     deps: ["{dir}/plan.mcap"]
