@@ -309,6 +309,104 @@ def _edge_free(
 
 
 @njit(cache=True)
+def _try(
+    x: FloatArray,
+    near: int,
+    s: int,
+    tried: BoolArray,
+    known: npt.NDArray[np.int8],
+    object_poses: FloatArray,
+    robot_poses: FloatArray,
+    footprints: FloatArray,
+    obj_points: FloatArray,
+    rob_points: FloatArray,
+    dist: FloatArray,
+    origin: FloatArray,
+    res: float,
+) -> bool:
+    """Mark sequence ``s`` tried from node ``near``; return whether it is achievable there.
+
+    The answer is cached in ``known`` (0 unknown, 1 yes, −1 no).
+    """
+    tried[near, s] = True
+    if known[near, s] == 0:
+        free = _edge_free(
+            x, s, object_poses, robot_poses, footprints, obj_points, rob_points, dist, origin, res
+        )
+        known[near, s] = 1 if free else -1
+    return bool(known[near, s] == 1)
+
+
+@njit(cache=True)
+def _first_achievable(
+    x: FloatArray,
+    near: int,
+    untried: npt.NDArray[np.int64],
+    sim: FloatArray,
+    hit: BoolArray,
+    tried: BoolArray,
+    known: npt.NDArray[np.int8],
+    object_poses: FloatArray,
+    robot_poses: FloatArray,
+    footprints: FloatArray,
+    obj_points: FloatArray,
+    rob_points: FloatArray,
+    dist: FloatArray,
+    origin: FloatArray,
+    res: float,
+) -> int:
+    """Return the position in ``untried`` of the extension from node ``near``, or -1.
+
+    The first achievable one of the goal hits (in index order), then of the rest by falling
+    similarity (the lowest index on a tie), each found by a scan: usually the first one
+    looked at is achievable, so a sort of them all would be wasted.
+    """
+    n = untried.size
+    for u in range(n):
+        if hit[u] and _try(
+            x,
+            near,
+            untried[u],
+            tried,
+            known,
+            object_poses,
+            robot_poses,
+            footprints,
+            obj_points,
+            rob_points,
+            dist,
+            origin,
+            res,
+        ):
+            return u
+    left = ~hit
+    while True:
+        t = -1
+        for u in range(n):
+            if left[u] and (t < 0 or sim[u] > sim[t]):
+                t = u
+        if t < 0:
+            return -1
+        left[t] = False
+        if _try(
+            x,
+            near,
+            untried[t],
+            tried,
+            known,
+            object_poses,
+            robot_poses,
+            footprints,
+            obj_points,
+            rob_points,
+            dist,
+            origin,
+            res,
+        ):
+            return t
+
+
+@njit(cache=True)
 def grow(
     draws: FloatArray,
     bounds: FloatArray,
@@ -374,35 +472,30 @@ def grow(
             continue
         x = poses[near]
         finals, sim, hit = outcomes(x, means, untried, tx, ty, tth, dmax, gx, gy, gth, delta, omega)
-        by_sim = np.argsort(-sim)
-        order = np.concatenate((np.flatnonzero(hit), by_sim[~hit[by_sim]]))
-        # the first achievable one in that order; achievability is asked only of the
-        # sequences reached in the order (and remembered), not of all of them
-        chosen = -1
-        for t in range(order.size):
-            s = untried[order[t]]
-            tried[near, s] = True
-            if known[near, s] == 0:
-                free = _edge_free(
-                    x,
-                    s,
-                    object_poses,
-                    robot_poses,
-                    footprints,
-                    obj_points,
-                    rob_points,
-                    dist,
-                    grid_origin,
-                    res,
-                )
-                known[near, s] = 1 if free else -1
-            if known[near, s] == 1:
-                chosen = t
-                break
+        # the first achievable one in that order, found lazily (usually the first is):
+        # achievability is asked only of the sequences reached (and remembered), and the
+        # order is the next best by a scan, not a sort of all of them
+        chosen = _first_achievable(
+            x,
+            near,
+            untried,
+            sim,
+            hit,
+            tried,
+            known,
+            object_poses,
+            robot_poses,
+            footprints,
+            obj_points,
+            rob_points,
+            dist,
+            grid_origin,
+            res,
+        )
         if chosen < 0:
             alive[near] = False  # nothing left to try from it
             continue
-        f = finals[order[chosen]]
+        f = finals[chosen]
         child = _add_node(
             poses,
             parent,
@@ -415,7 +508,7 @@ def grow(
             f[1],
             f[2],
             near,
-            untried[order[chosen]],
+            untried[chosen],
             x0,
             y0,
             cell,
