@@ -506,3 +506,13 @@ def test_the_sequence_index_is_built_once_per_library_and_parameters(library: Li
     # another library object (even an equal one) gets its own
     other = dc.replace(library)
     assert cached_index(other, 3.0) is not a
+
+
+@pytest.mark.parametrize("name", ["cluttered_room.yaml", "doorways.yaml", "small_room.yaml"])
+def test_the_distance_field_equals_scipys(name: str) -> None:
+    """edt's squared distances, square-rooted: bit for bit what scipy.ndimage computes."""
+    from scipy import ndimage
+
+    grid = load_world(MAPS / name).grid
+    expected = ndimage.distance_transform_edt(~grid.occupied) * grid.resolution
+    assert np.array_equal(grid.dist, expected)

@@ -24,7 +24,6 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 import shapely
-from scipy.spatial import cKDTree
 
 from pushlog.planning.kernels import free_poses
 from pushlog.planning.world import Grid
@@ -82,10 +81,26 @@ class Footprint:
                 np.array([ring.interpolate(d).coords[0] for d in edge]),
             ]
         )
-        nearest, _ = cKDTree(points).query(dense)
-        cover = float(np.max(nearest)) + fine
+        cover = _farthest_from(dense, points) + fine
         radius = float(np.hypot(points[:, 0], points[:, 1]).max())
         return Footprint(np.array(outline, dtype=np.float64), radius, points, cover, len(boundary))
+
+
+def _farthest_from(dense: FloatArray, points: FloatArray) -> float:
+    """Return the largest distance from a point of ``dense`` to its nearest of ``points``.
+
+    By brute force in blocks (a few hundred samples, a few ten thousand dense points: tens
+    of milliseconds once per outline) rather than scipy.spatial's k-d tree, whose import
+    costs a quarter of a second in every planning command.
+    """
+    worst = 0.0
+    for k in range(0, len(dense), 2048):
+        block = dense[k : k + 2048]
+        d2 = np.square(block[:, None, 0] - points[None, :, 0]) + np.square(
+            block[:, None, 1] - points[None, :, 1]
+        )
+        worst = max(worst, float(d2.min(axis=1).max()))
+    return math.sqrt(worst)
 
 
 @functools.lru_cache(maxsize=64)

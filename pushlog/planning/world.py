@@ -28,10 +28,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import edt
 import numpy as np
 import numpy.typing as npt
 import shapely
-from scipy import ndimage
 from shapely.affinity import affine_transform
 
 from pushlog.errors import ConfigError
@@ -72,8 +72,13 @@ class Grid:
         occ = occupied.copy()
         occ[0, :] = occ[-1, :] = True
         occ[:, 0] = occ[:, -1] = True
-        dist = ndimage.distance_transform_edt(~occ) * resolution
-        return Grid(origin, resolution, occ, np.asarray(dist, dtype=np.float64))
+        # edt (seung-lab) instead of scipy.ndimage.distance_transform_edt: importing
+        # scipy.ndimage costs 0.43 s, a third of a `pushlog plan` command. Its squared
+        # distances are integers, exact in float32 up to 2²⁴ (4096 cells), so the field is
+        # bit-identical to scipy's on every map that size (tests/test_planning.py checks).
+        squared = edt.edtsq(~occ, black_border=False)
+        dist = np.sqrt(np.asarray(squared, dtype=np.float64)) * resolution
+        return Grid(origin, resolution, occ, dist)
 
     def cells(self, xy: FloatArray) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], BoolArray]:
         """Return row and column indices of points (..., 2) and whether they lie inside."""
