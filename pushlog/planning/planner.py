@@ -16,16 +16,59 @@ import numpy.typing as npt
 
 from pushlog.geometry import se2
 from pushlog.planning import lattice
-from pushlog.planning.collision import Footprint
+from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import SequenceIndex, cached_index
 from pushlog.planning.robot import RobotPlanner, seed_ompl
-from pushlog.planning.rrt import PlanParams, SequenceRRT
-from pushlog.planning.world import World
+from pushlog.planning.rrt import PlanParams, SequenceRRT, achievable_from
+from pushlog.planning.world import Grid, World
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, PlanStep, Status
 
 FloatArray = npt.NDArray[np.float64]
 HEMMED_IN = "the start is hemmed in"  # the end of a NO_PLAN message: no node can extend
+
+
+_WARM = [False]  # the compiled kernels are loaded in this process
+
+
+def warm_up() -> None:
+    """Load (or, once after installation, compile) the planner's kernels, off the clock.
+
+    numba compiles a kernel at its first call; without this, the first plan of a fresh
+    install reports seconds of planning that are compilation. A one-sequence problem in a
+    2 m room runs every kernel the planner calls, with the argument types of real calls;
+    once the cache is on disk this takes a few milliseconds.
+    """
+    if _WARM[0]:
+        return
+    occupied = np.zeros((40, 40), dtype=bool)
+    world = World(2.0, 2.0, Grid.from_occupied((0.0, 0.0), 0.05, occupied), (), "warm-up")
+    square = np.array([[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1], [0.1, -0.1]])
+    object_fp, robot_fp = Footprint.of(square), Footprint.of(square * 0.5)
+    poses = np.array([[[0.0, 0.0, 0.0], [0.05, 0.0, 0.0]]])
+    mean = np.array([[0.05, 0.0, 0.0]])
+    cov = np.eye(3)[None] * 1e-4
+    sigma = np.repeat(mean[:, None, :], 7, axis=1)
+    index = SequenceIndex(
+        np.zeros(1, dtype=np.int64),
+        mean,
+        cov,
+        poses,
+        poses - np.array([0.2, 0.0, 0.0]),
+        sigma,
+        (),
+        np.ascontiguousarray(np.concatenate([poses[:, 1:], sigma], axis=1)),
+    )
+    start, goal = np.array([0.6, 1.0, 0.0]), np.array([0.7, 1.0, 0.0])
+    params = PlanParams(node_cap=8, improve=4, risk_weight=1.0)
+    SequenceRRT(world, object_fp, robot_fp, index, params, np.random.default_rng(0)).solve(
+        start, goal
+    )
+    lattice.search(world, object_fp, robot_fp, index, start, goal, params, max_expansions=2)
+    lattice.plan_cost(world, object_fp, np.stack([start, goal]), params)
+    achievable_from(world, object_fp, robot_fp, index, start)
+    Checker(world.grid).free(object_fp, start)
+    _WARM[0] = True
 
 
 def plan(
@@ -42,6 +85,7 @@ def plan(
     check_start: bool = True,
 ) -> Plan:
     """Plan pushes that take the object from ``start`` to ``goal`` (map poses x, y, θ)."""
+    warm_up()
     t0 = time.perf_counter()
     s = np.asarray(start, dtype=np.float64).copy()
     g = np.asarray(goal, dtype=np.float64).copy()
