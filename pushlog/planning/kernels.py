@@ -248,6 +248,11 @@ def bucket_most_similar(
                     while k >= 0:
                         if alive[k]:
                             d = math.hypot(poses[k, 0] - tx, poses[k, 1] - ty)
+                            # sim ≤ dmax / d: a node that cannot reach the best is skipped
+                            # before its cosine (the same answer, most nodes in a dense tree)
+                            if arg >= 0 and d > 1e-12 and dmax / d < best:
+                                k = nxt[k]
+                                continue
                             c = math.cos(poses[k, 2] - tth)
                             sim = (np.inf if c > 0 else -np.inf) if d <= 1e-12 else dmax / d * c
                             if sim > best or arg < 0 or (sim == best and k < arg):
