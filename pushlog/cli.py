@@ -1267,6 +1267,9 @@ def plan_cmd(
     from pushlog.planning.rrt import PlanParams  # noqa: PLC0415
     from pushlog.types.plan import EXIT_CODES, Status  # noqa: PLC0415
 
+    if risk_weight > 0 and improve == 0:
+        _info("note: --risk-weight acts only in the --improve search; add --improve 3000")
+
     params = PlanParams(
         goal_bias,
         delta,

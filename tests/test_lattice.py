@@ -202,6 +202,10 @@ def test_cli_plan_improve(library: Library, tmp_path: Path) -> None:
     assert out["3000"]["approach_m"] < out["0"]["approach_m"]
     bad = subprocess.run([*base, "--improve", "-1"], capture_output=True, text=True, check=False)
     assert bad.returncode == 2 and "--improve" in bad.stderr
+    # a risk weight without the search it weighs is said, not silently ignored
+    r = subprocess.run([*base, "--risk-weight", "1"], capture_output=True, text=True, check=False)
+    assert r.returncode == 0 and "--risk-weight acts only" in r.stderr
+    assert json.loads(r.stdout)["pushes"] == out["0"]["pushes"]
 
 
 def test_push_risk_on_worked_numbers() -> None:
