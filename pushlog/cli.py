@@ -1211,8 +1211,8 @@ def scene_cmd(
     show_default=True,
     type=click.IntRange(min=0, max=10_000_000),
     help="After the first plan, search this many lattice nodes for one of fewer pushes "
-    "(a count, not a time: the same plan on any machine; ~3000 shortens most plans by a "
-    "third in ~20 ms).",
+    "(a count, not a time: the same plan on any machine; 3000 took the benchmark plans "
+    "from 1.8x to 1.0x the fewest pushes found, at half the whole plan's time).",
 )
 @click.option(
     "--risk-weight",
