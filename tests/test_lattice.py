@@ -242,3 +242,21 @@ def test_a_risk_weight_trades_pushes_for_clearance(library: Library) -> None:
     c_short, c_safe = _rest_clearance(world, library, short), _rest_clearance(world, library, safe)
     assert (c_safe < near).sum() < (c_short < near).sum()
     assert len(safe.steps) >= len(short.steps)
+
+
+def test_improve_keeps_a_plan_when_the_start_is_already_in_the_goal(
+    library: Library, tmp_path: Path
+) -> None:
+    """The lattice search answers 0 pushes there; a plan of no step cannot be stored or
+    executed, so the first solution stands (and its file reads back)."""
+    from pushlog.io.store.plan import read_plan, write_plan
+
+    world = load_world(MAPS / "small_room.yaml")
+    s, g = (1.5, 1.5, 0.0), (1.55, 1.5, 0.0)
+    first = plan(world, library, s, g, PlanParams(), seed=0)
+    r = plan(world, library, s, g, PlanParams(improve=3000), seed=0)
+    assert r.status is Status.EXACT and len(r.steps) == len(first.steps) >= 1
+    assert r.params["improve"]["pushes"] == len(first.steps)
+    out = tmp_path / "plan.mcap"
+    write_plan(out, r, library, world, {})
+    assert len(read_plan(out).steps) == len(r.steps)

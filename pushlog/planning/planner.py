@@ -200,8 +200,8 @@ def _improve(
             forbidden,
         )
         used += spent
-        if found is None:
-            break
+        if found is None or found.pushes == 0:
+            break  # nothing cheaper, or the start is inside the goal: the first plan stands
         steps, failed = _steps(index, found.poses, found.sequences.tolist(), robots, robot_start)
         if failed is None:
             best, cost = steps, found.cost
