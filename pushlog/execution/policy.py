@@ -287,24 +287,78 @@ def first_plan(
         result = plan_shortest(
             world, lib, start, goal, plan_params, seed, tries=tries, check_start=False
         )
-    if not (result.status is Status.NO_PLAN and result.message.endswith(HEMMED_IN)):
+    if not _hemmed_in(result):
         return result
-    for zeta in dict.fromkeys((min(plan_params.zeta, 1.0), 0.0)):
-        again = plan_shortest(
+    out = _way_out(
+        world,
+        lib,
+        start,
+        goal,
+        plan_params,
+        seed,
+        tries=tries,
+        robot=None,
+        check_start=check_start,
+        rungs=_rungs(plan_params)[1:],  # the first rung is the plan just made
+    )
+    return out if out.status is Status.EXACT else result
+
+
+def _hemmed_in(result: Plan) -> bool:
+    """Return whether planning found no achievable push from the start itself."""
+    return result.status is Status.NO_PLAN and result.message.endswith(HEMMED_IN)
+
+
+def _rungs(base: PlanParams) -> tuple[tuple[float, float], ...]:
+    """Return the (ζ, clearance) of each try when no plan is found.
+
+    The planning clearance dropped, then ζ = 1, then ζ = 0 (the mean only).
+    """
+    ladder = ((base.zeta, base.clearance), (base.zeta, 0.0), (1.0, 0.0), (0.0, 0.0))
+    return tuple(dict.fromkeys(ladder))
+
+
+def _way_out(
+    world: World,
+    lib: Library,
+    start: FloatArray,
+    goal: FloatArray,
+    base: PlanParams,
+    seed: int,
+    *,
+    tries: int,
+    robot: FloatArray | None,
+    check_start: bool,
+    rungs: tuple[tuple[float, float], ...],
+) -> Plan:
+    """Plan down the ladder ``rungs``, then one push out if still hemmed in.
+
+    The push out is checked on exact geometry (:func:`pushlog.planning.escape.escape_step`).
+    Returns the first EXACT plan, else the last rung's answer.
+    """
+    result = None
+    for zeta, clearance in rungs:
+        result = plan_shortest(
             world,
             lib,
             start,
             goal,
-            replace(plan_params, zeta=zeta, clearance=0.0),
+            replace(base, zeta=zeta, clearance=clearance),
             seed,
             tries=tries,
+            robot_start=robot,
             check_start=check_start,
         )
-        if again.status is Status.EXACT:
-            return again
-    robots = RobotPlanner(world, Footprint.of(lib.robot_footprint), lib.object_footprint)
-    escape = escape_step(world, lib, start, goal, None, robots)
-    return escape if escape.status is Status.EXACT else result
+        if result.status is Status.EXACT:
+            return result
+    assert result is not None
+    if _hemmed_in(result):
+        # no plan under the conservative checks: one push out, checked on exact geometry
+        robots = RobotPlanner(world, Footprint.of(lib.robot_footprint), lib.object_footprint)
+        escape = escape_step(world, lib, start, goal, robot, robots)
+        if escape.status is Status.EXACT:
+            return escape
+    return result
 
 
 def replan(
@@ -341,30 +395,18 @@ def replan(
         from pushlog.planning.baseline import baseline_plan  # noqa: PLC0415
 
         return baseline_plan(world, lib, observed, goal, base, seed)
-    result = None
-    ladder = ((base.zeta, base.clearance), (base.zeta, 0.0), (1.0, 0.0), (0.0, 0.0))
-    for zeta, clearance in dict.fromkeys(ladder):
-        result = plan_shortest(
-            world,
-            lib,
-            observed,
-            goal,
-            replace(base, zeta=zeta, clearance=clearance),
-            seed,
-            tries=params.plan_tries,
-            robot_start=robot,
-            check_start=False,
-        )
-        if result.status is Status.EXACT:
-            return result
-    assert result is not None
-    if result.status is Status.NO_PLAN and result.message.endswith(HEMMED_IN):
-        # no plan under the conservative checks: one push out, checked on exact geometry
-        robots = RobotPlanner(world, Footprint.of(lib.robot_footprint), lib.object_footprint)
-        escape = escape_step(world, lib, observed, goal, robot, robots)
-        if escape.status is Status.EXACT:
-            return escape
-    return result
+    return _way_out(
+        world,
+        lib,
+        observed,
+        goal,
+        base,
+        seed,
+        tries=params.plan_tries,
+        robot=robot,
+        check_start=False,
+        rungs=_rungs(base),
+    )
 
 
 @dataclass

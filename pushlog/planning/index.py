@@ -72,6 +72,11 @@ class SequenceIndex:
         return int(self.ids.size)
 
 
+def object_checks(object_keyframes: FloatArray, sigma: FloatArray) -> FloatArray:
+    """Return :attr:`SequenceIndex.object_checks`: keyframes after the first, then sigma points."""
+    return np.ascontiguousarray(np.concatenate([object_keyframes[:, 1:], sigma], axis=1))
+
+
 def build_index(
     lib: Library,
     zeta: float,
@@ -102,7 +107,7 @@ def build_index(
         robot_keyframes=rob,
         sigma=sigma,
         sequences=seqs,
-        object_checks=np.ascontiguousarray(np.concatenate([obj[:, 1:], sigma], axis=1)),
+        object_checks=object_checks(obj, sigma),
     )
 
 

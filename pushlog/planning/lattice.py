@@ -137,7 +137,7 @@ def plan_cost(
 ) -> float:
     """Return the lattice search's cost of a chain of rest poses (start first)."""
     g = world.grid
-    radius = thresholds(g.resolution, object_fp, object_fp, params.clearance)[0]
+    radius = object_fp.radius + params.clearance  # the kernels' object radius (thresholds)
     rest = np.asarray(poses, dtype=np.float64)[1:]
     return float(
         sum(

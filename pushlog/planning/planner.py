@@ -17,7 +17,7 @@ import numpy.typing as npt
 from pushlog.geometry import se2
 from pushlog.planning import lattice
 from pushlog.planning.collision import Checker, Footprint
-from pushlog.planning.index import SequenceIndex, cached_index
+from pushlog.planning.index import SequenceIndex, cached_index, object_checks
 from pushlog.planning.robot import RobotPlanner, seed_ompl
 from pushlog.planning.rrt import PlanParams, SequenceRRT, achievable_from
 from pushlog.planning.world import Grid, World
@@ -57,7 +57,7 @@ def warm_up() -> None:
         poses - np.array([0.2, 0.0, 0.0]),
         sigma,
         (),
-        np.ascontiguousarray(np.concatenate([poses[:, 1:], sigma], axis=1)),
+        object_checks(poses, sigma),
     )
     start, goal = np.array([0.6, 1.0, 0.0]), np.array([0.7, 1.0, 0.0])
     params = PlanParams(node_cap=8, improve=4, risk_weight=1.0)
