@@ -46,16 +46,24 @@ test: $(STAMP) browser
 	@$(MAKE) --no-print-directory package
 
 # the package as a user installs it: build the wheel, install it into a fresh virtualenv
-# and run the quick demo from an empty directory, far from the checkout
+# and run the quick demo from an empty directory, far from the checkout. The fresh
+# virtualenv sees .venv's third-party packages through a .pth file instead of downloading
+# them a second time (2 GB; a CI disk need not hold both); `pip check` then verifies that
+# the wheel's declared requirements are met, and the import check that pushlog itself
+# comes from the wheel, not from the checkout.
 package: $(STAMP)
 	@set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
 	echo "package: building the wheel and installing it into a fresh virtualenv"; \
 	$(BIN)/python -m pip wheel -q --disable-pip-version-check --no-deps -w "$$tmp/dist" . \
 	  >"$$tmp/wheel.log" 2>&1 || { cat "$$tmp/wheel.log"; exit 1; }; \
 	$(PYTHON) -m venv "$$tmp/venv"; \
-	"$$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check "$$tmp"/dist/pushlog-*.whl \
-	  >"$$tmp/pip.log" 2>&1 || { cat "$$tmp/pip.log"; exit 1; }; \
+	purelib='import sysconfig; print(sysconfig.get_paths()["purelib"])'; \
+	$(BIN)/python -c "$$purelib" >"$$("$$tmp/venv/bin/python" -c "$$purelib")/checkout-deps.pth"; \
+	"$$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps --no-index \
+	  "$$tmp"/dist/pushlog-*.whl >"$$tmp/pip.log" 2>&1 || { cat "$$tmp/pip.log"; exit 1; }; \
+	"$$tmp/venv/bin/python" -m pip check --disable-pip-version-check >/dev/null; \
 	mkdir "$$tmp/empty"; cd "$$tmp/empty"; \
+	"$$tmp/venv/bin/python" -c 'import pushlog, sys; assert pushlog.__file__.startswith(sys.prefix), pushlog.__file__'; \
 	"$$tmp/venv/bin/pushlog" -q demo --quick --out demo; \
 	test -s demo/run.mcap && test -s demo/libs/chair/manifest.json; \
 	echo "package: the installed wheel ran the quick demo from an empty directory"
