@@ -160,6 +160,7 @@ def _session_task(_ctx: object, name: str, spec: dict[str, Any], session: int) -
                 session=session,
                 sensing=str(spec.get("sensing", "ideal")),
                 duration_range=_durations(name, spec),
+                mirror=bool(spec.get("mirror", False)),
             ),
             log,
             LogFormat.MCAP,

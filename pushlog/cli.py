@@ -364,6 +364,12 @@ def info(
     ),
 )
 @click.option(
+    "--mirror",
+    is_flag=True,
+    help="Draw the configurations in mirrored pairs (each and its mirror across the "
+    "object's x axis): pushes that drift either way, for objects parked along walls.",
+)
+@click.option(
     "--resume",
     is_flag=True,
     help="Continue an interrupted recording of --out after its last complete trial.",
@@ -395,6 +401,7 @@ def record_cmd(
     speed: float,
     noise: tuple[float, float],
     demos: tuple[Path, ...],
+    mirror: bool,
     resume: bool,
     sensing: str,
     sessions: int,
@@ -414,6 +421,7 @@ def record_cmd(
       pushlog record --object cart --floor carpet --format ros1 --out cart.bag
       pushlog record --out chair.mcap --resume      # after an interruption
       pushlog record --configs 7 --trials 8 --sessions 4 --out chair_logs/   # 4 in parallel
+      pushlog record --object trolley --configs 23 --mirror --out trolley.mcap  # 11 pairs + 1
       pushlog record --sensing tags --format ros1 --out chair_tags.bag   # as a real robot
       pushlog record --sensing depth --out chair_depth.mcap    # point clouds instead of tags
       pushlog record --configs 0 --commands suggested.yaml --trials 8 --out more.mcap
@@ -431,6 +439,7 @@ def record_cmd(
         noise_xy=float(noise[0]),
         noise_yaw_deg=float(noise[1]),
         sensing=sensing,
+        mirror=mirror,
     )
     if sessions != 1:
         summary = _record_sessions(params, sessions, out, fmt, demos, resume, force, executor)

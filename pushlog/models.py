@@ -73,6 +73,34 @@ class ObjectModel:
     description: str = ""
     tags: tuple[Tag, ...] = ()
 
+    def mirror_symmetric(self) -> bool:
+        """Return whether parts, casters and footprint are symmetric about the object's x axis.
+
+        Then a push mirrored across that axis has the mirrored outcome (in distribution):
+        what ``record --mirror`` relies on. The fiducial tags do not move the object and
+        are not compared.
+        """
+
+        def part(b: Box, sign: float) -> tuple[float, ...]:
+            c, yaw = b.center, (sign * b.yaw) % math.pi  # a box turned by π is the same box
+            return tuple(round(v, 4) for v in (*b.size, c[0], sign * c[1], c[2], b.mass, yaw))
+
+        def caster(c: Caster, sign: float) -> tuple[float, ...]:
+            return tuple(
+                round(v, 4) for v in (c.x, sign * c.y, c.swivel_height, c.trail, c.wheel_radius)
+            )
+
+        import shapely  # noqa: PLC0415 - only `record --mirror` asks; the CLI starts without it
+
+        outline = shapely.Polygon(self.footprint)
+        mirrored = shapely.Polygon([(x, -y) for x, y in self.footprint])
+        return (
+            sorted(part(b, 1.0) for b in self.parts) == sorted(part(b, -1.0) for b in self.parts)
+            and sorted(caster(c, 1.0) for c in self.casters)
+            == sorted(caster(c, -1.0) for c in self.casters)
+            and float(outline.symmetric_difference(mirrored).area) < 1e-9
+        )
+
     def outline_between(self, z_lo: float, z_hi: float) -> tuple[tuple[float, float], ...]:
         """Return the convex outline (x, y) of the parts reaching into heights z_lo..z_hi.
 

@@ -78,6 +78,11 @@ class RecordParams:
     gap_range: tuple[float, float] = (0.03, 0.08)
     session: int = 0  # of `record --sessions N`: same configurations, own noise
     sensing: str = "ideal"  # ideal: true poses; tags: localization + fiducials (sensing.py)
+    # configurations in mirrored pairs: each drawn one and its mirror across the object's
+    # x axis (for objects symmetric about it), so that every push that drifts one way has a
+    # recorded twin that drifts the other — an object resting along a wall can then be
+    # pushed off it from the free side whichever side the wall is on
+    mirror: bool = False
 
     def validate(self) -> None:
         """Check the parameters; raise a one-line error with the fix."""
@@ -109,6 +114,12 @@ class RecordParams:
         if not (0 <= self.noise_xy < math.inf and 0 <= self.noise_yaw_deg < math.inf):
             raise ConfigError("--noise", "noise must be >= 0", "pass e.g. --noise 0.01 1.0")
         SensingParams(self.sensing).validate()
+        if self.mirror and not OBJECTS[self.object_name].mirror_symmetric():
+            raise ConfigError(
+                "--mirror",
+                f"the {self.object_name} is not symmetric about its x axis",
+                "record it without --mirror",
+            )
 
 
 # ----------------------------------------------------------------------------------------
@@ -150,25 +161,29 @@ def initiation_pose(
 def random_configurations(
     params: RecordParams, rng: np.random.Generator, count: int, first_id: int = 0
 ) -> list[PushConfiguration]:
-    """Draw ``count`` random push configurations around the object."""
+    """Draw ``count`` random push configurations around the object.
+
+    With ``params.mirror`` half as many are drawn, each followed by its mirror image across
+    the object's x axis (robot pose (x, −y, −θ); the push itself is straight ahead).
+    """
     model = OBJECTS[params.object_name]
-    out = []
-    for k in range(count):
+    drawn = -(-count // 2) if params.mirror else count
+    poses: list[tuple[tuple[float, float, float], float]] = []
+    for _ in range(drawn):
         direction = float(rng.uniform(-math.pi, math.pi))
         heading_offset = float(rng.uniform(-math.radians(20), math.radians(20)))
         lateral = float(rng.uniform(-0.12, 0.12))
         gap = float(rng.uniform(*params.gap_range))
         duration = float(rng.uniform(*params.duration_range))
         pose = initiation_pose(model, direction, heading_offset, lateral, gap)
-        out.append(
-            PushConfiguration(
-                first_id + k,
-                (round(float(pose[0]), 6), round(float(pose[1]), 6), round(float(pose[2]), 6)),
-                round(duration, 3),
-                params.speed,
-            )
-        )
-    return out
+        x, y, th = (round(float(v), 6) for v in pose)
+        poses.append(((x, y, th), duration))
+        if params.mirror:
+            poses.append(((x, -y, -th), duration))
+    return [
+        PushConfiguration(first_id + k, pose, round(duration, 3), params.speed)
+        for k, (pose, duration) in enumerate(poses[:count])
+    ]
 
 
 def load_configurations(paths: Sequence[Path], first_id: int) -> list[PushConfiguration]:

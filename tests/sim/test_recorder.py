@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -208,7 +209,6 @@ def test_shipped_models_are_in_sync() -> None:
 def test_record_parameters_out_of_range_are_one_line_errors(
     changes: dict[str, object], option: str
 ) -> None:
-    import dataclasses
 
     from pushlog.errors import ConfigError
 
@@ -232,3 +232,56 @@ def test_record_json_reports_what_it_wrote(tmp_path: Path) -> None:
     doc = json.loads(r.stdout)
     assert doc["out"] == str(out) and doc["format"] == "mcap"
     assert doc["trials"] == 2 and doc["configurations"] == 2 and doc["messages"] > 0
+
+
+def test_mirrored_configurations_come_in_pairs() -> None:
+    from pushlog.sim.configurations import random_configurations
+
+    plain = random_configurations(RecordParams(configs=5), np.random.default_rng(3), 5)
+    pairs = random_configurations(RecordParams(mirror=True), np.random.default_rng(3), 5)
+    assert [c.config_id for c in pairs] == list(range(5))  # 2 pairs, then one of a third
+    assert pairs[0] == plain[0] and pairs[2] == dataclasses.replace(plain[1], config_id=2)
+    for a, b in (pairs[0:2], pairs[2:4]):
+        x, y, th = a.robot_in_object
+        assert b.robot_in_object == (x, -y, -th) and b.duration_s == a.duration_s
+    assert pairs[4] == dataclasses.replace(plain[2], config_id=4)
+
+
+def test_only_mirror_symmetric_objects_record_mirrored_pairs() -> None:
+    from pushlog.models import Caster
+
+    assert all(m.mirror_symmetric() for m in OBJECTS.values())
+    trolley = OBJECTS["trolley"]
+    moved = Caster(trolley.casters[0].x, trolley.casters[0].y + 0.05, 0.09)
+    assert not dataclasses.replace(
+        trolley, casters=(moved, *trolley.casters[1:])
+    ).mirror_symmetric()
+    skewed = ((0.42, 0.27), (-0.42, 0.3), (-0.42, -0.27), (0.42, -0.27))
+    assert not dataclasses.replace(trolley, footprint=skewed).mirror_symmetric()
+
+
+def test_a_mirrored_push_has_the_mirrored_outcome() -> None:
+    """The trolley pushed by a configuration and by its mirror: outcomes mirror to 1 cm, 1°.
+
+    Fails if the mirror flipped the robot's position but not its heading (the push would
+    then not be mirrored), or the outcome were not really asymmetric (a drift under 5 cm).
+    """
+    params = RecordParams(
+        object_name="trolley", configs=3, trials=1, noise_xy=0.0, noise_yaw_deg=0.0, mirror=True
+    )
+    session = new_session(params)
+    moves = []
+    for config in session.configurations[:2]:
+        world = World(WorldParams(object_name="trolley"))
+        try:
+            session.snapshot.restore(world)
+            rec = run_trial(
+                world, config, config.command_profile(), 0, 0, np.random.default_rng(1), params
+            )
+            moves.append(np.array(rec.obj[-1]) - np.array(rec.obj[0]))
+        finally:
+            world.close()
+    a, b = moves
+    assert abs(a[1]) > 0.05 and abs(a[2]) > math.radians(3)  # it drifts and turns
+    assert np.allclose(b[:2], [a[0], -a[1]], atol=0.01), (a, b)
+    assert abs(b[2] + a[2]) < math.radians(1), (a, b)
