@@ -26,7 +26,13 @@ from scipy.stats import binomtest
 
 from pushlog.errors import ConfigError
 from pushlog.evaluate import random_free_poses
-from pushlog.execution.policy import MONITORS, REPLAN_CAUSES, ExecuteParams, first_plan
+from pushlog.execution.policy import (
+    MONITORS,
+    REPLAN_CAUSES,
+    REPLAN_GOALS,
+    ExecuteParams,
+    first_plan,
+)
 from pushlog.ingest import IngestParams, LogPart, ingest, ingest_log, merge_parts
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
@@ -387,10 +393,16 @@ def _suite_setup(
     monitor = str(suite.get("monitor", "predictive"))
     if monitor not in MONITORS:
         raise ConfigError("the suite", f"monitor {monitor!r} is not one of {MONITORS}", "fix it")
+    replan_goal = str(suite.get("replan_goal", "relaxed"))
+    if replan_goal not in REPLAN_GOALS:
+        raise ConfigError(
+            "the suite", f"replan_goal {replan_goal!r} is not one of {REPLAN_GOALS}", "fix it"
+        )
     params = ExecuteParams(
         max_pushes=int(suite.get("max_pushes", 60)),
         max_replans=int(suite.get("max_replans", 20)),
         monitor=monitor,
+        replan_goal=replan_goal,
     )
     sensing = {n: str((spec or {}).get("sensing", "ideal")) for n, spec in suite["objects"].items()}
     return (

@@ -1384,6 +1384,14 @@ def plan_cmd(
     "trials (Hotelling T²; 25.6 at n = 8), or the paper's fixed χ²₃ = 7.81.",
 )
 @click.option(
+    "--replan-goal",
+    default="relaxed",
+    show_default=True,
+    type=click.Choice(["relaxed", "strict"]),
+    help="Goal tolerances of a replan: the paper's, relaxed with the distance still to go, "
+    "or the strict 0.2 m and π/9 (a replan's plan ends in the goal region).",
+)
+@click.option(
     "--max-sim-time",
     default=1800.0,
     show_default=True,
@@ -1429,6 +1437,7 @@ def execute_cmd(
     max_pushes: int,
     max_replans: int,
     monitor: str,
+    replan_goal: str,
     max_sim_time: float,
     floor: str,
     sensing: str,
@@ -1459,6 +1468,7 @@ def execute_cmd(
         max_pushes=max_pushes,
         max_replans=max_replans,
         monitor=monitor,
+        replan_goal=replan_goal,
         max_sim_s=max_sim_time,
         floor=floor,
         sensing=sensing,

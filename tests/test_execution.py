@@ -278,3 +278,27 @@ def test_the_policy_does_not_import_the_simulator() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
     assert out.strip() == "False"
+
+
+@pytest.mark.parametrize("replan_goal", ["relaxed", "strict"])
+def test_a_replan_plans_to_relaxed_or_strict_goal_tolerances(
+    library: Library, replan_goal: str
+) -> None:
+    """Eqs. 8–9 relax a replan's goal with the distance still to go; "strict" keeps δ, ω."""
+    from pushlog.execution.policy import replan
+
+    world = load_world(MAPS / "empty_15x15.yaml")
+    observed = np.array([4.0, 7.5, 0.0])
+    goal = np.array([9.0, 7.5, 0.0])  # 5 m to go
+    params = ExecuteParams(replan_goal=replan_goal)
+    robot = se2.compose(observed, np.array([-1.0, 0.0, 0.0]))
+    out = replan(world, library, observed, goal, PlanParams(), params, 0, robot)
+    assert out.status is Status.EXACT
+    asked = out.params["plan"]
+    expected = relaxed(PlanParams(), observed, goal, world.dmax, 0.2, math.pi / 9)
+    if replan_goal == "strict":
+        assert (asked["delta"], asked["omega"]) == (0.2, math.pi / 9)
+        assert within(out.steps[-1].expected, goal, 0.2, math.pi / 9)
+    else:
+        assert asked["delta"] == pytest.approx(expected.delta) and expected.delta > 0.4
+        assert asked["omega"] == pytest.approx(expected.omega)

@@ -54,6 +54,7 @@ FloatArray = npt.NDArray[np.float64]
 REPLAN_CAUSES = ("deviation", "not achievable", "unreachable", "plan used up")
 # The monitor's test: the prediction region of the sequence's n trials, or the paper's χ²₃
 MONITORS = ("predictive", "chi2")
+REPLAN_GOALS = ("relaxed", "strict")
 
 # The path follower's tracking error: approach paths are planned for a robot this much
 # larger first (measured: a robot corner cut 7 cm into an obstacle's 6 cm margin).
@@ -77,6 +78,10 @@ class ExecuteParams:
     plan_tries: int = 8  # replans keep the shortest of this many plans
     planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
     sensing: str = "ideal"  # or "tags" / "depth": the robot sees the object through its camera
+    # the goal tolerances of a replan: the paper's, relaxed with the distance still to go
+    # (Eqs. 8–9), or "strict": the execution's own δ and ω (a replan's plan then ends in the
+    # goal region, not short of it)
+    replan_goal: str = "relaxed"
 
 
 @dataclass(frozen=True, slots=True)
@@ -383,7 +388,10 @@ def replan(
     start hemmed in, one push out checked on the scene's exact geometry
     (:func:`pushlog.planning.escape.escape_step`).
     """
-    base = relaxed(plan_params, observed, goal, world.dmax, params.delta, params.omega)
+    if params.replan_goal == "strict":
+        base = replace(plan_params, delta=params.delta, omega=params.omega)
+    else:
+        base = relaxed(plan_params, observed, goal, world.dmax, params.delta, params.omega)
     if within(observed, goal, base.delta, base.omega):
         # inside the relaxed goal region but not the strict one (the loop checked that):
         # a relaxed plan would have no step, so plan to the strict tolerances
