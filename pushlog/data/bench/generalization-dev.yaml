@@ -3,9 +3,9 @@
 # generalization.yaml (scene seeds 0 and 1, task seed 100), never on this one.
 #   pushlog bench --suite datasets/bench/generalization-dev.yaml --planner pushlog --out dev/
 objects:
-  chair: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0]}
-  cart: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0]}
-  trolley: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0]}
+  chair: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0], mirror: true}
+  cart: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0], mirror: true}
+  trolley: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0], mirror: true}
 scenes:
   - {generate: office, seed: 10}
   - {generate: ward, seed: 10}
@@ -17,3 +17,4 @@ clearance: 0.2
 seed: 7
 max_pushes: 60
 max_replans: 20
+plan: {improve: 3000, risk_weight: 1.0}   # as generalization.yaml

@@ -4,11 +4,13 @@
 #   pushlog bench --suite datasets/bench/generalization.yaml --out bench-gen/
 #   pushlog bench --suite datasets/bench/generalization.yaml --tasks-per-scene 2 --out quick/
 # Libraries: 23 configurations × 8 trials (2 sessions of 4), pushes of 0.5–3 s: the short
-# ones are nudges, what gets an object out from next to an obstacle.
+# ones are nudges, what gets an object out from next to an obstacle; the configurations in
+# mirrored pairs (record --mirror), so that an object along a wall on either side has a
+# push that moves it off.
 objects:
-  chair: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0]}
-  cart: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0]}
-  trolley: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0]}
+  chair: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0], mirror: true}
+  cart: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0], mirror: true}
+  trolley: {configs: 23, trials: 8, sessions: 2, seed: 0, duration_range: [0.5, 3.0], mirror: true}
 scenes:
   - {generate: office, seed: 0}
   - {generate: office, seed: 1}
