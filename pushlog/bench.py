@@ -393,7 +393,7 @@ def _suite_setup(
     monitor = str(suite.get("monitor", "predictive"))
     if monitor not in MONITORS:
         raise ConfigError("the suite", f"monitor {monitor!r} is not one of {MONITORS}", "fix it")
-    replan_goal = str(suite.get("replan_goal", "relaxed"))
+    replan_goal = str(suite.get("replan_goal", ExecuteParams().replan_goal))
     if replan_goal not in REPLAN_GOALS:
         raise ConfigError(
             "the suite", f"replan_goal {replan_goal!r} is not one of {REPLAN_GOALS}", "fix it"

@@ -1385,11 +1385,11 @@ def plan_cmd(
 )
 @click.option(
     "--replan-goal",
-    default="relaxed",
+    default="strict",
     show_default=True,
-    type=click.Choice(["relaxed", "strict"]),
-    help="Goal tolerances of a replan: the paper's, relaxed with the distance still to go, "
-    "or the strict 0.2 m and π/9 (a replan's plan ends in the goal region).",
+    type=click.Choice(["strict", "relaxed"]),
+    help="Goal tolerances of a replan: the goal's own 0.2 m and π/9 (a replan's plan ends "
+    "in the goal region), or the paper's, relaxed with the distance still to go.",
 )
 @click.option(
     "--max-sim-time",

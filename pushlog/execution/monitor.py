@@ -10,10 +10,13 @@ By default the threshold is the 95 % prediction region of a new outcome when μ 
 estimated from the sequence's n trials (:func:`prediction_threshold`, Hotelling's T²),
 which is wider than χ²₃ for few trials and tends to it as n grows.
 
-A significant deviation, or a plan used up short of the goal, triggers a new plan from x_o
-with the goal tolerances relaxed by the distance to the goal (Eqs. 8–9)::
+A significant deviation, or a plan used up short of the goal, triggers a new plan from x_o.
+The paper relaxes its goal tolerances by the distance to the goal (Eqs. 8–9, :func:`relaxed`;
+``execute --replan-goal relaxed``)::
 
     δ = dist(x_o, goal) / dmax + δmax        ω = π · dist(x_o, goal) / dmax + ωmax
+
+pushlog's default plans replans to δmax and ωmax themselves (``--replan-goal strict``).
 """
 
 from __future__ import annotations

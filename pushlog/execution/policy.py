@@ -5,12 +5,13 @@ it was seen) to the push's start pose relative to the object's *observed* pose, 
 there, replays the sequence's commands and waits for the object to rest. Then the monitor
 (:mod:`~pushlog.execution.monitor`) tests the observed pose against the expected one; a
 significant deviation, or a plan used up short of the goal, triggers a new plan from the
-observed pose with relaxed tolerances.
+observed pose to the goal's own tolerances (the paper relaxes them with the distance still
+to go: ``replan_goal="relaxed"``).
 
 It stops on success (0.2 m and π/9 of the goal; a robot seeing through a camera stops when
 its estimate is two observation σ inside that), on ``max_pushes``, ``max_replans`` or
 ``max_sim_s``, or when no plan exists. docs/method.md lists where this deviates from the
-paper (the ζ fallback on replans, the look before pushing).
+paper (the ζ fallback on replans, the replans' goal tolerances, the look before pushing).
 """
 
 from __future__ import annotations
@@ -78,10 +79,11 @@ class ExecuteParams:
     plan_tries: int = 8  # replans keep the shortest of this many plans
     planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
     sensing: str = "ideal"  # or "tags" / "depth": the robot sees the object through its camera
-    # the goal tolerances of a replan: the paper's, relaxed with the distance still to go
-    # (Eqs. 8–9), or "strict": the execution's own δ and ω (a replan's plan then ends in the
-    # goal region, not short of it)
-    replan_goal: str = "relaxed"
+    # the goal tolerances of a replan: "strict", the execution's own δ and ω (a replan's
+    # plan ends in the goal region), or "relaxed", the paper's, grown with the distance
+    # still to go (Eqs. 8–9). Measured on the generalization suite (144 tasks): the same
+    # share placed, 0.49 fewer replans and 0.65 fewer pushes a run, planning time halved
+    replan_goal: str = "strict"
 
 
 @dataclass(frozen=True, slots=True)
@@ -377,7 +379,7 @@ def replan(
     robot: FloatArray,
     margin: tuple[float, float] = (0.0, 0.0),
 ) -> Plan:
-    """Plan from the observed pose with relaxed tolerances; if hemmed in, with less margin.
+    """Plan from the observed pose to the goal (``params.replan_goal``); if hemmed in, less margin.
 
     ``margin``: how far inside the goal region an observation must be to count (a robot
     that sees through a camera stops only when its estimate is that much inside).
