@@ -1385,11 +1385,12 @@ def plan_cmd(
 )
 @click.option(
     "--replan-goal",
-    default="strict",
+    default="auto",
     show_default=True,
-    type=click.Choice(["strict", "relaxed"]),
-    help="Goal tolerances of a replan: the goal's own 0.2 m and π/9 (a replan's plan ends "
-    "in the goal region), or the paper's, relaxed with the distance still to go.",
+    type=click.Choice(["auto", "strict", "relaxed"]),
+    help="Goal tolerances of a replan: strict, the goal's own 0.2 m and π/9 (a replan's "
+    "plan ends in the goal region), or the paper's, relaxed with the distance still to go; "
+    "auto: strict with --sensing ideal, relaxed through a camera (strict not measured there).",
 )
 @click.option(
     "--max-sim-time",

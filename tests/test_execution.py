@@ -280,11 +280,21 @@ def test_the_policy_does_not_import_the_simulator() -> None:
     assert out.strip() == "False"
 
 
-@pytest.mark.parametrize("replan_goal", ["relaxed", "strict"])
+@pytest.mark.parametrize(
+    ("replan_goal", "margin", "strict"),
+    [
+        ("relaxed", (0.0, 0.0), False),
+        ("strict", (0.0, 0.0), True),
+        ("strict", (0.05, 0.1), True),  # a camera's goal margin: plan to where it stops
+        ("auto", (0.0, 0.0), True),  # exact observation
+        ("auto", (0.05, 0.1), False),  # through a camera: the paper's, until measured
+    ],
+)
 def test_a_replan_plans_to_relaxed_or_strict_goal_tolerances(
-    library: Library, replan_goal: str
+    library: Library, replan_goal: str, margin: tuple[float, float], strict: bool
 ) -> None:
-    """Eqs. 8–9 relax a replan's goal with the distance still to go; "strict" keeps δ, ω."""
+    """Eqs. 8–9 relax a replan's goal with the distance still to go; "strict" keeps δ, ω
+    (less the camera's margin), "auto" is strict only for a robot that observes exactly."""
     from pushlog.execution.policy import replan
 
     world = load_world(MAPS / "empty_15x15.yaml")
@@ -292,13 +302,14 @@ def test_a_replan_plans_to_relaxed_or_strict_goal_tolerances(
     goal = np.array([9.0, 7.5, 0.0])  # 5 m to go
     params = ExecuteParams(replan_goal=replan_goal)
     robot = se2.compose(observed, np.array([-1.0, 0.0, 0.0]))
-    out = replan(world, library, observed, goal, PlanParams(), params, 0, robot)
+    out = replan(world, library, observed, goal, PlanParams(), params, 0, robot, margin)
     assert out.status is Status.EXACT
     asked = out.params["plan"]
     expected = relaxed(PlanParams(), observed, goal, world.dmax, 0.2, math.pi / 9)
-    if replan_goal == "strict":
-        assert (asked["delta"], asked["omega"]) == (0.2, math.pi / 9)
-        assert within(out.steps[-1].expected, goal, 0.2, math.pi / 9)
+    if strict:
+        tolerance = (0.2 - margin[0], math.pi / 9 - margin[1])
+        assert (asked["delta"], asked["omega"]) == pytest.approx(tolerance)
+        assert within(out.steps[-1].expected, goal, *tolerance)
     else:
         assert asked["delta"] == pytest.approx(expected.delta) and expected.delta > 0.4
         assert asked["omega"] == pytest.approx(expected.omega)

@@ -5,8 +5,8 @@ it was seen) to the push's start pose relative to the object's *observed* pose, 
 there, replays the sequence's commands and waits for the object to rest. Then the monitor
 (:mod:`~pushlog.execution.monitor`) tests the observed pose against the expected one; a
 significant deviation, or a plan used up short of the goal, triggers a new plan from the
-observed pose to the goal's own tolerances (the paper relaxes them with the distance still
-to go: ``replan_goal="relaxed"``).
+observed pose: to the goal's own tolerances when the robot observes the object exactly,
+else to the paper's, relaxed with the distance still to go (``replan_goal``).
 
 It stops on success (0.2 m and π/9 of the goal; a robot seeing through a camera stops when
 its estimate is two observation σ inside that), on ``max_pushes``, ``max_replans`` or
@@ -55,7 +55,7 @@ FloatArray = npt.NDArray[np.float64]
 REPLAN_CAUSES = ("deviation", "not achievable", "unreachable", "plan used up")
 # The monitor's test: the prediction region of the sequence's n trials, or the paper's χ²₃
 MONITORS = ("predictive", "chi2")
-REPLAN_GOALS = ("relaxed", "strict")
+REPLAN_GOALS = ("auto", "strict", "relaxed")
 
 # The path follower's tracking error: approach paths are planned for a robot this much
 # larger first (measured: a robot corner cut 7 cm into an obstacle's 6 cm margin).
@@ -79,11 +79,15 @@ class ExecuteParams:
     plan_tries: int = 8  # replans keep the shortest of this many plans
     planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
     sensing: str = "ideal"  # or "tags" / "depth": the robot sees the object through its camera
-    # the goal tolerances of a replan: "strict", the execution's own δ and ω (a replan's
-    # plan ends in the goal region), or "relaxed", the paper's, grown with the distance
-    # still to go (Eqs. 8–9). Measured on the generalization suite (144 tasks): the same
-    # share placed, 0.49 fewer replans and 0.65 fewer pushes a run, planning time halved
-    replan_goal: str = "strict"
+    # the goal tolerances of a replan: "strict", the execution's own δ and ω (less the
+    # camera's goal margin: a replan's plan ends where the robot stops), or "relaxed", the
+    # paper's, grown with the distance still to go (Eqs. 8–9). Strict measured on the
+    # generalization suite (144 tasks, exact observation): the same share placed, 0.49
+    # fewer replans and 0.65 fewer pushes a run, planning time halved. Through a camera it
+    # is not measured yet (the demo plan, one run each: tags 37 pushes strict, 19 relaxed;
+    # depth 18 strict, 52 relaxed), so "auto" is strict for a robot that observes exactly
+    # and the paper's relaxed for one that does not
+    replan_goal: str = "auto"
 
 
 @dataclass(frozen=True, slots=True)
@@ -390,8 +394,12 @@ def replan(
     start hemmed in, one push out checked on the scene's exact geometry
     (:func:`pushlog.planning.escape.escape_step`).
     """
-    if params.replan_goal == "strict":
-        base = replace(plan_params, delta=params.delta, omega=params.omega)
+    strict = params.replan_goal == "strict" or (
+        params.replan_goal == "auto" and margin == (0.0, 0.0)
+    )
+    if strict:
+        # the region where the robot stops: inside the goal by the observation's margin
+        base = replace(plan_params, delta=params.delta - margin[0], omega=params.omega - margin[1])
     else:
         base = relaxed(plan_params, observed, goal, world.dmax, params.delta, params.omega)
     if within(observed, goal, base.delta, base.omega):
