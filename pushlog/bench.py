@@ -396,7 +396,9 @@ def _suite_setup(
     replan_goal = str(suite.get("replan_goal", ExecuteParams().replan_goal))
     if replan_goal not in REPLAN_GOALS:
         raise ConfigError(
-            "the suite", f"replan_goal {replan_goal!r} is not one of {REPLAN_GOALS}", "fix it"
+            "the suite",
+            f"replan_goal {replan_goal!r} is not one of {REPLAN_GOALS}",
+            "set replan_goal: auto (or strict, relaxed)",
         )
     params = ExecuteParams(
         max_pushes=int(suite.get("max_pushes", 60)),
