@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pushlog.errors import SchemaError
+from pushlog.errors import ConfigError, SchemaError
 from pushlog.geometry import se2
 from pushlog.io.extract import extract
 from pushlog.io.reader import LogReader, open_log
@@ -216,6 +216,7 @@ def extract_log(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
 def ingest_log(path: Path, topic_map: TopicMap, params: IngestParams) -> LogPart:
     """Extract, resample, segment and cut one log (a pure function of the file)."""
     with open_log(path) as reader:
+        topic_map = topic_map.for_log(reader.metadata)
         ex = extract_log(reader, topic_map)
         fmt, messages, metadata = reader.format, reader.message_count, reader.metadata
     obj = object_info(metadata, topic_map.object_name, str(path))
@@ -270,6 +271,13 @@ def merge_parts(parts: Sequence[LogPart], params: IngestParams) -> TrialsDataset
     for part in parts:
         if ds.obj is None:
             ds.obj = part.obj
+        elif part.obj.name != ds.obj.name:
+            raise ConfigError(
+                part.record.path,
+                f"a log of the {part.obj.name!r} after logs of the {ds.obj.name!r} "
+                f"(first: {ds.logs[0].path})",
+                "ingest each object's logs into its own trials dataset",
+            )
         ds.trials.extend(part.trials)
         keys.extend(part.keys)
         ds.dropped.extend(part.dropped)

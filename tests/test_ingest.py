@@ -7,7 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 
+from pushlog.cli import cli
 from pushlog.ingest import IngestParams, ingest
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
@@ -167,3 +169,29 @@ def test_damaged_and_newer_datasets(tmp_path: Path) -> None:
         load_trials(out)
     with pytest.raises(TrialsError, match="not a trials dataset"):
         load_trials(tmp_path)
+
+
+def test_the_object_comes_from_the_log_unless_named(tmp_path: Path) -> None:
+    """A cart log ingests with no --object; an explicit name wins; objects do not mix."""
+    cart, chair = tmp_path / "cart.mcap", tmp_path / "chair.mcap"
+    write_session(cart, object_name="cart")
+    write_session(chair)
+    out = tmp_path / "t"
+    run = CliRunner().invoke(cli, ["ingest", str(cart), "--out", str(out)])
+    assert run.exit_code == 0, run.output
+    ds = load_trials(out)
+    assert ds.obj is not None and ds.obj.name == "cart"
+    assert counts(ds)["kept"] == len(default_pushes())
+    # an explicit name is not overridden by the log: the chain to 'chair' is missing,
+    # and the error says which object the log is of
+    run = CliRunner().invoke(
+        cli, ["ingest", str(cart), "--object", "chair", "--out", str(tmp_path / "u")]
+    )
+    assert run.exit_code != 0
+    assert "pass --object cart" in str(run.exception)
+    assert not (tmp_path / "u").exists()
+    # a chair log and a cart log are two datasets, not one
+    run = CliRunner().invoke(cli, ["ingest", str(chair), str(cart), "--out", str(tmp_path / "v")])
+    assert run.exit_code != 0
+    assert "'cart' after logs of the 'chair'" in str(run.exception)
+    assert not (tmp_path / "v").exists()

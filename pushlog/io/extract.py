@@ -19,7 +19,7 @@ from pushlog.geometry import se2, se3
 from pushlog.io.decode import CloudSample, CommandSample, FrameSample, Kind, kind_of
 from pushlog.io.reader import LogReader
 from pushlog.io.tf import TransformBuffer
-from pushlog.io.topicmap import CloudSource, PoseSource, TagSource, TopicMap
+from pushlog.io.topicmap import CloudSource, PoseSource, TagSource, TopicMap, logged_object
 from pushlog.types import CommandTrack, IntArray, PoseTrack, TrialEvent
 from pushlog.types.log import CloudFrames, ExtractedLog
 
@@ -176,12 +176,18 @@ def _no_chain(
     reader: LogReader, buffer: TransformBuffer, target: str, source: str
 ) -> TransformError:
     groups = [sorted(g) for g in buffer.connected_groups()]
+    fix = (
+        "check the frame names in the topic map (or pass --object) and that every link of "
+        "the chain is logged"
+    )
+    named = logged_object(reader.metadata)
+    if named is not None and named not in (target, source) and any(named in g for g in groups):
+        fix = f"the log's metadata names the object {named!r}: pass --object {named}"
     return TransformError(
         reader.path,
         f"no transform chain from {target!r} to {source!r}; "
         f"the tf frames form the trees {groups!r}",
-        "check the frame names in the topic map (or pass --object) and that every link of "
-        "the chain is logged",
+        fix,
     )
 
 

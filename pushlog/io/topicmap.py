@@ -16,6 +16,9 @@ through tf at each message's stamp.
 
 from __future__ import annotations
 
+import json
+import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -110,6 +113,8 @@ class TopicMap:
     events: str | None = topics.EVENTS
     source: str = "(built-in default)"
     tracker: TrackerParams = field(default_factory=TrackerParams)
+    # neither a pipeline nor --object named the object: each log's metadata names it
+    object_from_log: bool = False
 
     @staticmethod
     def sensed(name: str, frame_prefix: str = "tag36h11:") -> TopicMap:
@@ -148,6 +153,17 @@ class TopicMap:
     def tracked(self) -> bool:
         """Return whether the object's poses are raw detections for the tracker."""
         return self.object.tags is not None or self.object.cloud is not None
+
+    def for_log(self, metadata: Mapping[str, Mapping[str, str]]) -> TopicMap:
+        """Return the map for one log: the object its metadata names, if the map lets it.
+
+        Only a map made without a pipeline file or ``--object`` (:func:`topic_map_for`)
+        takes the object from the log; an explicit name always wins.
+        """
+        if not self.object_from_log:
+            return self
+        name = logged_object(metadata)
+        return self.with_object(name) if name and name != self.object_name else self
 
     def with_object(self, name: str) -> TopicMap:
         """Return the map for another object of the same log layout (``--object NAME``).
@@ -402,6 +418,36 @@ def load_topic_map(path: Path | str) -> TopicMap:
 
 
 def topic_map_for(pipeline: Path | None, object_name: str | None) -> TopicMap:
-    """Return the topic map of a pipeline file (default: the canonical topics) for an object."""
+    """Return the topic map of a pipeline file (default: the canonical topics) for an object.
+
+    With neither, the canonical topics of the object each log's metadata names (a log of
+    pushlog's recorder, executor or samples), else of the chair.
+    """
+    if pipeline is None and not object_name:
+        return TopicMap(object_from_log=True)
     tm = load_topic_map(pipeline) if pipeline is not None else TopicMap()
     return tm.with_object(object_name) if object_name else tm
+
+
+_FRAME_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,63}")
+
+
+def logged_object(metadata: Mapping[str, Mapping[str, str]]) -> str | None:
+    """Return the object a pushlog-written log's metadata names, or None.
+
+    ``pushlog.record`` (its params' ``object_name``), ``pushlog.execute`` and ``pushlog``
+    (``object``). Anything that is not a plain frame name is ignored (the log may be hostile).
+    """
+    names: list[object] = []
+    rec = metadata.get("pushlog.record", {})
+    try:
+        params = json.loads(rec.get("params", "{}"))
+    except (TypeError, ValueError, RecursionError):
+        params = None
+    if isinstance(params, dict):
+        names.append(params.get("object_name"))
+    names += [metadata.get(k, {}).get("object") for k in ("pushlog.execute", "pushlog")]
+    for name in names:
+        if isinstance(name, str) and _FRAME_NAME.fullmatch(name):
+            return name
+    return None
