@@ -400,23 +400,11 @@ def _suite_setup(
             f"replan_goal {replan_goal!r} is not one of {REPLAN_GOALS}",
             "set replan_goal: auto (or strict, relaxed)",
         )
-    margin = suite.get("plan_margin", list(ExecuteParams().plan_margin))
-    if (
-        not isinstance(margin, list)
-        or len(margin) != 2
-        or not all(isinstance(v, int | float) and 0 <= v < 10 for v in margin)
-    ):
-        raise ConfigError(
-            "the suite",
-            f"plan_margin {margin!r:.60} is not [metres, radians]",
-            "set plan_margin: [0.1, 0.17] (or leave it out)",
-        )
     params = ExecuteParams(
         max_pushes=int(suite.get("max_pushes", 60)),
         max_replans=int(suite.get("max_replans", 20)),
         monitor=monitor,
         replan_goal=replan_goal,
-        plan_margin=(float(margin[0]), float(margin[1])),
     )
     sensing = {n: str((spec or {}).get("sensing", "ideal")) for n, spec in suite["objects"].items()}
     return (

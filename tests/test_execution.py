@@ -313,30 +313,3 @@ def test_a_replan_plans_to_relaxed_or_strict_goal_tolerances(
     else:
         assert asked["delta"] == pytest.approx(expected.delta) and expected.delta > 0.4
         assert asked["omega"] == pytest.approx(expected.omega)
-
-
-@pytest.mark.parametrize("camera", [(0.0, 0.0), (0.05, 0.1)])
-def test_plans_end_inside_the_goal_by_the_plan_margin(
-    library: Library, camera: tuple[float, float]
-) -> None:
-    """A first plan and a strict replan end ``plan_margin`` inside the region the robot
-    stops in (a replan's: less the camera's margin too); no margin, the region itself."""
-    from pushlog.execution.policy import first_plan, replan
-
-    world = load_world(MAPS / "empty_15x15.yaml")
-    start = np.array([4.0, 7.5, 0.0])
-    goal = np.array([9.0, 7.5, 0.0])
-    robot = se2.compose(start, np.array([-1.0, 0.0, 0.0]))
-    margin = (0.08, 0.15)
-    for plan_margin, tight in (((0.0, 0.0), (0.0, 0.0)), (margin, margin)):
-        params = ExecuteParams(replan_goal="strict", plan_margin=plan_margin)
-        first = first_plan(world, library, start, goal, PlanParams(), params, 0)
-        assert first.status is Status.EXACT
-        asked = (first.params["plan"]["delta"], first.params["plan"]["omega"])
-        assert asked == pytest.approx((0.2 - tight[0], math.pi / 9 - tight[1]))
-        assert within(first.steps[-1].expected, goal, *asked)
-        again = replan(world, library, start, goal, PlanParams(), params, 0, robot, camera)
-        asked = (again.params["plan"]["delta"], again.params["plan"]["omega"])
-        tolerance = (0.2 - camera[0] - tight[0], math.pi / 9 - camera[1] - tight[1])
-        assert asked == pytest.approx(tolerance)
-        assert within(again.steps[-1].expected, goal, *tolerance)

@@ -88,9 +88,6 @@ class ExecuteParams:
     # depth 18 strict, 52 relaxed), so "auto" is strict for a robot that observes exactly
     # and the paper's relaxed for one that does not
     replan_goal: str = "auto"
-    # plans (the first one made here, strict replans) end this far inside the goal region
-    # (m, rad), so that a last push's spread still lands inside it
-    plan_margin: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -289,7 +286,6 @@ def first_plan(
     ladder: ζ = 1, then ζ = 0, then one push out checked on exact geometry (to the strict
     goal tolerance). The baseline gets its planner's answer as it is.
     """
-    plan_params = _tighter(plan_params, params.plan_margin)
     result = plan_shortest(world, lib, start, goal, plan_params, seed, tries=tries)
     if params.planner != "pushlog":
         return result
@@ -317,15 +313,6 @@ def first_plan(
         rungs=_rungs(plan_params)[1:],  # the first rung is the plan just made
     )
     return out if out.status is Status.EXACT else result
-
-
-def _tighter(p: PlanParams, margin: tuple[float, float]) -> PlanParams:
-    """Return ``p`` planning to its goal tolerances less ``margin`` (at least a quarter)."""
-    if margin == (0.0, 0.0):
-        return p
-    return replace(
-        p, delta=max(p.delta - margin[0], p.delta / 4), omega=max(p.omega - margin[1], p.omega / 4)
-    )
 
 
 def _hemmed_in(result: Plan) -> bool:
@@ -413,7 +400,6 @@ def replan(
     if strict:
         # the region where the robot stops: inside the goal by the observation's margin
         base = replace(plan_params, delta=params.delta - margin[0], omega=params.omega - margin[1])
-        base = _tighter(base, params.plan_margin)
     else:
         base = relaxed(plan_params, observed, goal, world.dmax, params.delta, params.omega)
     if within(observed, goal, base.delta, base.omega):
