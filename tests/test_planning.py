@@ -442,7 +442,8 @@ def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library:
     assert np.array_equal(robots.path(a, b, far_obj), path)  # no seed involved: the same
     # a wall whose gap (0.68 m) is narrower than the robot's disk (0.93 m with the margin)
     # and its length (0.70 m) but wider than it is across (0.56 m): the robot starts and ends
-    # broadside, so only OMPL, turning it to pass, gets through
+    # broadside, and with 6 cm a side only OMPL's turning while it passes gets through (the
+    # fixed-heading rasters' cell centres miss the gap's middle)
     gap = 0.68
     wall = {
         "size": [8.0, 6.0],
@@ -459,6 +460,44 @@ def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library:
     assert through is not None and (robots.raster_queries, robots.ompl_queries) == (0, 1)
     slot_obj = polygon_at(robots.object_outline, far_obj)
     assert all(robots.segment_valid(p, q, slot_obj) for p, q in itertools.pairwise(through))
+
+
+def test_a_gap_the_disk_cannot_pass_is_passed_at_a_fixed_heading(library: Library) -> None:
+    """Between the disk raster and OMPL: turn in place, translate at one heading, turn.
+
+    A 0.80 m gap: narrower than the robot's disk with the raster's margins, wider than the
+    robot is across with room for the checker's own margin; start and end broadside (the
+    robot must turn to pass), the chair parked beside the start (its exact outline in the
+    rasters). No OMPL query, no seed: the path is the same every time, and valid throughout.
+    """
+    from pushlog.planning.robot import RobotPlanner
+    from pushlog.planning.world import scene_world
+
+    fp = Footprint.of(library.robot_footprint)
+    gap = 0.80
+    wall = {
+        "size": [8.0, 6.0],
+        "obstacles": [
+            {"box": {"center": [4.0, 1.5 - gap / 4], "size": [0.2, 3.0 - gap / 2]}},
+            {"box": {"center": [4.0, 4.5 + gap / 4], "size": [0.2, 3.0 - gap / 2]}},
+        ],
+    }
+    slot = scene_world(wall, Path("slot"))
+    assert 2 * fp.radius > gap > 2 * float(np.abs(fp.outline[:, 1]).max())
+    chair = np.array([2.0, 4.0, 0.3])
+    a, b = np.array([2.0, 3.0, math.pi / 2]), np.array([6.0, 3.0, math.pi / 2])
+    robots = RobotPlanner(slot, fp, library.object_footprint)
+    path = robots.path(a, b, chair)
+    assert path is not None
+    assert (robots.raster_queries, robots.heading_queries, robots.ompl_queries) == (0, 1, 0)
+    obj = polygon_at(robots.object_outline, chair)
+    assert np.array_equal(path[0], a) and np.array_equal(path[-1], b)
+    assert all(robots.segment_valid(p, q, obj) for p, q in itertools.pairwise(path))
+    # the turns: the robot passes the wall (x = 4) at a heading along the gap
+    at_wall = path[np.argmin(np.abs(path[:, 0] - 4.0))]
+    assert abs(math.sin(at_wall[2])) < 0.5
+    again = RobotPlanner(slot, fp, library.object_footprint).path(a, b, chair)
+    assert again is not None and np.array_equal(again, path)
 
 
 def test_the_index_sigma_points_equal_the_one_by_one_function(library: Library) -> None:

@@ -22,7 +22,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import shapely
 
 import pushlog
 from pushlog.execution.monitor import (
@@ -36,7 +35,7 @@ from pushlog.execution.monitor import (
 from pushlog.execution.robot import Contact, Robot
 from pushlog.geometry import se2
 from pushlog.models import APPROACH_DISTANCE
-from pushlog.planning.collision import Footprint
+from pushlog.planning.collision import Footprint, inflated
 from pushlog.planning.escape import escape_step
 from pushlog.planning.index import SequenceIndex, build_index
 from pushlog.planning.planner import HEMMED_IN, plan_shortest
@@ -156,14 +155,6 @@ class Execution:
         del d["expected"], d["plans"]
         d["pushlog_version"] = pushlog.__version__
         return d
-
-
-def inflated(outline: npt.ArrayLike, distance: float) -> FloatArray:
-    """Return a footprint outline grown by ``distance`` (square corners stay square)."""
-    poly = shapely.Polygon(np.asarray(outline, dtype=np.float64)).buffer(
-        distance, join_style="mitre"
-    )
-    return np.asarray(poly.exterior.coords[:-1], dtype=np.float64)
 
 
 def approach_planners(world: World, lib: Library) -> tuple[RobotPlanner, RobotPlanner]:

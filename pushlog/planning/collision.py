@@ -108,6 +108,14 @@ def _sampled(outline: bytes, shape: tuple[int, ...], spacing: float) -> Footprin
     return Footprint.sample(np.frombuffer(outline, dtype=np.float64).reshape(shape), spacing)
 
 
+def inflated(outline: npt.ArrayLike, distance: float) -> FloatArray:
+    """Return a footprint outline grown by ``distance`` (square corners stay square)."""
+    poly = shapely.Polygon(np.asarray(outline, dtype=np.float64)).buffer(
+        distance, join_style="mitre"
+    )
+    return np.asarray(poly.exterior.coords[:-1], dtype=np.float64)
+
+
 class Checker:
     """Answer "is this footprint free at these poses?" for many poses at once."""
 
