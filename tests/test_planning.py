@@ -442,8 +442,8 @@ def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library:
     assert np.array_equal(robots.path(a, b, far_obj), path)  # no seed involved: the same
     # a wall whose gap (0.68 m) is narrower than the robot's disk (0.93 m with the margin)
     # and its length (0.70 m) but wider than it is across (0.56 m): the robot starts and ends
-    # broadside, and with 6 cm a side only OMPL's turning while it passes gets through (the
-    # fixed-heading rasters' cell centres miss the gap's middle)
+    # broadside, and with 6 cm a side only OMPL gets through (the lattice's cell centres
+    # miss the gap's middle); a planner without OMPL finds nothing
     gap = 0.68
     wall = {
         "size": [8.0, 6.0],
@@ -460,10 +460,33 @@ def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library:
     assert through is not None and (robots.raster_queries, robots.ompl_queries) == (0, 1)
     slot_obj = polygon_at(robots.object_outline, far_obj)
     assert all(robots.segment_valid(p, q, slot_obj) for p, q in itertools.pairwise(through))
+    no_ompl = RobotPlanner(slot, fp, library.object_footprint, ompl=False)
+    assert (
+        no_ompl.path(np.array([2.0, 3.0, broadside]), np.array([6.0, 3.0, broadside]), far_obj)
+        is None
+    )
+    assert (no_ompl.raster_queries, no_ompl.lattice_queries, no_ompl.ompl_queries) == (0, 0, 0)
 
 
-def test_a_gap_the_disk_cannot_pass_is_passed_at_a_fixed_heading(library: Library) -> None:
-    """Between the disk raster and OMPL: turn in place, translate at one heading, turn.
+def test_the_lattice_object_check_agrees_with_shapely(library: Library) -> None:
+    """``_clear_of_polygon`` passes a pose only if the robot's outline misses the object's,
+    and fails every pose where they overlap (random poses around the chair)."""
+    from pushlog.planning.kernels import _clear_of_polygon
+
+    fp = Footprint.of(library.robot_footprint)
+    chair = polygon_at(library.object_footprint, np.array([0.0, 0.0, 0.4]))
+    ring = np.asarray(chair.exterior.coords[:-1], dtype=np.float64)
+    rng = np.random.default_rng(5)
+    poses = np.column_stack([rng.uniform(-1.2, 1.2, (400, 2)), rng.uniform(-math.pi, math.pi, 400)])
+    clear = np.array([_clear_of_polygon(x, y, th, fp.points, fp.cover, ring) for x, y, th in poses])
+    gap = np.array([polygon_at(fp.outline, p).distance(chair) for p in poses])
+    assert not clear[gap == 0.0].any()  # never clear where they touch
+    assert clear[gap > 2 * fp.cover].all()  # always clear with room for the cover radius
+    assert 50 < clear.sum() < 350  # both kinds were drawn
+
+
+def test_a_gap_the_disk_cannot_pass_is_passed_on_the_robot_lattice(library: Library) -> None:
+    """Between the disk raster and OMPL: the robot's (x, y, θ) lattice, turning as it goes.
 
     A 0.80 m gap: narrower than the robot's disk with the raster's margins, wider than the
     robot is across with room for the checker's own margin; start and end broadside (the
@@ -489,7 +512,7 @@ def test_a_gap_the_disk_cannot_pass_is_passed_at_a_fixed_heading(library: Librar
     robots = RobotPlanner(slot, fp, library.object_footprint)
     path = robots.path(a, b, chair)
     assert path is not None
-    assert (robots.raster_queries, robots.heading_queries, robots.ompl_queries) == (0, 1, 0)
+    assert (robots.raster_queries, robots.lattice_queries, robots.ompl_queries) == (0, 1, 0)
     obj = polygon_at(robots.object_outline, chair)
     assert np.array_equal(path[0], a) and np.array_equal(path[-1], b)
     assert all(robots.segment_valid(p, q, obj) for p, q in itertools.pairwise(path))

@@ -131,7 +131,10 @@ def plan(
                 "(or is within the 6 cm safety margin); pick a free pose",
             )
     deadline = None if params.time_limit_s is None else t0 + params.time_limit_s
-    robots = RobotPlanner(world, robot_fp, lib.object_footprint) if reposition else None
+    # the raster and the lattice only, no OMPL: on eight 15 m maps (120 plans) the same plans
+    # but one (a push longer), and no query left to spend OMPL's whole budget on (1–1.5 s
+    # each, seconds at the tail of a doorway map's plans)
+    robots = RobotPlanner(world, robot_fp, lib.object_footprint, ompl=False) if reposition else None
     if robots is not None:
         seed_ompl(seed)
     tried_improve = params.improve <= 0

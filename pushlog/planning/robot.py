@@ -26,7 +26,7 @@ import shapely
 
 from pushlog.geometry import se2
 from pushlog.planning.collision import Checker, Footprint
-from pushlog.planning.kernels import grid_astar
+from pushlog.planning.kernels import grid_astar, se2_astar
 from pushlog.planning.world import World, polygon_at
 
 FloatArray = npt.NDArray[np.float64]
@@ -41,21 +41,21 @@ ROBOT_MAX_CHECKS: Final = 200_000
 # A wall-clock limit stays only as a safety net against a pathological query; a query that
 # reaches it is counted (``RobotPlanner.timeouts``) and reported as TIMEOUT by the planner.
 SAFETY_TIME_LIMIT_S: Final = 60.0
-# The raster search first (the robot's circumscribed disk: valid at any heading), OMPL only
-# where it finds nothing: a budget of expanded cells (a 15 m map has 22 500), and how
-# many nearest free cells are tried to join a pose that touches the object to the raster.
+# The raster search first (the robot's circumscribed disk: valid at any heading), then the
+# lattice below, OMPL last where both find nothing (the planner asks none: see its
+# RobotPlanner): a budget of expanded cells (a 15 m map has 22 500), and how many nearest
+# free cells are tried to join a pose that touches the object to the raster.
 GRID_MAX_EXPANSIONS: Final = 100_000
 COARSE_CELL_M: Final = 0.1  # the search's cell: 150 × 150 on a 15 m map
 ENTRY_CANDIDATES: Final = 24
-# Where the disk finds nothing, the robot (omnidirectional) may still pass at a fixed
-# heading: turn in place, translate at that heading on a raster of cells where its footprint
-# fits, turn again. Headings are quantised to HEADING_BIN (their rasters are cached per
-# planner); tried: a's, b's, then HEADINGS evenly spaced ones. Turns are checked every
-# TURN_STEP.
-HEADING_BIN: Final = math.radians(5.0)
-HEADINGS: Final = 8
+# Where the disk finds nothing, the robot's (x, y, θ) lattice: cells of LATTICE_CELL_M,
+# LATTICE_BINS headings, 8 moves and a turn by one bin (costing what the robot's farthest
+# point travels), at most LATTICE_MAX_EXPANSIONS states; its states checked as the search
+# reaches them, the path it gives checked every 2 cm and every TURN_STEP of turn.
 TURN_STEP: Final = math.radians(5.0)
-HEADING_CELL_M: Final = 0.04  # finer than the disk's: the spots it is for are tight
+LATTICE_CELL_M: Final = 0.05
+LATTICE_BINS: Final = 16
+LATTICE_MAX_EXPANSIONS: Final = 200_000
 
 
 def ompl_modules() -> tuple[Any, Any, Any]:
@@ -88,13 +88,17 @@ class RobotPlanner:
         time_limit_s: float = SAFETY_TIME_LIMIT_S,
         *,
         raster: bool = True,
+        ompl: bool = True,
     ) -> None:
         """Prepare; each :meth:`path` call is one OMPL query of at most ``max_checks``.
 
-        ``raster``: try the raster search before OMPL (the planner); the executor's approach
-        paths, which the robot drives, come from OMPL alone (see ``execution.policy``).
+        ``raster``: try the raster search and the lattice before OMPL (the planner); the
+        executor's approach paths, which the robot drives, come from OMPL alone (see
+        ``execution.policy``). ``ompl``: ask OMPL where the raster and the lattice found
+        nothing (else the query has no path).
         """
         self.raster = raster
+        self.ompl = ompl
         self.world = world
         self.checker = Checker(world.grid)
         self.robot = robot
@@ -105,17 +109,14 @@ class RobotPlanner:
         self.raster_queries = 0  # queries the raster search answered
         self.ompl_queries = 0  # queries the raster search left to OMPL
         self.pruned_queries = 0  # queries proved unsolvable on the raster, OMPL not asked
-        self.heading_queries = 0  # queries a fixed-heading raster answered (disk raster not)
+        self.lattice_queries = 0  # queries the (x, y, θ) lattice answered (the rasters not)
         self.ompl_log: list[tuple[int, bool]] = []  # per OMPL query: checks used, solved
         self._some_free: BoolArray | None = None
         robot_poly = shapely.Polygon(robot.outline)
         self._inscribed = float(robot_poly.exterior.distance(shapely.Point(0.0, 0.0)))
         self._static_free: BoolArray | None = None
-        self._heading_static: dict[int, BoolArray] = {}
         self._coarse = max(1, round(COARSE_CELL_M / world.grid.resolution))
         self._coarse_res = self._coarse * world.grid.resolution
-        self._heading_k = max(1, round(HEADING_CELL_M / world.grid.resolution))
-        self._heading_res = self._heading_k * world.grid.resolution
         centroid = shapely.Polygon(object_outline).centroid
         reach = float(np.hypot(object_outline[:, 0], object_outline[:, 1]).max())
         self._object_radius = reach + math.hypot(centroid.x, centroid.y)
@@ -153,8 +154,12 @@ class RobotPlanner:
     def segment_valid(
         self, a: FloatArray, b: FloatArray, obj: shapely.Polygon, step: float = 0.02
     ) -> bool:
-        """Return whether the straight motion a → b is valid at ``step`` resolution."""
-        n = max(2, math.ceil(float(np.hypot(*(b[:2] - a[:2]))) / step) + 1)
+        """Return whether the motion a → b is valid every ``step`` m and every TURN_STEP of turn."""
+        n = max(
+            2,
+            math.ceil(float(np.hypot(*(b[:2] - a[:2]))) / step) + 1,
+            math.ceil(abs(float(se2.wrap(b[2] - a[2]))) / TURN_STEP) + 1,
+        )
         return bool(self.all_valid(se2.interpolate(a, b, np.linspace(0.0, 1.0, n)), obj).all())
 
     def _clear_of(self, pose: FloatArray, obj: shapely.Polygon) -> FloatArray | None:
@@ -185,9 +190,9 @@ class RobotPlanner:
                 self.pruned_queries += 1  # no path for the robot's inscribed disk: none at all
                 return None
             if found is None and self.raster:
-                found = self._heading_path(a_clear, b_clear, obj)
-                self.heading_queries += found is not None
-            if found is None:
+                found = self._lattice_path(a_clear, b_clear, obj)
+                self.lattice_queries += found is not None
+            if found is None and self.ompl:
                 found = self._ompl_path(a_clear, b_clear, obj)
                 self.ompl_queries += 1
             if found is None:
@@ -242,30 +247,20 @@ class RobotPlanner:
         open_[si, sj] = open_[gi, gj] = True  # both are valid poses
         return len(grid_astar(open_, si, sj, gi, gj, open_.size)) > 0
 
-    def _cell(
-        self, pose: FloatArray, shape: tuple[int, ...], res: float | None = None
-    ) -> tuple[int, int]:
+    def _cell(self, pose: FloatArray, shape: tuple[int, ...]) -> tuple[int, int]:
         """Return the coarse cell (row, column) holding ``pose``, clipped to the raster."""
-        res = self._coarse_res if res is None else res
-        return _cell_of(pose, self.checker.grid.origin, res, shape)
+        return _cell_of(pose, self.checker.grid.origin, self._coarse_res, shape)
 
     def _entry(
-        self,
-        pose: FloatArray,
-        free: BoolArray,
-        obj: shapely.Polygon,
-        *,
-        into: bool,
-        res: float | None = None,
+        self, pose: FloatArray, free: BoolArray, obj: shapely.Polygon, *, into: bool
     ) -> FloatArray | None:
         """Return the nearest disk-free cell centre joined to ``pose`` by a valid straight move.
 
         Within 1 m, nearest first; the joint keeps ``pose``'s heading. ``into``: the move
         runs from the cell to ``pose`` (the approach's end), else from ``pose`` to the cell.
         """
-        g = self.checker.grid
-        res = self._coarse_res if res is None else res
-        i, j = self._cell(pose, free.shape, res)
+        g, res = self.checker.grid, self._coarse_res
+        i, j = self._cell(pose, free.shape)
         r = math.ceil(1.0 / res)
         h, w = free.shape
         i0, i1, j0, j1 = max(i - r, 0), min(i + r + 1, h), max(j - r, 0), min(j + r + 1, w)
@@ -309,98 +304,54 @@ class RobotPlanner:
         inner = np.column_stack([xy, a[2] + turn * share])
         return self._shortcut(np.vstack([a, inner, b]), obj)
 
-    def _heading_free(self, k: int, obj: shapely.Polygon) -> BoolArray:
-        """Return the cells (HEADING_CELL_M) where the robot at heading k · HEADING_BIN fits.
-
-        The footprint at each cell centre: the map's part computed once per heading, the
-        object's (exact, shapely) for the cells near it per query. A path through these
-        cells is not valid by construction (the motion between two centres is not checked):
-        :meth:`_heading_path` checks the path it returns.
-        """
-        g, k_c, res = self.checker.grid, self._heading_k, self._heading_res
-        th = k * HEADING_BIN
-        half = res * math.sqrt(2.0) / 2
-        robot = self.robot
-        static = self._heading_static.get(k)
-        if static is None:
-            h, w = (-(-n // k_c) for n in g.dist.shape)
-            ii, jj = np.mgrid[0:h, 0:w]
-            centres = np.column_stack(
-                [
-                    g.origin[0] + (jj.ravel() + 0.5) * res,
-                    g.origin[1] + (ii.ravel() + 0.5) * res,
-                    np.full(h * w, th),
-                ]
-            )
-            static = self.checker.free(robot, centres).reshape(h, w)
-            self._heading_static[k] = static
-        free: BoolArray = static.copy()
-        far = np.ones_like(free)
-        _close_near(far, g.origin, res, obj, robot.radius + half)
-        ii, jj = np.nonzero(~far & free)  # free cells the robot may touch the object from
-        if ii.size:
-            poses = np.column_stack(
-                [
-                    g.origin[0] + (jj + 0.5) * res,
-                    g.origin[1] + (ii + 0.5) * res,
-                    np.full(ii.size, th),
-                ]
-            )
-            outline = np.column_stack([robot.outline, np.zeros(len(robot.outline))])
-            placed = se2.compose(poses[:, None, :], outline[None, :, :])[..., :2]
-            free[ii, jj] = ~shapely.intersects(shapely.polygons(placed), obj)
-        return free
-
-    def _turn_valid(self, pose: FloatArray, heading: float, obj: shapely.Polygon) -> bool:
-        """Return whether the robot can turn in place from ``pose`` to ``heading``."""
-        turn = float(se2.wrap(heading - pose[2]))
-        n = max(2, math.ceil(abs(turn) / TURN_STEP) + 1)
-        sweep = np.column_stack(
-            [
-                np.full(n, pose[0]),
-                np.full(n, pose[1]),
-                pose[2] + turn * np.linspace(0.0, 1.0, n),
-            ]
-        )
-        return bool(self.all_valid(sweep, obj).all())
-
-    def _heading_path(
+    def _lattice_path(
         self, a: FloatArray, b: FloatArray, obj: shapely.Polygon
     ) -> FloatArray | None:
-        """Return a path a → b that turns in place, translates at one heading, turns, or None.
+        """Return a path a → b through the robot's (x, y, θ) lattice (turning as it goes), or None.
 
-        For tight spots the robot's disk does not pass but its footprint does at some
-        heading (a doorway beside the object at rest): deterministic, a few milliseconds a
-        heading, where OMPL spends up to its whole budget.
+        The lattice's states are checked as the search reaches them (``kernels.se2_astar``);
+        the path it returns — a and b joined to their nearest states, shortened — is checked
+        as a whole, motion by motion.
         """
-        bins = round(2 * math.pi / HEADING_BIN)
-        tried = [round(float(a[2]) / HEADING_BIN) % bins, round(float(b[2]) / HEADING_BIN) % bins]
-        tried += [(i * bins) // HEADINGS for i in range(HEADINGS)]
-        g, res = self.checker.grid, self._heading_res
-        for k in dict.fromkeys(tried):
-            th = k * HEADING_BIN
-            a_th, b_th = np.array([a[0], a[1], th]), np.array([b[0], b[1], th])
-            if not (self._turn_valid(a, th, obj) and self._turn_valid(b_th, float(b[2]), obj)):
-                continue
-            free = self._heading_free(k, obj)
-            ea = self._entry(a_th, free, obj, into=False, res=res)
-            eb = self._entry(b_th, free, obj, into=True, res=res)
-            if ea is None or eb is None:
-                continue
-            (si, sj), (gi, gj) = (self._cell(e, free.shape, res) for e in (ea, eb))
-            cells = grid_astar(free, si, sj, gi, gj, GRID_MAX_EXPANSIONS)
-            if len(cells) == 0:
-                continue
-            inner = np.column_stack(
-                [
-                    g.origin[0] + (cells[:, 1] + 0.5) * res,
-                    g.origin[1] + (cells[:, 0] + 0.5) * res,
-                    np.full(len(cells), th),
-                ]
-            )
-            path = self._shortcut(np.vstack([a, a_th, inner, b_th, b]), obj)
-            if all(self.segment_valid(p, q, obj) for p, q in itertools.pairwise(path)):
-                return path
+        g, cell, bins = self.checker.grid, LATTICE_CELL_M, LATTICE_BINS
+        x0, y0 = g.origin  # the lattice covers the distance field's raster
+        rows = max(1, math.ceil(g.dist.shape[0] * g.resolution / cell))
+        cols = max(1, math.ceil(g.dist.shape[1] * g.resolution / cell))
+        step = 2 * math.pi / bins
+
+        def state(p: FloatArray) -> npt.NDArray[np.int64]:
+            k = round(float(p[2]) / step) % bins
+            i = min(max(int((p[1] - y0) / cell), 0), rows - 1)
+            j = min(max(int((p[0] - x0) / cell), 0), cols - 1)
+            return np.array([k, i, j], dtype=np.int64)
+
+        ring = np.asarray(obj.exterior.coords[:-1], dtype=np.float64)
+        reach = self.robot.radius + self._object_radius + self.robot.cover
+        states = se2_astar(
+            g.dist,
+            np.array([x0, y0, g.resolution, cell, self.robot.radius * step / cell]),
+            np.array(
+                [self.robot.radius, self.robot.cover + self.checker.margin, self.robot.cover, reach]
+            ),
+            self.robot.points,
+            ring,
+            np.array([rows, cols, bins], dtype=np.int64),
+            state(a),
+            state(b),
+            LATTICE_MAX_EXPANSIONS,
+        )
+        if len(states) == 0:
+            return None
+        inner = np.column_stack(
+            [
+                x0 + (states[:, 2] + 0.5) * cell,
+                y0 + (states[:, 1] + 0.5) * cell,
+                se2.wrap(states[:, 0] * step),
+            ]
+        )
+        path = self._shortcut(np.vstack([a, inner, b]), obj)
+        if all(self.segment_valid(p, q, obj) for p, q in itertools.pairwise(path)):
+            return path
         return None
 
     def _shortcut(self, poses: FloatArray, obj: shapely.Polygon) -> FloatArray:
