@@ -8,12 +8,13 @@ The chair library of ``bench_plan.py`` (35 sequences, cached in --keep). On the 
 1. the object-level plan (sequence-RRT, no repositioning), then every robot query it needs
    (from where the previous push leaves the robot to the next push's start, around the
    object at rest), answered twice: as pushlog plans them (raster A* on the robot's disk,
-   OMPL where that finds nothing) and by OMPL's RRTConnect alone — time per query, the share
-   the raster answered, path lengths;
+   the robot's (x, y, θ) lattice where that finds nothing, no OMPL) and by OMPL's
+   RRTConnect alone — time per query, the shares the raster and the lattice answered, path
+   lengths, failures;
 2. the whole plan with repositioning (``plan(..., reposition=True)``), wall time per plan.
 
-Prints medians and p90s per map; the target is a whole plan in ≤ 100 ms median. *raster%*:
-of the queries a straight move does not answer, the share the raster search answered.
+Prints medians and p90s per map; the target is a whole plan in ≤ 100 ms median. *raster%*,
+*lattice%*: of the queries a straight move does not answer, the shares each answered.
 """
 
 from __future__ import annotations
@@ -107,14 +108,12 @@ def main() -> None:
     robot_fp = Footprint.of(lib.robot_footprint)
     print(f"library: {len(lib.sequences)} sequences, {len(lib.kept)} reliable")
     print(
-        "map             queries  raster%  ours ms (med/p90)  OMPL-only ms (med/p90)  "
+        "map             queries  raster%  lattice%  ours ms (med/p90)  OMPL-only ms (med/p90)  "
         "path m ours/OMPL  failed o/O  pruned  whole plan ms (med/p90)"
     )
-    ompl_checks: list[int] = []
-    failed_checks: list[int] = []
     for name, world in worlds().items():
         ours, ompl = (
-            RobotPlanner(world, robot_fp, lib.object_footprint),
+            RobotPlanner(world, robot_fp, lib.object_footprint, ompl=False),  # the planner's
             OmplOnly(world, robot_fp, lib.object_footprint),
         )
         t_ours, t_ompl, len_ours, len_ompl, fail = [], [], [], [], [0, 0]
@@ -137,22 +136,17 @@ def main() -> None:
             plan(world, lib, a, b, PlanParams(), seed=k, reposition=True)
             plans_ms.append(1e3 * (time.perf_counter() - t0))
         n = len(t_ours)
-        solved = [c for c, ok in ours.ompl_log if ok]
-        ompl_checks.extend(solved)
-        failed_checks.extend(c for c, ok in ours.ompl_log if not ok)
-        raster = 100.0 * ours.raster_queries / max(ours.raster_queries + ours.ompl_queries, 1)
+        searched = ours.raster_queries + ours.lattice_queries + fail[0]
+        raster = 100.0 * ours.raster_queries / max(searched, 1)
+        lattice = 100.0 * ours.lattice_queries / max(searched, 1)
         print(
-            f"{name:15s} {n:7d} {raster:7.0f}  "
+            f"{name:15s} {n:7d} {raster:7.0f}  {lattice:8.0f}  "
             f"{np.median(t_ours):8.1f} / {np.percentile(t_ours, 90):6.1f}"
             f"       {np.median(t_ompl):8.1f} / {np.percentile(t_ompl, 90):6.1f}"
             f"      {np.median(len_ours):5.2f} / {np.median(len_ompl):5.2f}"
             f"      {fail[0]:3d}/{fail[1]:<3d}   {ours.pruned_queries:5d}"
             f"   {np.median(plans_ms):7.0f} / {np.percentile(plans_ms, 90):6.0f}"
         )
-    if ompl_checks:
-        q = np.percentile(ompl_checks, [50, 90, 100]).astype(int).tolist()
-        print(f"OMPL fallback: {len(ompl_checks)} solved, checks median/p90/max {q}; ", end="")
-    print(f"{len(failed_checks)} exhausted the budget")
 
 
 if __name__ == "__main__":
