@@ -11,6 +11,7 @@ with its 95 % Wilson interval, pushes, replans, collisions, planning time per pl
 from __future__ import annotations
 
 import csv
+import json
 import math
 import re
 import tempfile
@@ -24,6 +25,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import binomtest
 
+import pushlog
 from pushlog.errors import ConfigError
 from pushlog.evaluate import random_free_poses
 from pushlog.execution.policy import (
@@ -804,14 +806,26 @@ def write_runs_csv(runs: list[Run], path: Path) -> None:
             w.writerow(asdict(r))
 
 
-def write_bench(runs: list[Run], out: Path, *, overwrite: bool = False) -> dict[str, Any]:
-    """Write ``runs.csv`` and ``summary.md`` into ``out``; return the summary."""
+def write_bench(
+    runs: list[Run],
+    out: Path,
+    *,
+    overwrite: bool = False,
+    suite: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Write ``runs.csv``, ``summary.md`` and ``bench.json`` into ``out``; return the summary.
+
+    ``bench.json``: the suite as run (``suite``), the pushlog version and the versions of
+    the packages results depend on (:func:`pushlog.package_versions`).
+    """
     from pushlog.io.atomic import atomic_path  # noqa: PLC0415
 
     with atomic_path(out, overwrite=overwrite) as tmp:
         tmp.mkdir()
         write_runs_csv(runs, tmp / "runs.csv")
         (tmp / "summary.md").write_text(summary_markdown(runs))
+        made = {"packages": pushlog.package_versions(), "suite": suite}
+        (tmp / "bench.json").write_text(json.dumps(made, indent=2, sort_keys=True, default=str))
     return {
         "summary": summary(runs),
         "per_object": breakdown(runs, "object"),

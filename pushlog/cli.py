@@ -1707,12 +1707,12 @@ def bench_cmd(
             progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
             executor=executor,
         )
-    result = write_bench(runs, out, overwrite=force)
+    result = write_bench(runs, out, overwrite=force, suite=doc)
     if as_json:
         click.echo(json.dumps({**result, "paper_mean_replans": PAPER_MEAN_REPLANS}, indent=2))
         return
     click.echo((out / "summary.md").read_text())  # as is: markdown, not wrapped
-    _info(f"wrote {out}/runs.csv and {out}/summary.md")
+    _info(f"wrote {out}/runs.csv, {out}/summary.md and {out}/bench.json (suite, package versions)")
 
 
 def _bench_rounds(

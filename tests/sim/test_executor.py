@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
+import pushlog
 from pushlog.execution.policy import ExecuteParams
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
@@ -210,8 +211,12 @@ def test_bench_runs_both_planners_through_the_executor(tmp_path: Path) -> None:
     runs = run_suite(suite)
     assert [r.planner for r in runs] == ["pushlog", "baseline"]
     assert all(r.pushes >= 1 for r in runs if r.planned)
-    result = write_bench(runs, tmp_path / "bench")
+    result = write_bench(runs, tmp_path / "bench", suite=suite)
     assert [r["planner"] for r in result["summary"]] == ["pushlog", "baseline"]
+    made = json.loads((tmp_path / "bench" / "bench.json").read_text())
+    assert made["suite"]["tasks_per_scene"] == suite["tasks_per_scene"]
+    assert made["packages"]["pushlog"] == pushlog.__version__
+    assert made["packages"]["numpy"] == np.__version__
     text = (tmp_path / "bench" / "summary.md").read_text()
     table = text.split("\n\n")[0].splitlines()
     assert len(table) == 4  # header, rule, pushlog, baseline
