@@ -400,7 +400,7 @@ def _suite_setup(
         raise ConfigError(
             "the suite",
             f"replan_goal {replan_goal!r} is not one of {REPLAN_GOALS}",
-            "set replan_goal: auto (or strict, relaxed)",
+            "set replan_goal: strict (or relaxed, auto)",
         )
     params = ExecuteParams(
         max_pushes=int(suite.get("max_pushes", 60)),

@@ -1385,12 +1385,13 @@ def plan_cmd(
 )
 @click.option(
     "--replan-goal",
-    default="auto",
+    default="strict",
     show_default=True,
-    type=click.Choice(["auto", "strict", "relaxed"]),
-    help="Goal tolerances of a replan: strict, the goal's own 0.2 m and π/9 (a replan's "
-    "plan ends in the goal region), or the paper's, relaxed with the distance still to go; "
-    "auto: strict with --sensing ideal, relaxed through a camera (strict not measured there).",
+    type=click.Choice(["strict", "relaxed", "auto"]),
+    help="Goal tolerances of a replan: strict, the goal's own 0.2 m and π/9 (less a "
+    "camera's goal margin: a replan's plan ends where the robot stops), or relaxed, the "
+    "paper's, grown with the distance still to go; auto: strict with --sensing ideal, "
+    "relaxed through a camera.",
 )
 @click.option(
     "--max-sim-time",

@@ -80,13 +80,13 @@ class ExecuteParams:
     sensing: str = "ideal"  # or "tags" / "depth": the robot sees the object through its camera
     # the goal tolerances of a replan: "strict", the execution's own δ and ω (less the
     # camera's goal margin: a replan's plan ends where the robot stops), or "relaxed", the
-    # paper's, grown with the distance still to go (Eqs. 8–9). Strict measured on the
+    # paper's, grown with the distance still to go (Eqs. 8–9); "auto": strict with exact
+    # observation, relaxed through a camera (the previous default). Strict measured on the
     # generalization suite (144 tasks, exact observation): the same share placed, 0.49
-    # fewer replans and 0.65 fewer pushes a run, planning time halved. Through a camera it
-    # is not measured yet (the demo plan, one run each: tags 37 pushes strict, 19 relaxed;
-    # depth 18 strict, 52 relaxed), so "auto" is strict for a robot that observes exactly
-    # and the paper's relaxed for one that does not
-    replan_goal: str = "auto"
+    # fewer replans and 0.65 fewer pushes a run, planning time halved; through a camera on
+    # the shipped suite's scenes (64 runs each): depth 100 % either way, 2.41 replans
+    # against 2.75; tags 98 % against 94 % (3 tasks placed only strict, none only relaxed)
+    replan_goal: str = "strict"
 
 
 @dataclass(frozen=True, slots=True)
