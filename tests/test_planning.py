@@ -425,9 +425,22 @@ def test_every_step_of_a_plan_passes_the_executors_recheck(
     assert forward and not free_there[forward].any()
 
 
+def slot_world(gap: float) -> World:
+    """Return an 8 m × 6 m room split at x = 4 by a wall with one ``gap`` m slot at y = 3."""
+    from pushlog.planning.world import scene_world
+
+    wall = {
+        "size": [8.0, 6.0],
+        "obstacles": [
+            {"box": {"center": [4.0, 1.5 - gap / 4], "size": [0.2, 3.0 - gap / 2]}},
+            {"box": {"center": [4.0, 4.5 + gap / 4], "size": [0.2, 3.0 - gap / 2]}},
+        ],
+    }
+    return scene_world(wall, Path("slot"))
+
+
 def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library: Library) -> None:
     from pushlog.planning.robot import RobotPlanner, seed_ompl
-    from pushlog.planning.world import scene_world
 
     fp = Footprint.of(library.robot_footprint)
     far_obj = np.array([1.0, 1.0, 0.0])
@@ -445,14 +458,7 @@ def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library:
     # broadside, and with 6 cm a side only OMPL gets through (the lattice's cell centres
     # miss the gap's middle); a planner without OMPL finds nothing
     gap = 0.68
-    wall = {
-        "size": [8.0, 6.0],
-        "obstacles": [
-            {"box": {"center": [4.0, 1.5 - gap / 4], "size": [0.2, 3.0 - gap / 2]}},
-            {"box": {"center": [4.0, 4.5 + gap / 4], "size": [0.2, 3.0 - gap / 2]}},
-        ],
-    }
-    slot = scene_world(wall, Path("slot"))
+    slot = slot_world(gap)
     robots = RobotPlanner(slot, fp, library.object_footprint)
     seed_ompl(3)
     broadside = math.pi / 2
@@ -494,18 +500,10 @@ def test_a_gap_the_disk_cannot_pass_is_passed_on_the_robot_lattice(library: Libr
     rasters). No OMPL query, no seed: the path is the same every time, and valid throughout.
     """
     from pushlog.planning.robot import RobotPlanner
-    from pushlog.planning.world import scene_world
 
     fp = Footprint.of(library.robot_footprint)
     gap = 0.80
-    wall = {
-        "size": [8.0, 6.0],
-        "obstacles": [
-            {"box": {"center": [4.0, 1.5 - gap / 4], "size": [0.2, 3.0 - gap / 2]}},
-            {"box": {"center": [4.0, 4.5 + gap / 4], "size": [0.2, 3.0 - gap / 2]}},
-        ],
-    }
-    slot = scene_world(wall, Path("slot"))
+    slot = slot_world(gap)
     assert 2 * fp.radius > gap > 2 * float(np.abs(fp.outline[:, 1]).max())
     chair = np.array([2.0, 4.0, 0.3])
     a, b = np.array([2.0, 3.0, math.pi / 2]), np.array([6.0, 3.0, math.pi / 2])

@@ -659,6 +659,7 @@ def se2_astar(
     planners sample).
     """
     rows, cols, bins = lattice[0], lattice[1], lattice[2]
+    centre = np.array([poly[:, 0].mean(), poly[:, 1].mean()])  # where the object is asked
     g = np.full(rows * cols * bins, np.inf)
     parent = np.full(rows * cols * bins, -1, dtype=np.int64)
     state = np.zeros(rows * cols * bins, dtype=np.int8)  # 0 unknown, 1 free, 2 blocked, 3 closed
@@ -692,7 +693,9 @@ def se2_astar(
                 continue
             nn = (nk * rows + ni) * cols + nj
             if state[nn] == 0:
-                state[nn] = _lattice_state(ni, nj, nk, bins, grid, robot, points, dist, poly)
+                state[nn] = _lattice_state(
+                    ni, nj, nk, bins, grid, robot, points, dist, poly, centre
+                )
             if state[nn] != 1:
                 continue
             ng = g[node] + cost[m]
@@ -719,13 +722,14 @@ def _lattice_state(
     points: FloatArray,
     dist: FloatArray,
     poly: FloatArray,
+    centre: FloatArray,
 ) -> int:
     """Return 1 if the robot at lattice state (k, i, j) is clear of map and object, else 2."""
     ox, oy, res, cell = grid[0], grid[1], grid[2], grid[3]
     x, y, th = ox + (j + 0.5) * cell, oy + (i + 0.5) * cell, k * 2.0 * math.pi / bins
     if not _pose_free(x, y, th, robot[0], points, dist, ox, oy, res, robot[1]):
         return 2
-    if math.hypot(x - poly[:, 0].mean(), y - poly[:, 1].mean()) > robot[3]:
+    if math.hypot(x - centre[0], y - centre[1]) > robot[3]:
         return 1
     return 1 if _clear_of_polygon(x, y, th, points, robot[2], poly) else 2
 
