@@ -281,7 +281,8 @@ def test_planning_loads_neither_the_ingest_stages_nor_pandas(
     library: Library, tmp_path: Path
 ) -> None:
     """`pushlog plan` imports what planning needs: not scipy.stats (the tracker's, a second
-    to import), pandas or pyarrow.dataset (pq.read_table's)."""
+    to import), pandas or pyarrow.dataset (pq.read_table's), nor scipy.linalg (numba's BLAS
+    probe, 0.13 s)."""
     import subprocess
     import sys
 
@@ -295,8 +296,9 @@ def test_planning_loads_neither_the_ingest_stages_nor_pandas(
         "from pushlog import api\n"
         f"lib, world = api.load_planning_inputs(Path({str(lib_dir)!r}), "
         f"Path({str(maps / 'small_room.yaml')!r}))\n"
-        "print(' '.join(m for m in ('scipy.stats', 'pandas', 'pyarrow.dataset') "
-        "if m in sys.modules))\n"
+        "from pushlog.planning.planner import plan\n"
+        "print(' '.join(m for m in ('scipy.stats', 'pandas', 'pyarrow.dataset', "
+        "'scipy.linalg') if m in sys.modules))\n"
     )
     save_library(library, lib_dir)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)

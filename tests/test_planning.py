@@ -576,3 +576,21 @@ def test_the_distance_field_equals_scipys(name: str) -> None:
     grid = load_world(MAPS / name).grid
     expected = ndimage.distance_transform_edt(~grid.occupied) * grid.resolution
     assert np.array_equal(grid.dist, expected)
+
+
+def test_the_kernels_load_without_scipy_linalg_and_leave_numba_blas_working() -> None:
+    """Loading the kernels answers numba's BLAS probe without importing scipy.linalg, and
+    puts numba's own check back: a BLAS kernel compiled afterwards still runs."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np, numba, numba.np.linalg as nl\n"
+        "import pushlog.planning.kernels\n"
+        "print('scipy.linalg' in sys.modules, nl.ensure_blas.__name__)\n"
+        "f = numba.njit(lambda a, b: np.dot(a, b))\n"
+        "print(f(np.eye(2), np.array([[1.0, 2.0], [3.0, 4.0]]))[1, 0])\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", "ensure_blas", "3.0"]
