@@ -6,9 +6,9 @@
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
+STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml constraints.txt | cksum | cut -d' ' -f1)
 
-.PHONY: demo test package lint typecheck check samples objects maps bench system browser clean
+.PHONY: demo test package lint typecheck check samples objects maps bench system browser clean lock
 
 # Debian packages the Python dependencies need: venv support, and the shared libraries
 # open3d-cpu (depth point clouds) loads at import
@@ -30,12 +30,25 @@ browser:
 	  echo "installing chromium (Debian)"; \
 	  apt-get update -qq && apt-get install -y -qq chromium >/dev/null; }
 
-$(STAMP): pyproject.toml | system
+# the package and its extras at the versions of constraints.txt (what the README measured)
+$(STAMP): pyproject.toml constraints.txt | system
 	rm -f $(VENV)/.installed-*
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --disable-pip-version-check --upgrade pip
-	$(BIN)/python -m pip install -q --disable-pip-version-check -e '.[dev,ray,depth]'
+	$(BIN)/python -m pip install -q --disable-pip-version-check -c constraints.txt -e '.[dev,ray,depth]'
 	touch $(STAMP)
+
+# rewrite constraints.txt from a fresh resolve of pyproject.toml's requirements (the newest
+# versions pip finds), in a throwaway virtualenv; then `make test` and re-measure
+lock: | system
+	@set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	$(PYTHON) -m venv "$$tmp/venv"; \
+	"$$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check --upgrade pip; \
+	"$$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check -e '.[dev,ray,depth]'; \
+	{ sed -n '1,3p' constraints.txt; \
+	  "$$tmp/venv/bin/python" -m pip freeze --exclude-editable --disable-pip-version-check \
+	    | grep -iv '^pushlog'; } > "$$tmp/constraints.txt"; \
+	mv "$$tmp/constraints.txt" constraints.txt; echo "lock: wrote constraints.txt"
 
 demo: $(STAMP)
 	$(BIN)/pushlog info datasets/samples/chair_pushes.mcap
