@@ -251,8 +251,10 @@ def test_improve_keeps_a_plan_when_the_start_is_already_in_the_goal(
     executed, so the first solution stands (and its file reads back)."""
     from pushlog.io.store.plan import read_plan, write_plan
 
-    world = load_world(MAPS / "small_room.yaml")
-    s, g = (1.5, 1.5, 0.0), (1.55, 1.5, 0.0)
+    # an open map: in a small room the first solution back into the goal is a 25-push,
+    # 15 000-node search that any change of the achievability test can push past the cap
+    world = load_world(MAPS / "empty_15x15.yaml")
+    s, g = (7.5, 7.5, 0.0), (7.55, 7.5, 0.0)
     first = plan(world, library, s, g, PlanParams(), seed=0)
     r = plan(world, library, s, g, PlanParams(improve=3000), seed=0)
     assert r.status is Status.EXACT and len(r.steps) == len(first.steps) >= 1
