@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/bench_sensing.py [--trials 8] [--skip-closed-loop]
         [--modes tags depth] [--seeds 0 1] [--tasks-per-scene 4] [--task-seeds 0 1 2 3]
+        [--replan-goal strict|relaxed|auto]
 
 1. Records the chair (7 configurations × ``--trials``) with ``--sensing tags`` and with
    ``--sensing depth`` (point clouds registered with the chair's model), and scores
@@ -14,7 +15,8 @@
 3. Closed loop: the shipped bench suite with the chair's library built from ``ideal``,
    ``tags`` and ``depth`` logs of the same sessions, each executed seeing the object the
    same way; success rates side by side. ``--task-seeds`` draws more tasks: one row of 16
-   runs moves by ±2 runs when the library changes by a few millimetres.
+   runs moves by ±2 runs when the library changes by a few millimetres. ``--replan-goal``
+   sets the replans' goal tolerances (the suite key ``replan_goal``).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ import numpy as np
 import yaml
 
 from pushlog.bench import run_suite, summary
+from pushlog.execution.policy import REPLAN_GOALS
 from pushlog.ingest import IngestParams, ingest
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
@@ -151,6 +154,12 @@ def main() -> None:
     ap.add_argument(
         "--task-seeds", nargs="+", type=int, default=[0], help="closed loop: task draws (seeds)"
     )
+    ap.add_argument(
+        "--replan-goal",
+        choices=REPLAN_GOALS,
+        default=None,
+        help="closed loop: the replans' goal tolerances (default: pushlog execute's)",
+    )
     args = ap.parse_args()
     for seed in [] if args.skip_open_loop else args.seeds:
         for mode in args.modes:
@@ -160,6 +169,8 @@ def main() -> None:
     suite = yaml.safe_load((ROOT / "datasets" / "bench" / "suite.yaml").read_text())
     suite["scenes"] = [str(ROOT / s) for s in suite["scenes"]]
     suite["tasks_per_scene"] = args.tasks_per_scene
+    if args.replan_goal is not None:
+        suite["replan_goal"] = args.replan_goal
     for mode in ([] if args.skip_ideal else ["ideal"]) + args.modes:
         suite["objects"]["chair"]["sensing"] = mode
         t0 = time.perf_counter()
