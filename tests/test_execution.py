@@ -28,7 +28,7 @@ from pushlog.execution.policy import ExecuteParams, execute_policy
 from pushlog.geometry import se2
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
-from pushlog.planning.world import load_world
+from pushlog.planning.world import World, load_world
 from pushlog.types import EventKind
 from pushlog.types.library import Library
 from pushlog.types.plan import Status
@@ -313,3 +313,148 @@ def test_a_replan_plans_to_relaxed_or_strict_goal_tolerances(
     else:
         assert asked["delta"] == pytest.approx(expected.delta) and expected.delta > 0.4
         assert asked["omega"] == pytest.approx(expected.omega)
+
+
+# ---- the monitor and the re-test, each against numbers computed here (scipy, shapely) ----
+
+
+def _with_spread(lib: Library, n: int, std: tuple[float, float, float]) -> Library:
+    """``lib`` with every sequence's outcome spread set to ``std`` from ``n`` trials."""
+    import dataclasses
+
+    from pushlog.types import OutcomeStats
+
+    cov = np.diag(np.square(std))
+    return dataclasses.replace(
+        lib,
+        sequences=tuple(
+            dataclasses.replace(s, stats=OutcomeStats(n, s.stats.mean, cov * (n - 1)))
+            for s in lib.sequences
+        ),
+    )
+
+
+class _Unrested(KinematicRobot):
+    """A kinematic robot whose object is still moving when the wait for rest gives up."""
+
+    def wait_at_rest(self) -> bool:
+        return False
+
+
+def _execute(
+    lib: Library,
+    robot: KinematicRobot,
+    start: np.ndarray,
+    goal: np.ndarray,
+    world_name: str = "empty_15x15.yaml",
+    world: World | None = None,
+    **params: object,
+):
+    world = world if world is not None else load_world(MAPS / world_name)
+    first = plan(world, lib, start, goal, PlanParams(), seed=0)
+    assert first.status is Status.EXACT, first.message
+    return execute_policy(
+        robot, world, lib, start, goal, first, ExecuteParams(**params), PlanParams(), seed=0
+    ), first
+
+
+def _oracle_threshold(n: int) -> float:
+    """The 95 % region of a new outcome given n trials; χ²₃ when n ≤ 3 (from scipy, here)."""
+    from scipy import stats
+
+    if n <= 3:
+        return float(stats.chi2.ppf(0.95, 3))
+    return (n + 1) / n * 3 * (n - 1) / (n - 3) * float(stats.f.ppf(0.95, 3, n - 3))
+
+
+@pytest.mark.parametrize("n", [3, 4, 8, 100])
+@pytest.mark.parametrize("side", [-1, 1])
+def test_the_monitor_flags_exactly_above_its_threshold(library: Library, n: int, side: int) -> None:
+    """A push that lands d² = T · (1 ± 1 %) from its mean: a deviation only above T."""
+    sigma = 0.05
+    lib = _with_spread(library, n, (sigma, sigma, sigma))
+    start = np.array([7.5, 7.5, 0.0])
+    goal = se2.compose(se2.compose(start, lib.kept[2].stats.mean), lib.kept[2].stats.mean)
+    t = _oracle_threshold(n)
+    d2 = t * (1 + side * 0.01)
+    # isotropic in x, y: d² = dx² / (σ² + floor²) for a shift dx along the object's x axis
+    dx = math.sqrt(d2 * (sigma**2 + 0.01**2))
+    robot = KinematicRobot(lib, start, {0: np.array([dx, 0.0, 0.0])})
+    result, _ = _execute(lib, robot, start, goal, max_pushes=1)
+    step = result.steps[0]
+    assert step.threshold == pytest.approx(t, rel=1e-9)
+    assert step.d2 == pytest.approx(d2, rel=1e-6)
+    assert step.deviated is (side > 0)
+
+
+def test_the_paper_monitor_uses_chi2_whatever_the_trials(library: Library) -> None:
+    lib = _with_spread(library, 8, (0.05, 0.05, 0.05))
+    start = np.array([7.5, 7.5, 0.0])
+    goal = se2.compose(se2.compose(start, lib.kept[2].stats.mean), lib.kept[2].stats.mean)
+    dx = math.sqrt(_oracle_threshold(3) * 1.01 * (0.05**2 + 0.01**2))
+    robot = KinematicRobot(lib, start, {0: np.array([dx, 0.0, 0.0])})
+    result, _ = _execute(lib, robot, start, goal, max_pushes=1, monitor="chi2")
+    assert result.steps[0].threshold == pytest.approx(_oracle_threshold(3), rel=1e-9)
+    assert result.steps[0].deviated
+
+
+def test_an_object_that_never_comes_to_rest_is_a_deviation(library: Library) -> None:
+    """Exactly where the plan expected it (d² = 0), but still moving: replan, not go on."""
+    start = np.array([7.5, 7.5, 0.0])
+    mean = library.kept[2].stats.mean
+    goal = se2.compose(se2.compose(se2.compose(start, mean), mean), mean)
+    for robot, deviated in (
+        (KinematicRobot(library, start, {}), False),
+        (_Unrested(library, start, {}), True),
+    ):
+        result, _ = _execute(library, robot, start, goal, max_pushes=2)
+        assert result.steps[0].d2 == pytest.approx(0.0, abs=1e-9)
+        assert result.steps[0].deviated is deviated
+        assert (result.replan_causes[:1] == ["deviation"]) is deviated
+
+
+def test_a_push_inside_its_region_that_makes_the_next_step_collide_replans(
+    library: Library,
+) -> None:
+    """Push 0 lands 0.3 m off towards a wall, inside its prediction region; from there the
+    next push's 3σ outcome overlaps the wall (exact geometry): the re-test must replan with
+    cause "not achievable" instead of pushing it."""
+    import dataclasses
+
+    from pushlog.planning.world import polygon_at, scene_world
+
+    std = (0.05, 0.1, 0.05)
+    straight = [
+        s for s in library.kept if abs(s.stats.mean[1]) < 1e-6 and abs(s.stats.mean[2]) < 1e-6
+    ]
+    lib = _with_spread(library, 8, std)
+    keep = {s.sequence_id for s in straight}
+    lib = dataclasses.replace(
+        lib,
+        sequences=tuple(dataclasses.replace(s, kept=s.sequence_id in keep) for s in lib.sequences),
+    )
+    half = float(lib.object_footprint[:, 1].max())
+    start = np.array([3.0, 5.0, 0.0])
+    wall = 5.0 + half + 0.45  # the planned pushes pass 0.45 m from the wall
+    world = scene_world(
+        {
+            "size": [10.0, 10.0],
+            "obstacles": [{"box": {"center": [5.0, wall + 0.25], "size": [8.0, 0.5]}}],
+        },
+        Path("wall"),
+    )
+    far = max(straight, key=lambda s: s.stats.mean[0]).stats.mean
+    goal = se2.compose(se2.compose(start, far), far)
+    robot = KinematicRobot(lib, start, {0: np.array([0.0, 0.3, 0.0])})
+    result, first = _execute(lib, robot, start, goal, world=world, max_pushes=3)
+    assert len(first.steps) >= 2
+    # the oracle: push 0 inside its region, and the next step's +3σ_y outcome from where the
+    # object rests overlaps the wall
+    assert not result.steps[0].deviated
+    observed = np.array(result.steps[0].observed)
+    nxt = {s.sequence_id: s for s in lib.sequences}[first.steps[1].sequence_id]
+    edge = se2.compose(observed, nxt.stats.mean + np.array([0.0, 3 * std[1], 0.0]))
+    assert not world.exact_free(polygon_at(lib.object_footprint, edge))
+    aborted = [e for e in robot.events if e[0] == EventKind.TRIAL_ABORTED]
+    assert aborted and "not achievable" in aborted[0][2]
+    assert result.replan_causes[:1] == ["not achievable"]

@@ -25,7 +25,7 @@ from pushlog.planning.index import sigma_points
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, load_world, polygon_at
-from pushlog.types.library import Library
+from pushlog.types.library import Library, LibrarySequence
 from pushlog.types.plan import Plan, Status
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
@@ -594,3 +594,205 @@ def test_the_kernels_load_without_scipy_linalg_and_leave_numba_blas_working() ->
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["False", "ensure_blas", "3.0"]
+
+
+# ---- the method's mechanisms, each against an oracle of its own (not the code under test) ----
+
+
+def _with_stats(lib: Library, covs: dict[int, np.ndarray], n: int = 8) -> Library:
+    """``lib`` with the outcome covariance of the sequences in ``covs`` replaced (n trials)."""
+    from pushlog.types import OutcomeStats
+
+    seqs = tuple(
+        dataclasses.replace(s, stats=OutcomeStats(n, s.stats.mean, covs[s.sequence_id] * (n - 1)))
+        if s.sequence_id in covs
+        else s
+        for s in lib.sequences
+    )
+    return dataclasses.replace(lib, sequences=seqs)
+
+
+def _scene(*obstacles: dict[str, object]) -> World:
+    from pushlog.planning.world import scene_world
+
+    return scene_world({"size": [10.0, 10.0], "obstacles": list(obstacles)}, Path("test-scene"))
+
+
+def _correlated_cov() -> np.ndarray:
+    """A covariance with strong correlations between x, y and θ (no zero off the diagonal)."""
+    a = np.array([[0.05, 0.0, 0.0], [0.04, 0.03, 0.0], [-0.02, 0.05, 0.04]])
+    return a @ a.T
+
+
+def _check_sigma_oracle(mean: np.ndarray, cov: np.ndarray, pts: np.ndarray, zeta: float) -> None:
+    dev = pts - mean
+    dev[:, 2] = se2.wrap(dev[:, 2])
+    assert np.allclose(dev[0], 0.0)
+    # any matrix square root S (S Sᵀ = Σ) gives points whose scatter is 2ζ²Σ; rows of a
+    # Cholesky factor (Lᵀ L ≠ Σ for a correlated Σ) do not
+    np.testing.assert_allclose(dev[1:].T @ dev[1:], 2.0 * zeta**2 * cov, rtol=1e-9, atol=1e-12)
+    # each lies on the ζ-ellipsoid, measured with the eigendecomposition's inverse
+    w, v = np.linalg.eigh(cov)
+    inv = v @ np.diag(1.0 / w) @ v.T
+    np.testing.assert_allclose(np.einsum("ki,ij,kj->k", dev[1:], inv, dev[1:]), zeta**2, rtol=1e-9)
+    np.testing.assert_allclose(dev[1:4], -dev[4:7], atol=1e-12)  # in ± pairs
+
+
+def test_sigma_points_of_a_correlated_covariance_span_it() -> None:
+    cov, mean = _correlated_cov(), np.array([1.0, -2.0, 0.4])
+    for zeta in (1.0, 3.0):
+        _check_sigma_oracle(mean, cov, sigma_points(mean, cov, zeta), zeta)
+
+
+def test_the_index_sigma_points_span_correlated_covariances(library: Library) -> None:
+    """The batched path (every sequence at once) against the same oracle."""
+    from pushlog.planning.index import build_index
+
+    base = _correlated_cov()
+    covs = {s.sequence_id: base * (1 + 0.1 * k) for k, s in enumerate(library.kept)}
+    lib = _with_stats(library, covs)
+    index = build_index(lib, 3.0)
+    for k, s in enumerate(index.sequences):
+        _check_sigma_oracle(s.stats.mean, covs[s.sequence_id], index.sigma[k], 3.0)
+
+
+def _straight(lib: Library) -> LibrarySequence:
+    """The library's longest straight push (no turn, no drift)."""
+    return max(
+        (s for s in lib.kept if abs(s.stats.mean[2]) < 1e-6 and abs(s.stats.mean[1]) < 1e-6),
+        key=lambda s: s.stats.mean[0],
+    )
+
+
+def test_achievable_needs_every_sigma_point_free(library: Library) -> None:
+    """A push whose mean outcome is clear of a wall but whose 3σ outcome is not is refused."""
+    from pushlog.planning.index import build_index
+    from pushlog.planning.rrt import achievable_from
+
+    x = np.array([3.0, 5.0, 0.0])
+    half = float(library.object_footprint[:, 1].max())
+    wall_y = 5.0 + half + 0.15  # the object's keyframes pass 0.15 m from the wall
+    world = _scene({"box": {"center": [5.0, wall_y + 0.25], "size": [6.0, 0.5]}})
+    s = _straight(library)
+    ob, rb = Footprint.of(library.object_footprint), Footprint.of(library.robot_footprint)
+    for sigma_y, expected in ((0.01, True), (0.08, False)):
+        cov = np.diag([0.02**2, sigma_y**2, 0.01**2])
+        lib = _with_stats(library, {s.sequence_id: cov})
+        index = build_index(lib, 3.0)
+        k = int(np.flatnonzero(index.ids == s.sequence_id)[0])
+        # the oracle: the exact footprint at the mean and at μ ± 3σ_y (the axis of a diagonal Σ)
+        assert exact_object_free(world, lib, se2.compose(x, s.stats.mean))
+        lateral = [
+            se2.compose(x, s.stats.mean + np.array([0.0, sgn * 3 * sigma_y, 0.0]))
+            for sgn in (1, -1)
+        ]
+        assert all(exact_object_free(world, lib, p) for p in lateral) is expected
+        assert bool(achievable_from(world, ob, rb, index, x)[k]) is expected, sigma_y
+
+
+def test_a_keyframe_between_start_and_end_alone_can_make_a_push_unachievable(
+    library: Library,
+) -> None:
+    """An obstacle that only the middle of a turning push sweeps over (the object's first
+    and last frames, the robot's and the outcome's spread clear of it by 0.16 m)."""
+    from pushlog.planning.index import build_index
+    from pushlog.planning.rrt import achievable_from
+
+    s = max(library.kept, key=lambda q: q.stats.mean[2])  # the sharpest left turn
+    q = s.sequence
+    x = np.array([3.0, 3.0, 0.0])
+    centre = se2.compose(x, np.array([0.59, 0.39, 0.0]))[:2]
+    world = _scene({"circle": {"center": centre.tolist(), "radius": 0.1}})
+    obj = se2.compose(x, q.object_in_start)
+    rob = se2.compose(obj, q.robot_in_object)
+    # the oracle, exact and on every frame (not the keyframes the library chose)
+    hit = [not exact_object_free(world, library, p) for p in obj]
+    assert not hit[0] and not hit[-1] and sum(hit) >= 20
+    assert all(world.exact_free(polygon_at(library.robot_footprint, p)) for p in rob[[0, -1]])
+    assert world.clearance_of(library.object_footprint, obj[[0, -1]]) > 0.15
+    for chi in sigma_points(s.stats.mean, s.stats.covariance, 3.0):
+        assert exact_object_free(world, library, se2.compose(x, chi))
+    ob, rb = Footprint.of(library.object_footprint), Footprint.of(library.robot_footprint)
+    index = build_index(library, 3.0)
+    k = int(np.flatnonzero(index.ids == s.sequence_id)[0])
+    assert not achievable_from(world, ob, rb, index, x)[k]
+    assert achievable_from(_scene(), ob, rb, index, x)[k]  # without the obstacle it is
+
+
+@pytest.mark.parametrize("which", ["object", "robot"])
+def test_the_collision_margin_refuses_every_touch_and_accepts_beyond_its_bound(
+    library: Library, which: str
+) -> None:
+    """Poses swept towards a box in 2 mm steps at many headings, judged by exact geometry:
+    every pose that touches it is refused and every pose clear by more than the check's
+    documented bound (cover radius + 2 cell diagonals) is accepted, on both paths."""
+    world = _scene({"box": {"center": [5.0, 5.0], "size": [1.0, 1.0], "yaw": 0.3}})
+    outline = library.object_footprint if which == "object" else library.robot_footprint
+    fp = Footprint.of(outline)
+    checker = Checker(world.grid)
+    box = world.obstacles[0]
+    rng = np.random.default_rng(11)
+    r = np.arange(0.2, 2.0, 0.002)
+    rays = [
+        np.column_stack([5.0 + r * math.cos(a), 5.0 + r * math.sin(a), np.full(r.size, h)])
+        for a, h in rng.uniform(-np.pi, np.pi, (150, 2))
+    ]
+    p = np.vstack(rays)
+    gap = np.array([polygon_at(outline, q).distance(box) for q in p])
+    band = (gap > -0.01) & (gap < 0.15)
+    p, gap = p[band], gap[band]
+    bound = fp.cover + 2 * world.grid.resolution * math.sqrt(2.0)
+    assert (gap <= 0).sum() > 1000 and (gap > bound).sum() > 1000
+    for free in (checker.free(fp, p), checker.free_numpy(fp, p)):
+        assert not free[gap <= 0].any(), "a pose touching the box was reported free"
+        assert free[gap > bound + 1e-9].all(), "a pose clear beyond the margin was refused"
+
+
+@pytest.mark.parametrize("which", ["object", "robot"])
+def test_the_collision_margin_is_the_cover_radius_plus_a_cell_diagonal(
+    library: Library, which: str
+) -> None:
+    """The documented rule, evaluated here on the raw distance field: a pose is free when its
+    centre's clearance (field − res·√2) exceeds the circumradius, or when every sample point's
+    cell lies farther than cover + res·√2 from an occupied cell. Poses within a few mm of
+    that threshold on both sides are checked (a margin of 0 or twice it fails)."""
+    world = _scene({"circle": {"center": [5.0, 5.0], "radius": 0.4}})
+    outline = library.object_footprint if which == "object" else library.robot_footprint
+    fp = Footprint.of(outline)
+    g = world.grid
+    diag = g.resolution * math.sqrt(2.0)
+    threshold = fp.cover + diag
+    rng = np.random.default_rng(5)
+    r = rng.uniform(0.3, 1.0, 30000)
+    a = rng.uniform(-np.pi, np.pi, 30000)
+    p = np.column_stack([5 + r * np.cos(a), 5 + r * np.sin(a), rng.uniform(-np.pi, np.pi, 30000)])
+
+    def field(xy: np.ndarray) -> np.ndarray:
+        j = np.floor((xy[..., 0] - g.origin[0]) / g.resolution).astype(int)
+        i = np.floor((xy[..., 1] - g.origin[1]) / g.resolution).astype(int)
+        return g.dist[i, j]
+
+    c, s = np.cos(p[:, 2:3]), np.sin(p[:, 2:3])
+    pts = np.stack(
+        [
+            p[:, 0:1] + c * fp.points[:, 0] - s * fp.points[:, 1],
+            p[:, 1:2] + s * fp.points[:, 0] + c * fp.points[:, 1],
+        ],
+        axis=-1,
+    )
+    nearest = field(pts).min(axis=1)
+    disk = field(p[:, :2]) - diag > fp.radius
+    expected = disk | (nearest > threshold)
+    near = ~disk & (np.abs(nearest - threshold) < 0.01)
+    assert (near & expected).sum() > 30 and (near & ~expected).sum() > 30
+    checker = Checker(world.grid)
+    assert np.array_equal(checker.free(fp, p), expected)
+    assert np.array_equal(checker.free_numpy(fp, p), expected)
+    # the planner's achievability kernels get the same thresholds (the object's grown by the
+    # planning clearance)
+    from pushlog.planning.rrt import thresholds
+
+    np.testing.assert_allclose(
+        thresholds(g.resolution, fp, fp, 0.1),
+        [fp.radius + 0.1, threshold + 0.1, fp.radius, threshold],
+    )
