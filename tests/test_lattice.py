@@ -262,3 +262,96 @@ def test_improve_keeps_a_plan_when_the_start_is_already_in_the_goal(
     out = tmp_path / "plan.mcap"
     write_plan(out, r, library, world, {})
     assert len(read_plan(out).steps) == len(r.steps)
+
+
+def test_the_lattice_bound_is_admissible_and_tight_on_a_straight_run(library: Library) -> None:
+    """Three of the longest straight pushes in open space: no two pushes get there (each moves
+    the object at most the library's longest displacement), so three is the fewest (brute
+    force agrees). The bound there is exactly 3, and a search asked for fewer than 4 pushes
+    finds the 3-push plan: a bound that over-estimates (twice it, say) prunes it away."""
+    from pushlog.planning.kernels import _pushes_left
+
+    world, ob, rb, index = _setup(library, "empty_15x15.yaml")
+    p = PlanParams()
+    k = max(
+        (
+            k
+            for k in range(len(index))
+            if abs(index.mean[k, 1]) < 1e-6 and abs(index.mean[k, 2]) < 1e-6
+        ),
+        key=lambda k: index.mean[k, 0],
+    )
+    start = np.array([4.0, 7.5, 0.0])
+    goal = se2.compose(se2.compose(se2.compose(start, index.mean[k]), index.mean[k]), index.mean[k])
+    longest = float(np.hypot(index.mean[:, 0], index.mean[:, 1]).max())
+    turn = float(np.abs(index.mean[:, 2]).max())
+    assert 2 * longest < math.hypot(*(goal[:2] - start[:2])) - p.delta  # two cannot reach it
+    assert _fewest_by_brute_force(world, ob, rb, index, start, goal, p, max_depth=3) == 3
+    # the documented bound, max(⌈(d − δ) / d_max⌉, ⌈(|Δθ| − ω) / θ_max⌉), at the start
+    d = math.hypot(*(goal[:2] - start[:2]))
+    assert _pushes_left(*start, *goal, p.delta, p.omega, longest, turn) == math.ceil(
+        (d - p.delta) / longest
+    )
+    assert math.ceil((d - p.delta) / longest) == 3
+    r = lattice.search(world, ob, rb, index, start, goal, p, max_expansions=50_000, bound=4.0)
+    assert r.found and r.pushes == 3
+    _assert_chain_is_achievable(world, ob, rb, index, r.poses, r.sequences.tolist(), goal, p)
+
+
+@pytest.mark.parametrize(
+    ("earlier", "kept"), [(None, True), (3.0, True), (2.0, False), (1.0, False)]
+)
+def test_a_child_merges_into_its_cell_only_when_it_brings_no_fewer_pushes(
+    library: Library, earlier: float | None, kept: bool
+) -> None:
+    """The merge rule on a hand-built pair: a node at 1 push expands a child costing 2 into a
+    cell already reached at ``earlier`` pushes; the child is kept only if it is cheaper."""
+    from numba import types
+    from numba.typed import Dict
+
+    from pushlog.planning.kernels import _children, _largest_outcome, lattice_key
+    from pushlog.planning.rrt import thresholds
+
+    world, ob, rb, index = _setup(library, "empty_15x15.yaml")
+    p = PlanParams()
+    x = np.array([5.0, 7.5, 0.0])
+    goal = np.array([12.0, 7.5, 0.0])
+    bounds = np.array(world.bounds, dtype=np.float64)
+    x0, y0, x1, y1 = world.bounds
+    nx, ny = math.ceil((x1 - x0) / p.lattice_cell) + 1, math.ceil((y1 - y0) / p.lattice_cell) + 1
+    s = 0
+    child = se2.compose(x, index.mean[s])
+    cell = lattice_key(*child, x0, y0, p.lattice_cell, nx, ny, p.lattice_bins)
+    best_g = Dict.empty(key_type=types.int64, value_type=types.float64)
+    if earlier is not None:
+        best_g[cell] = earlier
+    search = np.array(
+        [p.delta, p.omega, p.lattice_cell, p.lattice_bins, 1.0, 1e5, math.inf, 0.0, p.risk_distance]
+    )
+    out = np.empty((len(index), 7))
+    n = _children(
+        x,
+        1.0,
+        math.inf,
+        lattice_key(*x, x0, y0, p.lattice_cell, nx, ny, p.lattice_bins),
+        goal,
+        bounds,
+        search,
+        index.mean[s : s + 1].copy(),
+        best_g,
+        np.zeros(0, dtype=np.int64),
+        index.object_checks[s : s + 1].copy(),
+        index.robot_keyframes[s : s + 1].copy(),
+        thresholds(world.grid.resolution, ob, rb, 0.0),
+        ob.points,
+        rb.points,
+        world.grid.dist,
+        np.array(world.grid.origin),
+        world.grid.resolution,
+        np.array(_largest_outcome(index.mean)),
+        out,
+    )
+    assert n == int(kept)
+    if kept:
+        np.testing.assert_allclose(out[0, :3], child, atol=1e-12)
+        assert out[0, 4] == cell and out[0, 6] == 2.0

@@ -244,3 +244,42 @@ def test_executed_pushes_widen_an_overconfident_sequence_and_botched_ones_are_re
     back = load_library(tmp_path / "updated")
     assert [a.origin for a in back.sequences[1].trials] == [a.origin for a in seq.trials]
     assert back.content_id() == updated.content_id() != lib.content_id()
+
+
+def test_a_later_recording_far_from_the_stored_statistics_is_rejected(tmp_path: Path) -> None:
+    """The merge rule on a hand-built pair: a sequence of 4 trials with a known spread, then a
+    second recording session with one trial at d² = 4 and one at d² = 40 against it (computed
+    here with numpy): the first joins the statistics, the second is excluded (χ²₃ at p = 0.001
+    is 16.27)."""
+    ds = _repeated(tmp_path, copies=6)
+    ones = [k for k, c in enumerate(ds.configurations) if c == 1]
+    base = ds.trials[ones[0]].final
+    spread = np.array(
+        [[0.05, 0.0, 0.0], [-0.05, 0.02, 0.01], [0.0, -0.04, 0.03], [0.02, 0.03, -0.04]]
+    )
+
+    def landing_at(k: int, final: np.ndarray) -> TrialFrames:
+        t = ds.trials[k]
+        frames = t.object_in_start.copy()
+        frames[-1] = final
+        return dataclasses.replace(t, object_in_start=frames)
+
+    for k, off in zip(ones[:4], spread, strict=True):
+        ds.trials[k] = landing_at(k, base + off)
+    first = dataclasses.replace(ds, trials=ds.trials[:12], configurations=ds.configurations[:12])
+    lib = build_library(first, BuildParams())
+    finals = base + spread
+    mean, cov = finals.mean(axis=0), np.cov(finals.T)
+    inv = np.linalg.inv(cov)
+    v = np.array([0.3, -0.2, 0.5])
+    unit = v / math.sqrt(float(v @ inv @ v))  # d² = 1 along v
+    near, far = mean + 2.0 * unit, mean + math.sqrt(40.0) * unit
+    later = [landing_at(ones[4], near), landing_at(ones[5], far)]
+    second = TrialsDataset(trials=later, configurations=[1, 1], obj=ds.obj)
+    seq = update_library(lib, second, BuildParams()).sequences[1]
+    assert [t.used for t in seq.trials[4:]] == [True, False]
+    assert seq.stats.n == 5
+    np.testing.assert_allclose(seq.stats.mean, np.vstack([finals, near]).mean(axis=0), atol=1e-12)
+    np.testing.assert_allclose(
+        seq.stats.covariance, np.cov(np.vstack([finals, near]).T), atol=1e-12
+    )

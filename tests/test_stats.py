@@ -1,6 +1,7 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -90,3 +91,23 @@ def test_mahalanobis_against_stored(rng: np.random.Generator) -> None:
     s = welford(x)
     assert mahalanobis2(s, s.mean) < 1e-12
     assert mahalanobis2(s, s.mean + np.array([0.5, 0, 0])) > OutlierParams().chi2_max
+
+
+@pytest.mark.parametrize(
+    ("std", "n", "kept", "reason"),
+    [
+        ((0.199, 0.199, math.pi / 9 - 1e-3), 5, True, "reliable"),
+        ((0.201, 0.05, 0.05), 5, False, "position std 0.201 m"),
+        ((0.05, 0.201, 0.05), 5, False, "position std 0.201 m"),
+        ((0.05, 0.05, math.pi / 9 + 1e-3), 5, False, "heading std 20.1°"),
+        ((0.05, 0.05, 0.05), 1, False, "only 1 trial"),
+    ],
+)
+def test_each_reliability_filter_alone_rejects_its_sequence(
+    std: tuple[float, float, float], n: int, kept: bool, reason: str
+) -> None:
+    """A hand-built sequence that only one filter (x, y, θ spread, the trial count) rejects."""
+    cov = np.diag(np.square(std)) if n >= 2 else np.zeros((3, 3))
+    stats = OutcomeStats(n, np.zeros(3), cov * max(n - 1, 0))
+    ok, why = reliability(stats, ReliabilityParams())
+    assert ok is kept and reason in why
