@@ -8,7 +8,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml constraints.txt | cksum | cut -d' ' -f1)
 
-.PHONY: demo test package lint typecheck check samples objects maps bench system browser clean lock
+.PHONY: demo test package lint typecheck check samples objects maps bench system browser ros1 clean lock mutants
 
 # Debian packages the Python dependencies need: venv support, and the shared libraries
 # open3d-cpu (depth point clouds) loads at import
@@ -29,6 +29,16 @@ browser:
 	@command -v chromium >/dev/null 2>&1 || { \
 	  echo "installing chromium (Debian)"; \
 	  apt-get update -qq && apt-get install -y -qq chromium >/dev/null; }
+
+# ROS 1's reference rosbag (Debian's python3-rosbag, roslz4 and the standard messages), for
+# the tests that read pushlog's ROS 1 bags with it (tests/io/test_ros1_reference.py)
+ROS1_DEBS := python3-rosbag python3-roslz4 python3-std-msgs python3-geometry-msgs \
+             python3-tf2-msgs python3-nav-msgs python3-sensor-msgs
+ros1:
+	@{ command -v rosbag >/dev/null 2>&1 && /usr/bin/python3 -c \
+	  'import rosbag, roslz4, geometry_msgs.msg, tf2_msgs.msg, nav_msgs.msg' 2>/dev/null; } || { \
+	  echo "installing ROS 1's rosbag and the standard messages (Debian)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(ROS1_DEBS) >/dev/null; }
 
 # the package and its extras at the versions of constraints.txt (what the README measured)
 $(STAMP): pyproject.toml constraints.txt | system
@@ -54,7 +64,7 @@ demo: $(STAMP)
 	$(BIN)/pushlog info datasets/samples/chair_pushes.mcap
 	$(BIN)/pushlog demo --out pushlog-demo --force
 
-test: $(STAMP) browser
+test: $(STAMP) browser ros1
 	$(BIN)/python -m pytest -q
 	@$(MAKE) --no-print-directory package
 
@@ -81,9 +91,16 @@ package: $(STAMP)
 	test -s demo/run.mcap && test -s demo/libs/chair/manifest.json; \
 	echo "package: the installed wheel ran the quick demo from an empty directory"
 
+# mutation testing of the method's modules (not part of `make test`: about an hour on 2
+# cores); the report goes to mutants/report.md (docs/method.md, "Which test pins each
+# mechanism")
+mutants: $(STAMP)
+	$(BIN)/python -m pip install -q --disable-pip-version-check mutmut==3.8.1
+	$(BIN)/python tools/mutants.py
+
 lint: $(STAMP)
-	$(BIN)/ruff check pushlog tests benchmarks datasets
-	$(BIN)/ruff format --check pushlog tests benchmarks datasets
+	$(BIN)/ruff check pushlog tests benchmarks datasets tools
+	$(BIN)/ruff format --check pushlog tests benchmarks datasets tools
 	$(BIN)/lint-imports    # the layer and dependency contracts of pyproject.toml
 
 typecheck: $(STAMP)

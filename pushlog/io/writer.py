@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import contextlib
 import json
+import struct
 from collections.abc import Mapping
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, Protocol, Self
 
+import lz4.frame  # type: ignore[import-untyped]
 import numpy.typing as npt
 from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
@@ -146,12 +148,60 @@ class _Ros2Backend:
         self._writer.close()
 
 
+CHUNK_BYTES = 64 * 1024  # a ROS 1 bag's chunk size before compression
+BAG_HEADER_BYTES = 4096  # a ROS 1 bag header record's header and padding, as rosbag writes it
+
+
+def roslz4_frame(data: bytes) -> bytes:
+    """Return ``data`` as the LZ4 frame ROS 1's roslz4 reads.
+
+    Independent blocks, a content checksum, no stored size. rosbags' ROS 1 writer compresses
+    chunks with python-lz4's defaults (linked blocks, the content size in the header, no
+    checksum), which every LZ4 frame reader but roslz4 reads; ROS 1's own rosbag, its
+    ``check``, ``reindex`` and ``decompress`` then fail with "malformed data to decompress".
+    These flags are the ones roslz4's stream format has (tested against Debian's
+    python3-rosbag in tests/io/test_ros1_reference.py).
+    """
+    out: bytes = lz4.frame.compress(
+        data, compression_level=0, block_linked=False, content_checksum=True, store_size=False
+    )
+    return out
+
+
+def pad_bag_header_like_rosbag(path: Path, f: IO[bytes]) -> None:
+    """Rewrite a ROS 1 bag's header record (at offset 13) padded as ROS 1's rosbag pads it.
+
+    ``f`` writes the bag at ``path`` and is left positioned after the record. rosbag pads
+    the record's data to 4096 bytes less the header's length; rosbags to 4096 bytes less the
+    header and both length fields, 8 bytes fewer. Both read either, but
+    ``rosbag reindex`` rewrites the header in its own layout, which overwrote the first 8
+    bytes of the first chunk of our bags (reindexed bags then failed to open). Called after
+    rosbags writes the header, on opening (so chunks start where rosbag's would, and a bag
+    cut short can be reindexed) and on closing.
+    """
+    f.flush()
+    with path.open("rb") as r:
+        r.seek(13)
+        size = struct.unpack("<I", r.read(4))[0]
+        header = r.read(size)
+    pad = BAG_HEADER_BYTES - size
+    f.seek(13)
+    f.write(struct.pack("<I", size) + header + struct.pack("<I", pad) + b" " * pad)
+
+
 class _Ros1Backend:
     def __init__(self, path: Path) -> None:
         self.store = ros1_writer_typestore()
         self._writer = Bag1Writer(path)
         self._writer.set_compression(Bag1Writer.CompressionFormat.LZ4)
+        self._writer.compressor = roslz4_frame
+        # chunks of 64 KiB (rosbags: 1 MiB): a bag cut short (a crash, a full disk) loses at
+        # most its last chunk when `rosbag reindex` recovers it, since an LZ4 chunk cannot
+        # be read in part; the index costs about 1 % more space
+        self._writer.chunk_threshold = CHUNK_BYTES
         self._writer.open()
+        assert self._writer.bio is not None
+        pad_bag_header_like_rosbag(path, self._writer.bio)
         self._conns: dict[str, Any] = {}
         self._metadata: dict[str, dict[str, str]] = {}
         self._first_t: int | None = None
@@ -182,6 +232,8 @@ class _Ros1Backend:
                 self.store.serialize_ros1(msg, topics.STRING_MSGTYPE),
             )
         self._writer.close()
+        with self._writer.path.open("r+b") as f:
+            pad_bag_header_like_rosbag(self._writer.path, f)
 
 
 class TrialLogWriter:
