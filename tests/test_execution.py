@@ -458,3 +458,22 @@ def test_a_push_inside_its_region_that_makes_the_next_step_collide_replans(
     aborted = [e for e in robot.events if e[0] == EventKind.TRIAL_ABORTED]
     assert aborted and "not achievable" in aborted[0][2]
     assert result.replan_causes[:1] == ["not achievable"]
+
+
+def test_relaxed_goal_tolerances_on_worked_numbers() -> None:
+    """Eqs. 8–9 by hand: 5 m still to go in a 15 m × 15 m map (dmax = 21.21 m)."""
+    dmax = math.hypot(15.0, 15.0)
+    out = relaxed(
+        PlanParams(), np.array([4.0, 7.5, 0.3]), np.array([9.0, 7.5, -0.2]), dmax, 0.2, math.pi / 9
+    )
+    assert out.delta == pytest.approx(5.0 / 21.2132 + 0.2, rel=1e-5)  # 0.4357 m
+    assert out.omega == pytest.approx(math.pi * 5.0 / 21.2132 + math.pi / 9, rel=1e-5)
+
+
+def test_within_the_goal_includes_its_boundary() -> None:
+    """ "Within 0.2 m and π/9": a pose exactly that far away is placed."""
+    goal = np.array([0.0, 0.0, 0.0])
+    at_edge = np.array([0.2, 0.0, 0.25])
+    off = float(abs(se2.wrap(at_edge[2] - goal[2])))  # 0.25 up to the wrap's rounding
+    assert within(at_edge, goal, 0.2, off)
+    assert not within(at_edge, goal, 0.199, off) and not within(at_edge, goal, 0.2, off - 1e-3)

@@ -101,6 +101,9 @@ def test_mahalanobis_against_stored(rng: np.random.Generator) -> None:
         ((0.05, 0.201, 0.05), 5, False, "position std 0.201 m"),
         ((0.05, 0.05, math.pi / 9 + 1e-3), 5, False, "heading std 20.1°"),
         ((0.05, 0.05, 0.05), 1, False, "only 1 trial"),
+        ((0.05, 0.05, 0.05), 2, True, "reliable"),
+        ((0.05, 0.05, math.pi / 9), 5, True, "reliable"),
+        ((0.2, 0.2, 0.05), 5, True, "reliable"),
     ],
 )
 def test_each_reliability_filter_alone_rejects_its_sequence(

@@ -1,0 +1,420 @@
+"""Mutation testing of the method's modules: ``make mutants``.
+
+docs/method.md, "Which test pins each mechanism", gives the score and how to read it.
+
+Two parts, each run in a scratch copy of the working tree (never in the checkout):
+
+1. **mutmut** (PyPI) over the modules that ``[tool.mutmut]`` in pyproject.toml names, with
+   the tests of their areas. mutmut leaves decorated functions alone, so it cannot reach
+   the numba kernels.
+2. **Our own list of edits** (:data:`EDITS`): one deliberate mistake each, the kind a
+   refactor makes, in a kernel or in a mechanism the method rests on; each is applied
+   alone, the area's tests run, and the file is put back. A mistake the tests do not
+   notice is a survivor.
+
+Writes a Markdown report (``mutants/report.md`` by default): the score of each part, every
+surviving mutant with its diff, and the equivalent mutants listed in :data:`EQUIVALENT`
+with why they cannot be told apart from the original.
+
+Usage::
+
+    python tools/mutants.py                # both parts (about an hour on 2 cores)
+    python tools/mutants.py --edits-only   # the edit list alone (about 20 minutes)
+    python tools/mutants.py --mutmut-only --children 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SKIP = {".git", ".venv", "mutants", ".mypy_cache", ".ruff_cache", ".pytest_cache", "pushlog-demo"}
+
+EXECUTION = ("tests/test_execution.py",)
+PLANNING = ("tests/test_planning.py", "tests/test_lattice.py")
+LIBRARY = ("tests/test_stats.py", "tests/test_library.py")
+
+
+@dataclass(frozen=True, slots=True)
+class Edit:
+    """One deliberate mistake: ``old`` (found exactly once in ``path``) becomes ``new``."""
+
+    mechanism: str
+    path: str
+    old: str
+    new: str
+    tests: tuple[str, ...]
+
+
+EDITS: tuple[Edit, ...] = (
+    # the twelve mistakes that once passed every test
+    Edit(
+        "sigma points in the achievability test: the mean only",
+        "pushlog/planning/index.py",
+        "np.concatenate([object_keyframes[:, 1:], sigma], axis=1)",
+        "np.concatenate([object_keyframes[:, 1:], sigma[:, :1]], axis=1)",
+        PLANNING,
+    ),
+    Edit(
+        "sigma points: rows of the Cholesky factor (one by one)",
+        "pushlog/planning/index.py",
+        "cols = zeta * root.T",
+        "cols = zeta * root",
+        PLANNING,
+    ),
+    Edit(
+        "sigma points: rows of the Cholesky factor (batched)",
+        "pushlog/planning/index.py",
+        "cols = zeta * np.swapaxes(roots, 1, 2)",
+        "cols = zeta * roots",
+        PLANNING,
+    ),
+    Edit(
+        "the re-test before each push always passes",
+        "pushlog/execution/policy.py",
+        "if not loop.checks.still_achievable(loop, q, observed, params):",
+        "if False:",
+        EXECUTION,
+    ),
+    Edit(
+        "monitor threshold doubled",
+        "pushlog/execution/policy.py",
+        "deviated = (not rested) or d2 > threshold",
+        "deviated = (not rested) or d2 > 2 * threshold",
+        EXECUTION,
+    ),
+    Edit(
+        "the n ≤ 3 rule: χ² up to n = 4",
+        "pushlog/execution/monitor.py",
+        "    if n <= dims:",
+        "    if n <= dims + 1:",
+        EXECUTION,
+    ),
+    Edit(
+        "an object that never comes to rest is ignored",
+        "pushlog/execution/policy.py",
+        "deviated = (not rested) or d2 > threshold",
+        "deviated = d2 > threshold",
+        EXECUTION,
+    ),
+    Edit(
+        "libraries keep only the first and the last frame",
+        "pushlog/library/build.py",
+        "keyframes=keyframe_indices(len(trial), every),",
+        "keyframes=keyframe_indices(len(trial), len(trial)),",
+        PLANNING + LIBRARY,
+    ),
+    Edit(
+        "collision margin 0 (kernel and numpy paths)",
+        "pushlog/planning/collision.py",
+        "self.margin = grid.resolution * math.sqrt(2.0)",
+        "self.margin = 0.0",
+        PLANNING,
+    ),
+    Edit(
+        "collision margin 0 (the planner's thresholds)",
+        "pushlog/planning/rrt.py",
+        "    margin = resolution * math.sqrt(2.0)",
+        "    margin = 0.0",
+        PLANNING,
+    ),
+    Edit(
+        "lattice bound doubled",
+        "pushlog/planning/kernels.py",
+        "    return n\n\n\n@njit(cache=True)\ndef lattice_key(",
+        "    return 2 * n\n\n\n@njit(cache=True)\ndef lattice_key(",
+        PLANNING,
+    ),
+    Edit(
+        "lattice merging one push too loosely",
+        "pushlog/planning/kernels.py",
+        "if best_g.get(kc, np.inf) <= cost:",
+        "if best_g.get(kc, np.inf) <= cost + 1.0:",
+        PLANNING,
+    ),
+    Edit(
+        "reliability filter: y not checked",
+        "pushlog/stages/stats.py",
+        "if sx > params.max_std_xy or sy > params.max_std_xy:",
+        "if sx > params.max_std_xy:",
+        LIBRARY,
+    ),
+    Edit(
+        "merging a later session: the Mahalanobis rejection dropped",
+        "pushlog/library/build.py",
+        "            out = out | far",
+        "            out = out",
+        LIBRARY,
+    ),
+    # the kernels, which mutmut cannot reach
+    Edit(
+        "kernel footprint check: a sample point exactly at the threshold passes",
+        "pushlog/planning/kernels.py",
+        "        if dist[i, j] <= threshold:",
+        "        if dist[i, j] < threshold - 0.01:",
+        PLANNING,
+    ),
+    Edit(
+        "kernel footprint check: the centre disk without its cell diagonal",
+        "pushlog/planning/kernels.py",
+        "    if dist[i, j] - res * math.sqrt(2.0) > radius:\n        return True\n    c, s",
+        "    if dist[i, j] > radius:\n        return True\n    c, s",
+        PLANNING,
+    ),
+    Edit(
+        "kernel achievability: the object's checks skipped",
+        "pushlog/planning/kernels.py",
+        ") and _all_free(\n            x, object_poses[sq]",
+        ") or _all_free(\n            x, object_poses[sq]",
+        PLANNING,
+    ),
+    Edit(
+        "kernel achievability: the last pose of each list skipped",
+        "pushlog/planning/kernels.py",
+        "    for k in range(poses.shape[0]):\n        a, b, c = _compose(",
+        "    for k in range(poses.shape[0] - 1):\n        a, b, c = _compose(",
+        PLANNING,
+    ),
+    Edit(
+        "kernel composition: the rotation's sign flipped",
+        "pushlog/planning/kernels.py",
+        "    c, s = math.cos(x[2]), math.sin(x[2])\n    return x[0] + c * px",
+        "    c, s = math.cos(x[2]), -math.sin(x[2])\n    return x[0] + c * px",
+        PLANNING,
+    ),
+    Edit(
+        "RRT similarity: dist / dmax instead of dmax / dist",
+        "pushlog/planning/kernels.py",
+        "            sim[t] = dmax / d * cs",
+        "            sim[t] = d / dmax * cs",
+        PLANNING,
+    ),
+    Edit(
+        "RRT goal test: the heading ignored",
+        "pushlog/planning/kernels.py",
+        "        hit[t] = math.hypot(a - gx, b - gy) <= delta and abs(dg) <= omega",
+        "        hit[t] = math.hypot(a - gx, b - gy) <= delta",
+        PLANNING,
+    ),
+    Edit(
+        "lattice bound: the goal tolerance not subtracted",
+        "pushlog/planning/kernels.py",
+        "    d = math.hypot(x - gx, y - gy) - delta\n",
+        "    d = math.hypot(x - gx, y - gy)\n",
+        PLANNING,
+    ),
+    Edit(
+        "lattice bound: the shortest instead of the longest push",
+        "pushlog/planning/kernels.py",
+        "        step_xy = max(step_xy, math.hypot(means[s, 0], means[s, 1]))",
+        "        step_xy = max(step_xy, 0.5 * math.hypot(means[s, 0], means[s, 1]))",
+        PLANNING,
+    ),
+    Edit(
+        "lattice: a child is not checked for achievability",
+        "pushlog/planning/kernels.py",
+        "        if _is_forbidden(forbidden, parent_cell * n_seq + s) or not _edge_free(",
+        "        if _is_forbidden(forbidden, parent_cell * n_seq + s) or False and not _edge_free(",
+        PLANNING,
+    ),
+    Edit(
+        "lattice: forbidden edges allowed",
+        "pushlog/planning/kernels.py",
+        "    return bool(p < forbidden.size and forbidden[p] == edge)",
+        "    return False",
+        PLANNING,
+    ),
+    Edit(
+        "lattice risk cost: sign of the clearance flipped",
+        "pushlog/planning/kernels.py",
+        "    return weight * max(0.0, 1.0 - c / reference)",
+        "    return weight * max(0.0, 1.0 + c / reference)",
+        PLANNING,
+    ),
+)
+
+# mutmut's mutants that cannot change what the code computes, and why (by mutant name)
+EQUIVALENT: dict[str, str] = {}
+
+
+def scratch_copy(dst: Path) -> Path:
+    """Copy the working tree (uncommitted changes included) to ``dst``; return it."""
+
+    def ignore(folder: str, names: list[str]) -> set[str]:
+        del folder
+        return {n for n in names if n in SKIP or n == "__pycache__"}
+
+    shutil.copytree(ROOT, dst, ignore=ignore, symlinks=True)
+    return dst
+
+
+def run_edit(root: Path, edit: Edit, python: str) -> tuple[bool, float]:
+    """Apply ``edit`` in ``root``, run its tests, restore; return (killed, seconds)."""
+    path = root / edit.path
+    text = path.read_text()
+    if text.count(edit.old) != 1:
+        raise SystemExit(
+            f"mutants: {edit.path}: the edit {edit.mechanism!r} no longer matches the code "
+            f"exactly once ({text.count(edit.old)} times); update tools/mutants.py"
+        )
+    path.write_text(text.replace(edit.old, edit.new))
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    t0 = time.monotonic()
+    try:
+        run = subprocess.run(
+            [python, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *edit.tests],
+            cwd=root,
+            env=env,
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+    finally:
+        path.write_text(text)
+    return run.returncode != 0, time.monotonic() - t0
+
+
+def run_mutmut(root: Path, python: str, children: int) -> dict[str, str]:
+    """Run mutmut in ``root``; return every mutant's status by name."""
+    mutmut = str(Path(python).with_name("mutmut"))
+    subprocess.run(
+        [mutmut, "run", "--max-children", str(children)],
+        cwd=root,
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
+    listing = subprocess.run(
+        [mutmut, "results", "--all", "true"], cwd=root, capture_output=True, text=True, check=True
+    ).stdout
+    status = {}
+    for line in listing.splitlines():
+        name, _, state = line.strip().rpartition(": ")
+        if name:
+            status[name] = state
+    return status
+
+
+def mutmut_diff(root: Path, python: str, name: str) -> str:
+    """Return the diff lines of one mutmut mutant."""
+    mutmut = str(Path(python).with_name("mutmut"))
+    shown = subprocess.run(
+        [mutmut, "show", name], cwd=root, capture_output=True, text=True, check=False
+    ).stdout
+    return "\n".join(
+        ln for ln in shown.splitlines() if ln[:1] in "+-" and not ln.startswith(("+++", "---"))
+    )
+
+
+def module_of(name: str) -> str:
+    """Return the module of a mutmut mutant name (``pushlog.a.b.x_func__mutmut_3``)."""
+    return name.split(".x_", maxsplit=1)[0].split(".xǁ", maxsplit=1)[0]
+
+
+def report_mutmut(root: Path, python: str, status: dict[str, str]) -> list[str]:
+    """Return the report's mutmut section."""
+    lines = ["## mutmut", "", "| module | mutants | killed | survived | equivalent | score |"]
+    lines.append("|---|---|---|---|---|---|")
+    by_module: dict[str, list[str]] = {}
+    for name in status:
+        by_module.setdefault(module_of(name), []).append(name)
+    total = [0, 0, 0, 0]
+    for module, names in sorted(by_module.items()):
+        killed = sum(status[n] in ("killed", "timeout") for n in names)
+        equivalent = sum(status[n] == "survived" and n in EQUIVALENT for n in names)
+        survived = sum(status[n] == "survived" for n in names) - equivalent
+        counted = killed + survived
+        score = f"{100 * killed / counted:.1f} %" if counted else "–"
+        lines.append(
+            f"| {module} | {len(names)} | {killed} | {survived} | {equivalent} | {score} |"
+        )
+        for k, v in enumerate((len(names), killed, survived, equivalent)):
+            total[k] += v
+    counted = total[1] + total[2]
+    score = f"{100 * total[1] / counted:.1f} %" if counted else "–"
+    lines.append(f"| **all** | {total[0]} | {total[1]} | {total[2]} | {total[3]} | **{score}** |")
+    others = sorted(set(status.values()) - {"killed", "timeout", "survived"})
+    lines += [f"\n{sum(v == state for v in status.values())} mutants {state}." for state in others]
+    lines += ["", "### Surviving mutants", ""]
+    for name in sorted(n for n, s in status.items() if s == "survived" and n not in EQUIVALENT):
+        lines += [f"- `{name}`", "", "```diff", mutmut_diff(root, python, name), "```", ""]
+    if EQUIVALENT:
+        lines += ["### Equivalent mutants", ""]
+        lines += [f"- `{n}`: {why}" for n, why in sorted(EQUIVALENT.items())]
+    return lines
+
+
+def report_edits(results: list[tuple[Edit, bool, float]]) -> list[str]:
+    """Return the report's section of the edit list."""
+    killed = sum(k for _, k, _ in results)
+    lines = [
+        "## The edit list (tools/mutants.py)",
+        "",
+        f"**{killed} of {len(results)} killed.**",
+        "",
+        "| mechanism | file | tests | caught | s |",
+        "|---|---|---|---|---|",
+    ]
+    for e, k, s in results:
+        tests = ", ".join(Path(t).stem for t in e.tests)
+        lines.append(
+            f"| {e.mechanism} | {e.path} | {tests} | {'yes' if k else '**no**'} | {s:.0f} |"
+        )
+    return lines
+
+
+def main() -> int:
+    """Run the parts asked for and write the report."""
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    part = ap.add_mutually_exclusive_group()
+    part.add_argument("--edits-only", action="store_true", help="only the edit list")
+    part.add_argument("--mutmut-only", action="store_true", help="only mutmut")
+    ap.add_argument("--children", type=int, default=2, help="mutmut's parallel workers (2)")
+    ap.add_argument("--out", type=Path, default=ROOT / "mutants" / "report.md")
+    ap.add_argument("--keep", action="store_true", help="keep the scratch copy (to browse it)")
+    args = ap.parse_args()
+    python = sys.executable
+    scratch = Path(tempfile.mkdtemp(prefix="pushlog-mutants-"))
+    lines = ["# Mutation testing of the method's modules", ""]
+    lines.append(f"Made by `python tools/mutants.py` on {time.strftime('%Y-%m-%d %H:%M')}.")
+    summary: dict[str, object] = {}
+    try:
+        root = scratch_copy(scratch / "tree")
+        if not args.mutmut_only:
+            results = []
+            for k, edit in enumerate(EDITS, 1):
+                killed, seconds = run_edit(root, edit, python)
+                print(
+                    f"[{k}/{len(EDITS)}] {'killed  ' if killed else 'SURVIVED'} {edit.mechanism}",
+                    flush=True,
+                )
+                results.append((edit, killed, seconds))
+            lines += ["", *report_edits(results)]
+            summary["edits"] = {"killed": sum(k for _, k, _ in results), "total": len(results)}
+        if not args.edits_only:
+            status = run_mutmut(root, python, args.children)
+            lines += ["", *report_mutmut(root, python, status)]
+            summary["mutmut"] = {
+                s: sum(v == s for v in status.values()) for s in set(status.values())
+            }
+    finally:
+        if args.keep:
+            print(f"mutants: the scratch copy is {scratch}")
+        else:
+            shutil.rmtree(scratch, ignore_errors=True)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text("\n".join(lines) + "\n")
+    print(f"mutants: wrote {args.out}: {json.dumps(summary)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
