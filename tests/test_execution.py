@@ -477,3 +477,57 @@ def test_within_the_goal_includes_its_boundary() -> None:
     off = float(abs(se2.wrap(at_edge[2] - goal[2])))  # 0.25 up to the wrap's rounding
     assert within(at_edge, goal, 0.2, off)
     assert not within(at_edge, goal, 0.199, off) and not within(at_edge, goal, 0.2, off - 1e-3)
+
+
+class _Stuck(KinematicRobot):
+    """A kinematic robot for which the pushes of ``dead`` sequences do not move the object
+    (the robot drives its commands, the object stays where it was)."""
+
+    def __init__(self, lib: Library, obj: np.ndarray, dead: set[int]) -> None:
+        super().__init__(lib, obj, {})
+        self.dead = dead
+
+    def play(self, commands: np.ndarray) -> None:
+        q = self.by_commands[np.ascontiguousarray(commands).tobytes()]
+        if q.sequence_id not in self.dead:
+            super().play(commands)
+            return
+        self.me = se2.compose(self.obj, q.sequence.robot_in_object[0])
+        self.pushes += 1
+        self.t += len(commands) / 30.0
+
+
+def _repeats(steps: list, tolerance: tuple[float, float] = (0.05, math.radians(5))) -> int:
+    """Count the pushes of a sequence from (nearly) where the same sequence already failed."""
+    count = 0
+    for j, later in enumerate(steps):
+        for earlier in steps[:j]:
+            moved = not within(np.array(earlier.observed), np.array(earlier.start), *tolerance)
+            if (
+                earlier.sequence_id == later.sequence_id
+                and not moved
+                and within(np.array(later.start), np.array(earlier.start), *tolerance)
+            ):
+                count += 1
+                break
+    return count
+
+
+@pytest.mark.parametrize("monitor", ["predictive", "chi2"])
+def test_a_push_that_does_not_move_the_object_is_not_repeated_from_there(
+    library: Library, monitor: str
+) -> None:
+    """The longest straight push does nothing when executed; the first plan uses it. Each
+    replan from the same pose must choose something else, and the run still places."""
+    straight = max(
+        (s for s in library.kept if abs(s.stats.mean[1]) < 1e-6 and abs(s.stats.mean[2]) < 1e-6),
+        key=lambda s: s.stats.mean[0],
+    )
+    start = np.array([7.5, 7.5, 0.0])
+    goal = se2.compose(se2.compose(start, straight.stats.mean), straight.stats.mean)
+    robot = _Stuck(library, start, {straight.sequence_id})
+    result, first = _execute(library, robot, start, goal, max_pushes=20, monitor=monitor)
+    assert straight.sequence_id in [s.sequence_id for s in first.steps]
+    assert any(s.sequence_id == straight.sequence_id for s in result.steps)  # it was tried
+    assert _repeats(result.steps) == 0, [(s.sequence_id, s.start) for s in result.steps]
+    assert result.success, result.reason

@@ -87,6 +87,13 @@ class ExecuteParams:
     # the shipped suite's scenes (64 runs each): depth 100 % either way, 2.41 replans
     # against 2.75; tags 98 % against 94 % (3 tasks placed only strict, none only relaxed)
     replan_goal: str = "strict"
+    # a replan from within this distance (m) and turn (rad) of where a push failed — it left
+    # the object short of where the plan needed it — plans without that push: replaying it
+    # from the same rest pose does the same (a nudge that did not move the object, pushed
+    # 10–19 times in a row until the replan limit, was most failed runs of the bench on
+    # libraries recorded with other seeds)
+    repeat_distance: float = 0.05
+    repeat_turn: float = math.radians(5.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -306,6 +313,22 @@ def first_plan(
     return out if out.status is Status.EXACT else result
 
 
+def without_sequences(lib: Library, ids: list[int]) -> Library:
+    """Return ``lib`` with the sequences ``ids`` not kept.
+
+    ``lib`` itself if ``ids`` is empty or dropping them would leave no sequence kept.
+    """
+    drop = set(ids)
+    if not drop or all(s.sequence_id in drop for s in lib.kept):
+        return lib
+    return replace(
+        lib,
+        sequences=tuple(
+            replace(s, kept=False) if s.sequence_id in drop else s for s in lib.sequences
+        ),
+    )
+
+
 def _hemmed_in(result: Plan) -> bool:
     """Return whether planning found no achievable push from the start itself."""
     return result.status is Status.NO_PLAN and result.message.endswith(HEMMED_IN)
@@ -428,6 +451,9 @@ class _Loop:
     k_step: int = 0
     unreachable: int = 0
     cause: str = "plan used up"  # why the next replan is made (REPLAN_CAUSES)
+    # (sequence, start pose) of each push that left the object short of where its plan
+    # needed it: a replan from (nearly) that pose plans without that sequence
+    failed: list[tuple[int, FloatArray]] = field(default_factory=list)
 
 
 class _Recheck:
@@ -715,26 +741,34 @@ def _replan_step(
     params = task.params
     if result.replans >= params.max_replans:
         return f"replan limit {params.max_replans} reached"
-    loop.current = replan(
-        task.world,
-        task.lib,
-        observed,
-        task.goal,
-        task.plan_params,
-        params,
-        task.seed + result.replans + 1,
-        robot.pose(),
-        robot.goal_margin(),
+    if loop.cause in ("deviation", "plan used up") and result.pushes > result.plans[-1][0]:
+        last = result.steps[-1]  # the push after which this plan fell short
+        loop.failed.append((last.sequence_id, np.asarray(last.start, dtype=np.float64)))
+    avoid = sorted(
+        {
+            seq
+            for seq, at in loop.failed
+            if within(observed, at, params.repeat_distance, params.repeat_turn)
+        }
     )
+    seed = task.seed + result.replans + 1
+    args = (observed, task.goal, task.plan_params, params, seed, robot.pose(), robot.goal_margin())
+    lib = without_sequences(task.lib, avoid)
+    loop.current = replan(task.world, lib, *args)
+    if lib is not task.lib and loop.current.status is not Status.EXACT:
+        loop.current = replan(task.world, task.lib, *args)  # only that push: try it again
+        avoid = []
     result.replans += 1
     result.replan_causes.append(loop.cause)
     loop.cause = "plan used up"
     result.planning_time_s += loop.current.planning_time_s
     result.plans.append((result.pushes, loop.current))
+    without = f", without sequence(s) {avoid} that failed from here" if avoid else ""
     robot.event(
         EventKind.TRIAL_START,
         -1,
-        f"replan {result.replans} (before push {result.pushes}): {loop.current.status.value}",
+        f"replan {result.replans} (before push {result.pushes}): "
+        f"{loop.current.status.value}{without}",
     )
     loop.k_step = 0
     if loop.current.status is not Status.EXACT or not loop.current.steps:
