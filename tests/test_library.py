@@ -12,6 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from pushlog.cli import cli
+from pushlog.errors import PushlogError
 from pushlog.ingest import IngestParams, ingest
 from pushlog.io.store.library import LibraryError, load_library, require_kept, save_library
 from pushlog.io.topicmap import TopicMap
@@ -283,3 +284,45 @@ def test_a_later_recording_far_from_the_stored_statistics_is_rejected(tmp_path: 
     np.testing.assert_allclose(
         seq.stats.covariance, np.cov(np.vstack([finals, near]).T), atol=1e-12
     )
+
+
+def test_merging_session_libraries_equals_building_from_all_their_trials(tmp_path: Path) -> None:
+    """Two sessions of the same three configurations and one with a fourth that only it
+    has: the merge equals one library built from every trial (Chan's merge, by hand-built
+    sessions), the new configuration is appended with the next id in a new batch, and a
+    library of another object is refused."""
+    from pushlog.library.build import merge_libraries
+    from pushlog.samples import SyntheticPush
+
+    ds = _repeated(tmp_path, copies=6)
+    first = dataclasses.replace(ds, trials=ds.trials[:9], configurations=ds.configurations[:9])
+    rest = dataclasses.replace(ds, trials=ds.trials[9:], configurations=ds.configurations[9:])
+    a, b = build_library(first, BuildParams()), build_library(rest, BuildParams())
+    whole = build_library(ds, BuildParams())
+    merged = merge_libraries([a, b], BuildParams())
+    assert len(merged.sequences) == 3
+    for w, m in zip(whole.sequences, merged.sequences, strict=True):
+        assert w.stats.n == m.stats.n == 6 and w.kept == m.kept
+        np.testing.assert_allclose(m.stats.mean, w.stats.mean, atol=1e-12)
+        np.testing.assert_allclose(m.stats.m2, w.stats.m2, atol=1e-12)
+        assert len(m.trials) == 6
+    assert merged.params["merge"]["libraries"] == 2
+    assert len(merged.sources) == len(a.sources) + len(b.sources)
+    # a configuration only the second session has: appended, next id, a new batch
+    other = tmp_path / "other.bag"
+    extra = SyntheticPush(-1, (-0.9, 0.3, 0.4), 0.45, 1.2, 0.5)
+    write_session(
+        other, pushes=[extra, dataclasses.replace(extra, deceleration=0.66)], events=False
+    )
+    c = build_library(ingest([other], TopicMap(), IngestParams()), BuildParams())
+    assert len(c.sequences) == 1
+    grown = merge_libraries([a, c], BuildParams())
+    assert [s.sequence_id for s in grown.sequences] == [0, 1, 2, 3]
+    assert grown.sequences[3].batch == max(s.batch for s in a.sequences) + 1
+    assert grown.sequences[3].stats.n == c.sequences[0].stats.n
+    np.testing.assert_array_equal(grown.sequences[3].stats.mean, c.sequences[0].stats.mean)
+    chair_as_cart = dataclasses.replace(b, object_name="cart")
+    with pytest.raises(PushlogError, match="cannot merge a library of 'cart'"):
+        merge_libraries([a, chair_as_cart], BuildParams())
+    with pytest.raises(PushlogError, match="no library to merge"):
+        merge_libraries([], BuildParams())
