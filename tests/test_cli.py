@@ -118,8 +118,72 @@ def test_demo_quick_runs_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPa
     assert (out / "trials" / "frames.parquet").is_file()
     assert (out / "libs" / "chair" / "manifest.json").is_file()
     assert (out / "library.png").read_bytes()[:4] == b"\x89PNG"
+    _every_layout_panel_has_data(out / "plan.mcap", out / "run.mcap")
     again = CliRunner().invoke(cli, ["demo", "--quick", "--out", str(out)])
     assert again.exit_code != 0  # never overwrites silently
+
+
+def _layout_paths() -> list[tuple[str, str, str]]:
+    """Return (panel, topic, field path) of every message path the Foxglove layout plots."""
+    import re
+
+    import pushlog
+
+    layout = json.loads(
+        (Path(pushlog.__file__).parent / "data" / "foxglove" / "pushlog-layout.json").read_text()
+    )
+    out = []
+    for panel, cfg in layout["configById"].items():
+        values = [p["value"] for p in cfg.get("paths", [])]
+        values += [cfg["topicPath"]] if "topicPath" in cfg else []
+        for value in values:
+            m = re.fullmatch(r"(/[A-Za-z0-9_/]+)(.*)", value)
+            assert m, (panel, value)
+            out.append((panel, m.group(1), m.group(2)))
+    return out
+
+
+def _every_layout_panel_has_data(plan: Path, run: Path) -> None:
+    """Every panel shows data on the execution log (each path that it has resolves on that
+    topic's first message), the plan panel on the plan file too; the d² panel plots each
+    push's own threshold, not a fixed number. The camera-only panel's topics are the ones
+    `execute --sensing` writes."""
+    import re
+
+    from rosbags.highlevel import AnyReader
+
+    from pushlog.io.typestores import ros2_typestore
+    from pushlog.sim.executor import THRESHOLD_TOPIC
+    from pushlog.sim.sensing import AMCL_POSE, GROUND_TRUTH_ROBOT
+
+    def first_messages(log: Path) -> dict[str, object]:
+        first: dict[str, object] = {}
+        with AnyReader([log], default_typestore=ros2_typestore()) as reader:
+            for conn, _t, raw in reader.messages():
+                if conn.topic not in first:
+                    first[conn.topic] = reader.deserialize(raw, conn.msgtype)
+        return first
+
+    def shown(first: dict[str, object], topic: str, field: str) -> bool:
+        if topic not in first:
+            return False
+        value = first[topic]
+        for name, index in re.findall(r"\.([A-Za-z_]+)(?:\[(\d+)\])?", field):
+            value = getattr(value, name)
+            if index:
+                value = value[int(index)]  # type: ignore[index]
+        return value is not None
+
+    paths = _layout_paths()
+    on_run, on_plan = first_messages(run), first_messages(plan)
+    for panel in sorted({p for p, _, _ in paths}):
+        mine = [(t, f) for p, t, f in paths if p == panel]
+        if {t for t, _ in mine} <= {AMCL_POSE, GROUND_TRUTH_ROBOT}:
+            continue
+        assert any(shown(on_run, t, f) for t, f in mine), f"panel {panel} is empty on {run.name}"
+    assert any(shown(on_plan, t, f) for p, t, f in paths if p == "Plot!plan")
+    d2 = [(t, f) for p, t, f in paths if p == "Plot!d2"]
+    assert (THRESHOLD_TOPIC, ".data") in d2 and shown(on_run, THRESHOLD_TOPIC, ".data")
 
 
 def test_run_pipeline_redoes_only_what_changed(

@@ -415,6 +415,8 @@ SCENE_TOPIC = "/pushlog/execute/scene"
 PLAN_TOPIC = "/pushlog/execute/plan"  # every plan's steps, at the instant it was made
 PLAN_PATH_TOPIC = "/pushlog/execute/plan/path"  # its object route (nav_msgs/Path)
 EXPECTED_TOPIC = "/pushlog/execute/expected"
+D2_TOPIC = "/pushlog/execute/d2"  # each push's d² against its expected outcome, at rest
+THRESHOLD_TOPIC = "/pushlog/execute/d2_threshold"  # the d² above which it was a deviation
 
 
 def _write_log(
@@ -480,5 +482,6 @@ def _write_log(
             e.t_ns for e in sorted(rec.events, key=lambda e: e.t_ns) if e.kind == EventKind.AT_REST
         ]
         for t, st in zip(rests, result.steps, strict=False):
-            msg = store.types["std_msgs/msg/Float64"](data=float(st.d2))
-            log.write_message("/pushlog/execute/d2", "std_msgs/msg/Float64", t, msg)
+            for topic, value in ((D2_TOPIC, st.d2), (THRESHOLD_TOPIC, st.threshold)):
+                msg = store.types["std_msgs/msg/Float64"](data=float(value))
+                log.write_message(topic, "std_msgs/msg/Float64", t, msg)
