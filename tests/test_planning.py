@@ -796,3 +796,36 @@ def test_the_collision_margin_is_the_cover_radius_plus_a_cell_diagonal(
         thresholds(g.resolution, fp, fp, 0.1),
         [fp.radius + 0.1, threshold + 0.1, fp.radius, threshold],
     )
+
+
+def test_achievable_checks_the_outcome_turned_either_way(library: Library) -> None:
+    """A long object whose outcome spreads in heading: an obstacle that only the outcome
+    turned by −3σ_θ meets (the last of the seven sigma points) makes the push unachievable."""
+    from pushlog.planning.index import build_index
+    from pushlog.planning.rrt import achievable_from
+
+    rect = np.array([[0.4, 0.15], [-0.4, 0.15], [-0.4, -0.15], [0.4, -0.15]])
+    s = _straight(library)
+    x = np.array([3.0, 5.0, 0.0])
+    centre = se2.compose(x, np.array([0.72, 0.32, 0.0]))[:2]
+    world = _scene({"circle": {"center": centre.tolist(), "radius": 0.05}})
+    q = s.sequence
+    for sigma_theta, expected in ((0.01, True), (0.25, False)):
+        cov = np.diag([0.01**2, 0.01**2, sigma_theta**2])
+        lib = dataclasses.replace(_with_stats(library, {s.sequence_id: cov}), object_footprint=rect)
+        turned = [
+            se2.compose(x, s.stats.mean + np.array([0.0, 0.0, g * 3 * sigma_theta]))
+            for g in (1, -1)
+        ]
+        # the oracle (shapely): clear at the mean, its keyframes and turned +3σ_θ; turned −3σ_θ
+        # it meets the obstacle only when σ_θ is wide
+        assert exact_object_free(world, lib, se2.compose(x, s.stats.mean))
+        assert all(
+            exact_object_free(world, lib, se2.compose(x, q.object_in_start[k])) for k in q.keyframes
+        )
+        assert exact_object_free(world, lib, turned[0])
+        assert exact_object_free(world, lib, turned[1]) is expected
+        ob, rb = Footprint.of(rect), Footprint.of(lib.robot_footprint)
+        index = build_index(lib, 3.0)
+        k = int(np.flatnonzero(index.ids == s.sequence_id)[0])
+        assert bool(achievable_from(world, ob, rb, index, x)[k]) is expected, sigma_theta
