@@ -7,6 +7,8 @@ exception escaping is a bug in pushlog.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import functools
 import json
 import math
@@ -1992,17 +1994,100 @@ def entry() -> None:
     import atexit  # noqa: PLC0415
     import os  # noqa: PLC0415
 
+    if sys.stdout is None:  # started with stdout closed (`pushlog info LOG >&-`)
+        sys.stdout = open(os.devnull, "w")  # noqa: PTH123, SIM115 - lives until os._exit
+    for stream in (sys.stdout, sys.stderr):
+        # a terminal or pipe whose encoding cannot carry μ, σ or ² (an ASCII locale):
+        # replace those characters rather than fail
+        if stream is not None and hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="replace")
+    sys.stdout = _PipeGuard(sys.stdout)  # type: ignore[assignment]
     try:
         main()
         code = 0
+    except _PipeClosed:
+        code = _os_error(BrokenPipeError(errno.EPIPE, "the reader closed the pipe"))
     except SystemExit as stop:
         code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 1)
         if stop.code is not None and not isinstance(stop.code, int):
-            click.echo(str(stop.code), err=True)
+            _say(str(stop.code))
+    except OSError as err:
+        code = _os_error(err)
     atexit._run_exitfuncs()  # noqa: SLF001 - what finalization would run first
-    sys.stdout.flush()
-    sys.stderr.flush()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except _PipeClosed:
+            code = _os_error(BrokenPipeError(errno.EPIPE, "the reader closed the pipe"))
+        except OSError as err:
+            code = _os_error(err) if stream is sys.stdout else code
     os._exit(code)
+
+
+class _PipeClosed(Exception):  # noqa: N818 - an event, not an error
+    """The reader of stdout closed the pipe (``| head``)."""
+
+
+class _PipeGuard:
+    """stdout, with a closed pipe raised as :class:`_PipeClosed` instead of an OSError.
+
+    click turns a broken pipe into exit 1 and rich into ``SystemExit(1)``; a reader that
+    stopped reading (``pushlog library show LIB | head -1``) got what it wanted, so the
+    command ends with 0 (:func:`entry`). Everything else is the stream's own.
+    """
+
+    def __init__(self, stream: Any) -> None:  # noqa: ANN401 - any text stream
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        try:
+            return int(self._stream.write(text))
+        except BrokenPipeError as err:
+            raise _PipeClosed from err
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except BrokenPipeError as err:
+            raise _PipeClosed from err
+
+    def __getattr__(self, name: str) -> Any:  # noqa: ANN401 - the stream's attributes
+        return getattr(self._stream, name)
+
+
+def _say(line: str) -> None:
+    """Write one line to stderr, if stderr can still be written."""
+    with contextlib.suppress(OSError, ValueError):
+        click.echo(line, err=True)
+
+
+def _os_error(err: OSError) -> int:
+    """Report an operating-system error that reached the top in one line; return the exit code.
+
+    A reader that closed the pipe (``pushlog library show LIB | head -1``) has what it
+    wanted: exit 0, quietly. Anything else (a full disk or a full stdout, a read-only file
+    system, a permission) is one line naming the file and the cause, exit 2; ``-v`` adds the
+    traceback.
+    """
+    import os  # noqa: PLC0415
+
+    with contextlib.suppress(OSError, ValueError):
+        # nothing more reaches a closed or full stdout, and the interpreter must not try again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    if err.errno == errno.EPIPE:
+        return 0
+    if _VERBOSITY[0] > 0:
+        import traceback  # noqa: PLC0415
+
+        with contextlib.suppress(OSError):
+            traceback.print_exception(err)
+    if err.filename is None:
+        where, fix = "standard output", "send it elsewhere"
+    else:
+        where, fix = str(err.filename), "free space, check its permissions or choose another --out"
+    _say(f"pushlog: error: {where}: {err.strerror or err}; {fix}")
+    return EXIT_USAGE_OR_INPUT
 
 
 if __name__ == "__main__":

@@ -402,3 +402,65 @@ def test_the_program_entry_keeps_exit_codes_and_flushes_its_output() -> None:
     assert bad.returncode == 2 and bad.stderr.startswith("pushlog: error: nowhere.yaml")
     usage = run("no-such-command")
     assert usage.returncode == 2 and "No such command" in usage.stderr
+
+
+def test_a_closed_full_or_ascii_stdout_gives_no_traceback(tmp_path: Path) -> None:
+    """`| head -1` (the reader closes the pipe): exit 0, quietly; stdout on /dev/full: one
+    line and exit 2; stdout closed: exit 0; an ASCII-only encoding: μ and σ replaced."""
+    import os
+    import subprocess
+    import sys
+
+    log = str(SAMPLES / "chair_pushes.bag")
+    cmd = [sys.executable, "-m", "pushlog.cli", "info", log]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pushlog.cli", "info", "--json", log],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.read(1)
+    proc.stdout.close()  # the reader has what it wanted
+    err = proc.stderr.read().decode()
+    assert proc.wait() == 0 and "Traceback" not in err, err
+    with open("/dev/full", "w") as full:  # noqa: PTH123
+        run = subprocess.run(cmd, stdout=full, stderr=subprocess.PIPE, text=True, check=False)
+    assert run.returncode == 2 and "Traceback" not in run.stderr, run.stderr
+    assert run.stderr.strip().count("\n") == 0 and "No space left" in run.stderr
+    shut = subprocess.run(
+        cmd, preexec_fn=lambda: os.close(1), capture_output=False, stderr=subprocess.PIPE,
+        text=True, check=False,
+    )  # fmt: skip
+    assert shut.returncode == 0 and "Traceback" not in shut.stderr, shut.stderr
+    env = {**os.environ, "PYTHONIOENCODING": "ascii"}
+    lib = tmp_path / "lib"
+    build = subprocess.run(
+        [sys.executable, "-m", "pushlog.cli", "-q", "ingest", log, "--out", str(tmp_path / "t")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert build.returncode == 0, build.stderr
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pushlog.cli",
+            "-q",
+            "build-library",
+            str(tmp_path / "t"),
+            "--out",
+            str(lib),
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    show = subprocess.run(
+        [sys.executable, "-m", "pushlog.cli", "library", "show", str(lib)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    assert show.returncode == 0 and "Traceback" not in show.stderr, show.stderr
