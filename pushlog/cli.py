@@ -2001,7 +2001,7 @@ def entry() -> None:
         # replace those characters rather than fail
         if stream is not None and hasattr(stream, "reconfigure"):
             stream.reconfigure(errors="replace")
-    sys.stdout = _PipeGuard(sys.stdout)  # type: ignore[assignment]
+    sys.stdout = _PipeGuard(sys.stdout)
     try:
         main()
         code = 0
