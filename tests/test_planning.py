@@ -829,3 +829,26 @@ def test_achievable_checks_the_outcome_turned_either_way(library: Library) -> No
         index = build_index(lib, 3.0)
         k = int(np.flatnonzero(index.ids == s.sequence_id)[0])
         assert bool(achievable_from(world, ob, rb, index, x)[k]) is expected, sigma_theta
+
+
+def test_the_extension_prefers_the_outcome_most_similar_to_the_sample(library: Library) -> None:
+    """sim(p₁, p₂) = (dmax / dist) · cos(θ₁ − θ₂), by hand for every outcome of a node: the
+    RRT's extend step takes the outcome nearest the sample in position and heading."""
+    from pushlog.planning.kernels import outcomes
+
+    from pushlog.planning.index import build_index
+
+    index = build_index(library, 3.0)
+    x = np.array([5.0, 5.0, 0.3])
+    dmax = math.hypot(15.0, 15.0)
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        target = np.array([rng.uniform(3, 8), rng.uniform(3, 8), rng.uniform(-np.pi, np.pi)])
+        finals, sim, _ = outcomes(
+            x, index.mean, np.arange(len(index)), *target, dmax, 0.0, 0.0, 0.0, 0.2, 0.35
+        )
+        expected = se2.compose(x, index.mean)
+        np.testing.assert_allclose(finals[:, :2], expected[:, :2], atol=1e-12)
+        d = np.hypot(*(expected[:, :2] - target[:2]).T)
+        by_hand = dmax / d * np.cos(expected[:, 2] - target[2])
+        np.testing.assert_allclose(sim, by_hand, rtol=1e-9)
