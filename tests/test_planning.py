@@ -834,9 +834,8 @@ def test_achievable_checks_the_outcome_turned_either_way(library: Library) -> No
 def test_the_extension_prefers_the_outcome_most_similar_to_the_sample(library: Library) -> None:
     """sim(p₁, p₂) = (dmax / dist) · cos(θ₁ − θ₂), by hand for every outcome of a node: the
     RRT's extend step takes the outcome nearest the sample in position and heading."""
-    from pushlog.planning.kernels import outcomes
-
     from pushlog.planning.index import build_index
+    from pushlog.planning.kernels import outcomes
 
     index = build_index(library, 3.0)
     x = np.array([5.0, 5.0, 0.3])
