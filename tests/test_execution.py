@@ -531,3 +531,29 @@ def test_a_push_that_does_not_move_the_object_is_not_repeated_from_there(
     assert any(s.sequence_id == straight.sequence_id for s in result.steps)  # it was tried
     assert _repeats(result.steps) == 0, [(s.sequence_id, s.start) for s in result.steps]
     assert result.success, result.reason
+
+
+def test_when_only_a_failed_push_is_left_the_run_stops_after_a_few_tries(
+    library: Library,
+) -> None:
+    """The one kept sequence does not move the object: tried max_repeats (3) times from the
+    same pose, then the run ends as stuck instead of replanning it up to the replan limit."""
+    import dataclasses
+
+    straight = max(
+        (s for s in library.kept if abs(s.stats.mean[1]) < 1e-6 and abs(s.stats.mean[2]) < 1e-6),
+        key=lambda s: s.stats.mean[0],
+    )
+    lib = dataclasses.replace(
+        library,
+        sequences=tuple(
+            dataclasses.replace(s, kept=s.sequence_id == straight.sequence_id)
+            for s in library.sequences
+        ),
+    )
+    start = np.array([7.5, 7.5, 0.0])
+    goal = se2.compose(se2.compose(start, straight.stats.mean), straight.stats.mean)
+    robot = _Stuck(lib, start, {straight.sequence_id})
+    result, _ = _execute(lib, robot, start, goal, max_pushes=30)
+    assert result.reason.startswith("stuck"), result.reason
+    assert result.pushes == ExecuteParams().max_repeats and result.replans < result.pushes

@@ -94,6 +94,7 @@ class ExecuteParams:
     # libraries recorded with other seeds)
     repeat_distance: float = 0.05
     repeat_turn: float = math.radians(5.0)
+    max_repeats: int = 3  # how often a failed push is tried again when nothing else is
 
 
 @dataclass(frozen=True, slots=True)
@@ -744,19 +745,27 @@ def _replan_step(
     if loop.cause in ("deviation", "plan used up") and result.pushes > result.plans[-1][0]:
         last = result.steps[-1]  # the push after which this plan fell short
         loop.failed.append((last.sequence_id, np.asarray(last.start, dtype=np.float64)))
-    avoid = sorted(
-        {
-            seq
-            for seq, at in loop.failed
-            if within(observed, at, params.repeat_distance, params.repeat_turn)
-        }
-    )
+    here = [
+        seq
+        for seq, at in loop.failed
+        if within(observed, at, params.repeat_distance, params.repeat_turn)
+    ]
+    avoid = sorted(set(here))
     seed = task.seed + result.replans + 1
     args = (observed, task.goal, task.plan_params, params, seed, robot.pose(), robot.goal_margin())
     lib = without_sequences(task.lib, avoid)
     loop.current = replan(task.world, lib, *args)
-    if lib is not task.lib and loop.current.status is not Status.EXACT:
-        loop.current = replan(task.world, task.lib, *args)  # only that push: try it again
+    if avoid and (lib is task.lib or loop.current.status is not Status.EXACT):
+        # nothing else from here: the failed pushes once more, up to max_repeats times each
+        # (a caster may swivel otherwise); then the object is stuck where it rests
+        if lib is not task.lib:
+            loop.current = replan(task.world, task.lib, *args)
+        again = [st.sequence_id for st in loop.current.steps[:1]]
+        if again and here.count(again[0]) >= params.max_repeats:
+            return (
+                f"stuck: from here only sequence {again[0]} is achievable, and it left the "
+                f"object short of its plan {here.count(again[0])} times from this pose"
+            )
         avoid = []
     result.replans += 1
     result.replan_causes.append(loop.cause)
