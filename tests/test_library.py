@@ -326,3 +326,16 @@ def test_merging_session_libraries_equals_building_from_all_their_trials(tmp_pat
         merge_libraries([a, chair_as_cart], BuildParams())
     with pytest.raises(PushlogError, match="no library to merge"):
         merge_libraries([], BuildParams())
+
+
+def test_a_manifest_number_beyond_a_double_is_damage(tmp_path: Path) -> None:
+    lib = build_library(_repeated(tmp_path, 2), BuildParams())
+    out = tmp_path / "lib"
+    save_library(lib, out)
+    manifest = (out / "manifest.json").read_text()
+    assert '"keyframe_every": 10' in manifest
+    (out / "manifest.json").write_text(
+        manifest.replace('"keyframe_every": 10', '"keyframe_every": 1e400')
+    )
+    with pytest.raises(LibraryError, match=r"damaged manifest\.json .*1e400 is beyond a double"):
+        load_library(out)

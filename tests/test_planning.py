@@ -851,3 +851,23 @@ def test_the_extension_prefers_the_outcome_most_similar_to_the_sample(library: L
         d = np.hypot(*(expected[:, :2] - target[:2]).T)
         by_hand = dmax / d * np.cos(expected[:, 2] - target[2])
         np.testing.assert_allclose(sim, by_hand, rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("obstacle", "message"),
+    [
+        ("circle: {center: [1, 1], radius: 0}", "radius: must be positive"),
+        ("circle: {center: [1, 1], radius: -1}", "radius: must be positive"),
+        ("circle: {center: [1, 1], radius: true}", "radius: expected numbers"),
+        ("box: {center: [1, 1], size: [-1, 2]}", "size: must be positive"),
+        ("box: {center: [1, 1e400], size: [1, 2]}", "non-finite"),
+        (f"box: {{center: [1, 1{'0' * 400}], size: [1, 2]}}", "center: expected numbers"),
+    ],
+)
+def test_scene_values_that_are_not_sizes_are_refused(
+    tmp_path: Path, obstacle: str, message: str
+) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"size: [10, 10]\nobstacles:\n  - {obstacle}\n")
+    with pytest.raises(ConfigError, match=message):
+        load_world(bad)

@@ -194,9 +194,13 @@ def _rasterize(polys: list[shapely.Polygon], width: float, height: float, res: f
 
 def _num(path: Path, where: str, value: Any, n: int | None = None) -> list[float]:  # noqa: ANN401
     vals = value if isinstance(value, list) else [value]
+    if any(isinstance(v, bool) for v in vals):  # YAML's true/false are not numbers here
+        raise ConfigError(
+            path, f"{where}: expected numbers, got {_short(value)}", "fix the scene file"
+        )
     try:
         out = [float(v) for v in vals]
-    except (TypeError, ValueError) as err:
+    except (TypeError, ValueError, OverflowError) as err:
         raise ConfigError(
             path, f"{where}: expected numbers, got {_short(value)}", "fix the scene file"
         ) from err
@@ -241,12 +245,22 @@ def _obstacle(path: Path, k: int, item: Any) -> shapely.Polygon:  # noqa: ANN401
     if kind == "box":
         cx, cy = _num(path, f"{where}.box.center", spec.get("center"), 2)
         sx, sy = _num(path, f"{where}.box.size", spec.get("size"), 2)
+        if sx <= 0 or sy <= 0:
+            raise ConfigError(
+                path, f"{where}.box.size: must be positive, got {_short(spec.get('size'))}",
+                "give the box's width and depth in metres",
+            )  # fmt: skip
         yaw = _num(path, f"{where}.box.yaw", spec.get("yaw", 0.0), 1)[0]
         corners = [(sx / 2, sy / 2), (-sx / 2, sy / 2), (-sx / 2, -sy / 2), (sx / 2, -sy / 2)]
         return polygon_at(corners, (cx, cy, yaw))
     if kind == "circle":
         cx, cy = _num(path, f"{where}.circle.center", spec.get("center"), 2)
         (r,) = _num(path, f"{where}.circle.radius", spec.get("radius"), 1)
+        if r <= 0:
+            raise ConfigError(
+                path, f"{where}.circle.radius: must be positive, got {_short(spec.get('radius'))}",
+                "give the radius in metres",
+            )  # fmt: skip
         return shapely.Point(cx, cy).buffer(r, quad_segs=16)
     if kind == "polygon":
         pts = spec.get("points") if isinstance(spec, dict) else None

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
@@ -160,7 +161,9 @@ def read_manifest(path: Path, store: StoreKind, fix: str) -> dict[str, Any]:
         if size > MAX_MANIFEST_BYTES:
             raise error(f"{path}: damaged {MANIFEST} ({size} bytes, not a pushlog manifest); {fix}")
         # parse_constant: NaN and Infinity are not JSON, and pushlog never writes them
-        doc = json.loads((path / MANIFEST).read_bytes(), parse_constant=_no_constant)
+        doc = json.loads(
+            (path / MANIFEST).read_bytes(), parse_constant=_no_constant, parse_float=_finite
+        )
     except FileNotFoundError as err:
         raise error(
             f"{path}: not a {what} (no {MANIFEST}); pass a directory made by {made_by}"
@@ -196,6 +199,14 @@ def read_manifest(path: Path, store: StoreKind, fix: str) -> dict[str, Any]:
 
 def _no_constant(name: str) -> None:
     raise ValueError(f"{name} is not JSON")
+
+
+def _finite(text: str) -> float:
+    """Parse a JSON number; one beyond a double (1e400, read as inf) is damage."""
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"{text[:40]} is beyond a double")
+    return value
 
 
 def _first_line(err: BaseException) -> str:
