@@ -851,6 +851,12 @@ def test_the_extension_prefers_the_outcome_most_similar_to_the_sample(library: L
         d = np.hypot(*(expected[:, :2] - target[:2]).T)
         by_hand = dmax / d * np.cos(expected[:, 2] - target[2])
         np.testing.assert_allclose(sim, by_hand, rtol=1e-9)
+    # the goal test: within δ of the goal's position and ω of its heading, both
+    goal = se2.compose(x, index.mean[0])
+    for dxy, dth, hit in ((0.1, 0.2, True), (0.1, 0.5, False), (0.3, 0.0, False)):
+        g = goal + np.array([dxy, 0.0, dth])
+        _, _, hits = outcomes(x, index.mean, np.arange(1), *g, dmax, *g, 0.2, 0.35)
+        assert bool(hits[0]) is hit, (dxy, dth)
 
 
 @pytest.mark.parametrize(
