@@ -1325,6 +1325,11 @@ def plan_cmd(
                 console.print(f"  {st.index:3d}  sequence {st.sequence_id:3d}  from {a}  to {b}")
             if out is not None:
                 console.print(f"wrote {out}")
+        elif result.status in (Status.INVALID_START, Status.INVALID_GOAL):
+            # bad input, not a planning outcome: an error line like every other command's
+            click.echo(
+                f"pushlog: error: {result.status.value}: {_one_line(result.message)}", err=True
+            )
         else:
             console.print(f"[red]{result.status.value}[/red]: {_s(result.message)}")
     if result.status is not Status.EXACT:

@@ -275,6 +275,12 @@ def test_cli_plan_json_exit_codes_and_determinism(library: Library, tmp_path: Pa
         [*base, "--goal", "3.0", "4.5", "0"], capture_output=True, text=True, check=False
     )
     assert bad.returncode == 6 and json.loads(bad.stdout)["status"] == "INVALID_GOAL"
+    plain = [a for a in base if a != "--json"]
+    bad = subprocess.run(
+        [*plain, "--goal", "3.0", "4.5", "0"], capture_output=True, text=True, check=False
+    )  # without --json: a one-line error on stderr, like every command's bad input
+    assert bad.returncode == 6 and bad.stdout == ""
+    assert bad.stderr.startswith("pushlog: error: INVALID_GOAL: ") and bad.stderr.count("\n") == 1
     out = tmp_path / "p.mcap"
     ok = subprocess.run(
         [*base, "--goal", "4.2", "2.2", "1.2", "--out", str(out)],
