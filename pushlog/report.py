@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from pushlog.geometry import se2
+from pushlog.io.atomic import OutputPathError, atomic_path
 from pushlog.io.store.library import FORMAT_VERSION, describe
 from pushlog.planning.world import World
 from pushlog.types.library import Library, LibrarySequence
@@ -152,8 +153,30 @@ def _draw_sequence(ax: Any, s: LibrarySequence, mpl: Any) -> None:  # noqa: ANN4
     ax.text(mean[0], mean[1] + 0.08, str(s.sequence_id), color="#2ca02c", fontsize=8, ha="center")
 
 
-def plot(lib: Library, out: Path, *, show_dropped: bool = True) -> None:
-    """Draw robot start poses, object trajectories, mean final poses with 3σ ellipses, ids."""
+FIGURE_FORMATS = (".png", ".svg", ".pdf")
+
+
+def check_figure_path(out: Path) -> None:
+    """Refuse a figure path whose suffix names no format pushlog draws.
+
+    Raises:
+        OutputPathError: naming the path and the formats.
+    """
+    if out.suffix.lower() not in FIGURE_FORMATS:
+        raise OutputPathError(
+            out,
+            f"a figure needs the suffix of its format ({', '.join(FIGURE_FORMATS)}), "
+            f"not {out.suffix or 'none'!r}; e.g. --out {out.name or 'figure'}.png",
+        )
+
+
+def plot(lib: Library, out: Path, *, show_dropped: bool = True, overwrite: bool = True) -> None:
+    """Draw robot start poses, object trajectories, mean final poses with 3σ ellipses, ids.
+
+    Raises:
+        OutputPathError: if ``out`` names no figure format (:data:`FIGURE_FORMATS`).
+        OutputExistsError: if ``out`` exists and not ``overwrite``.
+    """
     import matplotlib as mpl  # noqa: PLC0415 - plotting is optional at import time
 
     mpl.use("Agg")
@@ -177,11 +200,10 @@ def plot(lib: Library, out: Path, *, show_dropped: bool = True) -> None:
         fontsize=9,
     )
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp{out.suffix}")
-    fig.savefig(tmp)
+    check_figure_path(out)
+    with atomic_path(out, overwrite=overwrite) as tmp:
+        fig.savefig(tmp, format=out.suffix[1:].lower())
     plt.close(fig)
-    tmp.replace(out)
 
 
 def draw_world(world: World, out: Path, title: str) -> None:

@@ -10,7 +10,16 @@ The rules every pushlog output follows:
   manifest ``kind``, a ROS 2 bag with a bag, a file with a file of the same format, a
   directory whose every entry the new output also has — never a directory of the user's
   files;
-* one writer per output at a time: a lock file next to it makes a second writer fail at once.
+* one writer per output at a time: a lock file next to it makes a second writer fail at once;
+* nothing outside the output: the lock is opened without following a symbolic link, the
+  temporary directory is made with ``mkdtemp`` (``O_EXCL`` semantics) and carries a marker
+  naming its output and writer, and the clean-up of killed writers' temporaries removes
+  only directories with that marker — never a name that merely looks like one;
+* the lock's and the temporary's names never push a valid output name past the file
+  system's limit (255 bytes): a long name is cut and completed by a hash;
+* an operating-system error while writing (a full disk, a read-only file system, a
+  permission, a name too long) becomes one :class:`OutputWriteError` naming the output and
+  the cause; the old output is intact and no temporary is left.
 """
 
 from __future__ import annotations
@@ -20,10 +29,13 @@ import ctypes
 import errno
 import fcntl
 import functools
+import hashlib
 import json
 import os
 import re
+import secrets
 import shutil
+import stat
 import sys
 import tempfile
 from collections.abc import Iterator
@@ -46,14 +58,100 @@ class OutputKindError(PushlogError):
         )
 
 
+class OutputPathError(PushlogError):
+    """An output path pushlog must not write: inside a pushlog store, or below a file."""
+
+    def __init__(self, path: Path | str, problem: str) -> None:
+        """Name the output and why it cannot be written there."""
+        self._init_args = (path, problem)
+        self.path = Path(path)
+        super().__init__(f"{self.path}: {problem}; choose another output path")
+
+
+class OutputWriteError(PushlogError):
+    """The operating system refused a write of an output (full disk, permission, …)."""
+
+    def __init__(self, path: Path | str, cause: str, fix: str) -> None:
+        """Name the output, the system's cause and the way out."""
+        self._init_args = (path, cause, fix)
+        self.path = Path(path)
+        super().__init__(f"{self.path}: cannot write it: {cause}; {fix}")
+
+
+# the way out of each cause a user meets (errno → fix)
+_FIXES = {
+    errno.ENOSPC: "the disk is full: free space or choose --out on another disk",
+    errno.EDQUOT: "the disk quota is used up: free space or choose --out on another disk",
+    errno.EFBIG: "the file is larger than this system allows: choose --out on another disk",
+    errno.EROFS: "the file system is read-only: choose --out on a writable disk",
+    errno.EACCES: "permission denied: check the directory's permissions or choose another --out",
+    errno.EPERM: "not permitted: check the directory's permissions or choose another --out",
+    errno.ENAMETOOLONG: "the name is too long for this file system: choose a shorter --out",
+    errno.ENOTDIR: "a part of the path is a file, not a directory: choose another --out",
+    errno.EISDIR: "it is a directory: choose a file name for --out",
+    errno.ELOOP: "a symbolic link is in the way: remove it or choose another --out",
+    errno.EIO: "the disk reported an I/O error: check it or choose --out on another disk",
+}
+_ERRNO_IN_TEXT = re.compile(r"\[errno (\d+)\]", re.IGNORECASE)  # pyarrow's IOError text
+
+
+def write_error(path: Path | str, err: OSError) -> OutputWriteError:
+    """Return the one-line error of an operating-system error met while writing ``path``."""
+    code = err.errno
+    if code is None:  # pyarrow reports errno in its message only
+        found = _ERRNO_IN_TEXT.search(str(err))
+        code = int(found.group(1)) if found else None
+    cause = os.strerror(code) if code is not None else " ".join(str(err).split())
+    fix = _FIXES.get(code or -1, "check the disk and the directory, or choose another --out")
+    return OutputWriteError(path, cause, fix)
+
+
+def _store_around(path: Path) -> Path | None:
+    """Return the pushlog store (a directory with a manifest) that would hold ``path``."""
+    for parent in path.absolute().parents:
+        kind = _manifest_kind(parent)
+        if kind is not None and kind.startswith("pushlog "):
+            return parent
+    return None
+
+
 def check_target(path: Path, *, overwrite: bool) -> None:
-    """Refuse an existing ``path`` unless ``overwrite``.
+    """Refuse an existing ``path`` unless ``overwrite``, and any path inside a pushlog store.
 
     Raises:
         OutputExistsError: if ``path`` exists and ``overwrite`` is false.
+        OutputPathError: if ``path`` lies inside a pushlog store, or below a file.
     """
+    store = _store_around(path)
+    if store is not None:
+        raise OutputPathError(
+            path, f"it is inside the pushlog store {store}, whose files pushlog writes itself"
+        )
+    for parent in path.absolute().parents:
+        if parent.exists() or parent.is_symlink():
+            if not parent.is_dir():
+                raise OutputPathError(path, f"{parent} is a file, not a directory")
+            break
     if (path.exists() or path.is_symlink()) and not overwrite:
         raise OutputExistsError(path)
+
+
+NAME_MAX = 255  # bytes of one name on Linux's file systems (ext4, xfs, tmpfs, btrfs)
+
+
+def sibling_name(path: Path, tag: str, room: int = 0) -> str:
+    """Return the hidden name ``.NAME.TAG`` next to ``path``, cut so that it fits NAME_MAX.
+
+    ``room`` bytes are kept free for what a caller appends (mkdtemp's random part). A cut
+    name ends in a hash of the whole name, so two long outputs never share a lock.
+    """
+    name = f".{path.name}.{tag}"
+    if len(os.fsencode(name)) + room <= NAME_MAX:
+        return name
+    digest = hashlib.sha256(os.fsencode(path.name)).hexdigest()[:12]
+    keep = NAME_MAX - room - len(os.fsencode(f"..~{digest}.{tag}"))
+    head = os.fsencode(path.name)[: max(keep, 0)].decode("utf-8", "ignore")
+    return f".{head}~{digest}.{tag}"
 
 
 def _remove(path: Path) -> None:
@@ -190,7 +288,7 @@ def replace(new: Path, path: Path, *, overwrite: bool) -> None:
         if new.is_dir() and path.is_dir() and not path.is_symlink():
             if not _exchange(new, path):
                 # no exchange here: fall back to two renames (a window where path is absent)
-                old = new.with_name(f"{new.name}.old")
+                old = new.with_name(sibling_name(new, "old"))
                 path.rename(old)
                 new.rename(path)
         else:
@@ -201,11 +299,26 @@ def replace(new: Path, path: Path, *, overwrite: bool) -> None:
 
 
 @contextlib.contextmanager
-def _locked(path: Path) -> Iterator[None]:
+def output_lock(path: Path) -> Iterator[None]:
     """Hold ``.NAME.lock`` next to ``path`` for the whole write; a second writer fails."""
-    lock = path.parent / f".{path.name}.lock"
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    lock = path.parent / sibling_name(path, "lock")
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        # never follow a link planted at the lock's name: it would create a file elsewhere
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    except OSError as err:
+        if err.errno == errno.ELOOP:
+            raise PushlogError(
+                f"{lock}: the lock of {path} is a symbolic link pushlog did not make; remove "
+                "it, or choose another output path"
+            ) from err
+        raise write_error(path, err) from err
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise PushlogError(
+                f"{lock}: the lock of {path} is not a regular file; remove it, or choose "
+                "another output path"
+            )
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError as err:
@@ -216,9 +329,69 @@ def _locked(path: Path) -> Iterator[None]:
         try:
             yield
         finally:
-            lock.unlink(missing_ok=True)
+            with contextlib.suppress(OSError):
+                lock.unlink(missing_ok=True)
     finally:
         os.close(fd)
+
+
+MARKER = ".pushlog-temporary"  # in every temporary directory pushlog makes: its owner
+
+
+def _is_own_temporary(entry: Path, output: Path) -> bool:
+    """Return whether ``entry`` is a temporary directory a pushlog writer of ``output`` made."""
+    try:
+        if not stat.S_ISDIR(entry.lstat().st_mode):
+            return False  # a link or a file: never ours
+        marker = entry / MARKER
+        if not stat.S_ISREG(marker.lstat().st_mode):
+            return False
+        with marker.open("rb") as f:
+            doc = json.loads(f.read(4096))
+    except (OSError, ValueError, RecursionError):
+        return False
+    return (
+        isinstance(doc, dict)
+        and doc.get("output") == output.name
+        and doc.get("directory") == entry.name
+        and isinstance(doc.get("token"), str)
+    )
+
+
+def _remove_stale(path: Path, prefix: str) -> None:
+    """Remove the temporaries that killed writers of ``path`` left (the lock is held)."""
+    try:
+        names = [e for e in path.parent.iterdir() if e.name.startswith(prefix)]
+    except OSError:
+        return
+    for entry in names:
+        if entry.name.endswith(".tmp") and _is_own_temporary(entry, path):
+            shutil.rmtree(entry, ignore_errors=True)
+
+
+def _make_temporary(path: Path, prefix: str) -> Path:
+    """Make the temporary directory of a write of ``path``, marked as pushlog's."""
+    tmpdir = Path(tempfile.mkdtemp(prefix=prefix, suffix=".tmp", dir=path.parent))
+    doc = {
+        "output": path.name,
+        "directory": tmpdir.name,
+        "pid": os.getpid(),
+        "token": secrets.token_hex(8),
+    }
+    try:
+        (tmpdir / MARKER).write_text(json.dumps(doc))
+    except OSError:
+        shutil.rmtree(tmpdir, ignore_errors=True)
+        raise
+    return tmpdir
+
+
+def _mine(err: OSError, *places: Path) -> bool:
+    """Return whether ``err`` is about the output being written (not about an input)."""
+    names = [n for n in (err.filename, err.filename2) if n is not None]
+    if not names:
+        return True  # a write to an open file (a full disk) names no file
+    return any(str(n) == str(p) or str(n).startswith(f"{p}{os.sep}") for n in names for p in places)
 
 
 @contextlib.contextmanager
@@ -233,23 +406,33 @@ def atomic_path(path: Path, *, overwrite: bool = False) -> Iterator[Path]:
     Raises:
         OutputExistsError: if ``path`` exists and not ``overwrite`` (checked first and last).
         OutputKindError: if ``path`` is not an output of the new one's kind.
+        OutputWriteError: if the system refuses the write (full disk, permission, …).
         PushlogError: if another process is writing ``path``.
     """
     path = Path(path)
     check_target(path, overwrite=overwrite)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with _locked(path):
-        # a writer killed earlier left its temporary directory; none is in use (the lock)
-        own = re.compile(rf"\.{re.escape(path.name)}\.[a-z0-9_]{{8}}\.tmp")  # mkdtemp's names
-        for stale in path.parent.iterdir():
-            if own.fullmatch(stale.name):
-                _remove(stale)
-        tmpdir = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise write_error(path, err) from err
+    prefix = sibling_name(path, "", room=12)  # mkdtemp adds 8 random characters and ".tmp"
+    with output_lock(path):
+        _remove_stale(path, prefix)
+        try:
+            tmpdir = _make_temporary(path, prefix)
+        except OSError as err:
+            raise write_error(path, err) from err
         tmp = tmpdir / path.name
         try:
             yield tmp
             if not (tmp.exists() or tmp.is_symlink()):
                 raise FileNotFoundError(f"writer produced no output at {tmp}")
             replace(tmp, path, overwrite=overwrite)
+        except OSError as err:
+            if isinstance(err, FileNotFoundError) and err.filename is None:
+                raise
+            if _mine(err, tmpdir, path, path.parent):
+                raise write_error(path, err) from err
+            raise
         finally:
             _remove(tmpdir)

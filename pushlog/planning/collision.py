@@ -82,7 +82,10 @@ class Footprint:
             ]
         )
         cover = _farthest_from(dense, points) + fine
-        radius = float(np.hypot(points[:, 0], points[:, 1]).max())
+        # the circumradius from the outline's vertices: the sample points along the outline
+        # need not land on a vertex, and a sharp corner between two of them reaches farther
+        vertices = np.asarray(ring.coords, dtype=np.float64)
+        radius = float(np.hypot(vertices[:, 0], vertices[:, 1]).max())
         return Footprint(np.array(outline, dtype=np.float64), radius, points, cover, len(boundary))
 
 

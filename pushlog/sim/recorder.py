@@ -31,7 +31,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.errors import ConfigError, PushlogError
-from pushlog.io.atomic import check_target
+from pushlog.io.atomic import OutputWriteError, check_target, output_lock, write_error
 from pushlog.io.atomic import replace as atomic_replace
 from pushlog.io.writer import LogFormat
 from pushlog.parallel import Executor, Task
@@ -78,6 +78,23 @@ def check_record_args(
         )
 
 
+def _kept_or_removed(work: Path, out: Path, err: OSError | OutputWriteError) -> PushlogError:
+    """Return the error of a recording the system stopped; keep its trials for --resume.
+
+    With no trial saved yet the partial directory holds nothing worth resuming and is
+    removed; otherwise it stays, and the message says how to continue.
+    """
+    failed = err if isinstance(err, OutputWriteError) else write_error(out, err)
+    saved = sum(1 for _ in work.glob("trial_*.json")) if work.is_dir() else 0
+    if saved == 0:
+        shutil.rmtree(work, ignore_errors=True)
+        return failed
+    return PushlogError(
+        f"{failed}; the {saved} trials recorded so far are kept in {work}: rerun the same "
+        "command with --resume once it can be written"
+    )
+
+
 def record(
     params: RecordParams,
     out: Path,
@@ -90,24 +107,33 @@ def record(
 ) -> tuple[Session, int, float]:
     """Record a whole session into ``out``; return the session, messages and wall seconds."""
     work = partial_dir(out)
-    check_record_args(
-        params, out, len(load_configurations(demonstrations, 0)), resume=resume, overwrite=overwrite
-    )
-    if resume:
-        session = load_session(work)
-        if session.params != params:
-            raise PushlogError(
-                f"{work}: the interrupted recording used other parameters "
-                f"({asdict(session.params)}); resume with the same arguments or remove it"
-            )
-    else:
-        session = new_session(params, demonstrations)
-        work.mkdir(parents=True)
-        atomic_json(work / "session.json", session.to_json())
-    t0 = time.perf_counter()
-    session = record_session(session, work, progress=progress)
-    n = write_log(session, work, out, fmt, overwrite=overwrite)
-    shutil.rmtree(work)
+    # one recorder per output: a second one fails at once instead of racing for OUT.partial
+    with output_lock(work):
+        check_record_args(
+            params,
+            out,
+            len(load_configurations(demonstrations, 0)),
+            resume=resume,
+            overwrite=overwrite,
+        )
+        try:
+            if resume:
+                session = load_session(work)
+                if session.params != params:
+                    raise PushlogError(
+                        f"{work}: the interrupted recording used other parameters "
+                        f"({asdict(session.params)}); resume with the same arguments or remove it"
+                    )
+            else:
+                session = new_session(params, demonstrations)
+                work.mkdir(parents=True)
+                atomic_json(work / "session.json", session.to_json())
+            t0 = time.perf_counter()
+            session = record_session(session, work, progress=progress)
+            n = write_log(session, work, out, fmt, overwrite=overwrite)
+        except (OSError, OutputWriteError) as err:
+            raise _kept_or_removed(work, out, err) from err
+        shutil.rmtree(work)
     return session, n, time.perf_counter() - t0
 
 

@@ -1,0 +1,283 @@
+"""Faults of the machine and the file system: a one-line error, the old output intact.
+
+A full disk is the file-size limit of the child process (``RLIMIT_FSIZE``: every write past
+it fails with EFBIG, as a full disk fails with ENOSPC) — it needs no root and no mount.
+Symbolic links and names are planted the way a careless or hostile neighbour would.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import resource
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from pushlog.cli import cli
+from pushlog.errors import OutputExistsError, PushlogError
+from pushlog.io.atomic import (
+    NAME_MAX,
+    OutputPathError,
+    OutputWriteError,
+    atomic_path,
+    output_lock,
+    sibling_name,
+    write_error,
+)
+from pushlog.io.store.library import load_library, save_library
+from pushlog.sim.session import partial_dir
+from pushlog.types.library import Library
+
+MAP = Path(__file__).resolve().parents[2] / "datasets" / "maps" / "cluttered_room.yaml"
+
+
+def _limited(max_bytes: int) -> None:
+    """In the child: writes beyond ``max_bytes`` fail (EFBIG) instead of killing it."""
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (max_bytes, max_bytes))
+
+
+def _pushlog(
+    *args: str, cwd: Path, max_bytes: int | None = None
+) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "pushlog.cli", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=300,
+        preexec_fn=None if max_bytes is None else (lambda: _limited(max_bytes)),
+    )
+
+
+def _ids(lib: Library) -> list[tuple[int, int]]:
+    return [(s.sequence_id, s.stats.n) for s in lib.sequences]
+
+
+def test_a_full_disk_is_one_line_and_the_old_output_stays(library: Library, tmp_path: Path) -> None:
+    lib = tmp_path / "lib"
+    save_library(library, lib)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    plan = ["plan", "--library", "lib", "--map", str(MAP), "--start", "4.5", "5.2", "0"]
+    plan += ["--goal", "8.5", "4.8", "0", "--tries", "4"]
+    first = _pushlog(*plan, "--out", "p.mcap", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    old = (tmp_path / "p.mcap").read_bytes()
+    for args in (
+        [*plan, "--out", "p.mcap", "--force"],  # a plan MCAP (a file)
+        ["library", "export", "lib", "--json", "--out", "lib.json"],
+    ):
+        run = _pushlog(*args, cwd=tmp_path, max_bytes=4096)
+        lines = run.stderr.strip().splitlines()
+        assert run.returncode == 2, run.stderr
+        assert len(lines) == 1, run.stderr
+        assert "cannot write it: File too large" in lines[0]
+        assert "Traceback" not in run.stderr
+    assert (tmp_path / "p.mcap").read_bytes() == old
+    assert _ids(load_library(lib)) == _ids(library)
+    # nothing left behind: no temporary directory, no lock, no half-written export
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([*before, "p.mcap"])
+
+
+def test_a_library_write_on_a_full_disk_leaves_the_old_library(
+    library: Library, tmp_path: Path
+) -> None:
+    out = tmp_path / "lib"
+    save_library(library, out)
+    code = (
+        "import pickle, sys; from pathlib import Path; "
+        "from pushlog.io.store.library import save_library; "
+        "from pushlog.errors import PushlogError\n"
+        "lib = pickle.loads(Path(sys.argv[2]).read_bytes())\n"
+        "try:\n    save_library(lib, Path(sys.argv[1]), overwrite=True)\n"
+        "except PushlogError as e:\n    print(type(e).__name__, e)\n"
+    )
+    import pickle
+
+    blob = tmp_path / "lib.pickle"
+    blob.write_bytes(pickle.dumps(library))
+    run = subprocess.run(
+        [sys.executable, "-c", code, str(out), str(blob)],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+        preexec_fn=lambda: _limited(2048),
+    )
+    assert run.stdout.startswith("OutputWriteError"), run.stdout + run.stderr
+    assert f"{out}: cannot write it" in run.stdout
+    assert _ids(load_library(out)) == _ids(library)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lib", "lib.pickle"]
+
+
+@pytest.mark.parametrize(
+    ("code", "fix"),
+    [
+        (errno.ENOSPC, "the disk is full"),
+        (errno.EROFS, "read-only"),
+        (errno.EACCES, "permission"),
+        (errno.ENAMETOOLONG, "shorter --out"),
+    ],
+)
+def test_each_cause_has_its_own_way_out(code: int, fix: str) -> None:
+    err = write_error(Path("out.mcap"), OSError(code, os.strerror(code)))
+    assert str(err).startswith(f"out.mcap: cannot write it: {os.strerror(code)}; ")
+    assert fix in str(err)
+    # pyarrow names the errno in its text only
+    arrow = write_error(Path("t"), OSError(f"Error writing bytes. Detail: [errno {code}] x"))
+    assert os.strerror(code) in str(arrow)
+
+
+def test_a_planted_lock_link_is_not_followed(tmp_path: Path) -> None:
+    out = tmp_path / "p.mcap"
+    victim = tmp_path / "elsewhere" / "victim"
+    victim.parent.mkdir()
+    (tmp_path / ".p.mcap.lock").symlink_to(victim)
+    with pytest.raises(PushlogError, match="symbolic link pushlog did not make"):  # noqa: SIM117
+        with atomic_path(out) as tmp:
+            tmp.write_bytes(b"x")
+    assert not victim.exists()
+    assert not out.exists()
+
+
+def test_a_users_directory_named_like_a_temporary_is_left_alone(tmp_path: Path) -> None:
+    out = tmp_path / "p.mcap"
+    for name in (".p.mcap.mybackup.tmp", ".p.mcap.abcd1234.tmp"):  # the second: mkdtemp's shape
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "precious").write_text("mine")
+    (tmp_path / ".p.mcap.link0000.tmp").symlink_to(tmp_path / ".p.mcap.mybackup.tmp")
+    with atomic_path(out) as tmp:
+        tmp.write_bytes(b"x")
+    for name in (".p.mcap.mybackup.tmp", ".p.mcap.abcd1234.tmp"):
+        assert (tmp_path / name / "precious").read_text() == "mine"
+    assert (tmp_path / ".p.mcap.link0000.tmp").is_symlink()
+
+
+def test_a_killed_writers_temporary_is_removed(tmp_path: Path) -> None:
+    out = tmp_path / "p.mcap"
+    killed = (
+        "import os, signal, sys; from pathlib import Path; "
+        "from pushlog.io.atomic import atomic_path\n"
+        "with atomic_path(Path(sys.argv[1])) as tmp:\n"
+        "    tmp.write_bytes(b'half')\n"
+        "    os.kill(os.getpid(), signal.SIGKILL)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", killed, str(out)], check=False, timeout=120)
+    assert run.returncode == -signal.SIGKILL
+    left = sorted(p.name for p in tmp_path.iterdir())
+    assert len(left) == 2, left  # its lock and its marked temporary
+    with atomic_path(out) as tmp:
+        tmp.write_bytes(b"whole")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.mcap"]
+    assert out.read_bytes() == b"whole"
+
+
+def test_a_long_name_gets_short_locks_and_temporaries(tmp_path: Path) -> None:
+    out = tmp_path / ("a" * 250 + ".mcap")  # 255 bytes: a valid name, the longest
+    assert len(os.fsencode(sibling_name(out, "lock"))) <= NAME_MAX
+    assert sibling_name(out, "lock") != sibling_name(tmp_path / ("a" * 250 + ".mcaq"), "lock")
+    with atomic_path(out) as tmp:
+        tmp.write_bytes(b"x")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]
+    assert sibling_name(Path("p.mcap"), "lock") == ".p.mcap.lock"  # short names unchanged
+
+
+def test_no_output_inside_a_store_or_below_a_file(library: Library, tmp_path: Path) -> None:
+    lib = tmp_path / "lib"
+    save_library(library, lib)
+    manifest = (lib / "manifest.json").read_bytes()
+    runner = CliRunner()
+    res = runner.invoke(
+        cli,
+        ["library", "export", str(lib), "--json", "--out", str(lib / "manifest.json"), "--force"],
+    )
+    assert res.exit_code != 0
+    assert isinstance(res.exception, OutputPathError)
+    assert "inside the pushlog store" in str(res.exception)
+    assert (lib / "manifest.json").read_bytes() == manifest
+    (tmp_path / "afile").write_text("x")
+    with pytest.raises(OutputPathError, match="is a file, not a directory"):  # noqa: SIM117
+        with atomic_path(tmp_path / "afile" / "p.mcap") as tmp:
+            tmp.write_bytes(b"x")
+
+
+def test_no_command_writes_over_a_file_without_force(library: Library, tmp_path: Path) -> None:
+    lib = tmp_path / "lib"
+    save_library(library, lib)
+    runner = CliRunner()
+    cases = {
+        "thesis.png": ["library", "plot", str(lib), "--out"],
+        "data.json": ["library", "export", str(lib), "--json", "--out"],
+        "photo.png": ["scene", "office", "--seed", "0", "--out", str(tmp_path / "s.yaml"), "--png"],
+    }
+    for name, args in cases.items():
+        target = tmp_path / name
+        target.write_text("the user's own file")
+        res = runner.invoke(cli, [*args, str(target)])
+        assert isinstance(res.exception, OutputExistsError), (name, res.output)
+        assert target.read_text() == "the user's own file", name
+        target.unlink()
+        assert runner.invoke(cli, [*args, str(target)]).exit_code == 0, name
+        made = target.stat().st_mtime_ns
+        res = runner.invoke(cli, [*args, str(target)])
+        assert isinstance(res.exception, OutputExistsError), name
+        res = runner.invoke(cli, [*args, str(target), "--force"])
+        assert res.exit_code == 0, (name, res.output)
+        assert target.stat().st_mtime_ns >= made
+    res = runner.invoke(cli, ["library", "plot", str(lib), "--out", str(tmp_path / "adir")])
+    assert isinstance(res.exception, OutputPathError)
+    assert "suffix of its format" in str(res.exception)
+
+
+def test_a_second_recorder_of_one_output_fails_at_once(tmp_path: Path) -> None:
+    out = tmp_path / "r.mcap"
+    runner = CliRunner()
+    with output_lock(partial_dir(out)):
+        res = runner.invoke(
+            cli,
+            ["record", "--object", "chair", "--configs", "2", "--trials", "1", "--out", str(out)],
+        )
+    assert isinstance(res.exception, PushlogError), res.output
+    assert "another pushlog is writing" in str(res.exception)
+    assert not partial_dir(out).exists()
+
+
+def test_a_recording_the_disk_stops_before_any_trial_leaves_nothing(tmp_path: Path) -> None:
+    args = ["record", "--object", "chair", "--configs", "2", "--trials", "1", "--out", "r.mcap"]
+    run = _pushlog(*args, cwd=tmp_path, max_bytes=16)
+    assert run.returncode == 2, run.stderr
+    assert "cannot write it: File too large" in run.stderr
+    assert "Traceback" not in run.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_an_error_writing_stdout_is_one_line(library: Library, tmp_path: Path) -> None:
+    lib = tmp_path / "lib"
+    save_library(library, lib)
+    with Path("/dev/full").open("w") as full:
+        run = subprocess.run(
+            [sys.executable, "-m", "pushlog.cli", "library", "show", str(lib)],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            check=False,
+            timeout=120,
+        )
+    assert run.returncode == 2
+    assert run.stderr.strip().splitlines() == [
+        "pushlog: error: standard output: No space left on device; send it elsewhere (or use --out)"
+    ]
+
+
+def test_output_write_error_survives_a_process_boundary() -> None:
+    import pickle
+
+    err = OutputWriteError("x.mcap", "No space left on device", "free space")
+    again = pickle.loads(pickle.dumps(err))  # noqa: S301 - our own object
+    assert str(again) == str(err)

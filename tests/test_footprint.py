@@ -1,0 +1,144 @@
+"""Footprint sampling, judged by exact geometry (shapely) and a brute-force cover radius.
+
+The collision check rests on three numbers of a footprint: its circumradius (the one-lookup
+test in open space), its sample points (inside the outline, the outline's own points first)
+and their cover radius (how far a point of the footprint can be from its nearest sample).
+Each is computed here without the code under test.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+from pushlog.planning.collision import Checker, Footprint, inflated
+from pushlog.planning.world import World, polygon_at, scene_world
+
+OUTLINES = {
+    "rectangle": [[-0.3, -0.2], [0.3, -0.2], [0.3, 0.2], [-0.3, 0.2]],
+    # a sharp tip between two outline samples: the farthest point is a vertex no sample hits
+    "kite": [[0.0, -0.2], [0.5, -0.013], [0.0, 0.2], [-0.2, 0.0]],
+    "concave L": [[0, 0], [0.5, 0], [0.5, 0.15], [0.15, 0.15], [0.15, 0.45], [0, 0.45]],
+    "triangle": [[-0.25, -0.2], [0.31, 0.02], [-0.2, 0.27]],
+    "hexagon": [
+        [0.28 * math.cos(a + 0.2), 0.28 * math.sin(a + 0.2)]
+        for a in np.linspace(0, 2 * math.pi, 6, endpoint=False)
+    ],
+}
+
+
+def _dense(poly: shapely.Polygon, step: float = 0.002) -> np.ndarray:
+    """Points of the footprint, 2 mm apart inside and along the outline (the oracle's)."""
+    x0, y0, x1, y1 = poly.bounds
+    g = np.mgrid[x0:x1:step, y0:y1:step].reshape(2, -1).T
+    inside = g[shapely.contains_xy(poly, g[:, 0], g[:, 1])]
+    ring = poly.exterior
+    edge = [ring.interpolate(d).coords[0] for d in np.arange(0, ring.length, step / 2)]
+    vertices = np.asarray(ring.coords)
+    return np.vstack([inside, np.asarray(edge), vertices])
+
+
+@pytest.mark.parametrize("name", list(OUTLINES))
+def test_the_circumradius_reaches_every_point_of_the_outline(name: str) -> None:
+    outline = np.asarray(OUTLINES[name], dtype=float)
+    fp = Footprint.sample(outline)
+    farthest = float(np.hypot(outline[:, 0], outline[:, 1]).max())  # a polygon's: a vertex
+    assert fp.radius == pytest.approx(farthest, abs=1e-12)
+
+
+@pytest.mark.parametrize("name", list(OUTLINES))
+@pytest.mark.parametrize("spacing", [0.04, 0.025])
+def test_the_sample_points_lie_on_and_in_the_outline_spaced_as_asked(
+    name: str, spacing: float
+) -> None:
+    outline = np.asarray(OUTLINES[name], dtype=float)
+    poly = shapely.Polygon(outline)
+    fp = Footprint.sample(outline, spacing)
+    ring = poly.exterior
+    boundary, interior = fp.points[: fp.n_boundary], fp.points[fp.n_boundary :]
+    # the outline's points first: on the outline, evenly spaced along it, starting at a vertex
+    assert fp.n_boundary == max(4, math.ceil(ring.length / spacing))
+    on = np.array([ring.distance(shapely.Point(p)) for p in boundary])
+    assert on.max() < 1e-9
+    along = np.array([ring.project(shapely.Point(p)) for p in boundary])
+    assert along[0] == pytest.approx(0.0, abs=1e-12)
+    assert np.diff(along) == pytest.approx(ring.length / fp.n_boundary, rel=1e-6)
+    # then a grid of interior points, ``spacing`` apart, all strictly inside
+    assert interior.size > 0
+    assert shapely.contains_xy(poly, interior[:, 0], interior[:, 1]).all()
+    x0, y0 = poly.bounds[:2]
+    steps = (interior - [x0, y0]) / spacing
+    assert np.abs(steps - np.round(steps)).max() < 1e-6  # on the grid anchored at the bounds
+    # and every grid point inside the outline is there (none left out at the far edges)
+    gx, gy = np.meshgrid(
+        np.arange(x0, poly.bounds[2] + spacing, spacing),
+        np.arange(y0, poly.bounds[3] + spacing, spacing),
+    )
+    assert len(interior) == int(shapely.contains_xy(poly, gx, gy).sum())
+
+
+@pytest.mark.parametrize("name", list(OUTLINES))
+def test_the_cover_radius_bounds_the_distance_to_the_nearest_sample_and_is_tight(
+    name: str,
+) -> None:
+    outline = np.asarray(OUTLINES[name], dtype=float)
+    poly = shapely.Polygon(outline)
+    fp = Footprint.sample(outline)
+    dense = _dense(poly)
+    d2 = ((dense[:, None, :] - fp.points[None, :, :]) ** 2).sum(axis=2)
+    true_cover = float(np.sqrt(d2.min(axis=1).max()))
+    assert fp.cover >= true_cover  # conservative: no footprint point is farther
+    assert fp.cover <= true_cover + 0.008  # and not padded beyond the fine grid's step
+
+
+def test_an_invalid_outline_is_refused() -> None:
+    with pytest.raises(ValueError, match="not a valid polygon"):
+        Footprint.sample([[0, 0], [1, 1], [1, 0], [0, 1]])  # a bow tie
+    with pytest.raises(ValueError, match="not a valid polygon"):
+        Footprint.sample([[0, 0], [1, 0], [2, 0]])  # no area
+
+
+def test_a_cached_footprint_is_the_sampled_one() -> None:
+    outline = OUTLINES["kite"]
+    a, b = Footprint.of(outline), Footprint.sample(outline)
+    assert a.radius == b.radius and a.cover == b.cover and a.n_boundary == b.n_boundary
+    assert np.array_equal(a.points, b.points)
+    assert Footprint.of(outline) is a  # the cache
+    assert Footprint.of(outline, 0.03).n_boundary != a.n_boundary  # keyed by spacing too
+
+
+def test_inflated_grows_by_the_distance_with_square_corners() -> None:
+    grown = shapely.Polygon(inflated(OUTLINES["rectangle"], 0.1))
+    assert grown.symmetric_difference(shapely.box(-0.4, -0.3, 0.4, 0.3)).area < 1e-12
+
+
+def _world_with_box() -> World:
+    doc = {"size": [10.0, 10.0], "obstacles": [{"box": {"center": [5.0, 5.0], "size": [1, 1]}}]}
+    return scene_world(doc, Path("test-scene"))
+
+
+def test_a_sharp_tip_touching_an_obstacle_is_refused_on_both_paths() -> None:
+    """The kite's tip swept towards a wall, in 1 mm steps: every pose whose footprint touches
+    the box (shapely) is refused — the circumradius test must not wave the tip through."""
+    world = _world_with_box()
+    outline = np.asarray(OUTLINES["kite"], dtype=float)
+    fp = Footprint.sample(outline)
+    box = world.obstacles[0]
+    tip = math.atan2(outline[1, 1], outline[1, 0])
+    gap = np.arange(-0.01, 0.3, 0.001)
+    rng = np.random.default_rng(4)
+    rows = []
+    for y in rng.uniform(4.6, 5.4, 40):
+        # the tip points at the box's left face (x = 4.5) from the left
+        x = 4.5 - float(np.hypot(*outline[1])) - gap
+        rows.append(np.column_stack([x, np.full(gap.size, y), np.full(gap.size, -tip)]))
+    poses = np.vstack(rows)
+    exact = np.array([polygon_at(outline, p).distance(box) for p in poses])
+    checker = Checker(world.grid)
+    for free in (checker.free(fp, poses), checker.free_numpy(fp, poses)):
+        assert not free[exact <= 0].any(), "a pose whose tip touches the box was reported free"
+        assert free[exact > 0.2].all()
