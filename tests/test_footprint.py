@@ -18,7 +18,7 @@ import shapely
 from pushlog.planning.collision import Checker, Footprint, inflated
 from pushlog.planning.world import World, polygon_at, scene_world
 
-OUTLINES = {
+OUTLINES: dict[str, list[list[float]]] = {
     "rectangle": [[-0.3, -0.2], [0.3, -0.2], [0.3, 0.2], [-0.3, 0.2]],
     # a sharp tip between two outline samples: the farthest point is a vertex no sample hits
     "kite": [[0.0, -0.2], [0.5, -0.013], [0.0, 0.2], [-0.2, 0.0]],
