@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Final
+from typing import BinaryIO, Final
 
 import yaml
 
@@ -112,21 +113,75 @@ def _expanded(node: yaml.Node, path: Path | str) -> int:
     return walk(node, 0)
 
 
+_KINDS = {
+    stat.S_IFCHR: "a character device",
+    stat.S_IFBLK: "a block device",
+    stat.S_IFIFO: "a pipe (FIFO)",
+    stat.S_IFSOCK: "a socket",
+    stat.S_IFDIR: "a directory",
+}
+
+
+def special_kind(mode: int) -> str | None:
+    """Return what a file of ``mode`` is when it is not a regular file (None for one)."""
+    if stat.S_ISREG(mode):
+        return None
+    return _KINDS.get(stat.S_IFMT(mode), "not a regular file")
+
+
+def open_regular(path: Path, what: str) -> BinaryIO:
+    """Open a file for reading, refusing a special one before reading a byte.
+
+    Opened non-blocking, so that a FIFO with no writer is refused instead of waited for.
+
+    Raises:
+        ConfigError: if ``path`` is a device, a FIFO, a socket or a directory.
+        OSError: if it cannot be opened.
+    """
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    kind = special_kind(os.fstat(fd).st_mode)
+    if kind is not None:
+        os.close(fd)
+        raise ConfigError(path, f"{what} is {kind}, not a file", "give the path of a file")
+    os.set_blocking(fd, True)
+    return os.fdopen(fd, "rb")
+
+
+def read_capped(path: Path, what: str, fix: str, limit: Limit = FILE_BYTES) -> bytes:
+    """Read a whole regular file of at most ``limit`` bytes.
+
+    A special file (``/dev/zero``, a FIFO) has no size to check before reading: it is
+    refused rather than read without end; the cap is checked again while reading (a file
+    that grows).
+
+    Raises:
+        ConfigError: on a missing, unreadable, special or oversized file.
+    """
+    try:
+        with open_regular(path, what) as f:
+            bound = limit.value
+            limit.check(path, os.fstat(f.fileno()).st_size, f"{what}'s size")
+            data = f.read(bound + 1)
+    except OSError as err:
+        raise ConfigError(path, f"cannot read {what} ({err.strerror or err})", fix) from err
+    limit.check(path, len(data), f"{what}'s size")
+    return data
+
+
 def load_yaml(path: Path, what: str, fix: str) -> object:
     """Parse a YAML file within the limits; ``what`` names it in errors (``"the scene"``).
 
     Raises:
-        ConfigError: one line, naming the file, on a missing, unreadable, oversized, invalid
-            or too deeply nested / too expanding document, with ``fix`` as the way out.
+        ConfigError: one line, naming the file, on a missing, unreadable, special,
+            oversized, invalid or too deeply nested / too expanding document, with ``fix``
+            as the way out.
     """
+    if not path.exists():
+        raise ConfigError(path, f"cannot read {what} (No such file or directory)", "check the path")
+    data = read_capped(path, what, fix)
     try:
-        size = path.stat().st_size
-    except OSError as err:
-        raise ConfigError(path, f"cannot read {what} ({err.strerror})", "check the path") from err
-    FILE_BYTES.check(path, size, f"{what}'s size")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as err:
         raise ConfigError(path, f"cannot read {what} ({_one_line(err)})", fix) from err
     return parse_yaml(text, path, what, fix)
 

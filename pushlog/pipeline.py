@@ -72,15 +72,26 @@ def _expand(path: Path, arg: str, variables: Vars, *, many: bool) -> list[str]:
     """Substitute ``{name}`` in one argument; a list variable alone in ``many`` spreads."""
     name = arg[1:-1] if arg.startswith("{") and arg.endswith("}") else None
     if many and name is not None and isinstance(variables.get(name), list):
-        return list(variables[name])
-    try:
-        return [arg.format_map({k: v for k, v in variables.items() if isinstance(v, str)})]
-    except (KeyError, ValueError, IndexError) as err:
-        raise ConfigError(
-            path,
-            f"{arg!r} names an unknown variable ({err})",
-            f"define it under vars: {sorted(variables)}",
-        ) from err
+        values = list(variables[name])
+    else:
+        try:
+            values = [arg.format_map({k: v for k, v in variables.items() if isinstance(v, str)})]
+        except (KeyError, ValueError, IndexError) as err:
+            raise ConfigError(
+                path,
+                f"{arg!r} names an unknown variable ({err})",
+                f"define it under vars: {sorted(variables)}",
+            ) from err
+    if not arg.startswith("-"):
+        # a variable is a value: one that reads as an option (--out elsewhere) would add it
+        for v in values:
+            if v.startswith("--"):
+                raise ConfigError(
+                    path,
+                    f"the variable in {arg!r} gives {v!r}, which reads as an option",
+                    "variables are values (paths, numbers); put options in the stage's run",
+                )
+    return values
 
 
 def load_pipeline(
@@ -138,10 +149,11 @@ def _check_stage(path: Path, k: int, raw: dict[str, Any]) -> None:
             raise _bad(path, f"stages[{k}].{key} must be a list of {kinds}, got {value!r:.80}")
     if not isinstance(raw.get("force", True), bool):
         raise _bad(path, f"stages[{k}].force must be true or false")
-    if raw["run"] and str(raw["run"][0]) in {"run", "demo"}:
+    command = next((str(a) for a in raw["run"] if not str(a).startswith("-")), None)
+    if command in {"run", "demo"}:  # the command, after any global option (-q, -v)
         raise ConfigError(
             path,
-            f"stages[{k}] runs a pipeline (`pushlog {raw['run'][0]}`), which could run itself",
+            f"stages[{k}] runs a pipeline (`pushlog {command}`), which could run itself",
             "list that pipeline's stages here instead",
         )
 

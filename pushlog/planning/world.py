@@ -322,24 +322,59 @@ def scene_world(doc: Any, path: Path, resolution: float = DEFAULT_RESOLUTION) ->
     return World(width, height, grid, tuple(polys), str(path), tuple(objects))
 
 
-def ros_map_world(doc: dict[str, Any], path: Path) -> World:
-    """Build a world from a ROS ``map_server`` YAML and its image."""
-    from PIL import Image  # noqa: PLC0415 - only for ROS maps
+_MAP_MODES = ("trinary", "scale", "raw")
+_MAP_FIX = "see the map_server format: image, resolution, origin [x, y, yaw], negate, thresholds"
 
-    try:
-        image = path.parent / str(doc["image"])
-        res = float(doc["resolution"])
-        origin = [float(v) for v in doc["origin"]]
-        negate = int(doc.get("negate", 0))
-        occ_t = float(doc.get("occupied_thresh", 0.65))
-        free_t = float(doc.get("free_thresh", 0.196))
-        mode = str(doc.get("mode", "trinary"))
-    except (KeyError, TypeError, ValueError, OverflowError) as err:
+
+def _map_server_fields(
+    doc: dict[str, Any], path: Path
+) -> tuple[Path, float, list[float], int, float, str]:
+    """Return a map_server YAML's image, resolution, origin, negate, free_thresh and mode.
+
+    Raises:
+        ConfigError: naming the key whose value is missing, of the wrong type or out of range.
+    """
+
+    def number(value: object, key: str) -> float:
+        # YAML's true/false are not numbers, though float() takes them; a number written as
+        # text ("1.0e9", which PyYAML leaves a string) is one, as map_server reads it
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise ConfigError(path, f"{key}: {_short(value)} is not a number", _MAP_FIX)
+        try:
+            return float(value)
+        except OverflowError as err:
+            raise ConfigError(path, f"{key}: the number is too large", _MAP_FIX) from err
+        except ValueError as err:
+            raise ConfigError(path, f"{key}: {_short(value)} is not a number", _MAP_FIX) from err
+
+    for key in ("image", "resolution", "origin"):
+        if key not in doc:
+            raise ConfigError(path, f"not a map_server map (no {key!r})", _MAP_FIX)
+    if not isinstance(doc["image"], str) or not isinstance(doc["origin"], list):
         raise ConfigError(
             path,
-            f"not a map_server map ({type(err).__name__}: {_short(str(err))})",
-            "give image, resolution and origin",
-        ) from err
+            "not a map_server map: image must be a file name and origin a list [x, y, yaw]",
+            _MAP_FIX,
+        )
+    image = path.parent / doc["image"]
+    res = number(doc["resolution"], "resolution")
+    origin = [number(v, "origin") for v in doc["origin"]]
+    negate = doc.get("negate", 0)
+    occ_t = number(doc.get("occupied_thresh", 0.65), "occupied_thresh")
+    free_t = number(doc.get("free_thresh", 0.196), "free_thresh")
+    mode = doc.get("mode", "trinary")
+    if mode not in _MAP_MODES:
+        raise ConfigError(
+            path, f"mode {_short(mode)} is not one of {', '.join(_MAP_MODES)}", _MAP_FIX
+        )
+    if negate not in (0, 1) or isinstance(negate, float):  # True and False are 1 and 0
+        raise ConfigError(path, f"negate {_short(negate)} is not 0 or 1", _MAP_FIX)
+    if not (0 <= free_t < occ_t <= 1):  # also refuses NaN
+        raise ConfigError(
+            path,
+            f"free_thresh {free_t} and occupied_thresh {occ_t} are not 0 <= free < occupied <= 1",
+            "use e.g. free_thresh: 0.196, occupied_thresh: 0.65",
+        )
     if len(origin) != 3 or not all(math.isfinite(v) for v in origin):
         raise ConfigError(
             path, f"origin {_short(origin)} is not 3 finite numbers", "write origin: [x, y, yaw]"
@@ -348,14 +383,20 @@ def ros_map_world(doc: dict[str, Any], path: Path) -> World:
         raise ConfigError(
             path, f"resolution {res} m is not in (0, 10]", "give the cell size in metres, e.g. 0.05"
         )
-    if not (math.isfinite(free_t) and 0 <= free_t <= 1):
-        raise ConfigError(path, f"free_thresh {free_t} is not in [0, 1]", "use e.g. 0.196")
     if abs(origin[2]) > 1e-9:
         raise ConfigError(
             path,
             f"rotated map origins (yaw {origin[2]}) are not supported",
             "re-save the map with yaw 0",
         )
+    return image, res, origin, int(negate), free_t, str(mode)
+
+
+def ros_map_world(doc: dict[str, Any], path: Path) -> World:
+    """Build a world from a ROS ``map_server`` YAML and its image."""
+    from PIL import Image  # noqa: PLC0415 - only for ROS maps
+
+    image, res, origin, negate, free_t, mode = _map_server_fields(doc, path)
     Image.MAX_IMAGE_PIXELS = MAP_CELLS.value  # Pillow's own bomb check, at pushlog's limit
     try:
         with warnings.catch_warnings():
@@ -375,7 +416,6 @@ def ros_map_world(doc: dict[str, Any], path: Path) -> World:
     else:
         p = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
         occ = p > free_t  # occupied (> occupied_thresh) and unknown cells are both obstacles
-        del occ_t
     occ = occ[::-1, :]  # image rows run from the top; the grid's from the origin up
     h, w = occ.shape
     grid = Grid.from_occupied((origin[0], origin[1]), res, occ)

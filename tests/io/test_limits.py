@@ -154,6 +154,17 @@ PGM = b"P5\n4 3\n255\n" + bytes([254] * 12)
         ("resolution: 0\norigin: [0, 0, 0]", "resolution 0.0 m"),
         ("resolution: 0.05\norigin: [0, .nan, 0]", "not 3 finite numbers"),
         ("resolution: 0.05\norigin: 5", "not a map_server map"),
+        ("resolution: true\norigin: [0, 0, 0]", "resolution: True is not a number"),
+        ("resolution: 5 cm\norigin: [0, 0, 0]", "resolution: '5 cm' is not a number"),
+        ("resolution: [0.05]\norigin: [0, 0, 0]", "resolution: .* is not a number"),
+        ("resolution: 0.05\norigin: [0, 1e400, 0]", "origin: .* not a number|too large|finite"),
+        ("resolution: 0.05\norigin: [0, 0, 0]\nmode: 7", "mode 7 is not one of trinary"),
+        ("resolution: 0.05\norigin: [0, 0, 0]\nnegate: 2", "negate 2 is not 0 or 1"),
+        ("resolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: .nan", "not 0 <= free < occ"),
+        ("resolution: 0.05\norigin: [0, 0, 0]\nfree_thresh: 0.9", "free_thresh 0.9 and occ"),
+        ("resolution: 0.05\norigin: [0, 0, 0]\nfree_thresh: -0.1", "not 0 <= free"),
+        ("resolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: 1.5", "not 0 <= free"),
+        ("origin: [0, 0, 0]", "no 'resolution'"),
     ],
 )
 def test_malformed_ros_maps(tmp_path: Path, fields: str, message: str) -> None:
@@ -183,12 +194,58 @@ def test_a_map_image_claiming_ten_billion_pixels_is_not_decoded(tmp_path: Path) 
         ("{name: a, run: 5, out: o}", "run must be a list"),
         ("{name: a, run: [info], out: o, force: 'no'}", "force must be true or false"),
         ("{name: a, run: [run, p.yaml], out: o}", "runs a pipeline"),
+        ("{name: a, run: [-q, run, p.yaml], out: o}", "runs a pipeline"),
+        ("{name: a, run: [-v, demo], out: o}", "runs a pipeline"),
     ],
 )
 def test_malformed_pipelines(tmp_path: Path, stage: str, message: str) -> None:
     p = _write(tmp_path, "p.yaml", f"stages:\n  - {stage}\n")
     with pytest.raises(ConfigError, match=message):
         load_pipeline(p)
+
+
+def test_well_formed_ros_map_fields_still_load(tmp_path: Path) -> None:
+    for extra in ("", "negate: 1", "negate: false", "mode: scale", "mode: raw"):
+        fields = f"resolution: 0.05\norigin: [0, 0, 0]\n{extra}"
+        assert load_world(_ros_map(tmp_path, fields, PGM)).width == pytest.approx(0.2)
+
+
+def test_a_pipeline_variable_cannot_add_an_option(tmp_path: Path) -> None:
+    p = _write(
+        tmp_path,
+        "p.yaml",
+        "vars:\n  logs: [a.mcap]\n  n: '3'\nstages:\n"
+        "  - {name: i, run: [info, '{logs}', --max, '{n}'], out: o}\n",
+    )
+    assert load_pipeline(p, overrides={"logs": ["a.mcap", "b.mcap"], "n": "-1"})[0].run == (
+        "info", "a.mcap", "b.mcap", "--max", "-1",
+    )  # fmt: skip
+    for bad in ({"logs": ["a.mcap", "--out", "/elsewhere"]}, {"n": "--force"}):
+        with pytest.raises(ConfigError, match="reads as an option"):
+            load_pipeline(p, overrides=bad)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("special", ["/dev/zero", "fifo", "directory"])
+def test_a_special_file_is_refused_not_read(tmp_path: Path, special: str) -> None:
+    if special == "fifo":
+        path = tmp_path / "f.yaml"
+        os.mkfifo(path)  # no writer: opening it for reading would wait for ever
+    elif special == "directory":
+        path = tmp_path / "d.yaml"
+        path.mkdir()
+    else:
+        path = Path(special)
+    kind = {"/dev/zero": "a character device", "fifo": "a pipe", "directory": "a directory"}
+    with pytest.raises(ConfigError, match=f"is {kind[special]}"):
+        load_world(path)
+    with pytest.raises(ConfigError, match=f"is {kind[special]}"):
+        load_pipeline(path)
+    if special == "directory":
+        return  # a directory is a fine dependency (a trials dataset): its files are hashed
+    stage = f"  - {{name: a, run: [info, x], out: o, deps: ['{path}']}}\n"
+    stages = load_pipeline(_write(tmp_path, "p.yaml", f"stages:\n{stage}"))
+    with pytest.raises(ConfigError, match="not a file"):
+        run_pipeline(stages, lambda _: 0, lambda _: None)
 
 
 def test_a_damaged_stage_stamp_reruns_the_stage(tmp_path: Path) -> None:

@@ -26,6 +26,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from pushlog.errors import PushlogError
+from pushlog.limits import open_regular
 from pushlog.types import FloatArray
 
 MANIFEST: Final = "manifest.json"
@@ -45,7 +46,7 @@ def content_hash(path: Path) -> str:
     for f in files:
         if path.is_dir():
             h.update(str(f.relative_to(path)).encode())
-        with f.open("rb") as fh:
+        with open_regular(f, "it") as fh:  # /dev/zero would be hashed without end
             while block := fh.read(1 << 20):
                 h.update(block)
     return h.hexdigest()
