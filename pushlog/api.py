@@ -26,7 +26,12 @@ import numpy as np
 import pushlog
 from pushlog.errors import OutputExistsError, PushlogError
 from pushlog.io.atomic import OutputKindError, check_target
-from pushlog.io.store.library import load_library, require_kept, save_library
+from pushlog.io.store.library import (
+    load_library,
+    load_library_snapshot,
+    require_kept,
+    save_library,
+)
 from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.rrt import PlanParams
@@ -142,12 +147,18 @@ def plan_to_file(
     for name, pose in (("--start", start), ("--goal", goal), ("--robot-start", robot_start)):
         if pose is not None:
             _finite_pose(name, pose)
-    lib, world = load_planning_inputs(library_path, map_path)
+    # the library with the hash of exactly what was read: a `build-library --force` that
+    # replaces it meanwhile must not give a plan one library's steps and the other's hash
+    lib, library_sha256 = load_library_snapshot(library_path)
+    require_kept(lib, library_path)
+    world = load_world(map_path)
     result = plan_shortest(
         world, lib, start, goal, params or PlanParams(), seed, tries, robot_start=robot_start
     )
     if out is not None and result.status is Status.EXACT:
-        meta = provenance(library_path, map_path, lib.object_name, result.params)
+        meta = provenance(
+            library_path, map_path, lib.object_name, result.params, library_sha256=library_sha256
+        )
         write_plan(out, result, lib, world, meta, tree=tree, overwrite=force)
     return result
 

@@ -281,3 +281,65 @@ def test_output_write_error_survives_a_process_boundary() -> None:
     err = OutputWriteError("x.mcap", "No space left on device", "free space")
     again = pickle.loads(pickle.dumps(err))  # noqa: S301 - our own object
     assert str(again) == str(err)
+
+
+_ALTERNATE = """
+import pickle, sys
+from pathlib import Path
+from pushlog.io.store.library import save_library
+libs = pickle.loads(Path(sys.argv[2]).read_bytes())
+print("ready", flush=True)
+k = 0
+for line in sys.stdin:  # one replacement per line, as one `build-library --force` would
+    k += 1
+    save_library(libs[k % 2], Path(sys.argv[1]), overwrite=True)
+    print("done", flush=True)
+"""
+
+
+def test_a_library_read_while_it_is_replaced_has_the_hash_of_what_was_read(
+    library: Library, tmp_path: Path
+) -> None:
+    """The torn read of the issue: a plan recorded one library's hash with the other's steps.
+    A writer alternates two libraries under one name, one replacement each time it is told,
+    while this reads; every snapshot's hash must be the hash of the library it returned
+    (each hash known beforehand from a quiet copy)."""
+    import dataclasses
+    import pickle
+
+    from pushlog.io.store import content_hash
+    from pushlog.io.store.library import load_library_snapshot
+
+    other = dataclasses.replace(library, sequences=library.sequences[:-1])
+    truth = {}
+    for k, lib in enumerate((library, other)):
+        quiet = tmp_path / f"quiet{k}"
+        save_library(lib, quiet)
+        truth[content_hash(quiet)] = _ids(lib)
+    assert len(truth) == 2
+    out = tmp_path / "lib"
+    save_library(library, out)
+    blob = tmp_path / "libs.pickle"
+    blob.write_bytes(pickle.dumps((library, other)))
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _ALTERNATE, str(out), str(blob)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert proc.stdout is not None and proc.stdin is not None
+        assert proc.stdout.readline().strip() == "ready"
+        seen = set()
+        for _ in range(150):
+            proc.stdin.write("replace\n")
+            proc.stdin.flush()  # the writer replaces it while this reads it
+            lib, sha = load_library_snapshot(out)
+            assert proc.stdout.readline().strip() == "done"  # one write at a time
+            assert sha in truth, "a hash of neither library"
+            assert _ids(lib) == truth[sha], "the hash of one library with the steps of the other"
+            seen.add(sha)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert len(seen) == 2  # both versions were read while the writer ran

@@ -34,6 +34,7 @@ from pushlog.io.store import (
     StoreError,
     StoreKind,
     check_finite,
+    content_hash,
     described,
     features,
     read_manifest,
@@ -274,6 +275,42 @@ def load_library(path: Path) -> Library:
         raise
     except (KeyError, TypeError, ValueError, OverflowError, DataError, PushlogError) as err:
         raise LibraryError(f"{path}: damaged library ({type(err).__name__}: {err}); {fix}") from err
+
+
+SNAPSHOT_TRIES = 5
+
+
+def load_library_snapshot(path: Path) -> tuple[Library, str]:
+    """Read a library and return it with the content hash of exactly what was read.
+
+    A writer may replace the library (``build-library --force``) while it is read: the
+    hash is taken before and after the read, and the read is repeated until both agree,
+    so that the hash a plan records is the hash of the library it was made with.
+
+    Raises:
+        LibraryError: as :func:`load_library`, or if it changed on every try.
+    """
+
+    def identity() -> str:
+        try:
+            return content_hash(path) if path.is_dir() else ""
+        except (OSError, PushlogError):
+            return ""  # missing or unreadable: load_library says which
+
+    for _ in range(SNAPSHOT_TRIES):
+        before = identity()
+        try:
+            lib = load_library(path)
+        except LibraryError:
+            if identity() != before:
+                continue  # a torn read of a library being replaced: read it again
+            raise
+        if identity() == before:
+            return lib, before
+    raise LibraryError(
+        f"{path}: the library changed on each of {SNAPSHOT_TRIES} reads (another pushlog is "
+        "replacing it again and again); wait for that writer to finish and run this again"
+    )
 
 
 def _library(

@@ -102,17 +102,23 @@ class StoredPlan:
 
 
 def provenance(
-    library: Path, world: Path, object_name: str, params: dict[str, Any]
+    library: Path,
+    world: Path,
+    object_name: str,
+    params: dict[str, Any],
+    *,
+    library_sha256: str | None = None,
 ) -> dict[str, Any]:
     """Return what a plan file records of its inputs: paths and content identities.
 
     ``library_sha256`` is :func:`~pushlog.io.store.content_hash` of the library's whole
     directory (every table and the manifest), so that a plan names exactly the library it
-    was made with.
+    was made with; pass the hash of what was read (:func:`load_library_snapshot
+    <pushlog.io.store.library.load_library_snapshot>`) where the library may change meanwhile.
     """
     return {
         "library": str(library),
-        "library_sha256": content_hash(library),
+        "library_sha256": library_sha256 or content_hash(library),
         "map": str(world),
         "map_sha256": content_hash(resolve(world)),
         "object": object_name,
