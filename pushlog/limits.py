@@ -80,6 +80,14 @@ YAML_DEPTH: Final = Limit("levels of YAML nesting", "PUSHLOG_MAX_YAML_DEPTH", 64
 # ~40 bytes a cell over a world's arrays: 16M cells (80 m × 80 m at 2 cm) stay under 1 GB
 MAP_CELLS: Final = Limit("map cells", "PUSHLOG_MAX_MAP_CELLS", 16_000_000)
 OBSTACLES: Final = Limit("obstacles", "PUSHLOG_MAX_OBSTACLES", 10_000)
+# a chunk of a log, decompressed: rosbag2 and Foxglove write ~1 MB chunks, a chunk holding
+# one large point cloud or image a few ten MB; a claim beyond this is refused before it is
+# inflated (a 100 kB file must not ask for a terabyte)
+CHUNK_BYTES: Final = Limit("bytes of a decompressed chunk", "PUSHLOG_MAX_CHUNK_BYTES", 256 << 20)
+# a ROS 1 bag record's header (a connection's holds its message definition: tens of kB)
+BAG_HEADER_BYTES: Final = Limit(
+    "bytes of a bag record header", "PUSHLOG_MAX_BAG_HEADER_BYTES", 4 << 20
+)
 
 
 # libyaml's parser where PyYAML was built with it: three times faster on a 1 MB scene

@@ -26,12 +26,13 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, Self
 
+import lz4.frame  # type: ignore[import-untyped]
 import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.decoder import DecoderFactory as McapDecoderFactory
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Chunk, Message, Schema
+from mcap.records import Channel, Chunk, McapRecord, Message, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
 from rosbags.highlevel import AnyReader
@@ -47,7 +48,7 @@ from pushlog.io.decode import (
     samples_from_object,
 )
 from pushlog.io.typestores import ros1_typestore, ros2_typestore
-from pushlog.limits import load_yaml
+from pushlog.limits import BAG_HEADER_BYTES, CHUNK_BYTES, load_yaml
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 BAG_MAGIC = b"#ROSBAG V2.0\n"
@@ -298,6 +299,48 @@ _MCAP_ERRORS = (
 )
 
 
+def chunk_records(path: Path, chunk: Chunk) -> list[McapRecord]:
+    """Return a chunk's records, decompressed within :data:`~pushlog.limits.CHUNK_BYTES`.
+
+    Hand-written around mcap's ``breakup_chunk``, which inflates a chunk to whatever size it
+    claims (zstd) or holds (lz4): the claim is checked against the limit first and the
+    decompression stops at the claim, so that a crafted 100 kB file cannot take gigabytes.
+
+    Raises:
+        ConfigError: if the chunk claims more than the limit.
+        McapError, ValueError: if it is damaged (its CRC, its compressed data, its records).
+    """
+    CHUNK_BYTES.check(path, chunk.uncompressed_size, "a chunk's decompressed size")
+    claimed = chunk.uncompressed_size
+    if chunk.compression == "zstd":
+        reader = zstandard.ZstdDecompressor().stream_reader(chunk.data)
+        parts, got = [], 0
+        while got <= claimed:  # stops one byte past the claim: a bigger chunk lies
+            part = reader.read(claimed + 1 - got)
+            if not part:
+                break
+            parts.append(part)
+            got += len(part)
+        data = b"".join(parts)
+    elif chunk.compression == "lz4":
+        data = lz4.frame.LZ4FrameDecompressor().decompress(chunk.data, max_length=claimed + 1)
+    elif chunk.compression == "":
+        data = chunk.data
+    else:
+        raise McapError(f"unsupported chunk compression {chunk.compression!r}")
+    if len(data) != claimed:
+        raise McapError(f"a chunk holds {len(data)} bytes where it claims {claimed}")
+    plain = Chunk(
+        compression="",
+        data=data,
+        message_start_time=chunk.message_start_time,
+        message_end_time=chunk.message_end_time,
+        uncompressed_crc=chunk.uncompressed_crc,
+        uncompressed_size=claimed,
+    )
+    return breakup_chunk(plain, validate_crc=True)
+
+
 def _mcap_error(path: Path, err: BaseException) -> LogFormatError:
     text = str(err) or type(err).__name__
     if "crc" in text.lower():
@@ -346,15 +389,16 @@ class McapLog(LogReader):
                 self._file, validate_crcs=True, record_size_limit=max(size, 1 << 20)
             )
             summary = self._reader.get_summary()
+            if summary is None or summary.statistics is None:
+                # No summary section (a streaming writer): count with one streaming pass
+                # (mcap's own fallback would inflate every chunk without a limit).
+                self.close()
+                self._open_salvage(size, strict=True)
+                return
             metadata = {m.name: dict(m.metadata) for m in self._reader.iter_metadata()}
         except _MCAP_ERRORS as err:
             self.close()
             raise _mcap_error(self.path, err) from err
-        if summary is None or summary.statistics is None:
-            # No summary section (a streaming writer): count with one streaming pass.
-            self.close()
-            self._open_salvage(size, strict=True)
-            return
         self._schemas = dict(summary.schemas)
         self._channels = dict(summary.channels)
         stats = summary.statistics
@@ -404,7 +448,7 @@ class McapLog(LogReader):
                     return
                 if isinstance(record, Chunk):
                     try:
-                        inner = breakup_chunk(record, validate_crc=True)
+                        inner = chunk_records(self.path, record)
                     except (*_MCAP_ERRORS, MemoryError, OverflowError) as err:
                         if strict:
                             raise _mcap_error(self.path, err) from err
@@ -567,6 +611,15 @@ class McapLog(LogReader):
                 raise
             raise _mcap_error(self.path, err) from err
 
+    def _check_chunk_claims(self, index: Iterable[Any]) -> None:
+        """Check what each chunk record claims decompressed (its own header, not the index)."""
+        assert self._file is not None
+        for chunk_index in index:
+            CHUNK_BYTES.check(self.path, chunk_index.uncompressed_size, "a chunk's index")
+            self._file.seek(chunk_index.chunk_start_offset + 1 + 8 + 16)
+            (claimed,) = struct.unpack("<Q", self._file.read(8))
+            CHUNK_BYTES.check(self.path, claimed, "a chunk's decompressed size")
+
     def _ordered_messages(self, channels: dict[int, Channel]) -> Iterator[tuple[Channel, Message]]:
         """Yield the messages of ``channels`` in log-time order, one chunk in memory at a time.
 
@@ -584,6 +637,7 @@ class McapLog(LogReader):
         )
         overlapping = any(b.message_start_time < a.message_end_time for a, b in pairwise(index))
         if overlapping or not index:
+            self._check_chunk_claims(index)  # mcap's reader inflates what a chunk claims
             for _schema, channel, message in self._reader.iter_messages(
                 topics=sorted({c.topic for c in channels.values()}), log_time_order=True
             ):
@@ -597,7 +651,7 @@ class McapLog(LogReader):
             chunk = Chunk.read(ReadDataStream(self._file))
             messages = [
                 r
-                for r in breakup_chunk(chunk, validate_crc=True)
+                for r in chunk_records(self.path, chunk)
                 if isinstance(r, Message) and r.channel_id in wanted
             ]
             messages.sort(key=_log_time)
@@ -650,6 +704,47 @@ def _log_time(message: Message) -> int:
 # ROS 1 and ROS 2 bags (rosbags)
 
 
+def check_bag1_records(path: Path) -> None:
+    """Walk a ROS 1 bag's top-level records; refuse headers and chunk claims past the limits.
+
+    rosbags reads a record header of any length it is given and inflates a chunk to its
+    claim; this walk reads only the headers (it seeks over the data), so it costs a few
+    reads per chunk. A truncated bag is left to rosbags, which names the damage.
+
+    Raises:
+        ConfigError: a record header or a chunk's decompressed size past its limit.
+    """
+    size = path.stat().st_size
+    max_header, max_chunk = BAG_HEADER_BYTES.value, CHUNK_BYTES.value
+    with path.open("rb") as f:
+        f.seek(len(BAG_MAGIC))
+        while f.tell() + 4 <= size:
+            (header_len,) = struct.unpack("<I", f.read(4))
+            if header_len > max_header:
+                BAG_HEADER_BYTES.check(path, header_len, "a record header")
+            header = f.read(header_len)
+            if len(header) < header_len or f.tell() + 4 > size:
+                return  # truncated: rosbags says so
+            fields = _bag_fields(header)
+            (data_len,) = struct.unpack("<I", f.read(4))
+            if fields.get("op") == b"\x05" and len(fields.get("size", b"")) == 4:
+                (claimed,) = struct.unpack("<I", fields["size"])
+                if claimed > max_chunk:
+                    CHUNK_BYTES.check(path, claimed, "a chunk's decompressed size")
+            f.seek(data_len, 1)
+
+
+def _bag_fields(header: bytes) -> dict[str, bytes]:
+    """Return a bag record header's fields (``name=value``, each after its 4-byte length)."""
+    fields, k = {}, 0
+    while k + 4 <= len(header):
+        (n,) = struct.unpack_from("<I", header, k)
+        name, _, value = header[k + 4 : k + 4 + n].partition(b"=")
+        fields[name.decode("latin-1")] = value
+        k += 4 + n
+    return fields
+
+
 class BagLog(LogReader):
     """A ROS 1 ``.bag`` or a ROS 2 bag directory, read with rosbags' ``AnyReader``."""
 
@@ -675,6 +770,8 @@ class BagLog(LogReader):
                 f"is a ROS 1 bag (by its bytes) named {self.path.suffix or 'without a suffix'}",
                 f"rename it to {self.path.with_suffix('.bag').name!r}",
             )
+        if self.format == "ros1":
+            check_bag1_records(self.path)
         try:
             reader = AnyReader([self.path], default_typestore=default)
             reader.open()

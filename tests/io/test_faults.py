@@ -343,3 +343,89 @@ def test_a_library_read_while_it_is_replaced_has_the_hash_of_what_was_read(
         proc.kill()
         proc.wait()
     assert len(seen) == 2  # both versions were read while the writer ran
+
+
+# ----------------------------------------------------------------------------------------
+# Bombs: small files that claim or hold far more than they are
+
+
+def _mcap_with_chunk(path: Path, *, claim: int | None, padding: int) -> Path:
+    """Write a summary-less MCAP of one zstd chunk (no content size in the frame, as a
+    streaming compressor writes it) that claims ``claim`` bytes decompressed."""
+    import zlib
+
+    import zstandard
+    from mcap.data_stream import RecordBuilder
+    from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, Schema
+
+    inner = RecordBuilder()
+    Schema(id=1, name="std_msgs/msg/Float64", encoding="ros2msg", data=b"float64 data").write(inner)
+    Channel(id=1, schema_id=1, topic="/x", message_encoding="cdr", metadata={}).write(inner)
+    for k in range(3):
+        Message(
+            channel_id=1, sequence=k, log_time=k, publish_time=k, data=bytes(4) + bytes(8)
+        ).write(inner)
+    raw = inner.end() + bytes(padding)
+    packed = zstandard.ZstdCompressor(write_content_size=False).compress(raw)
+    out = RecordBuilder()
+    Header(profile="ros2", library="bomb").write(out)
+    Chunk(
+        message_start_time=0,
+        message_end_time=2,
+        uncompressed_size=len(raw) if claim is None else claim,
+        uncompressed_crc=zlib.crc32(raw),
+        compression="zstd",
+        data=packed,
+    ).write(out)
+    DataEnd(data_section_crc=0).write(out)
+    Footer(summary_start=0, summary_offset_start=0, summary_crc=0).write(out)
+    magic = b"\x89MCAP0\r\n"
+    path.write_bytes(magic + out.end() + magic)
+    return path
+
+
+def test_an_mcap_chunk_claiming_a_terabyte_is_refused_before_it_is_inflated(
+    tmp_path: Path,
+) -> None:
+    from pushlog.io.reader import open_log
+
+    honest = _mcap_with_chunk(tmp_path / "honest.mcap", claim=None, padding=0)
+    with open_log(honest) as log:
+        assert log.message_count == 3  # the construction itself is a readable log
+    bomb = _mcap_with_chunk(tmp_path / "bomb.mcap", claim=1 << 40, padding=0)
+    assert bomb.stat().st_size < 1000
+    runner = CliRunner()
+    for args in (["info", str(bomb)], ["ingest", str(bomb), "--out", str(tmp_path / "t")]):
+        res = runner.invoke(cli, args)
+        assert isinstance(res.exception, PushlogError), (args, res.exception)
+        assert "a chunk's decompressed size is 1.1e+12, more than the limit" in str(res.exception)
+        assert "PUSHLOG_MAX_CHUNK_BYTES" in str(res.exception)
+    assert not (tmp_path / "t").exists()
+
+
+def test_an_mcap_chunk_holding_more_than_it_claims_is_damage_not_a_gigabyte(
+    tmp_path: Path,
+) -> None:
+    from pushlog.io.reader import open_log
+
+    bomb = _mcap_with_chunk(tmp_path / "lie.mcap", claim=200, padding=20_000_000)
+    assert bomb.stat().st_size < 10_000  # 20 MB of zeros in a few kB
+    with pytest.raises(PushlogError, match="a chunk holds 201 bytes where it claims 200"):
+        open_log(bomb)
+
+
+def test_a_bag_record_header_past_the_limit_is_refused(tmp_path: Path) -> None:
+    import struct
+
+    from pushlog.io.reader import open_log
+
+    bag = tmp_path / "big.bag"
+    # a bag header record (op 0x03), then a record whose header claims 30 MB
+    head = b"".join(
+        struct.pack("<I", len(f)) + f
+        for f in (b"op=\x03", b"index_pos=" + bytes(8), b"conn_count=" + bytes(4))
+    )
+    body = b"#ROSBAG V2.0\n" + struct.pack("<I", len(head)) + head + struct.pack("<I", 0)
+    bag.write_bytes(body + struct.pack("<I", 30 << 20) + bytes(64))
+    with pytest.raises(PushlogError, match=r"a record header is 3.146e\+07, more than the limit"):
+        open_log(bag)
