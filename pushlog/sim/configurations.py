@@ -19,7 +19,7 @@ from shapely.affinity import affine_transform
 
 from pushlog.errors import ConfigError
 from pushlog.geometry import se2
-from pushlog.limits import parse_yaml
+from pushlog.limits import parse_yaml, read_capped
 from pushlog.models import FLOORS, OBJECTS, ROBOT, ObjectModel
 from pushlog.sim.sensing import SensingParams
 from pushlog.sim.ticks import (
@@ -33,6 +33,32 @@ APPROACH_SPEED: Final = 0.3
 MAX_PUSH_S: Final = 60.0  # a push lasts 1–3 s in the paper; longer ones are a typo
 MAX_SPEED: Final = 2.0  # m/s, the base's push speed
 MAX_COUNT: Final = 10_000  # configurations or trials per configuration
+MAX_TURN: Final = 3.0  # rad/s, the base's fastest turn while pushing
+MAX_REACH: Final = 5.0  # m: a push starts next to the object, not across the room
+
+
+def _number(value: object) -> float:
+    """Return a YAML value as a float; booleans and huge integers are not push numbers.
+
+    Raises:
+        TypeError: for a boolean or a non-number (a string is parsed as float() does).
+        ValueError: for text that is not a number, or an integer too large for a float.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise TypeError(f"{value!r:.40} is not a number")
+    try:
+        return float(value)
+    except OverflowError as err:
+        raise ValueError(f"{value!r:.40} is too large") from err
+
+
+def _in_reach(pose: tuple[float, ...]) -> bool:
+    return (
+        len(pose) == 3
+        and all(math.isfinite(v) for v in pose)
+        and math.hypot(pose[0], pose[1]) <= MAX_REACH
+        and abs(pose[2]) <= 2 * math.pi
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -207,12 +233,12 @@ def _listed(path: Path, first_id: int) -> list[PushConfiguration] | None:
     """Return a list file's configurations, or None if ``path`` is not a list file."""
     if path.suffix == ".csv":
         return None
+    data = read_capped(path, "the configurations", "check the path")
     try:
-        doc: Any = parse_yaml(
-            path.read_text(encoding="utf-8"), path, "the configurations", "fix the YAML"
-        )
-    except OSError as err:
-        raise ConfigError(path, f"cannot read it ({err.strerror})", "check the path") from err
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ConfigError(path, f"not UTF-8 text ({err})", "give a YAML file") from err
+    doc: Any = parse_yaml(text, path, "the configurations", "fix the YAML")
     if not isinstance(doc, dict) or "configurations" not in doc:
         return None
     fix = "write {configurations: [{robot_in_object: [x, y, theta], duration_s: T, speed: v}]}"
@@ -222,21 +248,16 @@ def _listed(path: Path, first_id: int) -> list[PushConfiguration] | None:
     out = []
     for k, e in enumerate(entries):
         try:
-            pose = tuple(float(v) for v in e["robot_in_object"])
-            duration, speed = float(e["duration_s"]), float(e["speed"])
+            pose = tuple(_number(v) for v in e["robot_in_object"])
+            duration, speed = _number(e["duration_s"]), _number(e["speed"])
         except (KeyError, TypeError, ValueError) as err:
             raise ConfigError(path, f"configuration {k}: {type(err).__name__}: {err}", fix) from err
-        if (
-            len(pose) != 3
-            or not all(math.isfinite(v) for v in pose)
-            or not 0 < duration <= MAX_PUSH_S
-            or not 0 < speed <= MAX_SPEED
-        ):
+        if not _in_reach(pose) or not 0 < duration <= MAX_PUSH_S or not 0 < speed <= MAX_SPEED:
             raise ConfigError(
                 path,
                 f"configuration {k}: pose {pose}, {duration} s, {speed} m/s out of range",
-                f"give 3 finite numbers, 0 < duration_s <= {MAX_PUSH_S:.0f}, "
-                f"0 < speed <= {MAX_SPEED}",
+                f"give robot_in_object within {MAX_REACH:.0f} m of the object, "
+                f"0 < duration_s <= {MAX_PUSH_S:.0f}, 0 < speed <= {MAX_SPEED}",
             )
         out.append(PushConfiguration(first_id + k, (pose[0], pose[1], pose[2]), duration, speed))
     return out
@@ -248,23 +269,19 @@ def load_demonstration(path: Path, config_id: int) -> PushConfiguration:
     YAML/JSON: ``{robot_in_object: [x, y, θ], commands: [[vx, vy, ω], ...]}`` at 30 Hz, or
     CSV with a header ``vx,vy,omega`` (the robot then starts straight behind the object).
     """
+    data = read_capped(path, "the demonstration", "check the path")
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ConfigError(
-            path, f"cannot read the demonstration ({err.strerror})", "check the path"
-        ) from err
-    try:
+        text = data.decode("utf-8")
         if path.suffix == ".csv":
             rows = [line.split(",") for line in text.strip().splitlines()]
             header = [h.strip() for h in rows[0]]
             idx = [header.index(h) for h in ("vx", "vy", "omega")]
-            commands = [tuple(float(r[i]) for i in idx) for r in rows[1:]]
+            commands = [tuple(_number(r[i]) for i in idx) for r in rows[1:]]
             start = tuple(initiation_pose(OBJECTS["chair"], math.pi, 0.0, 0.0, 0.03))
         else:
             doc: Any = parse_yaml(text, path, "the demonstration", "fix the YAML")
-            commands = [tuple(float(v) for v in c) for c in doc["commands"]]
-            start = tuple(float(v) for v in doc["robot_in_object"])
+            commands = [tuple(_number(v) for v in c) for c in doc["commands"]]
+            start = tuple(_number(v) for v in doc["robot_in_object"])
     except (ValueError, KeyError, IndexError, TypeError, AttributeError, ConfigError) as err:
         raise ConfigError(
             path,
@@ -275,10 +292,23 @@ def load_demonstration(path: Path, config_id: int) -> PushConfiguration:
     if (
         not commands
         or any(len(c) != 3 or not all(math.isfinite(v) for v in c) for c in commands)
-        or len(start) != 3
+        or not _in_reach(start)
     ):
         raise ConfigError(
-            path, "needs a start pose of 3 numbers and finite (vx, vy, omega) rows", "fix the file"
+            path,
+            f"needs a start pose of 3 numbers within {MAX_REACH:.0f} m of the object and "
+            "finite (vx, vy, omega) rows",
+            "fix the file",
+        )
+    fastest = max(math.hypot(c[0], c[1]) for c in commands)
+    turn = max(abs(c[2]) for c in commands)
+    if fastest > MAX_SPEED or turn > MAX_TURN or len(commands) > MAX_PUSH_S * LOG_RATE_HZ:
+        raise ConfigError(
+            path,
+            f"commands beyond the robot: {fastest:.3g} m/s, {turn:.3g} rad/s, "
+            f"{len(commands) / LOG_RATE_HZ:.3g} s",
+            f"keep |v| <= {MAX_SPEED} m/s, |omega| <= {MAX_TURN} rad/s and at most "
+            f"{MAX_PUSH_S:.0f} s of commands at {LOG_RATE_HZ:.0f} Hz",
         )
     return PushConfiguration(
         config_id,

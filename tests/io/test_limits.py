@@ -335,3 +335,47 @@ def test_random_documents_give_an_object_or_one_clean_error(
 def test_parse_yaml_names_the_file_in_one_line() -> None:
     with pytest.raises(ConfigError, match=r"^x\.yaml: the scene is not valid YAML .*; fix it$"):
         parse_yaml("size: [5, 5\nobstacles: [\n", "x.yaml", "the scene", "fix it")
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ("robot_in_object: [-0.6, 0, 0]\ncommands: [[true, 0, 0]]", "True is not a number"),
+        ("robot_in_object: [-0.6, 0, 0]\ncommands: [[1.0e6, 0, 0]]", "commands beyond the robot"),
+        ("robot_in_object: [-0.6, 0, 0]\ncommands: [[0.3, 0, 9]]", "9 rad/s"),
+        ("robot_in_object: [1e300, 0, 0]\ncommands: [[0.3, 0, 0]]", "within 5 m of the object"),
+        (f"robot_in_object: [{10**400}, 0, 0]\ncommands: [[0.3, 0, 0]]", "too large"),
+        ("robot_in_object: [-0.6, 0, 0]\ncommands: [[0.3, 0, 0]]\n", ""),  # a good one
+    ],
+)
+def test_demonstrations_beyond_the_robot_are_refused(
+    tmp_path: Path, body: str, message: str
+) -> None:
+    p = _write(tmp_path, "demo.yaml", body)
+    if not message:
+        assert load_demonstration(p, 0).commands == ((0.3, 0.0, 0.0),)
+        return
+    with pytest.raises(ConfigError, match=message):
+        load_demonstration(p, 0)
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ("{robot_in_object: [-0.6, 0, 0], duration_s: true, speed: 0.3}", "True is not a number"),
+        ("{robot_in_object: [-0.6, 0, 0], duration_s: 2, speed: 1.0e6}", "out of range"),
+        ("{robot_in_object: [1.0e300, 0, 0], duration_s: 2, speed: 0.3}", "out of range"),
+        ("{robot_in_object: [-0.6, 0, false], duration_s: 2, speed: 0.3}", "not a number"),
+    ],
+)
+def test_listed_configurations_beyond_the_robot_are_refused(
+    tmp_path: Path, entry: str, message: str
+) -> None:
+    from pushlog.sim.configurations import load_configurations
+
+    p = _write(tmp_path, "c.yaml", f"configurations:\n  - {entry}\n")
+    with pytest.raises(ConfigError, match=message):
+        load_configurations([p], 0)
+    good = _write(tmp_path, "g.yaml", "configurations: [{robot_in_object: [-0.6, 0, 0], "
+                  "duration_s: 2, speed: 0.3}]\n")  # fmt: skip
+    assert load_configurations([good], 0)[0].speed == 0.3
