@@ -14,7 +14,6 @@ log-time order with memory flat in the log's length.
 
 from __future__ import annotations
 
-import glob
 import json
 import struct
 from abc import ABC, abstractmethod
@@ -896,6 +895,21 @@ def log_size_bytes(path: Path) -> int:
     return path.stat().st_size
 
 
+def _glob(pattern: str) -> list[Path]:
+    """Expand a user's glob, absolute or relative, sorted; ``**`` never enters a symlink.
+
+    pathlib's ``**`` (Python < 3.13) does not follow symbolic links to directories, where
+    ``glob.glob`` does: two links that point up the tree made it walk for ever.
+    """
+    p = Path(pattern)
+    root = Path(p.anchor) if p.is_absolute() else Path()
+    rel = str(p.relative_to(p.anchor)) if p.is_absolute() else pattern
+    try:
+        return sorted(root.glob(rel))
+    except (ValueError, NotImplementedError, OSError):
+        return []  # an unusable pattern (empty, or "**" misused) matches nothing
+
+
 def expand_logs(patterns: Iterable[str]) -> list[Path]:
     """Expand files, ROS 2 bag directories and quoted globs into log paths.
 
@@ -911,7 +925,7 @@ def expand_logs(patterns: Iterable[str]) -> list[Path]:
         if p.exists():
             candidates = [p]
         else:
-            candidates = [Path(x) for x in sorted(glob.glob(pattern, recursive=True))]  # noqa: PTH207 - user globs may be absolute
+            candidates = _glob(pattern)
             if not candidates:
                 raise LogFormatError(p, "no such file, directory or glob match", "check the path")
         for c in candidates:

@@ -429,3 +429,27 @@ def test_a_bag_record_header_past_the_limit_is_refused(tmp_path: Path) -> None:
     bag.write_bytes(body + struct.pack("<I", 30 << 20) + bytes(64))
     with pytest.raises(PushlogError, match=r"a record header is 3.146e\+07, more than the limit"):
         open_log(bag)
+
+
+def test_a_glob_through_symlink_loops_ends(tmp_path: Path) -> None:
+    """Two links pointing up the tree: ``**`` must not walk into them (it did, for ever)."""
+    sample = Path(__file__).resolve().parents[2] / "datasets" / "samples" / "chair_pushes.mcap"
+    (tmp_path / "d" / "sub").mkdir(parents=True)
+    (tmp_path / "d" / "b.mcap").write_bytes(sample.read_bytes())
+    (tmp_path / "d" / "sub" / "a.mcap").write_bytes(sample.read_bytes())
+    (tmp_path / "d" / "sub" / "up").symlink_to("..")
+    (tmp_path / "d" / "sub" / "up2").symlink_to("../..")
+    code = (
+        "import sys; from pushlog.io.reader import expand_logs; "
+        "print(*expand_logs([sys.argv[1], sys.argv[2]]))"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code, "d/**/*.mcap", str(tmp_path / "d" / "**" / "a.mcap")],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,  # a walk into the loops does not end: fail instead of hanging the suite
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["d/b.mcap", "d/sub/a.mcap", str(tmp_path / "d/sub/a.mcap")]
