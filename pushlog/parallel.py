@@ -27,6 +27,7 @@ import hashlib
 import importlib
 import os
 import pickle
+import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -131,7 +132,28 @@ class _InlinePool:
 _WORKER_CONTEXT: list[object] = []
 
 
-def _install_context(blob: bytes) -> None:
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _die_with(parent: int) -> None:
+    """End this worker when the process that started it dies (a ``kill -9`` of the driver).
+
+    Without it the pool's workers of a killed ``pushlog ingest`` kept running, holding
+    hundreds of MB. Hand-written with ctypes: the standard library has no prctl and no
+    maintained library in our dependencies wraps it. Linux only; elsewhere a no-op.
+    """
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes  # noqa: PLC0415 - Linux workers only
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
+
+
+def _install_context(blob: bytes, parent: int) -> None:
+    _die_with(parent)
     _WORKER_CONTEXT[:] = [pickle.loads(blob)]  # noqa: S301 - our own bytes, from the parent
 
 
@@ -168,7 +190,7 @@ class _ProcessPool:
                 max_workers=self.workers,
                 mp_context=get_context(start_method()),
                 initializer=_install_context,
-                initargs=(self.blob,),
+                initargs=(self.blob, os.getpid()),
             )
         return self.pool
 

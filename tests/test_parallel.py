@@ -7,6 +7,7 @@ import hashlib
 import os
 import signal
 import subprocess
+import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -268,3 +269,45 @@ def test_a_bad_log_gives_the_same_one_line_error_on_a_pool(tmp_path: Path) -> No
             ingest([bad], TopicMap(), IngestParams(), executor=ex)
         messages.append(str(info.value))
     assert messages[0] == messages[1] and "broken.mcap" in messages[0]
+
+
+_DRIVER = """
+import os, sys, time
+from pushlog.parallel import LocalExecutor, Task
+
+def task(_ctx, k):
+    print(os.getpid(), flush=True)
+    time.sleep(600)
+
+with LocalExecutor(workers=2).bind(None) as pool:
+    pool.map(task, [Task(f"t{k}", (k,)) for k in range(2)])
+"""
+
+
+def _alive(pid: int) -> bool:
+    """Return whether ``pid`` runs (a zombie nobody reaps counts as gone)."""
+    try:
+        state = Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return False
+    return "\nState:\tZ" not in state
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the parent-death signal is Linux's")
+def test_workers_end_with_a_killed_driver() -> None:
+    """kill -9 of a command's driver (an `ingest` of many logs) must not leave its pool's
+    workers running: they held hundreds of MB for as long as their task took."""
+    proc = subprocess.Popen([sys.executable, "-c", _DRIVER], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    workers = [int(proc.stdout.readline()) for _ in range(2)]  # both tasks are running
+    assert all(_alive(w) for w in workers)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    for _ in range(600):  # the kernel signals them when the driver dies; allow them to go
+        if not any(_alive(w) for w in workers):
+            break
+        time.sleep(0.05)
+    left = [w for w in workers if _alive(w)]
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert not left, "pool workers outlived their killed driver"
