@@ -84,6 +84,11 @@ OBSTACLES: Final = Limit("obstacles", "PUSHLOG_MAX_OBSTACLES", 10_000)
 # one large point cloud or image a few ten MB; a claim beyond this is refused before it is
 # inflated (a 100 kB file must not ask for a terabyte)
 CHUNK_BYTES: Final = Limit("bytes of a decompressed chunk", "PUSHLOG_MAX_CHUNK_BYTES", 256 << 20)
+# a store's Parquet table (a trials dataset of 1 000 trials has ~100 000 frame rows)
+TABLE_ROWS: Final = Limit("rows of a store's table", "PUSHLOG_MAX_TABLE_ROWS", 5_000_000)
+TABLE_BYTES: Final = Limit(
+    "bytes of a store's table, decoded", "PUSHLOG_MAX_TABLE_BYTES", 512 << 20
+)
 # a ROS 1 bag record's header (a connection's holds its message definition: tens of kB)
 BAG_HEADER_BYTES: Final = Limit(
     "bytes of a bag record header", "PUSHLOG_MAX_BAG_HEADER_BYTES", 4 << 20

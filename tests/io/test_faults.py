@@ -453,3 +453,42 @@ def test_a_glob_through_symlink_loops_ends(tmp_path: Path) -> None:
     )
     assert run.returncode == 0, run.stderr
     assert run.stdout.split() == ["d/b.mcap", "d/sub/a.mcap", str(tmp_path / "d/sub/a.mcap")]
+
+
+def test_a_store_table_past_the_row_limit_is_refused_before_decoding(
+    library: Library, tmp_path: Path
+) -> None:
+    lib = tmp_path / "lib"
+    save_library(library, lib)
+    os.environ["PUSHLOG_MAX_TABLE_ROWS"] = "10"  # a 40 M-row table, scaled down
+    try:
+        with pytest.raises(PushlogError, match=r"the table's rows is \d+, more than the limit"):
+            load_library(lib)
+    finally:
+        del os.environ["PUSHLOG_MAX_TABLE_ROWS"]
+    assert _ids(load_library(lib)) == _ids(library)
+
+
+def test_a_manifest_past_its_cap_is_damage_not_gigabytes(library: Library, tmp_path: Path) -> None:
+    from pushlog.io.store import MAX_MANIFEST_BYTES
+    from pushlog.io.store.library import LibraryError
+
+    lib = tmp_path / "lib"
+    save_library(library, lib)
+    with (lib / "manifest.json").open("ab") as f:
+        f.write(b" " * MAX_MANIFEST_BYTES)  # still valid JSON, and checksummed content intact
+    with pytest.raises(LibraryError, match=r"damaged manifest\.json"):
+        load_library(lib)
+
+
+def test_a_store_file_replaced_by_a_fifo_is_refused_not_waited_for(
+    library: Library, tmp_path: Path
+) -> None:
+    from pushlog.io.store.library import LibraryError
+
+    lib = tmp_path / "lib"
+    save_library(library, lib)
+    (lib / "sequences.parquet").unlink()
+    os.mkfifo(lib / "sequences.parquet")
+    with pytest.raises(LibraryError, match="is a pipe"):
+        load_library(lib)

@@ -26,13 +26,15 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from pushlog.errors import PushlogError
-from pushlog.limits import open_regular
+from pushlog.limits import TABLE_BYTES, TABLE_ROWS, open_regular
 from pushlog.types import FloatArray
 
 MANIFEST: Final = "manifest.json"
 SELF_DIGEST: Final = "manifest_sha256"
 FILES: Final = "files"
-MAX_MANIFEST_BYTES: Final = 64 << 20  # a manifest lists parameters and sources: far below this
+# a manifest lists parameters, sources and checksums (a library's: 10 kB): far below this,
+# and small enough that parsing the largest allowed takes a few hundred MB, not gigabytes
+MAX_MANIFEST_BYTES: Final = 8 << 20
 
 
 class StoreError(PushlogError):
@@ -162,9 +164,11 @@ def read_manifest(path: Path, store: StoreKind, fix: str) -> dict[str, Any]:
         if size > MAX_MANIFEST_BYTES:
             raise error(f"{path}: damaged {MANIFEST} ({size} bytes, not a pushlog manifest); {fix}")
         # parse_constant: NaN and Infinity are not JSON, and pushlog never writes them
-        doc = json.loads(
-            (path / MANIFEST).read_bytes(), parse_constant=_no_constant, parse_float=_finite
-        )
+        with open_regular(path / MANIFEST, MANIFEST) as f:
+            raw = f.read(MAX_MANIFEST_BYTES + 1)
+        if len(raw) > MAX_MANIFEST_BYTES:
+            raise error(f"{path}: damaged {MANIFEST} (over {MAX_MANIFEST_BYTES} bytes); {fix}")
+        doc = json.loads(raw, parse_constant=_no_constant, parse_float=_finite)
     except FileNotFoundError as err:
         raise error(
             f"{path}: not a {what} (no {MANIFEST}); pass a directory made by {made_by}"
@@ -225,8 +229,9 @@ def read_verified(path: Path, name: str, doc: dict[str, Any], store: StoreKind, 
     if expected is None:
         raise store.error(f"{path}: {MANIFEST} lists no {name}; {fix}")
     try:
-        data = (path / name).read_bytes()
-    except OSError as err:
+        with open_regular(path / name, name) as f:
+            data = f.read()
+    except (OSError, PushlogError) as err:
         raise store.error(f"{path / name}: cannot read ({_first_line(err)}); {fix}") from err
     if _sha256(data) != expected:
         raise store.error(f"{path / name}: fails its checksum (damaged or edited); {fix}")
@@ -240,6 +245,16 @@ def read_table(path: Path, name: str, doc: dict[str, Any], store: StoreKind, fix
         StoreError: (as ``store.error``) if the file fails its checksum or is not Parquet.
     """
     data = read_verified(path, name, doc, store, fix)
+    try:
+        # the footer says what the table would take decoded: checked before decoding it
+        meta = pq.ParquetFile(pa.BufferReader(data)).metadata
+        decoded = sum(meta.row_group(k).total_byte_size for k in range(meta.num_row_groups))
+    except (pa.ArrowException, OSError, ValueError) as err:
+        raise store.error(
+            f"{path / name}: damaged Parquet table ({_first_line(err)}); {fix}"
+        ) from err
+    TABLE_ROWS.check(path / name, meta.num_rows, "the table's rows")
+    TABLE_BYTES.check(path / name, decoded, "the table decoded")
     try:
         # One thread: Arrow's CPU pool, once started, can abort the process at exit
         # ("terminate called without an active exception", apache/arrow#34314; seen once
