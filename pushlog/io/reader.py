@@ -733,6 +733,75 @@ def check_bag1_records(path: Path) -> None:
             f.seek(data_len, 1)
 
 
+_DB3_TABLES = ("schema", "metadata", "topics", "message_definitions", "messages")
+_DB3_STEPS = 50_000_000  # SQLite VM steps for the checks: a few seconds of a real bag's worth
+_DB3_TEXT = {
+    "metadata": ("metadata",),
+    "topics": ("name", "type", "serialization_format", "offered_qos_profiles"),
+    "message_definitions": ("topic_type", "encoding", "encoded_message_definition"),
+}
+
+
+def check_db3(path: Path) -> None:
+    """Check a rosbag2 SQLite file before rosbags queries it: tables, not views, of bounded size.
+
+    rosbags runs its queries without a time or size bound: a ``message_definitions`` that is
+    an endless recursive view hangs it, a definition of 1 GB takes gigabytes. Here the file
+    is opened read-only, every query runs under a progress handler that stops it, the
+    tables rosbag2 writes must be tables, and their text cells are bounded.
+
+    Raises:
+        LogFormatError: a view or trigger in place of a table, or a query past its steps.
+        ConfigError: a text cell past :data:`~pushlog.limits.BAG_HEADER_BYTES`.
+    """
+    import sqlite3  # noqa: PLC0415 - ROS 2 SQLite bags only
+
+    fix = "the bag's SQLite file is not one rosbag2 wrote; re-record it or export it again"
+    steps = [0]
+
+    def progress() -> int:
+        steps[0] += 1
+        return 1 if steps[0] * 1000 > _DB3_STEPS else 0  # non-zero stops the query
+
+    try:
+        db = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True)
+    except sqlite3.Error as err:
+        raise LogFormatError(path, f"cannot open the SQLite file ({err})", fix) from err
+    try:
+        db.set_progress_handler(progress, 1000)
+        kinds = dict(
+            db.execute(
+                "SELECT name, type FROM sqlite_master WHERE name IN (?, ?, ?, ?, ?)",
+                _DB3_TABLES,
+            ).fetchall()
+        )
+        for name, kind in kinds.items():
+            if kind != "table":
+                raise LogFormatError(path, f"{name!r} is a {kind}, not a table", fix)
+        bound = BAG_HEADER_BYTES.value
+        for table, columns in _DB3_TEXT.items():
+            if table not in kinds:
+                continue
+            present = {row[1] for row in db.execute(f"PRAGMA table_info({table})")}
+            for column in sorted(present.intersection(columns)):
+                (longest,) = db.execute(
+                    # length() of a blob reads its size, not its content (a 1 GB zeroblob)
+                    f"SELECT max(length({column})) FROM {table}"  # noqa: S608 - rosbag2's names
+                ).fetchone()
+                if longest is not None and longest > bound:
+                    BAG_HEADER_BYTES.check(path, longest, f"a {table}.{column} entry")
+    except sqlite3.OperationalError as err:
+        if steps[0] * 1000 > _DB3_STEPS:
+            raise LogFormatError(
+                path, "its tables take longer to read than a bag's (a crafted view?)", fix
+            ) from err
+        raise LogFormatError(path, f"cannot read the SQLite file ({err})", fix) from err
+    except sqlite3.Error as err:
+        raise LogFormatError(path, f"cannot read the SQLite file ({err})", fix) from err
+    finally:
+        db.close()
+
+
 def _bag_fields(header: bytes) -> dict[str, bytes]:
     """Return a bag record header's fields (``name=value``, each after its 4-byte length)."""
     fields, k = {}, 0
@@ -771,6 +840,9 @@ class BagLog(LogReader):
             )
         if self.format == "ros1":
             check_bag1_records(self.path)
+        elif self.path.is_dir():
+            for db3 in sorted(self.path.glob("*.db3")):
+                check_db3(db3)
         try:
             reader = AnyReader([self.path], default_typestore=default)
             reader.open()

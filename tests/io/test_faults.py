@@ -492,3 +492,48 @@ def test_a_store_file_replaced_by_a_fifo_is_refused_not_waited_for(
     os.mkfifo(lib / "sequences.parquet")
     with pytest.raises(LibraryError, match="is a pipe"):
         load_library(lib)
+
+
+def _db3_bag(tmp_path: Path, name: str, *statements: str) -> Path:
+    import shutil
+    import sqlite3
+
+    sample = Path(__file__).resolve().parents[2] / "datasets" / "samples" / "chair_pushes_sqlite3"
+    bag = tmp_path / name
+    shutil.copytree(sample, bag)
+    db = sqlite3.connect(next(bag.glob("*.db3")))
+    for sql in statements:
+        db.execute(sql)
+    db.commit()
+    db.close()
+    return bag
+
+
+def test_a_db3_with_an_endless_view_for_a_table_is_refused_not_run(tmp_path: Path) -> None:
+    from pushlog.io.reader import open_log
+
+    with open_log(_db3_bag(tmp_path, "plain")) as log:
+        assert log.message_count > 0  # the copy itself reads
+    bag = _db3_bag(
+        tmp_path,
+        "view",
+        "ALTER TABLE message_definitions RENAME TO old",
+        "CREATE VIEW message_definitions AS WITH RECURSIVE r(id, topic_type, encoding, "
+        "encoded_message_definition, type_description_hash) AS (SELECT 1, 'a', 'b', 'c', 'd' "
+        "UNION ALL SELECT id + 1, topic_type, encoding, encoded_message_definition, "
+        "type_description_hash FROM r) SELECT * FROM r",
+    )
+    with pytest.raises(PushlogError, match="'message_definitions' is a view, not a table"):
+        open_log(bag)
+
+
+def test_a_db3_definition_past_the_limit_is_refused_before_it_is_loaded(tmp_path: Path) -> None:
+    from pushlog.io.reader import open_log
+
+    bag = _db3_bag(
+        tmp_path,
+        "blob",
+        "INSERT INTO message_definitions VALUES (99, 'x/msg/Y', 'ros2msg', zeroblob(5000000), '')",
+    )
+    with pytest.raises(PushlogError, match=r"a message_definitions\.encoded_message_definition"):
+        open_log(bag)
