@@ -285,7 +285,12 @@ def replace(new: Path, path: Path, *, overwrite: bool) -> None:
         problem = same_kind_problem(path, new)
         if problem is not None:
             raise OutputKindError(path, problem)
-        if new.is_dir() and path.is_dir() and not path.is_symlink():
+        if path.is_symlink() and new.is_dir():
+            # a link is replaced, never what it points to; rename() cannot put a directory
+            # over a link (ENOTDIR), so the link goes first (a moment without the name)
+            path.unlink()
+            new.rename(path)
+        elif new.is_dir() and path.is_dir() and not path.is_symlink():
             if not _exchange(new, path):
                 # no exchange here: fall back to two renames (a window where path is absent)
                 old = new.with_name(sibling_name(new, "old"))

@@ -537,3 +537,22 @@ def test_a_db3_definition_past_the_limit_is_refused_before_it_is_loaded(tmp_path
     )
     with pytest.raises(PushlogError, match=r"a message_definitions\.encoded_message_definition"):
         open_log(bag)
+
+
+def test_force_over_a_link_replaces_the_link_never_its_target(tmp_path: Path) -> None:
+    users = tmp_path / "userdir"
+    users.mkdir()
+    (users / "precious").write_text("mine")
+    for name, kind in (("dir-link", "dir"), ("file-link", "file")):
+        link = tmp_path / name
+        link.symlink_to(users if kind == "dir" else users / "precious")
+        with atomic_path(link, overwrite=True) as tmp:
+            if kind == "dir":
+                tmp.mkdir()
+                (tmp / "manifest.json").write_text("{}")
+            else:
+                tmp.write_text("new")
+        assert not link.is_symlink()
+        assert (link / "manifest.json").is_file() if kind == "dir" else link.read_text() == "new"
+    assert sorted(p.name for p in users.iterdir()) == ["precious"]
+    assert (users / "precious").read_text() == "mine"
