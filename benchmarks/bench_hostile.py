@@ -13,9 +13,15 @@ Kinds: bit flips, byte noise and truncations of a library, a trials dataset, a p
 MCAP log and a ROS 1 bag; random YAML documents as scene, topic map, pipeline, bench suite and
 demonstration; known-hostile scenes (alias bombs, huge sizes, thousands of obstacles); ROS
 maps with random fields and PGM headers; random numbers for the CLI's numeric options.
+The machine and the file system: writes stopped at a random byte by the file-size limit (a
+full disk: the old output must stay, nothing may be left beside it); planted lock links,
+look-alike temporaries, links and files in place of outputs (nothing outside may change);
+devices, FIFOs and directories where a file is read; MCAP chunks, ROS 1 bag headers and
+rosbag2 SQLite files that claim or hold far more than they are; a library read while
+another process replaces it (the hash must be of what was read).
 
-Targets (issue: hostile input): 0 traceback, 0 hang, 0 changed, 0 multiline; every case under
-1 GB peak and 10 s.
+Targets (issues: hostile input; faults of the machine): 0 traceback, 0 hang, 0 changed,
+0 multiline; every case under 1 GB peak and 10 s.
 """
 
 from __future__ import annotations
@@ -312,6 +318,308 @@ def _cli_cases(n: int, rng: np.random.Generator) -> Iterator[Case]:
         yield "CLI numbers", read, None
 
 
+# ----------------------------------------------------------------------------------------
+# The machine and the file system: a full disk, links, special files, bombs, concurrency
+
+
+def _listing(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir())
+
+
+def _full_disk_cases(inputs: Inputs, n: int, rng: np.random.Generator) -> Iterator[Case]:
+    """Writes that the file-size limit (RLIMIT_FSIZE, as a full disk) stops at a random byte:
+    a one-line error, the old output intact, nothing left beside it."""
+    from pushlog.io.store.library import load_library as load_lib  # noqa: PLC0415
+
+    library, trials = load_lib(inputs.library), load_trials(inputs.trials)
+    writers: list[tuple[str, Callable[[Path], object], Callable[[Path], object], Path]] = [
+        ("library", lambda out: save_library(library, out, overwrite=True), load_lib,
+         inputs.library),
+        ("trials dataset", lambda out: save_trials(trials, out, overwrite=True), load_trials,
+         inputs.trials),
+        ("plan file", lambda out: api.plan_to_file(
+            inputs.library, ROOT / "datasets" / "maps" / "empty_15x15.yaml", (7.5, 7.5, 0.0),
+            (8.3, 7.6, 0.0), out=out, force=True), read_plan, inputs.plan),
+    ]  # fmt: skip
+    for kind, write, load, original in writers:
+        truth = _fingerprint(load(original))
+        for _ in range(n):
+            limit = int(rng.integers(0, 400_000))
+
+            def read(write: Callable[[Path], object] = write, load: Callable[[Path], object] = load,
+                     original: Path = original, limit: int = limit,
+                     truth: object = truth) -> object:  # fmt: skip
+                folder = Path(tempfile.mkdtemp(dir=inputs.work))
+                out = folder / original.name
+                _copy_tree(original, out)
+                before = _listing(folder)
+                signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+                hard = resource.getrlimit(resource.RLIMIT_FSIZE)[1]
+                resource.setrlimit(resource.RLIMIT_FSIZE, (limit, hard))  # the soft limit only
+                try:
+                    write(out)
+                except PushlogError:
+                    resource.setrlimit(resource.RLIMIT_FSIZE, (hard, hard))
+                    assert _listing(folder) == before, f"left behind: {_listing(folder)}"
+                    got = _fingerprint(load(out))
+                    if got != truth:
+                        raise AssertionError(
+                            "the old output changed after a failed write"
+                        ) from None
+                    raise
+                resource.setrlimit(resource.RLIMIT_FSIZE, (hard, hard))
+                assert _listing(folder) == before, f"left behind: {_listing(folder)}"
+                load(out)  # a write that went through is whole
+                return None
+
+            yield f"full disk: {kind}", read, None
+
+
+def _link_cases(inputs: Inputs, n: int, rng: np.random.Generator) -> Iterator[Case]:
+    """Planted links and look-alike names next to an output: nothing outside it changes."""
+    from pushlog.io.atomic import atomic_path, sibling_name  # noqa: PLC0415
+
+    plants = ["lock link", "lock dir", "temp look-alike", "temp link", "output link to dir",
+              "output link to file", "dangling output link", "output below a file"]  # fmt: skip
+    for _ in range(n):
+        chosen = [str(p) for p in rng.choice(plants, size=int(rng.integers(1, 4)), replace=False)]
+        name = "x" * int(rng.choice([1, 8, 200, 240, 250])) + ".mcap"
+        force = bool(rng.integers(0, 2))
+
+        def read(chosen: list[str] = chosen, name: str = name, force: bool = force) -> object:
+            folder = Path(tempfile.mkdtemp(dir=inputs.work))
+            victim = folder / "victim"
+            victim.mkdir()
+            (victim / "precious").write_text("mine")
+            out = folder / name
+            lock = folder / sibling_name(out, "lock")  # the names pushlog would use
+            look = folder / (sibling_name(out, "", room=12) + "abcd1234.tmp")
+            link = folder / (sibling_name(out, "", room=12) + "efgh5678.tmp")
+            if "output below a file" in chosen:
+                chosen, out = [], victim / "precious" / name
+            for plant in chosen:
+                if plant == "lock link":
+                    lock.rmdir() if lock.is_dir() else lock.unlink(missing_ok=True)
+                    lock.symlink_to(victim / "made-by-lock")
+                elif plant == "lock dir" and not lock.exists():
+                    lock.mkdir()
+                elif plant == "temp look-alike":
+                    look.mkdir()
+                    (look / "mine").write_text("mine")
+                elif plant == "temp link":
+                    link.symlink_to(victim)
+                elif plant.startswith(("output link", "dangling")) and not out.is_symlink():
+                    target = {"output link to dir": victim, "output link to file":
+                              victim / "precious"}.get(plant, folder / "nowhere")  # fmt: skip
+                    out.symlink_to(target)
+            try:
+                with atomic_path(out, overwrite=force) as tmp:
+                    tmp.write_bytes(b"\x89MCAP0\r\n")
+            finally:
+                assert _listing(victim) == ["precious"], f"wrote into the link: {_listing(victim)}"
+                assert (victim / "precious").read_text() == "mine", "a user's file changed"
+                if look.exists() or "temp look-alike" in chosen:
+                    assert (look / "mine").read_text() == "mine", "a user's directory removed"
+            return None
+
+        yield "links and names", read, None
+
+
+def _special_file_cases(inputs: Inputs) -> Iterator[Case]:
+    """Devices, FIFOs and directories where a file is read: refused, never read for ever."""
+    from pushlog.bench import load_suite  # noqa: PLC0415
+    from pushlog.pipeline import load_pipeline  # noqa: PLC0415
+    from pushlog.planning.world import load_world  # noqa: PLC0415
+    from pushlog.sim.configurations import load_configurations  # noqa: PLC0415
+
+    readers: dict[str, Callable[[Path], object]] = {
+        "map": load_world, "pipeline": load_pipeline, "suite": load_suite,
+        "topic map": load_topic_map, "commands": lambda p: load_configurations([p], 0),
+        "log": lambda p: open_log(p).close(), "library": load_library, "trials": load_trials,
+        "plan": read_plan,
+    }  # fmt: skip
+    for special in ("/dev/zero", "/dev/urandom", "fifo", "directory", "store file fifo"):
+        for load in readers.values():
+
+            def read(special: str = special, load: Callable[[Path], object] = load) -> object:
+                folder = Path(tempfile.mkdtemp(dir=inputs.work))
+                if special == "fifo":
+                    path = folder / "f.yaml"
+                    os.mkfifo(path)
+                elif special == "directory":
+                    path = folder / "d.yaml"
+                    path.mkdir()
+                elif special == "store file fifo":
+                    path = folder / "lib"
+                    _copy_tree(inputs.library, path)
+                    (path / "sequences.parquet").unlink()
+                    os.mkfifo(path / "sequences.parquet")
+                else:
+                    path = Path(special)
+                load(path)
+                return None
+
+            yield f"special file: {special}", read, None
+
+
+def _bomb_cases(inputs: Inputs, n: int, rng: np.random.Generator) -> Iterator[Case]:
+    """Small files that claim, or hold, far more than they are."""
+    import struct  # noqa: PLC0415
+    import zlib  # noqa: PLC0415
+
+    import zstandard  # noqa: PLC0415
+    from mcap.data_stream import RecordBuilder  # noqa: PLC0415
+    from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, Schema  # noqa: PLC0415
+
+    def mcap(claim_factor: float, padding: int, content_size: bool) -> bytes:
+        inner = RecordBuilder()
+        Schema(id=1, name="std_msgs/msg/Float64", encoding="ros2msg",
+               data=b"float64 data").write(inner)  # fmt: skip
+        Channel(id=1, schema_id=1, topic="/x", message_encoding="cdr", metadata={}).write(inner)
+        for k in range(3):
+            Message(channel_id=1, sequence=k, log_time=k, publish_time=k,
+                    data=bytes(12)).write(inner)  # fmt: skip
+        raw = inner.end() + bytes(padding)
+        packed = zstandard.ZstdCompressor(write_content_size=content_size).compress(raw)
+        claim = max(0, min(int(len(raw) * claim_factor), 2**64 - 1))
+        out = RecordBuilder()
+        Header(profile="ros2", library="bomb").write(out)
+        Chunk(message_start_time=0, message_end_time=2, uncompressed_size=claim,
+              uncompressed_crc=zlib.crc32(raw), compression="zstd",
+              data=packed).write(out)  # fmt: skip
+        DataEnd(data_section_crc=0).write(out)
+        Footer(summary_start=0, summary_offset_start=0, summary_crc=0).write(out)
+        return b"\x89MCAP0\r\n" + out.end() + b"\x89MCAP0\r\n"
+
+    def bag(header_len: int, chunk_claim: int) -> bytes:
+        def fields(*fs: bytes) -> bytes:
+            return b"".join(struct.pack("<I", len(f)) + f for f in fs)
+
+        head = fields(b"op=\x03", b"index_pos=" + bytes(8), b"conn_count=" + bytes(4),
+                      b"chunk_count=" + bytes(4))  # fmt: skip
+        chunk = fields(b"op=\x05", b"compression=none", b"size=" + struct.pack("<I", chunk_claim))
+        body = b"#ROSBAG V2.0\n" + struct.pack("<I", len(head)) + head + struct.pack("<I", 0)
+        body += struct.pack("<I", len(chunk)) + chunk + struct.pack("<I", 0)
+        return body + struct.pack("<I", header_len) + bytes(64)
+
+    for _ in range(n):
+        factor = float(rng.choice([0.01, 0.5, 1.0, 2.0, 1e3, 1e6, 1e9, 1e12]))
+        padding = int(rng.choice([0, 1000, 1_000_000, 30_000_000]))
+        data = mcap(factor, padding, bool(rng.integers(0, 2)))
+
+        def read_mcap(data: bytes = data) -> object:
+            p = inputs.work / "bomb.mcap"
+            p.write_bytes(data)
+            with open_log(p) as reader:
+                extract(reader, TopicMap())
+            return None
+
+        yield "bomb: MCAP chunk", read_mcap, None
+        blob = bag(int(rng.choice([10, 1 << 20, 30 << 20, 2**31])),
+                   int(rng.choice([0, 100, 1 << 30, 2**32 - 1])))  # fmt: skip
+
+        def read_bag(blob: bytes = blob) -> object:
+            p = inputs.work / "bomb.bag"
+            p.write_bytes(blob)
+            with open_log(p) as reader:
+                extract(reader, TopicMap())
+            return None
+
+        yield "bomb: ROS 1 bag header", read_bag, None
+
+
+def _db3_bombs(inputs: Inputs) -> Iterator[Case]:
+    """rosbag2 SQLite files with views for tables, huge cells, missing tables."""
+    sample = ROOT / "datasets" / "samples" / "chair_pushes_sqlite3"
+    statements = [
+        ["ALTER TABLE message_definitions RENAME TO old",
+         ("CREATE VIEW message_definitions AS WITH RECURSIVE r(id, topic_type, encoding, "
+          "encoded_message_definition, type_description_hash) AS (SELECT 1, 'a', 'b', 'c', "
+          "'d' UNION ALL SELECT id + 1, topic_type, encoding, encoded_message_definition, "
+          "type_description_hash FROM r) SELECT * FROM r")],
+        [("INSERT INTO message_definitions VALUES "
+          "(99, 'x/msg/Y', 'ros2msg', zeroblob(50000000), '')")],
+        ["ALTER TABLE topics RENAME TO old", "CREATE VIEW topics AS SELECT * FROM old"],
+        ["UPDATE topics SET name = hex(zeroblob(5000000))"],
+        ["DROP TABLE messages"],
+    ]  # fmt: skip
+    for sqls in statements:
+
+        def read_db3(sqls: list[str] = sqls) -> object:
+            import shutil  # noqa: PLC0415
+            import sqlite3  # noqa: PLC0415
+
+            folder = Path(tempfile.mkdtemp(dir=inputs.work)) / "bag"
+            shutil.copytree(sample, folder)
+            db = sqlite3.connect(next(folder.glob("*.db3")))
+            for sql in sqls:
+                db.execute(sql)
+            db.commit()
+            db.close()
+            with open_log(folder) as reader:
+                extract(reader, TopicMap())
+            return None
+
+        yield "bomb: rosbag2 SQLite", read_db3, None
+
+
+_REWRITER = """
+import pickle, sys
+from pathlib import Path
+from pushlog.io.store.library import save_library
+libs = pickle.loads(Path(sys.argv[2]).read_bytes())
+k = 0
+for line in sys.stdin:
+    k += 1
+    save_library(libs[k % 2], Path(sys.argv[1]), overwrite=True)
+    print("done", flush=True)
+"""
+
+
+def _concurrent_cases(inputs: Inputs, n: int) -> Iterator[Case]:
+    """A plan made while `build-library --force` replaces its library: the recorded hash is
+    the hash of the library whose steps the plan holds (a torn read otherwise)."""
+    import pickle  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
+
+    from pushlog.io.store import content_hash  # noqa: PLC0415
+    from pushlog.io.store.library import load_library_snapshot  # noqa: PLC0415
+
+    for _ in range(n):
+
+        def read() -> object:
+            folder = Path(tempfile.mkdtemp(dir=inputs.work))
+            first = load_library(inputs.library)
+            other = dataclasses.replace(first, sequences=first.sequences[:-1])
+            truth = {}
+            for k, lib in enumerate((first, other)):
+                save_library(lib, folder / f"quiet{k}")
+                truth[content_hash(folder / f"quiet{k}")] = [s.sequence_id for s in lib.sequences]
+            out = folder / "lib"
+            save_library(first, out)
+            (folder / "libs.pickle").write_bytes(pickle.dumps((first, other)))
+            proc = subprocess.Popen(
+                [sys.executable, "-c", _REWRITER, str(out), str(folder / "libs.pickle")],
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+            )  # fmt: skip
+            assert proc.stdin is not None
+            assert proc.stdout is not None
+            try:
+                for _ in range(20):
+                    proc.stdin.write("go\n")
+                    proc.stdin.flush()
+                    lib, sha = load_library_snapshot(out)
+                    proc.stdout.readline()
+                    if [s.sequence_id for s in lib.sequences] != truth.get(sha):
+                        raise AssertionError("a torn read: one library's hash, the other's steps")
+            finally:
+                proc.kill()
+                proc.wait()
+            return None
+
+        yield "concurrent read and replace", read, None
+
+
 def _child(case: Case, wfd: int) -> None:
     _kind, read, truth = case
     try:
@@ -369,6 +677,12 @@ def main() -> None:
             *_hostile_scenes(inputs),
             *_ros_maps(inputs, n // 2, rng),
             *_cli_cases(n, rng),
+            *_full_disk_cases(inputs, n // 2, rng),
+            *_link_cases(inputs, n, rng),
+            *_special_file_cases(inputs),
+            *_bomb_cases(inputs, n, rng),
+            *_db3_bombs(inputs),
+            *_concurrent_cases(inputs, max(1, n // 20)),
         ]
         base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         by_kind: dict[str, Counter[str]] = defaultdict(Counter)

@@ -312,9 +312,10 @@ def output_lock(path: Path) -> Iterator[None]:
         # never follow a link planted at the lock's name: it would create a file elsewhere
         fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
     except OSError as err:
-        if err.errno == errno.ELOOP:
+        planted = {errno.ELOOP: "a symbolic link", errno.EISDIR: "a directory"}.get(err.errno or 0)
+        if planted is not None:
             raise PushlogError(
-                f"{lock}: the lock of {path} is a symbolic link pushlog did not make; remove "
+                f"{lock}: the lock of {path} is {planted} pushlog did not make; remove "
                 "it, or choose another output path"
             ) from err
         raise write_error(path, err) from err
