@@ -26,6 +26,7 @@ import numpy as np
 import pushlog
 from pushlog.errors import OutputExistsError, PushlogError
 from pushlog.io.atomic import OutputKindError, check_target
+from pushlog.io.store import content_hash
 from pushlog.io.store.library import (
     load_library,
     load_library_snapshot,
@@ -202,7 +203,16 @@ def execute_plan(
     for name, p in (("library", library_path), ("map", map_path)):
         if not p.exists():
             raise PushlogError(f"{p}: the {name} does not exist; pass --{name}")
-    lib, world = load_planning_inputs(library_path, map_path)
+    lib, sha = load_library_snapshot(library_path)
+    require_kept(lib, library_path)
+    world = load_world(map_path)
+    recorded = stored.metadata.get("library_sha256") if plan_file is not None else None
+    if recorded and sha != recorded and content_hash(library_path / "manifest.json") != recorded:
+        # verified by plan_inputs, then replaced before it was read (a `build-library --force`)
+        raise PushlogError(
+            f"{library_path}: the library changed after it was checked against {plan_file} "
+            "(another pushlog replaced it); run the command again, or plan again"
+        )
     plan_params = plan_params or PlanParams()
     if first is None:
         first = first_plan(world, lib, s, g, plan_params, params, seed)
