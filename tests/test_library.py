@@ -339,3 +339,76 @@ def test_a_manifest_number_beyond_a_double_is_damage(tmp_path: Path) -> None:
     )
     with pytest.raises(LibraryError, match=r"damaged manifest\.json .*1e400 is beyond a double"):
         load_library(out)
+
+
+def test_an_update_with_new_configurations_appends_them_in_new_batches(tmp_path: Path) -> None:
+    """Nine configurations the library does not have (and trials of one it has): each new
+    one becomes a sequence with the next id, seven to a batch after the library's last,
+    with the statistics a library built from the new trials alone gives it; the matched
+    trials merge into their sequence; the update's source and version are recorded."""
+    import pushlog
+    from pushlog.samples import SyntheticPush
+
+    base = build_library(_repeated(tmp_path, copies=4), BuildParams())
+    assert [s.sequence_id for s in base.sequences] == [0, 1, 2]
+    fresh = [
+        SyntheticPush(-1, (-0.9, -0.6 + 0.15 * k, 0.3 * (k % 3 - 1)), 0.3 + 0.02 * k, 1.0, 0.1)
+        for k in range(9)
+    ]
+    old = dataclasses.replace(default_pushes()[1], configuration=-1)
+    pushes = [
+        dataclasses.replace(p, deceleration=p.deceleration * (1 + 0.03 * r))
+        for r in range(2)
+        for p in [*fresh, old]
+    ]
+    log = tmp_path / "new.bag"
+    write_session(log, pushes=pushes, events=False)
+    new = ingest([log], TopicMap(), IngestParams())
+    alone = build_library(new, BuildParams())
+    assert len(alone.sequences) == 10  # the construction: ten distinct configurations
+    grown = update_library(base, new, BuildParams())
+    ids = [s.sequence_id for s in grown.sequences]
+    assert ids == list(range(12))  # 0-2 kept, 3-11 new, in the order of first appearance
+    last = max(s.batch for s in base.sequences)
+    assert base.batch_size == 7
+    assert [s.batch for s in grown.sequences[3:]] == [last + 1] * 7 + [last + 2] * 2
+    by_start = {tuple(np.round(s.sequence.robot_in_object[0], 6)): s for s in alone.sequences}
+    for s in grown.sequences[3:]:
+        twin = by_start[tuple(np.round(s.sequence.robot_in_object[0], 6))]
+        assert s.stats.n == twin.stats.n == 2
+        np.testing.assert_allclose(s.stats.mean, twin.stats.mean, atol=1e-12)
+        np.testing.assert_allclose(s.stats.m2, twin.stats.m2, atol=1e-12)
+        assert np.array_equal(s.sequence.keyframes, twin.sequence.keyframes)
+        assert np.array_equal(s.sequence.command, twin.sequence.command)
+    # the two trials of configuration 1 merged into sequence 1, the others untouched
+    assert [s.stats.n for s in grown.sequences[:3]] == [4, 6, 4]
+    assert grown.sequences[0] == base.sequences[0] and grown.sequences[2] == base.sequences[2]
+    assert grown.sources == (*base.sources, *alone.sources)
+    assert grown.pushlog_version == pushlog.__version__
+
+
+def test_executions_merge_by_their_sequence_id_recordings_by_their_start(tmp_path: Path) -> None:
+    """An execution's push carries the id of the sequence it replayed: it merges there even
+    when the robot started it away from the recorded start (by id, not by matching). A
+    recorded push with an id of its own merges where its start and commands match."""
+    ds = _repeated(tmp_path)
+    lib = build_library(ds, BuildParams())
+    t = next(t for t, c in zip(ds.trials, ds.configurations, strict=True) if c == 1)
+    executed = []
+    for r in [t for t, c in zip(ds.trials, ds.configurations, strict=True) if c == 0][:3]:
+        moved = r.robot_in_object.copy()  # outcomes the sequence has seen: no outliers
+        moved[:, 1] += 0.5  # beyond the clustering tolerance: matches no sequence by its start
+        executed.append(
+            dataclasses.replace(_executed_like(r, lib.content_id(), 0, 0.0), robot_in_object=moved)
+        )
+    grown = update_library(
+        lib, TrialsDataset(trials=executed, configurations=[0] * 3, obj=ds.obj), BuildParams()
+    )
+    assert len(grown.sequences) == 3, "an execution of sequence 0 became a new sequence"
+    assert [s.stats.n for s in grown.sequences] == [4 + 3, 4, 4]
+    # recorded trials of configuration 1 that happen to carry id 0: merged by their start
+    recorded = [dataclasses.replace(t, sequence_id=0, origin=RECORDED) for _ in range(2)]
+    again = update_library(
+        lib, TrialsDataset(trials=recorded, configurations=[0, 0], obj=ds.obj), BuildParams()
+    )
+    assert [s.stats.n for s in again.sequences] == [4, 6, 4]
