@@ -401,7 +401,7 @@ def _link_cases(inputs: Inputs, n: int, rng: np.random.Generator) -> Iterator[Ca
                 if plant == "lock link":
                     lock.rmdir() if lock.is_dir() else lock.unlink(missing_ok=True)
                     lock.symlink_to(victim / "made-by-lock")
-                elif plant == "lock dir" and not lock.exists():
+                elif plant == "lock dir" and not (lock.exists() or lock.is_symlink()):
                     lock.mkdir()
                 elif plant == "temp look-alike":
                     look.mkdir()
