@@ -18,10 +18,10 @@ from pushlog.io.store.library import LibraryError, load_library, require_kept, s
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, keyframe_indices, update_library
-from pushlog.samples import default_pushes, write_session
+from pushlog.samples import SyntheticPush, default_pushes, write_session
 from pushlog.stages.segment import SegmentParams, segment_data, segment_events
 from pushlog.stages.timeline import ResampleParams, resample
-from pushlog.types.library import EXECUTED, RECORDED
+from pushlog.types.library import EXECUTED, RECORDED, Library
 from pushlog.types.trials import TrialFrames, TrialsDataset
 from tests.conftest import SAMPLES
 
@@ -412,3 +412,120 @@ def test_executions_merge_by_their_sequence_id_recordings_by_their_start(tmp_pat
         lib, TrialsDataset(trials=recorded, configurations=[0, 0], obj=ds.obj), BuildParams()
     )
     assert [s.stats.n for s in again.sequences] == [4, 6, 4]
+
+
+def _one_trial_library(tmp_path: Path, name: str, pushes: list[SyntheticPush]) -> Library:
+    log = tmp_path / f"{name}.bag"
+    write_session(log, pushes=pushes, events=False)
+    return build_library(ingest([log], TopicMap(), IngestParams()), BuildParams())
+
+
+def test_merging_many_new_sequences_numbers_and_batches_them_and_decides_reliability_again(
+    tmp_path: Path,
+) -> None:
+    """A later session with nine configurations the first lacks and one it has once: ids
+    follow on, seven to a batch; the shared one, unreliable with one trial, becomes
+    reliable with the second session's trials (kept and reason decided again)."""
+    import pushlog
+    from pushlog.library.build import merge_libraries
+
+    shared = dataclasses.replace(default_pushes()[1], configuration=-1)
+    first = _one_trial_library(tmp_path, "a", [shared])
+    assert [(s.stats.n, s.kept) for s in first.sequences] == [(1, False)]
+    assert first.sequences[0].reason.startswith("only 1 trial")
+    fresh = [
+        SyntheticPush(-1, (-0.9, -0.6 + 0.15 * k, 0.3 * (k % 3 - 1)), 0.3 + 0.02 * k, 1.0, 0.1)
+        for k in range(9)
+    ]
+    pushes = [
+        dataclasses.replace(p, deceleration=p.deceleration * (1 + 0.03 * r))
+        for r in range(2)
+        for p in [*fresh, shared]
+    ]
+    second = _one_trial_library(tmp_path, "b", pushes)
+    merged = merge_libraries([first, second], BuildParams())
+    assert [s.sequence_id for s in merged.sequences] == list(range(10))
+    assert [s.batch for s in merged.sequences[1:]] == [1] * 7 + [2] * 2
+    s0 = merged.sequences[0]
+    assert (s0.stats.n, s0.kept, s0.reason) == (3, True, "reliable")
+    assert merged.pushlog_version == pushlog.__version__
+    assert merged.params["merge"] == {"libraries": 2, "build": dataclasses.asdict(BuildParams())}
+
+
+def test_updates_are_refused_for_another_object_or_another_librarys_executions(
+    tmp_path: Path,
+) -> None:
+    import re
+
+    ds = _repeated(tmp_path)
+    lib = build_library(ds, BuildParams())
+    assert ds.obj is not None
+    cart = dataclasses.replace(ds, obj=dataclasses.replace(ds.obj, name="cart"))
+    with pytest.raises(
+        PushlogError,
+        match=re.escape(
+            "the trials are of 'cart', the library of 'chair'; update a library with trials "
+            "of its own object"
+        ),
+    ):
+        update_library(lib, cart, BuildParams())
+    t = ds.trials[0]
+    foreign = TrialsDataset(
+        trials=[_executed_like(t, "lib-elsewhere", 0, 0.0)], configurations=[0], obj=ds.obj
+    )
+    with pytest.raises(
+        PushlogError,
+        match=re.escape(
+            f"the trials hold executions made with library lib-elsewhere, not this one "
+            f"({lib.content_id()}); update the library those executions used (`pushlog info` "
+            "on the execution log names it), once"
+        ),
+    ):
+        update_library(lib, foreign, BuildParams())
+    from pushlog.library.build import merge_libraries
+
+    with pytest.raises(
+        PushlogError, match=r"^no library to merge; pass at least one library directory$"
+    ):
+        merge_libraries([], BuildParams())
+
+
+def test_an_empty_library_numbers_from_zero_and_origins_are_counted(tmp_path: Path) -> None:
+    from pushlog.library.build import trial_origins
+
+    ds = _repeated(tmp_path)
+    lib = build_library(ds, BuildParams())
+    empty = dataclasses.replace(lib, sequences=())
+    grown = update_library(empty, ds, BuildParams())
+    assert [(s.sequence_id, s.batch) for s in grown.sequences] == [(0, 0), (1, 0), (2, 0)]
+    # one outlier among five trials of a sequence: counted as one
+    t = next(t for t, c in zip(ds.trials, ds.configurations, strict=True) if c == 1)
+    far = _executed_like(t, lib.content_id(), 1, 5.0)
+    near = [_executed_like(t, lib.content_id(), 1, 0.0) for _ in range(3)]
+    used = update_library(
+        lib, TrialsDataset(trials=[*near, far], configurations=[0] * 4, obj=ds.obj), BuildParams()
+    )
+    counts = trial_origins(used)
+    assert counts[EXECUTED] == {"trials": 4, "sequences": 1, "outliers": 1}
+    assert counts[RECORDED] == {"trials": 12, "sequences": 3, "outliers": 0}
+
+
+def test_a_sequence_matches_by_its_first_frame_not_its_second() -> None:
+    """The robot's start of a stored sequence is its first frame: a sequence whose robot
+    moved 0.4 m by its second frame still matches a push from that first frame."""
+    from pushlog.library.build import _matching
+
+    lib_seq = build_library(_repeated_in_memory(), BuildParams()).sequences[0]
+    start = lib_seq.sequence.robot_in_object.copy()
+    start[1:, 0] += 0.4  # the robot far from its start from the second frame on
+    moved = dataclasses.replace(
+        lib_seq, sequence=dataclasses.replace(lib_seq.sequence, robot_in_object=start)
+    )
+    assert _matching([moved], start[0], lib_seq.sequence.command, BuildParams()) == 0
+    assert _matching([moved], start[1], lib_seq.sequence.command, BuildParams()) is None
+
+
+def _repeated_in_memory() -> TrialsDataset:
+    import tempfile
+
+    return _repeated(Path(tempfile.mkdtemp()))
