@@ -529,3 +529,17 @@ def _repeated_in_memory() -> TrialsDataset:
     import tempfile
 
     return _repeated(Path(tempfile.mkdtemp()))
+
+
+def test_an_update_decides_reliability_again(tmp_path: Path) -> None:
+    """One trial: unreliable (its spread unknown); two more of the same configuration in a
+    later recording make it reliable — kept and its reason both follow."""
+    shared = dataclasses.replace(default_pushes()[1], configuration=-1)
+    one = _one_trial_library(tmp_path, "one", [shared])
+    assert (one.sequences[0].kept, one.sequences[0].reason[:12]) == (False, "only 1 trial")
+    log = tmp_path / "more.bag"
+    more = [dataclasses.replace(shared, deceleration=shared.deceleration * f) for f in (1.02, 0.98)]
+    write_session(log, pushes=more, events=False)
+    grown = update_library(one, ingest([log], TopicMap(), IngestParams()), BuildParams())
+    s = grown.sequences[0]
+    assert (s.stats.n, s.kept, s.reason) == (3, True, "reliable")
