@@ -14,8 +14,10 @@ log-time order with memory flat in the log's length.
 
 from __future__ import annotations
 
+import io
 import json
 import struct
+import zlib
 from abc import ABC, abstractmethod
 from collections import Counter
 from collections.abc import Callable, Collection, Iterable, Iterator
@@ -30,9 +32,10 @@ import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.decoder import DecoderFactory as McapDecoderFactory
 from mcap.exceptions import McapError
+from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Chunk, McapRecord, Message, Schema
-from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -329,15 +332,26 @@ def chunk_records(path: Path, chunk: Chunk) -> list[McapRecord]:
         raise McapError(f"unsupported chunk compression {chunk.compression!r}")
     if len(data) != claimed:
         raise McapError(f"a chunk holds {len(data)} bytes where it claims {claimed}")
-    plain = Chunk(
-        compression="",
-        data=data,
-        message_start_time=chunk.message_start_time,
-        message_end_time=chunk.message_end_time,
-        uncompressed_crc=chunk.uncompressed_crc,
-        uncompressed_size=claimed,
-    )
-    return breakup_chunk(plain, validate_crc=True)
+    if chunk.uncompressed_crc != 0 and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise McapError(f"a chunk fails its CRC ({zlib.crc32(data):#010x})")
+    # mcap's breakup_chunk, with one check more: opcode 0x00 is reserved (invalid) in MCAP;
+    # mcap skips it as an unknown record, so 30 MB of zeros were 3 million empty records
+    stream = ReadDataStream(io.BytesIO(data))
+    records: list[McapRecord] = []
+    while stream.count < len(data):
+        opcode = stream.read1()
+        length = stream.read8()
+        if opcode == Opcode.CHANNEL:
+            records.append(Channel.read(stream))
+        elif opcode == Opcode.MESSAGE:
+            records.append(Message.read(stream, length))
+        elif opcode == Opcode.SCHEMA:
+            records.append(Schema.read(stream))
+        elif opcode == 0:
+            raise McapError(f"a chunk holds a record of the reserved opcode 0x00 at {stream.count}")
+        else:
+            stream.read(length)
+    return records
 
 
 def _mcap_error(path: Path, err: BaseException) -> LogFormatError:

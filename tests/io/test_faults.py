@@ -556,3 +556,13 @@ def test_force_over_a_link_replaces_the_link_never_its_target(tmp_path: Path) ->
         assert (link / "manifest.json").is_file() if kind == "dir" else link.read_text() == "new"
     assert sorted(p.name for p in users.iterdir()) == ["precious"]
     assert (users / "precious").read_text() == "mine"
+
+
+def test_an_mcap_chunk_of_zeros_is_damage_not_millions_of_empty_records(tmp_path: Path) -> None:
+    """Opcode 0x00 is reserved in MCAP; mcap's reader skips it as an unknown record, so a
+    chunk padded with 30 MB of zeros took seconds per chunk. It is damage at its first."""
+    from pushlog.io.reader import open_log
+
+    bomb = _mcap_with_chunk(tmp_path / "zeros.mcap", claim=None, padding=3_000_000)
+    with pytest.raises(PushlogError, match="reserved opcode 0x00"):
+        open_log(bomb)
