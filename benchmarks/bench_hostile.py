@@ -664,6 +664,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--timeout", type=float, default=30.0)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--only", default="", help="run only the kinds whose name contains this")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     n = args.cases_per_kind
@@ -684,6 +685,7 @@ def main() -> None:
             *_db3_bombs(inputs),
             *_concurrent_cases(inputs, max(1, n // 20)),
         ]
+        cases = [c for c in cases if args.only in c[0]]
         base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         by_kind: dict[str, Counter[str]] = defaultdict(Counter)
         peak: dict[str, float] = defaultdict(float)
