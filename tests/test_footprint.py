@@ -142,3 +142,62 @@ def test_a_sharp_tip_touching_an_obstacle_is_refused_on_both_paths() -> None:
     for free in (checker.free(fp, poses), checker.free_numpy(fp, poses)):
         assert not free[exact <= 0].any(), "a pose whose tip touches the box was reported free"
         assert free[exact > 0.2].all()
+
+
+def test_a_self_crossing_outline_with_area_is_refused() -> None:
+    crossing = [[0, 0], [4, 0], [4, 4], [2, -2], [0, 4]]  # an edge crosses another
+    assert shapely.Polygon(crossing).area > 0 and not shapely.Polygon(crossing).is_valid
+    with pytest.raises(ValueError, match=r"not a valid polygon: \[\[0, 0\], \[4, 0\]"):
+        Footprint.sample(crossing)
+
+
+def test_a_tiny_outline_still_has_four_outline_points_and_keeps_its_outline() -> None:
+    tiny = [[0, 0], [1, 0], [1, 1], [0, 1]]  # integers, 1 m: the outline is kept as floats
+    fp = Footprint.sample([[x * 0.02, y * 0.02] for x, y in tiny])
+    assert fp.n_boundary == 4  # ceil(0.08 / 0.04) = 2, and never fewer than 4
+    big = Footprint.sample(tiny)
+    assert big.outline.dtype == np.float64
+    assert np.array_equal(big.outline, np.array(tiny, dtype=float))
+
+
+def test_the_farthest_point_is_found_in_any_block() -> None:
+    from pushlog.planning.collision import _farthest_from
+
+    points = np.zeros((1, 2))
+    for far in (0, 2047, 2048, 2049, 4200):
+        dense = np.full((5000, 2), 0.1)
+        dense[far] = [3.0, 4.0]
+        assert _farthest_from(dense, points) == pytest.approx(5.0), far
+
+
+def test_the_check_keeps_the_shape_of_the_poses_and_the_map_origin(tmp_path: Path) -> None:
+    """Poses (2, 40, 3) give answers (2, 40), equal on both paths and to exact geometry, on a
+    ROS map whose origin is (1.5, -2.0): x and y of the origin must not be swapped."""
+    from PIL import Image
+
+    from pushlog.planning.world import load_world
+
+    img = np.full((120, 100), 254, dtype=np.uint8)  # 5 m × 6 m at 5 cm, free
+    img[40:60, 30:50] = 0  # an occupied block
+    Image.fromarray(img).save(tmp_path / "m.pgm")
+    (tmp_path / "m.yaml").write_text(
+        "image: m.pgm\nresolution: 0.05\norigin: [1.5, -2.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    world = load_world(tmp_path / "m.yaml")
+    outline = np.asarray(OUTLINES["rectangle"], dtype=float)
+    fp = Footprint.sample(outline)
+    rng = np.random.default_rng(2)
+    poses = np.stack(
+        [rng.uniform(2.2, 4.8, (2, 40)), rng.uniform(0.2, 2.8, (2, 40)),
+         rng.uniform(-np.pi, np.pi, (2, 40))], axis=-1,
+    )  # fmt: skip
+    checker = Checker(world.grid)
+    fast, slow = checker.free(fp, poses), checker.free_numpy(fp, poses)
+    assert fast.shape == slow.shape == (2, 40)
+    assert np.array_equal(fast, slow)
+    # the block in the world: columns 30-49 from x0 = 1.5, image rows 40-59 from the top
+    block = shapely.box(1.5 + 30 * 0.05, -2.0 + 60 * 0.05, 1.5 + 50 * 0.05, -2.0 + 80 * 0.05)
+    exact = np.array([[polygon_at(outline, p).distance(block) > 0 for p in row] for row in poses])
+    assert not (fast & ~exact).any()  # never free where it collides
+    assert (fast & exact).sum() >= 0.6 * exact.sum() and (~exact).sum() > 5
