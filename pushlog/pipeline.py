@@ -27,6 +27,7 @@ from typing import Any
 import pushlog
 from pushlog.errors import ConfigError
 from pushlog.io.store import content_hash
+from pushlog.io.atomic import sibling_name
 from pushlog.limits import load_yaml
 from pushlog.shipped import resolve
 
@@ -178,7 +179,7 @@ def stage_key(stage: Stage) -> str:
 
 def stamp_path(out: Path) -> Path:
     """Return where the key of the stage that makes ``out`` is kept."""
-    return out.with_name(f".{out.name}.pushlog-stage.json")
+    return out.with_name(sibling_name(out, "pushlog-stage.json"))
 
 
 Runner = Callable[[list[str]], int]

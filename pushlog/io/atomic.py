@@ -139,19 +139,23 @@ def check_target(path: Path, *, overwrite: bool) -> None:
 NAME_MAX = 255  # bytes of one name on Linux's file systems (ext4, xfs, tmpfs, btrfs)
 
 
-def sibling_name(path: Path, tag: str, room: int = 0) -> str:
-    """Return the hidden name ``.NAME.TAG`` next to ``path``, cut so that it fits NAME_MAX.
+def fit_name(name: str, suffix: str, room: int = 0) -> str:
+    """Return ``name + suffix``, the name cut and completed by a hash if it would not fit.
 
-    ``room`` bytes are kept free for what a caller appends (mkdtemp's random part). A cut
-    name ends in a hash of the whole name, so two long outputs never share a lock.
+    ``room`` bytes are kept free for what a caller appends (mkdtemp's random part). Two
+    long names that differ anywhere get different results (the hash is of the whole name).
     """
-    name = f".{path.name}.{tag}"
-    if len(os.fsencode(name)) + room <= NAME_MAX:
-        return name
-    digest = hashlib.sha256(os.fsencode(path.name)).hexdigest()[:12]
-    keep = NAME_MAX - room - len(os.fsencode(f"..~{digest}.{tag}"))
-    head = os.fsencode(path.name)[: max(keep, 0)].decode("utf-8", "ignore")
-    return f".{head}~{digest}.{tag}"
+    if len(os.fsencode(name + suffix)) + room <= NAME_MAX:
+        return name + suffix
+    digest = hashlib.sha256(os.fsencode(name)).hexdigest()[:12]
+    keep = NAME_MAX - room - len(os.fsencode(f"~{digest}{suffix}"))
+    head = os.fsencode(name)[: max(keep, 0)].decode("utf-8", "ignore")
+    return f"{head}~{digest}{suffix}"
+
+
+def sibling_name(path: Path, tag: str, room: int = 0) -> str:
+    """Return the hidden name ``.NAME.TAG`` next to ``path``, cut so that it fits NAME_MAX."""
+    return fit_name(f".{path.name}", f".{tag}", room)
 
 
 def _remove(path: Path) -> None:

@@ -18,7 +18,7 @@ import numpy.typing as npt
 
 import pushlog
 from pushlog.errors import PushlogError
-from pushlog.io.atomic import atomic_path
+from pushlog.io.atomic import atomic_path, fit_name
 from pushlog.sim.configurations import (
     PushConfiguration,
     RecordParams,
@@ -96,7 +96,7 @@ class Session:
 
 def partial_dir(out: Path) -> Path:
     """Return the work directory of an interrupted recording of ``out``."""
-    return out.with_name(out.name + ".partial")
+    return out.with_name(fit_name(out.name, ".partial"))
 
 
 def new_session(params: RecordParams, demonstrations: Sequence[Path] = ()) -> Session:

@@ -566,3 +566,16 @@ def test_an_mcap_chunk_of_zeros_is_damage_not_millions_of_empty_records(tmp_path
     bomb = _mcap_with_chunk(tmp_path / "zeros.mcap", claim=None, padding=3_000_000)
     with pytest.raises(PushlogError, match="reserved opcode 0x00"):
         open_log(bomb)
+
+
+def test_every_name_pushlog_derives_from_a_valid_output_name_is_valid() -> None:
+    from pushlog.pipeline import stamp_path
+
+    for stem in ("r", "r" * 240, "é" * 120):  # 1 to 250 bytes (é is two)
+        out = Path(stem + ".mcap")
+        assert len(os.fsencode(out.name)) <= NAME_MAX
+        for derived in (partial_dir(out), stamp_path(out), Path(sibling_name(out, "lock"))):
+            assert len(os.fsencode(derived.name)) <= NAME_MAX, derived.name
+    assert partial_dir(Path("r.mcap")).name == "r.mcap.partial"  # short names as they were
+    assert stamp_path(Path("o/lib")).name == ".lib.pushlog-stage.json"
+    assert partial_dir(Path("a" * 250)) != partial_dir(Path("a" * 249 + "b"))
