@@ -26,8 +26,8 @@ from typing import Any
 
 import pushlog
 from pushlog.errors import ConfigError
-from pushlog.io.store import content_hash
 from pushlog.io.atomic import sibling_name
+from pushlog.io.store import content_hash
 from pushlog.limits import load_yaml
 from pushlog.shipped import resolve
 
