@@ -21,6 +21,10 @@ Usage::
     python tools/mutants.py                # both parts (about an hour on 2 cores)
     python tools/mutants.py --edits-only   # the edit list alone (about 20 minutes)
     python tools/mutants.py --mutmut-only --children 2
+    python tools/mutants.py --mutmut-only --modules pushlog/library/build.py  # one module
+
+The whole mutmut part is several hours on 2 cores (about 0.3–1 mutant a second: every
+surviving mutant runs all the tests that reach its function); ``--modules`` runs a subset.
 """
 
 from __future__ import annotations
@@ -283,6 +287,16 @@ def run_edit(root: Path, edit: Edit, python: str) -> tuple[bool, float]:
     return run.returncode != 0, time.monotonic() - t0
 
 
+def restrict_modules(root: Path, modules: list[str]) -> None:
+    """Mutate only ``modules`` in the scratch copy (``[tool.mutmut] only_mutate``)."""
+    pyproject = root / "pyproject.toml"
+    text = pyproject.read_text()
+    start = text.index("only_mutate = [")
+    end = text.index("]", start) + 1
+    listed = "".join(f'    "{m}",\n' for m in modules)
+    pyproject.write_text(text[:start] + f"only_mutate = [\n{listed}]" + text[end:])
+
+
 def run_mutmut(root: Path, python: str, children: int) -> dict[str, str]:
     """Run mutmut in ``root``; return every mutant's status by name."""
     mutmut = str(Path(python).with_name("mutmut"))
@@ -378,6 +392,9 @@ def main() -> int:
     part.add_argument("--edits-only", action="store_true", help="only the edit list")
     part.add_argument("--mutmut-only", action="store_true", help="only mutmut")
     ap.add_argument("--children", type=int, default=2, help="mutmut's parallel workers (2)")
+    ap.add_argument(
+        "--modules", nargs="+", default=None, help="mutate only these files (default: all named)"
+    )
     ap.add_argument("--out", type=Path, default=ROOT / "mutants" / "report.md")
     ap.add_argument("--keep", action="store_true", help="keep the scratch copy (to browse it)")
     args = ap.parse_args()
@@ -388,6 +405,8 @@ def main() -> int:
     summary: dict[str, object] = {}
     try:
         root = scratch_copy(scratch / "tree")
+        if args.modules:
+            restrict_modules(root, args.modules)
         if not args.mutmut_only:
             results = []
             for k, edit in enumerate(EDITS, 1):
