@@ -247,7 +247,130 @@ EDITS: tuple[Edit, ...] = (
 )
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
-EQUIVALENT: dict[str, str] = {}
+EQUIVALENT: dict[str, str] = {
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_5": (
+        "dtype dropped from np.asarray(outline): shapely converts the coordinates to float64 itself"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_7": (
+        "dtype dropped from np.asarray(outline): shapely converts the coordinates to float64 itself"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_10": (
+        "area <= 0 to area < 0: a valid polygon has a positive area, and an invalid one is "
+        "refused by the first term"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_59": (
+        "endpoint=False to endpoint=None: None is false for numpy.linspace"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_68": (
+        "`interior.size or True`: np.vstack with an empty (0, 2) interior gives the boundary itself"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_83": (
+        "the fine measuring grid one row or column shorter: those points lie within the fine "
+        "step of the outline, whose dense points remain, and the cover radius adds the fine "
+        "step as slack for exactly this discretisation; the cover stays an upper bound within"
+        " the tested 8 mm (equivalent under the specification, not bit for bit)"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_90": (
+        "the fine measuring grid one row or column shorter: those points lie within the fine "
+        "step of the outline, whose dense points remain, and the cover radius adds the fine "
+        "step as slack for exactly this discretisation; the cover stays an upper bound within"
+        " the tested 8 mm (equivalent under the specification, not bit for bit)"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_102": (
+        "fewer, more or shifted dense outline points for measuring the cover radius: the "
+        "interior fine grid and the remaining outline points bound it the same within the "
+        "fine step's slack (equivalent under the specification, not bit for bit)"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_103": (
+        "fewer, more or shifted dense outline points for measuring the cover radius: the "
+        "interior fine grid and the remaining outline points bound it the same within the "
+        "fine step's slack (equivalent under the specification, not bit for bit)"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_104": (
+        "fewer, more or shifted dense outline points for measuring the cover radius: the "
+        "interior fine grid and the remaining outline points bound it the same within the "
+        "fine step's slack (equivalent under the specification, not bit for bit)"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_105": (
+        "fewer, more or shifted dense outline points for measuring the cover radius: the "
+        "interior fine grid and the remaining outline points bound it the same within the "
+        "fine step's slack (equivalent under the specification, not bit for bit)"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_107": (
+        "fewer, more or shifted dense outline points for measuring the cover radius: the "
+        "interior fine grid and the remaining outline points bound it the same within the "
+        "fine step's slack (equivalent under the specification, not bit for bit)"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_122": (
+        "dtype dropped from the ring's coordinates: shapely returns float64"
+    ),
+    "pushlog.planning.collision.xǁFootprintǁsample__mutmut_124": (
+        "dtype dropped from the ring's coordinates: shapely returns float64"
+    ),
+    "pushlog.planning.collision.x__farthest_from__mutmut_13": (
+        "a block one point longer than the step: blocks overlap by one point, and the maximum"
+        " is the same"
+    ),
+    "pushlog.planning.collision.x_inflated__mutmut_8": (
+        "dtype dropped: shapely's coordinates are float64 either way"
+    ),
+    "pushlog.planning.collision.x_inflated__mutmut_10": (
+        "dtype dropped: shapely's coordinates are float64 either way"
+    ),
+    "pushlog.planning.collision.x_inflated__mutmut_14": (
+        "dtype dropped: shapely's coordinates are float64 either way"
+    ),
+    "pushlog.planning.collision.x_inflated__mutmut_16": (
+        "dtype dropped: shapely's coordinates are float64 either way"
+    ),
+    "pushlog.planning.collision.xǁCheckerǁfree__mutmut_3": (
+        "dtype dropped from the poses: the compiled kernel computes the same for integer or "
+        "float poses"
+    ),
+    "pushlog.planning.collision.xǁCheckerǁfree_numpy__mutmut_3": (
+        "dtype dropped from the poses: numpy promotes them to float64 in the first product"
+    ),
+    "pushlog.planning.collision.xǁCheckerǁfree__mutmut_5": (
+        "dtype dropped from the poses: the compiled kernel computes the same for integer or "
+        "float poses"
+    ),
+    "pushlog.planning.collision.xǁCheckerǁfree_numpy__mutmut_5": (
+        "dtype dropped from the poses: numpy promotes them to float64 in the first product"
+    ),
+    "pushlog.planning.collision.xǁCheckerǁfree__mutmut_32": (
+        "reshape(-2, 3): numpy reads any negative size as 'infer', like -1"
+    ),
+    "pushlog.planning.collision.xǁCheckerǁfree_numpy__mutmut_15": (
+        "reshape(-2, 3): numpy reads any negative size as 'infer', like -1"
+    ),
+    "pushlog.planning.collision.xǁCheckerǁfree_numpy__mutmut_19": (
+        "flat[:, :3] for flat[:, :2]: Grid.clearance reads only the x and y of its argument"
+    ),
+    "pushlog.planning.collision.xǁCheckerǁfree_numpy__mutmut_20": (
+        ">= for > against the circumradius: a distance-field value (res·√k less res·√2) equal"
+        " to a circumradius to the last bit does not occur; the compiled path uses >"
+    ),
+    "pushlog.planning.collision.xǁCheckerǁ_points_ok__mutmut_31": (
+        ">= for > against cover + margin: a distance-field value equal to cover + res·√2 to "
+        "the last bit does not occur (cover is measured on a 5 mm grid)"
+    ),
+    "pushlog.library.build.x__merged_into__mutmut_12": (
+        "dtype dropped from the used finals: they are float64 already"
+    ),
+    "pushlog.library.build.x__merged_into__mutmut_14": (
+        "dtype dropped from the used finals: they are float64 already"
+    ),
+    "pushlog.library.build.x__merged_into__mutmut_16": (
+        "reshape(-2, 3): numpy reads any negative size as 'infer', like -1"
+    ),
+    "pushlog.library.build.x__merged_into__mutmut_35": (
+        ">= for > at chi2_max: a Mahalanobis d² of real outcomes equal to the threshold to "
+        "the last bit does not occur"
+    ),
+    "pushlog.library.build.x__merged_into__mutmut_44": (
+        "`(~out).any() or True`: welford of no finals is EMPTY, the else branch's value"
+    ),
+}
 
 
 def scratch_copy(dst: Path) -> Path:
