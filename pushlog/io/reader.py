@@ -50,7 +50,7 @@ from pushlog.io.decode import (
     samples_from_object,
 )
 from pushlog.io.typestores import ros1_typestore, ros2_typestore
-from pushlog.limits import BAG_HEADER_BYTES, CHUNK_BYTES, load_yaml
+from pushlog.limits import BAG_HEADER_BYTES, CHUNK_BYTES, load_yaml, special_kind
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 BAG_MAGIC = b"#ROSBAG V2.0\n"
@@ -198,6 +198,9 @@ def detect_format(path: Path) -> str:
             "directory is not a ROS 2 bag (no metadata.yaml)",
             "pass a .mcap file, a .bag file or a ROS 2 bag directory",
         )
+    kind = special_kind(path.stat().st_mode)
+    if kind is not None:  # /dev/zero, a FIFO: no log, and reading one would not end
+        raise LogFormatError(path, f"is {kind}, not a log file", "pass the log file itself")
     size = path.stat().st_size
     if size == 0:
         raise LogFormatError(path, "file is empty (0 bytes)", "re-record it or pick another log")

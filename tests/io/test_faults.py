@@ -579,3 +579,13 @@ def test_every_name_pushlog_derives_from_a_valid_output_name_is_valid() -> None:
     assert partial_dir(Path("r.mcap")).name == "r.mcap.partial"  # short names as they were
     assert stamp_path(Path("o/lib")).name == ".lib.pushlog-stage.json"
     assert partial_dir(Path("a" * 250)) != partial_dir(Path("a" * 249 + "b"))
+
+
+def test_a_log_that_is_a_fifo_or_a_device_is_named_as_such(tmp_path: Path) -> None:
+    from pushlog.io.reader import open_log
+
+    fifo = tmp_path / "run.mcap"
+    os.mkfifo(fifo)
+    for path, kind in ((fifo, "a pipe"), (Path("/dev/zero"), "a character device")):
+        with pytest.raises(PushlogError, match=f"is {kind}.*, not a log file"):
+            open_log(path)
