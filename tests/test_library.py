@@ -17,7 +17,13 @@ from pushlog.ingest import IngestParams, ingest
 from pushlog.io.store.library import LibraryError, load_library, require_kept, save_library
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
-from pushlog.library.build import BuildParams, build_library, keyframe_indices, update_library
+from pushlog.library.build import (
+    BuildParams,
+    KeyframeParams,
+    build_library,
+    keyframe_indices,
+    update_library,
+)
 from pushlog.samples import SyntheticPush, default_pushes, write_session
 from pushlog.stages.segment import SegmentParams, segment_data, segment_events
 from pushlog.stages.timeline import ResampleParams, resample
@@ -543,3 +549,83 @@ def test_an_update_decides_reliability_again(tmp_path: Path) -> None:
     grown = update_library(one, ingest([log], TopicMap(), IngestParams()), BuildParams())
     s = grown.sequences[0]
     assert (s.stats.n, s.kept, s.reason) == (3, True, "reliable")
+
+
+def test_a_built_library_records_its_trials_and_their_sources(tmp_path: Path) -> None:
+    """Each sequence: its first trial's frames with times from 0, keyframes every k and the
+    last, the log it came from; each trial: its log, index, final pose, used or why not; the
+    library: where its trials came from."""
+    ds = _repeated(tmp_path)
+    ds = dataclasses.replace(ds, source="trials/", source_sha256="ab" * 32)
+    lib = build_library(ds, BuildParams(keyframes=KeyframeParams(every=7)))
+    for s in lib.sequences:
+        first = next(
+            t for t, c in zip(ds.trials, ds.configurations, strict=True) if c == s.sequence_id
+        )
+        assert s.sequence.t_ns[0] == 0
+        assert np.array_equal(s.sequence.t_ns, first.t_ns - first.t_ns[0])
+        assert s.sequence.keyframes.tolist() == keyframe_indices(len(first), 7).tolist()
+        assert s.source_log == first.log
+        mine = [t for t, c in zip(ds.trials, ds.configurations, strict=True) if c == s.sequence_id]
+        for outcome, t in zip(s.trials, mine, strict=True):
+            assert (outcome.log, outcome.log_trial) == (t.log, t.log_trial)
+            assert outcome.final == tuple(float(v) for v in t.final)
+            assert (outcome.used, outcome.reason) == (True, "")
+    assert lib.sources[-1]["kind"] == "trials"
+    assert lib.sources[-1]["path"] == "trials/"
+    assert lib.sources[-1]["sha256"] == "ab" * 32
+
+
+def test_an_outlier_trial_says_why(tmp_path: Path) -> None:
+    ds = _repeated(tmp_path)
+    lib = build_library(ds, BuildParams())
+    t = next(t for t, c in zip(ds.trials, ds.configurations, strict=True) if c == 1)
+    far = _executed_like(t, lib.content_id(), 1, 5.0)
+    near = [_executed_like(t, lib.content_id(), 1, 0.0) for _ in range(3)]
+    used = update_library(
+        lib, TrialsDataset(trials=[*near, far], configurations=[0] * 4, obj=ds.obj), BuildParams()
+    )
+    added = used.sequences[1].trials[-4:]
+    assert [(a.used, a.reason) for a in added] == [(True, "")] * 3 + [
+        (False, "outlier: far from the other trials of its configuration")
+    ]
+    assert added[-1].final[0] == pytest.approx(float(far.final[0]))
+    assert added[-1].final[1] == pytest.approx(float(far.final[1]))
+
+
+def test_updates_and_merges_stamp_this_version_and_match_by_the_first_frame(
+    tmp_path: Path,
+) -> None:
+    """A library made by an older pushlog, updated or merged, says this version made it;
+    an execution of a sequence id the library lacks falls back to matching, and pushes match
+    by their first frame even when the robot is far by their second."""
+    import pushlog
+    from pushlog.library.build import merge_libraries
+
+    ds = _repeated(tmp_path)
+    old = dataclasses.replace(build_library(ds, BuildParams()), pushlog_version="0.0.1")
+    t = next(t for t, c in zip(ds.trials, ds.configurations, strict=True) if c == 0)
+    walked = t.robot_in_object.copy()
+    walked[1:, 0] -= 0.4  # far from the start from the second frame on
+    # an execution of a sequence id the library lacks, the robot far by its second frame:
+    # it falls back to matching, by the first frame
+    unknown = dataclasses.replace(
+        _executed_like(t, old.content_id(), 99, 0.0), robot_in_object=walked
+    )
+    grown = update_library(
+        old, TrialsDataset(trials=[unknown], configurations=[0], obj=ds.obj), BuildParams()
+    )
+    assert grown.pushlog_version == pushlog.__version__
+    assert [s.stats.n for s in grown.sequences] == [5, 4, 4]
+    other = dataclasses.replace(
+        old,
+        sequences=(
+            dataclasses.replace(
+                old.sequences[0],
+                sequence=dataclasses.replace(old.sequences[0].sequence, robot_in_object=walked),
+            ),
+        ),
+    )
+    merged = merge_libraries([old, other], BuildParams())
+    assert merged.pushlog_version == pushlog.__version__
+    assert [s.stats.n for s in merged.sequences] == [8, 4, 4]
