@@ -629,3 +629,13 @@ def test_updates_and_merges_stamp_this_version_and_match_by_the_first_frame(
     merged = merge_libraries([old, other], BuildParams())
     assert merged.pushlog_version == pushlog.__version__
     assert [s.stats.n for s in merged.sequences] == [8, 4, 4]
+
+
+def test_a_dataset_whose_trials_and_configurations_differ_in_length_is_refused(
+    tmp_path: Path,
+) -> None:
+    ds = _repeated(tmp_path)
+    lib = build_library(ds, BuildParams())
+    short = dataclasses.replace(ds, configurations=ds.configurations[:-1])
+    with pytest.raises(ValueError, match="zip"):
+        update_library(lib, short, BuildParams())

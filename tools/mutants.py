@@ -370,6 +370,16 @@ EQUIVALENT: dict[str, str] = {
     "pushlog.library.build.x__merged_into__mutmut_44": (
         "`(~out).any() or True`: welford of no finals is EMPTY, the else branch's value"
     ),
+    "pushlog.library.build.x__outcomes__mutmut_29": (
+        "zip(..., strict=None) for strict=True: the outlier mask is computed from these "
+        "trials' finals, one entry per trial, so the lengths are equal by construction"
+    ),
+    "pushlog.library.build.x__outcomes__mutmut_32": (
+        "zip without strict: the outlier mask has one entry per trial by construction"
+    ),
+    "pushlog.library.build.x__outcomes__mutmut_33": (
+        "zip(..., strict=False): the outlier mask has one entry per trial by construction"
+    ),
 }
 
 
