@@ -109,6 +109,9 @@ def test_a_cached_footprint_is_the_sampled_one() -> None:
     assert np.array_equal(a.points, b.points)
     assert Footprint.of(outline) is a  # the cache
     assert Footprint.of(outline, 0.03).n_boundary != a.n_boundary  # keyed by spacing too
+    ints = [[0, 0], [1, 0], [1, 1], [0, 1]]  # integers: cached by their float64 bytes
+    assert Footprint.of(ints).radius == pytest.approx(math.sqrt(2.0))
+    assert np.array_equal(Footprint.of(ints).points, Footprint.sample(ints).points)
 
 
 def test_inflated_grows_by_the_distance_with_square_corners() -> None:
