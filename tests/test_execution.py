@@ -557,3 +557,47 @@ def test_when_only_a_failed_push_is_left_the_run_stops_after_a_few_tries(
     result, _ = _execute(lib, robot, start, goal, max_pushes=30)
     assert result.reason.startswith("stuck"), result.reason
     assert result.pushes == ExecuteParams().max_repeats and result.replans < result.pushes
+
+
+class _LookingRobot:
+    """A robot that sees the object only after ``blind`` looks; records where it went."""
+
+    def __init__(self, blind: int) -> None:
+        self.blind = blind
+        self.looks = 0
+        self.went: list[np.ndarray] = []
+        self.speeds: list[float] = []
+
+    def pose(self) -> np.ndarray:
+        return np.array([0.0, 0.0, 2.0])
+
+    def follow(self, path: np.ndarray, speed: float) -> None:
+        self.went.append(np.asarray(path)[-1].copy())
+        self.speeds.append(speed)
+
+    def observe(self) -> np.ndarray | None:
+        self.looks += 1
+        return np.array([1.2, 0.1, 0.3]) if self.looks > self.blind else None
+
+
+def test_looking_again_backs_off_and_turns_to_either_side() -> None:
+    """Lost from view at (1, 0): back off to 0.3 m farther than the robot was (-0.3, 0),
+    face the last position, then 30°, 60° and 90° to either side — worked by hand."""
+    from pushlog.execution.policy import look_again
+
+    robot = _LookingRobot(blind=3)
+    seen = look_again(robot, np.array([1.0, 0.0, 0.0]))  # type: ignore[arg-type]
+    assert seen is not None and np.allclose(seen, [1.2, 0.1, 0.3])
+    headings = [0.0, 30.0, -30.0, 60.0]
+    assert len(robot.went) == 4
+    for went, h in zip(robot.went, headings, strict=True):
+        np.testing.assert_allclose(went, [-0.3, 0.0, math.radians(h)], atol=1e-12)
+    assert robot.speeds == [0.3] * 4
+    never = _LookingRobot(blind=100)
+    assert look_again(never, np.array([1.0, 0.0, 0.0])) is None  # type: ignore[arg-type]
+    assert [round(math.degrees(p[2])) for p in never.went] == [0, 30, -30, 60, -60, 90, -90]
+    # from where the object was (no direction to back off in): 0.3 m along +x
+    here = _LookingRobot(blind=0)
+    here.pose = lambda: np.array([1.0, 0.0, 0.0])  # type: ignore[method-assign]
+    look_again(here, np.array([1.0, 0.0, 0.0]))  # type: ignore[arg-type]
+    np.testing.assert_allclose(here.went[0][:2], [1.0, 0.0], atol=1e-12)
