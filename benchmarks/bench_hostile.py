@@ -507,25 +507,22 @@ def _bomb_cases(inputs: Inputs, n: int, rng: np.random.Generator) -> Iterator[Ca
         padding = int(rng.choice([0, 1000, 1_000_000, 30_000_000]))
         data = mcap(factor, padding, bool(rng.integers(0, 2)))
 
-        def read_mcap(data: bytes = data) -> object:
-            p = inputs.work / "bomb.mcap"
-            p.write_bytes(data)
-            with open_log(p) as reader:
-                extract(reader, TopicMap())
-            return None
-
-        yield "bomb: MCAP chunk", read_mcap, None
+        yield "bomb: MCAP chunk", _extracting(inputs.work / "bomb.mcap", data), None
         blob = bag(int(rng.choice([10, 1 << 20, 30 << 20, 2**31])),
                    int(rng.choice([0, 100, 1 << 30, 2**32 - 1])))  # fmt: skip
+        yield "bomb: ROS 1 bag header", _extracting(inputs.work / "bomb.bag", blob), None
 
-        def read_bag(blob: bytes = blob) -> object:
-            p = inputs.work / "bomb.bag"
-            p.write_bytes(blob)
-            with open_log(p) as reader:
-                extract(reader, TopicMap())
-            return None
 
-        yield "bomb: ROS 1 bag header", read_bag, None
+def _extracting(path: Path, data: bytes) -> Callable[[], object]:
+    """Return a case's read: write ``data`` to ``path``, open it as a log and extract it."""
+
+    def read() -> object:
+        path.write_bytes(data)
+        with open_log(path) as reader:
+            extract(reader, TopicMap())
+        return None
+
+    return read
 
 
 def _db3_bombs(inputs: Inputs) -> Iterator[Case]:
