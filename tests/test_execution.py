@@ -31,7 +31,7 @@ from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, load_world
 from pushlog.types import EventKind
 from pushlog.types.library import Library
-from pushlog.types.plan import Status
+from pushlog.types.plan import Plan, Status
 from tests.conftest import reachable_goal
 
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
@@ -457,6 +457,8 @@ def test_a_push_inside_its_region_that_makes_the_next_step_collide_replans(
     assert not world.exact_free(polygon_at(lib.object_footprint, edge))
     aborted = [e for e in robot.events if e[0] == EventKind.TRIAL_ABORTED]
     assert aborted and "not achievable" in aborted[0][2]
+    assert aborted[0][1] == -1  # the plan given up, not a trial of it
+    assert aborted[0][2].endswith("(before push 1): replan")
     assert result.replan_causes[:1] == ["not achievable"]
 
 
@@ -601,3 +603,48 @@ def test_looking_again_backs_off_and_turns_to_either_side() -> None:
     here.pose = lambda: np.array([1.0, 0.0, 0.0])  # type: ignore[method-assign]
     look_again(here, np.array([1.0, 0.0, 0.0]))  # type: ignore[arg-type]
     np.testing.assert_allclose(here.went[0][:2], [1.0, 0.0], atol=1e-12)
+
+
+def test_the_json_summary_holds_every_field_but_the_bulky_ones_and_the_version(
+    library: Library,
+) -> None:
+    import dataclasses
+    import json
+
+    import pushlog
+
+    result, _, _ = _run(library, {})
+    d = result.to_json()
+    fields = {f.name for f in dataclasses.fields(result)} - {"expected", "plans"}
+    assert set(d) == fields | {"pushlog_version"}
+    assert d["pushlog_version"] == pushlog.__version__
+    assert d["pushes"] == result.pushes and d["success"] == result.success
+    json.dumps(d)  # plain JSON
+    assert result.plans, "to_json must not empty the result itself"
+
+
+def test_the_first_plan_is_the_planners_with_its_seed_and_tries(library: Library) -> None:
+    """With a start the planner accepts, the first plan is exactly plan_shortest's with the
+    same seed and tries (seeds that give different plans, so that either is noticed)."""
+    from pushlog.execution.policy import first_plan
+    from pushlog.planning.planner import plan_shortest
+
+    world = load_world(MAPS / "cluttered_room.yaml")
+    start, goal = np.array([4.5, 5.2, 0.0]), np.array([8.5, 4.8, 0.0])
+    p, e = PlanParams(), ExecuteParams()
+
+    def key(q: Plan) -> list[int]:
+        return [s.sequence_id for s in q.steps]
+
+    ours = {
+        (seed, tries): key(first_plan(world, library, start, goal, p, e, seed, tries))
+        for seed, tries in ((0, 1), (2, 1), (0, 2))
+    }
+    theirs = {
+        (seed, tries): key(plan_shortest(world, library, start, goal, p, seed, tries=tries))
+        for seed, tries in ((0, 1), (2, 1), (0, 2))
+    }
+    assert ours == theirs
+    # the seeds and the tries matter here: 6 pushes with one try of seed 0, 5 with two
+    assert theirs[(0, 1)] != theirs[(2, 1)] and theirs[(0, 1)] != theirs[(0, 2)]
+    assert key(first_plan(world, library, start, goal, p, e, 0)) == theirs[(0, 1)]

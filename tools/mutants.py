@@ -380,6 +380,19 @@ EQUIVALENT: dict[str, str] = {
     "pushlog.library.build.x__outcomes__mutmut_33": (
         "zip(..., strict=False): the outlier mask has one entry per trial by construction"
     ),
+    "pushlog.execution.policy.xǁExecutionǁto_json__mutmut_4": (
+        "expected=None for expected=[] in the copy: the field is deleted from the summary "
+        "right after, so only the cost of converting it changes"
+    ),
+    "pushlog.execution.policy.xǁExecutionǁto_json__mutmut_5": (
+        "plans=None for plans=[]: the field is deleted from the summary right after"
+    ),
+    "pushlog.execution.policy.xǁExecutionǁto_json__mutmut_7": (
+        "expected kept in the copy: converted, then deleted from the summary (cost only)"
+    ),
+    "pushlog.execution.policy.xǁExecutionǁto_json__mutmut_8": (
+        "plans kept in the copy: converted, then deleted from the summary (cost only)"
+    ),
 }
 
 
