@@ -568,6 +568,7 @@ class _LookingRobot:
         self.blind = blind
         self.looks = 0
         self.went: list[np.ndarray] = []
+        self.froms: list[np.ndarray] = []
         self.speeds: list[float] = []
 
     def pose(self) -> np.ndarray:
@@ -575,6 +576,7 @@ class _LookingRobot:
 
     def follow(self, path: np.ndarray, speed: float) -> None:
         self.went.append(np.asarray(path)[-1].copy())
+        self.froms.append(np.asarray(path)[0].copy())
         self.speeds.append(speed)
 
     def observe(self) -> np.ndarray | None:
@@ -648,3 +650,25 @@ def test_the_first_plan_is_the_planners_with_its_seed_and_tries(library: Library
     # the seeds and the tries matter here: 6 pushes with one try of seed 0, 5 with two
     assert theirs[(0, 1)] != theirs[(2, 1)] and theirs[(0, 1)] != theirs[(0, 2)]
     assert key(first_plan(world, library, start, goal, p, e, 0)) == theirs[(0, 1)]
+
+
+def test_looking_again_from_anywhere_backs_off_along_the_line_and_faces_the_object() -> None:
+    """Off-axis: the look-out spot lies on the ray from the object's last position through
+    the robot, 0.3 m farther than the robot; every heading is taken facing the object
+    (geometry checked without the formula), and the first move starts where the robot is."""
+    from pushlog.execution.policy import look_again
+
+    robot = _LookingRobot(blind=100)
+    here, last = np.array([0.5, 2.0, 1.0]), np.array([2.0, 1.0, 0.0])
+    robot.pose = here.copy  # type: ignore[method-assign]
+    look_again(robot, last)  # type: ignore[arg-type]
+    spot = robot.went[0][:2]
+    out, back = here[:2] - last[:2], spot - last[:2]
+    assert np.linalg.norm(back) == pytest.approx(np.linalg.norm(out) + 0.3)
+    assert abs(out[0] * back[1] - out[1] * back[0]) < 1e-9 and out @ back > 0
+    to_object = (last[:2] - spot) / np.linalg.norm(last[:2] - spot)
+    facing = robot.went[0][2]
+    np.testing.assert_allclose([math.cos(facing), math.sin(facing)], to_object, atol=1e-12)
+    np.testing.assert_allclose(robot.froms[0], here, atol=1e-12)
+    for went in robot.went:
+        np.testing.assert_allclose(went[:2], spot, atol=1e-12)  # turning on the spot

@@ -393,6 +393,10 @@ EQUIVALENT: dict[str, str] = {
     "pushlog.execution.policy.xǁExecutionǁto_json__mutmut_8": (
         "plans kept in the copy: converted, then deleted from the summary (cost only)"
     ),
+    "pushlog.execution.policy.x_look_again__mutmut_9": (
+        "`or 2.0` for `or 1.0`: it is used only when the robot stands where the object was, "
+        "where the offset it divides is zero, so the spot is the same"
+    ),
 }
 
 
