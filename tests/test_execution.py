@@ -672,3 +672,29 @@ def test_looking_again_from_anywhere_backs_off_along_the_line_and_faces_the_obje
     np.testing.assert_allclose(robot.froms[0], here, atol=1e-12)
     for went in robot.went:
         np.testing.assert_allclose(went[:2], spot, atol=1e-12)  # turning on the spot
+
+
+def test_a_start_inside_the_margin_but_free_is_planned_from_a_touching_one_is_not(
+    library: Library,
+) -> None:
+    """The object is where it is: 2 cm from a box (inside the planner's 6 cm safety margin,
+    free on the exact polygons) the planner refuses the start and the first plan plans from
+    it anyway; overlapping the box by 1 cm (shapely says so) it stays refused."""
+    from pushlog.execution.policy import first_plan
+    from pushlog.planning.planner import plan_shortest
+    from pushlog.planning.world import polygon_at
+
+    world = load_world(MAPS / "cluttered_room.yaml")  # a box spans y 2.5–3.5 at x 2–4
+    half = float(library.object_footprint[:, 1].max())
+    goal = np.array([6.0, 5.5, 0.0])
+    for gap, free in ((0.02, True), (-0.01, False)):
+        start = np.array([3.0, 3.5 + half + gap, 0.0])
+        assert world.exact_free(polygon_at(library.object_footprint, start)) is free
+        refused = plan_shortest(world, library, start, goal, PlanParams(), 0)
+        assert refused.status is Status.INVALID_START
+        first = first_plan(world, library, start, goal, PlanParams(), ExecuteParams(), 0)
+        if free:
+            assert first.status is Status.EXACT and first.steps
+            np.testing.assert_allclose(first.start, start)
+        else:
+            assert first.status is Status.INVALID_START

@@ -397,6 +397,10 @@ EQUIVALENT: dict[str, str] = {
         "`or 2.0` for `or 1.0`: it is used only when the robot stands where the object was, "
         "where the offset it divides is zero, so the spot is the same"
     ),
+    "pushlog.execution.policy.x_first_plan__mutmut_39": (
+        "check_start=None for check_start=False: the planner only tests its truth "
+        "(`if check_start:`)"
+    ),
 }
 
 
