@@ -247,7 +247,8 @@ def read_table(path: Path, name: str, doc: dict[str, Any], store: StoreKind, fix
     data = read_verified(path, name, doc, store, fix)
     try:
         # the footer says what the table would take decoded: checked before decoding it
-        meta = pq.ParquetFile(pa.BufferReader(data)).metadata
+        table = pq.ParquetFile(pa.BufferReader(data))
+        meta = table.metadata
         decoded = sum(meta.row_group(k).total_byte_size for k in range(meta.num_row_groups))
     except (pa.ArrowException, OSError, ValueError) as err:
         raise store.error(
@@ -261,7 +262,7 @@ def read_table(path: Path, name: str, doc: dict[str, Any], store: StoreKind, fix
         # here after a one-line error of `build-library --update` under load). Our tables
         # are small, and decoded from memory. ParquetFile rather than pq.read_table: the
         # latter goes through pyarrow.dataset, whose import loads pandas (0.5 s a command).
-        return pq.ParquetFile(pa.BufferReader(data)).read(use_threads=False)
+        return table.read(use_threads=False)
     except (pa.ArrowException, OSError, ValueError) as err:
         raise store.error(
             f"{path / name}: damaged Parquet table ({_first_line(err)}); {fix}"
