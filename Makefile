@@ -33,10 +33,12 @@ browser:
 # ROS 1's reference rosbag (Debian's python3-rosbag, roslz4 and the standard messages), for
 # the tests that read pushlog's ROS 1 bags with it (tests/io/test_ros1_reference.py)
 ROS1_DEBS := python3-rosbag python3-roslz4 python3-std-msgs python3-geometry-msgs \
-             python3-tf2-msgs python3-nav-msgs python3-sensor-msgs
+             python3-tf2-msgs python3-nav-msgs python3-sensor-msgs python3-visualization-msgs \
+             python3-genpy
 ros1:
 	@{ command -v rosbag >/dev/null 2>&1 && /usr/bin/python3 -c \
-	  'import rosbag, roslz4, geometry_msgs.msg, tf2_msgs.msg, nav_msgs.msg' 2>/dev/null; } || { \
+	  'import rosbag, roslz4, genpy.generator, geometry_msgs.msg, tf2_msgs.msg, nav_msgs.msg, \
+	    visualization_msgs.msg' 2>/dev/null; } || { \
 	  echo "installing ROS 1's rosbag and the standard messages (Debian)"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(ROS1_DEBS) >/dev/null; }
 

@@ -6,9 +6,11 @@ The ROS 1 Noetic store in rosbags lacks ``tf2_msgs/TFMessage`` and the legacy
 
 from __future__ import annotations
 
+import json
 from functools import cache
 from importlib.resources import files
 
+from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
@@ -103,3 +105,71 @@ def ros1_writer_typestore() -> Typestore:
     types.update(_sensing_types())
     store.register(types)  # type: ignore[arg-type]
     return store
+
+
+def _ros1_name(msgtype: str) -> str:
+    """``geometry_msgs/msg/Twist`` -> ``geometry_msgs/Twist``, ROS 1's spelling."""
+    return msgtype.replace("/msg/", "/")
+
+
+@cache
+def _ros1_own_texts() -> dict[str, str]:
+    """Each message type's own ``.msg`` text, comments included, by its ROS 1 name.
+
+    The standard types' texts as ROS 1 distributes them (``msg/ros1_definitions.json``,
+    written by ``tools/ros1_definitions.py`` from ROS 1's genpy classes); pushlog's and
+    the sensing types' from the ``.msg`` files they are built from.
+    """
+    raw = files("pushlog.io").joinpath("msg/ros1_definitions.json").read_text(encoding="utf-8")
+    texts: dict[str, str] = json.loads(raw)
+    texts[_ros1_name(EVENT_MSGTYPE)] = event_msgdef()
+    texts[_ros1_name(PLAN_STEP_MSGTYPE)] = plan_step_msgdef()
+    for name, file in _SENSING_MSGS.items():
+        texts[_ros1_name(name)] = (
+            files("pushlog.io").joinpath(f"msg/{file}").read_text(encoding="utf-8")
+        )
+    return texts
+
+
+def _ros1_depends(store: Typestore, msgtype: str) -> list[str]:
+    """The message types ``msgtype`` embeds, depth first in field order (ROS 2 names)."""
+    out: list[str] = []
+    for _, field in store.fielddefs[msgtype][1]:
+        node: object = field
+        while isinstance(node, tuple) and node[0] in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+            node = node[1][0]  # an array's element type
+        if not isinstance(node, tuple) or node[0] != Nodetype.NAME:
+            continue
+        name = str(node[1])
+        if not name.startswith("builtin_interfaces/"):  # time, duration: ROS 1 builtins
+            out.append(name)
+            out.extend(_ros1_depends(store, name))
+    return out
+
+
+def ros1_full_text(store: Typestore, msgtype: str) -> str | None:
+    """Return ``msgtype``'s definition as ROS 1's rosbag writes it in a connection header.
+
+    That is genmsg's "full text": the type's own text with its comments, then each embedded
+    type once, depth first in field order, each after a line of 80 ``=`` and
+    ``MSG: package/Type``. ROS 1's ``rosbag check`` compares this text with the installed
+    class's and asks for a migration when they differ, md5 sums equal or not; rosbags
+    writes definitions without comments. None when a type's text is not known here (the
+    caller then writes rosbags' definition, which has the same md5 sum).
+    """
+    texts = _ros1_own_texts()
+    own = texts.get(_ros1_name(msgtype))
+    if own is None or msgtype not in store.fielddefs:
+        return None
+    parts = [own]
+    seen: set[str] = set()
+    for dep in _ros1_depends(store, msgtype):
+        name = _ros1_name(dep)
+        if name in seen:
+            continue
+        seen.add(name)
+        text = texts.get(name)
+        if text is None:
+            return None
+        parts.append("=" * 80 + "\nMSG: " + name + "\n" + text)
+    return "\n".join(parts)

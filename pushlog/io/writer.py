@@ -25,6 +25,7 @@ import numpy.typing as npt
 from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import (
+    Connection,
     Qos,
     QosDurability,
     QosHistory,
@@ -44,7 +45,12 @@ from pushlog.io import messages as m
 from pushlog.io import topics
 from pushlog.io.atomic import atomic_path
 from pushlog.io.logformat import LogFormat, format_for_path
-from pushlog.io.typestores import EVENT_MSGTYPE, ros1_writer_typestore, ros2_writer_typestore
+from pushlog.io.typestores import (
+    EVENT_MSGTYPE,
+    ros1_full_text,
+    ros1_writer_typestore,
+    ros2_writer_typestore,
+)
 from pushlog.types import TrialEvent
 
 __all__ = ["LogFormat", "TrialLogWriter", "format_for_path", "pushlog_metadata"]
@@ -206,10 +212,18 @@ class _Ros1Backend:
         self._metadata: dict[str, dict[str, str]] = {}
         self._first_t: int | None = None
 
-    def add_topic(self, topic: str, msgtype: str) -> None:
-        self._conns[topic] = self._writer.add_connection(
-            topic, msgtype, typestore=self.store, latching=1 if topic in topics.LATCHED else None
+    def _connection(self, topic: str, msgtype: str, latching: int | None) -> Connection:
+        # the definition as ROS 1's rosbag writes it (comments included), so that
+        # `rosbag check` finds the bag's types equal to the installed ones
+        msgdef, md5sum = self.store.generate_msgdef(msgtype)
+        msgdef = ros1_full_text(self.store, msgtype) or msgdef
+        return self._writer.add_connection(
+            topic, msgtype, msgdef=msgdef, md5sum=md5sum, latching=latching
         )
+
+    def add_topic(self, topic: str, msgtype: str) -> None:
+        latching = 1 if topic in topics.LATCHED else None
+        self._conns[topic] = self._connection(topic, msgtype, latching)
 
     def write(self, topic: str, t_ns: int, msgtype: str, message: object) -> None:
         if self._first_t is None:
@@ -221,9 +235,7 @@ class _Ros1Backend:
 
     def close(self) -> None:
         if self._metadata:
-            conn = self._writer.add_connection(
-                topics.METADATA, topics.STRING_MSGTYPE, typestore=self.store, latching=1
-            )
+            conn = self._connection(topics.METADATA, topics.STRING_MSGTYPE, 1)
             text = json.dumps(self._metadata, sort_keys=True)
             msg = m.string(self.store, text)
             self._writer.write(

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from pushlog.io.typestores import ros1_full_text, ros1_writer_typestore
 from pushlog.samples import default_pushes, write_session
 from tests.conftest import SAMPLES
 
@@ -66,6 +67,8 @@ def _reference(*args: str, script: str = READ_ALL) -> dict[str, dict[str, object
     return out
 
 
+ROS1_PACKAGES = {"std_msgs", "geometry_msgs", "nav_msgs", "sensor_msgs", "tf2_msgs"}
+ROS1_PACKAGES |= {"visualization_msgs"}
 STANDARD = {"tf2_msgs/TFMessage", "geometry_msgs/Twist", "geometry_msgs/PoseStamped"}
 
 
@@ -86,7 +89,8 @@ def test_the_reference_rosbag_reads_every_message_of_the_shipped_bags() -> None:
 
 
 def test_the_reference_rosbag_reads_a_recorded_bag(tmp_path: Path) -> None:
-    """A pybullet recording written with ``pushlog record --format ros1``."""
+    """A pybullet recording written with ``pushlog record --format ros1``; and ``rosbag
+    check`` finds nothing to migrate in it (as in the shipped bags)."""
     bag = tmp_path / "chair.bag"
     run = subprocess.run(
         [
@@ -100,6 +104,77 @@ def test_the_reference_rosbag_reads_a_recorded_bag(tmp_path: Path) -> None:
     assert run.returncode == 0, run.stderr
     r = _reference(str(bag))[str(bag)]
     assert r["read"] == r["indexed"] and int(r["read"]) > 100  # type: ignore[call-overload]
+    assert "pushlog_msgs/TrialEvent" in r["types"]  # type: ignore[operator]
+    workspace = _build_pushlog_msgs(tmp_path / "ws")
+    for path in (bag, SAMPLES / "chair_pushes.bag", SAMPLES / "chair_joystick.bag"):
+        assert _rosbag_check(path, workspace) == "Bag file does not need any migrations."
+
+
+# pushlog_msgs built as a user's catkin workspace builds it: genpy's generator run on the
+# package's .msg files (pushlog/io/msg), the standard types they embed written out as .msg
+# files from the installed classes. The classes' full texts are then genmsg's own
+# composition, independent of the text pushlog writes into the bag.
+BUILD_PUSHLOG_MSGS = textwrap.dedent(
+    """
+    import importlib, os, shutil, sys
+    import genpy.generate_initpy, genpy.generator
+    out, msgdir = sys.argv[1], sys.argv[2]
+    sep = "\\n" + "=" * 80 + "\\n"
+    search = {}
+    for name in ("std_msgs/Header", "geometry_msgs/Pose2D", "geometry_msgs/Twist",
+                 "geometry_msgs/Vector3"):
+        pkg, typ = name.split("/")
+        cls = getattr(importlib.import_module(pkg + ".msg"), typ)
+        d = os.path.join(out, "share", pkg, "msg")
+        os.makedirs(d, exist_ok=True)
+        with open(os.path.join(d, typ + ".msg"), "w") as f:
+            f.write(cls._full_text.split(sep)[0])
+        search[pkg] = [d]
+    src = os.path.join(out, "share", "pushlog_msgs", "msg")
+    os.makedirs(src)
+    for f in ("TrialEvent.msg", "PlanStep.msg"):
+        shutil.copy(os.path.join(msgdir, f), src)
+    search["pushlog_msgs"] = [src]
+    dest = os.path.join(out, "python", "pushlog_msgs", "msg")
+    os.makedirs(dest)
+    files = sorted(os.path.join(src, f) for f in os.listdir(src))
+    sys.exit(genpy.generator.MsgGenerator().generate_messages("pushlog_msgs", files, dest, search)
+             or genpy.generate_initpy.write_modules(dest)
+             or open(os.path.join(out, "python", "pushlog_msgs", "__init__.py"), "w").close())
+    """
+)
+
+
+def _debian_env(**extra: str) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    return {**env, **extra}
+
+
+def _build_pushlog_msgs(workspace: Path) -> Path:
+    msgdir = Path(__file__).resolve().parents[2] / "pushlog" / "io" / "msg"
+    run = subprocess.run(
+        [str(DEBIAN_PYTHON), "-c", BUILD_PUSHLOG_MSGS, str(workspace), str(msgdir)],
+        capture_output=True,
+        text=True,
+        check=False,
+        env=_debian_env(),
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    return workspace / "python"
+
+
+def _rosbag_check(bag: Path, python_path: Path) -> str:
+    if shutil.which("rosbag") is None:
+        pytest.fail("Debian's rosbag command is missing: `make test` installs python3-rosbag")
+    run = subprocess.run(
+        ["rosbag", "check", str(bag)],
+        capture_output=True,
+        text=True,
+        check=False,
+        env=_debian_env(PYTHONPATH=str(python_path)),
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    return run.stdout.strip()
 
 
 def test_rosbag_reindex_recovers_a_bag_cut_short(tmp_path: Path) -> None:
@@ -134,3 +209,33 @@ def test_rosbag_reindex_recovers_a_bag_cut_short(tmp_path: Path) -> None:
     assert run.returncode == 0 and "ERROR" not in run.stdout + run.stderr, run.stdout + run.stderr
     again = _reference(str(full))[str(full)]
     assert again["read"] == whole["read"]
+
+
+def test_full_texts_are_the_installed_classes(tmp_path: Path) -> None:
+    """Every standard type pushlog knows the text of, composed as a bag's definition, equals
+    the full text of ROS 1's installed genpy class (its own text, its embedded types' once
+    each, in genmsg's order)."""
+    store = ros1_writer_typestore()
+    texts = {
+        name: text
+        for name in store.fielddefs
+        if name.split("/")[0] in ROS1_PACKAGES and (text := ros1_full_text(store, name))
+    }
+    assert len(texts) >= 100
+    wanted = tmp_path / "texts.json"
+    wanted.write_text(json.dumps(texts))
+    script = textwrap.dedent(
+        """
+        import json, sys, roslib.message
+        wrong = []
+        for name, text in json.load(open(sys.argv[1])).items():
+            cls = roslib.message.get_message_class(name.replace("/msg/", "/"))
+            if cls is not None and cls._full_text != text:
+                wrong.append(name)
+            elif cls is not None:
+                wrong.append("")
+        print(json.dumps({"out": {"wrong": [w for w in wrong if w], "same": wrong.count("")}}))
+        """
+    )
+    out = _reference(str(wanted), script=script)["out"]
+    assert out["wrong"] == [] and int(out["same"]) >= 100, out  # type: ignore[call-overload]
