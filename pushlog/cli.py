@@ -218,6 +218,11 @@ def _quiet() -> bool:
     return _VERBOSITY[0] < 0
 
 
+def _wrote(text: str) -> None:
+    """Say what a command wrote: its result, on stdout (with -q too; --json prints JSON)."""
+    click.echo(text)
+
+
 def _info(text: str) -> None:
     """Say what a command did (on stderr; not with -q)."""
     if not _quiet():
@@ -332,6 +337,13 @@ def info(
     help="Log format (default: from --out's suffix).",
 )
 @click.option(
+    "--storage",
+    type=click.Choice(["mcap", "sqlite3"]),
+    default=None,
+    help="A ROS 2 bag's storage: mcap (default) or sqlite3 (rosbag2's .db3); only with "
+    "--format ros2.",
+)
+@click.option(
     "--floor",
     default="hard",
     show_default=True,
@@ -398,6 +410,7 @@ def record_cmd(
     seed: int,
     out: Path,
     fmt: str | None,
+    storage: str | None,
     floor: str,
     duration_range: tuple[float, float],
     speed: float,
@@ -421,6 +434,7 @@ def record_cmd(
     Examples:
       pushlog record --object chair --configs 7 --trials 5 --seed 0 --out chair.mcap
       pushlog record --object cart --floor carpet --format ros1 --out cart.bag
+      pushlog record --format ros2 --storage sqlite3 --out chair_bag/   # rosbag2 .db3
       pushlog record --out chair.mcap --resume      # after an interruption
       pushlog record --configs 7 --trials 8 --sessions 4 --out chair_logs/   # 4 in parallel
       pushlog record --object trolley --configs 23 --mirror --out trolley.mcap  # 11 pairs + 1
@@ -443,12 +457,23 @@ def record_cmd(
         sensing=sensing,
         mirror=mirror,
     )
+    log_format = LogFormat(fmt) if fmt else (LogFormat.MCAP if sessions != 1 else None)
+    if storage is not None and (log_format or format_for_path(out)) is not LogFormat.ROS2:
+        raise click.UsageError(
+            f"--storage {storage} is a ROS 2 bag's storage: add --format ros2 (--out a directory)"
+        )
     if sessions != 1:
-        summary = _record_sessions(params, sessions, out, fmt, demos, resume, force, executor)
+        summary, line = _record_sessions(
+            params, sessions, out, fmt, demos, resume, force, executor, storage or "mcap"
+        )
     else:
-        summary = _record_one(params, out, fmt, demos, resume=resume, force=force)
+        summary, line = _record_one(
+            params, out, fmt, demos, resume=resume, force=force, storage=storage or "mcap"
+        )
     if as_json:
         click.echo(json.dumps(summary, indent=2))
+    else:
+        _wrote(line)
 
 
 def _record_one(
@@ -459,7 +484,8 @@ def _record_one(
     *,
     resume: bool,
     force: bool,
-) -> dict[str, Any]:
+    storage: str,
+) -> tuple[dict[str, Any], str]:
 
     from pushlog.sim.configurations import load_configurations  # noqa: PLC0415
     from pushlog.sim.recorder import check_record_args, record  # noqa: PLC0415 - pybullet
@@ -478,21 +504,25 @@ def _record_one(
             overwrite=force,
             demonstrations=demos,
             progress=lambda done, total: bar.update(task, completed=done, total=total),
+            storage=storage,
         )
     n = session.done
-    console.print(
-        f"wrote {out} ({log_format.value}): {n} trials of {len(session.configurations)} "
+    kind = f"ros2, {storage}" if log_format is LogFormat.ROS2 else log_format.value
+    line = (
+        f"wrote {out} ({kind}): {n} trials of {len(session.configurations)} "
         f"configurations, {messages} messages, {wall:.1f} s "
         f"({60 * n / max(wall, 1e-9):.0f} trials/min)"
     )
-    return {
+    summary = {
         "out": str(out),
         "format": log_format.value,
+        **({"storage": storage} if log_format is LogFormat.ROS2 else {}),
         "trials": n,
         "configurations": len(session.configurations),
         "messages": messages,
         "wall_time_s": round(wall, 3),
     }
+    return summary, line
 
 
 def _record_sessions(
@@ -504,7 +534,8 @@ def _record_sessions(
     resume: bool,
     force: bool,
     executor: Executor,
-) -> dict[str, Any]:
+    storage: str,
+) -> tuple[dict[str, Any], str]:
 
     from pushlog.sim.recorder import record_sessions  # noqa: PLC0415 - imports pybullet
 
@@ -522,19 +553,23 @@ def _record_sessions(
             overwrite=force,
             demonstrations=demos,
             progress=lambda k, n: bar.update(task, completed=k, total=n),
+            storage=storage,
         )
     trials = sum(d[1] for d in done)
-    console.print(
-        f"wrote {out}/: {len(done)} session logs ({log_format.value}), {trials} trials, "
+    kind = f"ros2, {storage}" if log_format is LogFormat.ROS2 else log_format.value
+    line = (
+        f"wrote {out}/: {len(done)} session logs ({kind}), {trials} trials, "
         f"{executor.name} executor with {executor.workers} workers; ingest them together: "
         f"pushlog ingest {out} --out trials/"
     )
-    return {
+    summary = {
         "out": str(out),
         "format": log_format.value,
+        **({"storage": storage} if log_format is LogFormat.ROS2 else {}),
         "sessions": [str(d[0]) for d in done],
         "trials": trials,
     }
+    return summary, line
 
 
 def _progress(console: Console, what: str, unit: str | None = None) -> Progress:
@@ -628,10 +663,11 @@ def ingest_cmd(
     if as_json:
         click.echo(json.dumps({"out": str(out), **c}, indent=2))
         return
-    console.print(
+    _wrote(
         f"wrote {out}: {c['kept']} trials kept in {c['configurations']} configurations, "
         f"{c['dropped']} dropped"
     )
+    console = _console()  # the result's breakdown, on stdout with its first line
     for reason, n in c["dropped_by_reason"].items():
         console.print(f"  dropped {n:4d}: {_s(reason)}")
     for lib_id, e in c["executed"].items():
@@ -745,7 +781,7 @@ def build_library_cmd(
         click.echo(json.dumps({**summary, "trials": origins}, indent=2))
         return
     executed = origins["executed"]
-    _info(
+    _wrote(
         f"wrote {target}: {len(lib.sequences)} sequences, {kept} reliable, "
         f"{len(lib.sequences) - kept} dropped; trials: {origins['recorded']['trials']} "
         f"recorded, {executed['trials']} executed in {executed['sequences']} sequences "
@@ -793,7 +829,7 @@ def export_cmd(
     if as_json:
         click.echo(json.dumps({"out": str(out), "files": [str(f) for f in files]}, indent=2))
         return
-    _info(f"wrote {len(files)} TUM file(s) to {out}/")
+    _wrote(f"wrote {len(files)} TUM file(s) to {out}/")
 
 
 @cli.group("library")
@@ -828,7 +864,7 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool, as_json: bool)
         summary = {"out": str(out), "merged": len(libs), "sequences": len(lib.sequences)}
         click.echo(json.dumps({**summary, "reliable": kept}, indent=2))
         return
-    _info(
+    _wrote(
         f"wrote {out}: {len(libs)} libraries merged into {len(lib.sequences)} sequences, "
         f"{kept} reliable"
     )
@@ -880,7 +916,7 @@ def library_prune(lib: Path, max_sequences: int, out: Path, force: bool, as_json
         return
     full = sel.cost[-1] if len(sel.ids) == len(source.kept) else None
     left = f"{100 * (1 - sel.cost[-1] / sel.cost_none):.0f} %"
-    _info(
+    _wrote(
         f"wrote {out}: {len(sel.ids)} of {len(source.kept)} reliable sequences "
         f"(ids {', '.join(map(str, sel.ids))}); motion cost cut by {left} of what not moving "
         f"costs{' (all kept)' if full is not None else ''}"
@@ -943,7 +979,7 @@ def library_suggest(
         return
     for s in proposals:
         click.echo(f"  {s.why}")
-    _info(f"wrote {out}: {len(proposals)} configurations to record")
+    _wrote(f"wrote {out}: {len(proposals)} configurations to record")
 
 
 @library_group.command("show")
@@ -1034,7 +1070,7 @@ def library_export(lib: Path, as_json: bool, out: Path | None, force: bool) -> N
         return
     with atomic_path(out, overwrite=force) as tmp:
         tmp.write_text(text + "\n")
-    _info(f"wrote {out}")
+    _wrote(f"wrote {out}")
 
 
 @library_group.command("plot")
@@ -1059,7 +1095,7 @@ def library_plot(lib: Path, out: Path, kept_only: bool, force: bool) -> None:
     check_figure_path(out)
     check_target(out, overwrite=force)
     plot(load_library(lib), out, show_dropped=not kept_only, overwrite=force)
-    _info(f"wrote {out}")
+    _wrote(f"wrote {out}")
 
 
 @cli.command("scene")
@@ -1146,7 +1182,7 @@ def scene_cmd(
         }
         click.echo(json.dumps(summary, indent=2))
         return
-    _info(
+    _wrote(
         f"wrote {out}: {family}-{seed}, {world.width:g} m × {world.height:g} m, "
         f"{len(doc['obstacles'])} obstacles, {len(doc['objects'])} parked objects, "
         f"{free:.0f} % free" + (f"; drawn in {png}" if png else "")
@@ -1329,7 +1365,7 @@ def plan_cmd(
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
-        console = _console(stderr=True)
+        console = _console()
         if result.status is Status.EXACT:
             console.print(
                 f"[green]EXACT[/green]: {len(result.steps)} pushes, {result.nodes} nodes, "
@@ -1345,7 +1381,7 @@ def plan_cmd(
                 a, b = np.round(st.start, 2).tolist(), np.round(st.expected, 2).tolist()
                 console.print(f"  {st.index:3d}  sequence {st.sequence_id:3d}  from {a}  to {b}")
             if out is not None:
-                console.print(f"wrote {out}")
+                _wrote(f"wrote {out}")
         elif result.status in (Status.INVALID_START, Status.INVALID_GOAL):
             # bad input, not a planning outcome: an error line like every other command's
             click.echo(
@@ -1518,7 +1554,7 @@ def execute_cmd(
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
-        console = _console(stderr=True)
+        console = _console()
         verdict = "[green]placed[/green]" if result.success else "[red]not placed[/red]"
         console.print(
             f"{verdict}: {result.reason}; error {result.position_error_m:.3f} m / "
@@ -1527,7 +1563,7 @@ def execute_cmd(
             f"{result.sim_time_s:.0f} s simulated in {result.wall_time_s:.1f} s"
         )
         if out is not None:
-            console.print(f"wrote {out}")
+            _wrote(f"wrote {out}")
     if not result.success:
         sys.exit(8)
 
@@ -1647,7 +1683,7 @@ def evaluate_cmd(
         )
     console.print(table)
     stop = "target share reached" if ev.stopped_at_batch is not None else "all batches used"
-    console.print(f"wrote {out}/proficiency.csv, proficiency.png, summary.json ({stop})")
+    _wrote(f"wrote {out}/proficiency.csv, proficiency.png, summary.json ({stop})")
 
 
 @cli.command("bench")
@@ -1741,7 +1777,7 @@ def bench_cmd(
         click.echo(json.dumps({**result, "paper_mean_replans": PAPER_MEAN_REPLANS}, indent=2))
         return
     click.echo((out / "summary.md").read_text())  # as is: markdown, not wrapped
-    _info(f"wrote {out}/runs.csv, {out}/summary.md and {out}/bench.json (suite, package versions)")
+    _wrote(f"wrote {out}/runs.csv, {out}/summary.md and {out}/bench.json (suite, package versions)")
 
 
 def _bench_rounds(
@@ -1771,7 +1807,7 @@ def _bench_rounds(
         click.echo(json.dumps(summary, indent=2))
         return
     click.echo((out / "summary.md").read_text())
-    _info(f"wrote {out}/runs.csv, calibration.csv, summary.md, learning.png and libraries/")
+    _wrote(f"wrote {out}/runs.csv, calibration.csv, summary.md, learning.png and libraries/")
 
 
 @cli.command("review")
@@ -1828,7 +1864,7 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool, force: bool) ->
             f"({flagged} above the step's threshold: {', '.join(map(str, limits))})"
         )
     if html_out is not None:
-        console.print(f"wrote {html_out}")
+        _wrote(f"wrote {html_out}")
 
 
 def _in_process(args: list[str]) -> int:

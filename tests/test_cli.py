@@ -377,8 +377,9 @@ def test_quiet_prints_results_and_errors_only_and_verbose_adds_the_traceback(
     main(["-q", "ingest", str(SAMPLES / "chair_pushes.mcap"), "--out", str(out), "--json"])
     got = capsys.readouterr()
     assert got.err == "" and json.loads(got.out)["kept"] > 0 and (out / "manifest.json").is_file()
-    main(["ingest", str(SAMPLES / "chair_pushes.mcap"), "--out", str(tmp_path / "t2")])
-    assert "wrote" in capsys.readouterr().err  # without -q, the note is there
+    main(["-q", "ingest", str(SAMPLES / "chair_pushes.mcap"), "--out", str(tmp_path / "t2")])
+    got = capsys.readouterr()  # -q: the result line on stdout, no progress on stderr
+    assert got.out.startswith(f"wrote {tmp_path / 't2'}: 3 trials kept") and got.err == ""
     for flags, traceback in (["-q"], False), (["-v"], True):
         with pytest.raises(SystemExit) as exc:
             main([*flags, "ingest", str(tmp_path / "missing.mcap"), "--out", str(tmp_path / "x")])

@@ -49,13 +49,24 @@ def _marker_specs(object_name: str, model: ObjectModel) -> list[MarkerSpec]:
     ]
 
 
-def write_log(session: Session, work: Path, out: Path, fmt: LogFormat, *, overwrite: bool) -> int:
-    """Write every saved trial of ``work`` into the final log; return the message count."""
+def write_log(
+    session: Session,
+    work: Path,
+    out: Path,
+    fmt: LogFormat,
+    *,
+    overwrite: bool,
+    storage: str = "mcap",
+) -> int:
+    """Write every saved trial of ``work`` into the final log; return the message count.
+
+    ``storage``: a ROS 2 bag's storage, ``mcap`` or ``sqlite3`` (rosbag2's two plugins).
+    """
     params = session.params
     model = OBJECTS[params.object_name]
     name = params.object_name
     specs = _marker_specs(name, model)
-    with TrialLogWriter(out, fmt, overwrite=overwrite) as log:
+    with TrialLogWriter(out, fmt, storage=storage, overwrite=overwrite) as log:
         log.set_metadata(
             "pushlog.record",
             {

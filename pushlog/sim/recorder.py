@@ -104,8 +104,12 @@ def record(
     overwrite: bool = False,
     demonstrations: Sequence[Path] = (),
     progress: ProgressFn | None = None,
+    storage: str = "mcap",
 ) -> tuple[Session, int, float]:
-    """Record a whole session into ``out``; return the session, messages and wall seconds."""
+    """Record a whole session into ``out``; return the session, messages and wall seconds.
+
+    ``storage``: a ROS 2 bag's storage plugin, ``mcap`` or ``sqlite3``.
+    """
     work = partial_dir(out)
     # one recorder per output: a second one fails at once instead of racing for OUT.partial
     with output_lock(work):
@@ -130,7 +134,7 @@ def record(
                 atomic_json(work / "session.json", session.to_json())
             t0 = time.perf_counter()
             session = record_session(session, work, progress=progress)
-            n = write_log(session, work, out, fmt, overwrite=overwrite)
+            n = write_log(session, work, out, fmt, overwrite=overwrite, storage=storage)
         except (OSError, OutputWriteError) as err:
             raise _kept_or_removed(work, out, err) from err
         shutil.rmtree(work)
@@ -148,7 +152,12 @@ def session_path(out: Path, k: int, fmt: LogFormat) -> Path:
 
 
 def _session_task(
-    _ctx: object, params: RecordParams, path: str, fmt: str, demos: tuple[str, ...]
+    _ctx: object,
+    params: RecordParams,
+    path: str,
+    fmt: str,
+    demos: tuple[str, ...],
+    storage: str = "mcap",
 ) -> tuple[int, int, float]:
     """Record one session to ``path`` (atomically); (trials, messages, wall s).
 
@@ -168,6 +177,7 @@ def _session_task(
         LogFormat(fmt),
         resume=partial_dir(out).is_dir(),
         demonstrations=[Path(d) for d in demos],
+        storage=storage,
     )
     return (session.done, messages, wall)
 
@@ -183,6 +193,7 @@ def record_sessions(
     overwrite: bool = False,
     demonstrations: Sequence[Path] = (),
     progress: ProgressFn | None = None,
+    storage: str = "mcap",
 ) -> list[tuple[Path, int, int, float]]:
     """Record ``sessions`` sessions into the directory ``out``, one task per session.
 
@@ -208,6 +219,7 @@ def record_sessions(
                 str(paths[k]),
                 fmt.value,
                 tuple(str(d) for d in demonstrations),
+                storage,
             ),
         )
         for k in range(sessions)

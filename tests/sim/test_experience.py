@@ -128,7 +128,7 @@ def test_the_cli_updates_a_library_from_an_execution(
         [*exe, "ingest", str(run[0]), "--out", str(trials_dir)],
         capture_output=True, text=True, check=True,
     )  # fmt: skip
-    assert f"executed with library {chair.content_id()}" in ingest_out.stderr
+    assert f"executed with library {chair.content_id()}" in ingest_out.stdout
     done = subprocess.run(
         [*exe, "build-library", "--update", str(lib_dir), str(trials_dir), "--json"],
         capture_output=True, text=True, check=True,
