@@ -313,6 +313,7 @@ def export_tum(source: Path, out: Path, topic_map: TopicMap, *, force: bool = Fa
     Raises:
         PushlogError: on an unreadable source or an existing ``out`` without ``force``.
     """
+    from pushlog.io.detect import topic_map_of  # noqa: PLC0415
     from pushlog.io.extract import extract  # noqa: PLC0415
     from pushlog.io.reader import open_log  # noqa: PLC0415
     from pushlog.io.store.trials import load_trials  # noqa: PLC0415
@@ -329,7 +330,7 @@ def export_tum(source: Path, out: Path, topic_map: TopicMap, *, force: bool = Fa
         ]
     else:
         with open_log(source) as reader:
-            ex = extract(reader, topic_map)
+            ex = extract(reader, topic_map_of(topic_map, reader)[0])
         tracks = [
             Track("robot", ex.robot.t_ns, ex.robot.poses),
             Track(ex.object_name, ex.object.t_ns, ex.object.poses),

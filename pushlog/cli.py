@@ -668,6 +668,9 @@ def ingest_cmd(
         f"{c['dropped']} dropped"
     )
     console = _console()  # the result's breakdown, on stdout with its first line
+    for record in ds.logs:
+        if record.topics:
+            console.print(f"  {_s(record.path)}: no topic map; found {_s(record.topics)}")
     for reason, n in c["dropped_by_reason"].items():
         console.print(f"  dropped {n:4d}: {_s(reason)}")
     for lib_id, e in c["executed"].items():
@@ -787,6 +790,48 @@ def build_library_cmd(
         f"recorded, {executed['trials']} executed in {executed['sequences']} sequences "
         f"({executed['outliers']} outliers)"
     )
+
+
+@cli.command("topicmap")
+@click.argument("log", type=click.Path(path_type=Path))
+@click.option(
+    "--object", "object_name", help="Name of the pushed object, to pick its topic or tf frame."
+)
+@click.option("--out", type=click.Path(path_type=Path), help="YAML to write (default: print it).")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def topicmap_cmd(log: Path, object_name: str | None, out: Path | None, force: bool) -> None:
+    """Write the topic map that ingest would use for LOG, to edit and pass with --pipeline.
+
+    Without --pipeline, ingest, info and export find a log's roles from its types, topic
+    names and tf frames (docs/formats.md, "Topic maps"); this command writes what they
+    find. A log pushlog wrote gets its canonical topics.
+
+    \b
+    Examples:
+      pushlog topicmap lab.bag                       # print it
+      pushlog topicmap lab.bag --out lab.yaml        # then edit lab.yaml, and:
+      pushlog ingest lab.bag --pipeline lab.yaml --out trials/
+      pushlog topicmap lab.bag --object cart --out cart.yaml   # the cart's pose topic
+    """
+    from pushlog.io.atomic import atomic_path, check_target  # noqa: PLC0415
+    from pushlog.io.detect import topic_map_of, topic_map_yaml  # noqa: PLC0415
+    from pushlog.io.reader import open_log  # noqa: PLC0415
+    from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415
+
+    if out is not None:
+        check_target(out, overwrite=force)
+    with open_log(log) as reader:
+        tm, detected = topic_map_of(topic_map_for(None, object_name), reader)
+    how = f"found in {log}: {detected.describe()}" if detected else f"the canonical topics of {log}"
+    text = topic_map_yaml(
+        tm, f"pushlog {pushlog.__version__} topic map, {how}\nuse it: --pipeline FILE"
+    )
+    if out is None:
+        click.echo(text, nl=False)
+        return
+    with atomic_path(out, overwrite=force) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    _wrote(f"wrote {out}: {detected.describe() if detected else 'canonical topics'}")
 
 
 @cli.command("export")

@@ -8,6 +8,7 @@ from typing import Any
 
 from pushlog.errors import PushlogError
 from pushlog.ingest import register_object
+from pushlog.io.detect import topic_map_of
 from pushlog.io.extract import RoleStatus, inspect, reason
 from pushlog.io.reader import LogReader, log_size_bytes
 from pushlog.io.topicmap import TopicMap
@@ -47,7 +48,17 @@ def _registered(
 
 
 def describe_log(reader: LogReader, topic_map: TopicMap) -> dict[str, Any]:
-    """Return everything ``pushlog info`` shows about an open log, JSON-ready."""
+    """Return everything ``pushlog info`` shows about an open log, JSON-ready.
+
+    Without a pipeline, a log pushlog did not write is described with the roles detected in
+    it (``pushlog.io.detect``); when they cannot be, with the canonical ones and the reason.
+    """
+    try:
+        topic_map, detected = topic_map_of(topic_map, reader)
+        source = f"detected: {detected.describe()}" if detected else topic_map.source
+    except PushlogError as err:
+        topic_map = topic_map.for_log(reader.metadata)
+        source = f"{topic_map.source}; not detected: {reason(err)}"
     insp = inspect(reader, topic_map)
     roles = [_registered(reader, topic_map, r, insp.clouds) for r in insp.roles]
     span_ns = max(0, reader.end_ns - reader.start_ns)
@@ -64,7 +75,7 @@ def describe_log(reader: LogReader, topic_map: TopicMap) -> dict[str, Any]:
             for t in sorted(reader.topics.values(), key=lambda t: t.topic)
         ],
         "tf": [{"parent": p, "child": c, "count": n, "static": s} for p, c, n, s in insp.tf_edges],
-        "topic_map": topic_map.source,
+        "topic_map": source,
         "roles": [
             {
                 "role": r.role,

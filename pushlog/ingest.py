@@ -18,6 +18,7 @@ import numpy as np
 
 from pushlog.errors import ConfigError, SchemaError
 from pushlog.geometry import se2
+from pushlog.io.detect import topic_map_of
 from pushlog.io.extract import extract
 from pushlog.io.reader import LogReader, open_log
 from pushlog.io.store import content_hash
@@ -216,7 +217,7 @@ def extract_log(reader: LogReader, topic_map: TopicMap) -> ExtractedLog:
 def ingest_log(path: Path, topic_map: TopicMap, params: IngestParams) -> LogPart:
     """Extract, resample, segment and cut one log (a pure function of the file)."""
     with open_log(path) as reader:
-        topic_map = topic_map.for_log(reader.metadata)
+        topic_map, detected = topic_map_of(topic_map, reader)
         ex = extract_log(reader, topic_map)
         fmt, messages, metadata = reader.format, reader.message_count, reader.metadata
     obj = object_info(metadata, topic_map.object_name, str(path))
@@ -256,6 +257,7 @@ def ingest_log(path: Path, topic_map: TopicMap, params: IngestParams) -> LogPart
         grouping,
         executed.library_id if executed else "",
         off,
+        detected.describe() if detected else "",
     )
     return LogPart(trials, keys, dropped, record, obj)
 

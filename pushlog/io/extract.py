@@ -173,12 +173,14 @@ def scan(reader: LogReader, topic_map: TopicMap, *, strict: bool = True) -> Scan
 
 
 def _no_chain(
-    reader: LogReader, buffer: TransformBuffer, target: str, source: str
+    reader: LogReader, buffer: TransformBuffer, target: str, source: str, role: str
 ) -> TransformError:
     groups = [sorted(g) for g in buffer.connected_groups()]
+    poses = sorted(t for t, i in reader.topics.items() if kind_of(i.msgtype) is Kind.POSE)
     fix = (
-        "check the frame names in the topic map (or pass --object) and that every link of "
-        "the chain is logged"
+        f"set {role}: {{tf: [{target}, FRAME]}} with a frame of the trees, or {role}: "
+        f"{{topic: NAME}} with one of the pose topics {poses}, in a topic map passed with "
+        f"--pipeline (`pushlog topicmap {reader.path}` writes one to edit), or pass --object"
     )
     named = logged_object(reader.metadata)
     if named is not None and named not in (target, source) and any(named in g for g in groups):
@@ -218,7 +220,7 @@ def _resolve(
         parent, child = src.tf
         chain = buffer.chain(parent, child)
         if chain is None:
-            raise _no_chain(reader, buffer, parent, child)
+            raise _no_chain(reader, buffer, parent, child, role)
         stamps = buffer.native_stamps(chain)
         if stamps.size == 0:
             raise TransformError(
@@ -254,7 +256,7 @@ def _resolve(
         sel = frames == msg_frame
         chain = buffer.chain(frame, msg_frame)
         if chain is None:
-            raise _no_chain(reader, buffer, frame, msg_frame)
+            raise _no_chain(reader, buffer, frame, msg_frame, role)
         tf, ok = buffer.lookup(chain, t[sel])
         composed = se3.compose(tf, se3.Transforms(poses.translation[sel], poses.rotation[sel]))
         poses.translation[sel] = composed.translation
@@ -298,7 +300,7 @@ def _resolve_tags(
             continue
         chain = buffer.chain(frame, name)
         if chain is None:
-            raise _no_chain(reader, buffer, frame, name)
+            raise _no_chain(reader, buffer, frame, name, "object")
         stamps = own[0].t_ns
         tf, ok = buffer.lookup(chain, stamps)
         obj_in_tag = se3.invert(
@@ -411,7 +413,7 @@ def _cloud_frames(
     for name in sorted(set(frames.tolist())):
         chain = sc.buffer.chain(frame, name)
         if chain is None:
-            raise _no_chain(reader, sc.buffer, frame, name)
+            raise _no_chain(reader, sc.buffer, frame, name, "object")
         tf, valid = sc.buffer.lookup(chain, stamps)
         sel = frames == name
         rotation[sel], translation[sel], ok[sel] = tf.rotation[sel], tf.translation[sel], valid[sel]

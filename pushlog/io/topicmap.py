@@ -115,6 +115,9 @@ class TopicMap:
     tracker: TrackerParams = field(default_factory=TrackerParams)
     # neither a pipeline nor --object named the object: each log's metadata names it
     object_from_log: bool = False
+    # no pipeline given: a log pushlog did not write has its roles found from its contents,
+    # by the rules of pushlog.io.detect
+    detect: bool = False
 
     @staticmethod
     def sensed(name: str, frame_prefix: str = "tag36h11:") -> TopicMap:
@@ -421,11 +424,13 @@ def topic_map_for(pipeline: Path | None, object_name: str | None) -> TopicMap:
     """Return the topic map of a pipeline file (default: the canonical topics) for an object.
 
     With neither, the canonical topics of the object each log's metadata names (a log of
-    pushlog's recorder, executor or samples), else of the chair.
+    pushlog's recorder, executor or samples), else of the chair. Without a pipeline, a log
+    pushlog did not write has its topics found from its contents
+    (:func:`pushlog.io.detect.topic_map_of`).
     """
     if pipeline is None and not object_name:
-        return TopicMap(object_from_log=True)
-    tm = load_topic_map(pipeline) if pipeline is not None else TopicMap()
+        return TopicMap(object_from_log=True, detect=True)
+    tm = load_topic_map(pipeline) if pipeline is not None else TopicMap(detect=True)
     return tm.with_object(object_name) if object_name else tm
 
 

@@ -66,6 +66,7 @@ class LogRecord:
     grouping: str
     library: str = ""  # an execution log: the content id of the library it used
     off_sequence: int = 0  # an execution log: pushes started too far from their sequence's
+    topics: str = ""  # read without a topic map: the roles found in it (pushlog.io.detect)
 
 
 @dataclass
