@@ -1031,7 +1031,13 @@ def library_suggest(
 @click.argument("lib", type=click.Path(path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print the rows as JSON.")
 def library_show(lib: Path, as_json: bool) -> None:
-    """Print a table of the sequences: trials, mean final pose, stds, kept or dropped and why."""
+    """Print a table of the sequences: trials, mean final pose, stds, kept or dropped and why.
+
+    \b
+    Examples:
+      pushlog library show libs/chair
+      pushlog library show libs/chair --json | jq '.[] | select(.kept | not)'
+    """
     from rich.table import Table  # noqa: PLC0415
 
     from pushlog.io.store.library import load_library  # noqa: PLC0415

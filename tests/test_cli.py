@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import click
 import pytest
 from click.testing import CliRunner
 
@@ -216,26 +217,20 @@ def test_run_pipeline_redoes_only_what_changed(
     assert "skipped plot-free" in third  # the trials it depends on came out the same
 
 
-@pytest.mark.parametrize(
-    "command",
-    [
-        "info",
-        "record",
-        "ingest",
-        "build-library",
-        "plan",
-        "execute",
-        "evaluate",
-        "bench",
-        "review",
-        "run",
-        "demo",
-        "scene",
-        "data",
-    ],
-)
-def test_help_shows_examples_verbatim(command: str) -> None:
-    result = CliRunner().invoke(cli, [command, "--help"])
+def _commands(group: click.Group, prefix: tuple[str, ...] = ()) -> list[tuple[str, ...]]:
+    out: list[tuple[str, ...]] = []
+    for name, command in sorted(group.commands.items()):
+        if isinstance(command, click.Group):
+            out += _commands(command, (*prefix, name))
+        else:
+            out.append((*prefix, name))
+    return out
+
+
+@pytest.mark.parametrize("command", _commands(cli), ids=" ".join)
+def test_help_shows_examples_verbatim(command: tuple[str, ...]) -> None:
+    """Every command and subcommand, found from the CLI itself (a new one is checked too)."""
+    result = CliRunner().invoke(cli, [*command, "--help"])
     assert result.exit_code == 0
     assert "Examples:\n    pushlog " in result.output
     assert "\\b" not in result.output
