@@ -47,7 +47,7 @@ $(STAMP): pyproject.toml constraints.txt | system
 	rm -f $(VENV)/.installed-*
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --disable-pip-version-check --upgrade pip
-	$(BIN)/python -m pip install -q --disable-pip-version-check -c constraints.txt -e '.[dev,ray,depth]'
+	$(BIN)/python -m pip install -q --disable-pip-version-check -c constraints.txt -e '.[dev,ray,depth,live]'
 	touch $(STAMP)
 
 # rewrite constraints.txt from a fresh resolve of pyproject.toml's requirements (the newest
@@ -56,7 +56,7 @@ lock: | system
 	@set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
 	$(PYTHON) -m venv "$$tmp/venv"; \
 	"$$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check --upgrade pip; \
-	"$$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check -e '.[dev,ray,depth]'; \
+	"$$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check -e '.[dev,ray,depth,live]'; \
 	{ sed -n '1,3p' constraints.txt; \
 	  "$$tmp/venv/bin/python" -m pip freeze --exclude-editable --disable-pip-version-check \
 	    | grep -iv '^pushlog'; } > "$$tmp/constraints.txt"; \

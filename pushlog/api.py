@@ -47,6 +47,7 @@ if TYPE_CHECKING:
     from pushlog.evaluate import EvaluateParams, Evaluation
     from pushlog.execution.policy import ExecuteParams, Execution
     from pushlog.ingest import IngestParams
+    from pushlog.io.live import LiveLog
     from pushlog.io.topicmap import TopicMap
     from pushlog.library.build import BuildParams
     from pushlog.parallel import Executor
@@ -176,11 +177,13 @@ def execute_plan(
     out: Path | None = None,
     force: bool = False,
     plan_params: PlanParams | None = None,
+    live: LiveLog | None = None,
 ) -> Execution:
     """Execute a plan file (or plan from ``start`` to ``goal`` first) in pybullet.
 
     A plan file's library and map are found and verified (:func:`plan_inputs`); ``out`` is
-    the execution log; ``plan_params`` are the (re)planner's (default: the paper's).
+    the execution log; ``plan_params`` are the (re)planner's (default: the paper's);
+    ``live`` an open :class:`pushlog.io.live.LiveLog` the run is published to.
 
     Raises:
         PushlogError: on missing inputs, a library that is not the plan's, or no first plan.
@@ -218,7 +221,9 @@ def execute_plan(
         first = first_plan(world, lib, s, g, plan_params, params, seed)
         if first.status is not Status.EXACT:
             raise PushlogError(f"no plan to execute: {first.status.value}: {first.message}")
-    return execute(world, lib, s, g, first, params, plan_params, seed, out, overwrite=force)
+    return execute(
+        world, lib, s, g, first, params, plan_params, seed, out, overwrite=force, live=live
+    )
 
 
 def evaluate_to_dir(

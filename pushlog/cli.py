@@ -13,7 +13,7 @@ import functools
 import json
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -29,6 +29,8 @@ from pushlog.parallel import Executor, make_executor
 if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
     from rich.console import Console
     from rich.progress import Progress
+
+    from pushlog.io.live import LiveLog
 
 EXIT_USAGE_OR_INPUT = 2
 # `pushlog execute` plans and replans with the anytime mode and a push-risk cost: on the
@@ -106,6 +108,69 @@ def executor_options(f: Callable[..., None]) -> Callable[..., None]:
         show_default=True,
         help="Where tasks run: a local process pool, or Ray (pip install 'pushlog[ray]').",
     )(g)
+
+
+def live_options(f: Callable[..., None]) -> Callable[..., None]:
+    """Add --live, --live-host, --live-port and --live-wait.
+
+    The command receives ``live``: an unstarted :class:`pushlog.io.live.LiveLog`, or None.
+    """
+
+    @functools.wraps(f)
+    def with_live(
+        *args: Any,  # noqa: ANN401 - click passes the command's own parameters through
+        live_flag: bool,
+        live_host: str,
+        live_port: int,
+        live_wait: bool,
+        **kwargs: Any,  # noqa: ANN401
+    ) -> None:
+        live = None
+        if live_flag or live_wait:
+            from pushlog.io.live import LiveLog  # noqa: PLC0415 - only with --live
+
+            live = LiveLog(live_host, live_port, wait=live_wait)
+        f(*args, live=live, **kwargs)
+
+    g = click.option(
+        "--live-wait",
+        is_flag=True,
+        help="With --live: start once a client has subscribed to every channel, and end once "
+        "it has left (nothing published to nobody).",
+    )(with_live)
+    g = click.option(
+        "--live-port",
+        default=8765,
+        show_default=True,
+        type=click.IntRange(0, 65535),
+        help="Port of the live view (0: any free one, printed).",
+    )(g)
+    g = click.option(
+        "--live-host",
+        default="127.0.0.1",
+        show_default=True,
+        help="Address the live view listens on (0.0.0.0: every interface).",
+    )(g)
+    return click.option(
+        "--live",
+        "live_flag",
+        is_flag=True,
+        help="Serve the run live over Foxglove's WebSocket protocol: in Foxglove, 'Open "
+        "connection' to ws://HOST:PORT (pip install 'pushlog[live]').",
+    )(g)
+
+
+@contextlib.contextmanager
+def _serving(live: LiveLog | None, what: str) -> Iterator[LiveLog | None]:
+    """Run the live view's server around a command, saying where to connect."""
+    if live is None:
+        yield None
+        return
+    from pushlog.io.live import serve_note  # noqa: PLC0415
+
+    live.announce = lambda url: _info(serve_note(url, what, wait=live.wait))
+    with live:
+        yield live
 
 
 def _stamp(t_ns: int) -> str:
@@ -401,6 +466,7 @@ def info(
     "directory of session logs.",
 )
 @executor_options
+@live_options
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 def record_cmd(
@@ -421,6 +487,7 @@ def record_cmd(
     sensing: str,
     sessions: int,
     executor: Executor,
+    live: LiveLog | None,
     force: bool,
     as_json: bool,
 ) -> None:
@@ -441,6 +508,7 @@ def record_cmd(
       pushlog record --sensing tags --format ros1 --out chair_tags.bag   # as a real robot
       pushlog record --sensing depth --out chair_depth.mcap    # point clouds instead of tags
       pushlog record --configs 0 --commands suggested.yaml --trials 8 --out more.mcap
+      pushlog record --live --out chair.mcap   # watch it in Foxglove: ws://127.0.0.1:8765
     """
     from pushlog.sim.configurations import RecordParams  # noqa: PLC0415 - imports pybullet
 
@@ -463,13 +531,25 @@ def record_cmd(
             f"--storage {storage} is a ROS 2 bag's storage: add --format ros2 (--out a directory)"
         )
     if sessions != 1:
+        if live is not None:
+            raise click.UsageError("--live shows one session: leave out --sessions or --live")
         summary, line = _record_sessions(
             params, sessions, out, fmt, demos, resume, force, executor, storage or "mcap"
         )
     else:
-        summary, line = _record_one(
-            params, out, fmt, demos, resume=resume, force=force, storage=storage or "mcap"
-        )
+        with _serving(live, "recording") as served:
+            summary, line = _record_one(
+                params,
+                out,
+                fmt,
+                demos,
+                resume=resume,
+                force=force,
+                storage=storage or "mcap",
+                live=served,
+            )
+            if served is not None:
+                served.end(line)
     if as_json:
         click.echo(json.dumps(summary, indent=2))
     else:
@@ -485,6 +565,7 @@ def _record_one(
     resume: bool,
     force: bool,
     storage: str,
+    live: LiveLog | None = None,
 ) -> tuple[dict[str, Any], str]:
 
     from pushlog.sim.configurations import load_configurations  # noqa: PLC0415
@@ -505,6 +586,7 @@ def _record_one(
             demonstrations=demos,
             progress=lambda done, total: bar.update(task, completed=done, total=total),
             storage=storage,
+            live=live,
         )
     n = session.done
     kind = f"ros2, {storage}" if log_format is LogFormat.ROS2 else log_format.value
@@ -1541,6 +1623,7 @@ def plan_cmd(
     type=FiniteRange(0.0, 100.0),
     help="With --improve: the extra cost, in pushes, of a push that ends at an obstacle.",
 )
+@live_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 def execute_cmd(
@@ -1560,6 +1643,7 @@ def execute_cmd(
     sensing: str,
     improve: int,
     risk_weight: float,
+    live: LiveLog | None,
     as_json: bool,
     force: bool,
 ) -> None:
@@ -1572,6 +1656,7 @@ def execute_cmd(
       pushlog execute plan.mcap --out run.mcap
       pushlog execute --library libs/chair --map datasets/maps/small_room.yaml \\
           --start 1.5 1.5 0 --goal 4.2 2 1 --out run.mcap --json
+      pushlog execute plan.mcap --live --live-wait   # in Foxglove: ws://127.0.0.1:8765
     """
     from pushlog.api import execute_plan  # noqa: PLC0415
     from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
@@ -1590,18 +1675,23 @@ def execute_cmd(
         floor=floor,
         sensing=sensing,
     )
-    result = execute_plan(
-        plan_file,
-        params,
-        library_path=library_path,
-        map_path=map_path,
-        start=start,
-        goal=goal,
-        seed=seed,
-        out=out,
-        force=force,
-        plan_params=PlanParams(improve=improve, risk_weight=risk_weight),
-    )
+    with _serving(live, "execution") as served:
+        result = execute_plan(
+            plan_file,
+            params,
+            library_path=library_path,
+            map_path=map_path,
+            start=start,
+            goal=goal,
+            seed=seed,
+            out=out,
+            force=force,
+            plan_params=PlanParams(improve=improve, risk_weight=risk_weight),
+            live=served,
+        )
+        if served is not None:
+            placed = "placed" if result.success else "not placed"
+            served.end(f"{placed}: {result.reason}; {result.pushes} pushes")
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:

@@ -28,6 +28,7 @@ from pushlog.execution.policy import ExecuteParams, Execution, approach_planners
 from pushlog.execution.robot import Contact
 from pushlog.geometry import se2
 from pushlog.io import topics
+from pushlog.io.live import LiveLog, canonical_channels
 from pushlog.io.messages import MarkerSpec
 from pushlog.io.store.plan import scene_markers, write_occupancy_grid, write_plan_steps
 from pushlog.io.writer import TrialLogWriter
@@ -38,7 +39,7 @@ from pushlog.planning.world import World as PlanWorld
 from pushlog.planning.world import polygon_at
 from pushlog.sim._pybullet import pb
 from pushlog.sim.sensing import Observer, execution_std, mean_pose
-from pushlog.sim.ticks import LOG_RATE_HZ, T0_NS, Ticker, write_ticks
+from pushlog.sim.ticks import LOG_RATE_HZ, T0_NS, Ticker, TickPublisher, write_ticks
 from pushlog.sim.world import World, WorldParams
 from pushlog.types import EventKind, TrialEvent
 from pushlog.types.library import Library
@@ -151,6 +152,7 @@ class SimRobot:
         self.contacts: set[tuple[int, int]] = set()
         self.onsets: list[Contact] = []
         self.pushes = 0
+        self.live: TickPublisher | None = None  # the live view (execute --live)
         self.ticker = Ticker(sim, self.record, T0_NS, self._after_tick)
 
     # -- the Robot interface ------------------------------------------------------------
@@ -269,6 +271,8 @@ class SimRobot:
 
     def _after_tick(self) -> None:
         self.observer.advance(1.0 / LOG_RATE_HZ)
+        if self.live is not None:
+            self.live.publish()
         now: set[tuple[int, int]] = set()
         for body in (self.sim.robot_id, self.sim.object_id):
             for obstacle in self.sim.obstacle_ids:
@@ -342,12 +346,15 @@ def execute(
     overwrite: bool = False,
     perturb: tuple[int, tuple[float, float, float]] | None = None,
     sim_world: PlanWorld | None = None,
+    live: LiveLog | None = None,
 ) -> Execution:
     """Execute ``first_plan`` from ``start`` in a simulated copy of ``world``.
 
     ``perturb`` = (step, (dx, dy, dθ)) moves the object by that much after that step's push
     (a test of monitoring: the deviation must trigger a replan). ``sim_world`` simulates
-    another world than the one planned in (a test of collision counting).
+    another world than the one planned in (a test of collision counting). ``live``: an open
+    writer (:class:`pushlog.io.live.LiveLog`) the run is published to tick by tick — the
+    map and scene first, then tf, poses, commands, footprints and events.
     """
     t_wall = time.perf_counter()
     s = np.asarray(start, dtype=np.float64)
@@ -368,11 +375,29 @@ def execute(
         observer.attach(scene)
     observer.prior = s
     robot = SimRobot(sim, lib.object_name, observer, params.sensing, perturb, sim_world or world)
+    if live is not None:
+        live.advertise(
+            {
+                **canonical_channels(lib.object_name),
+                topics.MAP: "nav_msgs/msg/OccupancyGrid",
+                SCENE_TOPIC: topics.MARKERS_MSGTYPE,
+            }
+        )
+        write_occupancy_grid(live, world, T0_NS)
+        live.write_markers(
+            T0_NS, scene_markers(world, lib.object_footprint, s, g), topic=SCENE_TOPIC
+        )
+        markers = footprint_markers(lib)
+        robot.live = TickPublisher(
+            live, lib.object_name, robot.record, robot.record.events, markers
+        )
     try:
         sim.place_object(s)
         sim.settle(0.5)
         sim.place_robot(_first_robot_pose(sim, approach_planners(world, lib), lib, first_plan, s))
         result = execute_policy(robot, world, lib, s, g, first_plan, params, plan_params, seed)
+        if robot.live is not None:
+            robot.live.finish()
     finally:
         sim.close()
         if scene is not None:
@@ -419,6 +444,16 @@ D2_TOPIC = "/pushlog/execute/d2"  # each push's d² against its expected outcome
 THRESHOLD_TOPIC = "/pushlog/execute/d2_threshold"  # the d² above which it was a deviation
 
 
+def footprint_markers(lib: Library) -> list[MarkerSpec]:
+    """Return the object's and the robot's outlines, drawn in their own frames."""
+    outline = tuple((float(x), float(y)) for x, y in lib.object_footprint)
+    robot_fp = tuple((float(x), float(y)) for x, y in lib.robot_footprint)
+    return [
+        MarkerSpec("footprint", 0, lib.object_name, outline, (1.0, 0.55, 0.1, 1.0)),
+        MarkerSpec("footprint", 1, topics.BASE_FRAME, robot_fp, (0.2, 0.6, 1.0, 1.0)),
+    ]
+
+
 def _write_log(
     path: Path,
     robot: SimRobot,
@@ -441,13 +476,7 @@ def _write_log(
     world, start, goal = task
     with TrialLogWriter(path, overwrite=overwrite) as log:
         log.set_metadata("pushlog.execute", execution_metadata(lib, result, settings))
-        outline = tuple((float(x), float(y)) for x, y in lib.object_footprint)
-        robot_fp = tuple((float(x), float(y)) for x, y in lib.robot_footprint)
-        footprints = [
-            MarkerSpec("footprint", 0, name, outline, (1.0, 0.55, 0.1, 1.0)),
-            MarkerSpec("footprint", 1, topics.BASE_FRAME, robot_fp, (0.2, 0.6, 1.0, 1.0)),
-        ]
-        write_ticks(log, name, rec, rec.events, footprints)
+        write_ticks(log, name, rec, rec.events, footprint_markers(lib))
         t0 = rec.t_ns[0] if rec.t_ns else 0
         write_occupancy_grid(log, world, t0)
         log.write_markers(

@@ -49,6 +49,12 @@ def _marker_specs(object_name: str, model: ObjectModel) -> list[MarkerSpec]:
     ]
 
 
+def publish_trial(log: TrialLogWriter, object_name: str, rec: TrialRecord) -> None:
+    """Write one trial's ticks and events as the canonical topics (the live view's feed)."""
+    specs = _marker_specs(object_name, OBJECTS[object_name])
+    write_ticks(log, object_name, rec, rec.events, specs)
+
+
 def write_log(
     session: Session,
     work: Path,

@@ -33,10 +33,11 @@ import numpy.typing as npt
 from pushlog.errors import ConfigError, PushlogError
 from pushlog.io.atomic import OutputWriteError, check_target, output_lock, write_error
 from pushlog.io.atomic import replace as atomic_replace
+from pushlog.io.live import LiveLog, canonical_channels
 from pushlog.io.writer import LogFormat
 from pushlog.parallel import Executor, Task
 from pushlog.sim.configurations import RecordParams, load_configurations
-from pushlog.sim.recorded_log import write_log
+from pushlog.sim.recorded_log import publish_trial, write_log
 from pushlog.sim.session import (
     ProgressFn,
     Session,
@@ -105,10 +106,12 @@ def record(
     demonstrations: Sequence[Path] = (),
     progress: ProgressFn | None = None,
     storage: str = "mcap",
+    live: LiveLog | None = None,
 ) -> tuple[Session, int, float]:
     """Record a whole session into ``out``; return the session, messages and wall seconds.
 
-    ``storage``: a ROS 2 bag's storage plugin, ``mcap`` or ``sqlite3``.
+    ``storage``: a ROS 2 bag's storage plugin, ``mcap`` or ``sqlite3``. ``live``: an open
+    writer (:class:`pushlog.io.live.LiveLog`) each trial is published to as it ends.
     """
     work = partial_dir(out)
     # one recorder per output: a second one fails at once instead of racing for OUT.partial
@@ -133,7 +136,15 @@ def record(
                 work.mkdir(parents=True)
                 atomic_json(work / "session.json", session.to_json())
             t0 = time.perf_counter()
-            session = record_session(session, work, progress=progress)
+            name = params.object_name
+            if live is not None:
+                live.advertise(canonical_channels(name))
+            session = record_session(
+                session,
+                work,
+                progress=progress,
+                on_trial=None if live is None else lambda rec: publish_trial(live, name, rec),
+            )
             n = write_log(session, work, out, fmt, overwrite=overwrite, storage=storage)
         except (OSError, OutputWriteError) as err:
             raise _kept_or_removed(work, out, err) from err

@@ -28,7 +28,7 @@ from pushlog.sim.configurations import (
 from pushlog.sim.ticks import (
     T0_NS,
 )
-from pushlog.sim.trial import Snapshot, run_trial
+from pushlog.sim.trial import Snapshot, TrialRecord, run_trial
 from pushlog.sim.world import World, WorldParams
 from pushlog.stages.schedule import hash_probe_schedule
 
@@ -128,10 +128,12 @@ def record_session(
     *,
     progress: ProgressFn | None = None,
     stop_after: int | None = None,
+    on_trial: Callable[[TrialRecord], None] | None = None,
 ) -> Session:
     """Run the remaining trials of ``session``, saving each trial and the state atomically.
 
-    ``stop_after`` ends the run after that many trials in this call (to test resuming).
+    ``stop_after`` ends the run after that many trials in this call (to test resuming);
+    ``on_trial`` is called with each trial once it is saved (the live view).
     """
     work.mkdir(parents=True, exist_ok=True)
     params = session.params
@@ -160,6 +162,8 @@ def record_session(
         session.done = k + 1
         atomic_json(work / "session.json", session.to_json())
         ran += 1
+        if on_trial is not None:
+            on_trial(rec)
         if progress is not None:
             progress(session.done, len(session.order))
     return session

@@ -123,3 +123,56 @@ def write_ticks(
         log.write_pose(topics.object_pose_topic(object_name), t, obj)
         if j % LOG_RATE_HZ == 0:
             log.write_markers(t, list(markers))
+
+
+class TickPublisher:
+    """Write the ticks a sink gains, as they come, with its events: the live view's feed.
+
+    :meth:`publish` writes every tick since the last call (the canonical topics of
+    :func:`write_ticks`, markers once a second) and, before each tick, the events stamped
+    up to it; the executor calls it after every tick.
+    """
+
+    def __init__(
+        self,
+        log: TrialLogWriter,
+        object_name: str,
+        sink: TickSink,
+        events: Sequence[TrialEvent],
+        markers: Sequence[MarkerSpec],
+    ) -> None:
+        """Publish ``sink``'s ticks and ``events`` (a list that grows) to ``log``."""
+        self.log, self.object_name, self.sink = log, object_name, sink
+        self.events, self.markers = events, list(markers)
+        self.ticks = 0
+        self.sent_events = 0
+
+    def publish(self) -> None:
+        """Write the ticks and events added since the last call."""
+        sink, log = self.sink, self.log
+        for j in range(self.ticks, len(sink.t_ns)):
+            t = sink.t_ns[j]
+            while self.sent_events < len(self.events) and self.events[self.sent_events].t_ns <= t:
+                log.write_event(self.events[self.sent_events])
+                self.sent_events += 1
+            robot, obj = sink.robot[j], sink.obj[j]
+            log.write_tf(
+                t,
+                [
+                    (topics.MAP_FRAME, topics.BASE_FRAME, robot),
+                    (topics.MAP_FRAME, self.object_name, obj),
+                ],
+            )
+            log.write_command(t, sink.command[j])
+            log.write_pose(topics.ROBOT_POSE, t, robot)
+            log.write_pose(topics.object_pose_topic(self.object_name), t, obj)
+            if j % LOG_RATE_HZ == 0:
+                log.write_markers(t, self.markers)
+        self.ticks = len(sink.t_ns)
+
+    def finish(self) -> None:
+        """Write what is left: the last ticks and the events after them."""
+        self.publish()
+        for e in self.events[self.sent_events :]:
+            self.log.write_event(e)
+        self.sent_events = len(self.events)
