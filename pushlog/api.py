@@ -313,11 +313,13 @@ def export_tum(source: Path, out: Path, topic_map: TopicMap, *, force: bool = Fa
 
     ``source`` is a trials dataset (``trial_0000_robot.tum``, ``trial_0000_chair.tum``, … per
     kept trial) or a log (``robot.tum`` and ``OBJECT.tum`` over the whole log, the roles
-    found by ``topic_map``). Returns the files written.
+    found by ``topic_map``; a log with resets between trials gives ``robot_000.tum``,
+    ``robot_001.tum``, … one per stretch of motion). Returns the files written.
 
     Raises:
         PushlogError: on an unreadable source or an existing ``out`` without ``force``.
     """
+    from pushlog.geometry.se2 import motion_segments  # noqa: PLC0415
     from pushlog.io.detect import topic_map_of  # noqa: PLC0415
     from pushlog.io.extract import extract  # noqa: PLC0415
     from pushlog.io.reader import open_log  # noqa: PLC0415
@@ -336,8 +338,12 @@ def export_tum(source: Path, out: Path, topic_map: TopicMap, *, force: bool = Fa
     else:
         with open_log(source) as reader:
             ex = extract(reader, topic_map_of(topic_map, reader)[0])
-        tracks = [
-            Track("robot", ex.robot.t_ns, ex.robot.poses),
-            Track(ex.object_name, ex.object.t_ns, ex.object.poses),
-        ]
+        tracks = []
+        for name, track in (("robot", ex.robot), (ex.object_name, ex.object)):
+            # one file per stretch of motion: a reset between trials (a gap, a teleport) is
+            # not motion, and a trajectory tool reads one file as one continuous path
+            parts = motion_segments(track.t_ns, track.poses)
+            for k, seg in enumerate(parts):
+                label = name if len(parts) == 1 else f"{name}_{k:03d}"
+                tracks.append(Track(label, track.t_ns[seg], track.poses[seg]))
     return write_tum_dir(out, tracks, overwrite=force)

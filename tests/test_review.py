@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from pushlog.cli import cli
-from pushlog.review import review, to_html
+from pushlog.review import Review, review, to_html
 from tests.conftest import SAMPLES
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -104,3 +104,66 @@ def test_each_steps_threshold_comes_from_its_at_rest_event() -> None:
     # the report's d² plot draws the per-step thresholds when they differ from χ²₃
     page = to_html(Review("x.mcap", "execution", {}, d2=[30.1, 2.0], thresholds=[25.56, 33.9]))
     assert "the step&#x27;s threshold" in page or "the step's threshold" in page
+
+
+def _room_with_a_reset() -> Review:
+    """A 15 m room (four walls) and 2 m of work in it: the robot drives 0.5 m, is reset (a
+    second's gap, 2 m away) and drives on; the object is pushed 0.5 m in each trial."""
+    from pushlog.review import trial_rows
+    from pushlog.types import EventKind, TrialEvent
+
+    walls = [
+        [(0.0, 0.0), (15.0, 0.0), (15.0, 0.2), (0.0, 0.2)],
+        [(0.0, 14.8), (15.0, 14.8), (15.0, 15.0), (0.0, 15.0)],
+        [(0.0, 0.0), (0.2, 0.0), (0.2, 15.0), (0.0, 15.0)],
+        [(14.8, 0.0), (15.0, 0.0), (15.0, 15.0), (14.8, 15.0)],
+    ]
+    t = np.concatenate([np.arange(30), np.arange(30) + 60]) * 33_333_333 + 10**18
+    x = np.concatenate([np.linspace(5.0, 5.5, 30), np.linspace(5.0, 5.5, 30)])
+    y = np.concatenate([np.full(30, 5.0), np.full(30, 7.0)])
+    robot = np.column_stack([x, y, np.zeros(60)])
+    obj = robot.copy()
+    obj[:, 0] = np.concatenate([np.linspace(5.5, 6.0, 30), np.linspace(5.5, 6.0, 30)])
+    events = [
+        TrialEvent(int(t[0]), EventKind.TRIAL_START, "chair", 0, 0, ""),
+        TrialEvent(int(t[29]), EventKind.TRIAL_END, "chair", 0, 0, ""),
+        TrialEvent(int(t[30]), EventKind.TRIAL_START, "chair", 1, 1, ""),
+        TrialEvent(int(t[59]), EventKind.TRIAL_END, "chair", 1, 1, ""),
+    ]
+    return Review(
+        "room.mcap", "trial log", {}, shapes={"obstacles": walls}, robot_path=robot,
+        object_path=obj,
+        robot_t=t, object_t=t, command_t=t, commands=np.zeros((60, 3)),
+        rows=trial_rows(events, t, obj),
+    )  # fmt: skip
+
+
+def test_the_report_zooms_to_the_work_area_and_keeps_the_legend_off_the_data() -> None:
+    from pushlog.review import map_figure, time_figure
+
+    rv = _room_with_a_reset()
+    fig = map_figure(rv)
+    main, overview = fig.axes
+    (x0, x1), (y0, y1) = main.get_xlim(), main.get_ylim()
+    # the work (x 5–6, y 5–7) and a metre around it, not the 15 m room
+    assert (x0, x1, y0, y1) == pytest.approx((4.0, 7.0, 4.0, 8.0))
+    assert overview.get_xlim() == (0.0, 15.0)  # the whole room beside it, the view outlined
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    legend = fig.legends[0].get_window_extent(renderer)
+    assert not legend.overlaps(main.get_window_extent(renderer))
+    robot_line, _ = main.get_lines()
+    xs = robot_line.get_xdata()
+    assert np.isnan(xs).sum() == 2 and np.isnan(xs[30])  # broken at the reset (and the end)
+    speed_lines = time_figure(rv).axes[0].get_lines()
+    assert all(np.nanmax(line.get_ydata()) < 1.0 for line in speed_lines)  # no 2 m jump
+
+
+def test_the_report_tabulates_trials_and_names_only_what_it_draws() -> None:
+    rv = _room_with_a_reset()
+    assert [(r["trial"], round(r["moved_m"], 3)) for r in rv.rows] == [(0, 0.5), (1, 0.5)]
+    assert [round(r["duration_s"], 3) for r in rv.rows] == [0.967, 0.967]
+    page = to_html(rv)
+    assert '<table id="rows">' in page and "<th>moved (m)</th>" in page
+    assert "red ellipses" not in page  # a trial log draws none
+    assert 'id="robot-speed"' in page and 'id="command-0"' in page

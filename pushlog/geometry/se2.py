@@ -188,3 +188,32 @@ def covariance_ellipse(
     circle = np.stack([np.cos(t), np.sin(t)])
     pts: FloatArray = (vecs @ (np.sqrt(np.maximum(vals, 0.0))[:, None] * k * circle)).T + m[:2]
     return pts
+
+
+def motion_segments(
+    t_ns: npt.NDArray[np.int64],
+    poses: npt.NDArray[np.float64],
+    *,
+    max_gap_s: float = 0.5,
+    max_speed: float = 3.0,
+    max_turn_rate: float = 6.0,
+) -> list[slice]:
+    """Split a trajectory where it was not motion: a time gap or a jump no body makes.
+
+    The recorder resets the robot and the object between trials (a teleport, after a
+    second's gap); drawn or exported as one path, that reads as a dash across the room at
+    metres per second. A new segment starts after a gap over ``max_gap_s`` or a step faster
+    than ``max_speed`` (m/s) or ``max_turn_rate`` (rad/s): faster than any robot or object
+    pushlog deals with moves.
+    """
+    if len(t_ns) < 2:
+        return [slice(0, len(t_ns))]
+    dt = np.diff(t_ns) / 1e9
+    step = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    turn = np.abs(np.angle(np.exp(1j * np.diff(poses[:, 2]))))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cut = (dt > max_gap_s) | (step > max_speed * np.maximum(dt, 1e-9))
+        cut |= turn > max_turn_rate * np.maximum(dt, 1e-9)
+    starts = [0, *(np.flatnonzero(cut) + 1).tolist()]
+    ends = [*starts[1:], len(t_ns)]
+    return [slice(a, b) for a, b in zip(starts, ends, strict=True)]

@@ -64,3 +64,25 @@ def test_stamps_keep_every_nanosecond() -> None:
     assert stamp == "1700000000.123456789"
     assert [float(v) for v in rest] == [1.0, -2.0, 0.0, 0.0, 0.0, math.sin(math.pi / 4),
                                         math.cos(math.pi / 4)]  # fmt: skip
+
+
+def test_a_log_with_resets_exports_one_file_per_stretch_of_motion(
+    tmp_path: Path, chair_log: Path
+) -> None:
+    """The recorder resets the robot between trials (a second's gap, a jump): no file holds
+    a reset, so no file has a speed no body makes (evo would read it as motion)."""
+    with open_log(chair_log) as reader:
+        ex = extract(reader, TopicMap())
+    gaps = int(np.sum(np.diff(ex.robot.t_ns) > 0.5e9))  # the pauses between the 21 trials
+    assert gaps >= 20
+    files = api.export_tum(chair_log, tmp_path / "t", TopicMap())
+    robot = sorted(f for f in files if f.name.startswith("robot_"))
+    assert len(robot) == gaps + 1 and robot[0].name == "robot_000.tum"
+    rows = 0
+    for f in robot:
+        t, poses = _read(f)
+        rows += len(t)
+        speed = np.hypot(*np.diff(poses[:, :2], axis=0).T) / (np.diff(t) / 1e9)
+        assert speed.size == 0 or speed.max() < 1.0  # the robot drives at 0.3 m/s
+        assert np.all(np.diff(t) < 0.5e9)
+    assert rows == len(ex.robot.t_ns)  # every pose in one file or another
