@@ -17,7 +17,7 @@ import json
 import math
 import shutil
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -149,20 +149,208 @@ def plan_to_file(
     for name, pose in (("--start", start), ("--goal", goal), ("--robot-start", robot_start)):
         if pose is not None:
             _finite_pose(name, pose)
-    # the library with the hash of exactly what was read: a `build-library --force` that
-    # replaces it meanwhile must not give a plan one library's steps and the other's hash
-    lib, library_sha256 = load_library_snapshot(library_path)
-    require_kept(lib, library_path)
-    world = load_world(map_path)
-    result = plan_shortest(
-        world, lib, start, goal, params or PlanParams(), seed, tries, robot_start=robot_start
-    )
-    if out is not None and result.status is Status.EXACT:
-        meta = provenance(
-            library_path, map_path, lib.object_name, result.params, library_sha256=library_sha256
+    service = PlanService(library_path, map_path)
+    return service.plan(start, goal, params, seed, tries, robot_start, out, tree=tree, force=force)
+
+
+# what a request to PlanService.answer may hold (`pushlog serve`), with the plan options'
+# limits of `pushlog plan`
+_INT_FIELDS = {"seed": (0, 2**32 - 1), "tries": (1, 100), "improve": (0, 10_000_000)}
+_INT_FIELDS["node_cap"] = (1, 10_000_000)
+_FLOAT_FIELDS = {"risk_weight": (0.0, 100.0), "time_limit": (1e-3, 3600.0)}
+_FLOAT_FIELDS["clearance"] = (0.0, 5.0)
+_POSE_FIELDS = ("start", "goal", "robot_start")
+REQUEST_FIELDS = frozenset(
+    {"id", "out", "force", "tree", *_POSE_FIELDS, *_INT_FIELDS, *_FLOAT_FIELDS}
+)
+
+
+@dataclass(frozen=True, slots=True)
+class _Request:
+    start: Pose
+    goal: Pose
+    robot_start: Pose | None
+    params: PlanParams
+    seed: int
+    tries: int
+    out: Path | None
+    force: bool
+    tree: bool
+
+
+class PlanService:
+    """A planner with its library and map loaded once: what ``pushlog serve`` runs.
+
+    For a robot's driver that plans again and again in one map: the library, the map and
+    its distance field are read and checked once, and each :meth:`plan` costs only the
+    planning. :meth:`plan` is :func:`plan_to_file`'s planning (the same result for the same
+    arguments); :meth:`answer` takes a request as JSON data (``pushlog serve``'s protocol,
+    docs/commands.md) and always returns an answer, an ``error`` for bad input::
+
+        service = api.PlanService(Path("libs/chair"), Path("datasets/maps/small_room.yaml"))
+        plan = service.plan((1.5, 1.5, 0.0), (4.2, 2.0, 1.0))
+        service.answer({"id": 7, "start": [1.5, 1.5, 0], "goal": [4.2, 2, 1], "improve": 3000})
+
+    Raises (constructor):
+        PushlogError: a missing or damaged library or map, a library with no reliable push.
+    """
+
+    def __init__(self, library_path: Path, map_path: Path) -> None:
+        """Load and check the library and the map."""
+        self.library_path, self.map_path = Path(library_path), Path(map_path)
+        # the library with the hash of exactly what was read: a `build-library --force` that
+        # replaces it meanwhile must not give a plan one library's steps and the other's hash
+        self.library, self.library_sha256 = load_library_snapshot(self.library_path)
+        require_kept(self.library, self.library_path)
+        self.world = load_world(self.map_path)
+        self.requests = 0
+
+    def plan(
+        self,
+        start: Pose,
+        goal: Pose,
+        params: PlanParams | None = None,
+        seed: int = 0,
+        tries: int = 1,
+        robot_start: Pose | None = None,
+        out: Path | None = None,
+        *,
+        tree: bool = False,
+        force: bool = False,
+    ) -> Plan:
+        """Plan from ``start`` to ``goal``; write an EXACT plan to ``out`` (atomically)."""
+        if out is not None:
+            check_target(out, overwrite=force)
+        for name, pose in (("start", start), ("goal", goal), ("robot_start", robot_start)):
+            if pose is not None:
+                _finite_pose(name, pose)
+        lib, world = self.library, self.world
+        result = plan_shortest(
+            world, lib, start, goal, params or PlanParams(), seed, tries, robot_start=robot_start
         )
-        write_plan(out, result, lib, world, meta, tree=tree, overwrite=force)
-    return result
+        if out is not None and result.status is Status.EXACT:
+            meta = provenance(
+                self.library_path,
+                self.map_path,
+                lib.object_name,
+                result.params,
+                library_sha256=self.library_sha256,
+            )
+            write_plan(out, result, lib, world, meta, tree=tree, overwrite=force)
+        return result
+
+    def answer(self, request: object) -> dict[str, object]:
+        """Answer one request: the plan's ``pushlog plan --json`` summary, or an ``error``.
+
+        ``request`` is a JSON object: ``start`` and ``goal`` ([x, y, θ], map frame), and
+        optionally ``id`` (echoed), ``seed``, ``tries``, ``improve``, ``risk_weight``,
+        ``node_cap``, ``time_limit``, ``clearance``, ``robot_start``, ``out`` (a plan file
+        to write), ``force``, ``tree``. The answer has ``ok`` (an EXACT plan), and the
+        plan's fields, or ``error``: one line naming the field, the value and the fix.
+        """
+        self.requests += 1
+        ident = request.get("id") if isinstance(request, dict) else None
+        try:
+            req = self._parse(request)
+            out = req.out
+            plan = self.plan(
+                req.start, req.goal, req.params, req.seed, req.tries, req.robot_start, out,
+                tree=req.tree, force=req.force,
+            )  # fmt: skip
+        except PushlogError as err:
+            return {"id": ident, "ok": False, "error": " ".join(str(err).split())}
+        return {
+            "id": ident,
+            "ok": plan.status is Status.EXACT,
+            **plan.to_json(),
+            "out": str(out) if out is not None and plan.status is Status.EXACT else None,
+        }
+
+    def _parse(self, request: object) -> _Request:
+        where = f"request {self.requests}"
+        if not isinstance(request, dict):
+            raise PushlogError(f"{where}: expected a JSON object, got {type(request).__name__}")
+        unknown = sorted(set(request) - REQUEST_FIELDS)
+        if unknown:
+            raise PushlogError(f"{where}: unknown field(s) {unknown}; use {sorted(REQUEST_FIELDS)}")
+        start, goal = (_pose_field(where, request, k, required=True) for k in ("start", "goal"))
+        assert start is not None
+        assert goal is not None
+        ints = {k: v for k in _INT_FIELDS if (v := _int_field(where, request, k)) is not None}
+        floats = {k: f for k in _FLOAT_FIELDS if (f := _float_field(where, request, k)) is not None}
+        out = request.get("out")
+        if out is not None and not (isinstance(out, str) and out):
+            raise PushlogError(f"{where}: 'out' must be a file path; got {out!r}")
+        flags: dict[str, bool] = {}
+        for name in ("force", "tree"):
+            flag = request.get(name, False)
+            if not isinstance(flag, bool):
+                raise PushlogError(f"{where}: '{name}' must be true or false; got {flag!r}")
+            flags[name] = flag
+        defaults = PlanParams()
+        params = replace(
+            defaults,
+            node_cap=ints.get("node_cap", defaults.node_cap),
+            time_limit_s=floats.get("time_limit", defaults.time_limit_s),
+            clearance=floats.get("clearance", defaults.clearance),
+            improve=ints.get("improve", defaults.improve),
+            risk_weight=floats.get("risk_weight", defaults.risk_weight),
+        )
+        if params.risk_weight > 0 and params.improve == 0:
+            raise PushlogError(
+                f"{where}: 'risk_weight' acts only in the improve search; add \"improve\": 3000"
+            )
+        return _Request(
+            start,
+            goal,
+            _pose_field(where, request, "robot_start", required=False),
+            params,
+            ints.get("seed", 0),
+            ints.get("tries", 1),
+            Path(out) if isinstance(out, str) else None,
+            flags["force"],
+            flags["tree"],
+        )
+
+
+def _pose_field(
+    where: str, request: dict[str, object], name: str, *, required: bool
+) -> Pose | None:
+    value = request.get(name)
+    if value is None:
+        if required:
+            raise PushlogError(f"{where}: '{name}' is missing; give [x, y, theta] in metres")
+        return None
+    if not (
+        isinstance(value, list)
+        and len(value) == 3
+        and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+        and all(math.isfinite(float(v)) for v in value)
+    ):
+        raise PushlogError(
+            f"{where}: '{name}' must be [x, y, theta], three finite numbers; got "
+            f"{json.dumps(value)[:80]}"
+        )
+    return (float(value[0]), float(value[1]), float(value[2]))
+
+
+def _int_field(where: str, request: dict[str, object], name: str) -> int | None:
+    value, (lo, hi) = request.get(name), _INT_FIELDS[name]
+    if value is None:
+        return None
+    if not (isinstance(value, int) and not isinstance(value, bool) and lo <= value <= hi):
+        raise PushlogError(f"{where}: '{name}' must be an integer in [{lo}, {hi}]; got {value!r}")
+    return value
+
+
+def _float_field(where: str, request: dict[str, object], name: str) -> float | None:
+    value, (lo, hi) = request.get(name), _FLOAT_FIELDS[name]
+    if value is None:
+        return None
+    ok = isinstance(value, int | float) and not isinstance(value, bool)
+    if not (ok and math.isfinite(float(value)) and lo <= float(value) <= hi):  # type: ignore[arg-type]
+        raise PushlogError(f"{where}: '{name}' must be a number in [{lo}, {hi}]; got {value!r}")
+    return float(value)  # type: ignore[arg-type]
 
 
 def execute_plan(
