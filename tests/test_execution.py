@@ -315,6 +315,38 @@ def test_a_replan_plans_to_relaxed_or_strict_goal_tolerances(
         assert asked["omega"] == pytest.approx(expected.omega)
 
 
+@pytest.mark.parametrize(
+    ("observed", "margin", "tolerance"),
+    [
+        # inside the relaxed region (its ω grows to 0.364) but 0.36 rad off: plan to δ, ω
+        # (not less the margin: outside δ, ω the strict region is already a step further)
+        ((8.9, 7.5, 0.36), (0.05, 0.1), (0.2, math.pi / 9)),
+        # inside δ, ω too, but not by a camera's margin: plan to δ − 0.05, ω − 0.1
+        ((8.82, 7.5, 0.0), (0.05, 0.1), (0.15, math.pi / 9 - 0.1)),
+    ],
+)
+def test_a_replan_inside_its_relaxed_goal_plans_to_the_region_it_is_outside_of(
+    library: Library,
+    observed: tuple[float, float, float],
+    margin: tuple[float, float],
+    tolerance: tuple[float, float],
+) -> None:
+    """A relaxed replan from where the relaxed goal already holds would plan no push: it
+    plans to the strict tolerances, and inside those to the camera's margin."""
+    from pushlog.execution.policy import replan
+
+    world = load_world(MAPS / "empty_15x15.yaml")
+    obs, goal = np.array(observed), np.array([9.0, 7.5, 0.0])
+    wide = relaxed(PlanParams(), obs, goal, world.dmax, 0.2, math.pi / 9)
+    assert within(obs, goal, wide.delta, wide.omega)  # the case: the relaxed goal holds
+    assert not within(obs, goal, *tolerance)  # and the one planned to does not
+    params = ExecuteParams(replan_goal="relaxed")
+    robot = se2.compose(obs, np.array([-1.0, 0.0, 0.0]))
+    out = replan(world, library, obs, goal, PlanParams(), params, 0, robot, margin)
+    asked = out.params["plan"]
+    assert (asked["delta"], asked["omega"]) == pytest.approx(tolerance)
+
+
 # ---- the monitor and the re-test, each against numbers computed here (scipy, shapely) ----
 
 
@@ -698,3 +730,20 @@ def test_a_start_inside_the_margin_but_free_is_planned_from_a_touching_one_is_no
             np.testing.assert_allclose(first.start, start)
         else:
             assert first.status is Status.INVALID_START
+
+
+@pytest.mark.parametrize(
+    ("zeta", "clearance", "ladder"),
+    [
+        (3.0, 0.1, ((3.0, 0.1), (3.0, 0.0), (1.0, 0.0), (0.0, 0.0))),
+        (3.0, 0.0, ((3.0, 0.0), (1.0, 0.0), (0.0, 0.0))),  # no clearance to drop: no repeat
+        (1.0, 0.0, ((1.0, 0.0), (0.0, 0.0))),
+    ],
+)
+def test_a_hemmed_in_replan_drops_the_clearance_then_zeta_to_1_then_0(
+    zeta: float, clearance: float, ladder: tuple[tuple[float, float], ...]
+) -> None:
+    """docs/method.md: less margin one step at a time, each (ζ, clearance) tried once."""
+    from pushlog.execution.policy import _rungs
+
+    assert _rungs(PlanParams(zeta=zeta, clearance=clearance)) == ladder
