@@ -25,6 +25,7 @@ import numpy as np
 
 import pushlog
 from pushlog.errors import OutputExistsError, PushlogError
+from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
 from pushlog.io.atomic import OutputKindError, check_target
 from pushlog.io.store import content_hash
 from pushlog.io.store.library import (
@@ -370,7 +371,8 @@ def execute_plan(
     """Execute a plan file (or plan from ``start`` to ``goal`` first) in pybullet.
 
     A plan file's library and map are found and verified (:func:`plan_inputs`); ``out`` is
-    the execution log; ``plan_params`` are the (re)planner's (default: the paper's);
+    the execution log; ``plan_params`` are the (re)planner's (default: ``pushlog
+    execute``'s, the anytime mode with a push-risk cost, :data:`pushlog.execution.EXECUTE_IMPROVE`);
     ``live`` an open :class:`pushlog.io.live.LiveLog` the run is published to.
 
     Raises:
@@ -404,7 +406,9 @@ def execute_plan(
             f"{library_path}: the library changed after it was checked against {plan_file} "
             "(another pushlog replaced it); run the command again, or plan again"
         )
-    plan_params = plan_params or PlanParams()
+    plan_params = plan_params or PlanParams(
+        improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT
+    )
     if first is None:
         first = first_plan(world, lib, s, g, plan_params, params, seed)
         if first.status is not Status.EXACT:

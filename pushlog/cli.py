@@ -22,6 +22,7 @@ import click
 
 import pushlog
 from pushlog.errors import PushlogError
+from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
 from pushlog.io.logformat import LogFormat, format_for_path
 from pushlog.models import FLOORS, OBJECTS
 from pushlog.parallel import Executor, make_executor
@@ -33,11 +34,6 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
     from pushlog.io.live import LiveLog
 
 EXIT_USAGE_OR_INPUT = 2
-# `pushlog execute` plans and replans with the anytime mode and a push-risk cost: on the
-# generalization suite the same share placed with 14 % fewer pushes and fewer replans
-# (docs/commands.md, "pushlog bench"); `pushlog plan` keeps the paper's planner by default
-EXECUTE_IMPROVE = 3000
-EXECUTE_RISK_WEIGHT = 1.0
 
 # options shared by the planning commands
 LIBRARY_OPTION = click.option(

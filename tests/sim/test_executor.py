@@ -296,3 +296,37 @@ def test_a_chair_hemmed_in_at_a_wall_gets_out_and_is_placed(chair: Library) -> N
     assert "hemmed in" not in result.reason
     assert result.success, result.reason
     assert result.collisions == 0
+
+
+def test_the_api_executes_as_the_command_does(tmp_path: Path, chair: Library) -> None:
+    """``api.execute_plan`` without ``plan_params`` (re)plans as ``pushlog execute`` does:
+    the anytime mode with a push-risk cost, the defaults the command's --help shows."""
+    from pushlog import api
+    from pushlog.cli import cli
+    from pushlog.io.store.library import save_library
+
+    lib = tmp_path / "lib"
+    save_library(chair, lib)
+    start = np.array([7.5, 7.5, 0.0])
+    goal = reachable_goal(chair, start)
+    out = tmp_path / "run.mcap"
+    api.execute_plan(
+        None,
+        ExecuteParams(max_pushes=4),
+        library_path=lib,
+        map_path=MAPS / "empty_15x15.yaml",
+        start=tuple(start),
+        goal=tuple(goal),
+        out=out,
+    )
+    with out.open("rb") as f:
+        (meta,) = [
+            m.metadata for m in make_reader(f).iter_metadata() if m.name == "pushlog.execute"
+        ]
+    planned = json.loads(meta["params"])["plan"]
+    defaults = {p.name: p.default for p in cli.commands["execute"].params}
+    assert (planned["improve"], planned["risk_weight"]) == (
+        defaults["improve"],
+        defaults["risk_weight"],
+    )
+    assert planned["improve"] > 0 and planned["risk_weight"] > 0
