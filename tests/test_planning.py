@@ -883,3 +883,40 @@ def test_scene_values_that_are_not_sizes_are_refused(
     bad.write_text(f"size: [10, 10]\nobstacles:\n  - {obstacle}\n")
     with pytest.raises(ConfigError, match=message):
         load_world(bad)
+
+
+def _wall_with_a_gap(gap: float) -> World:
+    """A 15 m map cut in two by a wall across x = 7.5 m with one gap of ``gap`` m."""
+    from pushlog.planning.world import scene_world
+
+    lo, hi = 7.5 - gap / 2, 7.5 + gap / 2
+    wall = [
+        {"box": {"center": [7.5, lo / 2], "size": [0.3, lo], "yaw": 0.0}},
+        {"box": {"center": [7.5, (15 + hi) / 2], "size": [0.3, 15 - hi], "yaw": 0.0}},
+    ]
+    return scene_world({"size": [15.0, 15.0], "obstacles": wall}, Path(f"gap-{gap:g}"))
+
+
+def test_a_stalled_tree_hands_over_to_the_lattice_search(chair: Library) -> None:
+    """Seven sequences and a 0.9 m gap: the random tree fills its side (the node cap, no
+    plan); at 8 000 nodes the lattice search threads the gap."""
+    world = _wall_with_a_gap(0.9)
+    start, goal = np.array([5.0, 6.0, 0.0]), np.array([10.0, 9.0, 0.0])
+    alone = plan(world, chair, start, goal, PlanParams(handover_nodes=0), seed=0, reposition=False)
+    assert alone.status is Status.NO_PLAN and alone.nodes == PlanParams().node_cap
+    r = plan(world, chair, start, goal, PlanParams(), seed=0, reposition=False)
+    assert r.status is Status.EXACT and r.nodes == PlanParams().handover_nodes
+    assert r.params["handover"]["pushes"] == len(r.steps) >= 3
+    # a chain of pushes from the start, through the wall, into the goal region
+    assert np.allclose(r.steps[0].start, start)
+    for a, b in itertools.pairwise(r.steps):
+        assert np.allclose(a.expected, b.start)
+    xs = [s.expected[0] for s in r.steps]
+    assert xs[0] < 7.5 < xs[-1]
+    end = r.steps[-1].expected
+    assert (
+        math.hypot(*(end[:2] - goal[:2])) <= 0.2 and abs(se2.wrap(end[2] - goal[2])) <= math.pi / 9
+    )
+    checker = Checker(world.grid)
+    fp = Footprint.of(chair.object_footprint)
+    assert checker.free(fp, np.array([s.expected for s in r.steps])).all()

@@ -7,6 +7,7 @@ the robot as well as for the object.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import asdict, replace
 from typing import Any
@@ -138,8 +139,23 @@ def plan(
     if robots is not None:
         seed_ompl(seed)
     tried_improve = params.improve <= 0
+    handed = not 0 < params.handover_nodes < params.node_cap
     while True:
-        status, node = rrt.solve(s, g, deadline)
+        status, node = rrt.solve(s, g, deadline, None if handed else params.handover_nodes)
+        if status is Status.NO_PLAN and not handed:
+            # the tree has grown to handover_nodes (or cannot grow) without a solution: the
+            # lattice search, complete at its resolution, gets its budget; if it finds
+            # nothing the tree grows on to the node cap
+            handed = True
+            found, meta["handover"] = _handover(
+                world, object_fp, robot_fp, index, s, g, params, robots, robot_start,
+                rrt.tree.size,
+            )  # fmt: skip
+            if found is not None:
+                return done(Status.EXACT, tuple(found))
+            if not rrt.exhausted:
+                continue
+            status = Status.NO_PLAN
         if status is not Status.EXACT:
             if robots is not None and robots.timeouts:
                 status = Status.TIMEOUT
@@ -183,12 +199,73 @@ def _improve(
     times). None: keep the first solution.
     """
     budget = params.improve
-    forbidden: list[int] = []
-    used = 0
-    best: list[PlanStep] | None = None
     first = len(first_poses) - 1
     first_cost = lattice.plan_cost(world, object_fp, first_poses, params)
-    cost = first_cost
+    best, cost, used, rejected = _lattice_plan(
+        world, object_fp, robot_fp, index, start, goal, params, robots, robot_start,
+        bound=first_cost, budget=budget,
+    )  # fmt: skip
+    record = {
+        "first_pushes": first,
+        "pushes": first if best is None else len(best),
+        "first_cost": round(first_cost, 6),
+        "cost": round(first_cost if best is None else cost, 6),
+        "expanded": used,
+        "budget": budget,
+        "rejected_by_robot": rejected,
+    }
+    return record, best
+
+
+def _handover(
+    world: World,
+    object_fp: Footprint,
+    robot_fp: Footprint,
+    index: SequenceIndex,
+    start: FloatArray,
+    goal: FloatArray,
+    params: PlanParams,
+    robots: RobotPlanner | None,
+    robot_start: npt.ArrayLike | None,
+    nodes: int,
+) -> tuple[list[PlanStep] | None, dict[str, Any]]:
+    """Return the lattice search's plan when the tree stalled at ``nodes``, and its record."""
+    found, cost, used, rejected = _lattice_plan(
+        world, object_fp, robot_fp, index, start, goal, params, robots, robot_start,
+        bound=math.inf, budget=params.handover_expansions,
+    )  # fmt: skip
+    return found, {
+        "nodes": nodes,
+        "pushes": None if found is None else len(found),
+        "cost": None if found is None else round(cost, 6),
+        "expanded": used,
+        "budget": params.handover_expansions,
+        "rejected_by_robot": rejected,
+    }
+
+
+def _lattice_plan(
+    world: World,
+    object_fp: Footprint,
+    robot_fp: Footprint,
+    index: SequenceIndex,
+    start: FloatArray,
+    goal: FloatArray,
+    params: PlanParams,
+    robots: RobotPlanner | None,
+    robot_start: npt.ArrayLike | None,
+    *,
+    bound: float,
+    budget: int,
+) -> tuple[list[PlanStep] | None, float, int, int]:
+    """Return the cheapest plan below ``bound`` the lattice search finds within ``budget``.
+
+    Returns (steps or None, their cost, expansions used, plans the robot could not drive).
+    A plan whose approach the robot cannot drive forbids that step's edge and the search
+    goes on with what is left of the budget (at most 4 times).
+    """
+    forbidden: list[int] = []
+    used = 0
     while used < budget and len(forbidden) < 4:
         found, spent = lattice.improve(
             world,
@@ -198,32 +275,22 @@ def _improve(
             start,
             goal,
             params,
-            first_cost,
+            bound,
             budget - used,
             forbidden,
         )
         used += spent
         if found is None or found.pushes == 0:
-            break  # nothing cheaper, or the start is inside the goal: the first plan stands
+            break  # nothing cheaper, or the start is inside the goal
         steps, failed = _steps(index, found.poses, found.sequences.tolist(), robots, robot_start)
         if failed is None:
-            best, cost = steps, found.cost
-            break
+            return steps, found.cost, used, len(forbidden)
         forbidden.append(
             lattice.cell_of(found.poses[failed], world, params.lattice_cell, params.lattice_bins)
             * len(index)
             + int(found.sequences[failed])
         )
-    record = {
-        "first_pushes": first,
-        "pushes": first if best is None else len(best),
-        "first_cost": round(first_cost, 6),
-        "cost": round(cost, 6),
-        "expanded": used,
-        "budget": budget,
-        "rejected_by_robot": len(forbidden),
-    }
-    return record, best
+    return None, math.inf, used, len(forbidden)
 
 
 def _failure(

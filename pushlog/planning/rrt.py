@@ -60,6 +60,12 @@ class PlanParams:
     # contact, falling linearly to 0 at risk_distance m of clearance (0: count pushes only)
     risk_weight: float = 0.0
     risk_distance: float = 0.3
+    # when the tree has this many nodes and no solution (or cannot grow), the lattice search
+    # gets ``handover_expansions`` expanded nodes to find a plan (pushlog.planning.planner):
+    # with few sequences, a narrow passage the random tree rarely threads is a short
+    # search on the lattice; 0 turns the handover off (the paper's planner alone)
+    handover_nodes: int = 8_000
+    handover_expansions: int = 50_000
 
 
 def thresholds(
@@ -216,13 +222,18 @@ class SequenceRRT:
     # -- the loop -----------------------------------------------------------------------
 
     def solve(
-        self, start: FloatArray, goal: FloatArray, deadline: float | None = None
+        self,
+        start: FloatArray,
+        goal: FloatArray,
+        deadline: float | None = None,
+        node_cap: int | None = None,
     ) -> tuple[Status, int]:
         """Grow the tree from ``start`` (or continue it) until a node reaches the goal.
 
         The loop runs compiled (:func:`pushlog.planning.kernels.grow`) on batches of draws
         from the seeded generator; the time limit is checked between batches. Returns the
-        status and the goal node (-1 unless EXACT).
+        status and the goal node (-1 unless EXACT). ``node_cap``: stop at this many nodes
+        instead of ``params.node_cap`` (NO_PLAN; call again to go on).
         """
         p = self.params
         t = self.tree
@@ -232,7 +243,8 @@ class SequenceRRT:
         head, nxt, _, _, cell = t.buckets
         g = self.world.grid
         fps = thresholds(g.resolution, self.object_fp, self.robot_fp, p.clearance)
-        params = np.array([p.goal_bias, p.delta, p.omega, self.world.dmax, float(p.node_cap)])
+        cap = p.node_cap if node_cap is None else min(node_cap, p.node_cap)
+        params = np.array([p.goal_bias, p.delta, p.omega, self.world.dmax, float(cap)])
         size = np.array([t.size], dtype=np.int64)
         bounds = np.array(self.world.bounds, dtype=np.float64)
         goal_arr = np.asarray(goal, dtype=np.float64)
