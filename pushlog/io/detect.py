@@ -5,7 +5,8 @@ pushed object (``/chair/pose``, a PoseStamped), the robot through tf (map -> odo
 base_link) or a localization topic (``/amcl_pose``, ``/odom``), ``/cmd_vel``. The rules,
 in order, each said in :attr:`Detected.notes`:
 
-* **frame**: ``map`` if a transform names it, else ``odom`` if one does, else ``map``.
+* **frame**: ``map`` if a transform names it or a pose topic is stamped in it, else
+  ``odom`` if one is, else ``map``.
 * **robot**: the tf chain frame -> ``base_link`` (or ``base_footprint``) if the transforms
   connect them; else a pose topic whose name says robot (``amcl``, ``odom``, ``robot``,
   ``base``), AMCL's first, then the robot's odometry.
@@ -63,6 +64,17 @@ def _frames(reader: LogReader) -> TransformBuffer:
     return buffer
 
 
+def _stamped_in(reader: LogReader, poses: list[str]) -> dict[str, str]:
+    """Return the frame each pose topic's first message is stamped in."""
+    frames: dict[str, str] = {}
+    for topic in poses:
+        for _, samples in islice(reader.samples([topic]), 1):
+            first = next((s for s in samples if isinstance(s, FrameSample)), None)
+            if first is not None:
+                frames[topic] = first.parent.lstrip("/")
+    return frames
+
+
 def _has_word(topic: str, words: tuple[str, ...]) -> bool:
     name = topic.lower()
     return any(w in name for w in words)
@@ -97,8 +109,11 @@ def detect_topic_map(reader: LogReader, object_name: str | None = None) -> Detec
     hint = TOPIC_MAP_HINT.format(log=log)
     buffer = _frames(reader)
     names = {n for edge in buffer.edges() for n in edge}
-    frame = "map" if "map" in names or "odom" not in names else "odom"
     poses = sorted(t for t, i in reader.topics.items() if kind_of(i.msgtype) is Kind.POSE)
+    stamped = set(_stamped_in(reader, poses).values())
+    # map if anything is in it (a tf frame, a pose topic's stamps: AMCL's, a tracker's),
+    # else odom if anything is, else map
+    frame = "odom" if "map" not in names | stamped and "odom" in names | stamped else "map"
     notes = [f"frame: {frame}"]
 
     robot = _robot(frame, buffer, poses)

@@ -208,3 +208,29 @@ def test_pushlog_logs_keep_their_canonical_topics() -> None:
         with open_log(SAMPLES / name) as reader:
             used, detected = topic_map_of(tm, reader)
         assert detected is None and used.object.tf == ("map", "chair")
+
+
+def test_a_robot_localized_by_amcl_with_odometry_and_tf_in_odom(tmp_path: Path) -> None:
+    """tf has only odom -> base_link; AMCL's pose (in map), the odometry and the object's
+    pose topic (in map) are topics: the frame is map, the robot AMCL's, the object its own."""
+    from pushlog.io import messages as m
+    from pushlog.io.writer import TrialLogWriter
+
+    path = tmp_path / "amcl.mcap"
+    with TrialLogWriter(path) as log:
+        for k in range(50):
+            t = 10**18 + k * 33_333_333
+            robot = (1.0 + 0.01 * k, 2.0, 0.1)
+            log.write_tf(t, [("odom", "base_link", (0.01 * k, 0.0, 0.0))])
+            cov = m.pose_with_covariance_stamped(log.store, t, "map", robot, np.eye(3) * 1e-4)
+            log.write_message("/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped", t, cov)
+            log.write_pose("/odom_pose", t, (0.01 * k, 0.0, 0.0), frame_id="odom")
+            log.write_pose("/cart/pose", t, (2.0 + 0.01 * k, 2.0, 0.0))
+            log.write_command(t, (0.3, 0.0, 0.0))
+    with open_log(path) as reader:
+        found = detect_topic_map(reader)
+        ex = extract(reader, found.topic_map)
+    tm = found.topic_map
+    assert tm.frame == "map" and tm.robot.topic == "/amcl_pose"
+    assert tm.object.topic == "/cart/pose" and tm.object_name == "cart"
+    assert np.allclose(ex.robot.poses[-1], (1.49, 2.0, 0.1))
