@@ -123,6 +123,9 @@ def record(
             resume=resume,
             overwrite=overwrite,
         )
+        name = params.object_name
+        if live is not None:  # before anything is written: waiting for a viewer leaves no trace
+            live.advertise(canonical_channels(name))
         try:
             if resume:
                 session = load_session(work)
@@ -136,9 +139,6 @@ def record(
                 work.mkdir(parents=True)
                 atomic_json(work / "session.json", session.to_json())
             t0 = time.perf_counter()
-            name = params.object_name
-            if live is not None:
-                live.advertise(canonical_channels(name))
             session = record_session(
                 session,
                 work,

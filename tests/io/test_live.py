@@ -136,3 +136,17 @@ def test_execute_live_serves_the_map_scene_and_run(tmp_path: Path, chair: Librar
         assert counts[topic] == in_file[topic] > 0, topic
     assert counts["/pushlog/execute/scene"] == 1
     assert end.split(":")[0] in ("placed", "not placed") and end.split(":")[0] in stdout
+
+
+def test_interrupted_while_waiting_for_a_viewer_leaves_nothing(tmp_path: Path) -> None:
+    """Ctrl-C while --live-wait waits: exit 130, no log and no partial recording to resume."""
+    import signal
+
+    out = tmp_path / "chair.mcap"
+    proc, _ = _start(["record", "--configs", "2", "--trials", "1", "--out", str(out), "--live"])
+    try:
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=60) == 130
+    finally:
+        proc.kill()
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
