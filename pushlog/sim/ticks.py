@@ -112,17 +112,13 @@ def write_ticks(
     events: Sequence[TrialEvent],
     markers: Sequence[MarkerSpec],
 ) -> None:
-    """Write ticks as the canonical log: tf, command, poses, and ``markers`` once a second."""
-    for j, t in ticks_with_events(log, sink.t_ns, events):
-        robot, obj = sink.robot[j], sink.obj[j]
-        log.write_tf(
-            t, [(topics.MAP_FRAME, topics.BASE_FRAME, robot), (topics.MAP_FRAME, object_name, obj)]
-        )
-        log.write_command(t, sink.command[j])
-        log.write_pose(topics.ROBOT_POSE, t, robot)
-        log.write_pose(topics.object_pose_topic(object_name), t, obj)
-        if j % LOG_RATE_HZ == 0:
-            log.write_markers(t, list(markers))
+    """Write ticks as the canonical log: tf, command, poses, and ``markers`` once a second.
+
+    Each event is written before the first tick at or after its stamp; the events after
+    the last tick at the end (:class:`TickPublisher`, all at once).
+    """
+    ordered = sorted(events, key=lambda e: e.t_ns)
+    TickPublisher(log, object_name, sink, ordered, markers).finish()
 
 
 class TickPublisher:
