@@ -12,6 +12,7 @@ server until it has left, so the counts must equal the log file's, topic by topi
 from __future__ import annotations
 
 import json
+import signal
 import socket
 import struct
 import subprocess
@@ -42,6 +43,12 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
+def _default_sigint() -> None:
+    # a test run started in the background (a CI job, `cmd &`) ignores SIGINT, and a child
+    # inherits that; Ctrl-C's KeyboardInterrupt needs the default disposition at start-up
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args: list[str]) -> tuple[subprocess.Popen[str], str]:
     """Start a pushlog command with --live-wait; return it once it says where to connect."""
     port = _free_port()
@@ -50,6 +57,7 @@ def _start(args: list[str]) -> tuple[subprocess.Popen[str], str]:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_default_sigint,  # noqa: PLW1509 - a test's own child, before exec
     )
     assert proc.stderr is not None
     for line in proc.stderr:  # the note comes once the server listens
@@ -140,8 +148,6 @@ def test_execute_live_serves_the_map_scene_and_run(tmp_path: Path, chair: Librar
 
 def test_interrupted_while_waiting_for_a_viewer_leaves_nothing(tmp_path: Path) -> None:
     """Ctrl-C while --live-wait waits: exit 130, no log and no partial recording to resume."""
-    import signal
-
     out = tmp_path / "chair.mcap"
     proc, _ = _start(["record", "--configs", "2", "--trials", "1", "--out", str(out), "--live"])
     try:
