@@ -115,22 +115,9 @@ def plan(
             rrt.tree.parent[:n].copy(),
         )
 
-    x0, y0, x1, y1 = world.bounds
-    checks = [("goal", g, Status.INVALID_GOAL)]
-    if check_start:  # a replan starts where the object is, even inside the safety margin
-        checks.insert(0, ("start", s, Status.INVALID_START))
-    for name, pose, status in checks:
-        if not (x0 <= pose[0] <= x1 and y0 <= pose[1] <= y1):
-            return done(
-                status,
-                message=f"{name} {pose.tolist()} is outside the map [{x0}, {x1}] × [{y0}, {y1}]",
-            )
-        if not bool(rrt.object_free(pose)):
-            return done(
-                status,
-                message=f"the object at the {name} {pose.tolist()} collides with an obstacle "
-                "(or is within the 6 cm safety margin); pick a free pose",
-            )
+    invalid = _invalid_pose(world, rrt, s, g, check_start=check_start)
+    if invalid is not None:
+        return done(*invalid)
     deadline = None if params.time_limit_s is None else t0 + params.time_limit_s
     # the raster and the lattice only, no OMPL: on eight 15 m maps (120 plans) the same plans
     # but one (a push longer), and no query left to spend OMPL's whole budget on (1–1.5 s
@@ -174,6 +161,27 @@ def plan(
         if failed is None:
             return done(Status.EXACT, tuple(steps))
         rrt.tree.kill_subtree(chain[failed + 1])
+
+
+def _invalid_pose(
+    world: World, rrt: SequenceRRT, start: FloatArray, goal: FloatArray, *, check_start: bool
+) -> tuple[Status, tuple[PlanStep, ...], str] | None:
+    """Return why the start or the goal cannot be planned from or to, or None."""
+    x0, y0, x1, y1 = world.bounds
+    checks = [("goal", goal, Status.INVALID_GOAL)]
+    if check_start:  # a replan starts where the object is, even inside the safety margin
+        checks.insert(0, ("start", start, Status.INVALID_START))
+    for name, pose, status in checks:
+        if not (x0 <= pose[0] <= x1 and y0 <= pose[1] <= y1):
+            where = f"is outside the map [{x0}, {x1}] × [{y0}, {y1}]"
+            return status, (), f"{name} {pose.tolist()} {where}"
+        if not bool(rrt.object_free(pose)):
+            why = (
+                f"the object at the {name} {pose.tolist()} collides with an obstacle "
+                "(or is within the 6 cm safety margin); pick a free pose"
+            )
+            return status, (), why
+    return None
 
 
 def _improve(
