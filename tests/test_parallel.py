@@ -276,7 +276,7 @@ import os, sys, time
 from pushlog.parallel import LocalExecutor, Task
 
 def task(_ctx, k):
-    os.write(1, f"{os.getpid()}\n".encode())  # one write: the two workers' lines never mix
+    os.write(1, f"{os.getpid()}\\n".encode())  # one write: the two workers' lines never mix
     time.sleep(600)
 
 with LocalExecutor(workers=2).bind(None) as pool:
