@@ -86,6 +86,7 @@ class Run:
     task_set: str = ""  # --rounds: "same" (the suite's tasks every round) or "fresh"
     d2: str = ""  # each push's sequence and d² of its outcome, "seq:d2; …"
     replan_causes: str = ""  # why each replan was made, in order, "; "-separated
+    library_seed: int = 0  # the seed the object's library was recorded with
 
 
 def load_suite(path: Path) -> dict[str, Any]:
@@ -203,18 +204,68 @@ def _check_sessions(name: str, spec: dict[str, Any]) -> int:
 
 
 @dataclass(frozen=True, slots=True)
+class LibraryDraw:
+    """One library a suite runs: an object recorded with one seed (``library_seeds``)."""
+
+    key: str  # the object's name, or ``name@seed`` when the suite has library_seeds
+    name: str
+    spec: dict[str, Any]
+    seed: int
+
+
+def library_draws(suite: dict[str, Any]) -> list[LibraryDraw]:
+    """Return the libraries a suite runs: each object once, or once per ``library_seeds``.
+
+    A user's recording is one draw of the trials; ``library_seeds: [1, 2, 3, 4, 5]`` runs
+    every task with each object's library recorded from each of those seeds (the object's
+    own ``seed`` is then unused), so a result is judged over several draws, not one.
+
+    Raises:
+        ConfigError: on malformed seeds, or seeds with an object given as a library.
+    """
+    objects = {n: dict(spec or {}) for n, spec in suite["objects"].items()}
+    seeds = suite.get("library_seeds")
+    if seeds is None:
+        return [LibraryDraw(n, n, spec, int(spec.get("seed", 0))) for n, spec in objects.items()]
+    if (
+        not isinstance(seeds, list)
+        or not seeds
+        or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in seeds)
+        or len(set(seeds)) != len(seeds)
+    ):
+        raise ConfigError(
+            "suite library_seeds",
+            f"expected distinct seeds ≥ 0, got {seeds!r:.60}",
+            "e.g. library_seeds: [1, 2, 3, 4, 5]",
+        )
+    given = [n for n, spec in objects.items() if "library" in spec]
+    if given:
+        raise ConfigError(
+            f"suite objects.{given[0]}",
+            "a library given as a directory has no seed to draw it again with",
+            "drop library_seeds, or let the suite record the object (configs, trials, …)",
+        )
+    return [
+        LibraryDraw(f"{n}@{s}", n, {**spec, "seed": s}, s)
+        for n, spec in objects.items()
+        for s in seeds
+    ]
+
+
+@dataclass(frozen=True, slots=True)
 class _Context:
-    libraries: dict[str, Library]
+    libraries: dict[str, Library]  # by library key (LibraryDraw.key)
     worlds: dict[str, World]  # by scene name
     families: dict[str, str]  # by scene name: a generated scene's family, else its name
     params: ExecuteParams
     sensing: dict[str, str]  # per object: how it was recorded and how the executor sees it
     plan: PlanParams  # the suite's planner parameters (extra_std set per object)
+    draws: dict[str, LibraryDraw]  # by library key
 
 
 def _learning_task(
     ctx: _Context,
-    name: str,
+    key: str,
     scene: str,
     k: int,
     start: list[float],
@@ -228,15 +279,16 @@ def _learning_task(
     """
     with tempfile.TemporaryDirectory(prefix="pushlog-bench-round-") as tmp:
         log = Path(tmp) / "run.mcap"
-        row = _run_task(ctx, name, scene, k, start, goal, "pushlog", seed, log)
+        row = _run_task(ctx, key, scene, k, start, goal, "pushlog", seed, log)
         if not log.exists():
             return row, None
-        return row, ingest_log(log, TopicMap.for_sensing(name, "ideal"), IngestParams())
+        topic_map = TopicMap.for_sensing(ctx.draws[key].name, "ideal")
+        return row, ingest_log(log, topic_map, IngestParams())
 
 
 def _run_task(
     ctx: _Context,
-    name: str,
+    key: str,
     scene: str,
     k: int,
     start: list[float],
@@ -245,9 +297,13 @@ def _run_task(
     seed: int,
     log_path: Path | None = None,
 ) -> Run:
-    """Plan and execute one task with one planner (writing the execution to ``log_path``)."""
+    """Plan and execute one task with one planner (writing the execution to ``log_path``).
+
+    ``key``: the library's (:class:`LibraryDraw`).
+    """
     t0 = time.perf_counter()
-    world, lib = ctx.worlds[scene], ctx.libraries[name]
+    name = ctx.draws[key].name
+    world, lib = ctx.worlds[scene], ctx.libraries[key]
     s, g = np.array(start), np.array(goal)
     plan_params = replace(ctx.plan, extra_std=execution_std(ctx.sensing[name]))
     if planner == "pushlog":
@@ -274,6 +330,7 @@ def _run_task(
         first.planning_time_s,
         math.nan,
         first.message,
+        library_seed=ctx.draws[key].seed,
     )
     if first.status is Status.EXACT:
         ex = execute(
@@ -334,26 +391,27 @@ def run_suite(
         if progress is not None:
             progress(key, count[0], count[1])
 
+    draws = {d.key: d for d in library_draws(suite)}
     libs = suite_libraries(suite, executor, count, one_done)
     plan = plan_params(suite)
     planners = _planners(suite)
     worlds, families = suite_scenes(suite)
     jobs: list[Task] = []
-    for name, lib in libs.items():
+    for key, lib in libs.items():
         for scene, world in worlds.items():
             for k, (start, goal) in enumerate(
                 tasks(world, lib, n_tasks, (lo, hi), seed, clearance)
             ):
-                for planner in planners:
-                    key = f"{name}/{scene}/task{k}/{planner}"
-                    jobs.append(
-                        Task(
-                            key,
-                            (name, scene, k, start.tolist(), goal.tolist(), planner, seed + k),
-                        )
+                jobs.extend(
+                    Task(
+                        f"{key}/{scene}/task{k}/{planner}",
+                        (key, scene, k, start.tolist(), goal.tolist(), planner, seed + k),
                     )
+                    for planner in planners
+                )
     count[:] = [count[0], count[1] + len(jobs)]
-    with executor.bind(_Context(libs, worlds, families, params, sensing, plan)) as pool:
+    ctx = _Context(libs, worlds, families, params, sensing, plan, draws)
+    with executor.bind(ctx) as pool:
         res = pool.map(_run_task, jobs, on_done=one_done)
     return [res[t.key] for t in jobs]
 
@@ -364,26 +422,31 @@ def suite_libraries(
     count: list[int],
     on_done: Callable[[str, object], None],
 ) -> dict[str, Library]:
-    """Record (one task per session) and build each object's library, or load a given one.
+    """Record (one task per session) and build each library, or load a given one.
 
-    ``count`` = [done, total] is advanced for the progress display.
+    Returns them by library key (:func:`library_draws`: the object's name, or
+    ``name@seed`` per library seed). ``count`` = [done, total] is advanced for the
+    progress display.
     """
-    objects = dict(suite["objects"].items())
-    given = {n: _given_library(n, spec) for n, spec in objects.items() if "library" in spec}
+    draws = library_draws(suite)
+    given = {d.key: _given_library(d.name, d.spec) for d in draws if "library" in d.spec}
     sessions = [
-        Task(f"library/{n}/session{k}", (n, dict(spec or {}), k))
-        for n, spec in objects.items()
-        if n not in given
-        for k in range(_check_sessions(n, dict(spec or {})))
+        Task(f"library/{d.key}/session{k}", (d.name, d.spec, k))
+        for d in draws
+        if d.key not in given
+        for k in range(_check_sessions(d.name, d.spec))
     ]
     count[1] += len(sessions)
     with executor.bind(None) as pool:
         built = pool.map(_session_task, sessions, on_done=on_done)
     return {
-        n: given[n]
-        if n in given
-        else merge_libraries([built[t.key] for t in sessions if t.args[0] == n], BuildParams())
-        for n in objects
+        d.key: given[d.key]
+        if d.key in given
+        else merge_libraries(
+            [built[t.key] for t in sessions if t.key.startswith(f"library/{d.key}/")],
+            BuildParams(),
+        )
+        for d in draws
     }
 
 
@@ -453,6 +516,12 @@ def run_rounds(
     """
     if rounds < 1:
         raise ConfigError("--rounds", f"{rounds} rounds", "pass --rounds 1 or more")
+    if "library_seeds" in suite:
+        raise ConfigError(
+            "suite library_seeds",
+            "--rounds learns one library per object; library seeds would need one curve each",
+            "drop library_seeds from the suite for --rounds (or run one suite per seed)",
+        )
     executor = executor or LocalExecutor(1)
     seed = int(suite.get("seed", 0))
     distance, params, sensing, n_tasks, clearance = _suite_setup(suite)
@@ -489,7 +558,8 @@ def run_rounds(
                     jobs.append(
                         Task(key, (name, scene, k, start.tolist(), goal.tolist(), task_seed + k))
                     )
-        ctx = _Context(libs, worlds, families, params, sensing, plan)
+        draws = {d.key: d for d in library_draws(suite)}
+        ctx = _Context(libs, worlds, families, params, sensing, plan, draws)
         with executor.bind(ctx) as pool:
             res = pool.map(_learning_task, jobs, on_done=one_done)
         parts: dict[str, list[LogPart]] = {n: [] for n in libs}
@@ -637,6 +707,39 @@ def breakdown(runs: list[Run], key: str) -> list[dict[str, Any]]:
     return out
 
 
+def per_seed(runs: list[Run]) -> list[dict[str, Any]]:
+    """Return, per object and planner, the placed share of each library seed and its spread.
+
+    Each row: the rate over all seeds, ``seeds`` (seed → placed share, runs, mean replans)
+    and the lowest and highest share over the seeds. Empty when the runs have one seed.
+    """
+    if len({r.library_seed for r in runs}) < 2:
+        return []
+    out: list[dict[str, Any]] = []
+    for name in dict.fromkeys(r.object for r in runs):
+        for planner in PLANNERS:
+            rs = [r for r in runs if r.planner == planner and r.object == name]
+            if not rs:
+                continue
+            seeds = {
+                seed: {**_rate(group), "mean_replans": _mean([r.replans for r in group])}
+                for seed in sorted({r.library_seed for r in rs})
+                for group in [[r for r in rs if r.library_seed == seed]]
+            }
+            shares = [v["success"] for v in seeds.values()]
+            out.append(
+                {
+                    "object": name,
+                    "planner": planner,
+                    **_rate(rs),
+                    "seeds": seeds,
+                    "lowest": min(shares),
+                    "highest": max(shares),
+                }
+            )
+    return out
+
+
 def replan_causes(runs: list[Run]) -> list[dict[str, Any]]:
     """Return the mean replans per run by cause (REPLAN_CAUSES), per planner."""
     out: list[dict[str, Any]] = []
@@ -685,9 +788,9 @@ def paired(runs: list[Run]) -> dict[str, Any]:
     The p-value is McNemar's exact test (a two-sided binomial test on the tasks only one
     planner placed).
     """
-    by_task: dict[tuple[str, str, int], dict[str, bool]] = {}
+    by_task: dict[tuple[str, int, str, int], dict[str, bool]] = {}
     for r in runs:
-        by_task.setdefault((r.object, r.scene, r.task), {})[r.planner] = r.success
+        by_task.setdefault((r.object, r.library_seed, r.scene, r.task), {})[r.planner] = r.success
     both = [t for t in by_task.values() if len(t) == len(PLANNERS)]
     only_p = sum(t["pushlog"] and not t["baseline"] for t in both)
     only_b = sum(t["baseline"] and not t["pushlog"] for t in both)
@@ -705,6 +808,43 @@ def paired(runs: list[Run]) -> dict[str, Any]:
 def _ci(s: dict[str, Any]) -> str:
     lo, hi = s["ci95"]
     return f"{100 * s['success']:.0f} % ({100 * lo:.0f}–{100 * hi:.0f} %)"
+
+
+def _seed_lines(runs: list[Run]) -> list[str]:
+    """Return the summary's per-library-seed section (none for a single seed)."""
+    spread = per_seed(runs)
+    if not spread:
+        return []
+    lines: list[str] = []
+    seeds = list(spread[0]["seeds"])
+    lines += [
+        "",
+        "## Per library seed",
+        "",
+        "| object | planner | all seeds (95 % CI) | "
+        + " | ".join(f"seed {k}" for k in seeds)
+        + " | spread |",
+        "|---|---|---|" + "---|" * (len(seeds) + 1),
+    ]
+    lines += [
+        f"| {b['object']} | {b['planner']} | {_ci(b)} | "
+        + " | ".join(
+            f"{100 * b['seeds'][k]['success']:.0f} % ({b['seeds'][k]['runs']})"
+            if k in b["seeds"]
+            else "–"
+            for k in seeds
+        )
+        + f" | {100 * b['lowest']:.0f}–{100 * b['highest']:.0f} % |"
+        for b in spread
+    ]
+    lines += [
+        "",
+        (
+            "Each object's library recorded once per seed (`library_seeds`), the same tasks "
+            "with each; placed share per seed (runs), and its lowest–highest over the seeds."
+        ),
+    ]
+    return lines
 
 
 def summary_markdown(runs: list[Run]) -> str:
@@ -745,6 +885,7 @@ def summary_markdown(runs: list[Run]) -> str:
             f"| {b['collisions']} |"
             for b in breakdown(runs, key)
         ]
+    lines += _seed_lines(runs)
     lines += [
         "",
         "## Replans by cause",
@@ -830,6 +971,7 @@ def write_bench(
         "summary": summary(runs),
         "per_object": breakdown(runs, "object"),
         "per_family": breakdown(runs, "family"),
+        "per_library_seed": per_seed(runs),
         "paired": paired(runs),
         "failures": failures(runs),
         "collisions": collisions(runs),

@@ -176,3 +176,61 @@ def test_calibration_is_the_share_of_pushes_inside_the_95_percent_ellipsoid() ->
     assert rows[(2, "same")]["calibration"] == 0.0 and (2, "fresh") not in rows
     per_seq = {(s["sequence"], s["round"]): s["calibration"] for s in sequence_rows(runs)}
     assert per_seq == {(3, 1): 1.0, (4, 1): 0.0, (4, 2): 0.0}
+
+
+def test_per_library_seed_gives_each_draws_share_and_the_spread() -> None:
+    from pushlog.bench import per_seed
+
+    # seed 1: 3 of 4 placed, seed 2: 1 of 4, seed 3: 4 of 4
+    placed = {1: 3, 2: 1, 3: 4}
+    runs = [
+        run("pushlog", k, k < n, library_seed=seed) for seed, n in placed.items() for k in range(4)
+    ]
+    (row,) = per_seed(runs)
+    assert (row["object"], row["runs"], row["placed"]) == ("chair", 12, 8)
+    assert {s: v["placed"] for s, v in row["seeds"].items()} == placed
+    assert (row["lowest"], row["highest"]) == (0.25, 1.0)
+    text = summary_markdown(runs)
+    assert "## Per library seed" in text
+    assert "| chair | pushlog | 67 % (39–86 %) | 75 % (4) | 25 % (4) | 100 % (4) | 25–100 % |" in text
+    # the same task with two libraries is two pairs, not one overwritten
+    both = runs + [run("baseline", r.task, False, library_seed=r.library_seed) for r in runs]
+    assert paired(both)["tasks"] == 12
+    # one seed: no section
+    assert per_seed([r for r in runs if r.library_seed == 1]) == []
+    assert "## Per library seed" not in summary_markdown([r for r in runs if r.library_seed == 1])
+
+
+def test_library_seeds_are_checked() -> None:
+    from pushlog.bench import library_draws, run_rounds
+
+    suite = {"objects": {"chair": {"seed": 4}, "cart": {}}, "scenes": []}
+    assert [(d.key, d.seed) for d in library_draws(suite)] == [("chair", 4), ("cart", 0)]
+    draws = library_draws({**suite, "library_seeds": [2, 7]})
+    assert [(d.key, d.name, d.seed, d.spec["seed"]) for d in draws] == [
+        ("chair@2", "chair", 2, 2),
+        ("chair@7", "chair", 7, 7),
+        ("cart@2", "cart", 2, 2),
+        ("cart@7", "cart", 7, 7),
+    ]
+    for bad in ([], [1, 1], [-1], ["1"], 3, [True]):
+        with pytest.raises(ConfigError, match="library_seeds"):
+            library_draws({**suite, "library_seeds": bad})
+    with pytest.raises(ConfigError, match="no seed to draw it again"):
+        library_draws({"objects": {"chair": {"library": "lib/"}}, "library_seeds": [1, 2]})
+    with pytest.raises(ConfigError, match="--rounds learns one library"):
+        run_rounds({**suite, "library_seeds": [1, 2]}, 1)
+
+
+@pytest.mark.parametrize("name", ["seeds.yaml", "user.yaml"])
+def test_the_seed_suites_run_several_draws_of_every_object(name: str) -> None:
+    from pushlog.bench import library_draws, load_suite
+
+    root = Path(__file__).resolve().parent.parent
+    suite = load_suite(root / "datasets" / "bench" / name)
+    draws = library_draws(suite)
+    assert {d.name for d in draws} == {"chair", "cart", "trolley"}
+    assert len({d.seed for d in draws}) >= 3
+    assert 0 not in {d.seed for d in draws}  # not the generalization suite's own draw
+    gen = load_suite(root / "datasets" / "bench" / "generalization.yaml")
+    assert not set(suite_scenes(suite)[0]) & set(suite_scenes(gen)[0])  # other rooms

@@ -330,3 +330,28 @@ def test_the_api_executes_as_the_command_does(tmp_path: Path, chair: Library) ->
         defaults["risk_weight"],
     )
     assert planned["improve"] > 0 and planned["risk_weight"] > 0
+
+
+def test_a_suite_with_library_seeds_runs_every_task_with_each_draw() -> None:
+    """Each seed records its own library; the seed-0 draw gives the row the plain suite gives."""
+    import dataclasses
+
+    from pushlog.bench import run_suite, suite_libraries
+    from pushlog.parallel import LocalExecutor
+
+    suite = {**tiny_suite(1), "planners": ["pushlog"]}
+    seeded = {**suite, "library_seeds": [0, 1]}
+    libs = suite_libraries(seeded, LocalExecutor(1), [0, 0], lambda _k, _r: None)
+    assert list(libs) == ["chair@0", "chair@1"]
+    means = [np.array([s.stats.mean for s in lib.sequences]) for lib in libs.values()]
+    assert means[0].shape == means[1].shape and not np.allclose(means[0], means[1])
+
+    def row(r: object) -> dict[str, str]:
+        d = dataclasses.asdict(r)  # type: ignore[call-overload]
+        return {k: repr(v) for k, v in d.items() if "time" not in k}
+
+    runs = run_suite(seeded)
+    assert [(r.object, r.library_seed) for r in runs] == [("chair", 0), ("chair", 1)]
+    assert runs[0].start == runs[1].start and runs[0].goal == runs[1].goal  # the same task
+    (plain,) = run_suite(suite)
+    assert row(runs[0]) == row(plain)
