@@ -192,7 +192,9 @@ def test_per_library_seed_gives_each_draws_share_and_the_spread() -> None:
     assert (row["lowest"], row["highest"]) == (0.25, 1.0)
     text = summary_markdown(runs)
     assert "## Per library seed" in text
-    assert "| chair | pushlog | 67 % (39–86 %) | 75 % (4) | 25 % (4) | 100 % (4) | 25–100 % |" in text
+    assert (
+        "| chair | pushlog | 67 % (39–86 %) | 75 % (4) | 25 % (4) | 100 % (4) | 25–100 % |" in text
+    )
     # the same task with two libraries is two pairs, not one overwritten
     both = runs + [run("baseline", r.task, False, library_seed=r.library_seed) for r in runs]
     assert paired(both)["tasks"] == 12
