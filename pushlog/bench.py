@@ -465,7 +465,11 @@ def _suite_setup(
             f"replan_goal {replan_goal!r} is not one of {REPLAN_GOALS}",
             "set replan_goal: strict (or relaxed, auto)",
         )
+    learn = suite.get("learn", ExecuteParams().learn)
+    if not isinstance(learn, bool):
+        raise ConfigError("the suite", f"learn {learn!r:.40} is not true or false", "fix it")
     params = ExecuteParams(
+        learn=learn,
         max_pushes=int(suite.get("max_pushes", 60)),
         max_replans=int(suite.get("max_replans", 20)),
         monitor=monitor,

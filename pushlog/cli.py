@@ -1715,6 +1715,13 @@ def _serve_socket(service: Any, path: Path, *, force: bool, what: str) -> None: 
     type=FiniteRange(0.0, 100.0),
     help="With --improve: the extra cost, in pushes, of a push that ends at an obstacle.",
 )
+@click.option(
+    "--learn/--no-learn",
+    default=True,
+    show_default=True,
+    help="Merge each executed push (at rest, no contact) into the run's working copy of "
+    "the library, so that the rest of the run plans and monitors with what it did here.",
+)
 @live_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -1735,6 +1742,7 @@ def execute_cmd(
     sensing: str,
     improve: int,
     risk_weight: float,
+    learn: bool,
     live: LiveLog | None,
     as_json: bool,
     force: bool,
@@ -1766,6 +1774,7 @@ def execute_cmd(
         max_sim_s=max_sim_time,
         floor=floor,
         sensing=sensing,
+        learn=learn,
     )
     with _serving(live, "execution") as served:
         result = execute_plan(

@@ -588,7 +588,9 @@ def test_when_only_a_failed_push_is_left_the_run_stops_after_a_few_tries(
     start = np.array([7.5, 7.5, 0.0])
     goal = se2.compose(se2.compose(start, straight.stats.mean), straight.stats.mean)
     robot = _Stuck(lib, start, {straight.sequence_id})
-    result, _ = _execute(lib, robot, start, goal, max_pushes=30)
+    # without learning: with it, the first no-motion push moves the sequence's mean and
+    # spread so far that no plan is left (test_a_push_that_did_nothing_is_learned_…)
+    result, _ = _execute(lib, robot, start, goal, max_pushes=30, learn=False)
     assert result.reason.startswith("stuck"), result.reason
     assert result.pushes == ExecuteParams().max_repeats and result.replans < result.pushes
 
@@ -649,7 +651,7 @@ def test_the_json_summary_holds_every_field_but_the_bulky_ones_and_the_version(
 
     result, _, _ = _run(library, {})
     d = result.to_json()
-    fields = {f.name for f in dataclasses.fields(result)} - {"expected", "plans"}
+    fields = {f.name for f in dataclasses.fields(result)} - {"expected", "plans", "library"}
     assert set(d) == fields | {"pushlog_version"}
     assert d["pushlog_version"] == pushlog.__version__
     assert d["pushes"] == result.pushes and d["success"] == result.success
@@ -747,3 +749,80 @@ def test_a_hemmed_in_replan_drops_the_clearance_then_zeta_to_1_then_0(
     from pushlog.execution.policy import _rungs
 
     assert _rungs(PlanParams(zeta=zeta, clearance=clearance)) == ladder
+
+
+def _used_finals(q: object) -> np.ndarray:
+    return np.array([t.final for t in q.trials if t.used])  # type: ignore[attr-defined]
+
+
+def test_each_executed_push_is_merged_into_the_runs_working_library(library: Library) -> None:
+    """After the run each sequence's statistics are those of its recorded trials and the
+    run's pushes of it (mean and covariance by numpy, not the Welford code), the monitor of
+    a sequence's second push uses n + 1 trials, and learn=False leaves the library as is."""
+    start = np.array([3.0, 7.5, 0.0])
+    goal = np.array([11.0, 8.0, 0.5])
+    offsets = {k: np.array([0.02 * (-1) ** k, 0.015, 0.01 * k]) for k in range(12)}
+    result, _ = _execute(library, KinematicRobot(library, start, offsets), start, goal)
+    assert result.pushes >= 3
+    learned = {q.sequence_id: q for q in result.library.sequences}
+    recorded = {q.sequence_id: q for q in library.sequences}
+    outcomes: dict[int, list[np.ndarray]] = {}
+    for st in result.steps:
+        assert st.learned  # at rest, no contact, not an outlier: every push is a trial
+        x = se2.relative(np.array(st.start), np.array(st.observed))
+        outcomes.setdefault(st.sequence_id, []).append(x)
+        seen_before = len(outcomes[st.sequence_id]) - 1
+        n = recorded[st.sequence_id].stats.n + seen_before
+        assert st.threshold == pytest.approx(_oracle_threshold(n))
+    assert any(len(v) > 1 for v in outcomes.values())  # a sequence pushed twice
+    for sid, q in learned.items():
+        xs = np.vstack([_used_finals(recorded[sid]), *outcomes.get(sid, [])])
+        assert q.stats.n == len(xs)
+        np.testing.assert_allclose(q.stats.mean, xs.mean(axis=0), atol=1e-9)
+        np.testing.assert_allclose(q.stats.covariance, np.cov(xs.T, ddof=1), atol=1e-9)
+        assert q.kept == recorded[sid].kept
+    plain, _ = _execute(library, KinematicRobot(library, start, offsets), start, goal, learn=False)
+    assert plain.library is library and not any(st.learned for st in plain.steps)
+
+
+def test_a_botched_push_is_recorded_but_not_merged(library: Library) -> None:
+    """A push that lands 1 m off (robust z among the sequence's ≥ 5 trials) is not a trial;
+    one 10 cm off is."""
+    from pushlog.library.build import BuildParams, merge_executed_push
+
+    q = max(library.kept, key=lambda s: s.stats.mean[0])
+    assert q.stats.n == 3
+    for dx in (0.01, -0.01):
+        q = merge_executed_push(q, q.stats.mean + np.array([dx, 0.0, 0.0]), BuildParams())
+        assert q.trials[-1].used and q.trials[-1].origin == "executed"
+    assert q.stats.n == 5
+    near = merge_executed_push(q, q.stats.mean + np.array([0.1, 0.0, 0.0]), BuildParams())
+    assert near.stats.n == 6 and near.trials[-1].used
+    bad = merge_executed_push(q, q.stats.mean + np.array([1.0, 0.0, 0.0]), BuildParams())
+    assert bad.stats.n == q.stats.n and not bad.trials[-1].used
+    np.testing.assert_array_equal(bad.stats.mean, q.stats.mean)
+    assert "outlier" in bad.trials[-1].reason
+
+
+def test_a_push_that_did_nothing_is_learned_and_not_planned_again(library: Library) -> None:
+    """The longest straight push does not move the object here. Learned, its mean falls
+    towards zero; the replan from the same pose picks something else at once (never the
+    dead push twice from one pose), and the run's library shows the dead push's trials."""
+    start = np.array([7.5, 7.5, 0.0])
+    straight = max(
+        (s for s in library.kept if abs(s.stats.mean[1]) < 1e-6 and abs(s.stats.mean[2]) < 1e-6),
+        key=lambda s: s.stats.mean[0],
+    )
+    goal = se2.compose(se2.compose(start, straight.stats.mean), straight.stats.mean)
+    robot = _Stuck(library, start, {straight.sequence_id})
+    result, first = _execute(library, robot, start, goal, max_pushes=30)
+    assert first.steps[0].sequence_id == straight.sequence_id
+    dead = [st for st in result.steps if st.sequence_id == straight.sequence_id]
+    assert dead and all(st.learned for st in dead)
+    q = next(s for s in result.library.sequences if s.sequence_id == straight.sequence_id)
+    assert q.stats.n == straight.stats.n + len(dead)
+    assert q.stats.mean[0] < straight.stats.mean[0] * straight.stats.n / q.stats.n + 1e-9
+    assert _repeats(result.steps) == 0
+    # spread beyond the reliability filter's 0.2 m, and still kept: whether a push is kept
+    # stays the recording's decision (the run must not lose its one way out)
+    assert q.stats.std[0] > 0.2 and q.kept

@@ -34,6 +34,7 @@ from pushlog.execution.monitor import (
 )
 from pushlog.execution.robot import Contact, Robot
 from pushlog.geometry import se2
+from pushlog.library.build import BuildParams, merge_executed_push
 from pushlog.models import APPROACH_DISTANCE
 from pushlog.planning.collision import Footprint, inflated
 from pushlog.planning.escape import escape_step
@@ -95,6 +96,10 @@ class ExecuteParams:
     repeat_distance: float = 0.05
     repeat_turn: float = math.radians(5.0)
     max_repeats: int = 3  # how often a failed push is tried again when nothing else is
+    # each executed push (at rest, no contact with an obstacle) is a trial of its sequence:
+    # merged into the run's working copy of the library (build-library --update's rule), so
+    # the rest of the run plans and monitors with what the pushes did here
+    learn: bool = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,6 +117,8 @@ class StepOutcome:
     approach_collisions: int = 0  # contact onsets while the robot drove to the push
     push_collisions: int = 0  # contact onsets while pushing and coasting
     approach_planned: bool = True  # False: OMPL found no path and the robot drove straight
+    rested: bool = True  # False: the object had not come to rest when the wait ran out
+    learned: bool = False  # merged into the run's working library (ExecuteParams.learn)
 
 
 @dataclass(frozen=True, slots=True)
@@ -156,11 +163,13 @@ class Execution:
     expected: list[tuple[FloatArray, FloatArray]] = field(default_factory=list, repr=False)
     # the first plan and every replan, each with the push count before it, for the log
     plans: list[tuple[int, Plan]] = field(default_factory=list, repr=False)
+    # the run's working library: the recorded one with the learned pushes merged in
+    library: Library | None = field(default=None, repr=False)
 
     def to_json(self) -> dict[str, Any]:
         """Return the summary of ``pushlog execute --json``."""
-        d = asdict(replace(self, expected=[], plans=[]))
-        del d["expected"], d["plans"]
+        d = asdict(replace(self, expected=[], plans=[], library=None))
+        del d["expected"], d["plans"], d["library"]
         d["pushlog_version"] = pushlog.__version__
         return d
 
@@ -449,6 +458,8 @@ class _Loop:
     current: Plan
     belief: FloatArray | None
     checks: _Recheck
+    lib: Library  # the working library: the recorded one, learning from this run's pushes
+    by_id: dict[int, LibrarySequence] = field(default_factory=dict)  # lib's sequences
     k_step: int = 0
     unreachable: int = 0
     cause: str = "plan used up"  # why the next replan is made (REPLAN_CAUSES)
@@ -475,6 +486,12 @@ class _Recheck:
         self.object_fp = Footprint.of(lib.object_footprint)
         self.robot_fp = Footprint.of(lib.robot_footprint)
         self.indexes: dict[tuple[float, tuple[float, ...]], SequenceIndex] = {}
+
+    def use(self, lib: Library) -> None:
+        """Test with ``lib`` from now on (the working library after a learned push)."""
+        if lib is not self.lib:
+            self.lib = lib
+            self.indexes.clear()
 
     def still_achievable(
         self, loop: _Loop, q: LibrarySequence, observed: FloatArray, params: ExecuteParams
@@ -577,6 +594,7 @@ def _push(
             approach_collisions,
             len(robot.collisions()) - c1,
             True,
+            rested,
         )
     )
     result.expected.append((expected, cov))
@@ -648,14 +666,14 @@ def execute_policy(
     The robot stands where it should start; the object rests near ``start``.
     """
     result = Execution(planning_time_s=first_plan.planning_time_s, plans=[(0, first_plan)])
-    by_id = {q.sequence_id: q for q in lib.sequences}
     planners = approach_planners(world, lib)
     seed_ompl(seed)
     extra = robot.execution_std()
     if extra is not None:
         plan_params = replace(plan_params, extra_std=extra)
     robot.event(EventKind.TRIAL_START, -1, "plan")  # the plan's events: step -1, no sequence
-    loop = _Loop(first_plan, robot.observe(), _Recheck(world, lib))
+    by_id = {q.sequence_id: q for q in lib.sequences}
+    loop = _Loop(first_plan, robot.observe(), _Recheck(world, lib), lib, by_id)
     task = _Task(world, lib, goal, plan_params, params, seed)
     while True:
         reason = _before_push(robot, task, start, result, loop)
@@ -664,7 +682,7 @@ def execute_policy(
             break
         observed = loop.belief
         step = loop.current.steps[loop.k_step]
-        q = by_id[step.sequence_id]
+        q = loop.by_id[step.sequence_id]
         if not loop.checks.still_achievable(loop, q, observed, params):
             _abandon(robot, loop, result, f"sequence {q.sequence_id} is not achievable from here")
             loop.cause = "not achievable"
@@ -689,13 +707,48 @@ def execute_policy(
         if seen is None:
             result.reason = "the camera lost sight of the object"
             break
+        _learn(loop, q, observed, seen, result, params)
         loop.belief = seen
         deviated = result.steps[-1].deviated
         loop.k_step = len(loop.current.steps) if deviated else loop.k_step + 1
         loop.cause = "deviation" if deviated else "plan used up"
     result.collisions = len(robot.collisions())
     result.sim_time_s = robot.elapsed_s()
+    result.library = loop.lib
     return result
+
+
+def _learn(
+    loop: _Loop,
+    q: LibrarySequence,
+    observed: FloatArray,
+    seen: FloatArray,
+    result: Execution,
+    params: ExecuteParams,
+) -> None:
+    """Merge the push just made into the run's working library (``ExecuteParams.learn``).
+
+    Only a push that came to rest without touching an obstacle is a trial of its sequence
+    (the library holds pushes on a free floor); its outcome is where the object rests in
+    the frame of where it was seen before the push. Its mean and covariance move; whether
+    it is kept stays the recording's decision (the run's pushes make it trusted less
+    through its covariance, in the planner's sigma points and the monitor's region, but
+    never leave the run without the one push out of where it is).
+    """
+    last = result.steps[-1]
+    if not params.learn or last.push_collisions or not last.rested:
+        return
+    learned = merge_executed_push(q, se2.relative(observed, seen), BuildParams())
+    learned = replace(learned, kept=q.kept, reason=q.reason)
+    loop.lib = replace(
+        loop.lib,
+        sequences=tuple(
+            learned if s.sequence_id == q.sequence_id else s for s in loop.lib.sequences
+        ),
+    )
+    loop.by_id[q.sequence_id] = learned
+    loop.checks.use(loop.lib)
+    result.steps[-1] = replace(last, learned=learned.trials[-1].used)
 
 
 def _before_push(
@@ -753,13 +806,13 @@ def _replan_step(
     avoid = sorted(set(here))
     seed = task.seed + result.replans + 1
     args = (observed, task.goal, task.plan_params, params, seed, robot.pose(), robot.goal_margin())
-    lib = without_sequences(task.lib, avoid)
+    lib = without_sequences(loop.lib, avoid)
     loop.current = replan(task.world, lib, *args)
-    if avoid and (lib is task.lib or loop.current.status is not Status.EXACT):
+    if avoid and (lib is loop.lib or loop.current.status is not Status.EXACT):
         # nothing else from here: the failed pushes once more, up to max_repeats times each
         # (a caster may swivel otherwise); then the object is stuck where it rests
-        if lib is not task.lib:
-            loop.current = replan(task.world, task.lib, *args)
+        if lib is not loop.lib:
+            loop.current = replan(task.world, loop.lib, *args)
         again = [st.sequence_id for st in loop.current.steps[:1]]
         if again and here.count(again[0]) >= params.max_repeats:
             return (

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
+import numpy.typing as npt
 
 import pushlog
 from pushlog.errors import PushlogError
@@ -104,19 +105,59 @@ def _merged_into(
     """
     finals = np.array([t.final for t in trials])
     if _executed(trials):
-        used = [t.final for t in old.trials if t.used]
-        both = np.vstack([np.asarray(used, dtype=np.float64).reshape(-1, 3), finals])
-        out = mad_outliers(both, params.outliers)[len(used) :]
+        out = _executed_outliers(old, finals, params)
     else:
         out = mad_outliers(finals, params.outliers)
         if old.stats.n >= params.outliers.min_n_mahalanobis:
             far = np.array([mahalanobis2(old.stats, f) > params.outliers.chi2_max for f in finals])
             out = out | far
+    return _with_finals(old, finals, out, _outcomes(trials, out), params)
+
+
+def _executed_outliers(
+    old: LibrarySequence, finals: FloatArray, params: BuildParams
+) -> npt.NDArray[np.bool_]:
+    """Return which executed finals are outliers: robust z among all the sequence's trials."""
+    used = [t.final for t in old.trials if t.used]
+    both = np.vstack([np.asarray(used, dtype=np.float64).reshape(-1, 3), finals])
+    return mad_outliers(both, params.outliers)[len(used) :]
+
+
+def _with_finals(
+    old: LibrarySequence,
+    finals: FloatArray,
+    out: npt.NDArray[np.bool_],
+    outcomes: tuple[TrialOutcome, ...],
+    params: BuildParams,
+) -> LibrarySequence:
+    """Return ``old`` with the inliers of ``finals`` merged; the filter decides again."""
     merged = merge(old.stats, welford(finals[~out]) if (~out).any() else EMPTY)
     kept, why = reliability(merged, params.reliability)
-    return replace(
-        old, stats=merged, kept=kept, reason=why, trials=old.trials + _outcomes(trials, out)
+    return replace(old, stats=merged, kept=kept, reason=why, trials=old.trials + outcomes)
+
+
+def merge_executed_push(
+    old: LibrarySequence, final: npt.ArrayLike, params: BuildParams, log: str = ""
+) -> LibrarySequence:
+    """Merge one executed push's final pose (in its start frame) into its sequence.
+
+    The rule of ``build-library --update`` for executions, one push at a time (what a
+    running execution does with its working copy of the library): an outlier by robust z
+    among the sequence's trials is recorded but not merged; the filter decides again, so a
+    push whose outcomes spread too far stops being kept.
+    """
+    finals = np.asarray(final, dtype=np.float64).reshape(1, 3)
+    out = _executed_outliers(old, finals, params)
+    f = finals[0]
+    outcome = TrialOutcome(
+        log,
+        -1,
+        (float(f[0]), float(f[1]), float(f[2])),
+        not bool(out[0]),
+        "outlier: far from the other trials of its configuration" if out[0] else "",
+        EXECUTED,
     )
+    return _with_finals(old, finals, out, (outcome,), params)
 
 
 def _new_sequence(
