@@ -826,3 +826,65 @@ def test_a_push_that_did_nothing_is_learned_and_not_planned_again(library: Libra
     # spread beyond the reliability filter's 0.2 m, and still kept: whether a push is kept
     # stays the recording's decision (the run must not lose its one way out)
     assert q.stats.std[0] > 0.2 and q.kept
+
+
+def _only(library: Library, sid: int) -> Library:
+    import dataclasses
+
+    return dataclasses.replace(
+        library,
+        sequences=tuple(
+            dataclasses.replace(s, kept=s.sequence_id == sid) for s in library.sequences
+        ),
+    )
+
+
+def _vague(library: Library, sid: int, mean: tuple[float, ...], std: float) -> Library:
+    """``library`` with sequence ``sid``'s outcome made vague: a mean within a few σ of
+    standing still (as a recorded nudge: 8 cm, σ 6–10 cm), so that no motion at all lies
+    inside its prediction region."""
+    import dataclasses
+
+    from pushlog.types import OutcomeStats
+
+    n = 8
+    stats = OutcomeStats(n, np.array(mean), np.diag([std**2, std**2, 0.05**2]) * (n - 1))
+    return dataclasses.replace(
+        library,
+        sequences=tuple(
+            dataclasses.replace(s, stats=stats) if s.sequence_id == sid else s
+            for s in library.sequences
+        ),
+    )
+
+
+def test_a_push_that_leaves_the_object_where_it_was_is_not_pushed_again_from_there(
+    library: Library,
+) -> None:
+    """A plan of the same vague push twice: the first does not move the object, and its
+    no-motion d² passes the monitor. Pushing the plan's next step from the same pose would
+    do the same; the run must replan (cause "no motion") without it instead."""
+    from pushlog.execution.monitor import deviation2, expected_outcome
+
+    straight = max(
+        (s for s in library.kept if abs(s.stats.mean[1]) < 1e-6 and abs(s.stats.mean[2]) < 1e-6),
+        key=lambda s: s.stats.mean[0],
+    )
+    lib = _vague(library, straight.sequence_id, tuple(straight.stats.mean), 0.25)
+    q = next(s for s in lib.sequences if s.sequence_id == straight.sequence_id)
+    start = np.array([7.5, 7.5, 0.0])
+    exp, cov = expected_outcome(start, q.stats.mean, q.stats.covariance)
+    assert deviation2(start, exp, cov) < _oracle_threshold(8)  # standing still looks fine
+    goal = se2.compose(se2.compose(start, q.stats.mean), q.stats.mean)
+    # the first plan made with that push alone: it twice
+    only = _only(lib, straight.sequence_id)
+    world = load_world(MAPS / "empty_15x15.yaml")
+    first = plan(world, only, start, goal, PlanParams(), seed=0)
+    assert [s.sequence_id for s in first.steps] == [straight.sequence_id] * 2, first.message
+    robot = _Stuck(lib, start, {straight.sequence_id})
+    params = ExecuteParams(max_pushes=20, learn=False)
+    result = execute_policy(robot, world, lib, start, goal, first, params, PlanParams(), seed=0)
+    assert result.steps[0].sequence_id == straight.sequence_id and not result.steps[0].deviated
+    assert _repeats(result.steps) == 0, [(s.sequence_id, s.start) for s in result.steps]
+    assert result.replan_causes[0] == "no motion"
+    assert result.success, result.reason

@@ -51,8 +51,9 @@ FloatArray = npt.NDArray[np.float64]
 
 # Why the executor replans: the monitor flagged the push's outcome; the next step failed the
 # achievability test from where the object rests; the robot could not reach the next push's
-# start; the plan ran out short of the goal.
-REPLAN_CAUSES = ("deviation", "not achievable", "unreachable", "plan used up")
+# start; the plan ran out short of the goal; the push left the object where it was though
+# its sequence moves it (a vague nudge whose no-motion d² passes the monitor).
+REPLAN_CAUSES = ("deviation", "not achievable", "unreachable", "plan used up", "no motion")
 # The monitor's test: the prediction region of the sequence's n trials, or the paper's χ²₃
 MONITORS = ("predictive", "chi2")
 REPLAN_GOALS = ("auto", "strict", "relaxed")
@@ -709,13 +710,33 @@ def execute_policy(
             break
         _learn(loop, q, observed, seen, result, params)
         loop.belief = seen
-        deviated = result.steps[-1].deviated
-        loop.k_step = len(loop.current.steps) if deviated else loop.k_step + 1
-        loop.cause = "deviation" if deviated else "plan used up"
+        loop.cause = _after_push(result.steps[-1], params)
+        loop.k_step = loop.k_step + 1 if loop.cause == "plan used up" else len(loop.current.steps)
     result.collisions = len(robot.collisions())
     result.sim_time_s = robot.elapsed_s()
     result.library = loop.lib
     return result
+
+
+def _after_push(step: StepOutcome, params: ExecuteParams) -> str:
+    """Return the replan cause a push leaves: "plan used up" when the plan goes on.
+
+    A push whose outcome passed the monitor but left the object within ``repeat_distance``
+    and ``repeat_turn`` of where it started, while its expected outcome is not, did not do
+    what the plan needed: its next step would be pushed from where this one was (and the
+    same push again, by a plan of it twice). Replanning from there plans without it.
+    """
+    if step.deviated:
+        return "deviation"
+    start, seen, expected = (
+        np.asarray(v, dtype=np.float64) for v in (step.start, step.observed, step.expected)
+    )
+    turn = params.repeat_turn
+    if within(seen, start, params.repeat_distance, turn) and not within(
+        expected, start, params.repeat_distance, turn
+    ):
+        return "no motion"
+    return "plan used up"
 
 
 def _learn(
@@ -795,8 +816,11 @@ def _replan_step(
     params = task.params
     if result.replans >= params.max_replans:
         return f"replan limit {params.max_replans} reached"
-    if loop.cause in ("deviation", "plan used up") and result.pushes > result.plans[-1][0]:
-        last = result.steps[-1]  # the push after which this plan fell short
+    if result.pushes > result.plans[-1][0]:
+        # the push after which this plan fell short, whatever the cause (a push that left
+        # the object where its next step is not achievable counts: its replan from the same
+        # pose chose it again, up to the replan limit, in the bench's not-achievable storms)
+        last = result.steps[-1]
         loop.failed.append((last.sequence_id, np.asarray(last.start, dtype=np.float64)))
     here = [
         seq
