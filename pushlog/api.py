@@ -35,6 +35,7 @@ from pushlog.io.store.library import (
     save_library,
 )
 from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
+from pushlog.library.gaps import library_gaps
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, load_world
@@ -205,6 +206,8 @@ class PlanService:
         require_kept(self.library, self.library_path)
         self.world = load_world(self.map_path)
         self.requests = 0
+        # what the library lacks for the closed loop: in every plan's params (and its file)
+        self.gaps = [asdict(g) for g in library_gaps(self.library)]
 
     def plan(
         self,
@@ -229,6 +232,8 @@ class PlanService:
         result = plan_shortest(
             world, lib, start, goal, params or PlanParams(), seed, tries, robot_start=robot_start
         )
+        if self.gaps:
+            result = replace(result, params={**result.params, "library_gaps": self.gaps})
         if out is not None and result.status is Status.EXACT:
             meta = provenance(
                 self.library_path,

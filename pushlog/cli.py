@@ -14,6 +14,7 @@ import json
 import math
 import sys
 from collections.abc import Callable, Iterator
+from dataclasses import asdict
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -288,6 +289,13 @@ def _info(text: str) -> None:
     """Say what a command did (on stderr; not with -q)."""
     if not _quiet():
         click.echo(text, err=True)
+
+
+def _gap_notes(gaps: list[dict[str, str]], library: Path) -> None:
+    """Say what the library lacks for the closed loop, and the command that fills it."""
+    for gap in gaps:
+        _info(f"note: the library {library} lacks what execution needs: {gap['message']}")
+        _info(f"  to fill it: {gap['fix'].replace('LIBRARY', str(library))}")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -832,6 +840,7 @@ def build_library_cmd(
     """
     from pushlog.api import build_library_dir, update_library_dir  # noqa: PLC0415
     from pushlog.library.build import BuildParams, KeyframeParams, trial_origins  # noqa: PLC0415
+    from pushlog.library.gaps import library_gaps  # noqa: PLC0415
     from pushlog.stages.stats import ReliabilityParams  # noqa: PLC0415
 
     params = BuildParams(
@@ -856,12 +865,14 @@ def build_library_cmd(
         target = out
     kept = len(lib.kept)
     origins = trial_origins(lib)
+    gaps = [asdict(g) for g in library_gaps(lib)]
     if as_json:
         summary = {"out": str(target), "sequences": len(lib.sequences), "reliable": kept}
         summary["dropped"] = len(lib.sequences) - kept
-        click.echo(json.dumps({**summary, "trials": origins}, indent=2))
+        click.echo(json.dumps({**summary, "trials": origins, "gaps": gaps}, indent=2))
         return
     executed = origins["executed"]
+    _gap_notes(gaps, target)
     _wrote(
         f"wrote {target}: {len(lib.sequences)} sequences, {kept} reliable, "
         f"{len(lib.sequences) - kept} dropped; trials: {origins['recorded']['trials']} "
@@ -1491,6 +1502,7 @@ def plan_cmd(
         tree=tree,
         force=force,
     )
+    _gap_notes(result.params.get("library_gaps", []), library_path)
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:

@@ -6,6 +6,10 @@ of travel (how off-centre, which turns the object), and its duration T (how far)
 covers the pushes near its sequences' (h, l, T); the outcome of a configuration far from
 all of them is unknown, and it is what the library lacks. ``suggest`` proposes K:
 
+0. **Mirror twins.** A kept sequence that moves the object to one side of its x axis with
+   no kept push doing the mirror image (:func:`pushlog.library.gaps.lonely_drifts`) gets
+   that mirror image: start (x, −y, −θ), the same duration and speed — what ``record
+   --mirror`` records for a configuration. At most half of K.
 1. **Shorter variants of the untrusted.** A sequence dropped as unreliable, or kept with a
    spread above half the reliability thresholds, was a push that coasts too much to be
    repeated: the same start with half the duration (at least the shortest candidate) is
@@ -38,6 +42,7 @@ import shapely
 
 from pushlog.errors import PushlogError
 from pushlog.geometry import se2
+from pushlog.library.gaps import lonely_drifts
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import build_index
 from pushlog.planning.rrt import achievable_from
@@ -220,6 +225,20 @@ def suggest(
         sd = q.stats.std
         return max(float(np.hypot(sd[0], sd[1])) / rel.max_std_xy, float(sd[2]) / rel.max_std_theta)
 
+    for q in lonely_drifts(lib)[: k // 2]:
+        x, y, h = (round(float(v), 6) for v in q.sequence.robot_in_object[0])
+        d, m = _duration(q), q.stats.mean
+        out.append(
+            Suggestion(
+                (x, -y, -h),
+                round(d, 3),
+                round(_speed(q), 3),
+                f"mirror twin of sequence {q.sequence_id}: it moves the object {m[1]:+.2f} m "
+                f"across its axis and turns it {math.degrees(m[2]):+.0f}°, and no reliable "
+                "push does the mirror image",
+            )
+        )
+        feats.append(push_features((x, -y, -h), d, t_range))
     untrusted = sorted(
         (
             (q, d)

@@ -60,7 +60,7 @@ def test_an_untrusted_sequence_gets_a_shorter_variant_first(chair: Library) -> N
             for q in chair.sequences
         ),
     )
-    first = suggest(lib, 4)[0]
+    first = next(s for s in suggest(lib, 4) if not s.why.startswith("mirror twin"))
     assert first.why.startswith(f"shorter variant of sequence {wide.sequence_id}")
     assert np.allclose(first.robot_in_object, wide.sequence.robot_in_object[0], atol=1e-6)
     with pytest.raises(PushlogError, match="--n 1"):
@@ -106,6 +106,43 @@ def test_with_a_map_the_ways_out_of_hemmed_in_poses_come_before_the_gaps(chair: 
     assert ways, [s.why for s in out]
     freed = [int(s.why.split(" would free ")[1].split()[0]) for s in ways]
     assert freed == sorted(freed, reverse=True) and freed[-1] > 0  # greedy cover
-    order = ["shorter variant", "near obstacles", "gap"]
+    order = ["mirror twin", "shorter variant", "near obstacles", "gap"]
     kinds = [next(i for i, k in enumerate(order) if s.why.startswith(k)) for s in out]
     assert kinds == sorted(kinds)
+
+
+def test_a_push_to_one_side_gets_its_mirror_image_and_recording_it_makes_a_twin(
+    chair: Library, tmp_path: Path
+) -> None:
+    """Each lonely push (no mirror image in the library) is proposed mirrored across the
+    object's x axis, with its own duration; recorded and merged, the pushes it was proposed
+    for are lonely no more (the chair is mirror-symmetric: the outcome mirrors too)."""
+    from pushlog.ingest import IngestParams, ingest
+    from pushlog.io.topicmap import TopicMap
+    from pushlog.library.build import BuildParams, update_library
+    from pushlog.library.gaps import lonely_drifts
+
+    lonely = lonely_drifts(chair)[:2]
+    assert lonely
+    twins = [s for s in suggest(chair, 2 * len(lonely) + 1) if s.why.startswith("mirror twin")]
+    assert len(twins) == len(lonely)
+    for q, s in zip(lonely, twins, strict=True):
+        x, y, h = q.sequence.robot_in_object[0]
+        np.testing.assert_allclose(s.robot_in_object, (x, -y, -h), atol=1e-6)
+        assert s.why.startswith(f"mirror twin of sequence {q.sequence_id}:")
+    listed = tmp_path / "twins.yaml"
+    listed.write_text(suggestions_yaml(chair, twins, "test"))
+    log = tmp_path / "twins.mcap"
+    # one random configuration besides: the recorder's count must be prime (2 or 3)
+    record(RecordParams(configs=1, trials=3, seed=5), log, LogFormat.MCAP, demonstrations=[listed])
+    more = update_library(chair, ingest([log], TopicMap(), IngestParams()), BuildParams())
+    new = more.sequences[len(chair.sequences) :]
+    for s in twins:  # each proposal recorded from its mirrored start (noise σ 1 cm / 1°)
+        assert any(
+            np.allclose(q.sequence.robot_in_object[0][:2], s.robot_in_object[:2], atol=0.05)
+            for q in new
+        )
+    # twins now (not every one: a caster can flip, and a mirrored push land elsewhere —
+    # measured with the chair's first two: one twin at 0.02 m / 4°, one 0.35 rad off)
+    still = {q.sequence_id for q in lonely_drifts(more)}
+    assert {q.sequence_id for q in lonely} - still
