@@ -144,15 +144,33 @@ def plan_to_file(
     *,
     tree: bool = False,
     force: bool = False,
+    predict: int = 0,
 ) -> Plan:
-    """Plan from ``start`` to ``goal``; write an EXACT plan to ``out`` with its provenance."""
+    """Plan from ``start`` to ``goal``; write an EXACT plan to ``out`` with its provenance.
+
+    ``predict`` > 0: the plan's ``params["prediction"]`` is what executing it takes over that
+    many model executions (:func:`pushlog.execution.predict.predict_execution`, with
+    ``pushlog execute``'s parameters).
+    """
     if out is not None:
         check_target(out, overwrite=force)
     for name, pose in (("--start", start), ("--goal", goal), ("--robot-start", robot_start)):
         if pose is not None:
             _finite_pose(name, pose)
     service = PlanService(library_path, map_path)
-    return service.plan(start, goal, params, seed, tries, robot_start, out, tree=tree, force=force)
+    return service.plan(
+        start, goal, params, seed, tries, robot_start, out, tree=tree, force=force, predict=predict
+    )
+
+
+def _predict(world: World, lib: Library, plan: Plan, runs: int, seed: int) -> dict[str, object]:
+    """Return the prediction of ``plan``'s execution with ``pushlog execute``'s parameters."""
+    from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
+    from pushlog.execution.predict import predict_execution  # noqa: PLC0415
+
+    params = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
+    made = predict_execution(world, lib, plan, ExecuteParams(), params, runs, seed)
+    return {**made.to_json(), "execute": "pushlog execute's defaults"}
 
 
 # what a request to PlanService.answer may hold (`pushlog serve`), with the plan options'
@@ -221,8 +239,13 @@ class PlanService:
         *,
         tree: bool = False,
         force: bool = False,
+        predict: int = 0,
     ) -> Plan:
-        """Plan from ``start`` to ``goal``; write an EXACT plan to ``out`` (atomically)."""
+        """Plan from ``start`` to ``goal``; write an EXACT plan to ``out`` (atomically).
+
+        ``predict`` > 0: predict the plan's execution over that many model runs
+        (:func:`plan_to_file`).
+        """
         if out is not None:
             check_target(out, overwrite=force)
         for name, pose in (("start", start), ("goal", goal), ("robot_start", robot_start)):
@@ -234,6 +257,11 @@ class PlanService:
         )
         if self.gaps:
             result = replace(result, params={**result.params, "library_gaps": self.gaps})
+        if predict > 0 and result.status is Status.EXACT:
+            result = replace(
+                result,
+                params={**result.params, "prediction": _predict(world, lib, result, predict, seed)},
+            )
         if out is not None and result.status is Status.EXACT:
             meta = provenance(
                 self.library_path,

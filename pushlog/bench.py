@@ -11,6 +11,7 @@ with its 95 % Wilson interval, pushes, replans, collisions, planning time per pl
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import math
 import re
@@ -35,6 +36,7 @@ from pushlog.execution.policy import (
     ExecuteParams,
     first_plan,
 )
+from pushlog.execution.predict import predict_execution
 from pushlog.ingest import IngestParams, LogPart, ingest, ingest_log, merge_parts
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
@@ -87,6 +89,9 @@ class Run:
     d2: str = ""  # each push's sequence and d² of its outcome, "seq:d2; …"
     replan_causes: str = ""  # why each replan was made, in order, "; "-separated
     library_seed: int = 0  # the seed the object's library was recorded with
+    # suite predict: N — the first plan's execution predicted over N model runs
+    predicted_pushes: float = math.nan
+    predicted_p: float = math.nan  # the predicted probability to place
 
 
 def load_suite(path: Path) -> dict[str, Any]:
@@ -261,6 +266,7 @@ class _Context:
     sensing: dict[str, str]  # per object: how it was recorded and how the executor sees it
     plan: PlanParams  # the suite's planner parameters (extra_std set per object)
     draws: dict[str, LibraryDraw]  # by library key
+    predict: int = 0  # model runs per first plan (suite ``predict``)
 
 
 def _learning_task(
@@ -332,6 +338,17 @@ def _run_task(
         first.message,
         library_seed=ctx.draws[key].seed,
     )
+    if first.status is Status.EXACT and planner == "pushlog" and ctx.predict > 0:
+        pred = predict_execution(
+            world,
+            lib,
+            first,
+            replace(ctx.params, sensing=ctx.sensing[name]),
+            ctx.plan,
+            ctx.predict,
+            seed,
+        )
+        row.predicted_pushes, row.predicted_p = pred.mean_pushes, pred.p_place
     if first.status is Status.EXACT:
         ex = execute(
             world,
@@ -410,10 +427,20 @@ def run_suite(
                     for planner in planners
                 )
     count[:] = [count[0], count[1] + len(jobs)]
-    ctx = _Context(libs, worlds, families, params, sensing, plan, draws)
+    ctx = _Context(libs, worlds, families, params, sensing, plan, draws, _predict_runs(suite))
     with executor.bind(ctx) as pool:
         res = pool.map(_run_task, jobs, on_done=one_done)
     return [res[t.key] for t in jobs]
+
+
+def _predict_runs(suite: dict[str, Any]) -> int:
+    """Return the suite's ``predict`` (model runs per first plan; 0: no prediction)."""
+    n = suite.get("predict", 0)
+    if not isinstance(n, int) or isinstance(n, bool) or not 0 <= n <= 10_000:
+        raise ConfigError(
+            "suite predict", f"{n!r:.40} is not a count of model runs", "e.g. predict: 20"
+        )
+    return n
 
 
 def suite_libraries(
@@ -744,6 +771,76 @@ def per_seed(runs: list[Run]) -> list[dict[str, Any]]:
     return out
 
 
+PREDICTED_BINS = (0.0, 0.5, 0.8, 0.95, 1.0 + 1e-9)  # reliability table of predicted P(place)
+
+
+def calibration(runs: list[Run]) -> dict[str, Any] | None:
+    """Return predicted against executed over the runs with a prediction (None: no run).
+
+    Pushes: the mean predicted and the mean executed (every run, placed or not), their
+    ratio; placing: the mean predicted probability, the placed share, the Brier score
+    (mean squared difference of predicted probability and outcome) and a reliability table
+    (runs, mean predicted, placed share per bin of predicted probability).
+    """
+    rs = [r for r in runs if not math.isnan(r.predicted_p)]
+    if not rs:
+        return None
+    p = np.array([r.predicted_p for r in rs])
+    ok = np.array([float(r.success) for r in rs])
+    predicted = float(np.mean([r.predicted_pushes for r in rs]))
+    executed = float(np.mean([r.pushes for r in rs]))
+    table = []
+    for lo, hi in itertools.pairwise(PREDICTED_BINS):
+        inside = (p >= lo) & (p < hi)
+        if inside.any():
+            table.append(
+                {
+                    "from": lo,
+                    "to": min(hi, 1.0),
+                    "runs": int(inside.sum()),
+                    "predicted": float(p[inside].mean()),
+                    "placed": float(ok[inside].mean()),
+                }
+            )
+    return {
+        "runs": len(rs),
+        "predicted_pushes": predicted,
+        "executed_pushes": executed,
+        "pushes_ratio": predicted / executed if executed else math.nan,
+        "predicted_p": float(p.mean()),
+        "placed": float(ok.mean()),
+        "brier": float(np.mean((p - ok) ** 2)),
+        "reliability": table,
+    }
+
+
+def _calibration_lines(runs: list[Run]) -> list[str]:
+    cal = calibration(runs)
+    if cal is None:
+        return []
+    lines = [
+        "",
+        "## Predicted against executed",
+        "",
+        (
+            f"{cal['runs']} runs, each first plan predicted over the suite's `predict` model "
+            f"executions: pushes {cal['predicted_pushes']:.1f} predicted, "
+            f"{cal['executed_pushes']:.1f} executed (× {cal['pushes_ratio']:.2f}); placed "
+            f"{100 * cal['predicted_p']:.0f} % predicted, {100 * cal['placed']:.0f} % "
+            f"executed; Brier score {cal['brier']:.3f}."
+        ),
+        "",
+        "| predicted P(place) | runs | mean predicted | placed |",
+        "|---|---|---|---|",
+    ]
+    lines += [
+        f"| {b['from']:.2f}–{b['to']:.2f} | {b['runs']} | {100 * b['predicted']:.0f} % "
+        f"| {100 * b['placed']:.0f} % |"
+        for b in cal["reliability"]
+    ]
+    return lines
+
+
 def replan_causes(runs: list[Run]) -> list[dict[str, Any]]:
     """Return the mean replans per run by cause (REPLAN_CAUSES), per planner."""
     out: list[dict[str, Any]] = []
@@ -890,6 +987,7 @@ def summary_markdown(runs: list[Run]) -> str:
             for b in breakdown(runs, key)
         ]
     lines += _seed_lines(runs)
+    lines += _calibration_lines(runs)
     lines += [
         "",
         "## Replans by cause",
@@ -976,6 +1074,7 @@ def write_bench(
         "per_object": breakdown(runs, "object"),
         "per_family": breakdown(runs, "family"),
         "per_library_seed": per_seed(runs),
+        "calibration": calibration(runs),
         "paired": paired(runs),
         "failures": failures(runs),
         "collisions": collisions(runs),

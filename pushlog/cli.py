@@ -1433,6 +1433,15 @@ def scene_cmd(
 @click.option("--tree", is_flag=True, help="Add the search tree to the plan file.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option(
+    "--predict",
+    default=0,
+    show_default=True,
+    type=click.IntRange(min=0, max=10_000),
+    help="Execute the plan this many times in the recording's model (each push lands where "
+    "one of its recorded trials did; monitor, learning and replans as pushlog execute) and "
+    "report the chance to place and the pushes it takes; stored in the plan file.",
+)
 def plan_cmd(
     library_path: Path,
     map_path: Path,
@@ -1454,6 +1463,7 @@ def plan_cmd(
     tree: bool,
     as_json: bool,
     force: bool,
+    predict: int,
 ) -> None:
     """Plan achievable pushes from START to GOAL with the sequence-RRT.
 
@@ -1468,6 +1478,8 @@ def plan_cmd(
           --start 2 2 0 --goal 12 8 1.57 --json
       pushlog plan --library libs/chair --map datasets/maps/cluttered_room.yaml \\
           --start 2 2 0 --goal 12 8 1.57 --improve 3000 --out plan.mcap
+      pushlog plan --library libs/chair --map datasets/maps/cluttered_room.yaml \\
+          --start 2 2 0 --goal 12 8 1.57 --improve 3000 --predict 20 --out plan.mcap
     """
     import numpy as np  # noqa: PLC0415
 
@@ -1501,6 +1513,7 @@ def plan_cmd(
         out,
         tree=tree,
         force=force,
+        predict=predict,
     )
     _gap_notes(result.params.get("library_gaps", []), library_path)
     if as_json:
@@ -1517,6 +1530,13 @@ def plan_cmd(
                 console.print(
                     f"  --improve: first plan {record['first_pushes']} pushes, "
                     f"{record['expanded']} of {record['budget']} lattice nodes expanded"
+                )
+            if (pred := result.params.get("prediction")) is not None:
+                console.print(
+                    f"  predicted over {pred['runs']} model executions: placed "
+                    f"{pred['placed']} ({100 * pred['p_place']:.0f} %), "
+                    f"{pred['mean_pushes']:.1f} pushes (90 %: ≤ {pred['p90_pushes']:.0f}), "
+                    f"{pred['mean_replans']:.1f} replans"
                 )
             for st in result.steps:
                 a, b = np.round(st.start, 2).tolist(), np.round(st.expected, 2).tolist()

@@ -76,6 +76,8 @@ class Plan:
             "pushes": len(self.steps),
             "approach_m": round(self.approach_m, 3),
             "improve": self.params.get("improve"),
+            "prediction": self.params.get("prediction"),  # plan --predict N
+            "library_gaps": self.params.get("library_gaps", []),
             "nodes": self.nodes,
             "iterations": self.iterations,
             "planning_time_s": round(self.planning_time_s, 6),
