@@ -9,6 +9,7 @@ vars:
   start: [4.5, 5.2, 0]
   goal: [8.5, 4.8, 0]
   max_pushes: 60
+  predict: 20   # model executions of the plan: its chance to place and the pushes it takes
 profiles:
   quick:   # the reduced run the tests use: 7 configurations × 3 trials, the small room
     trials: 3
@@ -16,6 +17,7 @@ profiles:
     start: [1.5, 1.5, 0]
     goal: [4.2, 2.0, 1.0]
     max_pushes: 10
+    predict: 2
 stages:
   - name: record
     run: [record, --object, chair, --configs, "{configs}", --trials, "{trials}", --seed, "0", --out, "{out}"]
@@ -36,7 +38,7 @@ stages:
     out: "{dir}/library.png"
   - name: plan
     deps: ["{dir}/libs/chair", "{scene}"]
-    run: [plan, --library, "{dir}/libs/chair", --map, "{scene}", --start, "{start}", --goal, "{goal}", --tries, "8", --improve, "3000", --risk-weight, "1", --out, "{out}"]
+    run: [plan, --library, "{dir}/libs/chair", --map, "{scene}", --start, "{start}", --goal, "{goal}", --tries, "8", --improve, "3000", --risk-weight, "1", --predict, "{predict}", --out, "{out}"]
     out: "{dir}/plan.mcap"
   - name: execute
     deps: ["{dir}/plan.mcap"]
