@@ -804,6 +804,22 @@ def ingest_cmd(
     help="Fewest trials for a sequence to be judged.",
 )
 @click.option(
+    "--min-motion-xy",
+    type=FiniteRange(min=0, max=100),
+    default=0.05,
+    show_default=True,
+    help="Reliability: a push whose mean moves the object less than this (m) and turns it "
+    "less than --min-motion-theta is no move (its outcome is the floor's noise).",
+)
+@click.option(
+    "--min-motion-theta",
+    type=FiniteRange(min=0, max=10),
+    default=math.radians(5.0),
+    show_default=True,
+    help="Reliability: the turn (rad) below which a push that also moves the object less "
+    "than --min-motion-xy is no move.",
+)
+@click.option(
     "--batch-size",
     type=click.IntRange(min=1, max=1_000_000),
     default=None,
@@ -820,6 +836,8 @@ def build_library_cmd(
     max_std_xy: float,
     max_std_theta: float,
     min_trials: int,
+    min_motion_xy: float,
+    min_motion_theta: float,
     batch_size: int | None,
     force: bool,
     as_json: bool,
@@ -845,7 +863,9 @@ def build_library_cmd(
 
     params = BuildParams(
         keyframes=KeyframeParams(keyframe_every),
-        reliability=ReliabilityParams(max_std_xy, max_std_theta, min_trials),
+        reliability=ReliabilityParams(
+            max_std_xy, max_std_theta, min_trials, min_motion_xy, min_motion_theta
+        ),
         batch_size=batch_size,
     )
     if update:
@@ -1515,7 +1535,6 @@ def plan_cmd(
         force=force,
         predict=predict,
     )
-    _gap_notes(result.params.get("library_gaps", []), library_path)
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
@@ -1550,6 +1569,8 @@ def plan_cmd(
             )
         else:
             console.print(f"[red]{result.status.value}[/red]: {_s(result.message)}")
+    if result.status not in (Status.INVALID_START, Status.INVALID_GOAL):
+        _gap_notes(result.params.get("library_gaps", []), library_path)
     if result.status is not Status.EXACT:
         sys.exit(EXIT_CODES[result.status])
 

@@ -65,7 +65,7 @@ def test_reliability_thresholds() -> None:
     p = ReliabilityParams()
 
     def stats_with_std(sx: float, st_: float) -> OutcomeStats:
-        return OutcomeStats(5, np.zeros(3), np.diag([sx**2, 0.0, st_**2]) * 4)
+        return OutcomeStats(5, np.array([0.5, 0.0, 0.0]), np.diag([sx**2, 0.0, st_**2]) * 4)
 
     assert reliability(stats_with_std(0.19, 0.3), p)[0]
     kept, why = reliability(stats_with_std(0.21, 0.1), p)
@@ -111,6 +111,27 @@ def test_each_reliability_filter_alone_rejects_its_sequence(
 ) -> None:
     """A hand-built sequence that only one filter (x, y, θ spread, the trial count) rejects."""
     cov = np.diag(np.square(std)) if n >= 2 else np.zeros((3, 3))
-    stats = OutcomeStats(n, np.zeros(3), cov * max(n - 1, 0))
+    stats = OutcomeStats(n, np.array([0.5, 0.0, 0.0]), cov * max(n - 1, 0))
     ok, why = reliability(stats, ReliabilityParams())
     assert ok is kept and reason in why
+
+
+@pytest.mark.parametrize(
+    ("mean", "kept"),
+    [
+        ((0.049, 0.0, 0.0), False),
+        ((0.0, -0.049, math.radians(4.9)), False),
+        ((0.0353, 0.0353, 0.0), False),  # 0.0499 m along the diagonal
+        ((0.0355, 0.0355, 0.0), True),  # 0.0502 m
+        ((0.051, 0.0, 0.0), True),
+        ((0.0, 0.0, math.radians(5.1)), True),  # a turn on the spot is a move
+        ((0.0, 0.0, -math.radians(5.1)), True),
+    ],
+)
+def test_a_push_that_moves_the_object_under_5_cm_and_5_degrees_is_no_move(
+    mean: tuple[float, float, float], kept: bool
+) -> None:
+    stats = OutcomeStats(8, np.array(mean), np.diag([0.003**2] * 3) * 7)
+    ok, why = reliability(stats, ReliabilityParams())
+    assert ok is kept, why
+    assert ("no move" in why) is not kept

@@ -140,6 +140,12 @@ class ReliabilityParams:
     max_std_xy: float = 0.2
     max_std_theta: float = math.pi / 9
     min_trials: int = 2
+    # a push whose mean moves the object less than this (m) and turns it less than this
+    # (rad) is no move: its outcome is the floor's noise. Kept, the planner strung dozens of
+    # such 2 cm "pushes" into a crawl (a trolley recording's sequence of mean 2 cm, σ 3 mm,
+    # 40 times in a row in one plan), which executed did nothing (0–1 mm each time)
+    min_motion_xy: float = 0.05
+    min_motion_theta: float = math.radians(5.0)
 
 
 def reliability(stats: OutcomeStats, params: ReliabilityParams) -> tuple[bool, str]:
@@ -153,5 +159,16 @@ def reliability(stats: OutcomeStats, params: ReliabilityParams) -> tuple[bool, s
         return (
             False,
             f"heading std {math.degrees(st):.1f}° > {math.degrees(params.max_std_theta):.1f}°",
+        )
+    moved = math.hypot(float(stats.mean[0]), float(stats.mean[1]))
+    turned = abs(float(stats.mean[2]))
+    if moved < params.min_motion_xy and turned < params.min_motion_theta:
+        return (
+            False,
+            (
+                f"moves the object {moved:.3f} m and turns it {math.degrees(turned):.1f}°: "
+                f"no move (under {params.min_motion_xy:.2f} m and "
+                f"{math.degrees(params.min_motion_theta):.0f}°)"
+            ),
         )
     return True, "reliable"
