@@ -151,7 +151,7 @@ def test_cli_ingest_build_show_export_plot(tmp_path: Path) -> None:
     assert r.exit_code == 0, r.output
     built = json.loads(r.stdout)
     assert built.pop("trials")["recorded"] == {"trials": 9, "sequences": 3, "outliers": 0}
-    assert [g["kind"] for g in built.pop("gaps")][0] == "few trials"  # 3 trials each
+    assert built.pop("gaps")[0]["kind"] == "few trials"  # 3 trials each
     assert built == {"out": str(lib), "sequences": 3, "reliable": 3, "dropped": 0}
     merged = tmp_path / "merged"
     r = runner.invoke(cli, ["library", "merge", str(lib), str(lib), "--out", str(merged), "--json"])
