@@ -355,3 +355,42 @@ def test_a_suite_with_library_seeds_runs_every_task_with_each_draw() -> None:
     assert runs[0].start == runs[1].start and runs[0].goal == runs[1].goal  # the same task
     (plain,) = run_suite(suite)
     assert row(runs[0]) == row(plain)
+
+
+def test_an_executed_push_reproduces_its_recording(chair: Library) -> None:
+    """The library's two shortest pushes, replayed by the executor in an empty room (its
+    approach from 0.4 m behind, the stop, the commands): in the frame of its recorded
+    trials' mean, each lands within 3 σ of them plus 4 cm / 7° per axis, and about as far
+    from where it started as they did — not standing still (the repeat loops of the bench
+    were executed pushes that did not reproduce their recording). Measured: 7 cm / 1.4 cm /
+    6° and 4 cm / 0.6 cm / 1° off; a start 10 cm farther back puts one 8 cm across (its
+    bound 6.4 cm). Not inside the 3-trial prediction region: a fresh object's casters
+    turned one push 6° more than its three recorded trials (d² 26 against χ²₃ 7.8)."""
+    import dataclasses
+
+    from pushlog.geometry import se2
+
+    world = load_world(MAPS / "empty_15x15.yaml")
+    start = np.array([7.5, 7.5, 0.4])
+    shortest = sorted(chair.kept, key=lambda q: float(np.hypot(*q.stats.mean[:2])))[:2]
+    for q in shortest:
+        only = dataclasses.replace(
+            chair,
+            sequences=tuple(
+                dataclasses.replace(s, kept=s.sequence_id == q.sequence_id) for s in chair.sequences
+            ),
+        )
+        goal = se2.compose(start, q.stats.mean)
+        first = plan(world, only, start, goal, PlanParams(), seed=0)
+        assert [st.sequence_id for st in first.steps] == [q.sequence_id]
+        params = ExecuteParams(max_pushes=1, max_replans=0, learn=False)
+        result = execute(world, only, start, goal, first, params, PlanParams(), seed=0)
+        (step,) = result.steps
+        outcome = se2.relative(np.array(step.start), np.array(step.observed))
+        finals = np.array([t.final for t in q.trials if t.used])
+        off = se2.relative(finals.mean(axis=0), outcome)
+        bound = 3 * finals.std(axis=0, ddof=1) + np.array([0.04, 0.04, np.radians(7.0)])
+        assert np.all(np.abs(off) < bound), (q.sequence_id, off, bound)
+        moved = np.hypot(*outcome[:2])
+        recorded = np.hypot(finals[:, 0], finals[:, 1])
+        assert 0.5 * recorded.min() < moved < 1.5 * recorded.max()
