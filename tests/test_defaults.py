@@ -1,0 +1,88 @@
+"""Every command-line default equals the default of the API parameter it sets.
+
+The options of `plan`, `execute`, `build-library` and `record` restate their dataclass
+defaults (the CLI module imports no numba or pybullet at start-up, so it cannot read them
+from their modules); this test walks those commands and fails on any that drifted, so that
+`pushlog <command>` and a Python user of `pushlog.api` get the same run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import click
+import pytest
+
+from pushlog.cli import cli
+from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
+from pushlog.execution.policy import ExecuteParams
+from pushlog.planning.rrt import PlanParams
+from pushlog.sim.configurations import RecordParams
+from pushlog.stages.stats import ReliabilityParams
+
+# an option's name where it differs from its field's, per command
+ALIASES = {
+    "plan": {"time_limit": "time_limit_s"},
+    "execute": {"max_sim_time": "max_sim_s"},
+}
+# what each command's options set: the dataclass instances with the API's defaults
+TARGETS: dict[str, list[object]] = {
+    "plan": [PlanParams()],
+    # execute plans and replans in the anytime mode (api.execute_plan's default)
+    "execute": [
+        ExecuteParams(),
+        PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT),
+    ],
+    "build-library": [ReliabilityParams()],
+    "record": [RecordParams()],
+}
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, float) or isinstance(b, float):
+        return math.isclose(float(a), float(b), rel_tol=1e-12)
+    if isinstance(a, tuple | list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return bool(a == b)
+
+
+def _mismatches(command: str, cmd: click.Command) -> tuple[int, list[tuple[str, Any, Any]]]:
+    """Return how many options were compared and those whose default differs."""
+    checked, wrong = 0, []
+    for param in cmd.params:
+        if not isinstance(param, click.Option) or param.name is None:
+            continue
+        name = ALIASES.get(command, {}).get(param.name, param.name)
+        default = param.default
+        if param.is_flag and not isinstance(default, bool):
+            default = False  # a flag not given is off
+        for target in TARGETS[command]:
+            if name in {f.name for f in dataclasses.fields(target)}:  # type: ignore[arg-type]
+                checked += 1
+                if not _same(default, getattr(target, name)):
+                    wrong.append((param.name, default, getattr(target, name)))
+    return checked, wrong
+
+
+@pytest.mark.parametrize("command", sorted(TARGETS))
+def test_option_defaults_equal_the_apis(command: str) -> None:
+    checked, wrong = _mismatches(command, cli.commands[command])
+    assert checked >= 3, f"{command}: no option matched its parameters"
+    assert wrong == []
+
+
+def test_record_noise_is_the_recorders() -> None:
+    (noise,) = [p for p in cli.commands["record"].params if p.name == "noise"]
+    assert _same(noise.default, (RecordParams().noise_xy, RecordParams().noise_yaw_deg))
+
+
+def test_a_drifted_default_is_caught() -> None:
+    """The check itself: a copy of `plan` whose --zeta says 2.5 fails it."""
+    import copy
+
+    cmd = copy.deepcopy(cli.commands["plan"])
+    (zeta,) = [p for p in cmd.params if p.name == "zeta"]
+    zeta.default = 2.5
+    assert _mismatches("plan", cmd)[1] == [("zeta", 2.5, 3.0)]
