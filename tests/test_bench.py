@@ -224,7 +224,7 @@ def test_library_seeds_are_checked() -> None:
         run_rounds({**suite, "library_seeds": [1, 2]}, 1)
 
 
-@pytest.mark.parametrize("name", ["seeds.yaml", "user.yaml"])
+@pytest.mark.parametrize("name", ["seeds.yaml", "user.yaml", "user-3-trials.yaml"])
 def test_the_seed_suites_run_several_draws_of_every_object(name: str) -> None:
     from pushlog.bench import library_draws, load_suite
 

@@ -1,7 +1,7 @@
 # Libraries as a user first records them (the README's tour): 11 configurations × 8 trials,
 # one session, no mirrored twins, the recorder's default push durations; three draws each.
 #   pushlog bench --suite datasets/bench/user.yaml --planner pushlog --out bench-user/
-# For the smallest useful library set trials: 3 (a copy of this file).
+# With 3 trials a push: datasets/bench/user-3-trials.yaml.
 objects:
   chair: {configs: 11, trials: 8}
   cart: {configs: 11, trials: 8}
