@@ -198,12 +198,15 @@ def test_bench_rows_are_identical_in_process_and_on_a_pool() -> None:
     for ex in (LocalExecutor(1), LocalExecutor(2)):
         runs = run_suite(suite, executor=ex)
         measured = {"planning_time_s": None, "wall_time_s": None}  # clocks, not results
-        rows.append([{**dataclasses.asdict(r), **measured} for r in runs])
+        # repr: a NaN (no prediction) equals a NaN
+        rows.append(
+            [{k: repr(v) for k, v in {**dataclasses.asdict(r), **measured}.items()} for r in runs]
+        )
     assert [(r["task"], r["planner"]) for r in rows[0]] == [
-        (0, "pushlog"),
-        (0, "baseline"),
-        (1, "pushlog"),
-        (1, "baseline"),
+        ("0", "'pushlog'"),
+        ("0", "'baseline'"),
+        ("1", "'pushlog'"),
+        ("1", "'baseline'"),
     ]
     assert rows[0] == rows[1]
 
