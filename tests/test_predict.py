@@ -17,6 +17,7 @@ from pushlog.geometry import se2
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import load_world, scene_world
+from pushlog.types import EventKind
 from pushlog.types.library import Library
 from pushlog.types.plan import Status
 
@@ -39,12 +40,37 @@ def test_a_model_push_lands_where_one_of_its_recorded_trials_did(library: Librar
     seen = set()
     for k in range(40):
         robot = ModelRobot(world, library, start, start, np.random.default_rng(k))
+        robot.event(EventKind.PUSH_START, 0, "", q.sequence_id)
         robot.play(q.sequence.command)
         landed = tuple(np.round(robot.observe(), 9))
         assert landed in finals
         seen.add(landed)
         assert not robot.collisions()
     assert seen == finals  # every recorded outcome is drawn, not only the mean
+
+
+def test_twins_that_play_the_same_commands_land_where_each_ones_trials_did(
+    library: Library,
+) -> None:
+    """A mirrored pair replays identical commands from mirrored starts: the model must take
+    the outcome of the sequence the push named, not of whichever has those commands (it
+    did, and predicted deviations on the first push of most runs)."""
+    q = _straight(library)
+    twin = dataclasses.replace(
+        q,
+        sequence=dataclasses.replace(q.sequence, sequence_id=999),
+        trials=tuple(
+            dataclasses.replace(t, final=(float(t.final[0]), -0.3, -0.2)) for t in q.trials
+        ),
+    )
+    lib = dataclasses.replace(library, sequences=(*library.sequences, twin))
+    world = load_world(MAPS / "empty_15x15.yaml")
+    start = np.array([7.5, 7.5, 0.0])
+    for sid, y in ((q.sequence_id, 0.0), (999, -0.3)):
+        robot = ModelRobot(world, lib, start, start, np.random.default_rng(0))
+        robot.event(EventKind.PUSH_START, 0, "", sid)
+        robot.play(q.sequence.command)
+        assert robot.observe()[1] - start[1] == pytest.approx(y, abs=1e-9)
 
 
 def test_a_model_push_into_a_wall_stops_before_it(library: Library) -> None:
@@ -62,6 +88,7 @@ def test_a_model_push_into_a_wall_stops_before_it(library: Library) -> None:
     front = float(np.asarray(library.object_footprint)[:, 0].max())
     start = np.array([5.8 - front - 0.3, 5.0, 0.0])  # 0.3 m of a 0.9 m push to the wall
     robot = ModelRobot(world, library, start, start, np.random.default_rng(0))
+    robot.event(EventKind.PUSH_START, 0, "", q.sequence_id)
     robot.play(q.sequence.command)
     rest = robot.observe()
     assert q.stats.mean[0] > 0.8

@@ -22,12 +22,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
-from pushlog.execution.policy import ExecuteParams, execute_policy
+from pushlog.execution.policy import ExecuteParams, approach_planners, execute_policy
 from pushlog.execution.robot import Contact
 from pushlog.geometry import se2
-from pushlog.models import APPROACH_DISTANCE
+from pushlog.planning.robot import free_robot_start
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
+from pushlog.types import EventKind
 from pushlog.types.library import Library, LibrarySequence
 from pushlog.types.plan import Plan
 
@@ -46,9 +47,8 @@ class ModelRobot:
     ) -> None:
         """Start with the object at ``obj`` and the robot at ``me``; draw from ``rng``."""
         self.world, self.lib, self.rng = world, lib, rng
-        self.by_commands = {
-            np.ascontiguousarray(q.sequence.command).tobytes(): q for q in lib.sequences
-        }
+        self.by_id = {q.sequence_id: q for q in lib.sequences}
+        self.pushing: LibrarySequence | None = None  # the sequence of the push under way
         self.obj = np.asarray(obj, dtype=np.float64).copy()
         self.me = np.asarray(me, dtype=np.float64).copy()
         self.t = 0.0
@@ -84,7 +84,10 @@ class ModelRobot:
 
     def play(self, commands: FloatArray) -> None:
         """Move the object by one of the sequence's recorded outcomes, stopped by obstacles."""
-        q = self.by_commands[np.ascontiguousarray(commands).tobytes()]
+        # the sequence its PUSH_START event named: mirrored twins play the same commands
+        q = self.pushing
+        if q is None:
+            raise ValueError("play() without a push_start event naming its sequence")
         start = self.obj.copy()
         target = se2.compose(start, self._outcome(q))
         rest = start
@@ -105,8 +108,10 @@ class ModelRobot:
         return True
 
     def event(self, kind: int, step: int, detail: str = "", sequence: int = -1) -> None:
-        """Record nothing."""
-        del kind, step, detail, sequence
+        """Note which sequence a push replays (its PUSH_START event); log nothing."""
+        del step, detail
+        if kind == EventKind.PUSH_START:
+            self.pushing = self.by_id[sequence]
 
     def collisions(self) -> list[Contact]:
         """Return the pushes stopped by an obstacle."""
@@ -183,9 +188,10 @@ def predict_execution(
         raise ValueError(f"cannot predict {runs} runs of a plan of {len(plan.steps)} steps")
     first = plan.steps[0]
     q0 = next(q for q in lib.sequences if q.sequence_id == first.sequence_id)
-    behind = se2.compose(
-        se2.compose(plan.start, q0.sequence.robot_in_object[0]),
-        np.array([-APPROACH_DISTANCE, 0.0, 0.0]),
+    # where the pybullet executor puts the robot: free, behind the first push or near it
+    robots = approach_planners(world, lib)[-1]
+    behind = free_robot_start(
+        robots, plan.start, se2.compose(plan.start, q0.sequence.robot_in_object[0])
     )
     pushes: list[int] = []
     replans: list[int] = []

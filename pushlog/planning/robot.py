@@ -390,6 +390,20 @@ class RobotPlanner:
         return found
 
 
+def free_robot_start(robots: RobotPlanner, obj: FloatArray, push_start: FloatArray) -> FloatArray:
+    """Return a free pose to put the robot at first: behind the first push, or near it."""
+    poly = polygon_at(robots.object_outline, obj)
+    candidates = [se2.compose(push_start, np.array([-d, 0.0, 0.0])) for d in (0.4, 0.2, 0.0)]
+    for r in (1.0, 1.5, 2.0):
+        for a in np.linspace(-np.pi, np.pi, 16, endpoint=False):
+            xy = obj[:2] + r * np.array([np.cos(a), np.sin(a)])
+            candidates.append(np.array([xy[0], xy[1], float(se2.wrap(a + np.pi))]))
+    for c in candidates:
+        if robots.valid(c, poly):
+            return c
+    return candidates[0]
+
+
 def _cell_of(
     pose: FloatArray, origin: tuple[float, float], res: float, shape: tuple[int, ...]
 ) -> tuple[int, int]:

@@ -33,10 +33,9 @@ from pushlog.io.messages import MarkerSpec
 from pushlog.io.store.plan import scene_markers, write_occupancy_grid, write_plan_steps
 from pushlog.io.writer import TrialLogWriter
 from pushlog.models import OBJECTS, ROBOT
-from pushlog.planning.robot import RobotPlanner
+from pushlog.planning.robot import RobotPlanner, free_robot_start
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World as PlanWorld
-from pushlog.planning.world import polygon_at
 from pushlog.sim._pybullet import pb
 from pushlog.sim.sensing import Observer, execution_std, mean_pose
 from pushlog.sim.ticks import LOG_RATE_HZ, T0_NS, Ticker, TickPublisher, write_ticks
@@ -307,20 +306,6 @@ class SimRobot:
         return f"obstacle {k}"
 
 
-def _robot_start(robots: RobotPlanner, obj: FloatArray, push_start: FloatArray) -> FloatArray:
-    """Return a free pose to put the robot at first: behind the first push, or near it."""
-    poly = polygon_at(robots.object_outline, obj)
-    candidates = [se2.compose(push_start, np.array([-d, 0.0, 0.0])) for d in (0.4, 0.2, 0.0)]
-    for r in (1.0, 1.5, 2.0):
-        for a in np.linspace(-np.pi, np.pi, 16, endpoint=False):
-            xy = obj[:2] + r * np.array([np.cos(a), np.sin(a)])
-            candidates.append(np.array([xy[0], xy[1], float(se2.wrap(a + np.pi))]))
-    for c in candidates:
-        if robots.valid(c, poly):
-            return c
-    return candidates[0]
-
-
 def _first_robot_pose(
     sim: World, planners: tuple[RobotPlanner, ...], lib: Library, plan: Plan, start: FloatArray
 ) -> FloatArray:
@@ -329,7 +314,7 @@ def _first_robot_pose(
     first = by_id[plan.steps[0].sequence_id].sequence if plan.steps else None
     obj = sim.object_pose()
     robot0 = se2.compose(obj, first.robot_in_object[0]) if first is not None else start
-    return _robot_start(planners[-1], obj, robot0)
+    return free_robot_start(planners[-1], obj, robot0)
 
 
 def execute(
