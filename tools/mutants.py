@@ -244,6 +244,77 @@ EDITS: tuple[Edit, ...] = (
         "    return weight * max(0.0, 1.0 + c / reference)",
         PLANNING,
     ),
+    # learning inside the run, no motion, no move, library gaps, the prediction's model
+    Edit(
+        "learning inside the run: the outcome in the wrong frame",
+        "pushlog/execution/policy.py",
+        "merge_executed_push(q, se2.relative(observed, seen), BuildParams())",
+        "merge_executed_push(q, se2.relative(seen, observed), BuildParams())",
+        EXECUTION,
+    ),
+    Edit(
+        "learning inside the run: the monitor keeps the recorded n",
+        "pushlog/execution/policy.py",
+        "    loop.by_id[q.sequence_id] = learned",
+        "    pass",
+        EXECUTION,
+    ),
+    Edit(
+        "learning inside the run: the filter drops a learned sequence",
+        "pushlog/execution/policy.py",
+        "    learned = replace(learned, kept=q.kept, reason=q.reason)",
+        "    pass",
+        EXECUTION,
+    ),
+    Edit(
+        "an executed push's outlier rule skipped",
+        "pushlog/library/build.py",
+        "    out = _executed_outliers(old, finals, params)\n    f = finals[0]",
+        "    out = np.zeros(1, dtype=bool)\n    f = finals[0]",
+        EXECUTION,
+    ),
+    Edit(
+        "no motion: never detected",
+        "pushlog/execution/policy.py",
+        '        return "no motion"',
+        '        return "plan used up"',
+        EXECUTION,
+    ),
+    Edit(
+        "no move: a push dropped when either bound is not reached",
+        "pushlog/stages/stats.py",
+        "if moved < params.min_motion_xy and turned < params.min_motion_theta:",
+        "if moved < params.min_motion_xy or turned < params.min_motion_theta:",
+        LIBRARY,
+    ),
+    Edit(
+        "library gaps: twice the drift tolerance",
+        "pushlog/library/gaps.py",
+        "DRIFT_M = 0.1",
+        "DRIFT_M = 0.2",
+        ("tests/test_gaps.py",),
+    ),
+    Edit(
+        "library gaps: a mirror image taken as the same side",
+        "pushlog/library/gaps.py",
+        "abs(yb + ya)",
+        "abs(yb - ya)",
+        ("tests/test_gaps.py",),
+    ),
+    Edit(
+        "prediction: the mean instead of the recorded trials",
+        "pushlog/execution/predict.py",
+        "finals = [t.final for t in q.trials if t.used]",
+        "finals = [tuple(q.stats.mean) for t in q.trials if t.used]",
+        ("tests/test_predict.py",),
+    ),
+    Edit(
+        "prediction: pushes go through walls",
+        "pushlog/execution/predict.py",
+        "if self.world.clearance_of(self.lib.object_footprint, pose[None]) <= 0.0:",
+        "if False:",
+        ("tests/test_predict.py",),
+    ),
 )
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
