@@ -163,13 +163,21 @@ def plan_to_file(
     )
 
 
+def execute_plan_params() -> PlanParams:
+    """Return the (re)planner parameters of ``pushlog execute``.
+
+    The anytime mode with a push-risk cost (:data:`pushlog.execution.EXECUTE_IMPROVE`,
+    ``EXECUTE_RISK_WEIGHT``): what plan --predict's model executions replan with too.
+    """
+    return PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
+
+
 def _predict(world: World, lib: Library, plan: Plan, runs: int, seed: int) -> dict[str, object]:
     """Return the prediction of ``plan``'s execution with ``pushlog execute``'s parameters."""
     from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
     from pushlog.execution.predict import predict_execution  # noqa: PLC0415
 
-    params = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
-    made = predict_execution(world, lib, plan, ExecuteParams(), params, runs, seed)
+    made = predict_execution(world, lib, plan, ExecuteParams(), execute_plan_params(), runs, seed)
     return {**made.to_json(), "execute": "pushlog execute's defaults"}
 
 
@@ -439,9 +447,7 @@ def execute_plan(
             f"{library_path}: the library changed after it was checked against {plan_file} "
             "(another pushlog replaced it); run the command again, or plan again"
         )
-    plan_params = plan_params or PlanParams(
-        improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT
-    )
+    plan_params = plan_params or execute_plan_params()
     if first is None:
         first = first_plan(world, lib, s, g, plan_params, params, seed)
         if first.status is not Status.EXACT:

@@ -675,7 +675,7 @@ def execute_policy(
     robot.event(EventKind.TRIAL_START, -1, "plan")  # the plan's events: step -1, no sequence
     by_id = {q.sequence_id: q for q in lib.sequences}
     loop = _Loop(first_plan, robot.observe(), _Recheck(world, lib), lib, by_id)
-    task = _Task(world, lib, goal, plan_params, params, seed)
+    task = _Task(world, goal, plan_params, params, seed)
     while True:
         reason = _before_push(robot, task, start, result, loop)
         if reason is not None or loop.belief is None:
@@ -802,7 +802,6 @@ class _Task:
     """What an execution is asked to do, and with what: fixed for the whole run."""
 
     world: World
-    lib: Library
     goal: FloatArray
     plan_params: PlanParams
     params: ExecuteParams
