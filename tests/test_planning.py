@@ -160,7 +160,7 @@ def test_statuses(library: Library) -> None:
         dataclasses.replace(p, node_cap=3),
         reposition=False,
     )
-    assert r.status is Status.NO_PLAN and "node cap of 3" in r.message
+    assert r.status is Status.NO_PLAN and "node cap of 3" in r.message and not r.hemmed_in
     r = plan(
         world,
         library,

@@ -39,7 +39,7 @@ from pushlog.models import APPROACH_DISTANCE
 from pushlog.planning.collision import Footprint, inflated
 from pushlog.planning.escape import escape_step
 from pushlog.planning.index import SequenceIndex, build_index
-from pushlog.planning.planner import HEMMED_IN, plan_shortest
+from pushlog.planning.planner import plan_shortest
 from pushlog.planning.robot import RobotPlanner, seed_ompl
 from pushlog.planning.rrt import PlanParams, achievable_from
 from pushlog.planning.world import World, polygon_at
@@ -342,7 +342,7 @@ def without_sequences(lib: Library, ids: list[int]) -> Library:
 
 def _hemmed_in(result: Plan) -> bool:
     """Return whether planning found no achievable push from the start itself."""
-    return result.status is Status.NO_PLAN and result.message.endswith(HEMMED_IN)
+    return result.hemmed_in
 
 
 def _rungs(base: PlanParams) -> tuple[tuple[float, float], ...]:

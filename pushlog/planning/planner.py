@@ -113,6 +113,7 @@ def plan(
             message,
             rrt.tree.poses[:n].copy(),
             rrt.tree.parent[:n].copy(),
+            status is Status.NO_PLAN and rrt.exhausted,
         )
 
     invalid = _invalid_pose(world, rrt, s, g, check_start=check_start)

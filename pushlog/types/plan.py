@@ -62,6 +62,9 @@ class Plan:
     message: str = ""
     tree_poses: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
     tree_parent: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    # NO_PLAN because no sequence is achievable from any node of the tree: the start is hemmed
+    # in (the execution then gets out by the escape push, not by planning again)
+    hemmed_in: bool = False
 
     @property
     def approach_m(self) -> float:
@@ -73,6 +76,7 @@ class Plan:
         return {
             "status": self.status.value,
             "message": self.message,
+            "hemmed_in": self.hemmed_in,
             "pushes": len(self.steps),
             "approach_m": round(self.approach_m, 3),
             "improve": self.params.get("improve"),

@@ -270,7 +270,7 @@ def test_a_chair_hemmed_in_at_a_wall_gets_out_and_is_placed(chair: Library) -> N
         seed=0,
         check_start=False,
     )
-    assert near.status is Status.NO_PLAN and near.message.endswith("hemmed in")
+    assert near.status is Status.NO_PLAN and near.message.endswith("hemmed in") and near.hemmed_in
     robots = RobotPlanner(world, Footprint.of(chair.robot_footprint), fp)
     robot0 = se2.compose(start, np.array([1.2, 0.0, np.pi]))
     out = escape_step(world, chair, start, start, robot0, robots)
