@@ -576,6 +576,7 @@ def run_rounds(
     runs: list[Run] = []
     for r in range(1, rounds + 1):
         jobs: list[Task] = []
+        task_set_of: dict[str, str] = {}  # job key -> "same" or "fresh"
         for (name, scene), drawn in same.items():
             fresh = tasks(
                 worlds[scene], libs[name], n_tasks, distance, seed + r * FRESH_SEED, clearance
@@ -586,6 +587,7 @@ def run_rounds(
             ):
                 for k, (start, goal) in enumerate(pairs):
                     key = f"round{r}/{name}/{scene}/{task_set}{k}"
+                    task_set_of[key] = task_set
                     jobs.append(
                         Task(key, (name, scene, k, start.tolist(), goal.tolist(), task_seed + k))
                     )
@@ -596,7 +598,7 @@ def run_rounds(
         parts: dict[str, list[LogPart]] = {n: [] for n in libs}
         for job in jobs:
             row, part = res[job.key]
-            row.round, row.task_set = r, job.key.split("/")[-1].rstrip("0123456789")
+            row.round, row.task_set = r, task_set_of[job.key]
             runs.append(row)
             if part is not None and part.trials:
                 parts[row.object].append(part)
