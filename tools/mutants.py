@@ -22,6 +22,8 @@ Usage::
     python tools/mutants.py --edits-only   # the edit list alone (about 20 minutes)
     python tools/mutants.py --mutmut-only --children 2
     python tools/mutants.py --mutmut-only --modules pushlog/library/build.py  # one module
+    python tools/mutants.py --mutmut-only --modules pushlog/execution/policy.py \
+        --tests tests/test_execution.py tests/test_predict.py  # its fast tests: a lower bound
 
 The whole mutmut part is several hours on 2 cores (about 0.3–1 mutant a second: every
 surviving mutant runs all the tests that reach its function); ``--modules`` runs a subset.
@@ -522,6 +524,23 @@ def restrict_modules(root: Path, modules: list[str]) -> None:
     pyproject.write_text(text[:start] + f"only_mutate = [\n{listed}]" + text[end:])
 
 
+def restrict_tests(root: Path, tests: list[str]) -> None:
+    """Run only ``tests`` against each mutant (``pytest_add_cli_args_test_selection``).
+
+    Fewer tests can only kill fewer mutants, so a score measured this way is a lower bound:
+    the way to measure a module whose full test selection is slow (the policy's, through
+    pybullet) with its fast tests alone.
+    """
+    pyproject = root / "pyproject.toml"
+    text = pyproject.read_text()
+    start = text.index("pytest_add_cli_args_test_selection = [")
+    end = text.index("]", start) + 1
+    listed = "".join(f'    "{t}",\n' for t in tests)
+    pyproject.write_text(
+        text[:start] + f"pytest_add_cli_args_test_selection = [\n{listed}]" + text[end:]
+    )
+
+
 def run_mutmut(root: Path, python: str, children: int) -> dict[str, str]:
     """Run mutmut in ``root``; return every mutant's status by name."""
     mutmut = str(Path(python).with_name("mutmut"))
@@ -620,6 +639,9 @@ def main() -> int:
     ap.add_argument(
         "--modules", nargs="+", default=None, help="mutate only these files (default: all named)"
     )
+    ap.add_argument(
+        "--tests", nargs="+", default=None, help="run only these test files (a lower bound)"
+    )
     ap.add_argument("--out", type=Path, default=ROOT / "mutants" / "report.md")
     ap.add_argument("--keep", action="store_true", help="keep the scratch copy (to browse it)")
     args = ap.parse_args()
@@ -632,6 +654,8 @@ def main() -> int:
         root = scratch_copy(scratch / "tree")
         if args.modules:
             restrict_modules(root, args.modules)
+        if args.tests:
+            restrict_tests(root, args.tests)
         if not args.mutmut_only:
             results = []
             for k, edit in enumerate(EDITS, 1):
