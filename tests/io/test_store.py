@@ -222,3 +222,56 @@ def test_plans_written_with_flat_step_arrays_still_read() -> None:
         for field in dataclasses.fields(step):
             got = getattr(step, field.name)
             assert (got.tolist() if isinstance(got, np.ndarray) else got) == want[field.name]
+
+
+def test_a_stored_plan_is_the_plan_the_planner_made(library: Library, tmp_path: Path) -> None:
+    """read_plan(...).to_plan() gives back what plan_to_file returned: EXACT, every step's
+    poses, covariance and approach, the start, goal, search counts and seed (compared field by
+    field with the planner's own Plan, not through the store)."""
+    from pushlog.types.plan import Status
+
+    lib_dir = tmp_path / "lib"
+    save_library(library, lib_dir)
+    start = np.array([7.5, 7.5, 0.0])
+    out = tmp_path / "plan.mcap"
+    made = api.plan_to_file(
+        lib_dir, MAPS / "empty_15x15.yaml", tuple(start), tuple(reachable_goal(library, start)),
+        seed=7, out=out,
+    )  # fmt: skip
+    back = read_plan(out).to_plan(seed=99)  # the file's seed wins over the fallback
+    assert back.status is Status.EXACT and len(back.steps) == len(made.steps) >= 1
+    assert (back.nodes, back.iterations, back.seed) == (made.nodes, made.iterations, 7)
+    assert back.nodes > 1 and back.iterations > 0
+    assert back.planning_time_s == pytest.approx(made.planning_time_s, abs=1e-6)
+    assert back.planning_time_s > 0
+    np.testing.assert_allclose(back.start, made.start)
+    np.testing.assert_allclose(back.goal, made.goal)
+    for got, want in zip(back.steps, made.steps, strict=True):
+        assert (got.index, got.sequence_id) == (want.index, want.sequence_id)
+        for name in ("start", "expected", "covariance", "robot_start", "approach"):
+            np.testing.assert_allclose(getattr(got, name), getattr(want, name), atol=1e-9)
+    bare = dataclasses.replace(read_plan(out), metadata={"start": [1, 2, 3], "goal": [4, 5, 6]})
+    legacy = bare.to_plan(seed=99)  # a file without counts or seed: zeros and the fallback
+    assert (legacy.nodes, legacy.iterations, legacy.planning_time_s, legacy.seed) == (0, 0, 0, 99)
+    np.testing.assert_array_equal(legacy.start, [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(legacy.goal, [4.0, 5.0, 6.0])
+
+
+def test_an_mcap_that_is_not_a_plan_is_refused_by_name(tmp_path: Path) -> None:
+    """A valid MCAP without the plan topic (a recorded log) gets the one-line error that names
+    the file and the command whose output it wants."""
+    from mcap.writer import Writer
+
+    log = tmp_path / "log.mcap"
+    with log.open("wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema("std_msgs/String", "ros2msg", b"string data")
+        cid = w.register_channel("/chatter", "cdr", sid)
+        w.add_message(cid, log_time=1, publish_time=1, data=b"\x00\x01\x00\x00\x01\x00\x00\x00a\x00")
+        w.finish()
+    with pytest.raises(PushlogError) as err:
+        read_plan(log)
+    text = str(err.value)
+    assert str(log) in text and "not a pushlog plan" in text and "`pushlog plan`" in text
+    assert "/pushlog/plan" in text
