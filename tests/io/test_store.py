@@ -268,7 +268,9 @@ def test_an_mcap_that_is_not_a_plan_is_refused_by_name(tmp_path: Path) -> None:
         w.start()
         sid = w.register_schema("std_msgs/String", "ros2msg", b"string data")
         cid = w.register_channel("/chatter", "cdr", sid)
-        w.add_message(cid, log_time=1, publish_time=1, data=b"\x00\x01\x00\x00\x01\x00\x00\x00a\x00")
+        w.add_message(
+            cid, log_time=1, publish_time=1, data=b"\x00\x01\x00\x00\x01\x00\x00\x00a\x00"
+        )
         w.finish()
     with pytest.raises(PushlogError) as err:
         read_plan(log)
