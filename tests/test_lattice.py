@@ -355,3 +355,38 @@ def test_a_child_merges_into_its_cell_only_when_it_brings_no_fewer_pushes(
     if kept:
         np.testing.assert_allclose(out[0, :3], child, atol=1e-12)
         assert out[0, 4] == cell and out[0, 6] == 2.0
+
+
+def test_a_forbidden_edge_mid_plan_is_not_used_on_a_map_off_the_origin(
+    library: Library, tmp_path: Path
+) -> None:
+    """cell_of must give the search's own key of a pose anywhere on the map. On a ROS map
+    whose origin is (-3, -2) (bounds -3..3 × -2..4) the edge of the first plan's second push,
+    from y > 0, is forbidden: the next search must not take that sequence from that pose
+    (a key computed with the wrong row length or number of rows points elsewhere)."""
+    from PIL import Image
+
+    img = np.full((120, 120), 254, dtype=np.uint8)  # 6 m × 6 m at 5 cm, free
+    Image.fromarray(img).save(tmp_path / "m.pgm")
+    (tmp_path / "m.yaml").write_text(
+        "image: m.pgm\nresolution: 0.05\norigin: [-3.0, -2.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    world = load_world(tmp_path / "m.yaml")
+    assert world.bounds[:2] == pytest.approx((-3.0, -2.0))
+    ob, rb = Footprint.of(library.object_footprint), Footprint.of(library.robot_footprint)
+    index = build_index(library, 3.0)
+    p = PlanParams()
+    s, g = np.array([-1.5, 0.5, 0.0]), np.array([1.8, 2.8, 1.2])
+    first = lattice.search(world, ob, rb, index, s, g, p)
+    assert first.found and first.pushes >= 2
+    k = 1  # the second push starts from the first one's outcome
+    at, seq = np.asarray(first.poses[k]), int(first.sequences[k])
+    assert at[1] > 0.0  # in the upper half of the map: rows beyond a 2 m-high grid
+    edge = lattice.cell_of(at, world, p.lattice_cell, p.lattice_bins) * len(index) + seq
+    other = lattice.search(world, ob, rb, index, s, g, p, forbidden=[edge])
+    assert other.found
+    used = [
+        (np.asarray(other.poses[j]), int(other.sequences[j])) for j in range(len(other.sequences))
+    ]
+    assert not any(q == seq and np.allclose(x, at) for x, q in used)

@@ -238,6 +238,33 @@ def test_plan_file_round_trip(library: Library, tmp_path: Path) -> None:
         "/tf",
         "/pushlog/plan/tree",
     } <= topics
+    # the tree as Foxglove's own reader decodes it: one LINE_LIST (5 in
+    # visualization_msgs/Marker.msg) in the map frame, a segment parent → child per node
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    with out.open("rb") as f:
+        decoded = [
+            msg
+            for _, _, _, msg in make_reader(
+                f, decoder_factories=[DecoderFactory()]
+            ).iter_decoded_messages(topics=["/pushlog/plan/tree"])
+        ]
+    assert len(decoded) == 1 and len(decoded[0].markers) == 1
+    marker = decoded[0].markers[0]
+    assert (marker.ns, marker.id, marker.type, marker.action) == ("tree", 0, 5, 0)
+    assert marker.header.frame_id == "map"
+    assert marker.scale.x > 0.0 and marker.color.a > 0.0
+    want = [
+        xy
+        for k, c in enumerate(result.tree_parent)
+        if c >= 0
+        for xy in (result.tree_poses[c, :2], result.tree_poses[k, :2])
+    ]
+    assert len(want) == 2 * (result.nodes - 1) > 0  # the root alone has no parent
+    got = np.array([(q.x, q.y, q.z) for q in marker.points])
+    np.testing.assert_allclose(got[:, :2], np.array(want), atol=1e-12)
+    assert not got[:, 2].any()
 
 
 def test_cli_plan_json_exit_codes_and_determinism(library: Library, tmp_path: Path) -> None:

@@ -138,7 +138,9 @@ def test_one_manifest_check_for_every_store(tmp_path: Path) -> None:
     with pytest.raises(LibraryError, match=r"manifest\.json fails its checksum"):
         read_manifest(d, lib, "rebuild it")
     (d / MANIFEST).write_text(text.replace("1.5", "NaN"))
-    with pytest.raises(LibraryError, match=r"damaged manifest\.json"):
+    with pytest.raises(
+        LibraryError, match=r"damaged manifest\.json \(ValueError: NaN is not JSON\)"
+    ):
         read_manifest(d, lib, "rebuild it")
 
 
