@@ -888,3 +888,88 @@ def test_a_push_that_leaves_the_object_where_it_was_is_not_pushed_again_from_the
     assert _repeats(result.steps) == 0, [(s.sequence_id, s.start) for s in result.steps]
     assert result.replan_causes[0] == "no motion"
     assert result.success, result.reason
+
+
+class _Bumping(KinematicRobot):
+    """A kinematic robot that reports a contact of each body on every approach and push."""
+
+    def __init__(self, lib: Library, obj: np.ndarray) -> None:
+        super().__init__(lib, obj, {})
+        self.contacts: list[object] = []
+        self.paths: list[list[np.ndarray]] = [[]]  # the approach paths of each push
+
+    def follow(self, path: np.ndarray, speed: float) -> None:
+        from pushlog.execution.robot import Contact
+
+        super().follow(path, speed)
+        self.paths[-1].append(np.asarray(path, dtype=float))
+        self.contacts += [Contact(self.t, b, "wall", 0.0, 0.0) for b in ("robot", "object")]
+
+    def play(self, commands: np.ndarray) -> None:
+        from pushlog.execution.robot import Contact
+
+        super().play(commands)
+        self.paths.append([])
+        self.contacts += [Contact(self.t, b, "obstacle 0", 0.0, 0.0) for b in ("robot", "object")]
+
+    def collisions(self) -> list:
+        return list(self.contacts)
+
+
+def _shapely_clearance(world: World, outline: np.ndarray, poses: np.ndarray) -> float:
+    """The oracle: the least distance from the outline placed at ``poses`` to the walls and
+    obstacles, by shapely, placing the outline by hand (not through pushlog's geometry)."""
+    import shapely
+
+    x0, y0, x1, y1 = world.bounds
+    walls = shapely.box(x0, y0, x1, y1).exterior
+    out = math.inf
+    for x, y, th in np.atleast_2d(poses):
+        c, s = math.cos(th), math.sin(th)
+        ring = [(x + c * u - s * v, y + s * u + c * v) for u, v in outline]
+        poly = shapely.Polygon(ring)
+        out = min(out, walls.distance(poly), *(poly.distance(o) for o in world.obstacles))
+    return out
+
+
+def test_each_contact_gets_its_step_phase_body_and_the_clearance_the_plan_left(
+    library: Library,
+) -> None:
+    """docs/method.md (collisions): a contact onset in an approach is measured against the
+    robot's planned path (the robot) or the object at rest (the object); one in a push
+    against the step's keyframes (the object's, and the robot's in them). Clearances by
+    shapely in the test; every contact attributed once, in order."""
+    world = load_world(MAPS / "small_room.yaml")
+    assert world.obstacles  # exact polygons: the clearances are shapely's
+    start = np.array([3.0, 2.6, math.pi / 2])  # facing the table at (3, 4.5)
+    goal = reachable_goal(library, start)
+    robot = _Bumping(library, start)
+    result, _ = _execute(library, robot, start, goal, world=world, max_pushes=3)
+    assert result.pushes >= 1
+    log = result.collision_log
+    assert len(log) == len(robot.contacts) == result.collisions
+    by_id = {q.sequence_id: q for q in library.sequences}
+    obj_fp, rob_fp = np.asarray(library.object_footprint), np.asarray(library.robot_footprint)
+    for k, st in enumerate(result.steps):
+        q = by_id[st.sequence_id]
+        mine = [c for c in log if c.step == k]
+        at = np.asarray(st.start)
+        keys = q.sequence.keyframes
+        obj = se2.compose(at, q.sequence.object_in_start[keys])
+        rob = se2.compose(obj, q.sequence.robot_in_object[keys])
+        want = {
+            ("approach", "robot"): _shapely_clearance(world, rob_fp, np.vstack(robot.paths[k])),
+            ("approach", "object"): _shapely_clearance(world, obj_fp, at),
+            ("push", "robot"): _shapely_clearance(world, rob_fp, rob),
+            ("push", "object"): _shapely_clearance(world, obj_fp, obj),
+        }
+        # the push heads for the table: its keyframes come closer than the object at rest
+        assert want[("push", "object")] < want[("approach", "object")] - 0.1
+        for phase in ("approach", "push"):  # the two bodies' numbers cannot stand in for each other
+            assert want[(phase, "robot")] != pytest.approx(want[(phase, "object")], abs=1e-3)
+        got = {(c.phase, c.body): c for c in mine}
+        assert set(got) == set(want)
+        assert len(mine) == 2 * len(robot.paths[k]) + 2
+        for key, c in got.items():
+            assert c.obstacle == ("wall" if key[0] == "approach" else "obstacle 0")
+            assert c.planned_clearance_m == pytest.approx(want[key], abs=1e-9), key
