@@ -973,3 +973,20 @@ def test_each_contact_gets_its_step_phase_body_and_the_clearance_the_plan_left(
         for key, c in got.items():
             assert c.obstacle == ("wall" if key[0] == "approach" else "obstacle 0")
             assert c.planned_clearance_m == pytest.approx(want[key], abs=1e-9), key
+
+
+@pytest.mark.parametrize("limit", [1, 3])
+def test_the_replan_limit_allows_exactly_that_many_replans(library: Library, limit: int) -> None:
+    """Every push lands 0.4 m off (a deviation each time): the run replans after each, and
+    ends with exactly ``limit`` replans, ``limit`` + 1 plans and the limit's reason."""
+    start = np.array([4.0, 7.5, 0.0])
+    goal = np.array([11.0, 7.5, 0.0])
+    offsets = {k: np.array([0.0, 0.4, 0.0]) for k in range(40)}
+    robot = KinematicRobot(library, start, offsets)
+    result, _ = _execute(
+        library, robot, start, goal, max_pushes=40, max_replans=limit, learn=False
+    )  # learning would widen the regions until 0.4 m passes
+    assert result.reason == f"replan limit {limit} reached"
+    assert result.replans == limit and len(result.plans) == limit + 1
+    assert all(st.deviated for st in result.steps)
+    assert result.pushes == limit + 1  # one push per plan, each deviating
