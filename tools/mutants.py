@@ -321,6 +321,32 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.planning.lattice.x_cell_of__mutmut_4": (
+        "dtype=None in np.asarray(pose): each value goes through float() next"
+    ),
+    "pushlog.planning.lattice.x_cell_of__mutmut_6": (
+        "dtype dropped from np.asarray(pose): each value goes through float() next"
+    ),
+    "pushlog.planning.lattice.x_cell_of__mutmut_15": (
+        "ny - 1 for ny + 1: the row is clamped one lower, which differs only for a pose exactly "
+        "on the map's top edge (y = y1 with a height of whole cells), where no footprint fits"
+    ),
+    "pushlog.planning.lattice.x_cell_of__mutmut_19": (
+        "ny + 2 for ny + 1: the clamp only binds beyond the map, and every lattice pose is in it"
+    ),
+    "pushlog.execution.policy.x__replan_step__mutmut_12": (
+        "dtype=None in np.asarray(last.start): a StepOutcome's start is a list of floats"
+    ),
+    "pushlog.execution.policy.x__replan_step__mutmut_14": (
+        "dtype dropped from np.asarray(last.start): a StepOutcome's start is a list of floats"
+    ),
+    "pushlog.execution.policy.x_without_sequences__mutmut_15": (
+        "kept=None for kept=False: the replan's library is only read through `if s.kept`, "
+        "and it is never saved"
+    ),
+    "pushlog.execution.policy.xǁExecutionǁto_json__mutmut_9": (
+        "library not blanked before asdict: deep-copied, then deleted (slower, same output)"
+    ),
     "pushlog.planning.collision.xǁFootprintǁsample__mutmut_5": (
         "dtype dropped from np.asarray(outline): shapely converts the coordinates to float64 itself"
     ),
