@@ -279,3 +279,63 @@ def test_an_mcap_that_is_not_a_plan_is_refused_by_name(tmp_path: Path) -> None:
     text = str(err.value)
     assert str(log) in text and "not a pushlog plan" in text and "`pushlog plan`" in text
     assert "/pushlog/plan" in text
+
+
+def test_plan_inputs_return_what_was_given_and_name_what_is_missing(
+    library: Library, tmp_path: Path
+) -> None:
+    """Each refusal names the path, what it is, the recorded identity and the option that
+    fixes it (the whole line compared); inputs given and verified are returned as given."""
+    lib_dir, scene, out = _planned(library, tmp_path)
+    stored = read_plan(out)
+    meta = stored.metadata
+    map_sha = meta["map_sha256"][:12]
+    assert plan_inputs(out, stored, lib_dir, scene) == (lib_dir, scene)
+    gone = tmp_path / "nowhere.yaml"
+    with pytest.raises(PushlogError) as err:
+        plan_inputs(out, stored, lib_dir, gone)
+    assert str(err.value) == f"{gone}: the map does not exist; pass --map"
+    other = tmp_path / "other.yaml"
+    shutil.copy(MAPS / "small_room.yaml", other)
+    with pytest.raises(PushlogError) as err:
+        plan_inputs(out, stored, lib_dir, other)
+    assert str(err.value) == (
+        f"{other}: not the map {out} was planned with (recorded {meta['map']!r}, sha256 "
+        f"{map_sha}…); pass that map, or plan again with this one"
+    )
+    scene.rename(tmp_path / "moved.yaml")  # the recorded map is gone, and not next to the plan
+    with pytest.raises(PushlogError) as err:
+        plan_inputs(out, stored, None, None)
+    assert str(err.value) == (
+        f"{out}: the map it was planned with ({meta['map']!r}, sha256 {map_sha}…) is not "
+        f"there, nor next to the plan; pass it with --map"
+    )
+    # a plan that recorded neither path nor checksum of its map: nothing to look for
+    bare = dataclasses.replace(
+        stored, metadata={k: v for k, v in meta.items() if not k.startswith("map")}
+    )
+    with pytest.raises(PushlogError) as err:
+        plan_inputs(out, bare, None, None)
+    assert str(err.value) == (
+        f"{out}: the map it was planned with ('') is not there, nor next to the plan; "
+        f"pass it with --map"
+    )
+    # and no checksum to verify: the map given is taken as it is
+    assert plan_inputs(out, bare, None, other) == (lib_dir, other)
+
+
+def test_a_plan_finds_an_absolutely_recorded_library_moved_next_to_it(
+    library: Library, tmp_path: Path
+) -> None:
+    """Planned with absolute paths, then the plan and its inputs moved together: the
+    library and the map are found next to the plan by name (their content checked)."""
+    lib_dir, scene, out = _planned(library, tmp_path)
+    assert Path(read_plan(out).metadata["library"]).is_absolute()
+    moved = tmp_path / "moved"
+    moved.mkdir()
+    for p in (lib_dir, scene, out):
+        p.rename(moved / p.name)
+    plan = moved / out.name
+    assert plan_inputs(plan, read_plan(plan), None, None) == (
+        moved / lib_dir.name, moved / scene.name,
+    )  # fmt: skip

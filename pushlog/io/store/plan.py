@@ -141,12 +141,13 @@ def _matches(path: Path, sha256: str | None) -> bool:
 def _located(recorded: str, plan_path: Path, sha256: str | None) -> Path | None:
     """Return the first of the recorded path, it next to the plan file, or its shipped copy.
 
-    Only a candidate with the recorded content is returned.
+    Only a candidate with the recorded content is returned, so trying more is safe: an
+    absolute recorded path is looked for by its name next to the plan too (a plan and its
+    library moved together to another machine).
     """
     p = Path(recorded)
-    candidates = (
-        [p] if p.is_absolute() else [p, plan_path.parent / p, plan_path.parent / p.name, resolve(p)]
-    )
+    relative = [] if p.is_absolute() else [plan_path.parent / p]
+    candidates = [p, *relative, plan_path.parent / p.name, resolve(p)]
     for c in candidates:
         if c.exists() and _matches(c, sha256):
             return c
