@@ -321,6 +321,10 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.io.store.plan.x_write_plan__mutmut_10": (
+        "the explicit pushlog_version key renamed: plan.to_json(), merged just before it, "
+        "carries pushlog_version already"
+    ),
     "pushlog.planning.lattice.x_cell_of__mutmut_4": (
         "dtype=None in np.asarray(pose): each value goes through float() next"
     ),

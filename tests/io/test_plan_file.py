@@ -1,0 +1,246 @@
+"""The plan file as a reviewer replays it in Foxglove: its timeline, its metadata, and the
+checks its reader makes on values that pass the checksums.
+
+Every file is read back with Foxglove's own ``mcap`` / ``mcap_ros2`` readers; the expected
+stamps and poses are worked out in the test from the recorded sequences (the replay rules of
+docs/commands.md: the approach at 0.3 m/s, at least 50 ms a waypoint, then the commands at
+the recording's rate, each step after the last one's final command).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+import pushlog
+from pushlog.errors import OutputExistsError, PushlogError
+from pushlog.geometry import se2
+from pushlog.io.store import content_hash
+from pushlog.io.store.library import save_library
+from pushlog.io.store.plan import (
+    PLAN_TREE,
+    T0_NS,
+    plan_step_message,
+    provenance,
+    read_plan,
+    write_plan,
+)
+from pushlog.planning.planner import plan
+from pushlog.planning.rrt import PlanParams
+from pushlog.planning.world import load_world
+from pushlog.types.library import Library
+from pushlog.types.plan import Plan, PlanStep, Status
+
+MAPS = Path(__file__).resolve().parents[2] / "datasets" / "maps"
+
+
+def _hand_plan(library: Library) -> Plan:
+    """Two pushes composed by hand (no planner): each from the last one's expected pose,
+    the robot's approach three waypoints on a line, 1.19 m and then 0.01 m apart."""
+    q0, q1 = library.kept[0], library.kept[-1]
+    start = np.array([4.0, 5.0, 0.3])
+    steps = []
+    at = start
+    for k, q in enumerate((q0, q1)):
+        robot = se2.compose(at, q.sequence.robot_in_object[0])
+        back = np.array([[-1.2, 0.0, 0.0], [-0.01, 0.0, 0.0], [0.0, 0.0, 0.0]])
+        approach = robot + back
+        c, s = math.cos(at[2]), math.sin(at[2])
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        expected = se2.compose(at, q.stats.mean)
+        cov = rot @ q.stats.covariance @ rot.T
+        steps.append(PlanStep(k, q.sequence_id, at, expected, cov, robot, approach))
+        at = expected
+    return Plan(Status.EXACT, tuple(steps), start, at, 9, 4, 0.25, 3)
+
+
+def _read(path: Path, topic: str) -> list[tuple[int, object]]:
+    with path.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        return [(m.log_time, d) for _, _, m, d in reader.iter_decoded_messages(topics=[topic])]
+
+
+def _written(library: Library, tmp_path: Path, **kw: object) -> tuple[Path, Plan]:
+    world = load_world(MAPS / "empty_15x15.yaml")
+    hand = _hand_plan(library)
+    out = tmp_path / "plan.mcap"
+    write_plan(out, hand, library, world, {"map": "empty_15x15.yaml"}, **kw)  # type: ignore[arg-type]
+    return out, hand
+
+
+def test_the_replay_timeline_is_the_approach_then_the_commands_at_the_recorded_rate(
+    library: Library, tmp_path: Path
+) -> None:
+    out, hand = _written(library, tmp_path)
+    by_id = {q.sequence_id: q.sequence for q in library.sequences}
+    want_cmd: list[tuple[int, tuple[float, float, float]]] = []
+    want_tf: list[tuple[int, tuple[float, float], tuple[float, float]]] = []  # robot, object
+    t = T0_NS
+    for st in hand.steps:
+        seq = by_id[st.sequence_id]
+        for a, b in zip(st.approach[:-1], st.approach[1:], strict=True):
+            t += int(max(math.dist(a[:2], b[:2]) / 0.3, 0.05) * 1e9)
+            want_tf.append((t, (b[0], b[1]), (st.start[0], st.start[1])))
+        rate = 1e9 / float(np.median(np.diff(seq.t_ns)))
+        tick = int(1e9 / rate)
+        want_cmd += [(t + i * tick, tuple(c)) for i, c in enumerate(seq.command)]
+        for kf in seq.keyframes:
+            obj = se2.compose(st.start, seq.object_in_start[kf])
+            rob = se2.compose(obj, seq.robot_in_object[kf])
+            want_tf.append((t + int(seq.t_ns[kf]), (rob[0], rob[1]), (obj[0], obj[1])))
+        t += int(seq.t_ns[-1]) + tick
+    cmds = _read(out, "/cmd_vel")
+    assert [s for s, _ in cmds] == [s for s, _ in want_cmd]
+    for (_, msg), (_, c) in zip(cmds, want_cmd, strict=True):
+        assert (msg.linear.x, msg.linear.y, msg.angular.z) == pytest.approx(c, abs=1e-12)
+    tfs = _read(out, "/tf")
+    assert [s for s, _ in tfs] == [s for s, _, _ in want_tf]
+    for (_, msg), (_, rob, obj) in zip(tfs, want_tf, strict=True):
+        frames = {tr.child_frame_id: tr.transform.translation for tr in msg.transforms}
+        assert (frames["base_link"].x, frames["base_link"].y) == pytest.approx(rob, abs=1e-9)
+        assert (frames[library.object_name].x, frames[library.object_name].y) == pytest.approx(
+            obj, abs=1e-9
+        )
+    # 1.19 m at 0.3 m/s, then the 1 cm waypoint at the 50 ms floor (not 33 ms)
+    gaps = np.diff([T0_NS] + [s for s, _ in tfs[:2]])
+    assert gaps.tolist() == [int(1.19 / 0.3 * 1e9), 50_000_000]
+
+
+def test_a_plan_step_message_carries_the_recorded_rate_keyframes_and_sigma(
+    library: Library, tmp_path: Path
+) -> None:
+    out, hand = _written(library, tmp_path)
+    by_id = {q.sequence_id: q.sequence for q in library.sequences}
+    steps = _read(out, "/pushlog/plan")
+    assert len(steps) == len(hand.steps)
+    for (_, msg), st in zip(steps, hand.steps, strict=True):
+        seq = by_id[st.sequence_id]
+        assert msg.command_rate_hz == pytest.approx(1e9 / np.median(np.diff(seq.t_ns)))
+        np.testing.assert_allclose(msg.keyframe_times, seq.t_ns[seq.keyframes] * 1e-9)
+        np.testing.assert_allclose(msg.sigma, np.sqrt(np.diag(st.covariance)))
+        got = [(p.x, p.y, p.theta) for p in msg.robot_keyframes]
+        want = se2.compose(seq.object_in_start[seq.keyframes], seq.robot_in_object[seq.keyframes])
+        np.testing.assert_allclose(got, want, atol=1e-12)
+
+
+def test_a_single_sample_sequence_is_written_at_30_hz(library: Library, tmp_path: Path) -> None:
+    """No rate to measure from one sample: the recorder's 30 Hz."""
+    from pushlog.io.writer import TrialLogWriter
+
+    q = library.kept[0]
+    one = dataclasses.replace(
+        q.sequence,
+        t_ns=q.sequence.t_ns[:1],
+        command=q.sequence.command[:1],
+        object_in_start=q.sequence.object_in_start[:1],
+        robot_in_object=q.sequence.robot_in_object[:1],
+        keyframes=np.array([0]),
+    )
+    step = _hand_plan(library).steps[0]
+    with TrialLogWriter(tmp_path / "x.mcap") as log:
+        msg = plan_step_message(log, step, one, T0_NS)
+    assert msg.command_rate_hz == 30.0
+
+
+def test_the_metadata_names_its_inputs_version_and_parameters(
+    library: Library, tmp_path: Path
+) -> None:
+    lib_dir = tmp_path / "lib"
+    save_library(library, lib_dir)
+    scene = MAPS / "empty_15x15.yaml"
+    prov = provenance(lib_dir, scene, "chair", {"plan": {"zeta": 3.0}})
+    assert prov["library_sha256"] == content_hash(lib_dir)
+    assert prov["map_sha256"] == content_hash(scene)
+    assert (prov["object"], prov["params"]) == ("chair", {"plan": {"zeta": 3.0}})
+    given = provenance(lib_dir, scene, "chair", {}, library_sha256="abc")
+    assert given["library_sha256"] == "abc"
+    world = load_world(scene)
+    hand = _hand_plan(library)
+    out = tmp_path / "plan.mcap"
+    write_plan(out, hand, library, world, prov)
+    meta = read_plan(out).metadata
+    assert meta["pushlog_version"] == pushlog.__version__
+    assert meta["object"] == "chair" and meta["params"] == {"plan": {"zeta": 3.0}}
+    assert meta["library_sha256"] == content_hash(lib_dir)
+    assert meta["seed"] == 3 and meta["pushes"] == 2
+    with out.open("rb") as f:
+        raw = {r.name: r.metadata for r in make_reader(f).iter_metadata()}["pushlog.plan"]
+    assert raw["object"] == "chair"  # strings as they are, everything else as JSON
+    assert json.loads(raw["params"]) == {"plan": {"zeta": 3.0}} and raw["seed"] == "3"
+
+
+def test_the_tree_is_written_only_when_asked_and_a_plan_file_is_not_overwritten(
+    library: Library, tmp_path: Path
+) -> None:
+    world = load_world(MAPS / "small_room.yaml")
+    made = plan(world, library, (1.2, 1.2, 0.0), (4.2, 2.2, 1.2), PlanParams(), seed=2)
+    assert made.status is Status.EXACT and made.tree_poses.size
+    out = tmp_path / "plan.mcap"
+    write_plan(out, made, library, world, {})
+    assert _read(out, PLAN_TREE) == []  # the default: no tree
+    with pytest.raises(OutputExistsError):
+        write_plan(out, made, library, world, {})
+    write_plan(out, made, library, world, {}, tree=True, overwrite=True)
+    assert len(_read(out, PLAN_TREE)) == 1
+    bare = Plan(Status.EXACT, made.steps, made.start, made.goal, 0, 0, 0.0, 0)
+    write_plan(out, bare, library, world, {}, tree=True, overwrite=True)
+    assert _read(out, PLAN_TREE) == []  # asked, but the plan holds no tree
+
+
+BAD_VALUES = {  # what a step is changed by, and the reader's words for it
+    "negative variance": ({"covariance": -np.diag([0.0, 0.0, 1.0])}, "not positive semi-definite"),
+    "asymmetric": ({"covariance": np.array([[0, 1e-3, 0], [0, 0, 0], [0, 0, 0]])}, "semi-definite"),
+    "NaN pose": ({"expected": np.array([np.nan, 0.0, 0.0])}, "expected holds NaN or inf"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_VALUES))
+def test_a_plan_with_bad_values_behind_valid_checksums_is_refused(
+    library: Library, tmp_path: Path, case: str
+) -> None:
+    """A plan file whose CRCs are right but whose values are not (written so by a buggy or
+    hostile writer): one line naming the file and the value."""
+    world = load_world(MAPS / "empty_15x15.yaml")
+    hand = _hand_plan(library)
+    change, message = BAD_VALUES[case]
+    st = hand.steps[1]
+    edited = dataclasses.replace(
+        st,
+        covariance=st.covariance + change.get("covariance", 0.0),
+        expected=change.get("expected", st.expected),
+    )
+    bad = Plan(hand.status, (hand.steps[0], edited), hand.start, hand.goal, 1, 1, 0.0, 0)
+    out = tmp_path / "plan.mcap"
+    write_plan(out, bad, library, world, {})
+    with pytest.raises(PushlogError) as err:
+        read_plan(out)
+    assert str(out) in str(err.value) and message in str(err.value)
+    if "covariance" in change:
+        assert "step 1: covariance" in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_a_covariance_asymmetric_by_rounding_only_is_accepted(
+    library: Library, tmp_path: Path
+) -> None:
+    """The symmetry and PSD checks allow 1e-9 relative: a covariance as the planner writes
+    it, off by a few ulps, must read back (a threshold turned absolute or tightened to zero
+    refuses the demo's own plans)."""
+    world = load_world(MAPS / "empty_15x15.yaml")
+    hand = _hand_plan(library)
+    st = hand.steps[1]
+    big = st.covariance * (100.0 / np.abs(st.covariance).max())  # the tolerance scales with it
+    skew = big + np.array([[0, 1e-8, 0], [0, 0, 0], [0, 0, 0]])  # 1e-10 relative
+    tilted = PlanStep(st.index, st.sequence_id, st.start, st.expected, skew, st.robot_start,
+                      st.approach)  # fmt: skip
+    ok = Plan(hand.status, (hand.steps[0], tilted), hand.start, hand.goal, 1, 1, 0.0, 0)
+    out = tmp_path / "plan.mcap"
+    write_plan(out, ok, library, world, {})
+    np.testing.assert_allclose(read_plan(out).steps[1].covariance, skew)
