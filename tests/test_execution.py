@@ -990,3 +990,89 @@ def test_the_replan_limit_allows_exactly_that_many_replans(library: Library, lim
     assert result.replans == limit and len(result.plans) == limit + 1
     assert all(st.deviated for st in result.steps)
     assert result.pushes == limit + 1  # one push per plan, each deviating
+
+
+class _Camera:
+    """A robot behind a camera (not exact) whose second look sees the object at ``seen``."""
+
+    exact = False
+
+    def __init__(self, seen: np.ndarray | None) -> None:
+        self.seen = seen
+        self.looks = 0
+
+    def observe(self) -> np.ndarray | None:
+        self.looks += 1
+        return None if self.seen is None else self.seen.copy()
+
+
+@pytest.mark.parametrize(
+    ("x", "shift", "trusted"),
+    [
+        (0.0, (0.03, 0.04, 0.2), True),
+        (3.0, (0.03, 0.04, 0.2), True),
+        (0.0, (0.0, 0.1, -0.3), True),
+        (0.0, (0.08, 0.061, 0.0), False),
+    ],
+)
+def test_a_look_before_pushing_moves_the_push_start_with_the_object_it_sees(
+    x: float, shift: tuple[float, float, float], trusted: bool
+) -> None:
+    """Camera sensing: the push start keeps its pose relative to the object as the second
+    look sees it (worked with rotation matrices here), unless that look is over 10 cm from
+    the first (0.1 m exactly is still trusted; 0.1006 m is not)."""
+    from pushlog.execution.policy import _look_before_pushing
+
+    observed = np.array([x, x / 2, 0.4])  # at the origin seen − observed is exact
+    target = observed + np.array([-0.7, -0.2, -0.3])
+    seen = observed + np.array(shift)
+    final, used = _look_before_pushing(_Camera(seen), observed, target)  # type: ignore[arg-type]
+    if not trusted:
+        assert used is None and np.array_equal(final, target)
+        return
+    assert used is not None and np.array_equal(used, seen)
+
+    def matrix(p: np.ndarray) -> np.ndarray:
+        c, s = math.cos(p[2]), math.sin(p[2])
+        return np.array([[c, -s, p[0]], [s, c, p[1]], [0.0, 0.0, 1.0]])
+
+    want = matrix(seen) @ np.linalg.inv(matrix(observed)) @ matrix(target)
+    np.testing.assert_allclose(final[:2], want[:2, 2], atol=1e-12)
+    assert se2.wrap(final[2] - math.atan2(want[1, 0], want[0, 0])) == pytest.approx(0, abs=1e-12)
+
+
+def test_no_second_look_for_an_exact_robot_or_an_object_out_of_sight() -> None:
+    from pushlog.execution.policy import _look_before_pushing
+
+    observed, target = np.array([2.0, 1.0, 0.4]), np.array([1.3, 0.8, 0.1])
+    lost = _Camera(None)
+    final, used = _look_before_pushing(lost, observed, target)  # type: ignore[arg-type]
+    assert used is None and np.array_equal(final, target) and lost.looks == 1
+    exact = _Camera(observed + 0.05)
+    exact.exact = True  # type: ignore[misc]
+    final, used = _look_before_pushing(exact, observed, target)  # type: ignore[arg-type]
+    assert used is None and np.array_equal(final, target) and exact.looks == 0
+
+
+def test_the_baseline_replans_with_its_own_planner_to_the_same_goal_region(
+    library: Library,
+) -> None:
+    """ExecuteParams(planner="baseline"): a replan is the baseline planner's answer from the
+    observed pose, with the strict goal tolerances and the replan's seed."""
+    from dataclasses import replace
+
+    from pushlog.execution.policy import replan
+    from pushlog.planning.baseline import baseline_plan
+
+    world = load_world(MAPS / "empty_15x15.yaml")
+    observed = np.array([4.0, 7.5, 0.0])
+    goal = np.array([8.0, 8.0, 0.5])
+    params = ExecuteParams(planner="baseline")
+    got = replan(world, library, observed, goal, PlanParams(), params, 5, observed)
+    strict = replace(PlanParams(), delta=params.delta, omega=params.omega)
+    want = baseline_plan(world, library, observed, goal, strict, 5)
+    assert got.status is want.status and got.seed == want.seed == 5
+    assert [s.sequence_id for s in got.steps] == [s.sequence_id for s in want.steps]
+    assert got.steps and got.params.get("planner") == want.params.get("planner")
+    mine = replan(world, library, observed, goal, PlanParams(), ExecuteParams(), 5, observed)
+    assert mine.params.get("planner") != want.params.get("planner")
