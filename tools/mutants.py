@@ -321,6 +321,27 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.io.store.trials.x__dataset__mutmut_101": (
+        "the trial column's dtype not forced: it is read from an int64 parquet column"
+    ),
+    "pushlog.io.store.trials.x__dataset__mutmut_103": (
+        "the trial column's dtype not forced: it is read from an int64 parquet column"
+    ),
+    "pushlog.io.store.trials.x__dataset__mutmut_108": (
+        "argsort without kind='stable': save_trials writes the frames grouped by trial in "
+        "time order, and numpy's sort leaves an already sorted int64 column in place"
+    ),
+    "pushlog.io.store.trials.x__dataset__mutmut_110": (
+        "argsort without kind='stable': save_trials writes the frames grouped by trial in "
+        "time order, and numpy's sort leaves an already sorted int64 column in place"
+    ),
+    "pushlog.io.store.trials.x__dataset__mutmut_112": (
+        "argsort without kind='stable': save_trials writes the frames grouped by trial in "
+        "time order, and numpy's sort leaves an already sorted int64 column in place"
+    ),
+    "pushlog.io.store.trials.x__dataset__mutmut_120": (
+        "one more bound past the last trial: the loop reads bounds[k + 1] for k < len(kept)"
+    ),
     "pushlog.io.store.plan.x_write_plan__mutmut_10": (
         "the explicit pushlog_version key renamed: plan.to_json(), merged just before it, "
         "carries pushlog_version already"

@@ -192,3 +192,26 @@ def test_a_renamed_store_still_loads(library: Library, tmp_path: Path) -> None:
     moved.parent.mkdir()
     shutil.move(out, moved)
     assert _fingerprint(load_library(moved)) == _fingerprint(library)
+
+
+def test_a_trials_dataset_reads_back_exactly_as_it_was_saved(tmp_path: Path) -> None:
+    """Every field of every trial, the object, the logs and the parameters, compared with
+    the dataset in memory before it was saved (not with another load): recorded trials from
+    events and an executed trial attributed to a library's sequence."""
+    from pushlog.types.library import EXECUTED
+
+    ds = ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams())
+    assert len(ds.trials) >= 3 and all(t.from_events for t in ds.trials)
+    ds.trials[1] = dataclasses.replace(
+        ds.trials[1], origin=EXECUTED, sequence_id=4, library="abc123", from_events=False
+    )
+    out = tmp_path / "trials"
+    save_trials(ds, out)
+    back = load_trials(out)
+    assert _fingerprint(back) == _fingerprint(ds)
+    got = back.trials[1]
+    assert (got.origin, got.sequence_id, got.library, got.from_events) == (
+        EXECUTED, 4, "abc123", False,
+    )  # fmt: skip
+    assert back.trials[0].origin == "recorded" and back.trials[0].sequence_id == -1
+    assert got.t_ns.dtype == np.int64 and got.robot_in_map.dtype == np.float64
