@@ -215,3 +215,38 @@ def test_a_trials_dataset_reads_back_exactly_as_it_was_saved(tmp_path: Path) -> 
     )  # fmt: skip
     assert back.trials[0].origin == "recorded" and back.trials[0].sequence_id == -1
     assert got.t_ns.dtype == np.int64 and got.robot_in_map.dtype == np.float64
+
+
+def test_a_trials_table_reads_in_pandas_as_the_trials_it_holds(tmp_path: Path) -> None:
+    """What a pandas user sees: one row per frame with its trial, frame number, time since
+    the trial began and log; the trials table one row per trial with its grouping."""
+    ds = ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams())
+    ds.trials[0] = dataclasses.replace(ds.trials[0], from_events=False)
+    out = tmp_path / "trials"
+    save_trials(ds, out)
+    frames = pq.read_table(out / "frames.parquet").to_pandas()
+    table = pq.read_table(out / "trials.parquet").to_pandas()
+    for i, t in enumerate(ds.trials):
+        rows = frames[frames["trial"] == i]
+        assert rows["frame"].tolist() == list(range(len(t)))
+        assert rows["t_rel_ns"].tolist() == (t.t_ns - t.t_ns[0]).tolist()
+        assert rows["t_ns"].tolist() == t.t_ns.tolist()
+        assert set(rows["log"].astype(str)) == {t.log}
+        assert rows["log_trial"].tolist() == [t.log_trial] * len(t)
+    kept = table[table["status"] == "kept"].sort_values("trial")
+    assert kept["grouping"].tolist() == [
+        "events" if t.from_events else "clustered" for t in ds.trials
+    ]
+    assert kept["log"].tolist() == [t.log for t in ds.trials]
+
+
+def test_an_empty_trials_dataset_reads_back_empty(tmp_path: Path) -> None:
+    """A log with no usable push still makes a dataset (its manifest says why): it saves
+    and loads with every table empty, not a row of zeros."""
+    ds = ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams())
+    empty = dataclasses.replace(ds, trials=[], configurations=[])
+    out = tmp_path / "trials"
+    save_trials(empty, out)
+    back = load_trials(out)
+    assert back.trials == [] and back.configurations == []
+    assert pq.read_table(out / "frames.parquet").num_rows == 0
