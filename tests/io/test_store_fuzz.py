@@ -250,3 +250,32 @@ def test_an_empty_trials_dataset_reads_back_empty(tmp_path: Path) -> None:
     back = load_trials(out)
     assert back.trials == [] and back.configurations == []
     assert pq.read_table(out / "frames.parquet").num_rows == 0
+
+
+def test_a_library_with_executed_trials_and_dropped_sequences_reads_back_exactly(
+    library: Library, tmp_path: Path
+) -> None:
+    """The library as a run leaves it: one sequence with executed pushes merged (origin,
+    used flags, the new statistics), another not kept with its reason; every field as it
+    was in memory."""
+    from pushlog.library.build import BuildParams, merge_executed_push
+
+    q = library.kept[0]
+    for dx in (0.01, -0.02, 0.5):  # the last one an outlier: recorded, not used
+        q = merge_executed_push(q, q.stats.mean + np.array([dx, 0.0, 0.0]), BuildParams())
+    assert [t.used for t in q.trials[-3:]] == [True, True, False]
+    dropped = dataclasses.replace(library.kept[1], kept=False, reason="spread 0.3 m > 0.2 m")
+    seqs = tuple(
+        q if s.sequence_id == q.sequence_id else dropped if s.sequence_id == dropped.sequence_id
+        else s
+        for s in library.sequences
+    )  # fmt: skip
+    lib = dataclasses.replace(library, sequences=seqs)
+    out = tmp_path / "lib"
+    save_library(lib, out)
+    back = load_library(out)
+    assert _fingerprint(back) == _fingerprint(lib)
+    got = {s.sequence_id: s for s in back.sequences}
+    assert [t.origin for t in got[q.sequence_id].trials[-3:]] == ["executed"] * 3
+    assert got[dropped.sequence_id].reason == "spread 0.3 m > 0.2 m"
+    assert not got[dropped.sequence_id].kept
