@@ -1076,3 +1076,54 @@ def test_the_baseline_replans_with_its_own_planner_to_the_same_goal_region(
     assert got.steps and got.params.get("planner") == want.params.get("planner")
     mine = replan(world, library, observed, goal, PlanParams(), ExecuteParams(), 5, observed)
     assert mine.params.get("planner") != want.params.get("planner")
+
+
+class _Driver:
+    """An exact robot that records the paths it is sent along."""
+
+    exact = True
+
+    def __init__(self, at: np.ndarray) -> None:
+        self.at = at.copy()
+        self.paths: list[np.ndarray] = []
+
+    def pose(self) -> np.ndarray:
+        return self.at.copy()
+
+    def follow(self, path: np.ndarray, speed: float) -> None:
+        del speed
+        self.paths.append(np.asarray(path, dtype=float))
+        self.at = self.paths[-1][-1].copy()
+
+
+def test_the_approach_reaches_a_pose_behind_the_push_start_then_drives_straight_up(
+    library: Library,
+) -> None:
+    """As the sequence was recorded: OMPL's path (not the raster search's: a choice the
+    generalization suite made) to 0.4 m behind the start along its heading, then the
+    straight line to it; with a wall behind, straight to the start itself."""
+    from pushlog.execution.policy import approach, approach_planners
+
+    world = load_world(MAPS / "small_room.yaml")
+    planners = approach_planners(world, library)
+    careful, plain = planners
+    assert careful.robot.radius > plain.robot.radius  # grown by the tracking margin
+    observed = np.array([3.0, 2.0, 0.3])
+    target = se2.compose(observed, library.kept[0].sequence.robot_in_object[0])
+    robot = _Driver(np.array([3.0, 5.4, 0.0]))  # beyond the table: no straight way
+    paths = approach(robot, planners, observed, target, 0.3)  # type: ignore[arg-type]
+    assert paths is not None and len(paths) == 2 and len(robot.paths) == 2
+    c, s = math.cos(target[2]), math.sin(target[2])
+    pre = target + np.array([-0.4 * c, -0.4 * s, 0.0])  # 0.4 m back along the heading
+    np.testing.assert_allclose(paths[0][-1], pre, atol=1e-6)
+    np.testing.assert_allclose(paths[1], np.array([pre, target]), atol=1e-6)
+    np.testing.assert_allclose(paths[0][0], [3.0, 5.4, 0.0], atol=1e-9)
+    assert sum(p.raster_queries for p in planners) == 0
+    assert sum(p.ompl_queries for p in planners) >= 1
+    # the robot's push start 15 cm from the west wall, facing east: no room behind it
+    near = np.array([plain.robot.radius + 0.15, 3.0, 0.0])
+    robot = _Driver(np.array([2.5, 2.0, 0.0]))
+    obj = se2.compose(near, se2.inverse(library.kept[0].sequence.robot_in_object[0]))
+    paths = approach(robot, planners, obj, near, 0.3)  # type: ignore[arg-type]
+    assert paths is not None and len(paths) == 1
+    np.testing.assert_allclose(paths[0][-1], near, atol=1e-6)

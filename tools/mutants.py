@@ -321,6 +321,9 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.execution.policy.x_approach__mutmut_16": (
+        "planners[+1] for planners[-1]: approach_planners returns two, so both name the second"
+    ),
     "pushlog.io.store.trials.x__frames_table__mutmut_22": (
         "zip strictness: a dataset holds one configuration per trial by construction"
     ),
