@@ -1127,3 +1127,50 @@ def test_the_approach_reaches_a_pose_behind_the_push_start_then_drives_straight_
     paths = approach(robot, planners, obj, near, 0.3)  # type: ignore[arg-type]
     assert paths is not None and len(paths) == 1
     np.testing.assert_allclose(paths[0][-1], near, atol=1e-6)
+
+
+def test_the_recheck_asks_the_planners_test_with_the_plans_own_parameters(
+    library: Library,
+) -> None:
+    """Before step k > 0 the push is tested from the observed pose with the ζ, clearance and
+    execution noise the plan was made with (read from the plan), for that sequence; the
+    answers are the planner's achievable_from with those parameters. Poses are chosen
+    near a wall where the parameter sets disagree, so a parameter read wrong shows."""
+    from pushlog.execution.policy import _Loop, _Recheck
+    from pushlog.planning.collision import Footprint
+    from pushlog.planning.index import build_index
+    from pushlog.planning.rrt import achievable_from
+
+    world = load_world(MAPS / "small_room.yaml")
+    ob, rb = Footprint.of(library.object_footprint), Footprint.of(library.robot_footprint)
+    q = max(library.kept, key=lambda s: s.stats.mean[0])
+    noisy = [0.1, 0.1, 0.0]
+    sets = [
+        {"zeta": 0.0, "clearance": 0.0, "extra_std": noisy},
+        {"zeta": 3.0, "clearance": 0.0, "extra_std": noisy},  # ζ differs from the first
+        {"zeta": 0.0, "clearance": 0.25, "extra_std": noisy},  # the clearance differs
+        {"zeta": 3.0, "clearance": 0.0, "extra_std": [0.0, 0.0, 0.0]},  # the noise differs
+    ]
+    pairs = [(0, 1), (0, 2), (1, 3)]  # each pair differs in one parameter
+
+    def oracle(pose: np.ndarray, p: dict) -> bool:
+        index = build_index(library, p["zeta"], None, tuple(p["extra_std"]))
+        at = int(np.flatnonzero(index.ids == q.sequence_id)[0])
+        return bool(achievable_from(world, ob, rb, index, pose, p["clearance"])[at])
+
+    # pushing east towards the east wall from farther and farther away
+    poses = [np.array([x, 3.0, 0.0]) for x in np.arange(1.0, 5.2, 0.05)]
+    answers = {i: [oracle(x, p) for p in sets] for i, x in enumerate(poses)}
+    for i, k in pairs:  # somewhere the one parameter changes the answer
+        assert any(a[i] != a[k] for a in answers.values()), (sets[i], sets[k])
+    checks = _Recheck(world, library)  # one for all: its index cache must key on ζ and noise
+    for i, pose in enumerate(poses):
+        for p, want in zip(sets, answers[i], strict=True):
+            made = Plan(Status.EXACT, (), pose, pose, 0, 0, 0.0, 0, {"plan": p})
+            loop = _Loop(made, pose, checks, library, k_step=1)
+            got = loop.checks.still_achievable(loop, q, pose, ExecuteParams())
+            assert got == want, (pose, p)
+            first = _Loop(made, pose, _Recheck(world, library), library, k_step=0)
+            assert first.checks.still_achievable(first, q, pose, ExecuteParams())
+            baseline = ExecuteParams(planner="baseline")
+            assert loop.checks.still_achievable(loop, q, pose, baseline)
