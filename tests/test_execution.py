@@ -1174,3 +1174,81 @@ def test_the_recheck_asks_the_planners_test_with_the_plans_own_parameters(
             assert first.checks.still_achievable(first, q, pose, ExecuteParams())
             baseline = ExecuteParams(planner="baseline")
             assert loop.checks.still_achievable(loop, q, pose, baseline)
+
+
+class _Clock:
+    """A robot that only answers the stop rule: its camera margin and its clock."""
+
+    def __init__(self, margin: tuple[float, float], elapsed: float) -> None:
+        self.margin, self.elapsed = margin, elapsed
+
+    def goal_margin(self) -> tuple[float, float]:
+        return self.margin
+
+    def elapsed_s(self) -> float:
+        return self.elapsed
+
+
+def test_the_stop_rule_on_worked_numbers() -> None:
+    """The estimate must be inside the goal by the camera's margin (0.05 m, 0.02 rad here:
+    distinct, so x and θ cannot be swapped); success is then judged on the object's true
+    errors, boundaries included; then the push and simulated-time limits."""
+    from pushlog.execution.policy import Execution, _stop_reason
+
+    p = ExecuteParams(max_pushes=5, max_sim_s=100.0)
+    goal = np.array([5.0, 5.0, 0.0])
+    robot = _Clock((0.05, 0.02), 10.0)
+    eps = 1e-6
+
+    def stop(dx: float, dth: float, pos: float = 0.0, head: float = 0.0, pushes: int = 0):
+        r = Execution(pushes=pushes, position_error_m=pos, heading_error_rad=head)
+        why = _stop_reason(robot, r, goal + np.array([dx, 0.0, dth]), goal, p)  # type: ignore[arg-type]
+        return why, r.success
+
+    inside_xy, inside_th = p.delta - 0.05, p.omega - 0.02
+    assert stop(inside_xy - eps, inside_th - eps) == (
+        "object within 0.2 m and π/9 of the goal",
+        True,
+    )
+    assert stop(inside_xy + eps, 0.0) == (None, False)  # inside the goal, not by the margin
+    assert stop(0.0, inside_th + eps) == (None, False)
+    # at the goal by the estimate; the truth decides, its boundary included
+    assert stop(0.0, 0.0, pos=p.delta, head=p.omega)[1] is True
+    assert stop(0.0, 0.0, pos=p.delta + eps, head=0.0)[1] is False
+    assert stop(0.0, 0.0, pos=0.0, head=p.omega + eps)[1] is False
+    assert stop(0.0, 0.0, pos=0.35)[0] == (
+        "the robot's estimate was at the goal, the object was not (0.35 m off)"
+    )
+    far = 1.0
+    assert stop(far, 0.0, pushes=4) == (None, False)
+    assert stop(far, 0.0, pushes=5) == ("push limit 5 reached", False)
+    robot.elapsed = 100.0
+    assert stop(far, 0.0)[0] is None  # the limit itself is not beyond it
+    robot.elapsed = 100.0 + eps
+    assert stop(far, 0.0)[0] == "simulated-time limit 100.0 s reached"
+
+
+class _Truth:
+    def __init__(self, truth: np.ndarray | None) -> None:
+        self.truth = truth
+
+    def true_object_pose(self) -> np.ndarray | None:
+        return self.truth
+
+
+def test_the_result_records_the_true_pose_where_known_else_the_estimate() -> None:
+    from pushlog.execution.policy import Execution, _record_truth
+
+    goal = np.array([5.0, 5.0, 0.0])
+    seen = np.array([5.1, 5.0, 0.1])
+    truth = np.array([5.3, 5.4, -0.2])
+    r = Execution()
+    _record_truth(_Truth(truth), r, goal, seen)  # type: ignore[arg-type]
+    assert r.final_pose == truth.tolist()
+    assert r.position_error_m == pytest.approx(0.5) and r.heading_error_rad == pytest.approx(0.2)
+    r = Execution()
+    _record_truth(_Truth(None), r, goal, seen)  # type: ignore[arg-type]
+    assert r.final_pose == seen.tolist() and r.position_error_m == pytest.approx(0.1)
+    r = Execution()
+    _record_truth(_Truth(None), r, goal, None)  # type: ignore[arg-type]
+    assert r.final_pose == [] and math.isnan(r.position_error_m)
