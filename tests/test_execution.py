@@ -1252,3 +1252,36 @@ def test_the_result_records_the_true_pose_where_known_else_the_estimate() -> Non
     r = Execution()
     _record_truth(_Truth(None), r, goal, None)  # type: ignore[arg-type]
     assert r.final_pose == [] and math.isnan(r.position_error_m)
+
+
+def test_a_hemmed_in_first_plan_goes_down_the_ladder_with_its_seed_and_tries(
+    library: Library,
+) -> None:
+    """Facing the east wall 1 m off, no push passes a 0.3 m clearance: the first plan is the
+    next rung's (the clearance dropped, ζ kept), planned with the run's seed and tries; the
+    baseline gets its planner's answer as it is."""
+    from dataclasses import replace
+
+    from pushlog.execution.policy import first_plan
+    from pushlog.planning.planner import plan_shortest
+
+    world = load_world(MAPS / "small_room.yaml")
+    start, goal = np.array([5.0, 1.2, 0.0]), np.array([5.3, 3.0, 1.5])
+    base = PlanParams(clearance=0.3)
+    stuck = plan_shortest(world, library, start, goal, base, 3, tries=2)
+    assert stuck.status is Status.NO_PLAN and stuck.hemmed_in
+    got = first_plan(world, library, start, goal, base, ExecuteParams(), 3, tries=2)
+    want = plan_shortest(world, library, start, goal, replace(base, clearance=0.0), 3, tries=2)
+    assert got.status is want.status is Status.EXACT
+    assert got.params["plan"]["clearance"] == 0.0 and got.params["plan"]["zeta"] == base.zeta
+    assert [s.sequence_id for s in got.steps] == [s.sequence_id for s in want.steps]
+    np.testing.assert_allclose(got.steps[-1].expected, want.steps[-1].expected)
+    for seed, tries in ((0, 2), (3, 1)):  # another seed or one try plans otherwise here
+        other = plan_shortest(
+            world, library, start, goal, replace(base, clearance=0.0), seed, tries=tries
+        )
+        assert [s.sequence_id for s in other.steps] != [s.sequence_id for s in want.steps]
+    baseline = first_plan(
+        world, library, start, goal, base, ExecuteParams(planner="baseline"), 3, tries=2
+    )
+    assert baseline.status is Status.NO_PLAN and baseline.hemmed_in
