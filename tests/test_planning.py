@@ -255,6 +255,8 @@ def test_plan_file_round_trip(library: Library, tmp_path: Path) -> None:
     assert (marker.ns, marker.id, marker.type, marker.action) == ("tree", 0, 5, 0)
     assert marker.header.frame_id == "map"
     assert marker.scale.x > 0.0 and marker.color.a > 0.0
+    q = marker.pose.orientation  # a valid quaternion: the identity, not all zeros
+    assert (q.x, q.y, q.z, q.w) == (0.0, 0.0, 0.0, 1.0)
     want = [
         xy
         for k, c in enumerate(result.tree_parent)

@@ -23,7 +23,8 @@ Usage::
     python tools/mutants.py --mutmut-only --children 2
     python tools/mutants.py --mutmut-only --modules pushlog/library/build.py  # one module
     python tools/mutants.py --mutmut-only --modules pushlog/execution/policy.py \
-        --tests tests/test_execution.py tests/test_predict.py  # its fast tests: a lower bound
+        --tests tests/test_execution.py tests/test_predict.py --keep  # fast tests: a lower bound
+    python tools/mutants.py --report /tmp/pushlog-mutants-*/tree  # report kept trees, stopped too
 
 The whole mutmut part is several hours on 2 cores (about 0.3–1 mutant a second: every
 surviving mutant runs all the tests that reach its function); ``--modules`` runs a subset.
@@ -321,6 +322,12 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.io.store.plan.x__write_tree__mutmut_12": (
+        "z=0.0 dropped from a Point: rosbags' default message fills it with 0.0"
+    ),
+    "pushlog.io.store.plan.x__write_tree__mutmut_39": (
+        "id=0 dropped from the Marker: the default message's id is 0"
+    ),
     "pushlog.execution.policy.x_approach__mutmut_16": (
         "planners[+1] for planners[-1]: approach_planners returns two, so both name the second"
     ),
@@ -633,6 +640,12 @@ def run_mutmut(root: Path, python: str, children: int) -> dict[str, str]:
         check=True,
         stdout=subprocess.DEVNULL,
     )
+    return read_status(root, python)
+
+
+def read_status(root: Path, python: str) -> dict[str, str]:
+    """Return every mutant's status in a mutmut tree (a stopped run's too: "not checked")."""
+    mutmut = str(Path(python).with_name("mutmut"))
     listing = subprocess.run(
         [mutmut, "results", "--all", "true"], cwd=root, capture_output=True, text=True, check=True
     ).stdout
@@ -660,8 +673,10 @@ def module_of(name: str) -> str:
     return name.split(".x_", maxsplit=1)[0].split(".xǁ", maxsplit=1)[0]
 
 
-def report_mutmut(root: Path, python: str, status: dict[str, str]) -> list[str]:
-    """Return the report's mutmut section."""
+def report_mutmut(
+    root: Path, python: str, status: dict[str, str], trees: list[Path] | None = None
+) -> list[str]:
+    """Return the report's mutmut section (diffs from ``trees``, default ``[root]``)."""
     lines = ["## mutmut", "", "| module | mutants | killed | survived | equivalent | score |"]
     lines.append("|---|---|---|---|---|---|")
     by_module: dict[str, list[str]] = {}
@@ -671,7 +686,8 @@ def report_mutmut(root: Path, python: str, status: dict[str, str]) -> list[str]:
     for module, names in sorted(by_module.items()):
         killed = sum(status[n] in ("killed", "timeout") for n in names)
         equivalent = sum(status[n] == "survived" and n in EQUIVALENT for n in names)
-        survived = sum(status[n] == "survived" for n in names) - equivalent
+        # a mutant no test reaches ("no tests") is one the tests let through
+        survived = sum(status[n] in ("survived", "no tests") for n in names) - equivalent
         counted = killed + survived
         score = f"{100 * killed / counted:.1f} %" if counted else "–"
         lines.append(
@@ -682,11 +698,14 @@ def report_mutmut(root: Path, python: str, status: dict[str, str]) -> list[str]:
     counted = total[1] + total[2]
     score = f"{100 * total[1] / counted:.1f} %" if counted else "–"
     lines.append(f"| **all** | {total[0]} | {total[1]} | {total[2]} | {total[3]} | **{score}** |")
-    others = sorted(set(status.values()) - {"killed", "timeout", "survived"})
+    others = sorted(set(status.values()) - {"killed", "timeout", "survived", "no tests"})
     lines += [f"\n{sum(v == state for v in status.values())} mutants {state}." for state in others]
     lines += ["", "### Surviving mutants", ""]
-    for name in sorted(n for n, s in status.items() if s == "survived" and n not in EQUIVALENT):
-        lines += [f"- `{name}`", "", "```diff", mutmut_diff(root, python, name), "```", ""]
+    where = {n: tree for tree in (trees or [root]) for n in read_status(tree, python)}
+    let_through = ("survived", "no tests")
+    for name in sorted(n for n, s in status.items() if s in let_through and n not in EQUIVALENT):
+        diff = mutmut_diff(where.get(name, root), python, name)
+        lines += [f"- `{name}`", "", "```diff", diff, "```", ""]
     if EQUIVALENT:
         lines += ["### Equivalent mutants", ""]
         lines += [f"- `{n}`: {why}" for n, why in sorted(EQUIVALENT.items())]
@@ -712,12 +731,34 @@ def report_edits(results: list[tuple[Edit, bool, float]]) -> list[str]:
     return lines
 
 
+def report_trees(trees: list[Path], python: str, out: Path) -> int:
+    """Write the report of kept scratch trees' mutmut results (runs stopped early too)."""
+    status: dict[str, str] = {}
+    for tree in trees:
+        status.update(read_status(tree, python))
+    lines = ["# Mutation testing of the method's modules", ""]
+    lines.append(f"From the kept trees {', '.join(map(str, trees))}.")
+    lines += ["", *report_mutmut(trees[0], python, status, trees=trees)]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines) + "\n")
+    counts = {s: sum(v == s for v in status.values()) for s in set(status.values())}
+    print(f"mutants: wrote {out}: {json.dumps(counts)}")
+    return 0
+
+
 def main() -> int:
     """Run the parts asked for and write the report."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     part = ap.add_mutually_exclusive_group()
     part.add_argument("--edits-only", action="store_true", help="only the edit list")
     part.add_argument("--mutmut-only", action="store_true", help="only mutmut")
+    part.add_argument(
+        "--report",
+        nargs="+",
+        type=Path,
+        metavar="TREE",
+        help="report the mutmut results of kept scratch trees (--keep), runs stopped early too",
+    )
     ap.add_argument("--children", type=int, default=2, help="mutmut's parallel workers (2)")
     ap.add_argument(
         "--modules", nargs="+", default=None, help="mutate only these files (default: all named)"
@@ -729,6 +770,8 @@ def main() -> int:
     ap.add_argument("--keep", action="store_true", help="keep the scratch copy (to browse it)")
     args = ap.parse_args()
     python = sys.executable
+    if args.report:
+        return report_trees(args.report, python, args.out)
     scratch = Path(tempfile.mkdtemp(prefix="pushlog-mutants-"))
     lines = ["# Mutation testing of the method's modules", ""]
     lines.append(f"Made by `python tools/mutants.py` on {time.strftime('%Y-%m-%d %H:%M')}.")

@@ -257,6 +257,8 @@ def test_a_stored_plan_is_the_plan_the_planner_made(library: Library, tmp_path: 
     assert (legacy.nodes, legacy.iterations, legacy.planning_time_s, legacy.seed) == (0, 0, 0, 99)
     np.testing.assert_array_equal(legacy.start, [1.0, 2.0, 3.0])
     np.testing.assert_array_equal(legacy.goal, [4.0, 5.0, 6.0])
+    assert legacy.start.dtype == legacy.goal.dtype == np.float64  # from JSON integers too
+    assert bare.to_plan().seed == 0
 
 
 def test_an_mcap_that_is_not_a_plan_is_refused_by_name(tmp_path: Path) -> None:
