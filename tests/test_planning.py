@@ -257,6 +257,8 @@ def test_plan_file_round_trip(library: Library, tmp_path: Path) -> None:
     assert marker.scale.x > 0.0 and marker.color.a > 0.0
     q = marker.pose.orientation  # a valid quaternion: the identity, not all zeros
     assert (q.x, q.y, q.z, q.w) == (0.0, 0.0, 0.0, 1.0)
+    o = marker.pose.position  # the points are in the map frame itself: no offset
+    assert (o.x, o.y, o.z) == (0.0, 0.0, 0.0)
     want = [
         xy
         for k, c in enumerate(result.tree_parent)

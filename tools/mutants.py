@@ -322,6 +322,15 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.io.store.plan.x__located__mutmut_4": (
+        "an absolute path also joined to the plan's directory: the join gives the path itself"
+    ),
+    "pushlog.io.store.plan.x__write_tree__mutmut_75": (
+        "scale.y of a LINE_LIST: unused (visualization_msgs/Marker: only scale.x, the width)"
+    ),
+    "pushlog.io.store.plan.x__write_tree__mutmut_76": (
+        "scale.z of a LINE_LIST: unused (visualization_msgs/Marker: only scale.x, the width)"
+    ),
     "pushlog.io.store.plan.x__write_tree__mutmut_12": (
         "z=0.0 dropped from a Point: rosbags' default message fills it with 0.0"
     ),

@@ -55,13 +55,13 @@ def test_a_plan_records_its_librarys_whole_content(library: Library, tmp_path: P
 def test_a_plan_finds_its_library_next_to_it_from_another_directory(
     library: Library, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    lib_dir = tmp_path / "libs"
+    lib_dir = tmp_path / "libs" / "chair"  # two levels: found by its path, not its name
     save_library(library, lib_dir)
     shutil.copy(MAPS / "empty_15x15.yaml", tmp_path / "scene.yaml")
     start = np.array([7.5, 7.5, 0.0])
     monkeypatch.chdir(tmp_path)  # plan with relative paths, as a user does
     api.plan_to_file(
-        Path("libs"),
+        Path("libs/chair"),
         Path("scene.yaml"),
         tuple(start),
         tuple(reachable_goal(library, start)),
@@ -72,7 +72,7 @@ def test_a_plan_finds_its_library_next_to_it_from_another_directory(
     monkeypatch.chdir(elsewhere)
     plan = tmp_path / "plan.mcap"
     found = plan_inputs(plan, read_plan(plan), None, None)
-    assert found == (tmp_path / "libs", tmp_path / "scene.yaml")
+    assert found == (tmp_path / "libs" / "chair", tmp_path / "scene.yaml")
 
 
 def test_another_library_is_refused_with_the_one_it_needs(library: Library, tmp_path: Path) -> None:
