@@ -970,6 +970,7 @@ def test_each_contact_gets_its_step_phase_body_and_the_clearance_the_plan_left(
         got = {(c.phase, c.body): c for c in mine}
         assert set(got) == set(want)
         assert len(mine) == 2 * len(robot.paths[k]) + 2
+        assert (st.approach_collisions, st.push_collisions) == (2 * len(robot.paths[k]), 2)
         for key, c in got.items():
             assert c.obstacle == ("wall" if key[0] == "approach" else "obstacle 0")
             assert c.planned_clearance_m == pytest.approx(want[key], abs=1e-9), key
@@ -1285,3 +1286,45 @@ def test_a_hemmed_in_first_plan_goes_down_the_ladder_with_its_seed_and_tries(
         world, library, start, goal, base, ExecuteParams(planner="baseline"), 3, tries=2
     )
     assert baseline.status is Status.NO_PLAN and baseline.hemmed_in
+
+
+class _Seen(KinematicRobot):
+    """A kinematic robot whose observations carry a covariance (as a camera's do)."""
+
+    def observation_cov(self) -> np.ndarray:
+        return np.diag([0.03**2, 0.02**2, 0.01**2])
+
+
+def test_each_push_logs_its_events_and_is_tested_with_the_observation_noise_added(
+    library: Library,
+) -> None:
+    """Per push, in order: PUSH_START with the sequence, PUSH_END, AT_REST with its d² and
+    threshold, all stamped with the push's index; d² is computed in the test with
+    Σ_push + Σ_observation + the (1 cm, 1°)² floor (numpy's inverse), the pushes 3 cm off."""
+    start = np.array([4.0, 7.5, 0.0])
+    goal = np.array([9.0, 8.0, 0.3])
+    offsets = {k: np.array([0.03, -0.02, 0.01]) for k in range(12)}
+    robot = _Seen(library, start, offsets)
+    result, _ = _execute(library, robot, start, goal, max_pushes=4, learn=False)
+    assert result.pushes >= 2
+    pushes = [e for e in robot.events if e[0] in (EventKind.PUSH_START, EventKind.PUSH_END,
+                                                  EventKind.AT_REST)]  # fmt: skip
+    assert len(pushes) == 3 * result.pushes
+    obs = robot.observation_cov()
+    by_id = {q.sequence_id: q for q in library.sequences}
+    for k, st in enumerate(result.steps):
+        start_ev, end_ev, rest_ev = pushes[3 * k : 3 * k + 3]
+        sid = st.sequence_id
+        assert start_ev == (EventKind.PUSH_START, k, f"sequence {sid}", sid)
+        assert end_ev == (EventKind.PUSH_END, k, "", sid)
+        assert rest_ev == (
+            EventKind.AT_REST, k, f"d2={st.d2:.3f} threshold={st.threshold:.3f}", sid,
+        )  # fmt: skip
+        q = by_id[sid]
+        c, s = math.cos(st.start[2]), math.sin(st.start[2])
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        floor = np.diag([0.01**2, 0.01**2, math.radians(1.0) ** 2])  # the monitor's floor
+        cov = rot @ q.stats.covariance @ rot.T + obs + floor
+        err = np.array(st.observed) - np.array(st.expected)
+        err[2] = se2.wrap(err[2])
+        assert st.d2 == pytest.approx(float(err @ np.linalg.inv(cov) @ err), rel=1e-9)
