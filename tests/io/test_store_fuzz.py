@@ -279,3 +279,55 @@ def test_a_library_with_executed_trials_and_dropped_sequences_reads_back_exactly
     assert [t.origin for t in got[q.sequence_id].trials[-3:]] == ["executed"] * 3
     assert got[dropped.sequence_id].reason == "spread 0.3 m > 0.2 m"
     assert not got[dropped.sequence_id].kept
+
+
+@pytest.mark.parametrize(
+    "column", ["robot_x", "object_y", "robot_in_object_theta", "object_in_start_x", "cmd_omega"]
+)
+def test_a_signed_trials_dataset_with_a_nan_is_refused_naming_the_column(
+    tmp_path: Path, column: str
+) -> None:
+    """Each pose and command column is checked: the whole line names the table, the
+    column and the command that rebuilds the dataset."""
+    from pushlog.io.store.trials import TrialsError
+
+    out = tmp_path / "trials"
+    save_trials(ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams()), out)
+    t = pq.read_table(out / "frames.parquet")
+    values = t.column(column).to_pylist()
+    values[3] = float("nan")
+    t = t.set_column(t.schema.get_field_index(column), column, pa.array(values, t[column].type))
+    pq.write_table(t, out / "frames.parquet")
+    _restamped(out, lambda _: None)
+    with pytest.raises(TrialsError) as err:
+        load_trials(out)
+    assert str(err.value) == (
+        f"{out / 'frames.parquet'}: column {column} holds NaN or inf; "
+        f"re-run `pushlog ingest ... --out {out}`"
+    )
+
+
+def test_a_trials_dataset_whose_tables_disagree_is_refused_with_its_fix(tmp_path: Path) -> None:
+    """A trials table that says the second trial has one frame more than frames.parquet
+    holds (signed anew): one line with the trial, both counts and the fix."""
+    from pushlog.io.store.trials import TrialsError
+
+    out = tmp_path / "trials"
+    save_trials(ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams()), out)
+    t = pq.read_table(out / "trials.parquet")
+    frames = t.column("frames").to_pylist()
+    kept = [k for k, s in enumerate(t.column("status").to_pylist()) if s == "kept"]
+    second = kept[1]  # not the first: its frames start after another trial's
+    had = frames[second]
+    frames[second] = had + 1
+    t = t.set_column(
+        t.schema.get_field_index("frames"), "frames", pa.array(frames, t["frames"].type)
+    )
+    pq.write_table(t, out / "trials.parquet")
+    _restamped(out, lambda _: None)
+    with pytest.raises(TrialsError) as err:
+        load_trials(out)
+    assert str(err.value) == (
+        f"{out}: trial 1 has {had} frames, the trials table says {had + 1}; "
+        f"re-run `pushlog ingest ... --out {out}`"
+    )
