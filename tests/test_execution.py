@@ -1328,3 +1328,36 @@ def test_each_push_logs_its_events_and_is_tested_with_the_observation_noise_adde
         err = np.array(st.observed) - np.array(st.expected)
         err[2] = se2.wrap(err[2])
         assert st.d2 == pytest.approx(float(err @ np.linalg.inv(cov) @ err), rel=1e-9)
+
+
+def test_a_replan_starts_where_the_robot_is_and_from_a_pose_inside_the_margin(
+    library: Library,
+) -> None:
+    """The replan's first approach starts at the robot's pose, the plan is the shortest of
+    ExecuteParams.plan_tries, and an object resting inside the planner's safety margin (but
+    free) is planned from rather than refused as an invalid start."""
+    from dataclasses import replace
+
+    from pushlog.execution.policy import replan
+    from pushlog.planning.planner import plan_shortest
+
+    world = load_world(MAPS / "small_room.yaml")
+    goal = np.array([3.0, 2.5, 0.5])
+    robot = np.array([1.0, 4.5, -1.0])
+    params = ExecuteParams()
+    at = np.array([4.5, 1.5, 0.0])
+    got = replan(world, library, at, goal, PlanParams(), params, 7, robot)
+    strict = replace(PlanParams(), delta=params.delta, omega=params.omega)
+    want = plan_shortest(
+        world, library, at, goal, strict, 7, tries=params.plan_tries, robot_start=robot
+    )
+    assert got.status is Status.EXACT and params.plan_tries > 1
+    assert [s.sequence_id for s in got.steps] == [s.sequence_id for s in want.steps]
+    np.testing.assert_allclose(got.steps[0].approach[0], robot)
+    fp = library.object_footprint
+    near = np.array([6.0 + fp[:, 0].min() - 0.02, 3.0, np.pi])  # its back 2 cm from a wall
+    refused = plan_shortest(world, library, near, goal, strict, 7)
+    assert refused.status is Status.INVALID_START  # the planner's own answer
+    assert replan(world, library, near, goal, PlanParams(), params, 7, robot).status is not (
+        Status.INVALID_START
+    )
