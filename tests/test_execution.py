@@ -1361,3 +1361,49 @@ def test_a_replan_starts_where_the_robot_is_and_from_a_pose_inside_the_margin(
     assert replan(world, library, near, goal, PlanParams(), params, 7, robot).status is not (
         Status.INVALID_START
     )
+
+
+class _CameraDriver(_Driver):
+    """A robot behind a camera: from the pose behind the push start it sees the object
+    ``shift`` away from where the first look put it."""
+
+    exact = False
+
+    def __init__(self, at: np.ndarray, seen: np.ndarray) -> None:
+        super().__init__(at)
+        self.seen = seen
+
+    def observe(self) -> np.ndarray:
+        return self.seen.copy()
+
+
+def test_with_a_camera_the_last_stretch_goes_to_the_start_the_second_look_puts_it_at(
+    library: Library,
+) -> None:
+    """Behind the push start the robot looks again; the object seen 4 cm and 0.05 rad off,
+    the last stretch is planned from where the robot stands to the push start relative to
+    the object as now seen (homogeneous matrices in the test), not to the old start."""
+    from pushlog.execution.policy import approach, approach_planners
+
+    world = load_world(MAPS / "small_room.yaml")
+    planners = approach_planners(world, library)
+    observed = np.array([3.0, 2.0, 0.3])
+    seen = observed + np.array([0.03, -0.02, 0.05])
+    target = se2.compose(observed, library.kept[0].sequence.robot_in_object[0])
+    robot = _CameraDriver(np.array([1.0, 1.0, 0.0]), seen)
+    paths = approach(robot, planners, observed, target, 0.3)  # type: ignore[arg-type]
+    assert paths is not None and len(paths) == 2
+
+    def matrix(p: np.ndarray) -> np.ndarray:
+        c, s = math.cos(p[2]), math.sin(p[2])
+        return np.array([[c, -s, p[0]], [s, c, p[1]], [0.0, 0.0, 1.0]])
+
+    want = matrix(seen) @ np.linalg.inv(matrix(observed)) @ matrix(target)
+    pre = target + np.array([-0.4 * math.cos(target[2]), -0.4 * math.sin(target[2]), 0.0])
+    np.testing.assert_allclose(paths[0][-1], pre, atol=1e-6)
+    np.testing.assert_allclose(paths[1][0], pre, atol=1e-6)  # from where the robot stands
+    np.testing.assert_allclose(paths[1][-1][:2], want[:2, 2], atol=1e-6)
+    assert se2.wrap(paths[1][-1][2] - math.atan2(want[1, 0], want[0, 0])) == pytest.approx(
+        0.0, abs=1e-6
+    )
+    assert [p.tolist() for p in robot.paths] == [p.tolist() for p in paths]  # driven as said
