@@ -349,26 +349,6 @@ EQUIVALENT: dict[str, str] = {
     "pushlog.io.store.trials.x__frames_table__mutmut_26": (
         "zip strictness: a dataset holds one configuration per trial by construction"
     ),
-    "pushlog.io.store.trials.x__frames_table__mutmut_37": (
-        "an int64 column instead of int32 in frames.parquet: the reader casts to int64, so "
-        "every value reads back the same"
-    ),
-    "pushlog.io.store.trials.x__frames_table__mutmut_40": (
-        "an int64 column instead of int32 in frames.parquet: the reader casts to int64, so "
-        "every value reads back the same"
-    ),
-    "pushlog.io.store.trials.x__frames_table__mutmut_46": (
-        "an int64 column instead of int32 in frames.parquet: the reader casts to int64, so "
-        "every value reads back the same"
-    ),
-    "pushlog.io.store.trials.x__frames_table__mutmut_49": (
-        "an int64 column instead of int32 in frames.parquet: the reader casts to int64, so "
-        "every value reads back the same"
-    ),
-    "pushlog.io.store.trials.x__frames_table__mutmut_55": (
-        "an int64 column instead of int32 in frames.parquet: the reader casts to int64, so "
-        "every value reads back the same"
-    ),
     "pushlog.io.store.trials.x__dataset__mutmut_101": (
         "the trial column's dtype not forced: it is read from an int64 parquet column"
     ),

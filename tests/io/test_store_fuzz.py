@@ -331,3 +331,23 @@ def test_a_trials_dataset_whose_tables_disagree_is_refused_with_its_fix(tmp_path
         f"{out}: trial 1 has {had} frames, the trials table says {had + 1}; "
         f"re-run `pushlog ingest ... --out {out}`"
     )
+
+
+def test_the_trials_frames_table_has_the_documented_column_types(tmp_path: Path) -> None:
+    """docs/formats.md's data dictionary: indices int32, times int64 ns, poses and
+    commands double, the log name dictionary-encoded; the manifest declares the same."""
+    out = tmp_path / "trials"
+    ds = ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams())
+    for data in (ds, dataclasses.replace(ds, trials=[], configurations=[])):
+        save_trials(data, out)
+        schema = pq.read_schema(out / "frames.parquet")
+        types = {f.name: str(f.type) for f in schema}
+        for name in ("trial", "log_trial", "configuration", "frame"):
+            assert types[name] == "int32", name
+        assert types["t_ns"] == types["t_rel_ns"] == "int64"
+        for name in [n for n in types if n.endswith(("_x", "_y", "_theta")) or "cmd_" in n]:
+            assert types[name] == "double", name
+        assert types["log"] == "dictionary<values=string, indices=int32, ordered=0>"
+        declared = json.loads((out / MANIFEST).read_text())["features"]["frames.parquet"]
+        assert {k: v["dtype"] for k, v in declared.items()} == types
+        shutil.rmtree(out)
