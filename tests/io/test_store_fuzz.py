@@ -202,13 +202,25 @@ def test_a_trials_dataset_reads_back_exactly_as_it_was_saved(tmp_path: Path) -> 
 
     ds = ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams())
     assert len(ds.trials) >= 3 and all(t.from_events for t in ds.trials)
+    from pushlog.io.store import content_hash
+    from pushlog.types.trials import DroppedTrial
+
     ds.trials[1] = dataclasses.replace(
         ds.trials[1], origin=EXECUTED, sequence_id=4, library="abc123", from_events=False
     )
+    ds.dropped = [
+        DroppedTrial("a.mcap", 3, 5, "trial aborted: the robot lost the object", 10, 20),
+        DroppedTrial("b.bag", 7, -1, "too short", 1_000, 2_000),
+    ]
+    ds.pushlog_version = "0.0.9"  # made by an older pushlog: it says so when read back
+    ds.params = {**ds.params, "min_frames": 12}
     out = tmp_path / "trials"
     save_trials(ds, out)
     back = load_trials(out)
     assert _fingerprint(back) == _fingerprint(ds)
+    assert back.dropped == ds.dropped and back.pushlog_version == "0.0.9"
+    assert back.params["min_frames"] == 12
+    assert back.source == str(out) and back.source_sha256 == content_hash(out)
     got = back.trials[1]
     assert (got.origin, got.sequence_id, got.library, got.from_events) == (
         EXECUTED, 4, "abc123", False,
