@@ -322,6 +322,14 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.io.store.trials.x__frames_table__mutmut_129": (
+        "an empty (0, 4) array for an empty (0, 3) one: only its first three columns are "
+        "written, and an empty column is empty either way"
+    ),
+    "pushlog.io.store.trials.x__frames_table__mutmut_148": (
+        "an empty (0, 4) array for an empty (0, 3) one: only its first three columns are "
+        "written, and an empty column is empty either way"
+    ),
     "pushlog.io.store.plan.x__located__mutmut_4": (
         "an absolute path also joined to the plan's directory: the join gives the path itself"
     ),

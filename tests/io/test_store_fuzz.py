@@ -250,6 +250,11 @@ def test_a_trials_table_reads_in_pandas_as_the_trials_it_holds(tmp_path: Path) -
         "events" if t.from_events else "clustered" for t in ds.trials
     ]
     assert kept["log"].tolist() == [t.log for t in ds.trials]
+    assert kept["start_ns"].tolist() == [int(t.t_ns[0]) for t in ds.trials]
+    assert kept["end_ns"].tolist() == [int(t.t_ns[-1]) for t in ds.trials]
+    finals = np.array([t.final for t in ds.trials])
+    np.testing.assert_array_equal(kept[["final_x", "final_y", "final_theta"]].to_numpy(), finals)
+    assert set(kept["reason"]) == {""}
 
 
 def test_an_empty_trials_dataset_reads_back_empty(tmp_path: Path) -> None:
