@@ -244,24 +244,26 @@ def test_a_risk_weight_trades_pushes_for_clearance(library: Library) -> None:
     assert len(safe.steps) >= len(short.steps)
 
 
-def test_improve_keeps_a_plan_when_the_start_is_already_in_the_goal(
-    library: Library, tmp_path: Path
-) -> None:
-    """The lattice search answers 0 pushes there; a plan of no step cannot be stored or
-    executed, so the first solution stands (and its file reads back)."""
+def test_a_start_inside_the_goal_is_a_plan_of_no_push(library: Library, tmp_path: Path) -> None:
+    """Start 5 cm from the goal (inside its 0.2 m): EXACT with no push, with and without
+    --improve (before, the tree searched its way back into the goal: 15 pushes from a
+    pose to itself); the file reads back with no step."""
     from pushlog.io.store.plan import read_plan, write_plan
 
-    # an open map: in a small room the first solution back into the goal is a 25-push,
-    # 15 000-node search that any change of the achievability test can push past the cap
     world = load_world(MAPS / "empty_15x15.yaml")
     s, g = (7.5, 7.5, 0.0), (7.55, 7.5, 0.0)
-    first = plan(world, library, s, g, PlanParams(), seed=0)
-    r = plan(world, library, s, g, PlanParams(improve=3000), seed=0)
-    assert r.status is Status.EXACT and len(r.steps) == len(first.steps) >= 1
-    assert r.params["improve"]["pushes"] == len(first.steps)
+    for p in (PlanParams(), PlanParams(improve=3000)):
+        r = plan(world, library, s, g, p, seed=0)
+        assert r.status is Status.EXACT and r.steps == () and r.nodes == 0  # no search
     out = tmp_path / "plan.mcap"
     write_plan(out, r, library, world, {})
-    assert len(read_plan(out).steps) == len(r.steps)
+    assert read_plan(out).steps == ()
+    # just outside the goal (0.21 m, or 0.1 rad beyond π/9): pushes to make
+    far = plan(world, library, s, (7.71, 7.5, 0.0), PlanParams(), seed=0)
+    turned = plan(world, library, s, (7.5, 7.5, math.pi / 9 + 0.1), PlanParams(), seed=0)
+    assert far.steps and turned.steps
+    edge = plan(world, library, (8.0, 7.5, 0.3), (8.2, 7.5, 0.0), PlanParams(), seed=0)
+    assert edge.steps == ()  # 0.2 m (in floats just under) and 0.3 rad < π/9: inside
 
 
 def test_the_lattice_bound_is_admissible_and_tight_on_a_straight_run(library: Library) -> None:

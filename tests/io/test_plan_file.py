@@ -244,3 +244,71 @@ def test_a_covariance_asymmetric_by_rounding_only_is_accepted(
     out = tmp_path / "plan.mcap"
     write_plan(out, ok, library, world, {})
     np.testing.assert_allclose(read_plan(out).steps[1].covariance, skew)
+
+
+def _copy(src: Path, dst: Path, *, data_crc: bool, skip_topic: str = "") -> None:
+    """Rewrite a plan file record by record with Foxglove's writer (its data-section CRC on
+    or off; with ``skip_topic``, that topic and the plan metadata left out)."""
+    from mcap.writer import Writer
+
+    with src.open("rb") as f, dst.open("wb") as g:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None
+        w = Writer(g, enable_data_crcs=data_crc)
+        w.start()
+        schema_ids = {
+            s.id: w.register_schema(s.name, s.encoding, s.data) for s in summary.schemas.values()
+        }
+        channel_ids = {
+            c.id: w.register_channel(c.topic, c.message_encoding, schema_ids[c.schema_id])
+            for c in summary.channels.values()
+            if c.topic != skip_topic
+        }
+        for _, channel, msg in reader.iter_messages():
+            if channel.id in channel_ids:
+                w.add_message(channel_ids[channel.id], msg.log_time, msg.data, msg.publish_time)
+        for meta in reader.iter_metadata():
+            if not skip_topic:  # a log without the plan topic has no plan metadata either
+                w.add_metadata(meta.name, meta.metadata)
+        w.finish()
+
+
+def test_a_plan_without_a_data_checksum_or_without_steps_is_refused_by_name(
+    library: Library, tmp_path: Path
+) -> None:
+    """Foxglove's writer rewrites a plan: with the data-section CRC it reads back the same;
+    without it (as pushlog < 0.2 wrote) it is refused with the fix; without its plan topic
+    it is not a plan."""
+    out, hand = _written(library, tmp_path)
+    same = tmp_path / "same.mcap"
+    _copy(out, same, data_crc=True)
+    assert len(read_plan(same).steps) == len(hand.steps)
+    old = tmp_path / "old.mcap"
+    _copy(out, old, data_crc=False)
+    with pytest.raises(PushlogError) as err:
+        read_plan(old)
+    assert str(err.value) == (
+        f"{old}: the plan has no data checksum (written by an older pushlog); re-run `pushlog plan`"
+    )
+    bare = tmp_path / "bare.mcap"
+    _copy(out, bare, data_crc=True, skip_topic="/pushlog/plan")
+    with pytest.raises(PushlogError, match="not a pushlog plan"):
+        read_plan(bare)
+
+
+def test_a_plan_of_no_push_reads_back(library: Library, tmp_path: Path) -> None:
+    """The start already inside the goal: an EXACT plan of no push is a plan file too (it
+    was refused as "not a pushlog plan" before, so `pushlog execute` could not run it)."""
+    from pushlog import api
+
+    lib_dir = tmp_path / "lib"
+    save_library(library, lib_dir)
+    out = tmp_path / "plan.mcap"
+    pose = (7.5, 7.5, 0.0)
+    made = api.plan_to_file(lib_dir, MAPS / "empty_15x15.yaml", pose, pose, out=out)
+    assert made.status is Status.EXACT and made.steps == ()
+    back = read_plan(out)
+    assert back.steps == () and back.metadata["pushes"] == 0
+    assert back.metadata["status"] == "EXACT"
+    np.testing.assert_array_equal(back.to_plan().start, pose)

@@ -490,8 +490,8 @@ def _plan_records(path: Path) -> tuple[list[Any], dict[str, str]]:
             elif isinstance(record, DataEnd):
                 crc = record.data_section_crc
                 break  # the summary section repeats schemas and channels, unchecked
-    if not raw and PLAN_TOPIC not in {t for t, _ in channels.values()}:
-        _not_a_plan(path)
+    if not raw and not meta and PLAN_TOPIC not in {t for t, _ in channels.values()}:
+        _not_a_plan(path)  # (a plan of no push, its start inside the goal, has its metadata)
     if crc == 0:
         raise LogFormatError(
             path,
