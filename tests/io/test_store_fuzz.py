@@ -368,3 +368,38 @@ def test_the_trials_frames_table_has_the_documented_column_types(tmp_path: Path)
         declared = json.loads((out / MANIFEST).read_text())["features"]["frames.parquet"]
         assert {k: v["dtype"] for k, v in declared.items()} == types
         shutil.rmtree(out)
+
+
+def test_the_trials_counts_on_a_hand_built_dataset() -> None:
+    """What `pushlog ingest` reports and its manifest stores: kept, dropped by reason (an
+    aborted trial's detail after the colon is not a reason of its own), configurations, and
+    executed pushes per library, attributed to a sequence (id 0 included) or not."""
+    from pushlog.io.store.trials import counts
+    from pushlog.types.library import EXECUTED
+    from pushlog.types.trials import DroppedTrial
+
+    ds = ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams())
+    t0 = ds.trials[0]
+    trials = [
+        dataclasses.replace(t0, origin=EXECUTED, library="L1", sequence_id=0),
+        dataclasses.replace(t0, origin=EXECUTED, library="L1", sequence_id=5),
+        dataclasses.replace(t0, origin=EXECUTED, library="L1", sequence_id=-1),
+        dataclasses.replace(t0, origin=EXECUTED, library="L2", sequence_id=-1),
+        t0,
+    ]
+    dropped = [
+        DroppedTrial("a", 1, 0, "trial aborted: lost the object", 0, 1),
+        DroppedTrial("a", 2, 0, "trial aborted: robot stuck", 0, 1),
+        DroppedTrial("a", 3, 0, "too short", 0, 1),
+    ]
+    ds = dataclasses.replace(ds, trials=trials, configurations=[3, 3, 4, 5, 3], dropped=dropped)
+    assert counts(ds) == {
+        "kept": 5,
+        "dropped": 3,
+        "dropped_by_reason": {"too short": 1, "trial aborted": 2},
+        "configurations": 3,
+        "executed": {
+            "L1": {"attributed": 2, "off_sequence": 1},
+            "L2": {"attributed": 0, "off_sequence": 1},
+        },
+    }
