@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import shutil
 from collections.abc import Callable
@@ -232,8 +233,11 @@ def test_a_trials_dataset_reads_back_exactly_as_it_was_saved(tmp_path: Path) -> 
 def test_a_trials_table_reads_in_pandas_as_the_trials_it_holds(tmp_path: Path) -> None:
     """What a pandas user sees: one row per frame with its trial, frame number, time since
     the trial began and log; the trials table one row per trial with its grouping."""
+    from pushlog.types.trials import DroppedTrial
+
     ds = ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams())
     ds.trials[0] = dataclasses.replace(ds.trials[0], from_events=False)
+    ds.dropped = [DroppedTrial("b.bag", 7, 2, "too short", 1_000, 2_000)]
     out = tmp_path / "trials"
     save_trials(ds, out)
     frames = pq.read_table(out / "frames.parquet").to_pandas()
@@ -255,6 +259,14 @@ def test_a_trials_table_reads_in_pandas_as_the_trials_it_holds(tmp_path: Path) -
     finals = np.array([t.final for t in ds.trials])
     np.testing.assert_array_equal(kept[["final_x", "final_y", "final_theta"]].to_numpy(), finals)
     assert set(kept["reason"]) == {""}
+    (gone,) = table[table["status"] == "dropped"].to_dict("records")
+    assert {k: gone[k] for k in ("log", "log_trial", "source_configuration", "reason")} == {
+        "log": "b.bag", "log_trial": 7, "source_configuration": 2, "reason": "too short",
+    }  # fmt: skip
+    assert (gone["start_ns"], gone["end_ns"], gone["frames"]) == (1_000, 2_000, 0)
+    assert (gone["trial"], gone["configuration"], gone["sequence_id"]) == (-1, -1, -1)
+    assert all(math.isnan(gone[k]) for k in ("final_x", "final_y", "final_theta"))
+    assert (gone["grouping"], gone["origin"], gone["library"]) == ("", "", "")
 
 
 def test_an_empty_trials_dataset_reads_back_empty(tmp_path: Path) -> None:
