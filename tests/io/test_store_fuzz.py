@@ -310,6 +310,16 @@ def test_a_library_with_executed_trials_and_dropped_sequences_reads_back_exactly
     assert not got[dropped.sequence_id].kept
 
 
+def _edit_signed(out: Path, table: str, column: str, edit: Callable[[list[object]], None]) -> None:
+    """Change one column of a store's table in place and re-sign the store."""
+    t = pq.read_table(out / table)
+    values = t.column(column).to_pylist()
+    edit(values)
+    t = t.set_column(t.schema.get_field_index(column), column, pa.array(values, t[column].type))
+    pq.write_table(t, out / table)
+    _restamped(out, lambda _: None)
+
+
 @pytest.mark.parametrize(
     "column", ["robot_x", "object_y", "robot_in_object_theta", "object_in_start_x", "cmd_omega"]
 )
@@ -322,12 +332,11 @@ def test_a_signed_trials_dataset_with_a_nan_is_refused_naming_the_column(
 
     out = tmp_path / "trials"
     save_trials(ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams()), out)
-    t = pq.read_table(out / "frames.parquet")
-    values = t.column(column).to_pylist()
-    values[3] = float("nan")
-    t = t.set_column(t.schema.get_field_index(column), column, pa.array(values, t[column].type))
-    pq.write_table(t, out / "frames.parquet")
-    _restamped(out, lambda _: None)
+
+    def nan_at_3(values: list[object]) -> None:
+        values[3] = float("nan")
+
+    _edit_signed(out, "frames.parquet", column, nan_at_3)
     with pytest.raises(TrialsError) as err:
         load_trials(out)
     assert str(err.value) == (
@@ -343,17 +352,14 @@ def test_a_trials_dataset_whose_tables_disagree_is_refused_with_its_fix(tmp_path
 
     out = tmp_path / "trials"
     save_trials(ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams()), out)
-    t = pq.read_table(out / "trials.parquet")
-    frames = t.column("frames").to_pylist()
-    kept = [k for k, s in enumerate(t.column("status").to_pylist()) if s == "kept"]
-    second = kept[1]  # not the first: its frames start after another trial's
-    had = frames[second]
-    frames[second] = had + 1
-    t = t.set_column(
-        t.schema.get_field_index("frames"), "frames", pa.array(frames, t["frames"].type)
-    )
-    pq.write_table(t, out / "trials.parquet")
-    _restamped(out, lambda _: None)
+    status = pq.read_table(out / "trials.parquet").column("status").to_pylist()
+    second = [k for k, s in enumerate(status) if s == "kept"][1]  # its frames follow another's
+    had = int(pq.read_table(out / "trials.parquet").column("frames").to_pylist()[second])
+
+    def one_more(values: list[object]) -> None:
+        values[second] = had + 1
+
+    _edit_signed(out, "trials.parquet", "frames", one_more)
     with pytest.raises(TrialsError) as err:
         load_trials(out)
     assert str(err.value) == (
