@@ -1407,3 +1407,34 @@ def test_with_a_camera_the_last_stretch_goes_to_the_start_the_second_look_puts_i
         0.0, abs=1e-6
     )
     assert [p.tolist() for p in robot.paths] == [p.tolist() for p in paths]  # driven as said
+
+
+def test_when_only_the_failed_push_is_achievable_it_is_retried_then_the_run_stops(
+    library: Library,
+) -> None:
+    """Two kept sequences, 0.8 m from a wall: the long straight push (dead here: the object
+    does not move) and a hard right turn that the wall leaves unachievable. Without the
+    straight push no plan exists, so the replan falls back to the whole library and pushes
+    it again, max_repeats (3) times from the same pose in all, then stops as stuck (not
+    with "no plan" after the first try, and not past the repeat limit)."""
+    import dataclasses
+
+    straight = next(q for q in library.kept if q.sequence_id == 7)
+    right = next(q for q in library.kept if q.sequence_id == 5)
+    assert straight.stats.mean[0] > 0.9 and right.stats.mean[1] < -1.0
+    lib = dataclasses.replace(
+        library,
+        sequences=tuple(
+            dataclasses.replace(s, kept=s.sequence_id in (5, 7)) for s in library.sequences
+        ),
+    )
+    start = np.array([3.0, 0.8, 0.0])
+    goal = se2.compose(se2.compose(start, straight.stats.mean), straight.stats.mean)
+    robot = _Stuck(lib, start, {7})
+    result, first = _execute(lib, robot, start, goal, max_pushes=10, learn=False)
+    assert [s.sequence_id for s in first.steps] == [7, 7]
+    assert [s.sequence_id for s in result.steps] == [7] * ExecuteParams().max_repeats
+    assert result.reason == (
+        "stuck: from here only sequence 7 is achievable, and it left the object short of its "
+        f"plan {ExecuteParams().max_repeats} times from this pose"
+    )

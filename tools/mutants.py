@@ -322,6 +322,13 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.execution.policy.x__replan_step__mutmut_55": (
+        "the first two steps' ids for the first one's: only again[0] and whether it is empty "
+        "are read"
+    ),
+    "pushlog.execution.policy.x__replan_step__mutmut_63": (
+        "avoid = None for avoid = []: it is only read as a truth value after"
+    ),
     "pushlog.io.store.trials.x__frames_table__mutmut_129": (
         "an empty (0, 4) array for an empty (0, 3) one: only its first three columns are "
         "written, and an empty column is empty either way"
