@@ -1438,3 +1438,38 @@ def test_when_only_the_failed_push_is_achievable_it_is_retried_then_the_run_stop
         "stuck: from here only sequence 7 is achievable, and it left the object short of its "
         f"plan {ExecuteParams().max_repeats} times from this pose"
     )
+
+
+class _Calls(KinematicRobot):
+    """A kinematic robot that records the order of what it is asked to do."""
+
+    def __init__(self, lib: Library, obj: np.ndarray) -> None:
+        super().__init__(lib, obj, {})
+        self.calls: list[tuple[str, float]] = []
+
+    def stop(self, seconds: float) -> None:
+        self.calls.append(("stop", seconds))
+        super().stop(seconds)
+
+    def play(self, commands: np.ndarray) -> None:
+        self.calls.append(("play", float(len(commands))))
+        super().play(commands)
+
+    def follow(self, path: np.ndarray, speed: float) -> None:
+        self.calls.append(("follow", speed))
+        super().follow(path, speed)
+
+
+def test_the_robot_drives_up_then_stands_half_a_second_before_each_push(
+    library: Library,
+) -> None:
+    """As the sequences were recorded: the approach at its speed, a 0.5 s stop, then the
+    commands; never a push straight out of motion."""
+    start = np.array([4.0, 7.5, 0.0])
+    robot = _Calls(library, start)
+    result, _ = _execute(library, robot, start, np.array([9.0, 8.0, 0.3]), max_pushes=4)
+    plays = [k for k, (what, _) in enumerate(robot.calls) if what == "play"]
+    assert len(plays) == result.pushes >= 2
+    for k in plays:
+        assert robot.calls[k - 1] == ("stop", 0.5)
+        assert robot.calls[k - 2] == ("follow", ExecuteParams().approach_speed)
