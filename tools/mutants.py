@@ -322,6 +322,35 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.execution.policy.x__way_out__mutmut_1": (
+        "result = '' for None: every ladder passed in has a rung (_rungs keeps at least two, "
+        "first_plan drops one), so result is a Plan before it is read"
+    ),
+    "pushlog.execution.policy.x__way_out__mutmut_11": (
+        "check_start=None for check_start: the planner only tests its truth, and the ladder "
+        "is reached from a start already checked or deliberately not"
+    ),
+    "pushlog.execution.policy.x_first_plan__mutmut_59": (
+        "check_start=None for check_start: the ladder is reached only from a hemmed-in start, "
+        "one the planner accepted (checking it again or not gives the same answer)"
+    ),
+    "pushlog.execution.policy.x_replan__mutmut_94": (
+        "check_start=None for check_start=False: the planner only tests its truth"
+    ),
+    "pushlog.execution.policy.x__attribute__mutmut_2": (
+        "< for <= before the early return: with no new onset the comprehension is empty "
+        "anyway (only the clearance is computed for nothing)"
+    ),
+    "pushlog.execution.policy.x__planned_clearance__mutmut_15": (
+        "`or True` on `if paths`: approach() returns None or a non-empty list of paths, never []"
+    ),
+    "pushlog.execution.policy.x__planned_clearance__mutmut_21": (
+        "float(None) in the branch for no paths, which approach() never returns"
+    ),
+    "pushlog.execution.policy.x__planned_clearance__mutmut_22": (
+        "float('XXnanXX') in the branch for no paths, which approach() never returns"
+    ),
+    "pushlog.execution.policy.x__planned_clearance__mutmut_23": ("float('NAN') is float('nan')"),
     "pushlog.execution.policy.x__replan_step__mutmut_55": (
         "the first two steps' ids for the first one's: only again[0] and whether it is empty "
         "are read"
