@@ -730,6 +730,19 @@ def test_a_start_inside_the_margin_but_free_is_planned_from_a_touching_one_is_no
         if free:
             assert first.status is Status.EXACT and first.steps
             np.testing.assert_allclose(first.start, start)
+            # planned with the run's seed and tries (other ones plan otherwise here)
+            mine = first_plan(world, library, start, goal, PlanParams(), ExecuteParams(), 5, 3)
+            want = plan_shortest(
+                world, library, start, goal, PlanParams(), 5, tries=3, check_start=False
+            )
+            ids = [s.sequence_id for s in want.steps]
+            assert [s.sequence_id for s in mine.steps] == ids
+            for seed, tries in ((0, 3), (5, 1)):
+                other = plan_shortest(
+                    world, library, start, goal, PlanParams(), seed, tries=tries,
+                    check_start=False,
+                )  # fmt: skip
+                assert [s.sequence_id for s in other.steps] != ids
         else:
             assert first.status is Status.INVALID_START
 
