@@ -12,7 +12,9 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -246,9 +248,20 @@ def test_a_covariance_asymmetric_by_rounding_only_is_accepted(
     np.testing.assert_allclose(read_plan(out).steps[1].covariance, skew)
 
 
-def _copy(src: Path, dst: Path, *, data_crc: bool, skip_topic: str = "") -> None:
+def _copy(
+    src: Path,
+    dst: Path,
+    *,
+    data_crc: bool,
+    skip_topic: str = "",
+    step: Callable[[Any], Any] | None = None,
+) -> None:
     """Rewrite a plan file record by record with Foxglove's writer (its data-section CRC on
-    or off; with ``skip_topic``, that topic and the plan metadata left out)."""
+    or off; with ``skip_topic``, that topic and the plan metadata left out; ``step`` edits
+    each PlanStep message, as a buggy or hostile writer would)."""
+    from pushlog.io.typestores import ros2_typestore
+
+    store = ros2_typestore()
     from mcap.writer import Writer
 
     with src.open("rb") as f, dst.open("wb") as g:
@@ -266,8 +279,13 @@ def _copy(src: Path, dst: Path, *, data_crc: bool, skip_topic: str = "") -> None
             if c.topic != skip_topic
         }
         for _, channel, msg in reader.iter_messages():
-            if channel.id in channel_ids:
-                w.add_message(channel_ids[channel.id], msg.log_time, msg.data, msg.publish_time)
+            if channel.id not in channel_ids:
+                continue
+            data = msg.data
+            if step is not None and channel.topic == "/pushlog/plan":
+                name = "pushlog_msgs/msg/PlanStep"
+                data = bytes(store.serialize_cdr(step(store.deserialize_cdr(data, name)), name))
+            w.add_message(channel_ids[channel.id], msg.log_time, data, msg.publish_time)
         for meta in reader.iter_metadata():
             if not skip_topic:  # a log without the plan topic has no plan metadata either
                 w.add_metadata(meta.name, meta.metadata)
@@ -312,3 +330,30 @@ def test_a_plan_of_no_push_reads_back(library: Library, tmp_path: Path) -> None:
     assert back.steps == () and back.metadata["pushes"] == 0
     assert back.metadata["status"] == "EXACT"
     np.testing.assert_array_equal(back.to_plan().start, pose)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("command_rate_hz", 0.0, "step 1: command rate 0.0 Hz"),
+        ("command_rate_hz", -30.0, "step 1: command rate -30.0 Hz"),
+        ("command_rate_hz", math.nan, "step 1: command rate nan Hz"),
+        ("covariance", np.full(9, np.inf), "covariance holds NaN or inf"),
+    ],
+)
+def test_a_plan_step_with_a_bad_value_behind_valid_checksums_is_refused(
+    library: Library, tmp_path: Path, field: str, value: object, message: str
+) -> None:
+    """The second step's message rewritten with one bad value (its CRCs recomputed by
+    Foxglove's writer): one line naming the file and the value."""
+    out, _ = _written(library, tmp_path)
+    bad = tmp_path / "bad.mcap"
+
+    def edit(msg: Any) -> Any:  # a rosbags message
+        return dataclasses.replace(msg, **{field: value}) if msg.index == 1 else msg
+
+    _copy(out, bad, data_crc=True, step=edit)
+    with pytest.raises(PushlogError) as err:
+        read_plan(bad)
+    assert str(bad) in str(err.value) and message in str(err.value)
+    assert "\n" not in str(err.value)
