@@ -1486,3 +1486,34 @@ def test_the_robot_drives_up_then_stands_half_a_second_before_each_push(
     for k in plays:
         assert robot.calls[k - 1] == ("stop", 0.5)
         assert robot.calls[k - 2] == ("follow", ExecuteParams().approach_speed)
+
+
+def test_the_recheck_switches_to_the_runs_working_library(library: Library) -> None:
+    """After a learned push the re-test must use the merged statistics: the same push from
+    the same pose near a wall passes with the recorded spread and fails once the working
+    library's spread of that sequence has grown (its cached index is rebuilt)."""
+    from pushlog.execution.policy import _Loop, _Recheck
+
+    world = load_world(MAPS / "small_room.yaml")
+    q = max(library.kept, key=lambda s: s.stats.mean[0])
+    wide = _vague(library, q.sequence_id, tuple(q.stats.mean), 0.3)
+    plan_params = {"zeta": 3.0, "clearance": 0.0, "extra_std": [0.0, 0.0, 0.0]}
+    checks = _Recheck(world, library)
+    poses = [np.array([x, 3.0, 0.0]) for x in np.arange(1.0, 5.2, 0.05)]
+
+    def answers(lib: Library) -> list[bool]:
+        got = []
+        for pose in poses:
+            made = Plan(Status.EXACT, (), pose, pose, 0, 0, 0.0, 0, {"plan": plan_params})
+            loop = _Loop(made, pose, checks, lib, k_step=1)
+            sq = next(s for s in lib.sequences if s.sequence_id == q.sequence_id)
+            got.append(loop.checks.still_achievable(loop, sq, pose, ExecuteParams()))
+        return got
+
+    recorded = answers(library)
+    checks.use(wide)
+    widened = answers(wide)
+    assert sum(widened) < sum(recorded)  # some poses pass only with the recorded spread
+    assert all(r or not w for r, w in zip(recorded, widened, strict=True))  # never the reverse
+    checks.use(library)
+    assert answers(library) == recorded
