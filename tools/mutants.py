@@ -322,6 +322,26 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.io.store.plan.x__values__mutmut_14": (
+        "dtype not forced on three message floats: numpy makes them float64 anyway"
+    ),
+    "pushlog.io.store.plan.x__values__mutmut_16": (
+        "dtype not forced on three message floats: numpy makes them float64 anyway"
+    ),
+    "pushlog.io.store.plan.x__values__mutmut_24": (
+        "dtype not forced on three message floats: numpy makes them float64 anyway"
+    ),
+    "pushlog.io.store.plan.x__values__mutmut_26": (
+        "dtype not forced on three message floats: numpy makes them float64 anyway"
+    ),
+    "pushlog.io.store.plan.x__values__mutmut_28": (
+        "dtype not forced on a deserialized float64[] field: rosbags gives a float64 array"
+    ),
+    "pushlog.io.store.plan.x__values__mutmut_30": (
+        "dtype not forced on a deserialized float64[] field: rosbags gives a float64 array"
+    ),
+    "pushlog.io.store.trials.x__trials_table__mutmut_100": ("float('NAN') is float('nan')"),
+    "pushlog.io.store.trials.x__trials_table__mutmut_105": ("float('NAN') is float('nan')"),
     "pushlog.execution.policy.x__way_out__mutmut_1": (
         "result = '' for None: every ladder passed in has a rung (_rungs keeps at least two, "
         "first_plan drops one), so result is a Plan before it is read"

@@ -265,7 +265,10 @@ def test_a_trials_table_reads_in_pandas_as_the_trials_it_holds(tmp_path: Path) -
     }  # fmt: skip
     assert (gone["start_ns"], gone["end_ns"], gone["frames"]) == (1_000, 2_000, 0)
     assert (gone["trial"], gone["configuration"], gone["sequence_id"]) == (-1, -1, -1)
-    assert all(math.isnan(gone[k]) for k in ("final_x", "final_y", "final_theta"))
+    raw = [r for r in pq.read_table(out / "trials.parquet").to_pylist() if r["status"] == "dropped"]
+    assert all(
+        math.isnan(raw[0][k]) for k in ("final_x", "final_y", "final_theta")
+    )  # NaN, not null
     assert (gone["grouping"], gone["origin"], gone["library"]) == ("", "", "")
 
 
@@ -421,3 +424,63 @@ def test_the_trials_counts_on_a_hand_built_dataset() -> None:
             "L2": {"attributed": 0, "off_sequence": 1},
         },
     }
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "ok"),
+    [
+        ("keyframe_every", 1, True),
+        ("keyframe_every", 1_000_000, True),
+        ("keyframe_every", 0, False),
+        ("batch_size", 1_000_001, False),
+        ("batch_size", True, False),
+        ("batch_size", 2.0, False),
+    ],
+)
+def test_a_signed_trials_manifest_with_a_bad_object_setting_is_refused(
+    tmp_path: Path, key: str, value: object, ok: bool
+) -> None:
+    """keyframe_every and batch_size: integers from 1 to 1 000 000 (a bool is not one)."""
+    from pushlog.io.store.trials import TrialsError
+
+    out = tmp_path / "trials"
+    save_trials(ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams()), out)
+
+    def edit(doc: dict[str, object]) -> None:
+        doc["object"][key] = value  # type: ignore[index]
+
+    _restamped(out, edit)
+    if ok:
+        assert getattr(load_trials(out).obj, key) == value
+        return
+    with pytest.raises(TrialsError) as err:
+        load_trials(out)
+    assert str(err.value) == (
+        f"{out}: {key} {value!r} is not an integer from 1 to 1000000; "
+        f"re-run `pushlog ingest ... --out {out}`"
+    )
+
+
+def test_trials_origin_columns_of_an_older_dataset_and_a_bad_origin(tmp_path: Path) -> None:
+    """A dataset written before executions were attributed (sequence_id, library and origin
+    null) reads as recordings; an origin that is neither recorded nor executed is damage."""
+    from pushlog.io.store.trials import TrialsError
+
+    out = tmp_path / "trials"
+    save_trials(ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams()), out)
+    for column in ("sequence_id", "library", "origin"):
+
+        def nulls(values: list[object]) -> None:
+            values[:] = [None] * len(values)
+
+        _edit_signed(out, "trials.parquet", column, nulls)
+    back = load_trials(out)
+    assert {(t.origin, t.sequence_id, t.library) for t in back.trials} == {("recorded", -1, "")}
+
+    def bogus(values: list[object]) -> None:
+        values[0] = "borrowed"
+
+    _edit_signed(out, "trials.parquet", "origin", bogus)
+    with pytest.raises(TrialsError) as err:
+        load_trials(out)
+    assert "origin is 'borrowed', not 'recorded' or 'executed'" in str(err.value)
