@@ -87,9 +87,4 @@ def relaxed(
     return replace(params, delta=dist / dmax + delta, omega=math.pi * dist / dmax + omega)
 
 
-def within(pose: FloatArray, goal: FloatArray, delta: float, omega: float) -> bool:
-    """Return whether ``pose`` is within ``delta`` m and ``omega`` rad of ``goal``."""
-    return (
-        math.hypot(*(pose[:2] - goal[:2])) <= delta
-        and abs(float(se2.wrap(pose[2] - goal[2]))) <= omega
-    )
+within = se2.within  # the goal test, shared with the planner (a start inside the goal)

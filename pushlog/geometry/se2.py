@@ -8,6 +8,8 @@ frame, then taken to ``a``'s parent frame), ``inverse(a)`` is ``⊖a``, and
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
@@ -217,3 +219,12 @@ def motion_segments(
     starts = [0, *(np.flatnonzero(cut) + 1).tolist()]
     ends = [*starts[1:], len(t_ns)]
     return [slice(a, b) for a, b in zip(starts, ends, strict=True)]
+
+
+def within(pose: npt.ArrayLike, goal: npt.ArrayLike, delta: float, omega: float) -> bool:
+    """Return whether one ``pose`` is within ``delta`` m and ``omega`` rad of ``goal``.
+
+    The goal test of the planner and of the execution, boundaries included.
+    """
+    p, g = np.asarray(pose, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    return math.hypot(*(p[:2] - g[:2])) <= delta and abs(float(wrap(p[2] - g[2]))) <= omega

@@ -119,10 +119,7 @@ def plan(
     invalid = _invalid_pose(world, rrt, s, g, check_start=check_start)
     if invalid is not None:
         return done(*invalid)
-    if (
-        math.hypot(s[0] - g[0], s[1] - g[1]) <= params.delta
-        and abs(se2.wrap(s[2] - g[2])) <= params.omega
-    ):
+    if se2.within(s, g, params.delta, params.omega):
         return done(Status.EXACT)  # the start is inside the goal region: no push to make
     deadline = None if params.time_limit_s is None else t0 + params.time_limit_s
     # the raster and the lattice only, no OMPL: on eight 15 m maps (120 plans) the same plans
