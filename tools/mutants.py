@@ -727,9 +727,9 @@ def module_of(name: str) -> str:
 
 
 def report_mutmut(
-    root: Path, python: str, status: dict[str, str], trees: list[Path] | None = None
+    root: Path, python: str, status: dict[str, str], where: dict[str, Path] | None = None
 ) -> list[str]:
-    """Return the report's mutmut section (diffs from ``trees``, default ``[root]``)."""
+    """Return the report's mutmut section (each diff from its tree in ``where``, else root)."""
     lines = ["## mutmut", "", "| module | mutants | killed | survived | equivalent | score |"]
     lines.append("|---|---|---|---|---|---|")
     by_module: dict[str, list[str]] = {}
@@ -754,10 +754,9 @@ def report_mutmut(
     others = sorted(set(status.values()) - {"killed", "timeout", "survived", "no tests"})
     lines += [f"\n{sum(v == state for v in status.values())} mutants {state}." for state in others]
     lines += ["", "### Surviving mutants", ""]
-    where = {n: tree for tree in (trees or [root]) for n in read_status(tree, python)}
     let_through = ("survived", "no tests")
     for name in sorted(n for n, s in status.items() if s in let_through and n not in EQUIVALENT):
-        diff = mutmut_diff(where.get(name, root), python, name)
+        diff = mutmut_diff((where or {}).get(name, root), python, name)
         lines += [f"- `{name}`", "", "```diff", diff, "```", ""]
     if EQUIVALENT:
         lines += ["### Equivalent mutants", ""]
@@ -787,11 +786,14 @@ def report_edits(results: list[tuple[Edit, bool, float]]) -> list[str]:
 def report_trees(trees: list[Path], python: str, out: Path) -> int:
     """Write the report of kept scratch trees' mutmut results (runs stopped early too)."""
     status: dict[str, str] = {}
+    where: dict[str, Path] = {}  # each mutant's tree, for its diff
     for tree in trees:
-        status.update(read_status(tree, python))
+        got = read_status(tree, python)
+        status.update(got)
+        where.update(dict.fromkeys(got, tree))
     lines = ["# Mutation testing of the method's modules", ""]
     lines.append(f"From the kept trees {', '.join(map(str, trees))}.")
-    lines += ["", *report_mutmut(trees[0], python, status, trees=trees)]
+    lines += ["", *report_mutmut(trees[0], python, status, where)]
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
     counts = {s: sum(v == s for v in status.values()) for s in set(status.values())}
