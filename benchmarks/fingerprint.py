@@ -18,7 +18,9 @@ alone would show; a change of the bytes is reported apart.
 from __future__ import annotations
 
 import argparse
+import csv
 import hashlib
+import io
 import json
 import re
 import shutil
@@ -72,12 +74,11 @@ def _hash_file(path: Path) -> str:
         doc = _scrub(json.loads(path.read_text()))
         return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
     if path.suffix == ".csv":
-        lines = path.read_text().splitlines()
-        head = lines[0].split(",") if lines else []
+        # the csv module, not split(","): quoted fields (a pose "x,y,theta") hold commas
+        rows = list(csv.reader(io.StringIO(path.read_text())))
+        head = rows[0] if rows else []
         keep = [i for i, c in enumerate(head) if not CLOCK_KEY.search(c)]
-        text = "\n".join(
-            ",".join(r.split(",")[i] for i in keep if i < len(r.split(","))) for r in lines
-        )
+        text = "\n".join(",".join(r[i] for i in keep if i < len(r)) for r in rows)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
     if path.suffix == ".md":
         text = _unclock(path.read_text())
@@ -281,6 +282,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, help="write the fingerprints to this JSON file")
     ap.add_argument("--compare", type=Path, help="compare with fingerprints written before")
+    ap.add_argument("--keep", type=Path, help="copy the scratch directory here (to diff artifacts)")
     args = ap.parse_args()
     # one fixed scratch path: artifacts record the paths they were made from
     work = Path(tempfile.gettempdir()) / "pushlog-fingerprint"
@@ -288,6 +290,8 @@ def main() -> None:
     work.mkdir()
     try:
         fp = fingerprint(work)
+        if args.keep:
+            shutil.copytree(work, args.keep, dirs_exist_ok=True)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     if args.out:

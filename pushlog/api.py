@@ -27,6 +27,7 @@ import pushlog
 from pushlog.errors import OutputExistsError, PushlogError
 from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
 from pushlog.io.atomic import OutputKindError, check_target
+from pushlog.io.logformat import LogFormat, format_for_path
 from pushlog.io.store import content_hash
 from pushlog.io.store.library import (
     load_library,
@@ -54,11 +55,97 @@ if TYPE_CHECKING:
     from pushlog.library.build import BuildParams
     from pushlog.parallel import Executor
     from pushlog.pipeline import Report, Runner
+    from pushlog.sim.configurations import RecordParams
     from pushlog.types.trials import TrialsDataset
 
 Pose = tuple[float, float, float]
 DEMO_PIPELINE = shipped("pipelines/demo.yaml")  # in the package: the demo runs anywhere
 DEMO_MARKER = "pushlog-demo.json"  # marks a directory `pushlog demo --force` may replace
+
+
+def _log_fields(out: Path, fmt: LogFormat, storage: str) -> dict[str, object]:
+    ros2 = fmt is LogFormat.ROS2
+    return {"out": str(out), "format": fmt.value, **({"storage": storage} if ros2 else {})}
+
+
+def record_log(
+    params: RecordParams,
+    out: Path,
+    fmt: LogFormat | None = None,
+    demonstrations: Sequence[Path] = (),
+    *,
+    resume: bool = False,
+    force: bool = False,
+    storage: str = "mcap",
+    live: LiveLog | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, object]:
+    """``pushlog record``: one session into the log ``out``; return its summary.
+
+    ``fmt`` None: from the name of ``out``. The summary is what ``--json`` prints (the
+    log, its format, trials, configurations, messages, wall time).
+    """
+    from pushlog.sim.configurations import load_configurations  # noqa: PLC0415
+    from pushlog.sim.recorder import check_record_args, record  # noqa: PLC0415 - pybullet
+
+    n_given = len(load_configurations(demonstrations, 0))
+    check_record_args(params, out, n_given, resume=resume, overwrite=force)
+    log_format = fmt or format_for_path(out)
+    session, messages, wall = record(
+        params,
+        out,
+        log_format,
+        resume=resume,
+        overwrite=force,
+        demonstrations=demonstrations,
+        progress=progress,
+        storage=storage,
+        live=live,
+    )
+    return _log_fields(out, log_format, storage) | {
+        "trials": session.done,
+        "configurations": len(session.configurations),
+        "messages": messages,
+        "wall_time_s": round(wall, 3),
+    }
+
+
+def record_log_sessions(
+    params: RecordParams,
+    sessions: int,
+    out: Path,
+    executor: Executor,
+    fmt: LogFormat | None = None,
+    demonstrations: Sequence[Path] = (),
+    *,
+    resume: bool = False,
+    force: bool = False,
+    storage: str = "mcap",
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, object]:
+    """``pushlog record --sessions N``: N sessions in parallel, one log each in the folder ``out``.
+
+    Returns the summary ``--json`` prints (the logs, their format, trials).
+    """
+    from pushlog.sim.recorder import record_sessions  # noqa: PLC0415 - imports pybullet
+
+    log_format = fmt or LogFormat.MCAP
+    done = record_sessions(
+        params,
+        sessions,
+        out,
+        log_format,
+        executor,
+        resume=resume,
+        overwrite=force,
+        demonstrations=demonstrations,
+        progress=progress,
+        storage=storage,
+    )
+    return _log_fields(out, log_format, storage) | {
+        "sessions": [str(d[0]) for d in done],
+        "trials": sum(d[1] for d in done),
+    }
 
 
 def ingest_logs(

@@ -1,0 +1,5 @@
+"""``python -m pushlog.cli``: the ``pushlog`` program."""
+
+from pushlog.cli import entry
+
+entry()

@@ -1,0 +1,267 @@
+"""``pushlog evaluate`` and ``pushlog bench``: many executions, summarised."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import click
+
+from pushlog.cli._shared import (
+    LIBRARY_OPTION,
+    MAP_OPTION,
+    FiniteRange,
+    _console,
+    _progress,
+    _wrote,
+    cli,
+    executor_options,
+    seed_option,
+)
+from pushlog.parallel import Executor
+
+if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
+    from rich.console import Console
+
+
+@cli.command("evaluate")
+@LIBRARY_OPTION
+@MAP_OPTION
+@click.option(
+    "--out",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Output directory (CSV, PNG, summary.json).",
+)
+@click.option(
+    "--start",
+    nargs=3,
+    type=float,
+    default=None,
+    help="Object start pose (default: a random free pose).",
+)
+@click.option(
+    "--goals",
+    default=20,
+    show_default=True,
+    type=click.IntRange(min=1, max=10_000),
+    help="Random collision-free goals per batch.",
+)
+@click.option(
+    "--attempts",
+    default=10,
+    show_default=True,
+    type=click.IntRange(min=1, max=1000),
+    help="Planning attempts per goal.",
+)
+@click.option(
+    "--target-share",
+    default=0.9,
+    show_default=True,
+    help="Stop adding batches once this share of goals is reached.",
+)
+@click.option(
+    "--time-limit",
+    type=FiniteRange(min=0, min_open=True, max=86_400),
+    default=120.0,
+    show_default=True,
+    help="Safety net, seconds per planning attempt (the node cap decides; never reached normally).",
+)
+@seed_option("Seed of start and goals.")
+@executor_options
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def evaluate_cmd(
+    library_path: Path,
+    map_path: Path,
+    out: Path,
+    start: tuple[float, float, float] | None,
+    goals: int,
+    attempts: int,
+    target_share: float,
+    time_limit: float,
+    seed: int,
+    executor: Executor,
+    as_json: bool,
+    force: bool,
+) -> None:
+    """Proficiency of a library as batches of m sequences are added (paper Fig. 4).
+
+    \b
+    Examples:
+      pushlog evaluate --library libs/chair --map datasets/maps/cluttered_room.yaml --out eval/
+      pushlog evaluate --library libs/chair --map datasets/maps/empty_15x15.yaml \\
+          --goals 5 --attempts 3 --out eval_small/ --json
+      pushlog evaluate --library libs/chair --map datasets/maps/cluttered_room.yaml \\
+          --executor ray --address auto --out eval/
+    """
+    from rich.table import Table  # noqa: PLC0415
+
+    from pushlog.api import evaluate_to_dir  # noqa: PLC0415
+    from pushlog.evaluate import EvaluateParams  # noqa: PLC0415
+
+    params = EvaluateParams(goals, attempts, target_share, seed, time_limit)
+    console = _console(stderr=True)
+    with _progress(console, "evaluate") as bar:
+        task = bar.add_task("plans", total=None)
+        ev = evaluate_to_dir(
+            library_path,
+            map_path,
+            out,
+            start,
+            params,
+            executor=executor,
+            force=force,
+            progress=lambda k, n: bar.update(task, completed=k, total=n),
+        )
+    if as_json:
+        click.echo(json.dumps(ev.to_json(), indent=2))
+        return
+    table = Table(
+        "batch",
+        "sequences",
+        "goals reached",
+        "attempts ok",
+        "mean pushes",
+        "std",
+        "median ms",
+        box=None,
+    )
+    for r in ev.rows:
+        table.add_row(
+            str(r.batch),
+            str(r.sequences),
+            f"{100 * r.share_reached:.0f} %",
+            f"{100 * r.success_rate:.0f} %",
+            f"{r.mean_pushes:.1f}",
+            f"{r.std_pushes:.1f}",
+            f"{r.median_time_ms:.0f}",
+        )
+    console.print(table)
+    stop = "target share reached" if ev.stopped_at_batch is not None else "all batches used"
+    _wrote(f"wrote {out}/proficiency.csv, proficiency.png, summary.json ({stop})")
+
+
+@cli.command("bench")
+@click.option(
+    "--suite",
+    type=click.Path(path_type=Path),
+    default=Path("datasets/bench/suite.yaml"),
+    show_default=True,
+    help="Suite YAML.",
+)
+@click.option(
+    "--out",
+    type=click.Path(path_type=Path),
+    required=True,
+    help="Output directory (runs.csv, summary.md).",
+)
+@click.option(
+    "--tasks-per-scene",
+    type=click.IntRange(1, 1000),
+    default=None,
+    help="Run the first N tasks of each scene and object only (the suite's draw, cut short).",
+)
+@click.option(
+    "--planner",
+    "planners",
+    type=click.Choice(["pushlog", "baseline"]),
+    multiple=True,
+    help="Run only this planner (repeat for both; default: the suite's).",
+)
+@click.option(
+    "--rounds",
+    type=click.IntRange(1, 100),
+    default=None,
+    help=(
+        "Learn from use: run pushlog's planner N rounds on the same and on fresh tasks, "
+        "updating the libraries with each round's executions."
+    ),
+)
+@executor_options
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def bench_cmd(
+    suite: Path,
+    out: Path,
+    tasks_per_scene: int | None,
+    planners: tuple[str, ...],
+    rounds: int | None,
+    executor: Executor,
+    as_json: bool,
+    force: bool,
+) -> None:
+    """Benchmark pushlog's planner against the achievability-unaware baseline in pybullet.
+
+    \b
+    Examples:
+      pushlog bench --out bench/
+      pushlog bench --suite datasets/bench/generalization.yaml --out bench-gen/
+      pushlog bench --suite datasets/bench/generalization.yaml --tasks-per-scene 2 --out quick/
+      pushlog bench --suite my_suite.yaml --out bench/ --json
+      pushlog bench --out bench/ --executor ray --address auto
+      pushlog bench --suite datasets/bench/learning.yaml --rounds 3 --out learning/
+
+    With --rounds, each round's executions are ingested and merge into the libraries the
+    next round plans with; --out gets the learning curve (summary.md, learning.png),
+    calibration.csv per sequence, and every round's library under libraries/.
+    """
+    from pushlog.bench import PAPER_MEAN_REPLANS, load_suite, run_suite, write_bench  # noqa: PLC0415
+    from pushlog.io.atomic import check_target  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    doc = load_suite(suite)
+    if tasks_per_scene is not None:  # the draw is prefix-stable: the suite's first N tasks
+        doc["tasks_per_scene"] = tasks_per_scene
+    if planners:
+        doc["planners"] = list(planners)
+    console = _console(stderr=True)
+    if rounds is not None:
+        if set(planners) - {"pushlog"}:
+            raise click.UsageError("--rounds runs pushlog's planner only; drop --planner baseline")
+        _bench_rounds(doc, rounds, out, executor, console, as_json=as_json, force=force)
+        return
+    with _progress(console, "bench") as bar:
+        task = bar.add_task("runs", total=None)
+        runs = run_suite(
+            doc,
+            progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
+            executor=executor,
+        )
+    result = write_bench(runs, out, overwrite=force, suite=doc)
+    if as_json:
+        click.echo(json.dumps({**result, "paper_mean_replans": PAPER_MEAN_REPLANS}, indent=2))
+        return
+    click.echo((out / "summary.md").read_text())  # as is: markdown, not wrapped
+    _wrote(f"wrote {out}/runs.csv, {out}/summary.md and {out}/bench.json (suite, package versions)")
+
+
+def _bench_rounds(
+    doc: dict[str, Any],
+    rounds: int,
+    out: Path,
+    executor: Executor,
+    console: Console,
+    *,
+    as_json: bool,
+    force: bool,
+) -> None:
+    """Run ``pushlog bench --rounds`` and write its learning curve."""
+    from pushlog.bench import run_rounds  # noqa: PLC0415
+    from pushlog.learning import write_rounds  # noqa: PLC0415
+
+    with _progress(console, "bench") as bar:
+        task = bar.add_task("runs", total=None)
+        result = run_rounds(
+            doc,
+            rounds,
+            progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
+            executor=executor,
+        )
+    summary = write_rounds(result, out, overwrite=force)
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+        return
+    click.echo((out / "summary.md").read_text())
+    _wrote(f"wrote {out}/runs.csv, calibration.csv, summary.md, learning.png and libraries/")

@@ -1,0 +1,219 @@
+"""``pushlog execute``: a plan replayed in pybullet with monitoring and replanning."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import click
+
+from pushlog.cli._shared import (
+    FiniteRange,
+    _console,
+    _serving,
+    _wrote,
+    cli,
+    live_options,
+    seed_option,
+    sensing_option,
+)
+from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
+from pushlog.models import FLOORS
+
+if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
+    from pushlog.io.live import LiveLog
+
+
+@cli.command("execute")
+@click.argument("plan_file", type=click.Path(path_type=Path), required=False)
+@click.option(
+    "--library",
+    "library_path",
+    type=click.Path(path_type=Path),
+    help="Library (default: the one the plan names).",
+)
+@click.option(
+    "--map",
+    "map_path",
+    type=click.Path(path_type=Path),
+    help="Scene or ROS map (default: the plan's).",
+)
+@click.option(
+    "--start",
+    nargs=3,
+    type=float,
+    default=None,
+    help="Object start X Y THETA (map, m and rad; without a plan file).",
+)
+@click.option(
+    "--goal",
+    nargs=3,
+    type=float,
+    default=None,
+    help="Object goal X Y THETA (map, m and rad; without a plan file).",
+)
+@click.option(
+    "--out", type=click.Path(path_type=Path), default=None, help="Execution log MCAP to write."
+)
+@seed_option("Seed of the (re)planner.")
+@click.option(
+    "--max-pushes",
+    default=60,
+    show_default=True,
+    type=click.IntRange(min=1, max=10_000),
+    help="Stop after this many pushes.",
+)
+@click.option(
+    "--max-replans",
+    default=20,
+    show_default=True,
+    type=click.IntRange(min=0, max=10_000),
+    help="Stop after this many replans.",
+)
+@click.option(
+    "--monitor",
+    default="predictive",
+    show_default=True,
+    type=click.Choice(["predictive", "chi2"]),
+    help="Deviation test after each push: the 95 % prediction region of the sequence's n "
+    "trials (Hotelling T²; 25.6 at n = 8), or the paper's fixed χ²₃ = 7.81.",
+)
+@click.option(
+    "--replan-goal",
+    default="strict",
+    show_default=True,
+    type=click.Choice(["strict", "relaxed", "auto"]),
+    help="Goal tolerances of a replan: strict, the goal's own 0.2 m and π/9 (less a "
+    "camera's goal margin: a replan's plan ends where the robot stops), or relaxed, the "
+    "paper's, grown with the distance still to go; auto: strict with --sensing ideal, "
+    "relaxed through a camera.",
+)
+@click.option(
+    "--max-sim-time",
+    default=1800.0,
+    show_default=True,
+    help="Stop after this much simulated time, s.",
+)
+@click.option(
+    "--floor",
+    default="hard",
+    show_default=True,
+    type=click.Choice(sorted(FLOORS)),
+    help="Floor of the simulated world.",
+)
+@sensing_option(
+    "How the robot sees the object: the simulator's pose, its camera's tag detections, "
+    "or its depth camera's cloud registered with the object's model (open3d ICP); tags "
+    "and depth see through its noisy localization."
+)
+@click.option(
+    "--improve",
+    default=EXECUTE_IMPROVE,
+    show_default=True,
+    type=click.IntRange(min=0, max=10_000_000),
+    help="Plans and replans: search this many lattice nodes for fewer pushes after the "
+    "first solution (see pushlog plan --improve; 0: the paper's first solutions).",
+)
+@click.option(
+    "--risk-weight",
+    default=EXECUTE_RISK_WEIGHT,
+    show_default=True,
+    type=FiniteRange(0.0, 100.0),
+    help="With --improve: the extra cost, in pushes, of a push that ends at an obstacle.",
+)
+@click.option(
+    "--learn/--no-learn",
+    default=True,
+    show_default=True,
+    help="Merge each executed push (at rest, no contact) into the run's working copy of "
+    "the library, so that the rest of the run plans and monitors with what it did here.",
+)
+@live_options
+@click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+def execute_cmd(
+    plan_file: Path | None,
+    library_path: Path | None,
+    map_path: Path | None,
+    start: tuple[float, float, float] | None,
+    goal: tuple[float, float, float] | None,
+    out: Path | None,
+    seed: int,
+    max_pushes: int,
+    max_replans: int,
+    monitor: str,
+    replan_goal: str,
+    max_sim_time: float,
+    floor: str,
+    sensing: str,
+    improve: int,
+    risk_weight: float,
+    learn: bool,
+    live: LiveLog | None,
+    as_json: bool,
+    force: bool,
+) -> None:
+    """Execute a plan in pybullet: replay, monitor (p = 0.05), replan (paper §3.4).
+
+    Exit codes: 0 placed (0.2 m, π/9), 8 not placed (a limit or no plan), 2 bad input.
+
+    \b
+    Examples:
+      pushlog execute plan.mcap --out run.mcap
+      pushlog execute --library libs/chair --map datasets/maps/small_room.yaml \\
+          --start 1.5 1.5 0 --goal 4.2 2 1 --out run.mcap --json
+      pushlog execute plan.mcap --live --live-wait   # in Foxglove: ws://127.0.0.1:8765
+    """
+    from pushlog.api import execute_plan  # noqa: PLC0415
+    from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
+    from pushlog.planning.rrt import PlanParams  # noqa: PLC0415
+
+    if plan_file is None and (
+        library_path is None or map_path is None or start is None or goal is None
+    ):
+        raise click.UsageError("give a PLAN file, or --library, --map, --start and --goal")
+    params = ExecuteParams(
+        max_pushes=max_pushes,
+        max_replans=max_replans,
+        monitor=monitor,
+        replan_goal=replan_goal,
+        max_sim_s=max_sim_time,
+        floor=floor,
+        sensing=sensing,
+        learn=learn,
+    )
+    with _serving(live, "execution") as served:
+        result = execute_plan(
+            plan_file,
+            params,
+            library_path=library_path,
+            map_path=map_path,
+            start=start,
+            goal=goal,
+            seed=seed,
+            out=out,
+            force=force,
+            plan_params=PlanParams(improve=improve, risk_weight=risk_weight),
+            live=served,
+        )
+        if served is not None:
+            placed = "placed" if result.success else "not placed"
+            served.end(f"{placed}: {result.reason}; {result.pushes} pushes")
+    if as_json:
+        click.echo(json.dumps(result.to_json(), indent=2))
+    else:
+        console = _console()
+        verdict = "[green]placed[/green]" if result.success else "[red]not placed[/red]"
+        console.print(
+            f"{verdict}: {result.reason}; error {result.position_error_m:.3f} m / "
+            f"{math.degrees(result.heading_error_rad):.1f}°; {result.pushes} pushes, "
+            f"{result.replans} replans, {result.collisions} collisions; "
+            f"{result.sim_time_s:.0f} s simulated in {result.wall_time_s:.1f} s"
+        )
+        if out is not None:
+            _wrote(f"wrote {out}")
+    if not result.success:
+        sys.exit(8)

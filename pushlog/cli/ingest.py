@@ -1,0 +1,243 @@
+"""``pushlog ingest`` and ``pushlog build-library``: from logs to trials to a library."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict
+from pathlib import Path
+
+import click
+
+from pushlog.cli._shared import (
+    FiniteRange,
+    _console,
+    _gap_notes,
+    _progress,
+    _s,
+    _wrote,
+    cli,
+    executor_options,
+)
+from pushlog.parallel import Executor
+
+
+@cli.command("ingest")
+@click.argument("logs", nargs=-1, required=True)
+@click.option(
+    "--pipeline",
+    type=click.Path(path_type=Path),
+    help="Topic map or pipeline YAML (default: the canonical topics).",
+)
+@click.option(
+    "--object", "object_name", help="Name of the pushed object (its tf frame), e.g. chair."
+)
+@click.option(
+    "--out", type=click.Path(path_type=Path), required=True, help="Output trials dataset directory."
+)
+@click.option(
+    "--rate",
+    "rate_hz",
+    default=30.0,
+    show_default=True,
+    type=FiniteRange(min=0.0, max=1000.0, min_open=True),
+    help="Resampling rate, Hz (at most 1000).",
+)
+@executor_options
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+def ingest_cmd(
+    logs: tuple[str, ...],
+    pipeline: Path | None,
+    object_name: str | None,
+    out: Path,
+    rate_hz: float,
+    executor: Executor,
+    force: bool,
+    as_json: bool,
+) -> None:
+    """Extract, resample and segment pushes of logs into a trials dataset (Parquet).
+
+    LOGS are .mcap files, ROS 1 .bag files, ROS 2 bag directories, directories of those,
+    or quoted globs. Pushes are delimited by trial events when the log has them, else
+    segmented from the data (README, "Segmentation").
+
+    \b
+    Examples:
+      pushlog ingest chair.mcap --pipeline pipelines/sim.yaml --out trials/
+      pushlog ingest 'logs/*.bag' --object chair --out trials/ --force
+    """
+    from pushlog.api import ingest_logs  # noqa: PLC0415
+    from pushlog.ingest import IngestParams  # noqa: PLC0415
+    from pushlog.io.store.trials import counts  # noqa: PLC0415
+    from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415
+    from pushlog.stages.timeline import ResampleParams  # noqa: PLC0415
+
+    params = IngestParams(resample=ResampleParams(rate_hz=rate_hz))
+    console = _console(stderr=True)
+    with _progress(console, "ingest") as bar:
+        task = bar.add_task("logs", total=None)
+        ds = ingest_logs(
+            logs,
+            topic_map_for(pipeline, object_name),
+            out,
+            params,
+            executor=executor,
+            force=force,
+            progress=lambda name, k, _n: bar.update(task, completed=k, description=Path(name).name),
+            started=lambda n: bar.update(task, total=n),
+        )
+    c = counts(ds)
+    if as_json:
+        click.echo(json.dumps({"out": str(out), **c}, indent=2))
+        return
+    _wrote(
+        f"wrote {out}: {c['kept']} trials kept in {c['configurations']} configurations, "
+        f"{c['dropped']} dropped"
+    )
+    console = _console()  # the result's breakdown, on stdout with its first line
+    for record in ds.logs:
+        if record.topics:
+            console.print(f"  {_s(record.path)}: no topic map; found {_s(record.topics)}")
+    for reason, n in c["dropped_by_reason"].items():
+        console.print(f"  dropped {n:4d}: {_s(reason)}")
+    for lib_id, e in c["executed"].items():
+        console.print(
+            f"  executed with library {lib_id}: {e['attributed']} pushes are trials of their "
+            f"sequences, {e['off_sequence']} started off their sequence's start (new "
+            "configurations)"
+        )
+
+
+@cli.command("build-library")
+@click.argument("trials", type=click.Path(path_type=Path))
+@click.argument("new_trials", type=click.Path(path_type=Path), required=False)
+@click.option("--out", type=click.Path(path_type=Path), help="Output library directory.")
+@click.option(
+    "--update",
+    is_flag=True,
+    help="TRIALS is an existing library: merge NEW_TRIALS into it (in place, or into --out).",
+)
+@click.option(
+    "--keyframe-every",
+    type=click.IntRange(min=1, max=10_000),
+    default=None,
+    help="Keyframe step k (default: the object's).",
+)
+@click.option(
+    "--max-std-xy",
+    type=FiniteRange(min=0, min_open=True, max=100),
+    default=0.2,
+    show_default=True,
+    help="Reliability: largest std of final x and y, m.",
+)
+@click.option(
+    "--max-std-theta",
+    type=FiniteRange(min=0, min_open=True, max=10),
+    default=math.pi / 9,
+    show_default=True,
+    help="Reliability: largest std of final heading, rad.",
+)
+@click.option(
+    "--min-trials",
+    type=click.IntRange(min=2, max=1_000_000),
+    default=2,
+    show_default=True,
+    help="Fewest trials for a sequence to be judged.",
+)
+@click.option(
+    "--min-motion-xy",
+    type=FiniteRange(min=0, max=100),
+    default=0.05,
+    show_default=True,
+    help="Reliability: a push whose mean moves the object less than this (m) and turns it "
+    "less than --min-motion-theta is no move (its outcome is the floor's noise).",
+)
+@click.option(
+    "--min-motion-theta",
+    type=FiniteRange(min=0, max=10),
+    default=math.radians(5.0),
+    show_default=True,
+    help="Reliability: the turn (rad) below which a push that also moves the object less "
+    "than --min-motion-xy is no move.",
+)
+@click.option(
+    "--batch-size",
+    type=click.IntRange(min=1, max=1_000_000),
+    default=None,
+    help="Sequences per batch m for evaluation (default: the recording's).",
+)
+@click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+def build_library_cmd(
+    trials: Path,
+    new_trials: Path | None,
+    out: Path | None,
+    update: bool,
+    keyframe_every: int | None,
+    max_std_xy: float,
+    max_std_theta: float,
+    min_trials: int,
+    min_motion_xy: float,
+    min_motion_theta: float,
+    batch_size: int | None,
+    force: bool,
+    as_json: bool,
+) -> None:
+    """Build a sequence library: keyframes, outcome statistics, reliability filter.
+
+    \b
+    Examples:
+      pushlog build-library trials/ --out libs/chair
+      pushlog build-library trials/ --out libs/chair --keyframe-every 5 --force
+      pushlog build-library --update libs/chair more_trials/
+
+    \b
+    An execution's pushes are trials of the sequences it replayed:
+      pushlog execute plan.mcap --out run.mcap
+      pushlog ingest run.mcap --out run_trials
+      pushlog build-library --update libs/chair run_trials/
+    """
+    from pushlog.api import build_library_dir, update_library_dir  # noqa: PLC0415
+    from pushlog.library.build import BuildParams, KeyframeParams, trial_origins  # noqa: PLC0415
+    from pushlog.library.gaps import library_gaps  # noqa: PLC0415
+    from pushlog.stages.stats import ReliabilityParams  # noqa: PLC0415
+
+    params = BuildParams(
+        keyframes=KeyframeParams(keyframe_every),
+        reliability=ReliabilityParams(
+            max_std_xy, max_std_theta, min_trials, min_motion_xy, min_motion_theta
+        ),
+        batch_size=batch_size,
+    )
+    if update:
+        if new_trials is None:
+            raise click.UsageError(
+                "--update needs LIB and NEW_TRIALS: "
+                "pushlog build-library --update libs/chair new_trials/"
+            )
+        target = out or trials
+        lib = update_library_dir(trials, new_trials, params, out, force=force)
+    else:
+        if out is None:
+            raise click.UsageError("missing --out: pushlog build-library trials/ --out libs/chair")
+        if new_trials is not None:
+            raise click.UsageError("a second argument is only taken with --update")
+        lib = build_library_dir(trials, out, params, force=force)
+        target = out
+    kept = len(lib.kept)
+    origins = trial_origins(lib)
+    gaps = [asdict(g) for g in library_gaps(lib)]
+    if as_json:
+        summary = {"out": str(target), "sequences": len(lib.sequences), "reliable": kept}
+        summary["dropped"] = len(lib.sequences) - kept
+        click.echo(json.dumps({**summary, "trials": origins, "gaps": gaps}, indent=2))
+        return
+    executed = origins["executed"]
+    _gap_notes(gaps, target)
+    _wrote(
+        f"wrote {target}: {len(lib.sequences)} sequences, {kept} reliable, "
+        f"{len(lib.sequences) - kept} dropped; trials: {origins['recorded']['trials']} "
+        f"recorded, {executed['trials']} executed in {executed['sequences']} sequences "
+        f"({executed['outliers']} outliers)"
+    )
