@@ -44,8 +44,9 @@ import numpy as np
 import yaml
 
 from pushlog import api
+from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.apps.samples import SyntheticPush, write_session
 from pushlog.errors import PushlogError
-from pushlog.ingest import IngestParams, ingest
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.store.library import load_library, save_library
@@ -53,7 +54,6 @@ from pushlog.io.store.plan import read_plan
 from pushlog.io.store.trials import load_trials, save_trials
 from pushlog.io.topicmap import TopicMap, load_topic_map
 from pushlog.library.build import BuildParams, build_library
-from pushlog.samples import SyntheticPush, write_session
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -195,8 +195,8 @@ def _random_doc(rng: np.random.Generator, depth: int = 0) -> object:
 
 
 def _yaml_cases(inputs: Inputs, n: int, rng: np.random.Generator) -> Iterator[Case]:
-    from pushlog.bench import load_suite, plan_params, suite_scenes  # noqa: PLC0415
-    from pushlog.pipeline import load_pipeline  # noqa: PLC0415
+    from pushlog.apps.bench import load_suite, plan_params, suite_scenes  # noqa: PLC0415
+    from pushlog.apps.pipeline import load_pipeline  # noqa: PLC0415
     from pushlog.planning.world import load_world  # noqa: PLC0415
     from pushlog.sim.configurations import load_demonstration  # noqa: PLC0415
 
@@ -427,8 +427,8 @@ def _link_cases(inputs: Inputs, n: int, rng: np.random.Generator) -> Iterator[Ca
 
 def _special_file_cases(inputs: Inputs) -> Iterator[Case]:
     """Devices, FIFOs and directories where a file is read: refused, never read for ever."""
-    from pushlog.bench import load_suite  # noqa: PLC0415
-    from pushlog.pipeline import load_pipeline  # noqa: PLC0415
+    from pushlog.apps.bench import load_suite  # noqa: PLC0415
+    from pushlog.apps.pipeline import load_pipeline  # noqa: PLC0415
     from pushlog.planning.world import load_world  # noqa: PLC0415
     from pushlog.sim.configurations import load_configurations  # noqa: PLC0415
 

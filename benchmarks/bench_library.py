@@ -20,7 +20,7 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 
-from pushlog.ingest import IngestParams, ingest
+from pushlog.apps.ingest import IngestParams, ingest
 from pushlog.io.store.library import save_library
 from pushlog.io.store.trials import counts, load_trials, save_trials
 from pushlog.io.topicmap import TopicMap

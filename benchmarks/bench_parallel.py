@@ -23,9 +23,9 @@ from typing import Any
 
 import yaml
 
-from pushlog.bench import run_suite
-from pushlog.evaluate import EvaluateParams, evaluate
-from pushlog.ingest import IngestParams, ingest
+from pushlog.apps.bench import run_suite
+from pushlog.apps.evaluate import EvaluateParams, evaluate
+from pushlog.apps.ingest import IngestParams, ingest
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pushlog.ingest import IngestParams, ingest
+from pushlog.apps.ingest import IngestParams, ingest
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library

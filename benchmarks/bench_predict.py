@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pushlog.bench import (
+from pushlog.apps.bench import (
     PREDICTED_BINS,
     _suite_setup,
     load_suite,

@@ -32,15 +32,15 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from pushlog.bench import run_suite, summary
+from pushlog.apps.bench import run_suite, summary
+from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.apps.score import Errors, score_log
 from pushlog.execution.policy import REPLAN_GOALS
-from pushlog.ingest import IngestParams, ingest
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import PoseSource, TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.parallel import LocalExecutor
-from pushlog.score import Errors, score_log
 from pushlog.sim import sensing
 from pushlog.sim.configurations import RecordParams
 from pushlog.sim.recorder import record

@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pushlog.evaluate import EvaluateParams, evaluate
-from pushlog.ingest import IngestParams, ingest
+from pushlog.apps.evaluate import EvaluateParams, evaluate
+from pushlog.apps.ingest import IngestParams, ingest
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, merge_libraries

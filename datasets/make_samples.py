@@ -1,7 +1,7 @@
 """Generate the sample logs in datasets/samples/ (deterministic; run `make samples`).
 
 Each file holds the same scripted session (three pushes of a chair from three
-configurations, see pushlog.samples) in another format:
+configurations, see pushlog.apps.samples) in another format:
 
   chair_pushes.mcap           MCAP, ROS 2 profile (the canonical trial log)
   chair_pushes.bag            ROS 1 bag, LZ4 chunks
@@ -16,7 +16,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from pushlog.samples import write_foxglove_protobuf, write_session
+from pushlog.apps.samples import write_foxglove_protobuf, write_session
 
 OUT = Path(__file__).resolve().parent / "samples"
 

@@ -47,14 +47,14 @@ from pushlog.types.plan import Plan, Status
 # each command's own stages are imported by its function: `pushlog plan` does not load the
 # ingest stages (scipy.stats alone takes a second to import) nor pandas
 if TYPE_CHECKING:
-    from pushlog.evaluate import EvaluateParams, Evaluation
+    from pushlog.apps.evaluate import EvaluateParams, Evaluation
+    from pushlog.apps.ingest import IngestParams
+    from pushlog.apps.pipeline import Report, Runner
     from pushlog.execution.policy import ExecuteParams, Execution
-    from pushlog.ingest import IngestParams
     from pushlog.io.live import LiveLog
     from pushlog.io.topicmap import TopicMap
     from pushlog.library.build import BuildParams
     from pushlog.parallel import Executor
-    from pushlog.pipeline import Report, Runner
     from pushlog.sim.configurations import RecordParams
     from pushlog.types.trials import TrialsDataset
 
@@ -163,7 +163,7 @@ def ingest_logs(
 
     ``started`` is told how many logs there are before the first is read.
     """
-    from pushlog.ingest import ingest  # noqa: PLC0415
+    from pushlog.apps.ingest import ingest  # noqa: PLC0415
     from pushlog.io.reader import expand_logs  # noqa: PLC0415
     from pushlog.io.store.trials import save_trials  # noqa: PLC0415
 
@@ -556,7 +556,7 @@ def evaluate_to_dir(
     progress: Callable[[int, int], None] | None = None,
 ) -> Evaluation:
     """Run the proficiency evaluation of a library in a map and write it into ``out``."""
-    from pushlog.evaluate import evaluate, write_evaluation  # noqa: PLC0415
+    from pushlog.apps.evaluate import evaluate, write_evaluation  # noqa: PLC0415
 
     check_target(out, overwrite=force)
     lib, world = load_planning_inputs(library_path, map_path)
@@ -591,7 +591,7 @@ def demo(
         OutputExistsError: if ``out`` exists and not ``force``.
         PushlogError: if the demo's pipeline or one of its inputs is missing from the package.
     """
-    from pushlog.pipeline import load_pipeline, run_pipeline  # noqa: PLC0415
+    from pushlog.apps.pipeline import load_pipeline, run_pipeline  # noqa: PLC0415
 
     if not DEMO_PIPELINE.is_file():
         raise PushlogError(

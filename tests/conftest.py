@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pushlog.ingest import IngestParams, ingest
+from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.apps.samples import SyntheticPush, SyntheticTrack, write_session
 from pushlog.io.topicmap import TopicMap
 from pushlog.library.build import BuildParams, build_library
-from pushlog.samples import SyntheticPush, SyntheticTrack, write_session
 from pushlog.types.library import Library
 
 SAMPLES = Path(__file__).resolve().parent.parent / "datasets" / "samples"

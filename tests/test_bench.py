@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from pushlog.bench import (
+from pushlog.apps.bench import (
     Run,
     breakdown,
     collisions,
@@ -134,7 +134,7 @@ def test_suite_parameters_are_checked() -> None:
 
 
 def test_a_suite_can_name_a_library_of_the_right_object(chair: Library, tmp_path: Path) -> None:
-    from pushlog.bench import _given_library
+    from pushlog.apps.bench import _given_library
     from pushlog.io.store.library import save_library
 
     save_library(chair, tmp_path / "lib")
@@ -144,7 +144,7 @@ def test_a_suite_can_name_a_library_of_the_right_object(chair: Library, tmp_path
 
 
 def test_the_generalization_suite_has_the_promised_shape() -> None:
-    from pushlog.bench import load_suite
+    from pushlog.apps.bench import load_suite
 
     root = Path(__file__).resolve().parent.parent
     suite = load_suite(root / "datasets" / "bench" / "generalization.yaml")
@@ -156,7 +156,7 @@ def test_the_generalization_suite_has_the_promised_shape() -> None:
 
 
 def test_calibration_is_the_share_of_pushes_inside_the_95_percent_ellipsoid() -> None:
-    from pushlog.learning import round_rows, sequence_rows, step_d2
+    from pushlog.apps.learning import round_rows, sequence_rows, step_d2
 
     def run(rnd: int, task_set: str, d2: str) -> Run:
         return Run(
@@ -179,7 +179,7 @@ def test_calibration_is_the_share_of_pushes_inside_the_95_percent_ellipsoid() ->
 
 
 def test_per_library_seed_gives_each_draws_share_and_the_spread() -> None:
-    from pushlog.bench import per_seed
+    from pushlog.apps.bench import per_seed
 
     # seed 1: 3 of 4 placed, seed 2: 1 of 4, seed 3: 4 of 4
     placed = {1: 3, 2: 1, 3: 4}
@@ -204,7 +204,7 @@ def test_per_library_seed_gives_each_draws_share_and_the_spread() -> None:
 
 
 def test_library_seeds_are_checked() -> None:
-    from pushlog.bench import library_draws, run_rounds
+    from pushlog.apps.bench import library_draws, run_rounds
 
     suite = {"objects": {"chair": {"seed": 4}, "cart": {}}, "scenes": []}
     assert [(d.key, d.seed) for d in library_draws(suite)] == [("chair", 4), ("cart", 0)]
@@ -226,7 +226,7 @@ def test_library_seeds_are_checked() -> None:
 
 @pytest.mark.parametrize("name", ["seeds.yaml", "user.yaml", "user-3-trials.yaml"])
 def test_the_seed_suites_run_several_draws_of_every_object(name: str) -> None:
-    from pushlog.bench import library_draws, load_suite
+    from pushlog.apps.bench import library_draws, load_suite
 
     root = Path(__file__).resolve().parent.parent
     suite = load_suite(root / "datasets" / "bench" / name)

@@ -237,8 +237,8 @@ def test_help_shows_examples_verbatim(command: tuple[str, ...]) -> None:
 
 
 def test_pipeline_variables_profiles_and_their_errors(tmp_path: Path) -> None:
+    from pushlog.apps.pipeline import load_pipeline
     from pushlog.errors import ConfigError
-    from pushlog.pipeline import load_pipeline
 
     pipe = tmp_path / "p.yaml"
     pipe.write_text(

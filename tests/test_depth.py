@@ -10,9 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pushlog.apps.ingest import IngestParams, extract_log, ingest
+from pushlog.apps.score import score_log
 from pushlog.errors import ConfigError, SchemaError
 from pushlog.geometry import se2
-from pushlog.ingest import IngestParams, extract_log, ingest
 from pushlog.io.decode import CloudSample
 from pushlog.io.messages import point_cloud2
 from pushlog.io.reader import open_log
@@ -20,7 +21,6 @@ from pushlog.io.topicmap import CloudSource, PoseSource, TopicMap, load_topic_ma
 from pushlog.io.typestores import ros2_typestore
 from pushlog.io.writer import LogFormat, TrialLogWriter
 from pushlog.models import OBJECTS, ROBOT
-from pushlog.score import score_log
 from pushlog.sim import sensing
 from pushlog.sim.world import World, WorldParams
 from pushlog.stages.registration import (

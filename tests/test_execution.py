@@ -230,10 +230,10 @@ def library8(tmp_path_factory: pytest.TempPathFactory) -> Library:
     """Scripted pushes with 8 trials each, so the prediction region is wider than χ²."""
     import dataclasses
 
-    from pushlog.ingest import IngestParams, ingest
+    from pushlog.apps.ingest import IngestParams, ingest
+    from pushlog.apps.samples import SyntheticPush, write_session
     from pushlog.io.topicmap import TopicMap
     from pushlog.library.build import BuildParams, build_library
-    from pushlog.samples import SyntheticPush, write_session
 
     configs = [
         SyntheticPush(-1, (-0.9, 0.0, 0.0), 0.4, d, w) for d in (1.0, 2.0) for w in (-0.3, 0.0, 0.3)

@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.apps.samples import SyntheticPush, default_pushes, write_session
 from pushlog.cli import cli
-from pushlog.ingest import IngestParams, ingest
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.store.trials import TrialsError, counts, load_trials, save_trials
 from pushlog.io.topicmap import TopicMap
-from pushlog.samples import SyntheticPush, default_pushes, write_session
 from pushlog.stages.segment import (
     LOG_ENDS,
     NEVER_RESTS,

@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.apps.samples import SyntheticPush, default_pushes, write_session
 from pushlog.cli import cli
 from pushlog.errors import PushlogError
-from pushlog.ingest import IngestParams, ingest
 from pushlog.io.store.library import LibraryError, load_library, require_kept, save_library
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
@@ -24,7 +25,6 @@ from pushlog.library.build import (
     keyframe_indices,
     update_library,
 )
-from pushlog.samples import SyntheticPush, default_pushes, write_session
 from pushlog.stages.segment import SegmentParams, segment_data, segment_events
 from pushlog.stages.timeline import ResampleParams, resample
 from pushlog.types.library import EXECUTED, RECORDED, Library
@@ -298,8 +298,8 @@ def test_merging_session_libraries_equals_building_from_all_their_trials(tmp_pat
     has: the merge equals one library built from every trial (Chan's merge, by hand-built
     sessions), the new configuration is appended with the next id in a new batch, and a
     library of another object is refused."""
+    from pushlog.apps.samples import SyntheticPush
     from pushlog.library.build import merge_libraries
-    from pushlog.samples import SyntheticPush
 
     ds = _repeated(tmp_path, copies=6)
     first = dataclasses.replace(ds, trials=ds.trials[:9], configurations=ds.configurations[:9])
@@ -354,7 +354,7 @@ def test_an_update_with_new_configurations_appends_them_in_new_batches(tmp_path:
     with the statistics a library built from the new trials alone gives it; the matched
     trials merge into their sequence; the update's source and version are recorded."""
     import pushlog
-    from pushlog.samples import SyntheticPush
+    from pushlog.apps.samples import SyntheticPush
 
     base = build_library(_repeated(tmp_path, copies=4), BuildParams())
     assert [s.sequence_id for s in base.sequences] == [0, 1, 2]

@@ -17,9 +17,9 @@ import numpy as np
 import psutil
 import pytest
 
+from pushlog.apps.evaluate import EvaluateParams, evaluate
+from pushlog.apps.ingest import IngestParams, ingest
 from pushlog.errors import ConfigError
-from pushlog.evaluate import EvaluateParams, evaluate
-from pushlog.ingest import IngestParams, ingest
 from pushlog.io.store.trials import save_trials
 from pushlog.io.topicmap import TopicMap
 from pushlog.library.build import BuildParams, build_library, merge_libraries
@@ -191,7 +191,7 @@ def test_a_killed_worker_leaves_no_partial_or_duplicate_output(
 
 def test_bench_rows_are_identical_in_process_and_on_a_pool() -> None:
     """Executions in one process (in sequence) equal those in separate workers."""
-    from pushlog.bench import run_suite
+    from pushlog.apps.bench import run_suite
 
     suite = tiny_suite(2)
     rows = []

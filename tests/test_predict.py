@@ -137,7 +137,7 @@ def test_a_prediction_is_seeded_and_spreads_with_the_recording(library: Library)
 
 
 def test_calibration_on_hand_counted_runs() -> None:
-    from pushlog.bench import calibration, summary_markdown
+    from pushlog.apps.bench import calibration, summary_markdown
     from tests.test_bench import run
 
     runs = [

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from pushlog.apps.review import Review, review, to_html
 from pushlog.cli import cli
-from pushlog.review import Review, review, to_html
 from tests.conftest import SAMPLES
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -85,8 +85,8 @@ def test_html_report_loads_and_draws_in_chromium(tmp_path: Path) -> None:
 
 
 def test_each_steps_threshold_comes_from_its_at_rest_event() -> None:
+    from pushlog.apps.review import Review, step_thresholds
     from pushlog.execution.monitor import CHI2_3_95
-    from pushlog.review import Review, step_thresholds
     from pushlog.types import EventKind, TrialEvent
 
     def rest(k: int, detail: str) -> TrialEvent:
@@ -109,7 +109,7 @@ def test_each_steps_threshold_comes_from_its_at_rest_event() -> None:
 def _room_with_a_reset() -> Review:
     """A 15 m room (four walls) and 2 m of work in it: the robot drives 0.5 m, is reset (a
     second's gap, 2 m away) and drives on; the object is pushed 0.5 m in each trial."""
-    from pushlog.review import trial_rows
+    from pushlog.apps.review import trial_rows
     from pushlog.types import EventKind, TrialEvent
 
     walls = [
@@ -139,7 +139,7 @@ def _room_with_a_reset() -> Review:
 
 
 def test_the_report_zooms_to_the_work_area_and_keeps_the_legend_off_the_data() -> None:
-    from pushlog.review import map_figure, time_figure
+    from pushlog.apps.review import map_figure, time_figure
 
     rv = _room_with_a_reset()
     fig = map_figure(rv)

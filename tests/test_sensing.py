@@ -10,9 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.apps.score import score_log
 from pushlog.errors import TransformError
 from pushlog.geometry import se2
-from pushlog.ingest import IngestParams, ingest
 from pushlog.io import topics
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
@@ -20,7 +21,6 @@ from pushlog.io.topicmap import TopicMap, load_topic_map
 from pushlog.io.typestores import ALVAR_MARKERS_MSGTYPE, ros1_typestore
 from pushlog.io.writer import LogFormat, TrialLogWriter
 from pushlog.models import OBJECTS, ROBOT
-from pushlog.score import score_log
 from pushlog.sim import sensing
 from pushlog.stages.segment import FINAL_ESTIMATED, unusable
 from pushlog.stages.tracker import Contact, Track, TrackerParams, track

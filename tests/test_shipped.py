@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from pushlog.bench import load_suite
+from pushlog.apps.bench import load_suite
 from pushlog.cli import cli
 from pushlog.errors import ConfigError
 from pushlog.io.store.library import save_library

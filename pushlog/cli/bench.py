@@ -99,7 +99,7 @@ def evaluate_cmd(
     from rich.table import Table  # noqa: PLC0415
 
     from pushlog.api import evaluate_to_dir  # noqa: PLC0415
-    from pushlog.evaluate import EvaluateParams  # noqa: PLC0415
+    from pushlog.apps.evaluate import EvaluateParams  # noqa: PLC0415
 
     params = EvaluateParams(goals, attempts, target_share, seed, time_limit)
     console = _console(stderr=True)
@@ -207,7 +207,7 @@ def bench_cmd(
     next round plans with; --out gets the learning curve (summary.md, learning.png),
     calibration.csv per sequence, and every round's library under libraries/.
     """
-    from pushlog.bench import PAPER_MEAN_REPLANS, load_suite, run_suite, write_bench  # noqa: PLC0415
+    from pushlog.apps.bench import PAPER_MEAN_REPLANS, load_suite, run_suite, write_bench  # noqa: PLC0415
     from pushlog.io.atomic import check_target  # noqa: PLC0415
 
     check_target(out, overwrite=force)
@@ -248,8 +248,8 @@ def _bench_rounds(
     force: bool,
 ) -> None:
     """Run ``pushlog bench --rounds`` and write its learning curve."""
-    from pushlog.bench import run_rounds  # noqa: PLC0415
-    from pushlog.learning import write_rounds  # noqa: PLC0415
+    from pushlog.apps.bench import run_rounds  # noqa: PLC0415
+    from pushlog.apps.learning import write_rounds  # noqa: PLC0415
 
     with _progress(console, "bench") as bar:
         task = bar.add_task("runs", total=None)

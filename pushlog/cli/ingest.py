@@ -68,7 +68,7 @@ def ingest_cmd(
       pushlog ingest 'logs/*.bag' --object chair --out trials/ --force
     """
     from pushlog.api import ingest_logs  # noqa: PLC0415
-    from pushlog.ingest import IngestParams  # noqa: PLC0415
+    from pushlog.apps.ingest import IngestParams  # noqa: PLC0415
     from pushlog.io.store.trials import counts  # noqa: PLC0415
     from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415
     from pushlog.stages.timeline import ResampleParams  # noqa: PLC0415

@@ -179,8 +179,8 @@ def library_show(lib: Path, as_json: bool) -> None:
     """
     from rich.table import Table  # noqa: PLC0415
 
+    from pushlog.apps.report import show_rows  # noqa: PLC0415
     from pushlog.io.store.library import load_library  # noqa: PLC0415
-    from pushlog.report import show_rows  # noqa: PLC0415
 
     library = load_library(lib)
     rows = show_rows(library)
@@ -247,9 +247,9 @@ def library_export(lib: Path, as_json: bool, out: Path | None, force: bool) -> N
       pushlog library export libs/chair --json | jq '.sequences[0]'
       pushlog library export libs/chair --json --out chair.json
     """
+    from pushlog.apps.report import export  # noqa: PLC0415
     from pushlog.io.atomic import atomic_path, check_target  # noqa: PLC0415
     from pushlog.io.store.library import load_library  # noqa: PLC0415
-    from pushlog.report import export  # noqa: PLC0415
 
     del as_json
     if out is not None:
@@ -278,9 +278,9 @@ def library_plot(lib: Path, out: Path, kept_only: bool, force: bool) -> None:
       pushlog library plot libs/chair --out chair.png
       pushlog library plot libs/chair --kept-only --out chair.pdf
     """
+    from pushlog.apps.report import check_figure_path, plot  # noqa: PLC0415
     from pushlog.io.atomic import check_target  # noqa: PLC0415
     from pushlog.io.store.library import load_library  # noqa: PLC0415
-    from pushlog.report import check_figure_path, plot  # noqa: PLC0415
 
     check_figure_path(out)
     check_target(out, overwrite=force)

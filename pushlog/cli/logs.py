@@ -113,7 +113,7 @@ def info(
       pushlog info --pipeline pipelines/sim.yaml 'logs/*.bag'
       pushlog info --salvage --json damaged.mcap | jq .salvage
     """
-    from pushlog.info import describe_log  # noqa: PLC0415
+    from pushlog.apps.info import describe_log  # noqa: PLC0415
     from pushlog.io.reader import expand_logs, open_log  # noqa: PLC0415
     from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415 - only this command needs it
 

@@ -82,7 +82,7 @@ def scene_cmd(
     with atomic_path(out, overwrite=force) as tmp:
         tmp.write_text(header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
     if png is not None:
-        from pushlog.report import draw_world  # noqa: PLC0415
+        from pushlog.apps.report import draw_world  # noqa: PLC0415
 
         with atomic_path(png, overwrite=True) as tmp:
             draw_world(world, tmp, f"{family}-{seed}")

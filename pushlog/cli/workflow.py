@@ -37,8 +37,8 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool, force: bool) ->
       pushlog review pushlog-demo/run.mcap
       pushlog review pushlog-demo/plan.mcap --html plan.html
     """
+    from pushlog.apps.review import review, to_html  # noqa: PLC0415
     from pushlog.io.atomic import atomic_path, check_target  # noqa: PLC0415
-    from pushlog.review import review, to_html  # noqa: PLC0415
 
     if html_out is not None:
         check_target(html_out, overwrite=force)
@@ -120,7 +120,7 @@ def run_cmd(
       pushlog run pipelines/demo.yaml
       pushlog run pipelines/demo.yaml --profile quick --set dir=/tmp/quick
     """
-    from pushlog.pipeline import load_pipeline, run_pipeline  # noqa: PLC0415
+    from pushlog.apps.pipeline import load_pipeline, run_pipeline  # noqa: PLC0415
 
     done = run_pipeline(
         load_pipeline(pipeline_file, profile=profile, overrides=_assignments(assignments)),

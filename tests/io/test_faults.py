@@ -569,7 +569,7 @@ def test_an_mcap_chunk_of_zeros_is_damage_not_millions_of_empty_records(tmp_path
 
 
 def test_every_name_pushlog_derives_from_a_valid_output_name_is_valid() -> None:
-    from pushlog.pipeline import stamp_path
+    from pushlog.apps.pipeline import stamp_path
 
     for stem in ("r", "r" * 240, "é" * 120):  # 1 to 250 bytes (é is two)
         out = Path(stem + ".mcap")

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pushlog.apps.samples import write_session
 from pushlog.errors import PushlogError
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap
-from pushlog.samples import write_session
 
 N_CASES = int(os.environ.get("PUSHLOG_FUZZ_CASES", "80"))
 

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import pytest
 
+from pushlog.apps.samples import default_pushes, write_session
 from pushlog.io.typestores import ros1_full_text, ros1_writer_typestore
-from pushlog.samples import default_pushes, write_session
 from tests.conftest import SAMPLES
 
 DEBIAN_PYTHON = Path("/usr/bin/python3")

@@ -10,6 +10,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
+from pushlog.apps.samples import write_session
 from pushlog.errors import OutputExistsError
 from pushlog.geometry import se2
 from pushlog.io.extract import extract
@@ -17,7 +18,6 @@ from pushlog.io.reader import open_log
 from pushlog.io.topicmap import PoseSource, TopicMap
 from pushlog.io.typestores import ros2_typestore
 from pushlog.io.writer import TrialLogWriter
-from pushlog.samples import write_session
 
 FORMATS = [
     ("s.mcap", None, "mcap"),
@@ -95,7 +95,7 @@ def test_pose_topic_source_equals_tf_source(session_log) -> None:  # type: ignor
 
 
 def test_foxglove_protobuf_and_json_channels(tmp_path: Path) -> None:
-    from pushlog.samples import write_foxglove_protobuf
+    from pushlog.apps.samples import write_foxglove_protobuf
 
     path = tmp_path / "fox.mcap"
     track = write_foxglove_protobuf(path)

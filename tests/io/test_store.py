@@ -148,7 +148,7 @@ def test_tables_say_their_units_and_frames(library: Library, tmp_path: Path) -> 
     """Each numeric column carries unit and frame in Parquet and in the manifest's features."""
     import pyarrow.parquet as pq
 
-    from pushlog.ingest import IngestParams
+    from pushlog.apps.ingest import IngestParams
     from pushlog.io.topicmap import TopicMap
 
     lib_dir = tmp_path / "lib"

@@ -22,8 +22,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from pushlog import api
+from pushlog.apps.ingest import IngestParams, ingest
 from pushlog.errors import PushlogError
-from pushlog.ingest import IngestParams, ingest
 from pushlog.io.store import MANIFEST, write_manifest
 from pushlog.io.store.library import LibraryError, load_library, save_library
 from pushlog.io.store.plan import read_plan

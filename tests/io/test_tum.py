@@ -10,9 +10,9 @@ import numpy as np
 from click.testing import CliRunner
 
 from pushlog import api
+from pushlog.apps.ingest import IngestParams
 from pushlog.cli import cli
 from pushlog.geometry import se2
-from pushlog.ingest import IngestParams
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap

@@ -76,7 +76,7 @@ def test_short_closed_loop_run_succeeds(chair: Library, tmp_path: Path, sensing:
 
 def _check_report(out: Path, pushes: int, thresholds: list[float]) -> None:
     """The execution's report draws its scene, each step's ellipse with its id, and d²."""
-    from pushlog.review import review, to_html
+    from pushlog.apps.review import review, to_html
 
     rv = review(out)
     assert rv.thresholds == pytest.approx(thresholds, abs=1e-3)  # each step's, from its event
@@ -205,7 +205,7 @@ def test_ros_map_becomes_walls() -> None:
 
 
 def test_bench_runs_both_planners_through_the_executor(tmp_path: Path) -> None:
-    from pushlog.bench import run_suite, wilson, write_bench
+    from pushlog.apps.bench import run_suite, wilson, write_bench
 
     suite = tiny_suite(1)
     runs = run_suite(suite)
@@ -230,7 +230,7 @@ def test_a_bench_task_gives_the_same_row_in_process_and_on_a_pool_under_load() -
     """Closed-loop rows do not depend on the machine's load (OMPL stops on a check count)."""
     import dataclasses
 
-    from pushlog.bench import run_suite
+    from pushlog.apps.bench import run_suite
     from pushlog.parallel import LocalExecutor
 
     suite = tiny_suite(1)
@@ -336,7 +336,7 @@ def test_a_suite_with_library_seeds_runs_every_task_with_each_draw() -> None:
     """Each seed records its own library; the seed-0 draw gives the row the plain suite gives."""
     import dataclasses
 
-    from pushlog.bench import run_suite, suite_libraries
+    from pushlog.apps.bench import run_suite, suite_libraries
     from pushlog.parallel import LocalExecutor
 
     suite = {**tiny_suite(1), "planners": ["pushlog"]}

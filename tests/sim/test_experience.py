@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pushlog.apps.ingest import IngestParams, attribute_executed, execution_source, ingest
 from pushlog.errors import PushlogError
 from pushlog.execution.policy import ExecuteParams, Execution
 from pushlog.geometry import se2
-from pushlog.ingest import IngestParams, attribute_executed, execution_source, ingest
 from pushlog.io.reader import open_log
 from pushlog.io.store.library import load_library, save_library
 from pushlog.io.topicmap import TopicMap
@@ -154,8 +154,8 @@ def test_the_cli_updates_a_library_from_an_execution(
 def test_rounds_plan_with_the_libraries_their_executions_updated(
     chair: Library, tmp_path: Path
 ) -> None:
-    from pushlog.bench import run_rounds
-    from pushlog.learning import round_rows, write_rounds
+    from pushlog.apps.bench import run_rounds
+    from pushlog.apps.learning import round_rows, write_rounds
 
     save_library(chair, tmp_path / "chair")
     suite = {

@@ -117,7 +117,7 @@ def test_a_push_to_one_side_gets_its_mirror_image_and_recording_it_makes_a_twin(
     """Each lonely push (no mirror image in the library) is proposed mirrored across the
     object's x axis, with its own duration; recorded and merged, the pushes it was proposed
     for are lonely no more (the chair is mirror-symmetric: the outcome mirrors too)."""
-    from pushlog.ingest import IngestParams, ingest
+    from pushlog.apps.ingest import IngestParams, ingest
     from pushlog.io.topicmap import TopicMap
     from pushlog.library.build import BuildParams, update_library
     from pushlog.library.gaps import lonely_drifts

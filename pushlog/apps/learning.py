@@ -5,7 +5,7 @@ rest pose against the expected one, :func:`pushlog.execution.monitor.deviation2`
 χ²-distributed with 3 degrees of freedom when the sequence's covariance is right, so the
 share of pushes with d² ≤ 7.81 (the 95 % quantile) should be 95 %: below it the library is
 overconfident (replans follow), above it too cautious. This module summarises a
-:class:`pushlog.bench.Rounds` per round and per sequence, and writes its files.
+:class:`pushlog.apps.bench.Rounds` per round and per sequence, and writes its files.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pushlog.bench import Rounds, Run, summary_markdown, wilson, write_runs_csv
+from pushlog.apps.bench import Rounds, Run, summary_markdown, wilson, write_runs_csv
 from pushlog.execution.monitor import CHI2_3_95
 
 TARGET_CALIBRATION = 0.95

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from pushlog.apps.ingest import extract_log
 from pushlog.geometry import se2
-from pushlog.ingest import extract_log
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import PoseSource, TopicMap

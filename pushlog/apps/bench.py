@@ -27,8 +27,9 @@ import numpy as np
 from scipy.stats import binomtest
 
 import pushlog
+from pushlog.apps.evaluate import random_free_poses
+from pushlog.apps.ingest import IngestParams, LogPart, ingest, ingest_log, merge_parts
 from pushlog.errors import ConfigError
-from pushlog.evaluate import random_free_poses
 from pushlog.execution.policy import (
     MONITORS,
     REPLAN_CAUSES,
@@ -37,7 +38,6 @@ from pushlog.execution.policy import (
     first_plan,
 )
 from pushlog.execution.predict import predict_execution
-from pushlog.ingest import IngestParams, LogPart, ingest, ingest_log, merge_parts
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, merge_libraries, update_library

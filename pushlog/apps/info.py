@@ -6,8 +6,8 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from pushlog.apps.ingest import register_object
 from pushlog.errors import PushlogError
-from pushlog.ingest import register_object
 from pushlog.io.detect import topic_map_of
 from pushlog.io.extract import RoleStatus, inspect, reason
 from pushlog.io.reader import LogReader, log_size_bytes

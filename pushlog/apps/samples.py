@@ -167,7 +167,7 @@ def write_session(
         log.set_metadata(
             "pushlog",
             pushlog_metadata(
-                {"generator": "pushlog.samples", "object": object_name, "rate_hz": RATE_HZ}
+                {"generator": "pushlog.apps.samples", "object": object_name, "rate_hz": RATE_HZ}
             ),
         )
         i_ev = 0
