@@ -19,14 +19,14 @@ import shutil
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 import pushlog
 from pushlog.errors import OutputExistsError, PushlogError
 from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
-from pushlog.io.atomic import OutputKindError, check_target
+from pushlog.io.atomic import OutputKindError, atomic_path, check_target
 from pushlog.io.logformat import LogFormat, format_for_path
 from pushlog.io.store import content_hash
 from pushlog.io.store.library import (
@@ -50,12 +50,15 @@ if TYPE_CHECKING:
     from pushlog.apps.evaluate import EvaluateParams, Evaluation
     from pushlog.apps.ingest import IngestParams
     from pushlog.apps.pipeline import Report, Runner
+    from pushlog.apps.review import Review
     from pushlog.execution.policy import ExecuteParams, Execution
     from pushlog.io.live import LiveLog
     from pushlog.io.topicmap import TopicMap
     from pushlog.library.build import BuildParams
     from pushlog.parallel import Executor
+    from pushlog.planning.scenes import SceneSpec
     from pushlog.sim.configurations import RecordParams
+    from pushlog.sim.suggest import Suggestion
     from pushlog.types.trials import TrialsDataset
 
 Pose = tuple[float, float, float]
@@ -665,3 +668,255 @@ def export_tum(source: Path, out: Path, topic_map: TopicMap, *, force: bool = Fa
                 label = name if len(parts) == 1 else f"{name}_{k:03d}"
                 tracks.append(Track(label, track.t_ns[seg], track.poses[seg]))
     return write_tum_dir(out, tracks, overwrite=force)
+
+
+def merge_library_dirs(libraries: Sequence[Path], out: Path, *, force: bool = False) -> Library:
+    """``pushlog library merge``: merge libraries of one object's sessions into ``out``."""
+    from pushlog.library.build import BuildParams, merge_libraries  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    lib = merge_libraries([load_library(p) for p in libraries], BuildParams())
+    save_library(lib, out, overwrite=force)
+    return lib
+
+
+def prune_library_dir(
+    library_path: Path, max_sequences: int, out: Path, *, force: bool = False
+) -> dict[str, object]:
+    """``pushlog library prune``: keep the ``max_sequences`` most useful sequences in ``out``.
+
+    Returns the choice (what ``--json`` prints): the ids kept in order and the motion cost
+    after each, and the cost of not moving at all.
+    """
+    from pushlog.library.select import prune  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    source = load_library(library_path)
+    pruned, sel = prune(source, max_sequences)
+    save_library(pruned, out, overwrite=force)
+    return {
+        "out": str(out),
+        "from": len(source.sequences),
+        "reliable": len(source.kept),
+        "kept": list(sel.ids),
+        "cost": list(sel.cost),
+        "cost_none": sel.cost_none,
+    }
+
+
+def suggest_to_file(
+    library_path: Path,
+    count: int,
+    seed: int,
+    map_path: Path | None,
+    out: Path,
+    *,
+    force: bool = False,
+) -> list[Suggestion]:
+    """``pushlog library suggest``: write the configurations to record next to ``out``."""
+    from pushlog.sim.suggest import suggest, suggestions_yaml  # noqa: PLC0415 - pybullet
+
+    check_target(out, overwrite=force)
+    library = load_library(library_path)
+    world = load_world(map_path) if map_path is not None else None
+    proposals = suggest(library, count, seed, world=world)
+    where = f" --map {map_path}" if map_path is not None else ""
+    command = f"pushlog library suggest {library_path}{where} --n {count} --seed {seed} --out {out}"
+    with atomic_path(out, overwrite=force) as tmp:
+        tmp.write_text(suggestions_yaml(library, proposals, command), encoding="utf-8")
+    return proposals
+
+
+def library_rows(library_path: Path) -> tuple[Library, list[dict[str, Any]]]:
+    """``pushlog library show``: the library and one row per sequence (what ``--json`` prints)."""
+    from pushlog.apps.report import show_rows  # noqa: PLC0415
+
+    library = load_library(library_path)
+    return library, show_rows(library)
+
+
+def export_library(library_path: Path, out: Path | None = None, *, force: bool = False) -> str:
+    """``pushlog library export --json``: the library as JSON text, written to ``out`` if given."""
+    from pushlog.apps.report import export  # noqa: PLC0415
+
+    if out is not None:
+        check_target(out, overwrite=force)
+    text = json.dumps(export(load_library(library_path)), indent=1)
+    if out is not None:
+        with atomic_path(out, overwrite=force) as tmp:
+            tmp.write_text(text + "\n")
+    return text
+
+
+def plot_library(
+    library_path: Path, out: Path, *, kept_only: bool = False, force: bool = False
+) -> None:
+    """``pushlog library plot``: draw the library (starts, paths, means, 3σ ellipses) to ``out``."""
+    from pushlog.apps.report import check_figure_path, plot  # noqa: PLC0415
+
+    check_figure_path(out)
+    check_target(out, overwrite=force)
+    plot(load_library(library_path), out, show_dropped=not kept_only, overwrite=force)
+
+
+def topic_map_text(
+    log: Path, object_name: str | None = None, out: Path | None = None, *, force: bool = False
+) -> tuple[str, str]:
+    """``pushlog topicmap``: the topic map ``ingest`` would use for ``log``, as YAML.
+
+    Written to ``out`` if given. Returns the YAML and what was found (``canonical topics``
+    when the log has pushlog's own).
+    """
+    from pushlog.io.detect import topic_map_of, topic_map_yaml  # noqa: PLC0415
+    from pushlog.io.reader import open_log  # noqa: PLC0415
+    from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415
+
+    if out is not None:
+        check_target(out, overwrite=force)
+    with open_log(log) as reader:
+        tm, detected = topic_map_of(topic_map_for(None, object_name), reader)
+    how = f"found in {log}: {detected.describe()}" if detected else f"the canonical topics of {log}"
+    text = topic_map_yaml(
+        tm, f"pushlog {pushlog.__version__} topic map, {how}\nuse it: --pipeline FILE"
+    )
+    if out is not None:
+        with atomic_path(out, overwrite=force) as tmp:
+            tmp.write_text(text, encoding="utf-8")
+    return text, detected.describe() if detected else "canonical topics"
+
+
+def review_file(path: Path, html_out: Path | None = None, *, force: bool = False) -> Review:
+    """``pushlog review``: summarise a pushlog MCAP; with ``html_out``, draw it as HTML there."""
+    from pushlog.apps.review import review, to_html  # noqa: PLC0415
+
+    if html_out is not None:
+        check_target(html_out, overwrite=force)
+    rv = review(path)
+    if html_out is not None:
+        with atomic_path(html_out, overwrite=force) as tmp:
+            tmp.write_text(to_html(rv), encoding="utf-8")
+    return rv
+
+
+def scene_to_file(
+    spec: SceneSpec, out: Path, png: Path | None = None, *, force: bool = False
+) -> dict[str, object]:
+    """``pushlog scene``: generate the scene ``spec`` into the YAML ``out`` (and draw it).
+
+    Returns what ``--json`` prints: the file, family, seed, size, obstacles, parked objects
+    and the free share of the floor.
+    """
+    import yaml  # noqa: PLC0415
+
+    from pushlog.planning.scenes import generate  # noqa: PLC0415
+    from pushlog.planning.world import scene_world  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    if png is not None:
+        check_target(png, overwrite=force)
+    doc = generate(spec)
+    world = scene_world(doc, out)
+    name = f"{spec.family}-{spec.seed}"
+    header = f"# {name}: generated by pushlog {pushlog.__version__} (pushlog scene)\n"
+    with atomic_path(out, overwrite=force) as tmp:
+        tmp.write_text(header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+    if png is not None:
+        from pushlog.apps.report import draw_world  # noqa: PLC0415
+
+        with atomic_path(png, overwrite=True) as tmp:
+            draw_world(world, tmp, name)
+    return {
+        "path": str(out),
+        "family": spec.family,
+        "seed": spec.seed,
+        "size_m": [world.width, world.height],
+        "obstacles": len(doc["obstacles"]),
+        "parked_objects": len(doc["objects"]),
+        "free_percent": round(100.0 * (1.0 - float(world.grid.occupied.mean())), 2),
+        "png": str(png) if png else None,
+    }
+
+
+def bench_to_dir(
+    suite: Path,
+    out: Path,
+    *,
+    tasks_per_scene: int | None = None,
+    planners: Sequence[str] = (),
+    rounds: int | None = None,
+    executor: Executor,
+    force: bool = False,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> dict[str, object]:
+    """``pushlog bench``: run a suite's tasks and write runs.csv, summary.md and bench.json.
+
+    ``tasks_per_scene`` cuts each scene's draw to its first N tasks; ``planners`` runs only
+    those; ``rounds`` learns from use (pushlog's planner only): each round's executions
+    merge into the libraries the next round plans with, and ``out`` gets the learning
+    curve. Returns the summary ``--json`` prints.
+    """
+    from pushlog.apps.bench import (  # noqa: PLC0415
+        PAPER_MEAN_REPLANS,
+        load_suite,
+        run_rounds,
+        run_suite,
+        write_bench,
+    )
+    from pushlog.apps.learning import write_rounds  # noqa: PLC0415
+
+    check_target(out, overwrite=force)
+    doc = load_suite(suite)
+    if tasks_per_scene is not None:  # the draw is prefix-stable: the suite's first N tasks
+        doc["tasks_per_scene"] = tasks_per_scene
+    if planners:
+        doc["planners"] = list(planners)
+    if rounds is not None:
+        if set(planners) - {"pushlog"}:
+            raise PushlogError("--rounds runs pushlog's planner only; drop --planner baseline")
+        return write_rounds(
+            run_rounds(doc, rounds, progress=progress, executor=executor), out, overwrite=force
+        )
+    runs = run_suite(doc, progress=progress, executor=executor)
+    result = write_bench(runs, out, overwrite=force, suite=doc)
+    return {**result, "paper_mean_replans": PAPER_MEAN_REPLANS}
+
+
+def describe_logs(
+    logs: Sequence[str], pipeline: Path | None = None, object_name: str | None = None, *,
+    salvage: bool = False,
+) -> list[dict[str, Any]]:  # fmt: skip
+    """``pushlog info``: one summary per log (topics, tf frames, roles, trials, metadata).
+
+    ``logs`` are files, bag directories, directories of those or globs; ``pipeline`` a topic
+    map or pipeline file; ``salvage`` reads what a damaged log still holds.
+    """
+    from pushlog.apps.info import describe_log  # noqa: PLC0415
+    from pushlog.io.reader import expand_logs, open_log  # noqa: PLC0415
+    from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415
+
+    topic_map = topic_map_for(pipeline, object_name)
+    described = []
+    for path in expand_logs(logs):
+        with open_log(path, salvage=salvage) as reader:
+            described.append(describe_log(reader, topic_map))
+    return described
+
+
+def run_pipeline_file(
+    pipeline_file: Path,
+    runner: Runner,
+    report: Report,
+    *,
+    profile: str | None = None,
+    overrides: dict[str, str | list[str]] | None = None,
+) -> dict[str, list[str]]:
+    """``pushlog run``: run a pipeline file's stages, redoing only what changed.
+
+    ``runner`` runs one pushlog command line (the CLI passes itself). Returns the stages
+    that ran and those skipped as up to date.
+    """
+    from pushlog.apps.pipeline import load_pipeline, run_pipeline  # noqa: PLC0415
+
+    return run_pipeline(
+        load_pipeline(pipeline_file, profile=profile, overrides=overrides or {}), runner, report
+    )

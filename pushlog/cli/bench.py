@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -20,9 +19,6 @@ from pushlog.cli._shared import (
     seed_option,
 )
 from pushlog.parallel import Executor
-
-if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
-    from rich.console import Console
 
 
 @cli.command("evaluate")
@@ -207,61 +203,29 @@ def bench_cmd(
     next round plans with; --out gets the learning curve (summary.md, learning.png),
     calibration.csv per sequence, and every round's library under libraries/.
     """
-    from pushlog.apps.bench import PAPER_MEAN_REPLANS, load_suite, run_suite, write_bench  # noqa: PLC0415
-    from pushlog.io.atomic import check_target  # noqa: PLC0415
+    from pushlog import api  # noqa: PLC0415
 
-    check_target(out, overwrite=force)
-    doc = load_suite(suite)
-    if tasks_per_scene is not None:  # the draw is prefix-stable: the suite's first N tasks
-        doc["tasks_per_scene"] = tasks_per_scene
-    if planners:
-        doc["planners"] = list(planners)
-    console = _console(stderr=True)
-    if rounds is not None:
-        if set(planners) - {"pushlog"}:
-            raise click.UsageError("--rounds runs pushlog's planner only; drop --planner baseline")
-        _bench_rounds(doc, rounds, out, executor, console, as_json=as_json, force=force)
-        return
-    with _progress(console, "bench") as bar:
+    if rounds is not None and set(planners) - {"pushlog"}:
+        raise click.UsageError("--rounds runs pushlog's planner only; drop --planner baseline")
+    with _progress(_console(stderr=True), "bench") as bar:
         task = bar.add_task("runs", total=None)
-        runs = run_suite(
-            doc,
-            progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
+        result = api.bench_to_dir(
+            suite,
+            out,
+            tasks_per_scene=tasks_per_scene,
+            planners=planners,
+            rounds=rounds,
             executor=executor,
+            force=force,
+            progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
         )
-    result = write_bench(runs, out, overwrite=force, suite=doc)
     if as_json:
-        click.echo(json.dumps({**result, "paper_mean_replans": PAPER_MEAN_REPLANS}, indent=2))
+        click.echo(json.dumps(result, indent=2))
         return
     click.echo((out / "summary.md").read_text())  # as is: markdown, not wrapped
-    _wrote(f"wrote {out}/runs.csv, {out}/summary.md and {out}/bench.json (suite, package versions)")
-
-
-def _bench_rounds(
-    doc: dict[str, Any],
-    rounds: int,
-    out: Path,
-    executor: Executor,
-    console: Console,
-    *,
-    as_json: bool,
-    force: bool,
-) -> None:
-    """Run ``pushlog bench --rounds`` and write its learning curve."""
-    from pushlog.apps.bench import run_rounds  # noqa: PLC0415
-    from pushlog.apps.learning import write_rounds  # noqa: PLC0415
-
-    with _progress(console, "bench") as bar:
-        task = bar.add_task("runs", total=None)
-        result = run_rounds(
-            doc,
-            rounds,
-            progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
-            executor=executor,
+    if rounds is not None:
+        _wrote(f"wrote {out}/runs.csv, calibration.csv, summary.md, learning.png and libraries/")
+    else:
+        _wrote(
+            f"wrote {out}/runs.csv, {out}/summary.md and {out}/bench.json (suite, package versions)"
         )
-    summary = write_rounds(result, out, overwrite=force)
-    if as_json:
-        click.echo(json.dumps(summary, indent=2))
-        return
-    click.echo((out / "summary.md").read_text())
-    _wrote(f"wrote {out}/runs.csv, calibration.csv, summary.md, learning.png and libraries/")

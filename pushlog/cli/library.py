@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -36,13 +37,9 @@ def library_merge(libs: tuple[Path, ...], out: Path, force: bool, as_json: bool)
     Examples:
       pushlog library merge libs/chair-s0 libs/chair-s1 --out libs/chair
     """
-    from pushlog.io.atomic import check_target  # noqa: PLC0415
-    from pushlog.io.store.library import load_library, save_library  # noqa: PLC0415
-    from pushlog.library.build import BuildParams, merge_libraries  # noqa: PLC0415
+    from pushlog import api  # noqa: PLC0415
 
-    check_target(out, overwrite=force)
-    lib = merge_libraries([load_library(p) for p in libs], BuildParams())
-    save_library(lib, out, overwrite=force)
+    lib = api.merge_library_dirs(libs, out, force=force)
     kept = len(lib.kept)
     if as_json:
         summary = {"out": str(out), "merged": len(libs), "sequences": len(lib.sequences)}
@@ -79,31 +76,18 @@ def library_prune(lib: Path, max_sequences: int, out: Path, force: bool, as_json
       pushlog library prune libs/chair --max 14 --out libs/chair-14
       pushlog evaluate libs/chair-14 --map datasets/maps/empty_15x15.yaml --out eval-14/
     """
-    from pushlog.io.atomic import check_target  # noqa: PLC0415
-    from pushlog.io.store.library import load_library, save_library  # noqa: PLC0415
-    from pushlog.library.select import prune  # noqa: PLC0415
+    from pushlog import api  # noqa: PLC0415
 
-    check_target(out, overwrite=force)
-    source = load_library(lib)
-    pruned, sel = prune(source, max_sequences)
-    save_library(pruned, out, overwrite=force)
-    summary = {
-        "out": str(out),
-        "from": len(source.sequences),
-        "reliable": len(source.kept),
-        "kept": list(sel.ids),
-        "cost": list(sel.cost),
-        "cost_none": sel.cost_none,
-    }
+    summary: dict[str, Any] = api.prune_library_dir(lib, max_sequences, out, force=force)
     if as_json:
         click.echo(json.dumps(summary, indent=2))
         return
-    full = sel.cost[-1] if len(sel.ids) == len(source.kept) else None
-    left = f"{100 * (1 - sel.cost[-1] / sel.cost_none):.0f} %"
+    ids, cost, reliable = summary["kept"], summary["cost"], summary["reliable"]
+    left = f"{100 * (1 - cost[-1] / summary['cost_none']):.0f} %"
     _wrote(
-        f"wrote {out}: {len(sel.ids)} of {len(source.kept)} reliable sequences "
-        f"(ids {', '.join(map(str, sel.ids))}); motion cost cut by {left} of what not moving "
-        f"costs{' (all kept)' if full is not None else ''}"
+        f"wrote {out}: {len(ids)} of {reliable} reliable sequences "
+        f"(ids {', '.join(map(str, ids))}); motion cost cut by {left} of what not moving "
+        f"costs{' (all kept)' if len(ids) == reliable else ''}"
     )
 
 
@@ -140,19 +124,9 @@ def library_suggest(
       pushlog ingest more.mcap --out more_trials && pushlog build-library more_trials --out more
       pushlog library merge libs/chair more --out libs/chair-2
     """
-    from pushlog.io.atomic import atomic_path, check_target  # noqa: PLC0415
-    from pushlog.io.store.library import load_library  # noqa: PLC0415
-    from pushlog.planning.world import load_world  # noqa: PLC0415
-    from pushlog.sim.suggest import suggest, suggestions_yaml  # noqa: PLC0415 - pybullet
+    from pushlog import api  # noqa: PLC0415
 
-    check_target(out, overwrite=force)
-    library = load_library(lib)
-    world = load_world(map_path) if map_path is not None else None
-    proposals = suggest(library, count, seed, world=world)
-    where = f" --map {map_path}" if map_path is not None else ""
-    command = f"pushlog library suggest {lib}{where} --n {count} --seed {seed} --out {out}"
-    with atomic_path(out, overwrite=force) as tmp:
-        tmp.write_text(suggestions_yaml(library, proposals, command), encoding="utf-8")
+    proposals = api.suggest_to_file(lib, count, seed, map_path, out, force=force)
     if as_json:
         rows = [
             {"robot_in_object": list(s.robot_in_object), "duration_s": s.duration_s,
@@ -179,11 +153,9 @@ def library_show(lib: Path, as_json: bool) -> None:
     """
     from rich.table import Table  # noqa: PLC0415
 
-    from pushlog.apps.report import show_rows  # noqa: PLC0415
-    from pushlog.io.store.library import load_library  # noqa: PLC0415
+    from pushlog import api  # noqa: PLC0415
 
-    library = load_library(lib)
-    rows = show_rows(library)
+    library, rows = api.library_rows(lib)
     if as_json:
         click.echo(json.dumps(rows, indent=2))
         return
@@ -247,19 +219,13 @@ def library_export(lib: Path, as_json: bool, out: Path | None, force: bool) -> N
       pushlog library export libs/chair --json | jq '.sequences[0]'
       pushlog library export libs/chair --json --out chair.json
     """
-    from pushlog.apps.report import export  # noqa: PLC0415
-    from pushlog.io.atomic import atomic_path, check_target  # noqa: PLC0415
-    from pushlog.io.store.library import load_library  # noqa: PLC0415
+    from pushlog import api  # noqa: PLC0415
 
     del as_json
-    if out is not None:
-        check_target(out, overwrite=force)
-    text = json.dumps(export(load_library(lib)), indent=1)
+    text = api.export_library(lib, out, force=force)
     if out is None:
         click.echo(text)
         return
-    with atomic_path(out, overwrite=force) as tmp:
-        tmp.write_text(text + "\n")
     _wrote(f"wrote {out}")
 
 
@@ -278,11 +244,7 @@ def library_plot(lib: Path, out: Path, kept_only: bool, force: bool) -> None:
       pushlog library plot libs/chair --out chair.png
       pushlog library plot libs/chair --kept-only --out chair.pdf
     """
-    from pushlog.apps.report import check_figure_path, plot  # noqa: PLC0415
-    from pushlog.io.atomic import check_target  # noqa: PLC0415
-    from pushlog.io.store.library import load_library  # noqa: PLC0415
+    from pushlog import api  # noqa: PLC0415
 
-    check_figure_path(out)
-    check_target(out, overwrite=force)
-    plot(load_library(lib), out, show_dropped=not kept_only, overwrite=force)
+    api.plot_library(lib, out, kept_only=kept_only, force=force)
     _wrote(f"wrote {out}")

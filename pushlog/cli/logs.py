@@ -113,15 +113,9 @@ def info(
       pushlog info --pipeline pipelines/sim.yaml 'logs/*.bag'
       pushlog info --salvage --json damaged.mcap | jq .salvage
     """
-    from pushlog.apps.info import describe_log  # noqa: PLC0415
-    from pushlog.io.reader import expand_logs, open_log  # noqa: PLC0415
-    from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415 - only this command needs it
+    from pushlog import api  # noqa: PLC0415
 
-    topic_map = topic_map_for(pipeline, object_name)
-    described = []
-    for path in expand_logs(logs):
-        with open_log(path, salvage=salvage) as reader:
-            described.append(describe_log(reader, topic_map))
+    described = api.describe_logs(logs, pipeline, object_name, salvage=salvage)
     if as_json:
         click.echo(
             json.dumps({"pushlog_version": pushlog.__version__, "logs": described}, indent=2)
@@ -153,25 +147,13 @@ def topicmap_cmd(log: Path, object_name: str | None, out: Path | None, force: bo
       pushlog ingest lab.bag --pipeline lab.yaml --out trials/
       pushlog topicmap lab.bag --object cart --out cart.yaml   # the cart's pose topic
     """
-    from pushlog.io.atomic import atomic_path, check_target  # noqa: PLC0415
-    from pushlog.io.detect import topic_map_of, topic_map_yaml  # noqa: PLC0415
-    from pushlog.io.reader import open_log  # noqa: PLC0415
-    from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415
+    from pushlog import api  # noqa: PLC0415
 
-    if out is not None:
-        check_target(out, overwrite=force)
-    with open_log(log) as reader:
-        tm, detected = topic_map_of(topic_map_for(None, object_name), reader)
-    how = f"found in {log}: {detected.describe()}" if detected else f"the canonical topics of {log}"
-    text = topic_map_yaml(
-        tm, f"pushlog {pushlog.__version__} topic map, {how}\nuse it: --pipeline FILE"
-    )
+    text, found = api.topic_map_text(log, object_name, out, force=force)
     if out is None:
         click.echo(text, nl=False)
         return
-    with atomic_path(out, overwrite=force) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    _wrote(f"wrote {out}: {detected.describe() if detected else 'canonical topics'}")
+    _wrote(f"wrote {out}: {found}")
 
 
 @cli.command("export")

@@ -37,15 +37,9 @@ def review_cmd(file: Path, html_out: Path | None, as_json: bool, force: bool) ->
       pushlog review pushlog-demo/run.mcap
       pushlog review pushlog-demo/plan.mcap --html plan.html
     """
-    from pushlog.apps.review import review, to_html  # noqa: PLC0415
-    from pushlog.io.atomic import atomic_path, check_target  # noqa: PLC0415
+    from pushlog import api  # noqa: PLC0415
 
-    if html_out is not None:
-        check_target(html_out, overwrite=force)
-    rv = review(file)
-    if html_out is not None:
-        with atomic_path(html_out, overwrite=force) as tmp:
-            tmp.write_text(to_html(rv), encoding="utf-8")
+    rv = api.review_file(file, html_out, force=force)
     if as_json:
         click.echo(
             json.dumps(
@@ -120,12 +114,10 @@ def run_cmd(
       pushlog run pipelines/demo.yaml
       pushlog run pipelines/demo.yaml --profile quick --set dir=/tmp/quick
     """
-    from pushlog.apps.pipeline import load_pipeline, run_pipeline  # noqa: PLC0415
+    from pushlog import api  # noqa: PLC0415
 
-    done = run_pipeline(
-        load_pipeline(pipeline_file, profile=profile, overrides=_assignments(assignments)),
-        _in_process,
-        _info,
+    done = api.run_pipeline_file(
+        pipeline_file, _in_process, _info, profile=profile, overrides=_assignments(assignments)
     )
     if as_json:
         click.echo(json.dumps(done, indent=2))
