@@ -25,8 +25,8 @@ from ompl import control as oc
 from ompl import util as ou
 
 from pushlog.planning.collision import Footprint
+from pushlog.planning.collision_kernels import achievable
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.kernels import achievable
 from pushlog.planning.rrt import PlanParams, thresholds
 from pushlog.planning.world import World
 

@@ -210,7 +210,7 @@ def test_cli_plan_improve(library: Library, tmp_path: Path) -> None:
 
 def test_push_risk_on_worked_numbers() -> None:
     """1 m cells, distance field 0.5 m at the query cell: clearance 0.5 − radius."""
-    from pushlog.planning.kernels import push_risk
+    from pushlog.planning.lattice_kernels import push_risk
 
     dist = np.full((3, 3), 0.5)
     risk = [push_risk(1.5, 1.5, dist, 0.0, 0.0, 1.0, r, 2.0, 0.4) for r in (0.5, 0.3, 0.1, 0.0)]
@@ -271,7 +271,7 @@ def test_the_lattice_bound_is_admissible_and_tight_on_a_straight_run(library: Li
     the object at most the library's longest displacement), so three is the fewest (brute
     force agrees). The bound there is exactly 3, and a search asked for fewer than 4 pushes
     finds the 3-push plan: a bound that over-estimates (twice it, say) prunes it away."""
-    from pushlog.planning.kernels import _pushes_left
+    from pushlog.planning.lattice_kernels import _pushes_left
 
     world, ob, rb, index = _setup(library, "empty_15x15.yaml")
     p = PlanParams()
@@ -311,7 +311,7 @@ def test_a_child_merges_into_its_cell_only_when_it_brings_no_fewer_pushes(
     from numba import types
     from numba.typed import Dict
 
-    from pushlog.planning.kernels import _children, _largest_outcome, lattice_key
+    from pushlog.planning.lattice_kernels import _children, _largest_outcome, lattice_key
     from pushlog.planning.rrt import thresholds
 
     world, ob, rb, index = _setup(library, "empty_15x15.yaml")

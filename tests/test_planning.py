@@ -342,7 +342,7 @@ def test_kernel_matches_numpy_reference(library: Library) -> None:
 
 
 def test_bucketed_nearest_equals_linear_scan() -> None:
-    from pushlog.planning.kernels import bucket_insert, bucket_most_similar, most_similar
+    from pushlog.planning.rrt_kernels import bucket_insert, bucket_most_similar, most_similar
 
     rng = np.random.default_rng(5)
     n = 3000
@@ -514,7 +514,7 @@ def test_robot_paths_from_the_raster_where_its_disk_fits_else_from_ompl(library:
 def test_the_lattice_object_check_agrees_with_shapely(library: Library) -> None:
     """``_clear_of_polygon`` passes a pose only if the robot's outline misses the object's,
     and fails every pose where they overlap (random poses around the chair)."""
-    from pushlog.planning.kernels import _clear_of_polygon
+    from pushlog.planning.robot_kernels import _clear_of_polygon
 
     fp = Footprint.of(library.robot_footprint)
     chair = polygon_at(library.object_footprint, np.array([0.0, 0.0, 0.4]))
@@ -623,7 +623,8 @@ def test_the_kernels_load_without_scipy_linalg_and_leave_numba_blas_working() ->
 
     code = (
         "import sys, numpy as np, numba, numba.np.linalg as nl\n"
-        "import pushlog.planning.kernels\n"
+        "import pushlog.planning.collision_kernels, pushlog.planning.rrt_kernels\n"
+        "import pushlog.planning.robot_kernels, pushlog.planning.lattice_kernels\n"
         "print('scipy.linalg' in sys.modules, nl.ensure_blas.__name__)\n"
         "f = numba.njit(lambda a, b: np.dot(a, b))\n"
         "print(f(np.eye(2), np.array([[1.0, 2.0], [3.0, 4.0]]))[1, 0])\n"
@@ -872,7 +873,7 @@ def test_the_extension_prefers_the_outcome_most_similar_to_the_sample(library: L
     """sim(p₁, p₂) = (dmax / dist) · cos(θ₁ − θ₂), by hand for every outcome of a node: the
     RRT's extend step takes the outcome nearest the sample in position and heading."""
     from pushlog.planning.index import build_index
-    from pushlog.planning.kernels import outcomes
+    from pushlog.planning.rrt_kernels import outcomes
 
     index = build_index(library, 3.0)
     x = np.array([5.0, 5.0, 0.3])

@@ -11,7 +11,7 @@ weight 1 a search that empties its queue has found the fewest pushes on that lat
 falling weights (3, 2, 1.5, 1), each bounded by the best plan so far, within one budget of
 expanded nodes (a count, so the result does not depend on the machine). With
 ``PlanParams.risk_weight`` a push that ends near obstacles costs more than 1
-(:func:`pushlog.planning.kernels.push_risk`): the search then trades pushes for clearance.
+(:func:`pushlog.planning.lattice_kernels.push_risk`): the search then trades pushes for clearance.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 from pushlog.planning.collision import Footprint
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.kernels import lattice_key, lattice_search, push_risk
+from pushlog.planning.lattice_kernels import lattice_key, lattice_search, push_risk
 from pushlog.planning.rrt import PlanParams, thresholds
 from pushlog.planning.world import World
 

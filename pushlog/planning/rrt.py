@@ -1,6 +1,6 @@
 """The achievable sequence-RRT (docs/method.md, "Planning"; paper §3.3).
 
-The main loop (compiled: :func:`pushlog.planning.kernels.grow`) reads like the algorithm::
+The main loop (compiled: :func:`pushlog.planning.rrt_kernels.grow`) reads like the algorithm::
 
     sample  ← goal with probability goal_bias, else a random pose in the map
     near    ← the live node most similar to the sample: (dmax / dist) · cos(Δθ)
@@ -26,8 +26,9 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.collision_kernels import achievable
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.kernels import achievable, bucket_insert, grow
+from pushlog.planning.rrt_kernels import bucket_insert, grow
 from pushlog.planning.world import World
 from pushlog.types.plan import Status
 
@@ -230,7 +231,7 @@ class SequenceRRT:
     ) -> tuple[Status, int]:
         """Grow the tree from ``start`` (or continue it) until a node reaches the goal.
 
-        The loop runs compiled (:func:`pushlog.planning.kernels.grow`) on batches of draws
+        The loop runs compiled (:func:`pushlog.planning.rrt_kernels.grow`) on batches of draws
         from the seeded generator; the time limit is checked between batches. Returns the
         status and the goal node (-1 unless EXACT). ``node_cap``: stop at this many nodes
         instead of ``params.node_cap`` (NO_PLAN; call again to go on).
