@@ -197,7 +197,7 @@ def _random_doc(rng: np.random.Generator, depth: int = 0) -> object:
 def _yaml_cases(inputs: Inputs, n: int, rng: np.random.Generator) -> Iterator[Case]:
     from pushlog.apps.bench import load_suite, plan_params, suite_scenes  # noqa: PLC0415
     from pushlog.apps.pipeline import load_pipeline  # noqa: PLC0415
-    from pushlog.planning.world import load_world  # noqa: PLC0415
+    from pushlog.io.maps import load_world  # noqa: PLC0415
     from pushlog.sim.configurations import load_demonstration  # noqa: PLC0415
 
     def suite(p: Path) -> object:
@@ -236,7 +236,7 @@ BOMB = "".join(
 
 
 def _hostile_scenes(inputs: Inputs) -> Iterator[Case]:
-    from pushlog.planning.world import load_world  # noqa: PLC0415
+    from pushlog.io.maps import load_world  # noqa: PLC0415
 
     circles = "".join(f"- circle: {{center: [{k % 100 * 0.1}, {k // 100 * 0.1}], radius: 0.01}}\n"
                       for k in range(20_000))  # fmt: skip
@@ -262,7 +262,7 @@ def _hostile_scenes(inputs: Inputs) -> Iterator[Case]:
 
 
 def _ros_maps(inputs: Inputs, n: int, rng: np.random.Generator) -> Iterator[Case]:
-    from pushlog.planning.world import load_world  # noqa: PLC0415
+    from pushlog.io.maps import load_world  # noqa: PLC0415
 
     values = [0.05, 0.0, -1.0, float("nan"), float("inf"), 1e9, "x", None, [0, 0], [0, 0, 0],
               [0, 0, 0.5], [float("nan"), 0, 0], 1, 255]  # fmt: skip
@@ -429,7 +429,7 @@ def _special_file_cases(inputs: Inputs) -> Iterator[Case]:
     """Devices, FIFOs and directories where a file is read: refused, never read for ever."""
     from pushlog.apps.bench import load_suite  # noqa: PLC0415
     from pushlog.apps.pipeline import load_pipeline  # noqa: PLC0415
-    from pushlog.planning.world import load_world  # noqa: PLC0415
+    from pushlog.io.maps import load_world  # noqa: PLC0415
     from pushlog.sim.configurations import load_configurations  # noqa: PLC0415
 
     readers: dict[str, Callable[[Path], object]] = {

@@ -26,11 +26,11 @@ import yaml
 from pushlog.apps.bench import run_suite
 from pushlog.apps.evaluate import EvaluateParams, evaluate
 from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.io.maps import load_world
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
 from pushlog.parallel import Executor, LocalExecutor, RayExecutor
-from pushlog.planning.world import load_world
 from pushlog.sim.configurations import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.types.library import Library

@@ -36,13 +36,14 @@ from pathlib import Path
 import numpy as np
 
 from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.io.maps import load_world
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
-from pushlog.planning.world import Grid, World, load_world, scene_world
+from pushlog.planning.world import Grid, World, scene_world
 from pushlog.sim.configurations import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.types.library import Library

@@ -28,6 +28,7 @@ from pushlog.errors import OutputExistsError, PushlogError
 from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
 from pushlog.io.atomic import OutputKindError, atomic_path, check_target
 from pushlog.io.logformat import LogFormat, format_for_path
+from pushlog.io.maps import load_world
 from pushlog.io.store import content_hash
 from pushlog.io.store.library import (
     load_library,
@@ -39,7 +40,7 @@ from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
 from pushlog.library.gaps import library_gaps
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.rrt import PlanParams
-from pushlog.planning.world import World, load_world
+from pushlog.planning.world import World
 from pushlog.shipped import resolve, shipped
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, Status

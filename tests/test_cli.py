@@ -311,8 +311,8 @@ def test_numbers_out_of_range_are_refused_before_any_work(args: list[str], optio
 
 
 def test_scene_writes_a_scene_the_planner_reads(tmp_path: Path) -> None:
+    from pushlog.io.maps import load_world
     from pushlog.planning.scenes import SceneSpec, generated_world
-    from pushlog.planning.world import load_world
 
     out, png = tmp_path / "ward-2.yaml", tmp_path / "ward-2.png"
     args = ["scene", "ward", "--seed", "2", "--out", str(out), "--png", str(png)]

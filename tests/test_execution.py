@@ -26,9 +26,10 @@ from pushlog.execution.monitor import (
 )
 from pushlog.execution.policy import ExecuteParams, execute_policy
 from pushlog.geometry import se2
+from pushlog.io.maps import load_world
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
-from pushlog.planning.world import World, load_world
+from pushlog.planning.world import World
 from pushlog.types import EventKind
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, Status

@@ -178,7 +178,7 @@ def test_the_check_keeps_the_shape_of_the_poses_and_the_map_origin(tmp_path: Pat
     ROS map whose origin is (1.5, -2.0): x and y of the origin must not be swapped."""
     from PIL import Image
 
-    from pushlog.planning.world import load_world
+    from pushlog.io.maps import load_world
 
     img = np.full((120, 100), 254, dtype=np.uint8)  # 5 m × 6 m at 5 cm, free
     img[40:60, 30:50] = 0  # an occupied block

@@ -13,13 +13,14 @@ import numpy as np
 import pytest
 
 from pushlog.geometry import se2
+from pushlog.io.maps import load_world
 from pushlog.io.store.library import save_library
 from pushlog.planning import lattice
 from pushlog.planning.collision import Footprint
 from pushlog.planning.index import SequenceIndex, build_index
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams, achievable_from
-from pushlog.planning.world import World, load_world
+from pushlog.planning.world import World
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, Status
 

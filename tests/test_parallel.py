@@ -20,11 +20,11 @@ import pytest
 from pushlog.apps.evaluate import EvaluateParams, evaluate
 from pushlog.apps.ingest import IngestParams, ingest
 from pushlog.errors import ConfigError
+from pushlog.io.maps import load_world
 from pushlog.io.store.trials import save_trials
 from pushlog.io.topicmap import TopicMap
 from pushlog.library.build import BuildParams, build_library, merge_libraries
 from pushlog.parallel import LocalExecutor, RayExecutor, Task, make_executor, task_seed
-from pushlog.planning.world import load_world
 from pushlog.types.library import Library
 from tests.conftest import cpu_hog, record_cmd, tiny_suite
 

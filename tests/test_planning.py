@@ -17,6 +17,7 @@ from rosbags.highlevel import AnyReader
 
 from pushlog.errors import ConfigError, PushlogError
 from pushlog.geometry import se2
+from pushlog.io.maps import load_world
 from pushlog.io.store.library import require_kept, save_library
 from pushlog.io.store.plan import read_plan, write_plan
 from pushlog.io.typestores import ros2_typestore
@@ -24,7 +25,7 @@ from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import sigma_points
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
-from pushlog.planning.world import World, load_world, polygon_at
+from pushlog.planning.world import World, polygon_at
 from pushlog.types.library import Library, LibrarySequence
 from pushlog.types.plan import Plan, Status
 

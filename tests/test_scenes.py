@@ -91,7 +91,7 @@ def test_scene_command_writes_a_loadable_scene_and_reports_it_as_json(tmp_path: 
     from click.testing import CliRunner
 
     from pushlog.cli import cli
-    from pushlog.planning.world import load_world
+    from pushlog.io.maps import load_world
 
     out = tmp_path / "ward-2.yaml"
     result = CliRunner().invoke(cli, ["scene", "ward", "--seed", "2", "--out", str(out), "--json"])

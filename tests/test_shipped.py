@@ -12,10 +12,10 @@ from click.testing import CliRunner
 from pushlog.apps.bench import load_suite
 from pushlog.cli import cli
 from pushlog.errors import ConfigError
+from pushlog.io.maps import load_world
 from pushlog.io.store.library import save_library
 from pushlog.io.store.plan import plan_inputs, read_plan
 from pushlog.io.topicmap import load_topic_map
-from pushlog.planning.world import load_world
 from pushlog.shipped import CHECKOUT_NAMES, DATA, catalogue, resolve
 from pushlog.types.library import Library
 

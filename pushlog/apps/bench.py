@@ -38,6 +38,7 @@ from pushlog.execution.policy import (
     first_plan,
 )
 from pushlog.execution.predict import predict_execution
+from pushlog.io.maps import load_world
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, merge_libraries, update_library
@@ -48,7 +49,7 @@ from pushlog.planning.collision import Footprint
 from pushlog.planning.planner import HEMMED_IN
 from pushlog.planning.rrt import PlanParams
 from pushlog.planning.scenes import connected, generated_world, spec_from
-from pushlog.planning.world import World, load_world
+from pushlog.planning.world import World
 from pushlog.shipped import resolve
 from pushlog.sim.configurations import RecordParams
 from pushlog.sim.executor import execute

@@ -20,9 +20,9 @@ from hypothesis import HealthCheck, given, settings
 from pushlog.apps.bench import load_suite, plan_params, suite_scenes
 from pushlog.apps.pipeline import load_pipeline, run_pipeline
 from pushlog.errors import ConfigError, PushlogError
+from pushlog.io.maps import load_world
 from pushlog.io.topicmap import load_topic_map
 from pushlog.limits import parse_yaml
-from pushlog.planning.world import load_world
 from pushlog.sim.configurations import load_demonstration
 
 BOMB = """\

@@ -24,6 +24,7 @@ from mcap_ros2.decoder import DecoderFactory
 import pushlog
 from pushlog.errors import OutputExistsError, PushlogError
 from pushlog.geometry import se2
+from pushlog.io.maps import load_world
 from pushlog.io.store import content_hash
 from pushlog.io.store.library import save_library
 from pushlog.io.store.plan import (
@@ -36,7 +37,6 @@ from pushlog.io.store.plan import (
 )
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
-from pushlog.planning.world import load_world
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, PlanStep, Status
 

@@ -15,13 +15,13 @@ from pushlog.apps.ingest import IngestParams, attribute_executed, execution_sour
 from pushlog.errors import PushlogError
 from pushlog.execution.policy import ExecuteParams, Execution
 from pushlog.geometry import se2
+from pushlog.io.maps import load_world
 from pushlog.io.reader import open_log
 from pushlog.io.store.library import load_library, save_library
 from pushlog.io.topicmap import TopicMap
 from pushlog.library.build import BuildParams, build_library, update_library
 from pushlog.planning.planner import plan
 from pushlog.planning.rrt import PlanParams
-from pushlog.planning.world import load_world
 from pushlog.sim.executor import execute
 from pushlog.stages.trials import ClusterParams
 from pushlog.types.library import EXECUTED, RECORDED, Library

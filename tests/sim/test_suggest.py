@@ -88,7 +88,7 @@ def test_record_takes_the_suggested_list(chair: Library, tmp_path: Path) -> None
 
 
 def test_with_a_map_the_ways_out_of_hemmed_in_poses_come_before_the_gaps(chair: Library) -> None:
-    from pushlog.planning.world import load_world
+    from pushlog.io.maps import load_world
     from pushlog.sim.suggest import hemmed, near_obstacle_poses
 
     maps = Path(__file__).resolve().parents[2] / "datasets" / "maps"
