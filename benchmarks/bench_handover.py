@@ -28,8 +28,8 @@ from bench_plan import narrow_passage, pairs, sized_library
 
 from pushlog.io.maps import load_world
 from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
 from pushlog.types.library import Library
 from pushlog.types.plan import Status

@@ -38,8 +38,8 @@ from pushlog.io.maps import load_world
 from pushlog.planning import lattice
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import build_index
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.scenes import SceneSpec, generated_world
 from pushlog.planning.world import World
 from pushlog.types.library import Library

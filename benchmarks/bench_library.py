@@ -26,7 +26,7 @@ from pushlog.io.store.trials import counts, load_trials, save_trials
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
-from pushlog.sim.configurations import RecordParams
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorder import record
 
 

@@ -31,7 +31,7 @@ from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
 from pushlog.parallel import Executor, LocalExecutor, RayExecutor
-from pushlog.sim.configurations import RecordParams
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.types.library import Library
 

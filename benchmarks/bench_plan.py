@@ -41,10 +41,10 @@ from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
 from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import Grid, World, scene_world
-from pushlog.sim.configurations import RecordParams
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.types.library import Library
 from pushlog.types.plan import Status

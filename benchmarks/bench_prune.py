@@ -30,7 +30,7 @@ from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library
 from pushlog.library.select import prune
 from pushlog.planning.scenes import generated_world, spec_from
-from pushlog.sim.configurations import RecordParams
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.types.library import Library
 

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from pushlog.geometry import se2
-from pushlog.sim.configurations import RecordParams
+from pushlog.sim.params import RecordParams
 from pushlog.sim.session import new_session, record_session
 from pushlog.sim.trial import TrialRecord
 

@@ -34,9 +34,9 @@ from bench_plan import library
 from pushlog.geometry import se2
 from pushlog.io.maps import load_world
 from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
 from pushlog.planning.robot import RobotPlanner, seed_ompl
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.scenes import SceneSpec, generated_world
 from pushlog.planning.world import World
 from pushlog.types.library import Library

@@ -42,7 +42,7 @@ from pushlog.io.topicmap import PoseSource, TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.parallel import LocalExecutor
 from pushlog.sim import sensing
-from pushlog.sim.configurations import RecordParams
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.stages.tracker import TrackerParams
 from pushlog.types import EventKind

@@ -30,7 +30,7 @@ from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, merge_libraries
 from pushlog.planning.scenes import generated_world, spec_from
 from pushlog.planning.world import World
-from pushlog.sim.configurations import RecordParams
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.sim.suggest import hemmed, near_obstacle_poses, suggest, suggestions_yaml
 from pushlog.types.library import Library

@@ -27,7 +27,8 @@ from ompl import util as ou
 from pushlog.planning.collision import Footprint
 from pushlog.planning.collision_kernels import achievable
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.rrt import PlanParams, thresholds
+from pushlog.planning.params import PlanParams
+from pushlog.planning.rrt import thresholds
 from pushlog.planning.world import World
 
 ou.setLogLevel(ou.LOG_NONE)

@@ -38,8 +38,8 @@ from pushlog.io.store.library import (
 )
 from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
 from pushlog.library.gaps import library_gaps
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan_shortest
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
 from pushlog.shipped import resolve, shipped
 from pushlog.types.library import Library
@@ -52,13 +52,14 @@ if TYPE_CHECKING:
     from pushlog.apps.ingest import IngestParams
     from pushlog.apps.pipeline import Report, Runner
     from pushlog.apps.review import Review
-    from pushlog.execution.policy import ExecuteParams, Execution
+    from pushlog.execution.params import ExecuteParams
+    from pushlog.execution.policy import Execution
     from pushlog.io.live import LiveLog
     from pushlog.io.topicmap import TopicMap
     from pushlog.library.build import BuildParams
     from pushlog.parallel import Executor
     from pushlog.planning.scenes import SceneSpec
-    from pushlog.sim.configurations import RecordParams
+    from pushlog.sim.params import RecordParams
     from pushlog.sim.suggest import Suggestion
     from pushlog.types.trials import TrialsDataset
 
@@ -265,7 +266,7 @@ def execute_plan_params() -> PlanParams:
 
 def _predict(world: World, lib: Library, plan: Plan, runs: int, seed: int) -> dict[str, object]:
     """Return the prediction of ``plan``'s execution with ``pushlog execute``'s parameters."""
-    from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
+    from pushlog.execution.params import ExecuteParams  # noqa: PLC0415
     from pushlog.execution.predict import predict_execution  # noqa: PLC0415
 
     made = predict_execution(world, lib, plan, ExecuteParams(), execute_plan_params(), runs, seed)

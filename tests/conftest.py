@@ -94,7 +94,7 @@ def tiny_suite(tasks_per_scene: int) -> dict[str, object]:
 def chair_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A recording in pybullet: the chair, 7 configurations × 3 trials (read it only)."""
     from pushlog.io.writer import LogFormat
-    from pushlog.sim.configurations import RecordParams
+    from pushlog.sim.params import RecordParams
     from pushlog.sim.recorder import record
 
     log = tmp_path_factory.mktemp("rec") / "chair.mcap"

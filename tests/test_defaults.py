@@ -1,9 +1,11 @@
 """Every command-line default equals the default of the API parameter it sets.
 
-The options of `plan`, `execute`, `build-library` and `record` restate their dataclass
-defaults (the CLI module imports no numba or pybullet at start-up, so it cannot read them
-from their modules); this test walks those commands and fails on any that drifted, so that
-`pushlog <command>` and a Python user of `pushlog.api` get the same run.
+The options of `plan`, `execute`, `build-library` and `record` take their defaults from
+their dataclass fields (`pushlog.cli._shared.defaults_from`; the dataclasses live in light
+modules, `*/params.py`, so that the CLI reads them without numba or pybullet); `ingest` and
+`evaluate` still state theirs. This test walks those commands and fails on any option that
+disagrees with the field it sets, so that `pushlog <command>` and a Python user of
+`pushlog.api` get the same run.
 """
 
 from __future__ import annotations
@@ -15,12 +17,15 @@ from typing import Any
 import click
 import pytest
 
+from pushlog.apps.evaluate import EvaluateParams
 from pushlog.cli import cli
 from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
-from pushlog.execution.policy import ExecuteParams
-from pushlog.planning.rrt import PlanParams
-from pushlog.sim.configurations import RecordParams
-from pushlog.stages.stats import ReliabilityParams
+from pushlog.execution.params import ExecuteParams
+from pushlog.library.build import BuildParams
+from pushlog.planning.params import PlanParams
+from pushlog.sim.params import RecordParams
+from pushlog.stages.params import ReliabilityParams
+from pushlog.stages.timeline import ResampleParams
 
 # an option's name where it differs from its field's, per command
 ALIASES = {
@@ -35,8 +40,10 @@ TARGETS: dict[str, list[object]] = {
         ExecuteParams(),
         PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT),
     ],
-    "build-library": [ReliabilityParams()],
+    "build-library": [ReliabilityParams(), BuildParams()],
     "record": [RecordParams()],
+    "ingest": [ResampleParams()],
+    "evaluate": [EvaluateParams()],
 }
 
 
@@ -69,7 +76,7 @@ def _mismatches(command: str, cmd: click.Command) -> tuple[int, list[tuple[str, 
 @pytest.mark.parametrize("command", sorted(TARGETS))
 def test_option_defaults_equal_the_apis(command: str) -> None:
     checked, wrong = _mismatches(command, cli.commands[command])
-    assert checked >= 3, f"{command}: no option matched its parameters"
+    assert checked >= (1 if command == "ingest" else 3), f"{command}: too few options matched"
     assert wrong == []
 
 

@@ -17,18 +17,18 @@ import numpy as np
 import pytest
 
 from pushlog.execution.monitor import (
-    CHI2_3_95,
     deviation2,
     expected_outcome,
     prediction_threshold,
     relaxed,
     within,
 )
-from pushlog.execution.policy import ExecuteParams, execute_policy
+from pushlog.execution.params import CHI2_3_95, ExecuteParams
+from pushlog.execution.policy import execute_policy
 from pushlog.geometry import se2
 from pushlog.io.maps import load_world
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
 from pushlog.types import EventKind
 from pushlog.types.library import Library
@@ -1518,3 +1518,12 @@ def test_the_recheck_switches_to_the_runs_working_library(library: Library) -> N
     assert all(r or not w for r, w in zip(recorded, widened, strict=True))  # never the reverse
     checks.use(library)
     assert answers(library) == recorded
+
+
+def test_the_written_out_chi2_quantile_is_scipys() -> None:
+    """`CHI2_3_95` is written out (scipy.stats is slow to import); scipy is the oracle."""
+    from scipy.stats import chi2
+
+    from pushlog.execution.params import CHI2_3_95
+
+    assert float(chi2.ppf(0.95, 3)) == CHI2_3_95  # exactly: it is recorded in every run log

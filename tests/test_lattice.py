@@ -18,8 +18,9 @@ from pushlog.io.store.library import save_library
 from pushlog.planning import lattice
 from pushlog.planning.collision import Footprint
 from pushlog.planning.index import SequenceIndex, build_index
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams, achievable_from
+from pushlog.planning.rrt import achievable_from
 from pushlog.planning.world import World
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, Status

@@ -183,7 +183,7 @@ def test_cli_ingest_build_show_export_plot(tmp_path: Path) -> None:
 
 @pytest.mark.sim
 def test_recorded_log_segments_and_groups_like_its_events(tmp_path: Path) -> None:
-    from pushlog.sim.configurations import RecordParams
+    from pushlog.sim.params import RecordParams
     from pushlog.sim.recorder import record
 
     log = tmp_path / "rec.mcap"

@@ -217,7 +217,7 @@ def test_a_killed_ray_worker_is_retried_without_partial_or_duplicate_output(
     import threading
 
     from pushlog.io.writer import LogFormat
-    from pushlog.sim.configurations import RecordParams
+    from pushlog.sim.params import RecordParams
     from pushlog.sim.recorder import record_sessions
     from pushlog.sim.session import partial_dir
 

@@ -23,8 +23,8 @@ from pushlog.io.store.plan import read_plan, write_plan
 from pushlog.io.typestores import ros2_typestore
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import sigma_points
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World, polygon_at
 from pushlog.types.library import Library, LibrarySequence
 from pushlog.types.plan import Plan, Status

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from pushlog.execution.policy import ExecuteParams
+from pushlog.execution.params import ExecuteParams
 from pushlog.execution.predict import ModelRobot, predict_execution
 from pushlog.geometry import se2
 from pushlog.io.maps import load_world
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import scene_world
 from pushlog.types import EventKind
 from pushlog.types.library import Library

@@ -86,7 +86,7 @@ def test_html_report_loads_and_draws_in_chromium(tmp_path: Path) -> None:
 
 def test_each_steps_threshold_comes_from_its_at_rest_event() -> None:
     from pushlog.apps.review import Review, step_thresholds
-    from pushlog.execution.monitor import CHI2_3_95
+    from pushlog.execution.params import CHI2_3_95
     from pushlog.types import EventKind, TrialEvent
 
     def rest(k: int, detail: str) -> TrialEvent:

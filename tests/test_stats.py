@@ -7,10 +7,10 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from pushlog.geometry.se2 import wrap
+from pushlog.stages.params import ReliabilityParams
 from pushlog.stages.stats import (
     EMPTY,
     OutlierParams,
-    ReliabilityParams,
     mad_outliers,
     mahalanobis2,
     merge,

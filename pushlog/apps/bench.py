@@ -30,11 +30,11 @@ import pushlog
 from pushlog.apps.evaluate import random_free_poses
 from pushlog.apps.ingest import IngestParams, LogPart, ingest, ingest_log, merge_parts
 from pushlog.errors import ConfigError
+from pushlog.execution.params import ExecuteParams
 from pushlog.execution.policy import (
     MONITORS,
     REPLAN_CAUSES,
     REPLAN_GOALS,
-    ExecuteParams,
     first_plan,
 )
 from pushlog.execution.predict import predict_execution
@@ -46,13 +46,13 @@ from pushlog.limits import load_yaml
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
 from pushlog.planning.collision import Footprint
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import HEMMED_IN
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.scenes import connected, generated_world, spec_from
 from pushlog.planning.world import World
 from pushlog.shipped import resolve
-from pushlog.sim.configurations import RecordParams
 from pushlog.sim.executor import execute
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.sim.sensing import execution_std
 from pushlog.types.library import Library

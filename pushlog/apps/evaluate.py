@@ -26,8 +26,8 @@ import pushlog
 from pushlog.errors import PushlogError
 from pushlog.parallel import Executor, LocalExecutor, Task, task_seed
 from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
 from pushlog.types.library import Library
 from pushlog.types.plan import Status

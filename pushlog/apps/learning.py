@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from pushlog.apps.bench import Rounds, Run, summary_markdown, wilson, write_runs_csv
-from pushlog.execution.monitor import CHI2_3_95
+from pushlog.execution.params import CHI2_3_95
 
 TARGET_CALIBRATION = 0.95
 

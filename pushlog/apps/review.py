@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from pushlog.execution.monitor import CHI2_3_95
+from pushlog.execution.params import CHI2_3_95
 from pushlog.geometry.se2 import motion_segments
 from pushlog.io.extract import extract
 from pushlog.io.messages import read_review_markers

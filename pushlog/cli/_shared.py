@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import math
 from collections.abc import Callable, Iterator
@@ -281,3 +282,27 @@ def _one_line(text: str) -> str:
     """
     flat = " ".join(text.split())
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in flat)
+
+
+def defaults_from(*params: object, aliases: dict[str, str] | None = None) -> Callable[[F], F]:
+    """Give each option of a command that sets a field of ``params`` that field's value.
+
+    ``params`` are instances of the API's parameter dataclasses with the defaults a Python
+    user gets (``PlanParams()``, ``ExecuteParams()``); ``aliases`` maps an option's name to
+    its field's where they differ. Put it right under ``@cli.command``: the options are
+    attached by then, and their defaults then exist in one place, the dataclass.
+    """
+    names = aliases or {}
+
+    def bind(f: F) -> F:
+        for option in getattr(f, "__click_params__", []):
+            field = names.get(option.name, option.name)
+            for p in params:
+                if field in {x.name for x in dataclasses.fields(p)}:  # type: ignore[arg-type]
+                    value = getattr(p, field)
+                    option.default = value
+                    option.show_default = True
+                    break
+        return f
+
+    return bind

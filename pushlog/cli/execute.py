@@ -16,18 +16,26 @@ from pushlog.cli._shared import (
     _serving,
     _wrote,
     cli,
+    defaults_from,
     live_options,
     seed_option,
     sensing_option,
 )
 from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
+from pushlog.execution.params import ExecuteParams
 from pushlog.models import FLOORS
+from pushlog.planning.params import PlanParams
 
 if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
     from pushlog.io.live import LiveLog
 
 
+# pushlog execute plans and replans in the anytime mode, with a push-risk cost
+ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
+
+
 @cli.command("execute")
+@defaults_from(ExecuteParams(), ANYTIME, aliases={"max_sim": "max_sim_s"})
 @click.argument("plan_file", type=click.Path(path_type=Path), required=False)
 @click.option(
     "--library",
@@ -61,15 +69,11 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
 @seed_option("Seed of the (re)planner.")
 @click.option(
     "--max-pushes",
-    default=60,
-    show_default=True,
     type=click.IntRange(min=1, max=10_000),
     help="Stop after this many pushes.",
 )
 @click.option(
     "--max-replans",
-    default=20,
-    show_default=True,
     type=click.IntRange(min=0, max=10_000),
     help="Stop after this many replans.",
 )
@@ -111,23 +115,17 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
 )
 @click.option(
     "--improve",
-    default=EXECUTE_IMPROVE,
-    show_default=True,
     type=click.IntRange(min=0, max=10_000_000),
     help="Plans and replans: search this many lattice nodes for fewer pushes after the "
     "first solution (see pushlog plan --improve; 0: the paper's first solutions).",
 )
 @click.option(
     "--risk-weight",
-    default=EXECUTE_RISK_WEIGHT,
-    show_default=True,
     type=FiniteRange(0.0, 100.0),
     help="With --improve: the extra cost, in pushes, of a push that ends at an obstacle.",
 )
 @click.option(
     "--learn/--no-learn",
-    default=True,
-    show_default=True,
     help="Merge each executed push (at rest, no contact) into the run's working copy of "
     "the library, so that the rest of the run plans and monitors with what it did here.",
 )
@@ -168,8 +166,6 @@ def execute_cmd(
       pushlog execute plan.mcap --live --live-wait   # in Foxglove: ws://127.0.0.1:8765
     """
     from pushlog.api import execute_plan  # noqa: PLC0415
-    from pushlog.execution.policy import ExecuteParams  # noqa: PLC0415
-    from pushlog.planning.rrt import PlanParams  # noqa: PLC0415
 
     if plan_file is None and (
         library_path is None or map_path is None or start is None or goal is None

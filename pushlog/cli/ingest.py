@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict
 from pathlib import Path
 
@@ -17,9 +16,11 @@ from pushlog.cli._shared import (
     _s,
     _wrote,
     cli,
+    defaults_from,
     executor_options,
 )
 from pushlog.parallel import Executor
+from pushlog.stages.params import ReliabilityParams
 
 
 @cli.command("ingest")
@@ -110,6 +111,7 @@ def ingest_cmd(
 
 
 @cli.command("build-library")
+@defaults_from(ReliabilityParams())
 @click.argument("trials", type=click.Path(path_type=Path))
 @click.argument("new_trials", type=click.Path(path_type=Path), required=False)
 @click.option("--out", type=click.Path(path_type=Path), help="Output library directory.")
@@ -127,37 +129,27 @@ def ingest_cmd(
 @click.option(
     "--max-std-xy",
     type=FiniteRange(min=0, min_open=True, max=100),
-    default=0.2,
-    show_default=True,
     help="Reliability: largest std of final x and y, m.",
 )
 @click.option(
     "--max-std-theta",
     type=FiniteRange(min=0, min_open=True, max=10),
-    default=math.pi / 9,
-    show_default=True,
     help="Reliability: largest std of final heading, rad.",
 )
 @click.option(
     "--min-trials",
     type=click.IntRange(min=2, max=1_000_000),
-    default=2,
-    show_default=True,
     help="Fewest trials for a sequence to be judged.",
 )
 @click.option(
     "--min-motion-xy",
     type=FiniteRange(min=0, max=100),
-    default=0.05,
-    show_default=True,
     help="Reliability: a push whose mean moves the object less than this (m) and turns it "
     "less than --min-motion-theta is no move (its outcome is the floor's noise).",
 )
 @click.option(
     "--min-motion-theta",
     type=FiniteRange(min=0, max=10),
-    default=math.radians(5.0),
-    show_default=True,
     help="Reliability: the turn (rad) below which a push that also moves the object less "
     "than --min-motion-xy is no move.",
 )
@@ -201,7 +193,6 @@ def build_library_cmd(
     from pushlog.api import build_library_dir, update_library_dir  # noqa: PLC0415
     from pushlog.library.build import BuildParams, KeyframeParams, trial_origins  # noqa: PLC0415
     from pushlog.library.gaps import library_gaps  # noqa: PLC0415
-    from pushlog.stages.stats import ReliabilityParams  # noqa: PLC0415
 
     params = BuildParams(
         keyframes=KeyframeParams(keyframe_every),

@@ -20,11 +20,14 @@ from pushlog.cli._shared import (
     _s,
     _wrote,
     cli,
+    defaults_from,
     seed_option,
 )
+from pushlog.planning.params import PlanParams
 
 
 @cli.command("plan")
+@defaults_from(PlanParams(), aliases={"time_limit": "time_limit_s"})
 @LIBRARY_OPTION
 @MAP_OPTION
 @click.option(
@@ -56,49 +59,36 @@ from pushlog.cli._shared import (
 @click.option(
     "--time-limit",
     type=FiniteRange(min=0, min_open=True, max=86_400),
-    default=None,
     help="Give up after this many seconds for the whole command, all --tries (status TIMEOUT).",
 )
 @click.option(
     "--node-cap",
     type=click.IntRange(min=1, max=5_000_000),
-    default=33_750,
-    show_default=True,
     help="Give up at this many nodes (status NO_PLAN).",
 )
 @click.option(
     "--goal-bias",
     type=FiniteRange(0.0, 1.0),
-    default=0.2,
-    show_default=True,
     help="Probability of sampling the goal.",
 )
 @click.option(
     "--delta",
     type=FiniteRange(min=0, min_open=True, max=100),
-    default=0.2,
-    show_default=True,
     help="Goal position tolerance, m.",
 )
 @click.option(
     "--omega",
     type=FiniteRange(min=0, min_open=True, max=math.pi),
-    default=math.pi / 9,
-    show_default=True,
     help="Goal heading tolerance, rad.",
 )
 @click.option(
     "--zeta",
     type=FiniteRange(0.0, 10.0),
-    default=3.0,
-    show_default=True,
     help="Sigma-point spread.",
 )
 @click.option(
     "--clearance",
     type=FiniteRange(0.0, 1.0),
-    default=0.0,
-    show_default=True,
     help="Metres the object's keyframes and sigma points keep from obstacles (beyond 6 cm).",
 )
 @click.option(
@@ -110,8 +100,6 @@ from pushlog.cli._shared import (
 )
 @click.option(
     "--improve",
-    default=0,
-    show_default=True,
     type=click.IntRange(min=0, max=10_000_000),
     help="After the first plan, search this many lattice nodes for one of fewer pushes "
     "(a count, not a time: the same plan on any machine; 3000 took the benchmark plans "
@@ -119,8 +107,6 @@ from pushlog.cli._shared import (
 )
 @click.option(
     "--risk-weight",
-    default=0.0,
-    show_default=True,
     type=FiniteRange(0.0, 100.0),
     help="With --improve: a push that ends at an obstacle costs this many pushes more, "
     "falling to 0 at 0.3 m of clearance (plans that keep away from obstacles).",
@@ -179,7 +165,6 @@ def plan_cmd(
     import numpy as np  # noqa: PLC0415
 
     from pushlog.api import plan_to_file  # noqa: PLC0415
-    from pushlog.planning.rrt import PlanParams  # noqa: PLC0415
     from pushlog.types.plan import EXIT_CODES, Status  # noqa: PLC0415
 
     if risk_weight > 0 and improve == 0:

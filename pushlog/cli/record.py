@@ -14,6 +14,7 @@ from pushlog.cli._shared import (
     _serving,
     _wrote,
     cli,
+    defaults_from,
     executor_options,
     live_options,
     seed_option,
@@ -22,27 +23,26 @@ from pushlog.cli._shared import (
 from pushlog.io.logformat import LogFormat, format_for_path
 from pushlog.models import FLOORS, OBJECTS
 from pushlog.parallel import Executor
+from pushlog.sim.params import RecordParams
 
 if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
     from pushlog.io.live import LiveLog
 
 
 @cli.command("record")
+@defaults_from(RecordParams())
 @click.option(
     "--object",
     "object_name",
-    default="chair",
-    show_default=True,
     type=click.Choice(sorted(OBJECTS)),
     help="Object to push.",
 )
 @click.option(
     "--configs",
-    default=7,
-    show_default=True,
+    type=int,
     help="Random push configurations m (m + demonstrations must be prime).",
 )
-@click.option("--trials", default=5, show_default=True, help="Trials per configuration n.")
+@click.option("--trials", type=int, help="Trials per configuration n.")
 @seed_option("Seed of configurations and noise.")
 @click.option(
     "--out",
@@ -75,11 +75,9 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
     "--duration-range",
     nargs=2,
     type=float,
-    default=(1.0, 3.0),
-    show_default=True,
     help="Push durations, seconds.",
 )
-@click.option("--speed", default=0.3, show_default=True, help="Push speed, m/s.")
+@click.option("--speed", type=float, help="Push speed, m/s.")
 @click.option(
     "--noise",
     nargs=2,
@@ -166,8 +164,6 @@ def record_cmd(
       pushlog record --configs 0 --commands suggested.yaml --trials 8 --out more.mcap
       pushlog record --live --out chair.mcap   # watch it in Foxglove: ws://127.0.0.1:8765
     """
-    from pushlog.sim.configurations import RecordParams  # noqa: PLC0415 - imports pybullet
-
     params = RecordParams(
         object_name=object_name,
         configs=configs,

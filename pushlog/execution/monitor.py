@@ -29,12 +29,11 @@ import numpy.typing as npt
 from scipy.stats import chi2, f
 
 from pushlog.geometry import se2
-from pushlog.planning.rrt import PlanParams
+from pushlog.planning.params import PlanParams
 from pushlog.stages.stats import pose_mahalanobis2
 
 FloatArray = npt.NDArray[np.float64]
 
-CHI2_3_95 = float(chi2.ppf(0.95, 3))  # 7.8147: the 95 % quantile of χ² with 3 dof
 MIN_STD_XY = 0.01
 MIN_STD_THETA = math.radians(1.0)
 

@@ -25,13 +25,13 @@ import numpy.typing as npt
 
 import pushlog
 from pushlog.execution.monitor import (
-    CHI2_3_95,
     deviation2,
     expected_outcome,
     prediction_threshold,
     relaxed,
     within,
 )
+from pushlog.execution.params import ExecuteParams
 from pushlog.execution.robot import Contact, Robot
 from pushlog.geometry import se2
 from pushlog.library.build import BuildParams, merge_executed_push
@@ -39,9 +39,10 @@ from pushlog.models import APPROACH_DISTANCE
 from pushlog.planning.collision import Footprint, inflated
 from pushlog.planning.escape import escape_step
 from pushlog.planning.index import SequenceIndex, build_index
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.robot import RobotPlanner, seed_ompl
-from pushlog.planning.rrt import PlanParams, achievable_from
+from pushlog.planning.rrt import achievable_from
 from pushlog.planning.world import World, polygon_at
 from pushlog.types import EventKind
 from pushlog.types.library import Library, LibrarySequence
@@ -62,45 +63,6 @@ REPLAN_GOALS = ("auto", "strict", "relaxed")
 # larger first (measured: a robot corner cut 7 cm into an obstacle's 6 cm margin).
 TRACKING_MARGIN = 0.08
 LOOK_AGAIN_MAX_M = 0.1  # a second look that moved the object farther is not trusted
-
-
-@dataclass(frozen=True, slots=True)
-class ExecuteParams:
-    """Limits and tests of an execution."""
-
-    monitor: str = "predictive"  # or "chi2": the paper's fixed χ²₃(0.95) threshold
-    chi2: float = CHI2_3_95  # the threshold of monitor="chi2"
-    delta: float = 0.2
-    omega: float = math.pi / 9
-    max_pushes: int = 60
-    max_replans: int = 20
-    max_sim_s: float = 1800.0
-    floor: str = "hard"
-    approach_speed: float = 0.3
-    plan_tries: int = 8  # replans keep the shortest of this many plans
-    planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
-    sensing: str = "ideal"  # or "tags" / "depth": the robot sees the object through its camera
-    # the goal tolerances of a replan: "strict", the execution's own δ and ω (less the
-    # camera's goal margin: a replan's plan ends where the robot stops), or "relaxed", the
-    # paper's, grown with the distance still to go (Eqs. 8–9); "auto": strict with exact
-    # observation, relaxed through a camera (the previous default). Strict measured on the
-    # generalization suite (144 tasks, exact observation): the same share placed, 0.49
-    # fewer replans and 0.65 fewer pushes a run, planning time halved; through a camera on
-    # the shipped suite's scenes (64 runs each): depth 100 % either way, 2.41 replans
-    # against 2.75; tags 98 % against 94 % (3 tasks placed only strict, none only relaxed)
-    replan_goal: str = "strict"
-    # a replan from within this distance (m) and turn (rad) of where a push failed — it left
-    # the object short of where the plan needed it — plans without that push: replaying it
-    # from the same rest pose does the same (a nudge that did not move the object, pushed
-    # 10–19 times in a row until the replan limit, was most failed runs of the bench on
-    # libraries recorded with other seeds)
-    repeat_distance: float = 0.05
-    repeat_turn: float = math.radians(5.0)
-    max_repeats: int = 3  # how often a failed push is tried again when nothing else is
-    # each executed push (at rest, no contact with an obstacle) is a trial of its sequence:
-    # merged into the run's working copy of the library (build-library --update's rule), so
-    # the rest of the run plans and monitors with what the pushes did here
-    learn: bool = True
 
 
 @dataclass(frozen=True, slots=True)

@@ -22,11 +22,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
-from pushlog.execution.policy import ExecuteParams, approach_planners, execute_policy
+from pushlog.execution.params import ExecuteParams
+from pushlog.execution.policy import approach_planners, execute_policy
 from pushlog.execution.robot import Contact
 from pushlog.geometry import se2
+from pushlog.planning.params import PlanParams
 from pushlog.planning.robot import free_robot_start
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World
 from pushlog.types import EventKind
 from pushlog.types.library import Library, LibrarySequence

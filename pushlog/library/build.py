@@ -17,10 +17,10 @@ import numpy.typing as npt
 
 import pushlog
 from pushlog.errors import PushlogError
+from pushlog.stages.params import ReliabilityParams
 from pushlog.stages.stats import (
     EMPTY,
     OutlierParams,
-    ReliabilityParams,
     mad_outliers,
     mahalanobis2,
     merge,

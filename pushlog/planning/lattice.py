@@ -26,7 +26,8 @@ import numpy.typing as npt
 from pushlog.planning.collision import Footprint
 from pushlog.planning.index import SequenceIndex
 from pushlog.planning.lattice_kernels import lattice_key, lattice_search, push_risk
-from pushlog.planning.rrt import PlanParams, thresholds
+from pushlog.planning.params import PlanParams
+from pushlog.planning.rrt import thresholds
 from pushlog.planning.world import World
 
 FloatArray = npt.NDArray[np.float64]

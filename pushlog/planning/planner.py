@@ -19,8 +19,9 @@ from pushlog.geometry import se2
 from pushlog.planning import lattice
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import SequenceIndex, cached_index, object_checks
+from pushlog.planning.params import PlanParams
 from pushlog.planning.robot import RobotPlanner, seed_ompl
-from pushlog.planning.rrt import PlanParams, SequenceRRT, achievable_from
+from pushlog.planning.rrt import SequenceRRT, achievable_from
 from pushlog.planning.world import Grid, World
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, PlanStep, Status

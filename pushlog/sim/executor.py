@@ -24,7 +24,8 @@ import numpy.typing as npt
 import shapely
 from shapely.ops import triangulate
 
-from pushlog.execution.policy import ExecuteParams, Execution, approach_planners, execute_policy
+from pushlog.execution.params import ExecuteParams
+from pushlog.execution.policy import Execution, approach_planners, execute_policy
 from pushlog.execution.robot import Contact
 from pushlog.geometry import se2
 from pushlog.io import topics
@@ -33,8 +34,8 @@ from pushlog.io.messages import MarkerSpec
 from pushlog.io.store.plan import scene_markers, write_occupancy_grid, write_plan_steps
 from pushlog.io.writer import TrialLogWriter
 from pushlog.models import OBJECTS, ROBOT
+from pushlog.planning.params import PlanParams
 from pushlog.planning.robot import RobotPlanner, free_robot_start
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import World as PlanWorld
 from pushlog.sim._pybullet import pb
 from pushlog.sim.sensing import Observer, execution_std, mean_pose

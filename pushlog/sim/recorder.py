@@ -36,7 +36,8 @@ from pushlog.io.atomic import replace as atomic_replace
 from pushlog.io.live import LiveLog, canonical_channels
 from pushlog.io.writer import LogFormat
 from pushlog.parallel import Executor, Task
-from pushlog.sim.configurations import RecordParams, load_configurations
+from pushlog.sim.configurations import load_configurations
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorded_log import publish_trial, write_log
 from pushlog.sim.session import (
     ProgressFn,

@@ -21,10 +21,10 @@ from pushlog.errors import PushlogError
 from pushlog.io.atomic import atomic_path, fit_name
 from pushlog.sim.configurations import (
     PushConfiguration,
-    RecordParams,
     load_configurations,
     random_configurations,
 )
+from pushlog.sim.params import RecordParams
 from pushlog.sim.ticks import (
     T0_NS,
 )

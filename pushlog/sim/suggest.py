@@ -47,9 +47,10 @@ from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import build_index
 from pushlog.planning.rrt import achievable_from
 from pushlog.planning.world import World
-from pushlog.sim.configurations import PushConfiguration, RecordParams, random_configurations
+from pushlog.sim.configurations import PushConfiguration, random_configurations
+from pushlog.sim.params import RecordParams
 from pushlog.sim.ticks import LOG_RATE_HZ
-from pushlog.stages.stats import ReliabilityParams
+from pushlog.stages.params import ReliabilityParams
 from pushlog.types.library import Library, LibrarySequence
 
 FloatArray = npt.NDArray[np.float64]

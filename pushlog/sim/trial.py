@@ -16,7 +16,8 @@ import numpy.typing as npt
 from pushlog.geometry import se2
 from pushlog.models import APPROACH_DISTANCE
 from pushlog.sim._pybullet import pb
-from pushlog.sim.configurations import APPROACH_SPEED, PushConfiguration, RecordParams
+from pushlog.sim.configurations import PushConfiguration
+from pushlog.sim.params import APPROACH_SPEED, RecordParams
 from pushlog.sim.ticks import (
     LOG_RATE_HZ,
     REST_TIMEOUT_S,

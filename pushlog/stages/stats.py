@@ -21,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.geometry.se2 import wrap
+from pushlog.stages.params import ReliabilityParams
 from pushlog.types import OutcomeStats
 
 FloatArray = npt.NDArray[np.float64]
@@ -126,26 +127,6 @@ def pose_mahalanobis2(x: npt.ArrayLike, mean: npt.ArrayLike, cov: npt.ArrayLike)
 def mahalanobis2(stats: OutcomeStats, x: npt.ArrayLike) -> float:
     """Return d² of a final pose against the statistics (inf if Σ is singular)."""
     return pose_mahalanobis2(x, stats.mean, stats.covariance)
-
-
-@dataclass(frozen=True, slots=True)
-class ReliabilityParams:
-    """The reliability filter: standard deviations compared with the goal tolerances.
-
-    The paper calls its thresholds maximum *variances* but sets them to δmax = 0.2 m and
-    ωmax = π/9 rad, the goal tolerances, which are lengths and angles; pushlog compares the
-    standard deviations (√ of the variances) of x, y and θ with them.
-    """
-
-    max_std_xy: float = 0.2
-    max_std_theta: float = math.pi / 9
-    min_trials: int = 2
-    # a push whose mean moves the object less than this (m) and turns it less than this
-    # (rad) is no move: its outcome is the floor's noise. Kept, the planner strung dozens of
-    # such 2 cm "pushes" into a crawl (a trolley recording's sequence of mean 2 cm, σ 3 mm,
-    # 40 times in a row in one plan), which executed did nothing (0–1 mm each time)
-    min_motion_xy: float = 0.05
-    min_motion_theta: float = math.radians(5.0)
 
 
 def reliability(stats: OutcomeStats, params: ReliabilityParams) -> tuple[bool, str]:

@@ -35,8 +35,8 @@ from pushlog.io.store.plan import (
     read_plan,
     write_plan,
 )
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, PlanStep, Status
 

@@ -10,10 +10,10 @@ import pytest
 from mcap.reader import make_reader
 
 import pushlog
-from pushlog.execution.policy import ExecuteParams
+from pushlog.execution.params import ExecuteParams
 from pushlog.io.maps import load_world
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.planning.world import scene_world
 from pushlog.sim.executor import execute, prisms_of
 from pushlog.types.library import Library

@@ -13,15 +13,16 @@ import pytest
 
 from pushlog.apps.ingest import IngestParams, attribute_executed, execution_source, ingest
 from pushlog.errors import PushlogError
-from pushlog.execution.policy import ExecuteParams, Execution
+from pushlog.execution.params import ExecuteParams
+from pushlog.execution.policy import Execution
 from pushlog.geometry import se2
 from pushlog.io.maps import load_world
 from pushlog.io.reader import open_log
 from pushlog.io.store.library import load_library, save_library
 from pushlog.io.topicmap import TopicMap
 from pushlog.library.build import BuildParams, build_library, update_library
+from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.planning.rrt import PlanParams
 from pushlog.sim.executor import execute
 from pushlog.stages.trials import ClusterParams
 from pushlog.types.library import EXECUTED, RECORDED, Library

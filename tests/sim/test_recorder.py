@@ -18,7 +18,8 @@ from pushlog.io.topicmap import TopicMap
 from pushlog.io.typestores import ros2_typestore
 from pushlog.io.writer import LogFormat
 from pushlog.models import OBJECTS
-from pushlog.sim.configurations import PushConfiguration, RecordParams, initiation_pose
+from pushlog.sim.configurations import PushConfiguration, initiation_pose
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.sim.session import load_session, new_session, partial_dir, record_session
 from pushlog.sim.trial import run_trial

@@ -12,7 +12,8 @@ import pytest
 from pushlog.errors import ConfigError, PushlogError
 from pushlog.io.reader import open_log
 from pushlog.io.writer import LogFormat
-from pushlog.sim.configurations import RecordParams, load_configurations
+from pushlog.sim.configurations import load_configurations
+from pushlog.sim.params import RecordParams
 from pushlog.sim.recorder import record
 from pushlog.sim.suggest import push_features, suggest, suggestions_yaml
 from pushlog.types.library import Library

@@ -1,0 +1,53 @@
+"""The execution's parameters: limits, tests, replanning.
+
+Apart from the policy so that the command line reads their defaults without loading the
+planner (its options are bound to these fields).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+# the 95 % quantile of χ² with 3 dof, scipy.stats.chi2.ppf(0.95, 3) (written out: scipy.stats
+# takes a second to import; tests/test_execution.py checks it against scipy)
+CHI2_3_95 = 7.814727903251179
+
+
+@dataclass(frozen=True, slots=True)
+class ExecuteParams:
+    """Limits and tests of an execution."""
+
+    monitor: str = "predictive"  # or "chi2": the paper's fixed χ²₃(0.95) threshold
+    chi2: float = CHI2_3_95  # the threshold of monitor="chi2"
+    delta: float = 0.2
+    omega: float = math.pi / 9
+    max_pushes: int = 60
+    max_replans: int = 20
+    max_sim_s: float = 1800.0
+    floor: str = "hard"
+    approach_speed: float = 0.3
+    plan_tries: int = 8  # replans keep the shortest of this many plans
+    planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
+    sensing: str = "ideal"  # or "tags" / "depth": the robot sees the object through its camera
+    # the goal tolerances of a replan: "strict", the execution's own δ and ω (less the
+    # camera's goal margin: a replan's plan ends where the robot stops), or "relaxed", the
+    # paper's, grown with the distance still to go (Eqs. 8–9); "auto": strict with exact
+    # observation, relaxed through a camera (the previous default). Strict measured on the
+    # generalization suite (144 tasks, exact observation): the same share placed, 0.49
+    # fewer replans and 0.65 fewer pushes a run, planning time halved; through a camera on
+    # the shipped suite's scenes (64 runs each): depth 100 % either way, 2.41 replans
+    # against 2.75; tags 98 % against 94 % (3 tasks placed only strict, none only relaxed)
+    replan_goal: str = "strict"
+    # a replan from within this distance (m) and turn (rad) of where a push failed — it left
+    # the object short of where the plan needed it — plans without that push: replaying it
+    # from the same rest pose does the same (a nudge that did not move the object, pushed
+    # 10–19 times in a row until the replan limit, was most failed runs of the bench on
+    # libraries recorded with other seeds)
+    repeat_distance: float = 0.05
+    repeat_turn: float = math.radians(5.0)
+    max_repeats: int = 3  # how often a failed push is tried again when nothing else is
+    # each executed push (at rest, no contact with an obstacle) is a trial of its sequence:
+    # merged into the run's working copy of the library (build-library --update's rule), so
+    # the rest of the run plans and monitors with what the pushes did here
+    learn: bool = True
