@@ -36,6 +36,7 @@ from pushlog.execution.policy import (
     REPLAN_CAUSES,
     REPLAN_GOALS,
     first_plan,
+    planning_library,
 )
 from pushlog.execution.predict import predict_execution
 from pushlog.io.maps import load_world
@@ -410,8 +411,9 @@ def run_suite(
             progress(key, count[0], count[1])
 
     draws = {d.key: d for d in library_draws(suite)}
-    libs = suite_libraries(suite, executor, count, one_done)
     plan = plan_params(suite)
+    recorded = suite_libraries(suite, executor, count, one_done)
+    libs = {k: planning_library(lib, plan) for k, lib in recorded.items()}  # mirror_twins
     planners = _planners(suite)
     worlds, families = suite_scenes(suite)
     jobs: list[Task] = []

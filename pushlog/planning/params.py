@@ -42,3 +42,8 @@ class PlanParams:
     # search on the lattice; 0 turns the handover off (the paper's planner alone)
     handover_nodes: int = 8_000
     handover_expansions: int = 50_000
+    # plan (and execute) with the mirror image of each kept push that has no recorded twin, for
+    # an object symmetric about its x axis (pushlog.library.mirror): a library recorded
+    # without `record --mirror` then has pushes that drift either way. Off: the paper's
+    # recorded pushes only
+    mirror_twins: bool = False
