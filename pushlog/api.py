@@ -38,6 +38,7 @@ from pushlog.io.store.library import (
 )
 from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
 from pushlog.library.gaps import library_gaps
+from pushlog.library.mirror import TWIN_ID_OFFSET, planning_library
 from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.world import World
@@ -351,9 +352,10 @@ class PlanService:
         for name, pose in (("start", start), ("goal", goal), ("robot_start", robot_start)):
             if pose is not None:
                 _finite_pose(name, pose)
-        lib, world = self.library, self.world
+        params = params or PlanParams()
+        lib, world = planning_library(self.library, params.mirror_twins), self.world
         result = plan_shortest(
-            world, lib, start, goal, params or PlanParams(), seed, tries, robot_start=robot_start
+            world, lib, start, goal, params, seed, tries, robot_start=robot_start
         )
         if self.gaps:
             result = replace(result, params={**result.params, "library_gaps": self.gaps})
@@ -540,6 +542,19 @@ def execute_plan(
             "(another pushlog replaced it); run the command again, or plan again"
         )
     plan_params = plan_params or execute_plan_params()
+    if first is not None and any(s.sequence_id >= TWIN_ID_OFFSET for s in first.steps):
+        plan_params = replace(plan_params, mirror_twins=True)  # planned with --mirror-twins
+    lib = planning_library(lib, plan_params.mirror_twins)
+    missing = (
+        sorted({s.sequence_id for s in first.steps} - {q.sequence_id for q in lib.kept})
+        if first
+        else []
+    )
+    if missing:
+        raise PushlogError(
+            f"{plan_file}: its steps push sequences {missing[:5]} that {library_path} does not "
+            "keep; plan again with this library (pushlog plan)"
+        )
     if first is None:
         first = first_plan(world, lib, s, g, plan_params, params, seed)
         if first.status is not Status.EXACT:

@@ -36,13 +36,13 @@ from pushlog.execution.policy import (
     REPLAN_CAUSES,
     REPLAN_GOALS,
     first_plan,
-    planning_library,
 )
 from pushlog.execution.predict import predict_execution
 from pushlog.io.maps import load_world
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, merge_libraries, update_library
+from pushlog.library.mirror import planning_library
 from pushlog.limits import load_yaml
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
@@ -413,7 +413,7 @@ def run_suite(
     draws = {d.key: d for d in library_draws(suite)}
     plan = plan_params(suite)
     recorded = suite_libraries(suite, executor, count, one_done)
-    libs = {k: planning_library(lib, plan) for k, lib in recorded.items()}  # mirror_twins
+    libs = {k: planning_library(lib, plan.mirror_twins) for k, lib in recorded.items()}
     planners = _planners(suite)
     worlds, families = suite_scenes(suite)
     jobs: list[Task] = []

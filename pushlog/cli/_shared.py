@@ -3,18 +3,14 @@
 from __future__ import annotations
 
 import contextlib
-import dataclasses
-import functools
-import math
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING
 
 import click
 
 import pushlog
-from pushlog.parallel import make_executor
 
 if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
     from rich.console import Console
@@ -24,126 +20,6 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
 
 
 EXIT_USAGE_OR_INPUT = 2
-
-# options shared by the planning commands
-LIBRARY_OPTION = click.option(
-    "--library",
-    "library_path",
-    type=click.Path(path_type=Path),
-    required=True,
-    help="Sequence library directory.",
-)
-MAP_OPTION = click.option(
-    "--map",
-    "map_path",
-    type=click.Path(path_type=Path),
-    required=True,
-    help="Scene YAML or ROS map_server YAML.",
-)
-
-F = TypeVar("F", bound=Callable[..., Any])
-
-
-def sensing_option(help_text: str) -> Callable[[F], F]:
-    """Return the --sensing option (ideal | tags | depth) with its help for one command."""
-    return click.option(
-        "--sensing",
-        default="ideal",
-        show_default=True,
-        type=click.Choice(["ideal", "tags", "depth"]),
-        help=help_text,
-    )
-
-
-def seed_option(help_text: str) -> Callable[[F], F]:
-    """Return the --seed option (a non-negative integer, default 0) with its help."""
-    return click.option(
-        "--seed", default=0, show_default=True, type=click.IntRange(min=0), help=help_text
-    )
-
-
-def executor_options(f: Callable[..., None]) -> Callable[..., None]:
-    """Add --executor, --workers and --address; the command receives ``executor``."""
-
-    @functools.wraps(f)
-    def with_executor(
-        *args: Any,  # noqa: ANN401 - click passes the command's own parameters through
-        executor_name: str,
-        workers: int,
-        address: str | None,
-        **kwargs: Any,  # noqa: ANN401
-    ) -> None:
-        f(*args, executor=make_executor(executor_name, workers, address), **kwargs)
-
-    g = click.option(
-        "--address",
-        default=None,
-        help="Ray cluster address (default: $RAY_ADDRESS, else a local Ray instance).",
-    )(with_executor)
-    g = click.option(
-        "--workers",
-        default=0,
-        show_default=True,
-        help="Worker processes: 0 = all cores, 1 = in this process.",
-    )(g)
-    return click.option(
-        "--executor",
-        "executor_name",
-        type=click.Choice(["local", "ray"]),
-        default="local",
-        show_default=True,
-        help="Where tasks run: a local process pool, or Ray (pip install 'pushlog[ray]').",
-    )(g)
-
-
-def live_options(f: Callable[..., None]) -> Callable[..., None]:
-    """Add --live, --live-host, --live-port and --live-wait.
-
-    The command receives ``live``: an unstarted :class:`pushlog.io.live.LiveLog`, or None.
-    """
-
-    @functools.wraps(f)
-    def with_live(
-        *args: Any,  # noqa: ANN401 - click passes the command's own parameters through
-        live_flag: bool,
-        live_host: str,
-        live_port: int,
-        live_wait: bool,
-        **kwargs: Any,  # noqa: ANN401
-    ) -> None:
-        live = None
-        if live_flag or live_wait:
-            from pushlog.io.live import LiveLog  # noqa: PLC0415 - only with --live
-
-            live = LiveLog(live_host, live_port, wait=live_wait)
-        f(*args, live=live, **kwargs)
-
-    g = click.option(
-        "--live-wait",
-        is_flag=True,
-        help="With --live: start once a client has subscribed to every channel, and end once "
-        "it has left (nothing published to nobody).",
-    )(with_live)
-    g = click.option(
-        "--live-port",
-        default=8765,
-        show_default=True,
-        type=click.IntRange(0, 65535),
-        help="Port of the live view (0: any free one, printed).",
-    )(g)
-    g = click.option(
-        "--live-host",
-        default="127.0.0.1",
-        show_default=True,
-        help="Address the live view listens on (0.0.0.0: every interface).",
-    )(g)
-    return click.option(
-        "--live",
-        "live_flag",
-        is_flag=True,
-        help="Serve the run live over Foxglove's WebSocket protocol: in Foxglove, 'Open "
-        "connection' to ws://HOST:PORT (pip install 'pushlog[live]').",
-    )(g)
 
 
 @contextlib.contextmanager
@@ -161,19 +37,6 @@ def _serving(live: LiveLog | None, what: str) -> Iterator[LiveLog | None]:
 
 def _stamp(t_ns: int) -> str:
     return datetime.fromtimestamp(t_ns / 1e9, tz=UTC).isoformat(timespec="milliseconds")
-
-
-class FiniteRange(click.FloatRange):
-    """A float range that also refuses NaN (click's comparisons let it through)."""
-
-    name = "finite float range"
-
-    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:  # noqa: ANN401
-        """Convert, refusing NaN and infinities, then check the range."""
-        rv = super().convert(value, param, ctx)
-        if not math.isfinite(rv):
-            self.fail(f"{rv} is not a finite number", param, ctx)
-        return rv
 
 
 def _console(*, stderr: bool = False, min_width: int = 0) -> Console:
@@ -282,27 +145,3 @@ def _one_line(text: str) -> str:
     """
     flat = " ".join(text.split())
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in flat)
-
-
-def defaults_from(*params: object, aliases: dict[str, str] | None = None) -> Callable[[F], F]:
-    """Give each option of a command that sets a field of ``params`` that field's value.
-
-    ``params`` are instances of the API's parameter dataclasses with the defaults a Python
-    user gets (``PlanParams()``, ``ExecuteParams()``); ``aliases`` maps an option's name to
-    its field's where they differ. Put it right under ``@cli.command``: the options are
-    attached by then, and their defaults then exist in one place, the dataclass.
-    """
-    names = aliases or {}
-
-    def bind(f: F) -> F:
-        for option in getattr(f, "__click_params__", []):
-            field = names.get(option.name, option.name)
-            for p in params:
-                if field in {x.name for x in dataclasses.fields(p)}:  # type: ignore[arg-type]
-                    value = getattr(p, field)
-                    option.default = value
-                    option.show_default = True
-                    break
-        return f
-
-    return bind

@@ -7,16 +7,18 @@ from pathlib import Path
 
 import click
 
-from pushlog.cli._shared import (
+from pushlog.cli._options import (
     LIBRARY_OPTION,
     MAP_OPTION,
     FiniteRange,
+    executor_options,
+    seed_option,
+)
+from pushlog.cli._shared import (
     _console,
     _progress,
     _wrote,
     cli,
-    executor_options,
-    seed_option,
 )
 from pushlog.parallel import Executor
 

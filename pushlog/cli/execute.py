@@ -10,16 +10,18 @@ from typing import TYPE_CHECKING
 
 import click
 
-from pushlog.cli._shared import (
+from pushlog.cli._options import (
     FiniteRange,
-    _console,
-    _serving,
-    _wrote,
-    cli,
     defaults_from,
     live_options,
     seed_option,
     sensing_option,
+)
+from pushlog.cli._shared import (
+    _console,
+    _serving,
+    _wrote,
+    cli,
 )
 from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
 from pushlog.execution.params import ExecuteParams
@@ -125,6 +127,13 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
     help="With --improve: the extra cost, in pushes, of a push that ends at an obstacle.",
 )
 @click.option(
+    "--mirror-twins",
+    is_flag=True,
+    help="Also plan with the mirror image of each push that has no recorded twin (an object "
+    "symmetric about its x axis): a library recorded without `record --mirror` then "
+    "pushes either way.",
+)
+@click.option(
     "--learn/--no-learn",
     help="Merge each executed push (at rest, no contact) into the run's working copy of "
     "the library, so that the rest of the run plans and monitors with what it did here.",
@@ -149,6 +158,7 @@ def execute_cmd(
     sensing: str,
     improve: int,
     risk_weight: float,
+    mirror_twins: bool,
     learn: bool,
     live: LiveLog | None,
     as_json: bool,
@@ -192,7 +202,9 @@ def execute_cmd(
             seed=seed,
             out=out,
             force=force,
-            plan_params=PlanParams(improve=improve, risk_weight=risk_weight),
+            plan_params=PlanParams(
+                improve=improve, risk_weight=risk_weight, mirror_twins=mirror_twins
+            ),
             live=served,
         )
         if served is not None:

@@ -8,16 +8,18 @@ from pathlib import Path
 
 import click
 
-from pushlog.cli._shared import (
+from pushlog.cli._options import (
     FiniteRange,
+    defaults_from,
+    executor_options,
+)
+from pushlog.cli._shared import (
     _console,
     _gap_notes,
     _progress,
     _s,
     _wrote,
     cli,
-    defaults_from,
-    executor_options,
 )
 from pushlog.parallel import Executor
 from pushlog.stages.params import ReliabilityParams

@@ -9,10 +9,14 @@ from pathlib import Path
 
 import click
 
-from pushlog.cli._shared import (
+from pushlog.cli._options import (
     LIBRARY_OPTION,
     MAP_OPTION,
     FiniteRange,
+    defaults_from,
+    seed_option,
+)
+from pushlog.cli._shared import (
     _console,
     _gap_notes,
     _info,
@@ -20,8 +24,6 @@ from pushlog.cli._shared import (
     _s,
     _wrote,
     cli,
-    defaults_from,
-    seed_option,
 )
 from pushlog.planning.params import PlanParams
 
@@ -111,6 +113,13 @@ from pushlog.planning.params import PlanParams
     help="With --improve: a push that ends at an obstacle costs this many pushes more, "
     "falling to 0 at 0.3 m of clearance (plans that keep away from obstacles).",
 )
+@click.option(
+    "--mirror-twins",
+    is_flag=True,
+    help="Also plan with the mirror image of each push that has no recorded twin (an object "
+    "symmetric about its x axis): a library recorded without `record --mirror` then "
+    "pushes either way.",
+)
 @click.option("--tree", is_flag=True, help="Add the search tree to the plan file.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -141,6 +150,7 @@ def plan_cmd(
     tries: int,
     improve: int,
     risk_weight: float,
+    mirror_twins: bool,
     tree: bool,
     as_json: bool,
     force: bool,
@@ -180,6 +190,7 @@ def plan_cmd(
         clearance=clearance,
         improve=improve,
         risk_weight=risk_weight,
+        mirror_twins=mirror_twins,
     )
     result = plan_to_file(
         library_path,

@@ -8,17 +8,19 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from pushlog.cli._options import (
+    defaults_from,
+    executor_options,
+    live_options,
+    seed_option,
+    sensing_option,
+)
 from pushlog.cli._shared import (
     _console,
     _progress,
     _serving,
     _wrote,
     cli,
-    defaults_from,
-    executor_options,
-    live_options,
-    seed_option,
-    sensing_option,
 )
 from pushlog.io.logformat import LogFormat, format_for_path
 from pushlog.models import FLOORS, OBJECTS

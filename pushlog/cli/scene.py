@@ -8,11 +8,13 @@ from typing import Any
 
 import click
 
-from pushlog.cli._shared import (
+from pushlog.cli._options import (
     FiniteRange,
+    seed_option,
+)
+from pushlog.cli._shared import (
     _wrote,
     cli,
-    seed_option,
 )
 
 

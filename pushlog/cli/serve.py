@@ -9,9 +9,11 @@ from typing import Any
 
 import click
 
-from pushlog.cli._shared import (
+from pushlog.cli._options import (
     LIBRARY_OPTION,
     MAP_OPTION,
+)
+from pushlog.cli._shared import (
     _info,
     cli,
 )

@@ -35,7 +35,6 @@ from pushlog.execution.params import ExecuteParams
 from pushlog.execution.robot import Contact, Robot
 from pushlog.geometry import se2
 from pushlog.library.build import BuildParams, merge_executed_push
-from pushlog.library.mirror import symmetric_object, with_mirrored_twins
 from pushlog.models import APPROACH_DISTANCE
 from pushlog.planning.collision import Footprint, inflated
 from pushlog.planning.escape import escape_step
@@ -238,17 +237,6 @@ def approach(
                     robot.follow(followed[-1], speed)
                 return followed
     return None  # the robot cannot get there from here: the caller replans
-
-
-def planning_library(lib: Library, params: PlanParams) -> Library:
-    """Return the library plans and executions use: ``lib``, with mirrored twins if asked.
-
-    Twins (:mod:`pushlog.library.mirror`) are added with ``params.mirror_twins`` and an
-    object symmetric about its x axis.
-    """
-    if params.mirror_twins and symmetric_object(lib):
-        return with_mirrored_twins(lib)
-    return lib
 
 
 def first_plan(

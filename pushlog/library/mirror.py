@@ -33,7 +33,7 @@ from pushlog.types.library import Library, LibrarySequence
 
 FloatArray = npt.NDArray[np.float64]
 TWIN_ID_OFFSET = 1_000_000  # a twin's id: well above any recorded configuration's
-# a kept push whose robot start is within this of another's mirrored start has its twin
+# a kept push is another's twin if it starts within this of the other's mirrored start
 TWIN_START_M = 0.05
 TWIN_START_RAD = math.radians(10.0)
 _M = np.diag([1.0, -1.0, -1.0])
@@ -46,12 +46,24 @@ def _mirrored(poses: FloatArray) -> FloatArray:
 
 
 def _has_twin(q: LibrarySequence, kept: tuple[LibrarySequence, ...]) -> bool:
-    """Return whether some kept push (``q`` itself included) starts where ``q``'s mirror does."""
+    """Return whether some kept push (``q`` itself included) is ``q``'s mirror image.
+
+    The same push from the mirrored start: it starts within :data:`TWIN_START_M` and
+    :data:`TWIN_START_RAD` of ``q``'s start reflected, lasts as long (± 10 % of the frames)
+    and commands on average what ``q``'s reflected commands do (5 cm/s, 0.1 rad/s).
+    """
     want = _mirrored(q.sequence.robot_in_object[:1])[0]
+    command = _mirrored(q.sequence.command).mean(axis=0)
+    frames = len(q.sequence.t_ns)
     for t in kept:
         s = t.sequence.robot_in_object[0]
         turn = abs(float(se2.wrap(s[2] - want[2])))
-        if math.hypot(s[0] - want[0], s[1] - want[1]) <= TWIN_START_M and turn <= TWIN_START_RAD:
+        if math.hypot(s[0] - want[0], s[1] - want[1]) > TWIN_START_M or turn > TWIN_START_RAD:
+            continue
+        if abs(len(t.sequence.t_ns) - frames) > 0.1 * frames:
+            continue
+        dv = np.abs(t.sequence.command.mean(axis=0) - command)
+        if dv[0] <= 0.05 and dv[1] <= 0.05 and dv[2] <= 0.1:
             return True
     return False
 
@@ -106,3 +118,14 @@ def symmetric_object(lib: Library) -> bool:
     outline = shapely.Polygon(lib.object_footprint)
     mirrored = shapely.Polygon([(float(x), -float(y)) for x, y in lib.object_footprint])
     return bool(float(outline.symmetric_difference(mirrored).area) < 1e-6 * outline.area)
+
+
+def planning_library(lib: Library, mirror_twins: bool) -> Library:
+    """Return the library plans and executions use: ``lib``, with its twins if asked.
+
+    Twins are added with ``mirror_twins`` (``PlanParams.mirror_twins``) for an object
+    symmetric about its x axis; any other gets ``lib`` as it is.
+    """
+    if mirror_twins and symmetric_object(lib):
+        return with_mirrored_twins(lib)
+    return lib

@@ -395,3 +395,79 @@ def test_an_executed_push_reproduces_its_recording(chair: Library) -> None:
         moved = np.hypot(*outcome[:2])
         recorded = np.hypot(finals[:, 0], finals[:, 1])
         assert 0.5 * recorded.min() < moved < 1.5 * recorded.max()
+
+
+def test_an_executed_mirrored_twin_does_what_its_push_does_in_the_mirror(
+    chair: Library,
+) -> None:
+    """The chair's most turning push and its twin (pushlog.library.mirror), each replayed
+    alone by the executor from the same start in an empty room: the twin's outcome is the
+    push's executed outcome reflected (y and θ negated by hand) to 2 cm and 3°, turning the
+    other way. The symmetry the twins rely on, checked in pybullet rather than assumed
+    (measured on a chair library of 11 pushes: 0.1–1.5 cm and 0.1–2.2° apart over 4
+    pushes × 3 starts, while the push itself lands up to 9 cm and 19° from its recording)."""
+    import dataclasses
+
+    from pushlog.geometry import se2
+    from pushlog.library.mirror import mirror_sequence
+
+    world = load_world(MAPS / "empty_15x15.yaml")
+    start = np.array([7.5, 7.5, 0.4])
+    q = max(chair.kept, key=lambda s: abs(float(s.stats.mean[2])))
+    assert abs(q.stats.mean[2]) > np.radians(10.0)  # it turns: its mirror image is another push
+    outcomes = []
+    for s in (q, mirror_sequence(q)):
+        only = dataclasses.replace(
+            chair, sequences=(*(dataclasses.replace(x, kept=False) for x in chair.sequences), s)
+        )
+        goal = se2.compose(start, s.stats.mean)
+        first = plan(world, only, start, goal, PlanParams(), seed=0)
+        assert [st.sequence_id for st in first.steps] == [s.sequence_id]
+        params = ExecuteParams(max_pushes=1, max_replans=0, learn=False)
+        result = execute(world, only, start, goal, first, params, PlanParams(), seed=0)
+        (step,) = result.steps
+        outcomes.append(se2.relative(np.array(step.start), np.array(step.observed)))
+    pushed, twin = outcomes
+    reflected = pushed * np.array([1.0, -1.0, -1.0])
+    assert abs(twin[0] - reflected[0]) < 0.02 and abs(twin[1] - reflected[1]) < 0.02
+    assert abs(float(se2.wrap(twin[2] - reflected[2]))) < np.radians(3.0)
+    assert np.sign(twin[2]) == -np.sign(pushed[2]) != 0
+
+
+def test_a_plan_made_with_mirror_twins_executes_from_its_file(
+    tmp_path: Path, chair: Library
+) -> None:
+    """`pushlog plan --mirror-twins` to where only the twin of the chair's most turning push
+    gets (that push alone kept): the plan's step is the twin, and `pushlog execute PLAN`
+    runs it from the file — the twins built again from the library the plan names — where
+    before it ended in a KeyError. Without --mirror-twins the same goal has no plan."""
+    import dataclasses
+
+    from click.testing import CliRunner
+
+    from pushlog.cli import cli
+    from pushlog.geometry import se2
+    from pushlog.io.store.library import save_library
+    from pushlog.library.mirror import TWIN_ID_OFFSET, mirror_sequence
+
+    q = max(chair.kept, key=lambda s: abs(float(s.stats.mean[2])))
+    only = dataclasses.replace(
+        chair,
+        sequences=tuple(dataclasses.replace(s, kept=s is q) for s in chair.sequences),
+    )
+    save_library(only, tmp_path / "lib")
+    start = np.array([7.5, 7.5, 0.0])
+    goal = se2.compose(start, mirror_sequence(q).stats.mean)
+    where = ["--library", str(tmp_path / "lib"), "--map", str(MAPS / "empty_15x15.yaml")]
+    poses = ["--start", *map(str, start), "--goal", *map(str, goal), "--node-cap", "300"]
+    run = CliRunner().invoke(cli, ["plan", *where, *poses, "--json"])
+    assert run.exit_code == 3, run.output  # NO_PLAN: the recorded push turns the other way
+    plan_file = tmp_path / "plan.mcap"
+    run = CliRunner().invoke(
+        cli, ["plan", *where, *poses, "--mirror-twins", "--out", str(plan_file)]
+    )
+    assert run.exit_code == 0, run.output
+    run = CliRunner().invoke(cli, ["-q", "execute", str(plan_file), "--max-pushes", "1", "--json"])
+    assert run.exit_code == 0, run.output
+    doc = json.loads(run.output)
+    assert [s["sequence_id"] for s in doc["steps"]] == [TWIN_ID_OFFSET + q.sequence_id]

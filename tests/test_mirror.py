@@ -1,0 +1,101 @@
+"""Mirrored twins of a symmetric object's pushes (pushlog.library.mirror)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from pushlog.library.mirror import (
+    TWIN_ID_OFFSET,
+    mirror_sequence,
+    planning_library,
+    symmetric_object,
+    with_mirrored_twins,
+)
+from pushlog.planning.params import PlanParams
+from pushlog.types import OutcomeStats
+from pushlog.types.library import Library, LibrarySequence
+
+
+def _correlated(library: Library) -> LibrarySequence:
+    """The library's first kept push, its outcome spread given correlated terms (n = 8)."""
+    q = library.kept[0]
+    cov = np.array([[0.004, 0.0015, 0.002], [0.0015, 0.003, -0.001], [0.002, -0.001, 0.01]])
+    stats = OutcomeStats(8, np.array([0.45, 0.12, 0.3]), cov * 7)
+    return dataclasses.replace(q, stats=stats)
+
+
+def test_a_twin_is_the_push_reflected_across_the_object_x_axis(library: Library) -> None:
+    """Oracle: the recorded arrays with y and θ negated by hand, and the spread of samples
+    drawn from the recorded outcome, reflected one by one (numpy, not the code's M Σ M)."""
+    q = _correlated(library)
+    twin = mirror_sequence(q)
+    s, t = q.sequence, twin.sequence
+    assert t.sequence_id == TWIN_ID_OFFSET + s.sequence_id
+    for attr in ("robot_in_object", "object_in_start", "command"):
+        want = getattr(s, attr).copy()
+        want[:, 1:] *= -1.0
+        assert np.array_equal(getattr(t, attr), want), attr
+    assert np.array_equal(t.t_ns, s.t_ns) and np.array_equal(t.keyframes, s.keyframes)
+    assert np.allclose(twin.stats.mean, [0.45, -0.12, -0.3])
+    rng = np.random.default_rng(3)
+    draws = rng.multivariate_normal(q.stats.mean, q.stats.covariance, 200_000)
+    draws[:, 1:] *= -1.0
+    assert np.allclose(twin.stats.covariance, np.cov(draws.T), atol=2e-4)
+    # the x–y and x–θ terms change sign, y–θ keeps it
+    c, r = twin.stats.covariance, q.stats.covariance
+    assert c[0, 1] == -r[0, 1] and c[0, 2] == -r[0, 2] and c[1, 2] == r[1, 2]
+    assert twin.stats.n == q.stats.n and twin.kept == q.kept
+    assert [tr.final for tr in twin.trials] == [
+        (f[0], -f[1], -f[2]) for f in (tr.final for tr in q.trials)
+    ]
+
+
+def _one_sided(library: Library) -> Library:
+    """The synthetic library without its pushes that turn clockwise (mean ω < 0)."""
+    return dataclasses.replace(
+        library,
+        sequences=tuple(q for q in library.sequences if q.sequence.command[:, 2].mean() >= 0),
+    )
+
+
+def test_twins_only_for_pushes_whose_mirror_image_is_not_recorded(library: Library) -> None:
+    """The synthetic library turns both ways from one start: no twin is missing. Without
+    its clockwise pushes, each anticlockwise one gets its twin and the straight ones
+    (their own mirror image) none; a library of twins gets none more."""
+    assert with_mirrored_twins(library) is library
+    one = _one_sided(library)
+    out = with_mirrored_twins(one)
+    turning = {q.sequence_id for q in one.kept if q.sequence.command[:, 2].mean() > 0}
+    added = {q.sequence_id for q in out.sequences} - {q.sequence_id for q in one.sequences}
+    assert len(turning) == 4
+    assert added == {TWIN_ID_OFFSET + i for i in turning}
+    assert with_mirrored_twins(out) is out
+    # each twin's outcome is about its recorded counterpart's (the pushes dropped above)
+    recorded = {q.sequence_id: q for q in library.kept}
+    for q in out.kept:
+        if q.sequence_id in added:
+            (match,) = [
+                r for r in recorded.values()
+                if r.sequence.command[:, 2].mean() < 0
+                and np.allclose(r.sequence.command.mean(axis=0), q.sequence.command.mean(axis=0))
+                and len(r.sequence.t_ns) == len(q.sequence.t_ns)
+            ]  # fmt: skip
+            assert np.allclose(q.stats.mean, match.stats.mean, atol=0.03)
+
+
+def test_planning_library_adds_twins_only_when_asked_for_a_symmetric_object(
+    library: Library,
+) -> None:
+    one = _one_sided(library)
+    assert symmetric_object(one)  # the chair: parts, casters and footprint
+    assert planning_library(one, PlanParams().mirror_twins) is one
+    assert len(planning_library(one, mirror_twins=True).kept) == len(one.kept) + 4
+    lopsided = dataclasses.replace(
+        one,
+        object_name="lopsided",
+        object_footprint=np.array([[0.3, 0.3], [-0.3, 0.3], [-0.3, -0.1], [0.3, -0.1]]),
+    )
+    assert not symmetric_object(lopsided)
+    assert planning_library(lopsided, mirror_twins=True) is lopsided
