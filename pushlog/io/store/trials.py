@@ -34,6 +34,7 @@ from pushlog.io.store import (
     read_table,
     write_manifest,
 )
+from pushlog.stages.segment import ABORTED
 from pushlog.types import check_footprint
 from pushlog.types.library import EXECUTED, RECORDED
 from pushlog.types.trials import DroppedTrial, LogRecord, ObjectInfo, TrialFrames, TrialsDataset
@@ -166,7 +167,8 @@ def counts(ds: TrialsDataset) -> dict[str, Any]:
     """Return kept and dropped counts, the dropped ones by reason."""
     by_reason: dict[str, int] = {}
     for d in ds.dropped:
-        key = d.reason.split(":")[0] if d.reason.startswith("trial aborted") else d.reason
+        # "trial aborted: <the recorder's detail>" counts under one key, the segmenter's own
+        key = ABORTED if d.reason.startswith(f"{ABORTED}:") else d.reason
         by_reason[key] = by_reason.get(key, 0) + 1
     executed: dict[str, dict[str, int]] = {}
     for t in ds.trials:
