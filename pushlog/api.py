@@ -861,6 +861,7 @@ def bench_to_dir(
     tasks_per_scene: int | None = None,
     planners: Sequence[str] = (),
     rounds: int | None = None,
+    mirror_twins: bool = False,
     executor: Executor,
     force: bool = False,
     progress: Callable[[str, int, int], None] | None = None,
@@ -868,9 +869,10 @@ def bench_to_dir(
     """``pushlog bench``: run a suite's tasks and write runs.csv, summary.md and bench.json.
 
     ``tasks_per_scene`` cuts each scene's draw to its first N tasks; ``planners`` runs only
-    those; ``rounds`` learns from use (pushlog's planner only): each round's executions
-    merge into the libraries the next round plans with, and ``out`` gets the learning
-    curve. Returns the summary ``--json`` prints.
+    those; ``mirror_twins`` plans and executes with mirrored twins (not with ``rounds``);
+    ``rounds`` learns from use (pushlog's planner only): each round's executions merge into
+    the libraries the next round plans with, and ``out`` gets the learning curve. Returns
+    the summary ``--json`` prints.
     """
     from pushlog.apps.bench import (  # noqa: PLC0415
         PAPER_MEAN_REPLANS,
@@ -887,7 +889,11 @@ def bench_to_dir(
         doc["tasks_per_scene"] = tasks_per_scene
     if planners:
         doc["planners"] = list(planners)
+    if mirror_twins:
+        doc["plan"] = {**(doc.get("plan") or {}), "mirror_twins": True}
     if rounds is not None:
+        if (doc.get("plan") or {}).get("mirror_twins"):
+            raise PushlogError("--rounds learns into the recorded libraries: drop --mirror-twins")
         if set(planners) - {"pushlog"}:
             raise PushlogError("--rounds runs pushlog's planner only; drop --planner baseline")
         return write_rounds(

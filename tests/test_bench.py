@@ -129,6 +129,10 @@ def test_suite_parameters_are_checked() -> None:
         plan_params({"plan": {"clearence": 0.1}})
     with pytest.raises(ConfigError, match="malformed"):
         plan_params({"plan": {"zeta": "three"}})
+    assert plan_params({"plan": {"mirror_twins": True}}).mirror_twins
+    assert not plan_params({}).mirror_twins
+    with pytest.raises(ConfigError, match="take true or false"):
+        plan_params({"plan": {"mirror_twins": "false"}})
     with pytest.raises(ConfigError, match="listed twice"):
         suite_scenes({"scenes": [{"generate": "ward", "seed": 1}, {"generate": "ward", "seed": 1}]})
 
@@ -236,3 +240,28 @@ def test_the_seed_suites_run_several_draws_of_every_object(name: str) -> None:
     assert 0 not in {d.seed for d in draws}  # not the generalization suite's own draw
     gen = load_suite(root / "datasets" / "bench" / "generalization.yaml")
     assert not set(suite_scenes(suite)[0]) & set(suite_scenes(gen)[0])  # other rooms
+
+
+def test_bench_mirror_twins_refuses_rounds(tmp_path: Path) -> None:
+    """`--rounds` learns into the recorded libraries, which have no twins: refused, exit 2."""
+    from pushlog.cli import main
+
+    suite = tmp_path / "s.yaml"
+    suite.write_text(
+        "objects: {chair: {configs: 7, trials: 3}}\nscenes: [datasets/maps/small_room.yaml]\n"
+    )
+    with pytest.raises(SystemExit) as stop:
+        main(
+            [
+                "bench",
+                "--suite",
+                str(suite),
+                "--rounds",
+                "2",
+                "--mirror-twins",
+                "--out",
+                str(tmp_path / "o"),
+            ]
+        )
+    assert stop.value.code == 2
+    assert not (tmp_path / "o").exists()

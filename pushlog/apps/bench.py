@@ -640,6 +640,9 @@ def plan_params(suite: dict[str, Any]) -> PlanParams:
         raise ConfigError(
             "suite plan", f"unknown planner parameters in {given!r:.80}", f"use {sorted(known)}"
         )
+    flags = [k for k, v in given.items() if isinstance(getattr(PlanParams(), k), bool)]
+    if any(not isinstance(given[k], bool) for k in flags):  # bool("false") is True
+        raise ConfigError("suite plan", f"{flags} take true or false", "e.g. mirror_twins: true")
     try:
         values = {k: type(getattr(PlanParams(), k))(v) for k, v in given.items()}
     except (TypeError, ValueError) as err:

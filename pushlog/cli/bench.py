@@ -177,6 +177,12 @@ def evaluate_cmd(
         "updating the libraries with each round's executions."
     ),
 )
+@click.option(
+    "--mirror-twins",
+    is_flag=True,
+    help="Plan and execute with mirrored twins of the pushes that have none recorded "
+    "(the suite's plan: {mirror_twins: true}).",
+)
 @executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -186,6 +192,7 @@ def bench_cmd(
     tasks_per_scene: int | None,
     planners: tuple[str, ...],
     rounds: int | None,
+    mirror_twins: bool,
     executor: Executor,
     as_json: bool,
     force: bool,
@@ -217,6 +224,7 @@ def bench_cmd(
             tasks_per_scene=tasks_per_scene,
             planners=planners,
             rounds=rounds,
+            mirror_twins=mirror_twins,
             executor=executor,
             force=force,
             progress=lambda what, k, n: bar.update(task, completed=k, total=n, description=what),
