@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import click
 
 from pushlog.cli._options import (
+    MIRROR_TWINS_OPTION,
     FiniteRange,
     defaults_from,
     live_options,
@@ -126,13 +127,7 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
     type=FiniteRange(0.0, 100.0),
     help="With --improve: the extra cost, in pushes, of a push that ends at an obstacle.",
 )
-@click.option(
-    "--mirror-twins",
-    is_flag=True,
-    help="Also plan with the mirror image of each push that has no recorded twin (an object "
-    "symmetric about its x axis): a library recorded without `record --mirror` then "
-    "pushes either way.",
-)
+@MIRROR_TWINS_OPTION
 @click.option(
     "--learn/--no-learn",
     help="Merge each executed push (at rest, no contact) into the run's working copy of "

@@ -12,6 +12,7 @@ import click
 from pushlog.cli._options import (
     LIBRARY_OPTION,
     MAP_OPTION,
+    MIRROR_TWINS_OPTION,
     FiniteRange,
     defaults_from,
     seed_option,
@@ -113,13 +114,7 @@ from pushlog.planning.params import PlanParams
     help="With --improve: a push that ends at an obstacle costs this many pushes more, "
     "falling to 0 at 0.3 m of clearance (plans that keep away from obstacles).",
 )
-@click.option(
-    "--mirror-twins",
-    is_flag=True,
-    help="Also plan with the mirror image of each push that has no recorded twin (an object "
-    "symmetric about its x axis): a library recorded without `record --mirror` then "
-    "pushes either way.",
-)
+@MIRROR_TWINS_OPTION
 @click.option("--tree", is_flag=True, help="Add the search tree to the plan file.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")

@@ -16,7 +16,7 @@ from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
 from pushlog.planning.world import scene_world
 from pushlog.sim.executor import execute, prisms_of
-from pushlog.types.library import Library
+from pushlog.types.library import Library, LibrarySequence
 from pushlog.types.plan import Status
 from tests.conftest import cpu_hog, reachable_goal, tiny_suite
 
@@ -367,27 +367,13 @@ def test_an_executed_push_reproduces_its_recording(chair: Library) -> None:
     6° and 4 cm / 0.6 cm / 1° off; a start 10 cm farther back puts one 8 cm across (its
     bound 6.4 cm). Not inside the 3-trial prediction region: a fresh object's casters
     turned one push 6° more than its three recorded trials (d² 26 against χ²₃ 7.8)."""
-    import dataclasses
 
     from pushlog.geometry import se2
 
-    world = load_world(MAPS / "empty_15x15.yaml")
     start = np.array([7.5, 7.5, 0.4])
     shortest = sorted(chair.kept, key=lambda q: float(np.hypot(*q.stats.mean[:2])))[:2]
     for q in shortest:
-        only = dataclasses.replace(
-            chair,
-            sequences=tuple(
-                dataclasses.replace(s, kept=s.sequence_id == q.sequence_id) for s in chair.sequences
-            ),
-        )
-        goal = se2.compose(start, q.stats.mean)
-        first = plan(world, only, start, goal, PlanParams(), seed=0)
-        assert [st.sequence_id for st in first.steps] == [q.sequence_id]
-        params = ExecuteParams(max_pushes=1, max_replans=0, learn=False)
-        result = execute(world, only, start, goal, first, params, PlanParams(), seed=0)
-        (step,) = result.steps
-        outcome = se2.relative(np.array(step.start), np.array(step.observed))
+        outcome = _executed_alone(chair, q, start)
         finals = np.array([t.final for t in q.trials if t.used])
         off = se2.relative(finals.mean(axis=0), outcome)
         bound = 3 * finals.std(axis=0, ddof=1) + np.array([0.04, 0.04, np.radians(7.0)])
@@ -406,28 +392,14 @@ def test_an_executed_mirrored_twin_does_what_its_push_does_in_the_mirror(
     other way. The symmetry the twins rely on, checked in pybullet rather than assumed
     (measured on a chair library of 11 pushes: 0.1–1.5 cm and 0.1–2.2° apart over 4
     pushes × 3 starts, while the push itself lands up to 9 cm and 19° from its recording)."""
-    import dataclasses
 
     from pushlog.geometry import se2
     from pushlog.library.mirror import mirror_sequence
 
-    world = load_world(MAPS / "empty_15x15.yaml")
     start = np.array([7.5, 7.5, 0.4])
     q = max(chair.kept, key=lambda s: abs(float(s.stats.mean[2])))
     assert abs(q.stats.mean[2]) > np.radians(10.0)  # it turns: its mirror image is another push
-    outcomes = []
-    for s in (q, mirror_sequence(q)):
-        only = dataclasses.replace(
-            chair, sequences=(*(dataclasses.replace(x, kept=False) for x in chair.sequences), s)
-        )
-        goal = se2.compose(start, s.stats.mean)
-        first = plan(world, only, start, goal, PlanParams(), seed=0)
-        assert [st.sequence_id for st in first.steps] == [s.sequence_id]
-        params = ExecuteParams(max_pushes=1, max_replans=0, learn=False)
-        result = execute(world, only, start, goal, first, params, PlanParams(), seed=0)
-        (step,) = result.steps
-        outcomes.append(se2.relative(np.array(step.start), np.array(step.observed)))
-    pushed, twin = outcomes
+    pushed, twin = (_executed_alone(chair, s, start) for s in (q, mirror_sequence(q)))
     reflected = pushed * np.array([1.0, -1.0, -1.0])
     assert abs(twin[0] - reflected[0]) < 0.02 and abs(twin[1] - reflected[1]) < 0.02
     assert abs(float(se2.wrap(twin[2] - reflected[2]))) < np.radians(3.0)
@@ -471,3 +443,24 @@ def test_a_plan_made_with_mirror_twins_executes_from_its_file(
     assert run.exit_code == 0, run.output
     doc = json.loads(run.output)
     assert [s["sequence_id"] for s in doc["steps"]] == [TWIN_ID_OFFSET + q.sequence_id]
+
+
+def _executed_alone(lib: Library, q: LibrarySequence, start: np.ndarray) -> np.ndarray:
+    """Plan the one push ``q`` (alone kept) from ``start`` in an empty room, execute it once
+    (no replan, no learning) and return where it moved the object, in its start frame."""
+    import dataclasses
+
+    from pushlog.geometry import se2
+
+    world = load_world(MAPS / "empty_15x15.yaml")
+    only = dataclasses.replace(
+        lib,
+        sequences=(*(dataclasses.replace(s, kept=False) for s in lib.sequences if s is not q), q),
+    )
+    goal = se2.compose(start, q.stats.mean)
+    first = plan(world, only, start, goal, PlanParams(), seed=0)
+    assert [st.sequence_id for st in first.steps] == [q.sequence_id]
+    params = ExecuteParams(max_pushes=1, max_replans=0, learn=False)
+    result = execute(world, only, start, goal, first, params, PlanParams(), seed=0)
+    (step,) = result.steps
+    return se2.relative(np.array(step.start), np.array(step.observed))
