@@ -167,7 +167,9 @@ def write_session(
         log.set_metadata(
             "pushlog",
             pushlog_metadata(
-                {"generator": "pushlog.apps.samples", "object": object_name, "rate_hz": RATE_HZ}
+                # the shipped samples' generator name (the module moved to pushlog.apps;
+                # kept so that `make samples` writes them again byte for byte)
+                {"generator": "pushlog.samples", "object": object_name, "rate_hz": RATE_HZ}
             ),
         )
         i_ev = 0

@@ -2,7 +2,7 @@ rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
   custom_data:
-    pushlog: '{"generator": "pushlog.apps.samples", "object": "chair", "pushlog_version":
+    pushlog: '{"generator": "pushlog.samples", "object": "chair", "pushlog_version":
       "0.1.0", "rate_hz": "30"}'
   duration:
     nanoseconds: 17866666488
