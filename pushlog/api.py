@@ -861,7 +861,7 @@ def bench_to_dir(
     tasks_per_scene: int | None = None,
     planners: Sequence[str] = (),
     rounds: int | None = None,
-    mirror_twins: bool = False,
+    mirror_twins: bool | None = None,
     executor: Executor,
     force: bool = False,
     progress: Callable[[str, int, int], None] | None = None,
@@ -869,7 +869,8 @@ def bench_to_dir(
     """``pushlog bench``: run a suite's tasks and write runs.csv, summary.md and bench.json.
 
     ``tasks_per_scene`` cuts each scene's draw to its first N tasks; ``planners`` runs only
-    those; ``mirror_twins`` plans and executes with mirrored twins (not with ``rounds``);
+    those; ``mirror_twins`` sets the suite's ``plan: {mirror_twins: …}`` (None: the suite's; the
+    rounds of ``rounds`` plan with the recorded libraries' pushes only);
     ``rounds`` learns from use (pushlog's planner only): each round's executions merge into
     the libraries the next round plans with, and ``out`` gets the learning curve. Returns
     the summary ``--json`` prints.
@@ -889,10 +890,10 @@ def bench_to_dir(
         doc["tasks_per_scene"] = tasks_per_scene
     if planners:
         doc["planners"] = list(planners)
-    if mirror_twins:
-        doc["plan"] = {**(doc.get("plan") or {}), "mirror_twins": True}
+    if mirror_twins is not None:
+        doc["plan"] = {**(doc.get("plan") or {}), "mirror_twins": mirror_twins}
     if rounds is not None:
-        if (doc.get("plan") or {}).get("mirror_twins"):
+        if mirror_twins:
             raise PushlogError("--rounds learns into the recorded libraries: drop --mirror-twins")
         if set(planners) - {"pushlog"}:
             raise PushlogError("--rounds runs pushlog's planner only; drop --planner baseline")

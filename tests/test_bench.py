@@ -130,7 +130,8 @@ def test_suite_parameters_are_checked() -> None:
     with pytest.raises(ConfigError, match="malformed"):
         plan_params({"plan": {"zeta": "three"}})
     assert plan_params({"plan": {"mirror_twins": True}}).mirror_twins
-    assert not plan_params({}).mirror_twins
+    assert plan_params({}).mirror_twins  # the default
+    assert not plan_params({"plan": {"mirror_twins": False}}).mirror_twins
     with pytest.raises(ConfigError, match="take true or false"):
         plan_params({"plan": {"mirror_twins": "false"}})
     with pytest.raises(ConfigError, match="listed twice"):

@@ -85,13 +85,14 @@ def test_twins_only_for_pushes_whose_mirror_image_is_not_recorded(library: Libra
             assert np.allclose(q.stats.mean, match.stats.mean, atol=0.03)
 
 
-def test_planning_library_adds_twins_only_when_asked_for_a_symmetric_object(
+def test_planning_library_adds_twins_when_asked_and_only_for_a_symmetric_object(
     library: Library,
 ) -> None:
     one = _one_sided(library)
     assert symmetric_object(one)  # the chair: parts, casters and footprint
-    assert planning_library(one, PlanParams().mirror_twins) is one
-    assert len(planning_library(one, mirror_twins=True).kept) == len(one.kept) + 4
+    assert planning_library(one, mirror_twins=False) is one
+    assert PlanParams().mirror_twins  # on by default
+    assert len(planning_library(one, PlanParams().mirror_twins).kept) == len(one.kept) + 4
     lopsided = dataclasses.replace(
         one,
         object_name="lopsided",

@@ -24,11 +24,10 @@ LIBRARY_OPTION = click.option(
 
 
 MIRROR_TWINS_OPTION = click.option(
-    "--mirror-twins",
-    is_flag=True,
-    help="Also plan with the mirror image of each push that has no recorded twin (an object "
-    "symmetric about its x axis): a library recorded without `record --mirror` then "
-    "pushes either way.",
+    "--mirror-twins/--no-mirror-twins",
+    help="Also plan with the mirror image of each push that has no recorded twin, for an "
+    "object symmetric about its x axis (a library recorded without `record --mirror` then "
+    "pushes either way); --no-mirror-twins: the recorded pushes only.",
 )
 MAP_OPTION = click.option(
     "--map",

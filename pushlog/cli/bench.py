@@ -178,10 +178,10 @@ def evaluate_cmd(
     ),
 )
 @click.option(
-    "--mirror-twins",
-    is_flag=True,
-    help="Plan and execute with mirrored twins of the pushes that have none recorded "
-    "(the suite's plan: {mirror_twins: true}).",
+    "--mirror-twins/--no-mirror-twins",
+    default=None,
+    help="Plan and execute with (or without) mirrored twins of the pushes that have none "
+    "recorded (default: the suite's plan: {mirror_twins: …}, else with).",
 )
 @executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
@@ -192,7 +192,7 @@ def bench_cmd(
     tasks_per_scene: int | None,
     planners: tuple[str, ...],
     rounds: int | None,
-    mirror_twins: bool,
+    mirror_twins: bool | None,
     executor: Executor,
     as_json: bool,
     force: bool,

@@ -44,6 +44,7 @@ class PlanParams:
     handover_expansions: int = 50_000
     # plan (and execute) with the mirror image of each kept push that has no recorded twin, for
     # an object symmetric about its x axis (pushlog.library.mirror): a library recorded
-    # without `record --mirror` then has pushes that drift either way. Off: the paper's
-    # recorded pushes only
-    mirror_twins: bool = False
+    # without `record --mirror` then has pushes that drift either way (libraries recorded as
+    # the README's tour records them: 88 % → 99 % placed, 85 % → 99 % with 3 trials a push;
+    # the generalization suite 99 % either way). False: the paper's recorded pushes only
+    mirror_twins: bool = True

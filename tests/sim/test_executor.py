@@ -412,7 +412,7 @@ def test_a_plan_made_with_mirror_twins_executes_from_its_file(
     """`pushlog plan --mirror-twins` to where only the twin of the chair's most turning push
     gets (that push alone kept): the plan's step is the twin, and `pushlog execute PLAN`
     runs it from the file — the twins built again from the library the plan names — where
-    before it ended in a KeyError. Without --mirror-twins the same goal has no plan."""
+    before it ended in a KeyError. With --no-mirror-twins the same goal has no plan."""
     import dataclasses
 
     from click.testing import CliRunner
@@ -432,7 +432,7 @@ def test_a_plan_made_with_mirror_twins_executes_from_its_file(
     goal = se2.compose(start, mirror_sequence(q).stats.mean)
     where = ["--library", str(tmp_path / "lib"), "--map", str(MAPS / "empty_15x15.yaml")]
     poses = ["--start", *map(str, start), "--goal", *map(str, goal), "--node-cap", "300"]
-    run = CliRunner().invoke(cli, ["plan", *where, *poses, "--json"])
+    run = CliRunner().invoke(cli, ["plan", *where, *poses, "--no-mirror-twins", "--json"])
     assert run.exit_code == 3, run.output  # NO_PLAN: the recorded push turns the other way
     plan_file = tmp_path / "plan.mcap"
     run = CliRunner().invoke(
