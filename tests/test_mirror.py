@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
+import math
+from typing import Any
 
 import numpy as np
+import pytest
 
 from pushlog.library.mirror import (
     TWIN_ID_OFFSET,
@@ -100,3 +103,85 @@ def test_planning_library_adds_twins_when_asked_and_only_for_a_symmetric_object(
     )
     assert not symmetric_object(lopsided)
     assert planning_library(lopsided, mirror_twins=True) is lopsided
+
+
+def _pair(library: Library) -> tuple[LibrarySequence, LibrarySequence]:
+    """The synthetic library's shorter anticlockwise push and its recorded mirror image."""
+    short = min(len(q.sequence.t_ns) for q in library.kept)
+    (a,) = [
+        q for q in library.kept
+        if len(q.sequence.t_ns) == short and 0.25 < q.sequence.command[:, 2].mean() < 0.4
+    ]  # fmt: skip
+    (b,) = [
+        q for q in library.kept
+        if len(q.sequence.t_ns) == short and -0.4 < q.sequence.command[:, 2].mean() < -0.25
+    ]  # fmt: skip
+    return a, b
+
+
+def _edited(q: LibrarySequence, start: tuple[float, float, float] = (0, 0, 0),
+            command: tuple[float, float, float] = (0, 0, 0), frames: int = 0) -> LibrarySequence:  # fmt: skip
+    """``q`` with its first robot pose moved by ``start``, ``command`` added to every command
+    and the last ``frames`` frames dropped (built by hand: the oracle of the twin rule)."""
+    s = q.sequence
+    n = len(s.t_ns) - frames
+    rio = s.robot_in_object[:n].copy()
+    rio[0] += start
+    seq = dataclasses.replace(
+        s,
+        t_ns=s.t_ns[:n],
+        robot_in_object=rio,
+        object_in_start=s.object_in_start[:n],
+        command=s.command[:n] + np.array(command),
+        keyframes=np.arange(n, dtype=np.int64),
+    )
+    return dataclasses.replace(q, sequence=seq)
+
+
+@pytest.mark.parametrize(
+    ("edit", "twin"),
+    [
+        ({"start": (0.04, 0.0, 0.0)}, True),
+        ({"start": (0.06, 0.0, 0.0)}, False),
+        ({"start": (0.0, 0.04, 0.0)}, True),
+        ({"start": (0.0, -0.06, 0.0)}, False),
+        ({"start": (0.03, 0.03, 0.0)}, True),  # 4.2 cm
+        ({"start": (0.04, 0.04, 0.0)}, False),  # 5.7 cm: the distance, not each axis
+        ({"start": (0.0, 0.0, math.radians(9.0))}, True),
+        ({"start": (0.0, 0.0, -math.radians(11.0))}, False),
+        ({"frames": 4}, True),  # 51 frames → 47: within 10 %
+        ({"frames": 6}, False),
+        ({"command": (0.04, 0.0, 0.0)}, True),
+        ({"command": (0.06, 0.0, 0.0)}, False),
+        ({"command": (0.0, 0.04, 0.0)}, True),
+        ({"command": (0.0, -0.06, 0.0)}, False),
+        ({"command": (0.0, 0.0, 0.09)}, True),
+        ({"command": (0.0, 0.0, -0.11)}, False),
+    ],
+)
+def test_a_recorded_push_is_a_twin_within_the_rule_s_bounds(
+    library: Library, edit: dict[str, Any], twin: bool
+) -> None:
+    """The clockwise push, edited by hand on one side of each bound of the twin rule (5 cm
+    of start, 10°, ± 10 % of the frames, 5 cm/s, 5 cm/s, 0.1 rad/s of mean command): within,
+    the anticlockwise push has its twin and gets none; beyond, it gets one."""
+    a, b = _pair(library)
+    lib = dataclasses.replace(library, sequences=(a, _edited(b, **edit)))
+    out = with_mirrored_twins(lib)
+    assert (out is lib) is twin
+    if not twin:  # each of the two gets its own twin now
+        added = {q.sequence_id: q for q in out.sequences if q.sequence_id >= TWIN_ID_OFFSET}
+        assert set(added) == {TWIN_ID_OFFSET + a.sequence_id, TWIN_ID_OFFSET + b.sequence_id}
+        mine = added[TWIN_ID_OFFSET + a.sequence_id]
+        assert mine.reason == f"mirror image of sequence {a.sequence_id}"
+
+
+def test_an_object_pushlog_does_not_ship_is_judged_by_its_footprint(library: Library) -> None:
+    """A library of an object outside pushlog's models: a footprint symmetric about the x
+    axis has twins, one that is not has none (the chair's own footprint, renamed)."""
+    renamed = dataclasses.replace(_one_sided(library), object_name="my_trolley")
+    assert symmetric_object(renamed)
+    assert len(planning_library(renamed, mirror_twins=True).kept) == len(renamed.kept) + 4
+    fp = renamed.object_footprint.copy()
+    fp[fp[:, 1] > 0, 1] *= 1.5  # wider on its left
+    assert not symmetric_object(dataclasses.replace(renamed, object_footprint=fp))
