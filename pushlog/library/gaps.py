@@ -116,8 +116,8 @@ def library_gaps(lib: Library) -> list[Gap]:
                 "no mirrored twin",
                 f"{len(lonely)} of {len(kept)} reliable sequences move the object to one side "
                 f"with no mirror image, the same push from the other side (sequences "
-                f"{ids}{more}); plan and execute with --mirror-twins to use their mirror "
-                "images (a symmetric object), or record them",
+                f"{ids}{more}); plans use their mirror images meanwhile, for a symmetric "
+                "object (--no-mirror-twins: not); recording them makes them sure",
                 f"pushlog library suggest LIBRARY --n {_prime(2 * len(lonely))} "
                 "--out twins.yaml && "
                 + _update(lib, "twins", "--configs 0 --commands twins.yaml --trials 8"),
