@@ -185,3 +185,27 @@ def test_an_object_pushlog_does_not_ship_is_judged_by_its_footprint(library: Lib
     fp = renamed.object_footprint.copy()
     fp[fp[:, 1] > 0, 1] *= 1.5  # wider on its left
     assert not symmetric_object(dataclasses.replace(renamed, object_footprint=fp))
+
+
+def test_off_axis_twins_are_found_past_a_push_that_is_not_one(library: Library) -> None:
+    """Both pushes of a pair started 10 cm to their side and turned 0.3 rad, each the
+    other's mirror image (hand-edited): a twin, found after the push itself fails the rule;
+    the same edit on one side only is none."""
+    a, b = _pair(library)
+    a2, b2 = _edited(a, start=(0.0, 0.1, 0.3)), _edited(b, start=(0.0, -0.1, -0.3))
+    lib = dataclasses.replace(library, sequences=(a2, b2))
+    assert with_mirrored_twins(lib) is lib
+    lopsided = dataclasses.replace(library, sequences=(a2, _edited(b, start=(0.0, 0.1, 0.3))))
+    assert with_mirrored_twins(lopsided) is not lopsided
+
+
+def test_a_shipped_object_is_judged_by_its_model_not_the_footprint_it_carries(
+    library: Library,
+) -> None:
+    """The chair (its model: symmetric) with a lopsided footprint in its library still has
+    twins; the same footprint under a name pushlog does not ship has none."""
+    fp = library.object_footprint.copy()
+    fp[fp[:, 1] > 0, 1] *= 1.5
+    odd = dataclasses.replace(library, object_footprint=fp)
+    assert symmetric_object(odd)
+    assert not symmetric_object(dataclasses.replace(odd, object_name="my_chair"))

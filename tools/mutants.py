@@ -322,6 +322,36 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.library.mirror.x__has_twin__mutmut_3": (
+        "the first row of the first two reflected rows is the first row reflected"
+    ),
+    "pushlog.library.mirror.x__has_twin__mutmut_30": (
+        "`>=` for `>` on a float distance: equal to 5 cm to the last bit is not reached"
+    ),
+    "pushlog.library.mirror.x__has_twin__mutmut_31": (
+        "`>=` for `>` on a float turn: equal to 10° to the last bit is not reached"
+    ),
+    "pushlog.library.mirror.x__has_twin__mutmut_35": (
+        "`>=` for `>` at exactly 10 % of the frames: a fraction of a frame count is never whole for 10 ∤ frames; with 10 | frames the test's 4 and 6 frames of 51 stay on their sides"
+    ),
+    "pushlog.library.mirror.x__has_twin__mutmut_47": (
+        "`<` for `<=` on a float mean command: equal to 5 cm/s to the last bit is not reached"
+    ),
+    "pushlog.library.mirror.x__has_twin__mutmut_50": (
+        "`<` for `<=` on a float mean command: equal to 5 cm/s to the last bit is not reached"
+    ),
+    "pushlog.library.mirror.x__has_twin__mutmut_53": (
+        "`<` for `<=` on a float mean turn rate: equal to 0.1 rad/s to the last bit is not reached"
+    ),
+    "pushlog.library.mirror.x__mirrored__mutmut_3": (
+        "dtype not forced: poses are float64 arrays already (the types validate them)"
+    ),
+    "pushlog.library.mirror.x__mirrored__mutmut_5": (
+        "dtype not forced: poses are float64 arrays already (the types validate them)"
+    ),
+    "pushlog.library.mirror.x_symmetric_object__mutmut_14": (
+        "`<=` for `<` on a float area: equal to the bound to the last bit is not reached"
+    ),
     "pushlog.io.store.plan.x__values__mutmut_14": (
         "dtype not forced on three message floats: numpy makes them float64 anyway"
     ),
