@@ -209,3 +209,14 @@ def test_a_shipped_object_is_judged_by_its_model_not_the_footprint_it_carries(
     odd = dataclasses.replace(library, object_footprint=fp)
     assert symmetric_object(odd)
     assert not symmetric_object(dataclasses.replace(odd, object_name="my_chair"))
+
+
+def test_ten_percent_more_or_fewer_frames_is_still_a_twin(library: Library) -> None:
+    """50 frames against 45 (hand-trimmed): 5 frames is 10 % of the 50-frame push, the
+    rule's bound, so it has its twin; for the 45-frame one it is more than 10 %: it has none."""
+    a, b = _pair(library)
+    lib = dataclasses.replace(library, sequences=(_edited(a, frames=1), _edited(b, frames=6)))
+    assert len(lib.sequences[0].sequence.t_ns) == 50 and len(lib.sequences[1].sequence.t_ns) == 45
+    ids = {q.sequence_id for q in with_mirrored_twins(lib).sequences}
+    assert TWIN_ID_OFFSET + a.sequence_id not in ids
+    assert TWIN_ID_OFFSET + b.sequence_id in ids

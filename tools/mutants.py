@@ -331,9 +331,6 @@ EQUIVALENT: dict[str, str] = {
     "pushlog.library.mirror.x__has_twin__mutmut_31": (
         "`>=` for `>` on a float turn: equal to 10° to the last bit is not reached"
     ),
-    "pushlog.library.mirror.x__has_twin__mutmut_35": (
-        "`>=` for `>` at exactly 10 % of the frames: a fraction of a frame count is never whole for 10 ∤ frames; with 10 | frames the test's 4 and 6 frames of 51 stay on their sides"
-    ),
     "pushlog.library.mirror.x__has_twin__mutmut_47": (
         "`<` for `<=` on a float mean command: equal to 5 cm/s to the last bit is not reached"
     ),
