@@ -38,12 +38,12 @@ from pushlog.io.store.library import (
 )
 from pushlog.io.store.plan import plan_inputs, provenance, read_plan, write_plan
 from pushlog.library.gaps import library_gaps
-from pushlog.library.mirror import TWIN_ID_OFFSET, planning_library
+from pushlog.library.mirror import planning_library
 from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan_shortest
 from pushlog.planning.world import World
 from pushlog.shipped import resolve, shipped
-from pushlog.types.library import Library
+from pushlog.types.library import TWIN_ID_OFFSET, Library
 from pushlog.types.plan import Plan, Status
 
 # each command's own stages are imported by its function: `pushlog plan` does not load the

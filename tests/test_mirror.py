@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from pushlog.library.mirror import (
-    TWIN_ID_OFFSET,
     mirror_sequence,
     planning_library,
     symmetric_object,
@@ -18,7 +17,7 @@ from pushlog.library.mirror import (
 )
 from pushlog.planning.params import PlanParams
 from pushlog.types import OutcomeStats
-from pushlog.types.library import Library, LibrarySequence
+from pushlog.types.library import TWIN_ID_OFFSET, Library, LibrarySequence
 
 
 def _correlated(library: Library) -> LibrarySequence:
@@ -220,3 +219,17 @@ def test_ten_percent_more_or_fewer_frames_is_still_a_twin(library: Library) -> N
     ids = {q.sequence_id for q in with_mirrored_twins(lib).sequences}
     assert TWIN_ID_OFFSET + a.sequence_id not in ids
     assert TWIN_ID_OFFSET + b.sequence_id in ids
+
+
+def test_twins_do_not_change_the_library_s_identity(library: Library) -> None:
+    """An execution names the library by its content id: the one on disk, twins or not (so
+    that `build-library --update` takes the execution); any recorded change still shows."""
+    one = _one_sided(library)
+    twins = with_mirrored_twins(one)
+    assert twins is not one
+    assert twins.content_id() == one.content_id()
+    q = one.sequences[0]
+    moved = dataclasses.replace(
+        one, sequences=(dataclasses.replace(q, kept=not q.kept), *one.sequences[1:])
+    )
+    assert moved.content_id() != one.content_id()

@@ -29,10 +29,9 @@ import numpy.typing as npt
 from pushlog.geometry import se2
 from pushlog.models import OBJECTS
 from pushlog.types import OutcomeStats, Sequence
-from pushlog.types.library import Library, LibrarySequence
+from pushlog.types.library import TWIN_ID_OFFSET, Library, LibrarySequence
 
 FloatArray = npt.NDArray[np.float64]
-TWIN_ID_OFFSET = 1_000_000  # a twin's id: well above any recorded configuration's
 # a kept push is another's twin if it starts within this of the other's mirrored start
 TWIN_START_M = 0.05
 TWIN_START_RAD = math.radians(10.0)

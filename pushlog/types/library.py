@@ -11,6 +11,9 @@ import numpy.typing as npt
 
 from pushlog.types import OutcomeStats, Sequence
 
+# a mirrored twin's id (pushlog.library.mirror): well above any recorded configuration's
+TWIN_ID_OFFSET: Final = 1_000_000
+
 FloatArray = npt.NDArray[np.float64]
 
 RECORDED: Final = "recorded"  # a trial of a recording session
@@ -84,11 +87,13 @@ class Library:
         sequence, its id, frames, commands, keyframes, outcome statistics and kept flag —
         not paths, parameters or the version. An execution log names the library it used by
         it, and a library updated with an execution's pushes gets a new one (so the same
-        executions cannot be merged twice).
+        executions cannot be merged twice). Mirrored twins do not count.
         """
         h = hashlib.sha256(self.object_name.encode())
         arrays: list[npt.NDArray[Any]] = [self.object_footprint, self.robot_footprint]
-        for s in self.sequences:
+        # mirrored twins are made from the library in memory: the library on disk is the one
+        # named (its executions update it with `build-library --update`)
+        for s in (q for q in self.sequences if q.sequence.sequence_id < TWIN_ID_OFFSET):
             q = s.sequence
             arrays += [
                 np.array([q.sequence_id, s.stats.n, int(s.kept)], dtype="<i8"),

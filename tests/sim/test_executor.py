@@ -420,7 +420,8 @@ def test_a_plan_made_with_mirror_twins_executes_from_its_file(
     from pushlog.cli import cli
     from pushlog.geometry import se2
     from pushlog.io.store.library import save_library
-    from pushlog.library.mirror import TWIN_ID_OFFSET, mirror_sequence
+    from pushlog.library.mirror import mirror_sequence
+    from pushlog.types.library import TWIN_ID_OFFSET
 
     q = max(chair.kept, key=lambda s: abs(float(s.stats.mean[2])))
     only = dataclasses.replace(
@@ -439,10 +440,20 @@ def test_a_plan_made_with_mirror_twins_executes_from_its_file(
         cli, ["plan", *where, *poses, "--mirror-twins", "--out", str(plan_file)]
     )
     assert run.exit_code == 0, run.output
-    run = CliRunner().invoke(cli, ["-q", "execute", str(plan_file), "--max-pushes", "1", "--json"])
+    log = tmp_path / "run.mcap"
+    args = ["-q", "execute", str(plan_file), "--max-pushes", "1", "--out", str(log), "--json"]
+    run = CliRunner().invoke(cli, args)
     assert run.exit_code == 0, run.output
     doc = json.loads(run.output)
     assert [s["sequence_id"] for s in doc["steps"]] == [TWIN_ID_OFFSET + q.sequence_id]
+    # learning from use, as the README's tour does it: the execution names the library on
+    # disk (twins do not count in its id), so it updates it; the twin's push is a new one
+    trials, updated = tmp_path / "run_trials", tmp_path / "lib-used"
+    run = CliRunner().invoke(cli, ["-q", "ingest", str(log), "--out", str(trials)])
+    assert run.exit_code == 0, run.output
+    args = ["-q", "build-library", "--update", str(tmp_path / "lib"), str(trials)]
+    run = CliRunner().invoke(cli, [*args, "--out", str(updated), "--json"])
+    assert run.exit_code == 0, run.output
 
 
 def _executed_alone(lib: Library, q: LibrarySequence, start: np.ndarray) -> np.ndarray:
