@@ -70,14 +70,16 @@ def test_failures_count_equal_causes_once() -> None:
         "the tree ({} nodes): the start is hemmed in)"
     )
     runs = [
-        run("pushlog", 0, False, reason=hemmed.format(1)),
-        run("pushlog", 1, False, reason=hemmed.format(37)),
+        run("pushlog", 0, False, reason=hemmed.format(1), hemmed_in=True),
+        run("pushlog", 1, False, reason=hemmed.format(37), hemmed_in=True),
         run("pushlog", 2, False),
         run("pushlog", 3, True),
         run("baseline", 0, False, planned=False, reason="no geometric path for the object"),
     ]
     rows = failures(runs)
-    assert rows[0]["runs"] == 2 and "hemmed in" in rows[0]["reason"]
+    # the run's flag, not its text, says it was hemmed in: the long explanation is shortened
+    shortened = "no plan from the observed pose: hemmed in (no sequence achievable from it)"
+    assert rows[0] == {"planner": "pushlog", "reason": shortened, "runs": 2}
     assert rows[1] == {"planner": "pushlog", "reason": "replan limit # reached", "runs": 1}
     assert rows[2]["reason"].startswith("no first plan:")
 

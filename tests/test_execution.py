@@ -1527,3 +1527,41 @@ def test_the_written_out_chi2_quantile_is_scipys() -> None:
     from pushlog.execution.params import CHI2_3_95
 
     assert float(chi2.ppf(0.95, 3)) == CHI2_3_95  # exactly: it is recorded in every run log
+
+
+def test_a_run_that_ends_hemmed_in_says_so_by_its_flag(library: Library) -> None:
+    """The object rests in a closed pocket: no push is achievable from it and the way out
+    fails too, so the run stops with ``hemmed_in`` set (the bench counts such runs by the
+    flag, not by the planner's words); a run stopped for another reason leaves it unset."""
+    from pushlog.planning.world import scene_world
+
+    pocket = {
+        "size": [10.0, 10.0],
+        "obstacles": [
+            {"box": {"center": [5.0, 3.9], "size": [2.0, 0.2]}},
+            {"box": {"center": [5.0, 6.1], "size": [2.0, 0.2]}},
+            {"box": {"center": [3.9, 5.0], "size": [0.2, 2.4]}},
+            {"box": {"center": [6.1, 5.0], "size": [0.2, 2.4]}},
+        ],
+    }
+    world = scene_world(pocket, Path("pocket"))
+    start, goal = np.array([5.0, 5.0, 0.0]), np.array([8.5, 8.5, 0.0])
+    used_up = Plan(Status.EXACT, (), start, goal, 0, 0, 0.0, 0)  # replans at once
+    robot = KinematicRobot(library, start, {})
+    result = execute_policy(
+        robot, world, library, start, goal, used_up, ExecuteParams(), PlanParams(), seed=0
+    )
+    assert not result.success and result.pushes == 0
+    assert result.reason.startswith("no plan from the observed pose") and result.hemmed_in
+    limited = execute_policy(
+        KinematicRobot(library, start, {}),
+        world,
+        library,
+        start,
+        goal,
+        used_up,
+        ExecuteParams(max_replans=0),
+        PlanParams(),
+        seed=0,
+    )
+    assert limited.reason == "replan limit 0 reached" and not limited.hemmed_in

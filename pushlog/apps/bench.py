@@ -35,6 +35,7 @@ from pushlog.execution.policy import (
     MONITORS,
     REPLAN_CAUSES,
     REPLAN_GOALS,
+    Execution,
     first_plan,
 )
 from pushlog.execution.predict import predict_execution
@@ -44,11 +45,11 @@ from pushlog.io.writer import LogFormat
 from pushlog.library.build import BuildParams, build_library, merge_libraries, update_library
 from pushlog.library.mirror import planning_library
 from pushlog.limits import load_yaml
+from pushlog.modes import Monitor, Planner, ReplanGoal, Sensing, choices
 from pushlog.parallel import Executor, LocalExecutor, Task
 from pushlog.planning.baseline import baseline_plan
 from pushlog.planning.collision import Footprint
 from pushlog.planning.params import PlanParams
-from pushlog.planning.planner import HEMMED_IN
 from pushlog.planning.scenes import connected, generated_world, spec_from
 from pushlog.planning.world import World
 from pushlog.shipped import resolve
@@ -94,6 +95,7 @@ class Run:
     # suite predict: N — the first plan's execution predicted over N model runs
     predicted_pushes: float = math.nan
     predicted_p: float = math.nan  # the predicted probability to place
+    hemmed_in: bool = False  # no achievable push from where the last plan started
 
 
 def load_suite(path: Path) -> dict[str, Any]:
@@ -174,7 +176,7 @@ def _session_task(_ctx: object, name: str, spec: dict[str, Any], session: int) -
                 trials=int(spec.get("trials", 8)) // sessions,
                 seed=int(spec.get("seed", 0)),
                 session=session,
-                sensing=str(spec.get("sensing", "ideal")),
+                sensing=str(spec.get("sensing", Sensing.IDEAL)),
                 duration_range=_durations(name, spec),
                 mirror=bool(spec.get("mirror", False)),
             ),
@@ -314,76 +316,51 @@ def _run_task(
     world, lib = ctx.worlds[scene], ctx.libraries[key]
     s, g = np.array(start), np.array(goal)
     plan_params = replace(ctx.plan, extra_std=execution_std(ctx.sensing[name]))
-    if planner == "pushlog":
+    if planner == Planner.PUSHLOG:
         first = first_plan(world, lib, s, g, plan_params, ctx.params, seed, tries=8)
     else:
         first = baseline_plan(world, lib, s, g, plan_params, seed)
     row = Run(
-        planner,
-        scene,
-        ctx.families[scene],
-        name,
-        k,
-        start,
-        goal,
-        first.status is Status.EXACT,
-        False,
-        0,
-        len(first.steps),
-        0,
-        0,
-        0,
-        0,
-        "",
-        first.planning_time_s,
-        math.nan,
-        first.message,
-        library_seed=ctx.draws[key].seed,
-    )
-    if first.status is Status.EXACT and planner == "pushlog" and ctx.predict > 0:
+        planner, scene, ctx.families[scene], name, k, start, goal,
+        first.status is Status.EXACT, False, 0, len(first.steps), 0, 0, 0, 0, "",
+        first.planning_time_s, math.nan, first.message,
+        library_seed=ctx.draws[key].seed, hemmed_in=first.hemmed_in,
+    )  # fmt: skip
+    if first.status is Status.EXACT and planner == Planner.PUSHLOG and ctx.predict > 0:
         pred = predict_execution(
-            world,
-            lib,
-            first,
-            replace(ctx.params, sensing=ctx.sensing[name]),
-            ctx.plan,
-            ctx.predict,
-            seed,
-        )
+            world, lib, first, replace(ctx.params, sensing=Sensing(ctx.sensing[name])), ctx.plan,
+            ctx.predict, seed,
+        )  # fmt: skip
         row.predicted_pushes, row.predicted_p = pred.mean_pushes, pred.p_place
     if first.status is Status.EXACT:
-        ex = execute(
-            world,
-            lib,
-            s,
-            g,
-            first,
-            replace(ctx.params, planner=planner, sensing=ctx.sensing[name]),
-            ctx.plan,
-            seed,
-            log_path,
-        )
-        row.d2 = "; ".join(f"{st.sequence_id}:{st.d2:.3f}" for st in ex.steps)
-        row.replan_causes = "; ".join(ex.replan_causes)
-        row.success, row.pushes, row.replans, row.collisions = (
-            ex.success,
-            ex.pushes,
-            ex.replans,
-            ex.collisions,
-        )
-        log = ex.collision_log
-        row.approach_collisions = sum(c.phase == "approach" for c in log)
-        row.push_collisions = sum(c.phase == "push" for c in log)
-        row.hits = "; ".join(
-            f"{c.phase}:{c.body}>{c.obstacle}@{c.step} ({c.planned_clearance_m:.2f} m)" for c in log
-        )
-        row.planning_time_s, row.position_error_m, row.reason = (
-            ex.planning_time_s,
-            ex.position_error_m,
-            ex.reason,
-        )
+        params = replace(ctx.params, planner=Planner(planner), sensing=Sensing(ctx.sensing[name]))
+        _executed(row, execute(world, lib, s, g, first, params, ctx.plan, seed, log_path))
     row.wall_time_s = time.perf_counter() - t0
     return row
+
+
+def _executed(row: Run, ex: Execution) -> None:
+    """Fill a run's row with what its execution did."""
+    row.d2 = "; ".join(f"{st.sequence_id}:{st.d2:.3f}" for st in ex.steps)
+    row.replan_causes = "; ".join(ex.replan_causes)
+    row.success, row.pushes, row.replans, row.collisions = (
+        ex.success,
+        ex.pushes,
+        ex.replans,
+        ex.collisions,
+    )
+    log = ex.collision_log
+    row.approach_collisions = sum(c.phase == "approach" for c in log)
+    row.push_collisions = sum(c.phase == "push" for c in log)
+    row.hits = "; ".join(
+        f"{c.phase}:{c.body}>{c.obstacle}@{c.step} ({c.planned_clearance_m:.2f} m)" for c in log
+    )
+    row.planning_time_s, row.position_error_m, row.reason = (
+        ex.planning_time_s,
+        ex.position_error_m,
+        ex.reason,
+    )
+    row.hemmed_in = ex.hemmed_in
 
 
 def run_suite(
@@ -485,7 +462,7 @@ def _suite_setup(
 ) -> tuple[tuple[float, float], ExecuteParams, dict[str, str], int, float]:
     """Return the suite's task distance, execution limits, sensing, tasks and clearance."""
     lo, hi = (float(v) for v in suite.get("distance", [3.0, 5.0]))
-    monitor = str(suite.get("monitor", "predictive"))
+    monitor = str(suite.get("monitor", ExecuteParams().monitor))
     if monitor not in MONITORS:
         raise ConfigError("the suite", f"monitor {monitor!r} is not one of {MONITORS}", "fix it")
     replan_goal = str(suite.get("replan_goal", ExecuteParams().replan_goal))
@@ -498,14 +475,17 @@ def _suite_setup(
     learn = suite.get("learn", ExecuteParams().learn)
     if not isinstance(learn, bool):
         raise ConfigError("the suite", f"learn {learn!r:.40} is not true or false", "fix it")
+    default = ExecuteParams()
     params = ExecuteParams(
         learn=learn,
-        max_pushes=int(suite.get("max_pushes", 60)),
-        max_replans=int(suite.get("max_replans", 20)),
-        monitor=monitor,
-        replan_goal=replan_goal,
+        max_pushes=int(suite.get("max_pushes", default.max_pushes)),
+        max_replans=int(suite.get("max_replans", default.max_replans)),
+        monitor=Monitor(monitor),
+        replan_goal=ReplanGoal(replan_goal),
     )
-    sensing = {n: str((spec or {}).get("sensing", "ideal")) for n, spec in suite["objects"].items()}
+    sensing = {
+        n: str((spec or {}).get("sensing", Sensing.IDEAL)) for n, spec in suite["objects"].items()
+    }
     return (
         (lo, hi),
         params,
@@ -542,20 +522,13 @@ def run_rounds(
     as many fresh ones (drawn anew each round), every execution logged and ingested; then
     each object's library is updated with that round's executed pushes (``build-library
     --update``: each push merges into the sequence it replayed) and the next round plans
-    with the updated libraries. Task seeds are as in :func:`run_suite`; rows come back in
-    round, then suite order.
+    with the updated libraries. Task seeds are as in :func:`run_suite`; rows come in round,
+    then suite order.
 
     Raises:
         ConfigError: on a malformed suite or ``rounds`` < 1.
     """
-    if rounds < 1:
-        raise ConfigError("--rounds", f"{rounds} rounds", "pass --rounds 1 or more")
-    if "library_seeds" in suite:
-        raise ConfigError(
-            "suite library_seeds",
-            "--rounds learns one library per object; library seeds would need one curve each",
-            "drop library_seeds from the suite for --rounds (or run one suite per seed)",
-        )
+    _check_rounds(suite, rounds)
     executor = executor or LocalExecutor(1)
     seed = int(suite.get("seed", 0))
     distance, params, sensing, n_tasks, clearance = _suite_setup(suite)
@@ -568,7 +541,6 @@ def run_rounds(
 
     libs = suite_libraries(suite, executor, count, one_done)
     history = {n: [lib] for n, lib in libs.items()}
-    plan = plan_params(suite)
     worlds, families = suite_scenes(suite)
     same = {
         (n, scene): tasks(world, lib, n_tasks, distance, seed, clearance)
@@ -577,24 +549,15 @@ def run_rounds(
     }
     count[1] += rounds * 2 * n_tasks * len(same)
     runs: list[Run] = []
+    draws, plan = {d.key: d for d in library_draws(suite)}, plan_params(suite)
     for r in range(1, rounds + 1):
-        jobs: list[Task] = []
-        task_set_of: dict[str, str] = {}  # job key -> "same" or "fresh"
-        for (name, scene), drawn in same.items():
-            fresh = tasks(
+        fresh = {
+            (name, scene): tasks(
                 worlds[scene], libs[name], n_tasks, distance, seed + r * FRESH_SEED, clearance
             )
-            for task_set, pairs, task_seed in (
-                ("same", drawn, seed),
-                ("fresh", fresh, seed + r * FRESH_SEED),
-            ):
-                for k, (start, goal) in enumerate(pairs):
-                    key = f"round{r}/{name}/{scene}/{task_set}{k}"
-                    task_set_of[key] = task_set
-                    jobs.append(
-                        Task(key, (name, scene, k, start.tolist(), goal.tolist(), task_seed + k))
-                    )
-        draws = {d.key: d for d in library_draws(suite)}
+            for name, scene in same
+        }
+        jobs, task_set_of = _round_jobs(r, same, fresh, seed)
         ctx = _Context(libs, worlds, families, params, sensing, plan, draws)
         with executor.bind(ctx) as pool:
             res = pool.map(_learning_task, jobs, on_done=one_done)
@@ -605,12 +568,59 @@ def run_rounds(
             runs.append(row)
             if part is not None and part.trials:
                 parts[row.object].append(part)
-        for name, got in parts.items():
-            if got:
-                ds = merge_parts(got, IngestParams())
-                libs[name] = update_library(libs[name], ds, BuildParams())
-            history[name].append(libs[name])
+        _learn_round(libs, history, parts)
     return Rounds(runs, history)
+
+
+def _check_rounds(suite: dict[str, Any], rounds: int) -> None:
+    """Refuse what ``--rounds`` cannot learn from: no round, or a library per seed."""
+    if rounds < 1:
+        raise ConfigError("--rounds", f"{rounds} rounds", "pass --rounds 1 or more")
+    if "library_seeds" in suite:
+        raise ConfigError(
+            "suite library_seeds",
+            "--rounds learns one library per object; library seeds would need one curve each",
+            "drop library_seeds from the suite for --rounds (or run one suite per seed)",
+        )
+
+
+def _learn_round(
+    libs: dict[str, Library],
+    history: dict[str, list[Library]],
+    parts: dict[str, list[LogPart]],
+) -> None:
+    """Update each object's library with its round's executed pushes (``--update``'s rule)."""
+    for name, got in parts.items():
+        if got:
+            ds = merge_parts(got, IngestParams())
+            libs[name] = update_library(libs[name], ds, BuildParams())
+        history[name].append(libs[name])
+
+
+TaskPairs = list[tuple[np.ndarray, np.ndarray]]
+
+
+def _round_jobs(
+    r: int,
+    same: dict[tuple[str, str], TaskPairs],
+    fresh: dict[tuple[str, str], TaskPairs],
+    seed: int,
+) -> tuple[list[Task], dict[str, str]]:
+    """Return round ``r``'s jobs (the suite's tasks, then fresh ones) and each one's task set."""
+    jobs: list[Task] = []
+    task_set_of: dict[str, str] = {}  # job key -> "same" or "fresh"
+    for (name, scene), drawn in same.items():
+        for task_set, pairs, task_seed in (
+            ("same", drawn, seed),
+            ("fresh", fresh[name, scene], seed + r * FRESH_SEED),
+        ):
+            for k, (start, goal) in enumerate(pairs):
+                key = f"round{r}/{name}/{scene}/{task_set}{k}"
+                task_set_of[key] = task_set
+                jobs.append(
+                    Task(key, (name, scene, k, start.tolist(), goal.tolist(), task_seed + k))
+                )
+    return jobs, task_set_of
 
 
 def _given_library(name: str, spec: dict[str, Any]) -> Library:
@@ -682,7 +692,7 @@ def suite_scenes(suite: dict[str, Any]) -> tuple[dict[str, World], dict[str, str
     return worlds, families
 
 
-PLANNERS = ("pushlog", "baseline")
+PLANNERS = tuple(choices(Planner))
 
 
 def _rate(rs: list[Run]) -> dict[str, Any]:
@@ -862,8 +872,8 @@ def replan_causes(runs: list[Run]) -> list[dict[str, Any]]:
 def failure_reason(r: Run) -> str:
     """Return a failed run's reason with its numbers removed, so that equal causes count once."""
     text = r.reason if r.planned else f"no first plan: {r.reason}"
-    if HEMMED_IN in text:  # the planner's long explanation, shortened
-        text = text[: text.index("(")].rstrip() + ": hemmed in (no sequence achievable from it)"
+    if r.hemmed_in:  # the planner's long explanation, shortened
+        text = text.partition("(")[0].rstrip() + ": hemmed in (no sequence achievable from it)"
     text = re.sub(r"-?\d+(\.\d+)?", "#", text)
     return text[:120]
 
@@ -958,6 +968,20 @@ def _seed_lines(runs: list[Run]) -> list[str]:
 
 def summary_markdown(runs: list[Run]) -> str:
     """Return ``summary.md``: overall, per object and family, failures, collisions, pairs."""
+    lines = [
+        *_overall_lines(runs),
+        *_breakdown_lines(runs),
+        *_seed_lines(runs),
+        *_calibration_lines(runs),
+        *_cause_lines(runs),
+        *_pair_lines(runs),
+        *_failure_lines(runs),
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _overall_lines(runs: list[Run]) -> list[str]:
+    """Return the table of each planner's totals and its note."""
     rows = summary(runs)
     lines = [
         (
@@ -981,6 +1005,12 @@ def summary_markdown(runs: list[Run]) -> str:
             "mean over placed runs."
         ),
     ]
+    return lines
+
+
+def _breakdown_lines(runs: list[Run]) -> list[str]:
+    """Return the per-object and per-family tables."""
+    lines: list[str] = []
     for key, title in (("object", "Per object"), ("family", "Per scene family")):
         lines += [
             "",
@@ -994,8 +1024,12 @@ def summary_markdown(runs: list[Run]) -> str:
             f"| {b['collisions']} |"
             for b in breakdown(runs, key)
         ]
-    lines += _seed_lines(runs)
-    lines += _calibration_lines(runs)
+    return lines
+
+
+def _cause_lines(runs: list[Run]) -> list[str]:
+    """Return the table of replans by cause."""
+    lines: list[str] = []
     lines += [
         "",
         "## Replans by cause",
@@ -1016,8 +1050,13 @@ def summary_markdown(runs: list[Run]) -> str:
             "the plan ended short of the goal."
         ),
     ]
+    return lines
+
+
+def _pair_lines(runs: list[Run]) -> list[str]:
+    """Return the paired comparison of the planners on the same tasks."""
     pair = paired(runs)
-    lines += [
+    return [
         "",
         "## Paired on the same tasks",
         "",
@@ -1026,12 +1065,12 @@ def summary_markdown(runs: list[Run]) -> str:
             f"{pair['only_pushlog']}, only the baseline {pair['only_baseline']}, neither "
             f"{pair['neither']} (McNemar exact p = {pair['mcnemar_p']:.2g})."
         ),
-        "",
-        "## Failures by reason",
-        "",
-        "| planner | runs | reason |",
-        "|---|---|---|",
     ]
+
+
+def _failure_lines(runs: list[Run]) -> list[str]:
+    """Return the failures by reason and the collision onsets."""
+    lines = ["", "## Failures by reason", "", "| planner | runs | reason |", "|---|---|---|"]
     lines += [f"| {f['planner']} | {f['runs']} | {f['reason']} |" for f in failures(runs)]
     lines += [
         "",
@@ -1045,7 +1084,7 @@ def summary_markdown(runs: list[Run]) -> str:
         for c in collisions(runs)
     ]
     lines += ["", "Each onset with its step and the clearance the plan left: `hits` in runs.csv."]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def write_runs_csv(runs: list[Run], path: Path) -> None:

@@ -11,6 +11,7 @@ from typing import Any, TypeVar
 
 import click
 
+from pushlog.modes import Sensing, choices
 from pushlog.parallel import make_executor
 
 # options shared by the planning commands
@@ -47,7 +48,7 @@ def sensing_option(help_text: str) -> Callable[[F], F]:
         "--sensing",
         default="ideal",
         show_default=True,
-        type=click.Choice(["ideal", "tags", "depth"]),
+        type=click.Choice(choices(Sensing)),
         help=help_text,
     )
 

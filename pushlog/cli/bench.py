@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
@@ -20,7 +21,13 @@ from pushlog.cli._shared import (
     _wrote,
     cli,
 )
+from pushlog.modes import Planner, choices
 from pushlog.parallel import Executor
+
+if TYPE_CHECKING:  # rich and numpy: imported by the commands that use them
+    from rich.table import Table
+
+    from pushlog.apps.evaluate import Evaluation
 
 
 @cli.command("evaluate")
@@ -94,8 +101,6 @@ def evaluate_cmd(
       pushlog evaluate --library libs/chair --map datasets/maps/cluttered_room.yaml \\
           --executor ray --address auto --out eval/
     """
-    from rich.table import Table  # noqa: PLC0415
-
     from pushlog.api import evaluate_to_dir  # noqa: PLC0415
     from pushlog.apps.evaluate import EvaluateParams  # noqa: PLC0415
 
@@ -104,18 +109,21 @@ def evaluate_cmd(
     with _progress(console, "evaluate") as bar:
         task = bar.add_task("plans", total=None)
         ev = evaluate_to_dir(
-            library_path,
-            map_path,
-            out,
-            start,
-            params,
-            executor=executor,
-            force=force,
+            library_path, map_path, out, start, params, executor=executor, force=force,
             progress=lambda k, n: bar.update(task, completed=k, total=n),
-        )
+        )  # fmt: skip
     if as_json:
         click.echo(json.dumps(ev.to_json(), indent=2))
         return
+    console.print(_proficiency_table(ev))
+    stop = "target share reached" if ev.stopped_at_batch is not None else "all batches used"
+    _wrote(f"wrote {out}/proficiency.csv, proficiency.png, summary.json ({stop})")
+
+
+def _proficiency_table(ev: Evaluation) -> Table:
+    """Return the proficiency curve as a table: one row per batch of sequences."""
+    from rich.table import Table  # noqa: PLC0415
+
     table = Table(
         "batch",
         "sequences",
@@ -136,9 +144,7 @@ def evaluate_cmd(
             f"{r.std_pushes:.1f}",
             f"{r.median_time_ms:.0f}",
         )
-    console.print(table)
-    stop = "target share reached" if ev.stopped_at_batch is not None else "all batches used"
-    _wrote(f"wrote {out}/proficiency.csv, proficiency.png, summary.json ({stop})")
+    return table
 
 
 @cli.command("bench")
@@ -164,7 +170,7 @@ def evaluate_cmd(
 @click.option(
     "--planner",
     "planners",
-    type=click.Choice(["pushlog", "baseline"]),
+    type=click.Choice(choices(Planner)),
     multiple=True,
     help="Run only this planner (repeat for both; default: the suite's).",
 )

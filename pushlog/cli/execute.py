@@ -27,9 +27,11 @@ from pushlog.cli._shared import (
 from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
 from pushlog.execution.params import ExecuteParams
 from pushlog.models import FLOORS
+from pushlog.modes import Monitor, ReplanGoal, Sensing, choices
 from pushlog.planning.params import PlanParams
 
 if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
+    from pushlog.execution.policy import Execution
     from pushlog.io.live import LiveLog
 
 
@@ -84,7 +86,7 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
     "--monitor",
     default="predictive",
     show_default=True,
-    type=click.Choice(["predictive", "chi2"]),
+    type=click.Choice(choices(Monitor)),
     help="Deviation test after each push: the 95 % prediction region of the sequence's n "
     "trials (Hotelling T²; 25.6 at n = 8), or the paper's fixed χ²₃ = 7.81.",
 )
@@ -92,7 +94,7 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
     "--replan-goal",
     default="strict",
     show_default=True,
-    type=click.Choice(["strict", "relaxed", "auto"]),
+    type=click.Choice(choices(ReplanGoal)),
     help="Goal tolerances of a replan: strict, the goal's own 0.2 m and π/9 (less a "
     "camera's goal margin: a replan's plan ends where the robot stops), or relaxed, the "
     "paper's, grown with the distance still to go; auto: strict with --sensing ideal, "
@@ -177,46 +179,35 @@ def execute_cmd(
     ):
         raise click.UsageError("give a PLAN file, or --library, --map, --start and --goal")
     params = ExecuteParams(
-        max_pushes=max_pushes,
-        max_replans=max_replans,
-        monitor=monitor,
-        replan_goal=replan_goal,
-        max_sim_s=max_sim_time,
-        floor=floor,
-        sensing=sensing,
-        learn=learn,
-    )
+        max_pushes=max_pushes, max_replans=max_replans, monitor=Monitor(monitor),
+        replan_goal=ReplanGoal(replan_goal), max_sim_s=max_sim_time, floor=floor,
+        sensing=Sensing(sensing), learn=learn,
+    )  # fmt: skip
+    anytime = PlanParams(improve=improve, risk_weight=risk_weight, mirror_twins=mirror_twins)
     with _serving(live, "execution") as served:
         result = execute_plan(
-            plan_file,
-            params,
-            library_path=library_path,
-            map_path=map_path,
-            start=start,
-            goal=goal,
-            seed=seed,
-            out=out,
-            force=force,
-            plan_params=PlanParams(
-                improve=improve, risk_weight=risk_weight, mirror_twins=mirror_twins
-            ),
-            live=served,
-        )
+            plan_file, params, library_path=library_path, map_path=map_path, start=start,
+            goal=goal, seed=seed, out=out, force=force, plan_params=anytime, live=served,
+        )  # fmt: skip
         if served is not None:
             placed = "placed" if result.success else "not placed"
             served.end(f"{placed}: {result.reason}; {result.pushes} pushes")
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
-        console = _console()
-        verdict = "[green]placed[/green]" if result.success else "[red]not placed[/red]"
-        console.print(
-            f"{verdict}: {result.reason}; error {result.position_error_m:.3f} m / "
-            f"{math.degrees(result.heading_error_rad):.1f}°; {result.pushes} pushes, "
-            f"{result.replans} replans, {result.collisions} collisions; "
-            f"{result.sim_time_s:.0f} s simulated in {result.wall_time_s:.1f} s"
-        )
-        if out is not None:
-            _wrote(f"wrote {out}")
+        _print_execution(result, out)
     if not result.success:
         sys.exit(8)
+
+
+def _print_execution(result: Execution, out: Path | None) -> None:
+    """Print an execution's outcome for a reader."""
+    verdict = "[green]placed[/green]" if result.success else "[red]not placed[/red]"
+    _console().print(
+        f"{verdict}: {result.reason}; error {result.position_error_m:.3f} m / "
+        f"{math.degrees(result.heading_error_rad):.1f}°; {result.pushes} pushes, "
+        f"{result.replans} replans, {result.collisions} collisions; "
+        f"{result.sim_time_s:.0f} s simulated in {result.wall_time_s:.1f} s"
+    )
+    if out is not None:
+        _wrote(f"wrote {out}")

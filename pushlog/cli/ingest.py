@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from dataclasses import asdict
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -23,6 +24,11 @@ from pushlog.cli._shared import (
 )
 from pushlog.parallel import Executor
 from pushlog.stages.params import ReliabilityParams
+
+if TYPE_CHECKING:  # numpy: imported by the commands that use it
+    from pushlog.library.build import BuildParams
+    from pushlog.types.library import Library
+    from pushlog.types.trials import TrialsDataset
 
 
 @cli.command("ingest")
@@ -93,7 +99,12 @@ def ingest_cmd(
     c = counts(ds)
     if as_json:
         click.echo(json.dumps({"out": str(out), **c}, indent=2))
-        return
+    else:
+        _report_trials(ds, c, out)
+
+
+def _report_trials(ds: TrialsDataset, c: dict[str, Any], out: Path) -> None:
+    """Print what an ingest kept and dropped, and what it found in each log."""
     _wrote(
         f"wrote {out}: {c['kept']} trials kept in {c['configurations']} configurations, "
         f"{c['dropped']} dropped"
@@ -192,32 +203,46 @@ def build_library_cmd(
       pushlog ingest run.mcap --out run_trials
       pushlog build-library --update libs/chair run_trials/
     """
-    from pushlog.api import build_library_dir, update_library_dir  # noqa: PLC0415
-    from pushlog.library.build import BuildParams, KeyframeParams, trial_origins  # noqa: PLC0415
-    from pushlog.library.gaps import library_gaps  # noqa: PLC0415
+    from pushlog.library.build import BuildParams, KeyframeParams  # noqa: PLC0415
 
-    params = BuildParams(
-        keyframes=KeyframeParams(keyframe_every),
-        reliability=ReliabilityParams(
-            max_std_xy, max_std_theta, min_trials, min_motion_xy, min_motion_theta
-        ),
-        batch_size=batch_size,
+    reliability = ReliabilityParams(
+        max_std_xy, max_std_theta, min_trials, min_motion_xy, min_motion_theta
     )
+    params = BuildParams(KeyframeParams(keyframe_every), reliability, batch_size=batch_size)
+    lib, target = _build_or_update(trials, new_trials, out, update, params, force)
+    _report_library(lib, target, as_json)
+
+
+def _build_or_update(
+    trials: Path,
+    new_trials: Path | None,
+    out: Path | None,
+    update: bool,
+    params: BuildParams,
+    force: bool,
+) -> tuple[Library, Path]:
+    """Build a library from trials, or update one with new trials; return it and its path."""
+    from pushlog.api import build_library_dir, update_library_dir  # noqa: PLC0415
+
     if update:
         if new_trials is None:
             raise click.UsageError(
                 "--update needs LIB and NEW_TRIALS: "
                 "pushlog build-library --update libs/chair new_trials/"
             )
-        target = out or trials
-        lib = update_library_dir(trials, new_trials, params, out, force=force)
-    else:
-        if out is None:
-            raise click.UsageError("missing --out: pushlog build-library trials/ --out libs/chair")
-        if new_trials is not None:
-            raise click.UsageError("a second argument is only taken with --update")
-        lib = build_library_dir(trials, out, params, force=force)
-        target = out
+        return update_library_dir(trials, new_trials, params, out, force=force), out or trials
+    if out is None:
+        raise click.UsageError("missing --out: pushlog build-library trials/ --out libs/chair")
+    if new_trials is not None:
+        raise click.UsageError("a second argument is only taken with --update")
+    return build_library_dir(trials, out, params, force=force), out
+
+
+def _report_library(lib: Library, target: Path, as_json: bool) -> None:
+    """Print what a built library holds: sequences kept and dropped, trials, gaps."""
+    from pushlog.library.build import trial_origins  # noqa: PLC0415
+    from pushlog.library.gaps import library_gaps  # noqa: PLC0415
+
     kept = len(lib.kept)
     origins = trial_origins(lib)
     gaps = [asdict(g) for g in library_gaps(lib)]

@@ -6,6 +6,7 @@ import json
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
@@ -27,6 +28,9 @@ from pushlog.cli._shared import (
     cli,
 )
 from pushlog.planning.params import PlanParams
+
+if TYPE_CHECKING:
+    from pushlog.types.plan import Plan
 
 
 @cli.command("plan")
@@ -167,75 +171,67 @@ def plan_cmd(
       pushlog plan --library libs/chair --map datasets/maps/cluttered_room.yaml \\
           --start 2 2 0 --goal 12 8 1.57 --improve 3000 --predict 20 --out plan.mcap
     """
-    import numpy as np  # noqa: PLC0415
-
     from pushlog.api import plan_to_file  # noqa: PLC0415
-    from pushlog.types.plan import EXIT_CODES, Status  # noqa: PLC0415
 
     if risk_weight > 0 and improve == 0:
         _info("note: --risk-weight acts only in the --improve search; add --improve 3000")
-
     params = PlanParams(
-        goal_bias,
-        delta,
-        omega,
-        zeta,
-        node_cap,
-        time_limit,
-        clearance=clearance,
-        improve=improve,
-        risk_weight=risk_weight,
-        mirror_twins=mirror_twins,
-    )
+        goal_bias, delta, omega, zeta, node_cap, time_limit, clearance=clearance,
+        improve=improve, risk_weight=risk_weight, mirror_twins=mirror_twins,
+    )  # fmt: skip
     result = plan_to_file(
-        library_path,
-        map_path,
-        start,
-        goal,
-        params,
-        seed,
-        tries,
-        robot_start,
-        out,
-        tree=tree,
-        force=force,
-        predict=predict,
-    )
+        library_path, map_path, start, goal, params, seed, tries, robot_start, out,
+        tree=tree, force=force, predict=predict,
+    )  # fmt: skip
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
-        console = _console()
-        if result.status is Status.EXACT:
-            console.print(
-                f"[green]EXACT[/green]: {len(result.steps)} pushes, {result.nodes} nodes, "
-                f"{result.planning_time_s:.3f} s; the robot drives {result.approach_m:.1f} m "
-                "between pushes"
-            )
-            if (record := result.params.get("improve")) is not None:
-                console.print(
-                    f"  --improve: first plan {record['first_pushes']} pushes, "
-                    f"{record['expanded']} of {record['budget']} lattice nodes expanded"
-                )
-            if (pred := result.params.get("prediction")) is not None:
-                console.print(
-                    f"  predicted over {pred['runs']} model executions: placed "
-                    f"{pred['placed']} ({100 * pred['p_place']:.0f} %), "
-                    f"{pred['mean_pushes']:.1f} pushes (90 %: ≤ {pred['p90_pushes']:.0f}), "
-                    f"{pred['mean_replans']:.1f} replans"
-                )
-            for st in result.steps:
-                a, b = np.round(st.start, 2).tolist(), np.round(st.expected, 2).tolist()
-                console.print(f"  {st.index:3d}  sequence {st.sequence_id:3d}  from {a}  to {b}")
-            if out is not None:
-                _wrote(f"wrote {out}")
-        elif result.status in (Status.INVALID_START, Status.INVALID_GOAL):
-            # bad input, not a planning outcome: an error line like every other command's
-            click.echo(
-                f"pushlog: error: {result.status.value}: {_one_line(result.message)}", err=True
-            )
-        else:
-            console.print(f"[red]{result.status.value}[/red]: {_s(result.message)}")
+        _print_plan(result, out)
+    _finish(result, library_path)
+
+
+def _finish(result: Plan, library_path: Path) -> None:
+    """Note the library's gaps after a planning outcome; exit with the status's code."""
+    from pushlog.types.plan import EXIT_CODES, Status  # noqa: PLC0415
+
     if result.status not in (Status.INVALID_START, Status.INVALID_GOAL):
         _gap_notes(result.params.get("library_gaps", []), library_path)
     if result.status is not Status.EXACT:
         sys.exit(EXIT_CODES[result.status])
+
+
+def _print_plan(result: Plan, out: Path | None) -> None:
+    """Print a plan's outcome for a reader: its pushes, or why there are none."""
+    import numpy as np  # noqa: PLC0415
+
+    from pushlog.types.plan import Status  # noqa: PLC0415
+
+    console = _console()
+    if result.status is Status.EXACT:
+        console.print(
+            f"[green]EXACT[/green]: {len(result.steps)} pushes, {result.nodes} nodes, "
+            f"{result.planning_time_s:.3f} s; the robot drives {result.approach_m:.1f} m "
+            "between pushes"
+        )
+        if (record := result.params.get("improve")) is not None:
+            console.print(
+                f"  --improve: first plan {record['first_pushes']} pushes, "
+                f"{record['expanded']} of {record['budget']} lattice nodes expanded"
+            )
+        if (pred := result.params.get("prediction")) is not None:
+            console.print(
+                f"  predicted over {pred['runs']} model executions: placed "
+                f"{pred['placed']} ({100 * pred['p_place']:.0f} %), "
+                f"{pred['mean_pushes']:.1f} pushes (90 %: ≤ {pred['p90_pushes']:.0f}), "
+                f"{pred['mean_replans']:.1f} replans"
+            )
+        for st in result.steps:
+            a, b = np.round(st.start, 2).tolist(), np.round(st.expected, 2).tolist()
+            console.print(f"  {st.index:3d}  sequence {st.sequence_id:3d}  from {a}  to {b}")
+        if out is not None:
+            _wrote(f"wrote {out}")
+    elif result.status in (Status.INVALID_START, Status.INVALID_GOAL):
+        # bad input, not a planning outcome: an error line like every other command's
+        click.echo(f"pushlog: error: {result.status.value}: {_one_line(result.message)}", err=True)
+    else:
+        console.print(f"[red]{result.status.value}[/red]: {_s(result.message)}")

@@ -167,18 +167,32 @@ def record_cmd(
       pushlog record --live --out chair.mcap   # watch it in Foxglove: ws://127.0.0.1:8765
     """
     params = RecordParams(
-        object_name=object_name,
-        configs=configs,
-        trials=trials,
-        seed=seed,
-        floor=floor,
-        duration_range=(float(duration_range[0]), float(duration_range[1])),
-        speed=speed,
-        noise_xy=float(noise[0]),
-        noise_yaw_deg=float(noise[1]),
-        sensing=sensing,
-        mirror=mirror,
+        object_name=object_name, configs=configs, trials=trials, seed=seed, floor=floor,
+        duration_range=(float(duration_range[0]), float(duration_range[1])), speed=speed,
+        noise_xy=float(noise[0]), noise_yaw_deg=float(noise[1]), sensing=sensing, mirror=mirror,
+    )  # fmt: skip
+    summary, line = _record(
+        params, sessions, out, fmt, storage, demos, resume, force, executor, live
     )
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+    else:
+        _wrote(line)
+
+
+def _record(
+    params: RecordParams,
+    sessions: int,
+    out: Path,
+    fmt: str | None,
+    storage: str | None,
+    demos: tuple[Path, ...],
+    resume: bool,
+    force: bool,
+    executor: Executor,
+    live: LiveLog | None,
+) -> tuple[dict[str, Any], str]:
+    """Record one log (served live on request) or ``sessions`` in parallel; return the summary."""
     log_format = LogFormat(fmt) if fmt else (LogFormat.MCAP if sessions != 1 else None)
     if storage is not None and (log_format or format_for_path(out)) is not LogFormat.ROS2:
         raise click.UsageError(
@@ -187,27 +201,17 @@ def record_cmd(
     if sessions != 1:
         if live is not None:
             raise click.UsageError("--live shows one session: leave out --sessions or --live")
-        summary, line = _record_sessions(
+        return _record_sessions(
             params, sessions, out, fmt, demos, resume, force, executor, storage or "mcap"
         )
-    else:
-        with _serving(live, "recording") as served:
-            summary, line = _record_one(
-                params,
-                out,
-                fmt,
-                demos,
-                resume=resume,
-                force=force,
-                storage=storage or "mcap",
-                live=served,
-            )
-            if served is not None:
-                served.end(line)
-    if as_json:
-        click.echo(json.dumps(summary, indent=2))
-    else:
-        _wrote(line)
+    with _serving(live, "recording") as served:
+        summary, line = _record_one(
+            params, out, fmt, demos, resume=resume, force=force, storage=storage or "mcap",
+            live=served,
+        )  # fmt: skip
+        if served is not None:
+            served.end(line)
+    return summary, line
 
 
 def _record_one(

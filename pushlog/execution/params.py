@@ -8,6 +8,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
+
+from pushlog.errors import ConfigError
+from pushlog.modes import Monitor, Planner, ReplanGoal, Sensing, choices
 
 # the 95 % quantile of χ² with 3 dof, scipy.stats.chi2.ppf(0.95, 3) (written out: scipy.stats
 # takes a second to import; tests/test_execution.py checks it against scipy)
@@ -18,7 +22,7 @@ CHI2_3_95 = 7.814727903251179
 class ExecuteParams:
     """Limits and tests of an execution."""
 
-    monitor: str = "predictive"  # or "chi2": the paper's fixed χ²₃(0.95) threshold
+    monitor: Monitor = Monitor.PREDICTIVE  # or CHI2: the paper's fixed χ²₃(0.95) threshold
     chi2: float = CHI2_3_95  # the threshold of monitor="chi2"
     delta: float = 0.2
     omega: float = math.pi / 9
@@ -28,8 +32,10 @@ class ExecuteParams:
     floor: str = "hard"
     approach_speed: float = 0.3
     plan_tries: int = 8  # replans keep the shortest of this many plans
-    planner: str = "pushlog"  # or "baseline": the achievability-unaware planner
-    sensing: str = "ideal"  # or "tags" / "depth": the robot sees the object through its camera
+    planner: Planner = Planner.PUSHLOG  # or BASELINE: the achievability-unaware planner
+    sensing: Sensing = (
+        Sensing.IDEAL
+    )  # or TAGS / DEPTH: the robot sees the object through its camera
     # the goal tolerances of a replan: "strict", the execution's own δ and ω (less the
     # camera's goal margin: a replan's plan ends where the robot stops), or "relaxed", the
     # paper's, grown with the distance still to go (Eqs. 8–9); "auto": strict with exact
@@ -38,7 +44,7 @@ class ExecuteParams:
     # fewer replans and 0.65 fewer pushes a run, planning time halved; through a camera on
     # the shipped suite's scenes (64 runs each): depth 100 % either way, 2.41 replans
     # against 2.75; tags 98 % against 94 % (3 tasks placed only strict, none only relaxed)
-    replan_goal: str = "strict"
+    replan_goal: ReplanGoal = ReplanGoal.STRICT
     # a replan from within this distance (m) and turn (rad) of where a push failed — it left
     # the object short of where the plan needed it — plans without that push: replaying it
     # from the same rest pose does the same (a nudge that did not move the object, pushed
@@ -51,3 +57,29 @@ class ExecuteParams:
     # merged into the run's working copy of the library (build-library --update's rule), so
     # the rest of the run plans and monitors with what the pushes did here
     learn: bool = True
+
+    def __post_init__(self) -> None:
+        """Hold the modes as their enums (a suite or a Python caller may pass the words).
+
+        Raises:
+            ConfigError: on a word that is not one of a mode's values.
+        """
+        for name, enum in _MODES:
+            value = getattr(self, name)
+            if not isinstance(value, enum):
+                try:
+                    object.__setattr__(self, name, enum(value))
+                except ValueError:
+                    raise ConfigError(
+                        f"--{name.replace('_', '-')}",
+                        f"{name} {value!r} is not one of {choices(enum)}",
+                        "use one of those",
+                    ) from None
+
+
+_MODES: tuple[tuple[str, type[StrEnum]], ...] = (
+    ("monitor", Monitor),
+    ("planner", Planner),
+    ("sensing", Sensing),
+    ("replan_goal", ReplanGoal),
+)

@@ -36,6 +36,7 @@ from pushlog.execution.robot import Contact, Robot
 from pushlog.geometry import se2
 from pushlog.library.build import BuildParams, merge_executed_push
 from pushlog.models import APPROACH_DISTANCE
+from pushlog.modes import Monitor, Planner, ReplanCause, ReplanGoal, choices
 from pushlog.planning.collision import Footprint, inflated
 from pushlog.planning.escape import escape_step
 from pushlog.planning.index import SequenceIndex, build_index
@@ -54,10 +55,10 @@ FloatArray = npt.NDArray[np.float64]
 # achievability test from where the object rests; the robot could not reach the next push's
 # start; the plan ran out short of the goal; the push left the object where it was though
 # its sequence moves it (a vague nudge whose no-motion d² passes the monitor).
-REPLAN_CAUSES = ("deviation", "not achievable", "unreachable", "plan used up", "no motion")
+REPLAN_CAUSES = choices(ReplanCause)
 # The monitor's test: the prediction region of the sequence's n trials, or the paper's χ²₃
-MONITORS = ("predictive", "chi2")
-REPLAN_GOALS = ("auto", "strict", "relaxed")
+MONITORS = choices(Monitor)
+REPLAN_GOALS = choices(ReplanGoal)
 
 # The path follower's tracking error: approach paths are planned for a robot this much
 # larger first (measured: a robot corner cut 7 cm into an obstacle's 6 cm margin).
@@ -109,13 +110,15 @@ class Execution:
 
     success: bool = False
     reason: str = ""
+    # the run stopped because its last plan had no achievable push from the start itself
+    hemmed_in: bool = False
     final_pose: list[float] = field(default_factory=list)
     position_error_m: float = math.nan
     heading_error_rad: float = math.nan
     pushes: int = 0
     replans: int = 0
     # why each replan was made, in order: see REPLAN_CAUSES
-    replan_causes: list[str] = field(default_factory=list)
+    replan_causes: list[ReplanCause] = field(default_factory=list)
     collisions: int = 0
     collision_log: list[CollisionRecord] = field(default_factory=list)
     planning_time_s: float = 0.0
@@ -258,7 +261,7 @@ def first_plan(
     goal tolerance). The baseline gets its planner's answer as it is.
     """
     result = plan_shortest(world, lib, start, goal, plan_params, seed, tries=tries)
-    if params.planner != "pushlog":
+    if params.planner != Planner.PUSHLOG:
         return result
     check_start = not (
         result.status is Status.INVALID_START
@@ -381,8 +384,8 @@ def replan(
     start hemmed in, one push out checked on the scene's exact geometry
     (:func:`pushlog.planning.escape.escape_step`).
     """
-    strict = params.replan_goal == "strict" or (
-        params.replan_goal == "auto" and margin == (0.0, 0.0)
+    strict = params.replan_goal == ReplanGoal.STRICT or (
+        params.replan_goal == ReplanGoal.AUTO and margin == (0.0, 0.0)
     )
     if strict:
         # the region where the robot stops: inside the goal by the observation's margin
@@ -396,7 +399,7 @@ def replan(
     if within(observed, goal, base.delta, base.omega):
         # inside the goal region, but not by the observation's margin: plan to that
         base = replace(base, delta=params.delta - margin[0], omega=params.omega - margin[1])
-    if params.planner == "baseline":
+    if params.planner == Planner.BASELINE:
         from pushlog.planning.baseline import baseline_plan  # noqa: PLC0415
 
         return baseline_plan(world, lib, observed, goal, base, seed)
@@ -425,7 +428,7 @@ class _Loop:
     by_id: dict[int, LibrarySequence] = field(default_factory=dict)  # lib's sequences
     k_step: int = 0
     unreachable: int = 0
-    cause: str = "plan used up"  # why the next replan is made (REPLAN_CAUSES)
+    cause: ReplanCause = ReplanCause.PLAN_USED_UP  # why the next replan is made
     # (sequence, start pose) of each push that left the object short of where its plan
     # needed it: a replan from (nearly) that pose plans without that sequence
     failed: list[tuple[int, FloatArray]] = field(default_factory=list)
@@ -460,7 +463,7 @@ class _Recheck:
         self, loop: _Loop, q: LibrarySequence, observed: FloatArray, params: ExecuteParams
     ) -> bool:
         planned = loop.current.params.get("plan")
-        if loop.k_step == 0 or params.planner != "pushlog" or not isinstance(planned, dict):
+        if loop.k_step == 0 or params.planner != Planner.PUSHLOG or not isinstance(planned, dict):
             return True
         zeta = float(planned.get("zeta", 3.0))
         extra = tuple(float(v) for v in planned.get("extra_std", (0.0, 0.0, 0.0)))
@@ -566,7 +569,7 @@ def _push(
 
 def monitor_threshold(params: ExecuteParams, n: int) -> float:
     """Return the monitor's d² threshold for a sequence of ``n`` trials under ``params``."""
-    if params.monitor == "chi2":
+    if params.monitor == Monitor.CHI2:
         return params.chi2
     return prediction_threshold(n)
 
@@ -648,7 +651,7 @@ def execute_policy(
         q = loop.by_id[step.sequence_id]
         if not loop.checks.still_achievable(loop, q, observed, params):
             _abandon(robot, loop, result, f"sequence {q.sequence_id} is not achievable from here")
-            loop.cause = "not achievable"
+            loop.cause = ReplanCause.NOT_ACHIEVABLE
             continue
         target = se2.compose(observed, q.sequence.robot_in_object[0])
         c0 = len(robot.collisions())
@@ -659,7 +662,7 @@ def execute_policy(
                 result.reason = "the robot cannot reach any push start from where it is"
                 break
             _abandon(robot, loop, result, "push start unreachable")
-            loop.cause = "unreachable"
+            loop.cause = ReplanCause.UNREACHABLE
             continue
         loop.unreachable = 0
         c1 = len(robot.collisions())
@@ -673,14 +676,16 @@ def execute_policy(
         _learn(loop, q, observed, seen, result, params)
         loop.belief = seen
         loop.cause = _after_push(result.steps[-1], params)
-        loop.k_step = loop.k_step + 1 if loop.cause == "plan used up" else len(loop.current.steps)
+        loop.k_step = (
+            loop.k_step + 1 if loop.cause == ReplanCause.PLAN_USED_UP else len(loop.current.steps)
+        )
     result.collisions = len(robot.collisions())
     result.sim_time_s = robot.elapsed_s()
     result.library = loop.lib
     return result
 
 
-def _after_push(step: StepOutcome, params: ExecuteParams) -> str:
+def _after_push(step: StepOutcome, params: ExecuteParams) -> ReplanCause:
     """Return the replan cause a push leaves: "plan used up" when the plan goes on.
 
     A push whose outcome passed the monitor but left the object within ``repeat_distance``
@@ -689,7 +694,7 @@ def _after_push(step: StepOutcome, params: ExecuteParams) -> str:
     same push again, by a plan of it twice). Replanning from there plans without it.
     """
     if step.deviated:
-        return "deviation"
+        return ReplanCause.DEVIATION
     start, seen, expected = (
         np.asarray(v, dtype=np.float64) for v in (step.start, step.observed, step.expected)
     )
@@ -697,8 +702,8 @@ def _after_push(step: StepOutcome, params: ExecuteParams) -> str:
     if within(seen, start, params.repeat_distance, turn) and not within(
         expected, start, params.repeat_distance, turn
     ):
-        return "no motion"
-    return "plan used up"
+        return ReplanCause.NO_MOTION
+    return ReplanCause.PLAN_USED_UP
 
 
 def _learn(
@@ -807,7 +812,7 @@ def _replan_step(
         avoid = []
     result.replans += 1
     result.replan_causes.append(loop.cause)
-    loop.cause = "plan used up"
+    loop.cause = ReplanCause.PLAN_USED_UP
     result.planning_time_s += loop.current.planning_time_s
     result.plans.append((result.pushes, loop.current))
     without = f", without sequence(s) {avoid} that failed from here" if avoid else ""
@@ -820,5 +825,6 @@ def _replan_step(
     loop.k_step = 0
     if loop.current.status is not Status.EXACT or not loop.current.steps:
         why = f"{loop.current.status.value}: {loop.current.message}"
+        result.hemmed_in = loop.current.hemmed_in
         return f"no plan from the observed pose ({why})"
     return None

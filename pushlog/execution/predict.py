@@ -26,6 +26,7 @@ from pushlog.execution.params import ExecuteParams
 from pushlog.execution.policy import approach_planners, execute_policy
 from pushlog.execution.robot import Contact
 from pushlog.geometry import se2
+from pushlog.modes import Sensing
 from pushlog.planning.params import PlanParams
 from pushlog.planning.robot import free_robot_start
 from pushlog.planning.world import World
@@ -208,7 +209,7 @@ def predict_execution(
             plan.start,
             plan.goal,
             plan,
-            replace(params, sensing="ideal"),
+            replace(params, sensing=Sensing.IDEAL),
             plan_params,
             run_seed,
         )

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -129,41 +129,73 @@ def plan(
     robots = RobotPlanner(world, robot_fp, lib.object_footprint, ompl=False) if reposition else None
     if robots is not None:
         seed_ompl(seed)
+    query = _Query(world, object_fp, robot_fp, index, s, g, params, robots, robot_start)
+    return done(*_search(rrt, query, deadline, meta))
+
+
+@dataclass(frozen=True, slots=True)
+class _Query:
+    """What one planning call searches with: the map, the footprints, the index, the poses."""
+
+    world: World
+    object_fp: Footprint
+    robot_fp: Footprint
+    index: SequenceIndex
+    start: FloatArray
+    goal: FloatArray
+    params: PlanParams
+    robots: RobotPlanner | None
+    robot_start: npt.ArrayLike | None
+
+
+def _search(
+    rrt: SequenceRRT, q: _Query, deadline: float | None, meta: dict[str, Any]
+) -> tuple[Status, tuple[PlanStep, ...], str]:
+    """Grow the tree to a solution whose pushes the robot reaches; return (status, steps, why).
+
+    A tree that stalls at ``handover_nodes`` hands over to the lattice once; the first
+    solution is improved once (``--improve``); a solution with an unreachable push loses
+    the subtree from that push and the tree grows on.
+    """
+    params = q.params
     tried_improve = params.improve <= 0
     handed = not 0 < params.handover_nodes < params.node_cap
     while True:
-        status, node = rrt.solve(s, g, deadline, None if handed else params.handover_nodes)
+        status, node = rrt.solve(
+            q.start, q.goal, deadline, None if handed else params.handover_nodes
+        )
         if status is Status.NO_PLAN and not handed:
             # the tree has grown to handover_nodes (or cannot grow) without a solution: the
             # lattice search, complete at its resolution, gets its budget; if it finds
             # nothing the tree grows on to the node cap
             handed = True
             found, meta["handover"] = _handover(
-                world, object_fp, robot_fp, index, s, g, params, robots, robot_start,
-                rrt.tree.size,
+                q.world, q.object_fp, q.robot_fp, q.index, q.start, q.goal, params, q.robots,
+                q.robot_start, rrt.tree.size,
             )  # fmt: skip
             if found is not None:
-                return done(Status.EXACT, tuple(found))
+                return Status.EXACT, tuple(found), ""
             if not rrt.exhausted:
                 continue
             status = Status.NO_PLAN
         if status is not Status.EXACT:
-            if robots is not None and robots.timeouts:
+            if q.robots is not None and q.robots.timeouts:
                 status = Status.TIMEOUT
-            return done(status, message=_failure(status, rrt, params, robots))
+            return status, (), _failure(status, rrt, params, q.robots)
         chain = rrt.tree.chain(node)
         poses, seqs = rrt.tree.poses[chain], [int(rrt.tree.seq[c]) for c in chain[1:]]
         if not tried_improve:  # the anytime mode, once, from the first solution
             tried_improve = True
             record, shorter = _improve(
-                world, object_fp, robot_fp, index, s, g, params, robots, robot_start, poses
-            )
+                q.world, q.object_fp, q.robot_fp, q.index, q.start, q.goal, params, q.robots,
+                q.robot_start, poses,
+            )  # fmt: skip
             meta["improve"] = record
             if shorter is not None:
-                return done(Status.EXACT, tuple(shorter))
-        steps, failed = _steps(index, poses, seqs, robots, robot_start)
+                return Status.EXACT, tuple(shorter), ""
+        steps, failed = _steps(q.index, poses, seqs, q.robots, q.robot_start)
         if failed is None:
-            return done(Status.EXACT, tuple(steps))
+            return Status.EXACT, tuple(steps), ""
         rrt.tree.kill_subtree(chain[failed + 1])
 
 

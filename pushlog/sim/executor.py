@@ -34,6 +34,7 @@ from pushlog.io.messages import MarkerSpec
 from pushlog.io.store.plan import scene_markers, write_occupancy_grid, write_plan_steps
 from pushlog.io.writer import TrialLogWriter
 from pushlog.models import OBJECTS, ROBOT
+from pushlog.modes import Sensing
 from pushlog.planning.params import PlanParams
 from pushlog.planning.robot import RobotPlanner, free_robot_start
 from pushlog.planning.world import World as PlanWorld
@@ -356,7 +357,7 @@ def execute(
     observer = Observer(
         params.sensing, OBJECTS[lib.object_name], ROBOT, np.random.default_rng([seed, 104729])
     )
-    scene = World(sim.params) if params.sensing == "depth" else None  # renders depth images
+    scene = World(sim.params) if params.sensing == Sensing.DEPTH else None  # renders depth images
     if scene is not None:
         observer.attach(scene)
     observer.prior = s
@@ -484,13 +485,14 @@ def _write_log(
             )
             at = push_starts[k] if k < len(push_starts) else (rec.t_ns[-1] if rec.t_ns else 0)
             log.write_markers(at, [marker], topic=EXPECTED_TOPIC)
-        replans = [
+        # the plan's events are step -1 (Robot.event): the first plan, then each replan
+        planned = [
             e.t_ns
             for e in sorted(rec.events, key=lambda e: e.t_ns)
-            if e.kind == EventKind.TRIAL_START and e.detail.startswith("replan")
+            if e.kind == EventKind.TRIAL_START and e.trial == -1
         ]
         for k, (_, plan) in enumerate(result.plans):
-            at = t0 if k == 0 else (replans[k - 1] if k - 1 < len(replans) else t0)
+            at = t0 if k == 0 else (planned[k] if k < len(planned) else t0)
             write_plan_steps(log, plan, lib, at, PLAN_TOPIC, PLAN_PATH_TOPIC)
         store = log.store
         rests = [

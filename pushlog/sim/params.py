@@ -12,6 +12,7 @@ from typing import Final
 
 from pushlog.errors import ConfigError
 from pushlog.models import FLOORS, OBJECTS
+from pushlog.modes import Sensing
 
 APPROACH_SPEED: Final = 0.3
 MAX_PUSH_S: Final = 60.0  # a push lasts 1–3 s in the paper; longer ones are a typo
@@ -36,7 +37,7 @@ class RecordParams:
     noise_yaw_deg: float = 1.0
     gap_range: tuple[float, float] = (0.03, 0.08)
     session: int = 0  # of `record --sessions N`: same configurations, own noise
-    sensing: str = "ideal"  # ideal: true poses; tags: localization + fiducials (sensing.py)
+    sensing: str = Sensing.IDEAL  # ideal: true poses; tags: localization + fiducials (sensing.py)
     # configurations in mirrored pairs: each drawn one and its mirror across the object's
     # x axis (for objects symmetric about it), so that every push that drifts one way has a
     # recorded twin that drifts the other — an object resting along a wall can then be

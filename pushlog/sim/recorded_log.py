@@ -25,6 +25,7 @@ from pushlog.io.messages import (
 from pushlog.io.typestores import ALVAR_MARKERS_MSGTYPE, APRILTAG_ARRAY_MSGTYPE
 from pushlog.io.writer import LogFormat, TrialLogWriter
 from pushlog.models import OBJECTS, ROBOT, ObjectModel
+from pushlog.modes import Sensing
 from pushlog.sim import sensing
 from pushlog.sim.sensing import SensingParams
 from pushlog.sim.session import Session
@@ -88,7 +89,7 @@ def write_log(
                 "keyframe_every": str(model.keyframe_every),
             },
         )
-        if params.sensing != "ideal":
+        if params.sensing != Sensing.IDEAL:
             _write_sensed(log, session, work, SensingParams(params.sensing))
             return log.message_count
         for k in range(session.done):
@@ -105,7 +106,11 @@ def _write_sensed(log: TrialLogWriter, session: Session, work: Path, sp: Sensing
     # depth images are rendered in a world of their own, the object put at its recorded
     # poses; the robot is parked out of view (its own body is not in the clouds, as after a
     # real robot's self filter)
-    scene = World(WorldParams(object_name=name, floor=params.floor)) if sp.mode == "depth" else None
+    scene = (
+        World(WorldParams(object_name=name, floor=params.floor))
+        if sp.mode == Sensing.DEPTH
+        else None
+    )
     if scene is not None:
         scene.place_robot(sensing.PARKED)
     camera = sensing.DepthCamera(scene.cid, ROBOT, sp) if scene is not None else None

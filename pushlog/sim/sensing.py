@@ -39,6 +39,7 @@ from scipy.spatial.transform import Rotation
 
 from pushlog.geometry import se2
 from pushlog.models import ObjectModel, RobotModel, Tag
+from pushlog.modes import Sensing, choices
 from pushlog.sim._pybullet import pb
 
 if TYPE_CHECKING:
@@ -47,7 +48,7 @@ if TYPE_CHECKING:
 
 FloatArray = npt.NDArray[np.float64]
 
-SENSING_MODES = ("ideal", "tags", "depth")
+SENSING_MODES = choices(Sensing)
 CAMERA_LINK = "camera_link"
 CAMERA_OPTICAL = "camera_optical"
 ODOM_FRAME = "odom"
@@ -72,7 +73,7 @@ OPTICAL_IN_LINK = Rotation.from_matrix([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0,
 class SensingParams:
     """The simulated sensors (defaults: a tuned AMCL and a 720p tag detector)."""
 
-    mode: str = "ideal"
+    mode: str = Sensing.IDEAL
     loc_sigma_xy: float = 0.01  # m, stationary error of the localization estimate
     loc_sigma_yaw_deg: float = 0.5
     loc_tau_s: float = 2.0  # correlation time of that error
@@ -329,7 +330,7 @@ class Observer:
         """Start with a localization error drawn from its stationary distribution."""
         self.params = params or SensingParams(mode)
         self.params.validate()
-        self.ideal = mode == "ideal"
+        self.ideal = mode == Sensing.IDEAL
         self.model = model
         self.robot_model = robot_model
         self.rng = rng
@@ -355,7 +356,7 @@ class Observer:
         out of view (its own body is not in the clouds, as after a real robot's self
         filter).
         """
-        if self.mode != "depth":
+        if self.mode != Sensing.DEPTH:
             return
         self.scene = scene
         scene.place_robot(PARKED)
@@ -404,7 +405,7 @@ class Observer:
         """Return one frame's object estimate from the tags in view (None if none)."""
         if self.ideal:
             return true_obj
-        if self.mode == "depth":
+        if self.mode == Sensing.DEPTH:
             return self._object_from_depth(true_robot, true_obj)
         seen = detect_tags(
             t_ns, true_robot, true_obj, self.model, self.robot_model, self.params, self.rng
@@ -449,7 +450,7 @@ def observation_cov(p: SensingParams) -> FloatArray:
     localization's (correlated over seconds, so it does not average out) plus the tags';
     the difference of two such observations has about twice their variance.
     """
-    if p.mode == "depth":  # registration: about 5 mm and 0.3° at 1–2 m (bench_sensing.py)
+    if p.mode == Sensing.DEPTH:  # registration: about 5 mm and 0.3° at 1–2 m (bench_sensing.py)
         xy, yaw = 0.005, math.radians(0.3)
     else:
         xy, yaw = p.tag_sigma_base, math.radians(p.tag_sigma_rot_deg) / 2
@@ -469,7 +470,7 @@ def execution_std(mode: str) -> tuple[float, float, float]:
     Plans for such a robot add it to every outcome's covariance (``PlanParams.extra_std``),
     so that their sigma points keep the clearance the noisier execution needs.
     """
-    if mode == "ideal":
+    if mode == Sensing.IDEAL:
         return (0.0, 0.0, 0.0)
     d = np.sqrt(np.diag(observation_cov(SensingParams(mode))))
     return (float(d[0]), float(d[1]), float(d[2]))

@@ -212,58 +212,15 @@ def suggest(
         raise PushlogError(f"cannot suggest {k} configurations; pass --n 1 or more")
     if not lib.sequences:
         raise PushlogError("the library has no sequence to start from; record some first")
-    rel = reliability or ReliabilityParams()
     durations = [_duration(q) for q in lib.sequences]
     t_range = (max(0.3, 0.5 * min(durations)), max(durations))  # shorter ones too: nudges
-    speed = float(np.median([_speed(q) for q in lib.sequences]))
     feats = [
         push_features(q.sequence.robot_in_object[0], d, t_range)
         for q, d in zip(lib.sequences, durations, strict=True)
     ]
-    out: list[Suggestion] = []
-
-    def wide(q: LibrarySequence) -> float:  # spread relative to the thresholds
-        sd = q.stats.std
-        return max(float(np.hypot(sd[0], sd[1])) / rel.max_std_xy, float(sd[2]) / rel.max_std_theta)
-
-    for q in lonely_drifts(lib)[: k // 2]:
-        x, y, h = (round(float(v), 6) for v in q.sequence.robot_in_object[0])
-        d, m = _duration(q), q.stats.mean
-        out.append(
-            Suggestion(
-                (x, -y, -h),
-                round(d, 3),
-                round(_speed(q), 3),
-                f"mirror twin of sequence {q.sequence_id}: it moves the object {m[1]:+.2f} m "
-                f"across its axis and turns it {math.degrees(m[2]):+.0f}°, and no reliable "
-                "push does the mirror image",
-            )
-        )
-        feats.append(push_features((x, -y, -h), d, t_range))
-    untrusted = sorted(
-        (
-            (q, d)
-            for q, d in zip(lib.sequences, durations, strict=True)
-            if not q.kept or wide(q) > 0.5
-        ),
-        key=lambda qd: (qd[0].kept, -wide(qd[0])),  # dropped ones first, then the widest
-    )
-    for q, d in untrusted[: k // 2]:
-        short = max(t_range[0], 0.5 * d)
-        if short >= d - 1e-6:
-            continue
-        start = tuple(float(v) for v in q.sequence.robot_in_object[0])
-        out.append(
-            Suggestion(
-                (start[0], start[1], start[2]),
-                round(short, 3),
-                round(_speed(q), 3),
-                f"shorter variant of sequence {q.sequence_id} ({d:.2f} s → {short:.2f} s): "
-                f"{'dropped' if not q.kept else 'kept'} with a spread at {wide(q):.0%} of the "
-                "reliability thresholds",
-            )
-        )
-        feats.append(push_features(start, short, t_range))
+    out = _mirror_twins(lib, k // 2, t_range, feats)
+    out += _shorter_variants(lib, k // 2, reliability or ReliabilityParams(), t_range, feats)
+    speed = float(np.median([_speed(q) for q in lib.sequences]))
     params = RecordParams(object_name=lib.object_name, duration_range=t_range, speed=speed)
     candidates = random_configurations(params, np.random.default_rng(seed), CANDIDATES)
     cand = np.array([push_features(c.robot_in_object, c.duration_s, t_range) for c in candidates])
@@ -283,11 +240,81 @@ def suggest(
                 )
             )
             feats.append(cand[j])
-    have = np.array(feats)
+    return out + _gaps(lib, k - len(out), candidates, cand, np.array(feats))
+
+
+def _mirror_twins(
+    lib: Library, k: int, t_range: tuple[float, float], feats: list[FloatArray]
+) -> list[Suggestion]:
+    """Return up to ``k`` mirror twins of drifting pushes that have none (adding to ``feats``)."""
+    out: list[Suggestion] = []
+    for q in lonely_drifts(lib)[:k]:
+        x, y, h = (round(float(v), 6) for v in q.sequence.robot_in_object[0])
+        d, m = _duration(q), q.stats.mean
+        out.append(
+            Suggestion(
+                (x, -y, -h),
+                round(d, 3),
+                round(_speed(q), 3),
+                f"mirror twin of sequence {q.sequence_id}: it moves the object {m[1]:+.2f} m "
+                f"across its axis and turns it {math.degrees(m[2]):+.0f}°, and no reliable "
+                "push does the mirror image",
+            )
+        )
+        feats.append(push_features((x, -y, -h), d, t_range))
+    return out
+
+
+def _shorter_variants(
+    lib: Library,
+    k: int,
+    rel: ReliabilityParams,
+    t_range: tuple[float, float],
+    feats: list[FloatArray],
+) -> list[Suggestion]:
+    """Return up to ``k`` shorter variants of dropped or wide pushes (adding to ``feats``)."""
+
+    def wide(q: LibrarySequence) -> float:  # spread relative to the thresholds
+        sd = q.stats.std
+        return max(float(np.hypot(sd[0], sd[1])) / rel.max_std_xy, float(sd[2]) / rel.max_std_theta)
+
+    untrusted = sorted(
+        ((q, _duration(q)) for q in lib.sequences if not q.kept or wide(q) > 0.5),
+        key=lambda qd: (qd[0].kept, -wide(qd[0])),  # dropped ones first, then the widest
+    )
+    out: list[Suggestion] = []
+    for q, d in untrusted[:k]:
+        short = max(t_range[0], 0.5 * d)
+        if short >= d - 1e-6:
+            continue
+        start = tuple(float(v) for v in q.sequence.robot_in_object[0])
+        out.append(
+            Suggestion(
+                (start[0], start[1], start[2]),
+                round(short, 3),
+                round(_speed(q), 3),
+                f"shorter variant of sequence {q.sequence_id} ({d:.2f} s → {short:.2f} s): "
+                f"{'dropped' if not q.kept else 'kept'} with a spread at {wide(q):.0%} of the "
+                "reliability thresholds",
+            )
+        )
+        feats.append(push_features(start, short, t_range))
+    return out
+
+
+def _gaps(
+    lib: Library,
+    k: int,
+    candidates: list[PushConfiguration],
+    cand: FloatArray,
+    have: FloatArray,
+) -> list[Suggestion]:
+    """Return ``k`` candidates, each the farthest from the pushes had and chosen so far."""
     nearest = np.min(np.linalg.norm(cand[:, None, :] - have[None, :, :], axis=2), axis=1)
     near_id = np.argmin(
         np.linalg.norm(cand[:, None, :] - have[None, : len(lib.sequences), :], axis=2), axis=1
     )
+    out: list[Suggestion] = []
     while len(out) < k:
         j = int(np.argmax(nearest))
         c = candidates[j]
