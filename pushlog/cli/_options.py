@@ -6,6 +6,7 @@ import dataclasses
 import functools
 import math
 from collections.abc import Callable
+from enum import StrEnum
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -173,7 +174,8 @@ def defaults_from(*params: object, aliases: dict[str, str] | None = None) -> Cal
             for p in params:
                 if field in {x.name for x in dataclasses.fields(p)}:  # type: ignore[arg-type]
                     value = getattr(p, field)
-                    option.default = value
+                    # a mode's word: click's Choice takes the words, not the enum's members
+                    option.default = value.value if isinstance(value, StrEnum) else value
                     option.show_default = True
                     break
         return f

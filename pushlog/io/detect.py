@@ -103,8 +103,6 @@ def detect_topic_map(reader: LogReader, object_name: str | None = None) -> Detec
     Raises:
         SchemaError: when a role has no candidate or several, naming them and the fix.
     """
-    from pushlog.models import OBJECTS  # noqa: PLC0415 - pure data, no pybullet
-
     log = reader.path
     hint = TOPIC_MAP_HINT.format(log=log)
     buffer = _frames(reader)
@@ -127,39 +125,9 @@ def detect_topic_map(reader: LogReader, object_name: str | None = None) -> Detec
         )
     notes.append(robot[1])
 
-    left = [t for t in poses if t != robot[0].topic and not _has_word(t, NOT_OBJECT_WORDS)]
-    left = [t for t in left if not _has_word(t, ROBOT_WORDS)]
-    if object_name:
-        left = [t for t in left if object_name.lower() in t.lower()]
-    known = [object_name] if object_name else sorted(OBJECTS)
-    framed = [n for n in known if n in names and buffer.chain(frame, n) is not None]
-    obj: PoseSource
-    if len(left) == 1:
-        obj, name = PoseSource(topic=left[0]), object_name or _object_name(left[0])
-        notes.append(f"object {name}: topic {left[0]}")
-    elif not left and len(framed) == 1:
-        obj, name = PoseSource(tf=(frame, framed[0])), framed[0]
-        notes.append(f"object {name}: tf {frame} -> {name}")
-    else:
-        found = f"pose topics {left}" if left else f"no pose topic; tf frames {sorted(names)}"
-        raise SchemaError(
-            log,
-            f"cannot tell which is the object's pose ({found})",
-            "set object: {topic: /NAME/pose} (or object: {tf: [map, FRAME]}) in a topic map "
-            f"and pass it with --pipeline; {hint}",
-        )
-
-    twists = sorted(t for t, i in reader.topics.items() if kind_of(i.msgtype) is Kind.COMMAND)
-    if topics.CMD_VEL in twists:
-        command = topics.CMD_VEL
-    elif len(twists) == 1:
-        command = twists[0]
-    else:
-        raise SchemaError(
-            log,
-            f"cannot tell which topic is the robot's command (Twist topics {twists})",
-            f"set command: {{topic: /NAME}} in a topic map and pass it with --pipeline; {hint}",
-        )
+    obj, name, note = _object_source(reader, frame, buffer, poses, robot[0], object_name)
+    notes.append(note)
+    command = _command_topic(reader)
     notes.append(f"command: {command}")
     events = topics.EVENTS if topics.EVENTS in reader.topics else None
     if events:
@@ -175,6 +143,62 @@ def detect_topic_map(reader: LogReader, object_name: str | None = None) -> Detec
         source=f"(detected in {log})",
     )
     return Detected(tm, tuple(notes))
+
+
+def _object_source(
+    reader: LogReader,
+    frame: str,
+    buffer: TransformBuffer,
+    poses: list[str],
+    robot: PoseSource,
+    object_name: str | None,
+) -> tuple[PoseSource, str, str]:
+    """Return the object's pose source, its name and a note: the one pose topic, else tf.
+
+    Raises:
+        SchemaError: when no pose topic or tf frame is the object's, or several are.
+    """
+    from pushlog.models import OBJECTS  # noqa: PLC0415 - pure data, no pybullet
+
+    log, names = reader.path, {n for edge in buffer.edges() for n in edge}
+    left = [t for t in poses if t != robot.topic and not _has_word(t, NOT_OBJECT_WORDS)]
+    left = [t for t in left if not _has_word(t, ROBOT_WORDS)]
+    if object_name:
+        left = [t for t in left if object_name.lower() in t.lower()]
+    known = [object_name] if object_name else sorted(OBJECTS)
+    framed = [n for n in known if n in names and buffer.chain(frame, n) is not None]
+    if len(left) == 1:
+        name = object_name or _object_name(left[0])
+        return PoseSource(topic=left[0]), name, f"object {name}: topic {left[0]}"
+    if not left and len(framed) == 1:
+        name = framed[0]
+        return PoseSource(tf=(frame, name)), name, f"object {name}: tf {frame} -> {name}"
+    found = f"pose topics {left}" if left else f"no pose topic; tf frames {sorted(names)}"
+    raise SchemaError(
+        log,
+        f"cannot tell which is the object's pose ({found})",
+        "set object: {topic: /NAME/pose} (or object: {tf: [map, FRAME]}) in a topic map "
+        f"and pass it with --pipeline; {TOPIC_MAP_HINT.format(log=log)}",
+    )
+
+
+def _command_topic(reader: LogReader) -> str:
+    """Return the robot's command topic: /cmd_vel, else the one Twist topic.
+
+    Raises:
+        SchemaError: when there is no /cmd_vel and not exactly one Twist topic.
+    """
+    twists = sorted(t for t, i in reader.topics.items() if kind_of(i.msgtype) is Kind.COMMAND)
+    if topics.CMD_VEL in twists:
+        return topics.CMD_VEL
+    if len(twists) == 1:
+        return twists[0]
+    raise SchemaError(
+        reader.path,
+        f"cannot tell which topic is the robot's command (Twist topics {twists})",
+        "set command: {topic: /NAME} in a topic map and pass it with --pipeline; "
+        f"{TOPIC_MAP_HINT.format(log=reader.path)}",
+    )
 
 
 def pushlog_written(reader: LogReader) -> bool:

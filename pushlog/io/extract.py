@@ -201,7 +201,7 @@ def _resolve(
     sc: Scan,
     dropped: dict[str, int],
 ) -> PoseTrack:
-    buffer, rows = sc.buffer, sc.rows
+    buffer = sc.buffer
     path = str(reader.path)
     frame = topic_map.frame
     try:
@@ -217,38 +217,62 @@ def _resolve(
     if src.cloud is not None:  # registered by stages.registration (ExtractedLog.clouds)
         return PoseTrack(frame, topic_map.object_name, np.zeros(0, np.int64), np.zeros((0, 3)))
     if src.tf is not None:
-        parent, child = src.tf
-        chain = buffer.chain(parent, child)
-        if chain is None:
-            raise _no_chain(reader, buffer, parent, child, role)
-        stamps = buffer.native_stamps(chain)
-        if stamps.size == 0:
-            raise TransformError(
-                reader.path,
-                f"{role} chain {parent} -> {child} has only static transforms",
-                "log the moving link on /tf, not /tf_static",
-            )
-        tf, valid = buffer.lookup(chain, stamps)
-        dropped[role] = int((~valid).sum())
-        if not valid.any():
-            raise TransformError(
-                reader.path,
-                f"{role} chain {parent} -> {child} never has all its links at one stamp",
-                "log every link of the chain over the same span",
-            )
-        return PoseTrack(parent, child, stamps[valid], tf.planar()[valid])
+        return _resolve_tf(reader, role, src.tf, buffer, dropped)
     assert src.topic is not None
-    r = rows[src.topic]
+    return _resolve_topic(reader, topic_map, role, src.topic, sc, dropped)
+
+
+def _resolve_tf(
+    reader: LogReader,
+    role: str,
+    link: tuple[str, str],
+    buffer: TransformBuffer,
+    dropped: dict[str, int],
+) -> PoseTrack:
+    """Return a pose track read off a tf chain (``parent -> child``) at its own stamps."""
+    parent, child = link
+    chain = buffer.chain(parent, child)
+    if chain is None:
+        raise _no_chain(reader, buffer, parent, child, role)
+    stamps = buffer.native_stamps(chain)
+    if stamps.size == 0:
+        raise TransformError(
+            reader.path,
+            f"{role} chain {parent} -> {child} has only static transforms",
+            "log the moving link on /tf, not /tf_static",
+        )
+    tf, valid = buffer.lookup(chain, stamps)
+    dropped[role] = int((~valid).sum())
+    if not valid.any():
+        raise TransformError(
+            reader.path,
+            f"{role} chain {parent} -> {child} never has all its links at one stamp",
+            "log every link of the chain over the same span",
+        )
+    return PoseTrack(parent, child, stamps[valid], tf.planar()[valid])
+
+
+def _resolve_topic(
+    reader: LogReader,
+    topic_map: TopicMap,
+    role: str,
+    topic: str,
+    sc: Scan,
+    dropped: dict[str, int],
+) -> PoseTrack:
+    """Return a pose track read off a pose topic, each message moved into the map frame."""
+    buffer, frame, path = sc.buffer, topic_map.frame, str(reader.path)
+    r = sc.rows[topic]
     t = np.frombuffer(r.t, dtype=np.int64).copy()
     v = np.frombuffer(r.v, dtype=np.float64).reshape(-1, 7).copy()
     if t.size == 0:
         raise SchemaError(
             reader.path,
-            f"{role} topic {src.topic!r} has no messages",
+            f"{role} topic {topic!r} has no messages",
             "pick a topic that was recorded",
         )
-    _check_finite(path, f"{role} topic {src.topic!r}", t, v)
-    _check_monotonic(path, f"{role} topic {src.topic!r}", t)
+    _check_finite(path, f"{role} topic {topic!r}", t, v)
+    _check_monotonic(path, f"{role} topic {topic!r}", t)
     poses = se3.Transforms(v[:, :3], v[:, 3:])
     valid = np.ones(t.size, dtype=bool)
     frames = np.array([f.lstrip("/") for f in r.frames])
@@ -266,7 +290,7 @@ def _resolve(
     if not valid.any():
         raise TransformError(
             reader.path,
-            f"{role} topic {src.topic!r}: no message has a transform into {frame!r} at its stamp",
+            f"{role} topic {topic!r}: no message has a transform into {frame!r} at its stamp",
             "log tf over the span of the pose messages",
         )
     return PoseTrack(
