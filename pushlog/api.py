@@ -518,50 +518,63 @@ def execute_plan(
 
     if out is not None:
         check_target(out, overwrite=force)
-    first: Plan | None = None
+    first, s, g, recorded = None, np.zeros(3), np.zeros(3), None
     if plan_file is not None:
         stored = read_plan(plan_file)
         library_path, map_path = plan_inputs(plan_file, stored, library_path, map_path)
         first = stored.to_plan(seed)
-        s, g = first.start, first.goal
+        s, g, recorded = first.start, first.goal, stored.metadata.get("library_sha256")
     elif library_path is None or map_path is None or start is None or goal is None:
         raise PushlogError("give a PLAN file, or --library, --map, --start and --goal")
     else:
         s, g = np.array(start), np.array(goal)
-    for name, p in (("library", library_path), ("map", map_path)):
-        if not p.exists():
-            raise PushlogError(f"{p}: the {name} does not exist; pass --{name}")
-    lib, sha = load_library_snapshot(library_path)
-    require_kept(lib, library_path)
-    world = load_world(map_path)
-    recorded = stored.metadata.get("library_sha256") if plan_file is not None else None
-    if recorded and sha != recorded and content_hash(library_path / "manifest.json") != recorded:
-        # verified by plan_inputs, then replaced before it was read (a `build-library --force`)
-        raise PushlogError(
-            f"{library_path}: the library changed after it was checked against {plan_file} "
-            "(another pushlog replaced it); run the command again, or plan again"
-        )
+    lib, world = _execution_inputs(plan_file, library_path, map_path, recorded)
     plan_params = plan_params or execute_plan_params()
     if first is not None and any(s.sequence_id >= TWIN_ID_OFFSET for s in first.steps):
         plan_params = replace(plan_params, mirror_twins=True)  # planned with --mirror-twins
     lib = planning_library(lib, plan_params.mirror_twins)
-    missing = (
-        sorted({s.sequence_id for s in first.steps} - {q.sequence_id for q in lib.kept})
-        if first
-        else []
-    )
-    if missing:
-        raise PushlogError(
-            f"{plan_file}: its steps push sequences {missing[:5]} that {library_path} does not "
-            "keep; plan again with this library (pushlog plan)"
-        )
-    if first is None:
+    if first is not None:
+        _require_steps(first, lib, plan_file, library_path)
+    else:
         first = first_plan(world, lib, s, g, plan_params, params, seed)
         if first.status is not Status.EXACT:
             raise PushlogError(f"no plan to execute: {first.status.value}: {first.message}")
     return execute(
         world, lib, s, g, first, params, plan_params, seed, out, overwrite=force, live=live
     )
+
+
+def _execution_inputs(
+    plan_file: Path | None, library_path: Path, map_path: Path, recorded: str | None
+) -> tuple[Library, World]:
+    """Load an execution's library (kept sequences, the plan's if it names one) and map.
+
+    Raises:
+        PushlogError: on a missing input, no kept sequence, or a library replaced meanwhile.
+    """
+    for name, p in (("library", library_path), ("map", map_path)):
+        if not p.exists():
+            raise PushlogError(f"{p}: the {name} does not exist; pass --{name}")
+    lib, sha = load_library_snapshot(library_path)
+    require_kept(lib, library_path)
+    world = load_world(map_path)
+    if recorded and sha != recorded and content_hash(library_path / "manifest.json") != recorded:
+        # verified by plan_inputs, then replaced before it was read (a `build-library --force`)
+        raise PushlogError(
+            f"{library_path}: the library changed after it was checked against {plan_file} "
+            "(another pushlog replaced it); run the command again, or plan again"
+        )
+    return lib, world
+
+
+def _require_steps(first: Plan, lib: Library, plan_file: Path | None, library_path: Path) -> None:
+    """Refuse a plan whose steps push sequences the library does not keep."""
+    missing = sorted({s.sequence_id for s in first.steps} - {q.sequence_id for q in lib.kept})
+    if missing:
+        raise PushlogError(
+            f"{plan_file}: its steps push sequences {missing[:5]} that {library_path} does not "
+            "keep; plan again with this library (pushlog plan)"
+        )
 
 
 def evaluate_to_dir(

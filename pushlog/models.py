@@ -460,26 +460,32 @@ def robot_urdf(model: RobotModel = ROBOT) -> str:
         *_box_geometry("visual", b),
         *_box_geometry("collision", b),
         "  </link>",
-        '  <joint name="x" type="prismatic">',
-        '    <parent link="world_anchor"/>',
-        '    <child link="slider_x"/>',
-        '    <axis xyz="1 0 0"/>',
-        '    <limit lower="-1000" upper="1000" effort="1000" velocity="5"/>',
-        "  </joint>",
-        '  <joint name="y" type="prismatic">',
-        '    <parent link="slider_x"/>',
-        '    <child link="slider_y"/>',
-        '    <axis xyz="0 1 0"/>',
-        '    <limit lower="-1000" upper="1000" effort="1000" velocity="5"/>',
-        "  </joint>",
-        '  <joint name="yaw" type="continuous">',
-        '    <parent link="slider_y"/>',
-        '    <child link="base_link"/>',
-        '    <axis xyz="0 0 1"/>',
-        "  </joint>",
+        *_PLANAR_JOINTS,
         "</robot>",
     ]
     return "\n".join(lines) + "\n"
+
+
+# the robot's planar joints: world_anchor -x-> slider_x -y-> slider_y -yaw-> base_link
+_PLANAR_JOINTS = (
+    '  <joint name="x" type="prismatic">',
+    '    <parent link="world_anchor"/>',
+    '    <child link="slider_x"/>',
+    '    <axis xyz="1 0 0"/>',
+    '    <limit lower="-1000" upper="1000" effort="1000" velocity="5"/>',
+    "  </joint>",
+    '  <joint name="y" type="prismatic">',
+    '    <parent link="slider_x"/>',
+    '    <child link="slider_y"/>',
+    '    <axis xyz="0 1 0"/>',
+    '    <limit lower="-1000" upper="1000" effort="1000" velocity="5"/>',
+    "  </joint>",
+    '  <joint name="yaw" type="continuous">',
+    '    <parent link="slider_y"/>',
+    '    <child link="base_link"/>',
+    '    <axis xyz="0 0 1"/>',
+    "  </joint>",
+)
 
 
 # How the robot starts a push, in recording and in execution alike: it reaches a pose this

@@ -279,8 +279,8 @@ EDITS: tuple[Edit, ...] = (
     Edit(
         "no motion: never detected",
         "pushlog/execution/policy.py",
-        '        return "no motion"',
-        '        return "plan used up"',
+        "        return ReplanCause.NO_MOTION",
+        "        return ReplanCause.PLAN_USED_UP",
         EXECUTION,
     ),
     Edit(

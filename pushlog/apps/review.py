@@ -15,6 +15,7 @@ from __future__ import annotations
 import html
 import json
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,7 +29,7 @@ from pushlog.io.extract import extract
 from pushlog.io.messages import read_review_markers
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import TopicMap
-from pushlog.types import EventKind
+from pushlog.types import EventKind, TrialEvent
 
 FloatArray = npt.NDArray[np.float64]
 CHI2 = CHI2_3_95  # the monitor's threshold, χ²₃ at p = 0.05
@@ -76,14 +77,7 @@ def review(path: Path) -> Review:
             if "pushlog.execute" in meta
             else "trial log"
         )
-        name = "chair"
-        for key in ("pushlog.record", "pushlog.plan"):
-            rec = meta.get(key, {})
-            if "params" in rec and key == "pushlog.record":
-                name = json.loads(rec["params"]).get("object_name", name)
-            if "object" in rec:
-                name = rec["object"].strip('"')
-        tm = TopicMap().with_object(name)
+        tm = TopicMap().with_object(_object_name(meta))
         empty_t = np.zeros(0, np.int64)
         robot_t, object_t, command_t, commands = empty_t, empty_t, empty_t, np.zeros((0, 3))
         try:
@@ -99,35 +93,7 @@ def review(path: Path) -> Review:
             "duration_s": (reader.end_ns - reader.start_ns) / 1e9,
         }
     shapes, d2 = read_review_markers(path)
-    if kind == "plan":
-        rec = meta.get("pushlog.plan", {})
-        summary.update(
-            {
-                k: _value(rec[k])
-                for k in ("status", "pushes", "nodes", "planning_time_s", "start", "goal")
-                if k in rec
-            }
-        )
-    elif kind == "execution":
-        rec = meta.get("pushlog.execute", {})
-        summary.update(
-            {
-                k: _value(rec[k])
-                for k in (
-                    "success",
-                    "pushes",
-                    "replans",
-                    "collisions",
-                    "position_error_m",
-                    "heading_error_rad",
-                    "reason",
-                )
-                if k in rec
-            }
-        )
-    else:
-        summary["events"] = len(events)
-        summary["trials"] = len({(e.configuration, e.trial) for e in events if e.trial >= 0})
+    summary.update(_kind_summary(kind, meta, events))
     thresholds = step_thresholds(events, len(d2))
     if kind == "execution":
         rows = step_rows(_value(meta.get("pushlog.execute", {}).get("steps", "[]")), thresholds)
@@ -137,6 +103,43 @@ def review(path: Path) -> Review:
         str(path), kind, meta, summary, shapes, robot, obj, d2, thresholds,
         robot_t, object_t, command_t, commands, rows,
     )  # fmt: skip
+
+
+def _object_name(meta: dict[str, dict[str, str]]) -> str:
+    """Return the object a pushlog log is of, from its metadata (a chair if it does not say)."""
+    name = "chair"
+    for key in ("pushlog.record", "pushlog.plan"):
+        rec = meta.get(key, {})
+        if "params" in rec and key == "pushlog.record":
+            name = json.loads(rec["params"]).get("object_name", name)
+        if "object" in rec:
+            name = rec["object"].strip('"')
+    return name
+
+
+_SUMMARY_KEYS = {
+    "plan": ("status", "pushes", "nodes", "planning_time_s", "start", "goal"),
+    "execution": (
+        "success",
+        "pushes",
+        "replans",
+        "collisions",
+        "position_error_m",
+        "heading_error_rad",
+        "reason",
+    ),
+}
+
+
+def _kind_summary(
+    kind: str, meta: dict[str, dict[str, str]], events: Sequence[TrialEvent]
+) -> dict[str, Any]:
+    """Return what a plan's or an execution's metadata says, or a trial log's event counts."""
+    if kind in _SUMMARY_KEYS:
+        rec = meta.get("pushlog.plan" if kind == "plan" else "pushlog.execute", {})
+        return {k: _value(rec[k]) for k in _SUMMARY_KEYS[kind] if k in rec}
+    trials = len({(e.configuration, e.trial) for e in events if e.trial >= 0})
+    return {"events": len(events), "trials": trials}
 
 
 def step_rows(steps: Any, thresholds: list[float]) -> list[dict[str, Any]]:  # noqa: ANN401
@@ -289,8 +292,6 @@ def map_figure(rv: Review) -> Any:  # noqa: ANN401 - a matplotlib Figure, or Non
     zoomed area outlined. Paths are broken where the log has no motion (resets between
     trials).
     """
-    from matplotlib.patches import Polygon, Rectangle  # noqa: PLC0415
-
     work = _work_area(rv)
     every = [p for group in rv.shapes.values() for shape in group for p in shape]
     if work is None and not every:
@@ -306,6 +307,27 @@ def map_figure(rv: Review) -> Any:  # noqa: ANN401 - a matplotlib Figure, or Non
     fig = plt.figure(figsize=(10.5, 7.0), dpi=100)
     ax = fig.add_axes((0.07, 0.08, 0.6, 0.88))
     _draw_obstacles(ax, rv, gid="obstacles")
+    _draw_layers(ax, rv)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x (m, map frame)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True, lw=0.3)
+    legend_at = (0.70, 0.08, 0.28, 0.5) if overview else (0.70, 0.3, 0.28, 0.6)
+    handles, labels = ax.get_legend_handles_labels()
+    legend = fig.legend(handles, labels, loc="upper left", bbox_to_anchor=legend_at,
+                        fontsize=8, frameon=False)  # fmt: skip
+    legend.set_gid("legend-outside")
+    if overview:
+        _draw_overview(fig, rv, (lo, hi), (map_lo, map_hi))
+    return fig
+
+
+def _draw_layers(ax: Any, rv: Review) -> None:  # noqa: ANN401 - matplotlib Axes
+    """Draw the markers' layers (step ids at the ellipses) and the robot's and object's paths."""
+    from matplotlib.patches import Polygon  # noqa: PLC0415
+
     for kind, label, style in _LAYERS[1:]:
         shapes = [s for s in rv.shapes.get(kind, []) if len(s) >= 3]
         for k, shape in enumerate(shapes):
@@ -327,29 +349,28 @@ def map_figure(rv: Review) -> Any:  # noqa: ANN401 - a matplotlib Figure, or Non
             (line,) = ax.plot(broken[::step, 0], broken[::step, 1], color=colour, lw=1.2,
                               label=f"{name} path")  # fmt: skip
             line.set_gid(f"{name}-path")
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(lo[1], hi[1])
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("x (m, map frame)")
-    ax.set_ylabel("y (m)")
-    ax.grid(True, lw=0.3)
-    legend_at = (0.70, 0.08, 0.28, 0.5) if overview else (0.70, 0.3, 0.28, 0.6)
-    handles, labels = ax.get_legend_handles_labels()
-    legend = fig.legend(handles, labels, loc="upper left", bbox_to_anchor=legend_at,
-                        fontsize=8, frameon=False)  # fmt: skip
-    legend.set_gid("legend-outside")
-    if overview:
-        ov = fig.add_axes((0.72, 0.62, 0.26, 0.34))
-        _draw_obstacles(ov, rv, gid="overview-obstacles")
-        box = Rectangle(tuple(lo), *(hi - lo), fill=False, edgecolor="#d62728", lw=1.2)
-        box.set_gid("overview-work-area")
-        ov.add_patch(box)
-        ov.set_xlim(map_lo[0], map_hi[0])
-        ov.set_ylim(map_lo[1], map_hi[1])
-        ov.set_aspect("equal")
-        ov.set_title("whole map; red: the view", fontsize=8)
-        ov.tick_params(labelsize=6)
-    return fig
+
+
+def _draw_overview(
+    fig: Any,  # noqa: ANN401 - a matplotlib Figure
+    rv: Review,
+    view: tuple[FloatArray, FloatArray],
+    whole: tuple[FloatArray, FloatArray],
+) -> None:
+    """Draw the whole map beside the view, the viewed area outlined in red."""
+    from matplotlib.patches import Rectangle  # noqa: PLC0415
+
+    (lo, hi), (map_lo, map_hi) = view, whole
+    ov = fig.add_axes((0.72, 0.62, 0.26, 0.34))
+    _draw_obstacles(ov, rv, gid="overview-obstacles")
+    box = Rectangle(tuple(lo), *(hi - lo), fill=False, edgecolor="#d62728", lw=1.2)
+    box.set_gid("overview-work-area")
+    ov.add_patch(box)
+    ov.set_xlim(map_lo[0], map_hi[0])
+    ov.set_ylim(map_lo[1], map_hi[1])
+    ov.set_aspect("equal")
+    ov.set_title("whole map; red: the view", fontsize=8)
+    ov.tick_params(labelsize=6)
 
 
 def _speeds(t_ns: npt.NDArray[np.int64], poses: FloatArray) -> tuple[FloatArray, FloatArray]:

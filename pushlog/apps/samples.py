@@ -21,6 +21,8 @@ from pushlog.io.messages import MarkerSpec
 from pushlog.io.writer import LogFormat, TrialLogWriter, pushlog_metadata
 from pushlog.types import EventKind, TrialEvent
 
+FloatArray = npt.NDArray[np.float64]
+
 RATE_HZ = 30
 STEP_NS = 1_000_000_000 // RATE_HZ
 T0_NS = 1_700_000_000_000_000_000  # 2023-11-14, a plausible wall-clock epoch
@@ -68,76 +70,90 @@ def simulate(
     start: tuple[float, float, float] = (5.0, 5.0, 0.0),
 ) -> SyntheticTrack:
     """Script a session of pushes one after another; the object stays where it rests."""
-    track = SyntheticTrack()
     obj = np.array(start, dtype=np.float64)
-    t = T0_NS
-    robot = se2.compose(obj, np.array(pushes[0].robot_in_object))
-
-    def emit(robot_pose: npt.NDArray[np.float64], cmd: tuple[float, float, float]) -> None:
-        nonlocal t
-        track.t_ns.append(t)
-        track.robot.append(robot_pose.copy())
-        track.obj.append(obj.copy())
-        track.command.append(cmd)
-        t += STEP_NS
-
-    dt = 1.0 / RATE_HZ
+    script = _Script(object_name, obj, se2.compose(obj, np.array(pushes[0].robot_in_object)))
     for trial, p in enumerate(pushes):
+        script.trial(p, trial)
+    return script.track
+
+
+class _Script:
+    """A scripted session: the robot's and the object's poses, emitted at the log's rate."""
+
+    def __init__(self, object_name: str, obj: FloatArray, robot: FloatArray) -> None:
+        self.track = SyntheticTrack()
+        self.object_name, self.obj, self.robot = object_name, obj, robot
+        self.t = T0_NS
+
+    def emit(self, cmd: tuple[float, float, float], robot: FloatArray | None = None) -> None:
+        """Log one sample: the robot (at ``robot`` if given), the object and the command."""
+        self.track.t_ns.append(self.t)
+        self.track.robot.append((self.robot if robot is None else robot).copy())
+        self.track.obj.append(self.obj.copy())
+        self.track.command.append(cmd)
+        self.t += STEP_NS
+
+    def event(self, kind: int, p: SyntheticPush, trial: int) -> None:
+        """Log a trial event of push ``p`` now."""
+        self.track.events.append(TrialEvent(self.t, kind, self.object_name, p.configuration, trial))
+
+    def trial(self, p: SyntheticPush, trial: int) -> None:
+        """Script one trial: reposition, approach, push, coast to rest, back off."""
+        dt, track = 1.0 / RATE_HZ, self.track
         # reposition: teleport-free, the robot glides to the new start pose with zero command
-        goal = se2.compose(obj, np.array(p.robot_in_object))
+        goal = se2.compose(self.obj, np.array(p.robot_in_object))
         for s in np.linspace(0.0, 1.0, 15):
-            emit(se2.interpolate(robot, goal, s), (0.0, 0.0, 0.0))
-        robot = goal
-        track.events.append(
-            TrialEvent(t, EventKind.TRIAL_START, object_name, p.configuration, trial)
-        )
+            self.emit((0.0, 0.0, 0.0), se2.interpolate(self.robot, goal, s))
+        self.robot = goal
+        self.event(EventKind.TRIAL_START, p, trial)
         for _ in range(10):
-            emit(robot, (0.0, 0.0, 0.0))
-        # approach at 0.3 m/s until contact, then stop for 0.5 s (or drive straight in)
-        approach = 0.3 if p.stop_before_push else p.speed
-        rel = se2.relative(obj, robot)
-        if not p.stop_before_push:
-            track.events.append(
-                TrialEvent(t, EventKind.PUSH_START, object_name, p.configuration, trial)
-            )
-        while rel[0] < _contact_x(p) - 1e-9:
-            step = min(approach * dt, _contact_x(p) - rel[0])
-            robot = se2.compose(robot, np.array([step, 0.0, 0.0]))
-            emit(robot, (approach, 0.0, 0.0))
-            rel = se2.relative(obj, robot)
-        track.contact_index.append(len(track.t_ns))
-        for _ in range(15 if p.stop_before_push else 0):
-            emit(robot, (0.0, 0.0, 0.0))
+            self.emit((0.0, 0.0, 0.0))
+        self.approach(p, trial, dt)
         # push: robot and object move together
         if p.stop_before_push:
-            track.events.append(
-                TrialEvent(t, EventKind.PUSH_START, object_name, p.configuration, trial)
-            )
+            self.event(EventKind.PUSH_START, p, trial)
         track.push_index.append(len(track.t_ns))
-        grip = se2.relative(robot, obj)
+        grip = se2.relative(self.robot, self.obj)
         for _ in range(round(p.duration_s * RATE_HZ)):
-            robot = se2.compose(robot, np.array([p.speed * dt, 0.0, p.turn_rate * dt]))
-            obj = se2.compose(robot, grip)
-            emit(robot, (p.speed, 0.0, p.turn_rate))
-        track.events.append(TrialEvent(t, EventKind.PUSH_END, object_name, p.configuration, trial))
-        # coast: the robot stops, the object slides on and decelerates
-        v = p.speed
-        heading = se2.compose(robot, np.array([1.0, 0.0, 0.0]))[:2] - robot[:2]
-        while v > 0:
-            v = max(0.0, v - p.deceleration * dt)
-            obj = obj + np.array([heading[0] * v * dt, heading[1] * v * dt, 0.0])
-            emit(robot, (0.0, 0.0, 0.0))
-        track.rest_index.append(len(track.t_ns))
-        for _ in range(20):
-            emit(robot, (0.0, 0.0, 0.0))
-        track.events.append(TrialEvent(t, EventKind.AT_REST, object_name, p.configuration, trial))
+            self.robot = se2.compose(self.robot, np.array([p.speed * dt, 0.0, p.turn_rate * dt]))
+            self.obj = se2.compose(self.robot, grip)
+            self.emit((p.speed, 0.0, p.turn_rate))
+        self.event(EventKind.PUSH_END, p, trial)
+        self.coast(p, dt)
+        self.event(EventKind.AT_REST, p, trial)
         # back off
         for _ in range(20):
-            robot = se2.compose(robot, np.array([-0.3 * dt, 0.0, 0.0]))
-            emit(robot, (-0.3, 0.0, 0.0))
-        emit(robot, (0.0, 0.0, 0.0))
-        track.events.append(TrialEvent(t, EventKind.TRIAL_END, object_name, p.configuration, trial))
-    return track
+            self.robot = se2.compose(self.robot, np.array([-0.3 * dt, 0.0, 0.0]))
+            self.emit((-0.3, 0.0, 0.0))
+        self.emit((0.0, 0.0, 0.0))
+        self.event(EventKind.TRIAL_END, p, trial)
+
+    def approach(self, p: SyntheticPush, trial: int, dt: float) -> None:
+        """Approach at 0.3 m/s until contact, then stop for 0.5 s (or drive straight in)."""
+        approach = 0.3 if p.stop_before_push else p.speed
+        rel = se2.relative(self.obj, self.robot)
+        if not p.stop_before_push:
+            self.event(EventKind.PUSH_START, p, trial)
+        while rel[0] < _contact_x(p) - 1e-9:
+            step = min(approach * dt, _contact_x(p) - rel[0])
+            self.robot = se2.compose(self.robot, np.array([step, 0.0, 0.0]))
+            self.emit((approach, 0.0, 0.0))
+            rel = se2.relative(self.obj, self.robot)
+        self.track.contact_index.append(len(self.track.t_ns))
+        for _ in range(15 if p.stop_before_push else 0):
+            self.emit((0.0, 0.0, 0.0))
+
+    def coast(self, p: SyntheticPush, dt: float) -> None:
+        """The robot stops, the object slides on and decelerates; it rests for 20 samples."""
+        v = p.speed
+        heading = se2.compose(self.robot, np.array([1.0, 0.0, 0.0]))[:2] - self.robot[:2]
+        while v > 0:
+            v = max(0.0, v - p.deceleration * dt)
+            self.obj = self.obj + np.array([heading[0] * v * dt, heading[1] * v * dt, 0.0])
+            self.emit((0.0, 0.0, 0.0))
+        self.track.rest_index.append(len(self.track.t_ns))
+        for _ in range(20):
+            self.emit((0.0, 0.0, 0.0))
 
 
 def default_pushes() -> list[SyntheticPush]:

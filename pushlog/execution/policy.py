@@ -640,49 +640,67 @@ def execute_policy(
     robot.event(EventKind.TRIAL_START, -1, "plan")  # the plan's events: step -1, no sequence
     by_id = {q.sequence_id: q for q in lib.sequences}
     loop = _Loop(first_plan, robot.observe(), _Recheck(world, lib), lib, by_id)
-    task = _Task(world, goal, plan_params, params, seed)
+    task = _Task(world, goal, plan_params, params, seed, lib)
     while True:
         reason = _before_push(robot, task, start, result, loop)
         if reason is not None or loop.belief is None:
             result.reason = reason or "the camera lost sight of the object"
             break
-        observed = loop.belief
-        step = loop.current.steps[loop.k_step]
-        q = loop.by_id[step.sequence_id]
-        if not loop.checks.still_achievable(loop, q, observed, params):
-            _abandon(robot, loop, result, f"sequence {q.sequence_id} is not achievable from here")
-            loop.cause = ReplanCause.NOT_ACHIEVABLE
-            continue
-        target = se2.compose(observed, q.sequence.robot_in_object[0])
-        c0 = len(robot.collisions())
-        paths = approach(robot, planners, observed, target, params.approach_speed)
-        if paths is None:
-            loop.unreachable += 1
-            if loop.unreachable > 3:
-                result.reason = "the robot cannot reach any push start from where it is"
-                break
-            _abandon(robot, loop, result, "push start unreachable")
-            loop.cause = ReplanCause.UNREACHABLE
-            continue
-        loop.unreachable = 0
-        c1 = len(robot.collisions())
-        seen = _push(robot, q, step, observed, result, c1 - c0, params)
-        result.collision_log += _attribute(
-            robot.collisions(), (c0, c1), result.pushes - 1, world, lib, paths, q, observed
-        )
-        if seen is None:
-            result.reason = "the camera lost sight of the object"
+        reason = _step(robot, task, planners, loop, result, loop.belief)
+        if reason is not None:
+            result.reason = reason
             break
-        _learn(loop, q, observed, seen, result, params)
-        loop.belief = seen
-        loop.cause = _after_push(result.steps[-1], params)
-        loop.k_step = (
-            loop.k_step + 1 if loop.cause == ReplanCause.PLAN_USED_UP else len(loop.current.steps)
-        )
     result.collisions = len(robot.collisions())
     result.sim_time_s = robot.elapsed_s()
     result.library = loop.lib
     return result
+
+
+def _step(
+    robot: Robot,
+    task: _Task,
+    planners: tuple[RobotPlanner, RobotPlanner],
+    loop: _Loop,
+    result: Execution,
+    observed: FloatArray,
+) -> str | None:
+    """Re-test, approach and push the plan's next step; return why execution stops, if it does.
+
+    A step no longer achievable from where the object rests, or whose start the robot
+    cannot reach, abandons the plan (the loop replans, ``loop.cause`` says why).
+    """
+    world, lib, params = task.world, task.lib, task.params
+    step = loop.current.steps[loop.k_step]
+    q = loop.by_id[step.sequence_id]
+    if not loop.checks.still_achievable(loop, q, observed, params):
+        _abandon(robot, loop, result, f"sequence {q.sequence_id} is not achievable from here")
+        loop.cause = ReplanCause.NOT_ACHIEVABLE
+        return None
+    target = se2.compose(observed, q.sequence.robot_in_object[0])
+    c0 = len(robot.collisions())
+    paths = approach(robot, planners, observed, target, params.approach_speed)
+    if paths is None:
+        loop.unreachable += 1
+        if loop.unreachable > 3:
+            return "the robot cannot reach any push start from where it is"
+        _abandon(robot, loop, result, "push start unreachable")
+        loop.cause = ReplanCause.UNREACHABLE
+        return None
+    loop.unreachable = 0
+    c1 = len(robot.collisions())
+    seen = _push(robot, q, step, observed, result, c1 - c0, params)
+    result.collision_log += _attribute(
+        robot.collisions(), (c0, c1), result.pushes - 1, world, lib, paths, q, observed
+    )
+    if seen is None:
+        return "the camera lost sight of the object"
+    _learn(loop, q, observed, seen, result, params)
+    loop.belief = seen
+    loop.cause = _after_push(result.steps[-1], params)
+    loop.k_step = (
+        loop.k_step + 1 if loop.cause == ReplanCause.PLAN_USED_UP else len(loop.current.steps)
+    )
+    return None
 
 
 def _after_push(step: StepOutcome, params: ExecuteParams) -> ReplanCause:
@@ -773,6 +791,7 @@ class _Task:
     plan_params: PlanParams
     params: ExecuteParams
     seed: int
+    lib: Library  # as recorded (the run's working copy learns: _Loop.lib)
 
 
 def _replan_step(

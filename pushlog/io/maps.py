@@ -9,6 +9,7 @@ occupied and unknown cells are obstacles.
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from pathlib import Path
@@ -33,19 +34,7 @@ def _map_server_fields(
     Raises:
         ConfigError: naming the key whose value is missing, of the wrong type or out of range.
     """
-
-    def number(value: object, key: str) -> float:
-        # YAML's true/false are not numbers, though float() takes them; a number written as
-        # text ("1.0e9", which PyYAML leaves a string) is one, as map_server reads it
-        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-            raise ConfigError(path, f"{key}: {_short(value)} is not a number", _MAP_FIX)
-        try:
-            return float(value)
-        except OverflowError as err:
-            raise ConfigError(path, f"{key}: the number is too large", _MAP_FIX) from err
-        except ValueError as err:
-            raise ConfigError(path, f"{key}: {_short(value)} is not a number", _MAP_FIX) from err
-
+    number = functools.partial(_number, path)
     for key in ("image", "resolution", "origin"):
         if key not in doc:
             raise ConfigError(path, f"not a map_server map (no {key!r})", _MAP_FIX)
@@ -74,6 +63,28 @@ def _map_server_fields(
             f"free_thresh {free_t} and occupied_thresh {occ_t} are not 0 <= free < occupied <= 1",
             "use e.g. free_thresh: 0.196, occupied_thresh: 0.65",
         )
+    _check_grid(path, res, origin)
+    return image, res, origin, int(negate), free_t, str(mode)
+
+
+def _number(path: Path, value: object, key: str) -> float:
+    """Return a map_server number (``key``'s ``value``), or refuse it naming the key.
+
+    YAML's true/false are not numbers, though float() takes them; a number written as text
+    ("1.0e9", which PyYAML leaves a string) is one, as map_server reads it.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise ConfigError(path, f"{key}: {_short(value)} is not a number", _MAP_FIX)
+    try:
+        return float(value)
+    except OverflowError as err:
+        raise ConfigError(path, f"{key}: the number is too large", _MAP_FIX) from err
+    except ValueError as err:
+        raise ConfigError(path, f"{key}: {_short(value)} is not a number", _MAP_FIX) from err
+
+
+def _check_grid(path: Path, res: float, origin: list[float]) -> None:
+    """Refuse an origin that is not 3 finite numbers with yaw 0, or a cell size out of (0, 10]."""
     if len(origin) != 3 or not all(math.isfinite(v) for v in origin):
         raise ConfigError(
             path, f"origin {_short(origin)} is not 3 finite numbers", "write origin: [x, y, yaw]"
@@ -88,7 +99,6 @@ def _map_server_fields(
             f"rotated map origins (yaw {origin[2]}) are not supported",
             "re-save the map with yaw 0",
         )
-    return image, res, origin, int(negate), free_t, str(mode)
 
 
 def ros_map_world(doc: dict[str, Any], path: Path) -> World:

@@ -330,6 +330,41 @@ def _cloud_source(path: Path, raw: Any) -> CloudSource:  # noqa: ANN401 - parsed
     return CloudSource(str(raw["topic"]), model, reg, footprint, age, despike, rate)
 
 
+def _object_source(path: Path, raw: Any) -> tuple[PoseSource, str]:  # noqa: ANN401 - YAML
+    """Return the object's pose source and name (given, else from its frame or topic)."""
+    obj = _pose_source(path, "object", raw)
+    name = raw.get("name") if isinstance(raw, dict) else None
+    if name is None and (obj.tags is not None or obj.cloud is not None):
+        name = "chair"
+    if name is None:
+        name = obj.tf[1] if obj.tf else str(obj.topic).strip("/").split("/")[0]
+    return obj, str(name)
+
+
+def _command(path: Path, raw: Any) -> str:  # noqa: ANN401 - parsed YAML
+    """Return the command topic of ``command: {topic: NAME}``."""
+    if not (isinstance(raw, dict) and isinstance(raw.get("topic"), str)):
+        raise ConfigError(
+            path,
+            f"command: expected {{topic: NAME}}, got {raw!r}",
+            "write command: {topic: /cmd_vel}",
+        )
+    return str(raw["topic"])
+
+
+def _events(path: Path, raw: Any) -> str | None:  # noqa: ANN401 - parsed YAML
+    """Return the events topic of ``events: {topic: NAME}``, or None for ``events: null``."""
+    if raw is None:
+        return None
+    if isinstance(raw, dict) and isinstance(raw.get("topic"), str):
+        return str(raw["topic"])
+    raise ConfigError(
+        path,
+        f"events: expected {{topic: NAME}} or null, got {raw!r}",
+        "write events: {topic: /pushlog/events}",
+    )
+
+
 def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed YAML
     """Build a :class:`TopicMap` from a parsed YAML document (the ``topics:`` mapping or the root).
 
@@ -351,40 +386,11 @@ def parse_topic_map(doc: Any, path: Path) -> TopicMap:  # noqa: ANN401 - parsed 
     base = TopicMap()
     frame = str(doc.get("frame", base.frame)).lstrip("/")
     robot = _pose_source(path, "robot", doc["robot"]) if "robot" in doc else replace(base.robot)
-    if "object" in doc:
-        raw = doc["object"]
-        obj = _pose_source(path, "object", raw)
-        name = raw.get("name") if isinstance(raw, dict) else None
-        if name is None and (obj.tags is not None or obj.cloud is not None):
-            name = "chair"
-        if name is None:
-            name = obj.tf[1] if obj.tf else str(obj.topic).strip("/").split("/")[0]
-        object_name = str(name)
-    else:
-        obj, object_name = base.object, base.object_name
-    command = base.command
-    if "command" in doc:
-        raw = doc["command"]
-        if not (isinstance(raw, dict) and isinstance(raw.get("topic"), str)):
-            raise ConfigError(
-                path,
-                f"command: expected {{topic: NAME}}, got {raw!r}",
-                "write command: {topic: /cmd_vel}",
-            )
-        command = raw["topic"]
-    events: str | None = base.events
-    if "events" in doc:
-        raw = doc["events"]
-        if raw is None:
-            events = None
-        elif isinstance(raw, dict) and isinstance(raw.get("topic"), str):
-            events = raw["topic"]
-        else:
-            raise ConfigError(
-                path,
-                f"events: expected {{topic: NAME}} or null, got {raw!r}",
-                "write events: {topic: /pushlog/events}",
-            )
+    obj, object_name = (
+        _object_source(path, doc["object"]) if "object" in doc else (base.object, base.object_name)
+    )
+    command = _command(path, doc["command"]) if "command" in doc else base.command
+    events = _events(path, doc["events"]) if "events" in doc else base.events
     for role, src in (("robot", robot), ("object", obj)):
         if src.tf is not None and src.tf[0] != frame:
             raise ConfigError(

@@ -66,6 +66,15 @@ def _toward_goal(finals: FloatArray, means: FloatArray, goal: FloatArray) -> int
     return int(np.argmin(np.minimum(np.minimum(one, two), three)))
 
 
+def _next_waypoint(path: FloatArray, x: FloatArray, k: int) -> int:
+    """Return the index of the waypoint to track: past the nearest, past any within 0.5 m."""
+    nearest = int(np.argmin(np.hypot(path[:, 0] - x[0], path[:, 1] - x[1])))
+    k = max(k, min(nearest + 1, len(path) - 1))
+    while k < len(path) - 1 and math.hypot(*(x[:2] - path[k][:2])) < 0.5:
+        k += 1
+    return k
+
+
 def baseline_plan(
     world: World,
     lib: Library,
@@ -87,20 +96,11 @@ def baseline_plan(
     means = np.array([q.stats.mean for q in kept])
     idx = np.arange(len(kept), dtype=np.int64)
     path = object_path(world, fp, s, g)
+    meta: dict[str, Any] = {"planner": "baseline"}
 
     def result(status: Status, steps: list[PlanStep], iterations: int, why: str = "") -> Plan:
-        return Plan(
-            status,
-            tuple(steps),
-            s,
-            g,
-            len(steps),
-            iterations,
-            time.perf_counter() - t0,
-            seed,
-            {"planner": "baseline"},
-            why,
-        )
+        t = time.perf_counter() - t0
+        return Plan(status, tuple(steps), s, g, len(steps), iterations, t, seed, meta, why)
 
     if path is None:
         return result(Status.NO_PLAN, [], 0, "no geometric path for the object")
@@ -112,11 +112,7 @@ def baseline_plan(
         d_goal = math.hypot(*(x[:2] - g[:2]))
         if d_goal <= params.delta and abs(float(se2.wrap(x[2] - g[2]))) <= params.omega:
             return result(Status.EXACT, steps, i)
-        # the next waypoint: past the nearest one, and past any within 0.5 m
-        nearest = int(np.argmin(np.hypot(path[:, 0] - x[0], path[:, 1] - x[1])))
-        k = max(k, min(nearest + 1, len(path) - 1))
-        while k < len(path) - 1 and math.hypot(*(x[:2] - path[k][:2])) < 0.5:
-            k += 1
+        k = _next_waypoint(path, x, k)
         w = path[k]
         finals, sim, hit = outcomes(
             x, means, idx, w[0], w[1], w[2], dmax, g[0], g[1], g[2], params.delta, params.omega

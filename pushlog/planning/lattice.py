@@ -90,33 +90,20 @@ def search(
     fps = thresholds(g.resolution, object_fp, robot_fp, params.clearance)
     knobs = np.array(
         [
-            params.delta,
-            params.omega,
-            params.lattice_cell,
-            float(params.lattice_bins),
-            weight,
-            float(max_expansions),
-            bound,
-            params.risk_weight,
-            params.risk_distance,
+            params.delta, params.omega, params.lattice_cell, float(params.lattice_bins), weight,
+            float(max_expansions), bound, params.risk_weight, params.risk_distance,
         ]
-    )
+    )  # fmt: skip
     code, poses, parent, seq, node, expanded, generated, cost = lattice_search(
         np.asarray(start, dtype=np.float64),
         np.asarray(goal, dtype=np.float64),
         np.array(world.bounds, dtype=np.float64),
         knobs,
-        index.mean,
-        index.object_checks,
-        index.robot_keyframes,
-        fps,
-        object_fp.points,
-        robot_fp.points,
-        g.dist,
-        np.array(g.origin, dtype=np.float64),
-        g.resolution,
+        index.mean, index.object_checks, index.robot_keyframes,
+        fps, object_fp.points, robot_fp.points,
+        g.dist, np.array(g.origin, dtype=np.float64), g.resolution,  # the map's distance grid
         np.array(sorted(set(forbidden)), dtype=np.int64),
-    )
+    )  # fmt: skip
     complete = code == 2 or (code == 1 and expanded < max_expansions)
     if code != 1:
         return LatticeResult(

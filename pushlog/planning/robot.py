@@ -452,6 +452,19 @@ class SE2Query:
     timed_out: bool = False
 
 
+def _se2_space(ob: Any, bounds: tuple[float, float, float, float]) -> Any:  # noqa: ANN401
+    """Return OMPL's SE(2) state space bounded to ``bounds`` (x0, y0, x1, y1)."""
+    x0, y0, x1, y1 = bounds
+    space = ob.SE2StateSpace()
+    box = ob.RealVectorBounds(2)
+    box.setLow(0, x0)
+    box.setLow(1, y0)
+    box.setHigh(0, x1)
+    box.setHigh(1, y1)
+    space.setBounds(box)
+    return space
+
+
 def se2_path(
     bounds: tuple[float, float, float, float],
     valid: Callable[[float, float, float], bool],
@@ -470,13 +483,7 @@ def se2_path(
     """
     ob, og, _ = ompl_modules()
     x0, y0, x1, y1 = bounds
-    space = ob.SE2StateSpace()
-    box = ob.RealVectorBounds(2)
-    box.setLow(0, x0)
-    box.setLow(1, y0)
-    box.setHigh(0, x1)
-    box.setHigh(1, y1)
-    space.setBounds(box)
+    space = _se2_space(ob, bounds)
     si = ob.SpaceInformation(space)
 
     def is_valid(state: Any) -> bool:  # noqa: ANN401 - an OMPL state

@@ -221,30 +221,13 @@ class SequenceRRT:
                 return Status.TIMEOUT, -1
             draws = self.rng.random((256, 4))
             code, node, used = grow(
-                draws,
-                bounds,
-                goal_arr,
-                params,
-                t.poses,
-                t.parent,
-                t.seq,
-                t.alive,
-                size,
-                head,
-                nxt,
-                cell,
-                self.tried,
-                self.achievable,
-                self.index.mean,
-                self.index.object_checks,
-                self.index.robot_keyframes,
-                fps,
-                self.object_fp.points,
-                self.robot_fp.points,
-                g.dist,
-                np.array(g.origin),
-                g.resolution,
-            )
+                draws, bounds, goal_arr, params,
+                t.poses, t.parent, t.seq, t.alive, size, head, nxt, cell,  # the tree
+                self.tried, self.achievable,
+                self.index.mean, self.index.object_checks, self.index.robot_keyframes,
+                fps, self.object_fp.points, self.robot_fp.points,
+                g.dist, np.array(g.origin), g.resolution,  # the map's distance grid
+            )  # fmt: skip
             t.size = int(size[0])
             self.iterations += int(used)
             if code == 1:

@@ -346,14 +346,13 @@ def execute(
     t_wall = time.perf_counter()
     s = np.asarray(start, dtype=np.float64)
     g = np.asarray(goal, dtype=np.float64)
+    simulated = sim_world or world
     sim = World(
         WorldParams(
-            object_name=lib.object_name,
-            floor=params.floor,
-            obstacles=_walls(sim_world or world),
-            prisms=prisms_of(sim_world or world),
+            object_name=lib.object_name, floor=params.floor, obstacles=_walls(simulated),
+            prisms=prisms_of(simulated),
         )
-    )
+    )  # fmt: skip
     observer = Observer(
         params.sensing, OBJECTS[lib.object_name], ROBOT, np.random.default_rng([seed, 104729])
     )
@@ -363,21 +362,7 @@ def execute(
     observer.prior = s
     robot = SimRobot(sim, lib.object_name, observer, params.sensing, perturb, sim_world or world)
     if live is not None:
-        live.advertise(
-            {
-                **canonical_channels(lib.object_name),
-                topics.MAP: "nav_msgs/msg/OccupancyGrid",
-                SCENE_TOPIC: topics.MARKERS_MSGTYPE,
-            }
-        )
-        write_occupancy_grid(live, world, T0_NS)
-        live.write_markers(
-            T0_NS, scene_markers(world, lib.object_footprint, s, g), topic=SCENE_TOPIC
-        )
-        markers = footprint_markers(lib)
-        robot.live = TickPublisher(
-            live, lib.object_name, robot.record, robot.record.events, markers
-        )
+        robot.live = _publish_live(live, world, lib, robot, (s, g))
     try:
         sim.place_object(s)
         sim.settle(0.5)
@@ -394,6 +379,26 @@ def execute(
         settings = {"execute": asdict(params), "plan": asdict(plan_params), "seed": seed}
         _write_log(log_path, robot, lib, result, (world, s, g), settings, overwrite=overwrite)
     return result
+
+
+def _publish_live(
+    live: LiveLog, world: PlanWorld, lib: Library, robot: SimRobot, task: tuple[FloatArray, ...]
+) -> TickPublisher:
+    """Advertise the run's channels, send the map and the scene, return the tick publisher."""
+    start, goal = task
+    live.advertise(
+        {
+            **canonical_channels(lib.object_name),
+            topics.MAP: "nav_msgs/msg/OccupancyGrid",
+            SCENE_TOPIC: topics.MARKERS_MSGTYPE,
+        }
+    )
+    write_occupancy_grid(live, world, T0_NS)
+    live.write_markers(
+        T0_NS, scene_markers(world, lib.object_footprint, start, goal), topic=SCENE_TOPIC
+    )
+    markers = footprint_markers(lib)
+    return TickPublisher(live, lib.object_name, robot.record, robot.record.events, markers)
 
 
 def execution_metadata(
@@ -441,6 +446,24 @@ def footprint_markers(lib: Library) -> list[MarkerSpec]:
     ]
 
 
+def _write_expected(log: TrialLogWriter, rec: _Record, result: Execution) -> None:
+    """Write each push's 3σ ellipse of its expected pose at the instant the push starts."""
+    push_starts = [
+        e.t_ns for e in sorted(rec.events, key=lambda e: e.t_ns) if e.kind == EventKind.PUSH_START
+    ]
+    for k, (mean, cov) in enumerate(result.expected):
+        marker = MarkerSpec(
+            "expected",
+            k,
+            topics.MAP_FRAME,
+            tuple((float(x), float(y)) for x, y in se2.covariance_ellipse(mean, cov)),
+            (1.0, 0.2, 0.2, 1.0),
+            0.02,
+        )
+        at = push_starts[k] if k < len(push_starts) else (rec.t_ns[-1] if rec.t_ns else 0)
+        log.write_markers(at, [marker], topic=EXPECTED_TOPIC)
+
+
 def _write_log(
     path: Path,
     robot: SimRobot,
@@ -469,22 +492,7 @@ def _write_log(
         log.write_markers(
             t0, scene_markers(world, lib.object_footprint, start, goal), topic=SCENE_TOPIC
         )
-        push_starts = [
-            e.t_ns
-            for e in sorted(rec.events, key=lambda e: e.t_ns)
-            if e.kind == EventKind.PUSH_START
-        ]
-        for k, (mean, cov) in enumerate(result.expected):
-            marker = MarkerSpec(
-                "expected",
-                k,
-                topics.MAP_FRAME,
-                tuple((float(x), float(y)) for x, y in se2.covariance_ellipse(mean, cov)),
-                (1.0, 0.2, 0.2, 1.0),
-                0.02,
-            )
-            at = push_starts[k] if k < len(push_starts) else (rec.t_ns[-1] if rec.t_ns else 0)
-            log.write_markers(at, [marker], topic=EXPECTED_TOPIC)
+        _write_expected(log, rec, result)
         # the plan's events are step -1 (Robot.event): the first plan, then each replan
         planned = [
             e.t_ns

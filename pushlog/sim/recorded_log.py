@@ -121,6 +121,48 @@ def _write_sensed(log: TrialLogWriter, session: Session, work: Path, sp: Sensing
             scene.close()
 
 
+def _write_camera_tf(log: TrialLogWriter, t_ns: int) -> None:
+    """Write the camera's static frames: base_link → camera_link → camera_optical."""
+    link = sensing.camera_link_in_base(ROBOT)
+    optical = sensing.optical_in_link()
+    log.write_tf3(
+        t_ns,
+        [
+            (topics.BASE_FRAME, sensing.CAMERA_LINK, tuple(link.t), link.quat()),
+            (sensing.CAMERA_LINK, sensing.CAMERA_OPTICAL, (0.0, 0.0, 0.0), optical.quat()),
+        ],
+        static=True,
+    )
+
+
+def _write_camera(
+    log: TrialLogWriter,
+    tick: tuple[int, int],
+    rec: TrialRecord,
+    sp: SensingParams,
+    rng: np.random.Generator,
+    scene: World | None,
+    camera: sensing.DepthCamera | None,
+    model: ObjectModel,
+) -> None:
+    """Write tick ``j``'s camera output at its rate: a depth cloud, else tag detections."""
+    j, tj = tick
+    if camera is not None and scene is not None:
+        if j % max(1, round(LOG_RATE_HZ / sp.depth_rate_hz)) == 0:
+            scene.place_object(rec.obj[j])
+            log.write_message(
+                sensing.DEPTH_TOPIC,
+                "sensor_msgs/msg/PointCloud2",
+                tj,
+                point_cloud2(
+                    log.store, tj, sensing.CAMERA_OPTICAL, camera.points(rec.robot[j], rng)
+                ),
+            )
+    elif j % max(1, round(LOG_RATE_HZ / sp.tag_rate_hz)) == 0:
+        seen = sensing.detect_tags(tj, rec.robot[j], rec.obj[j], model, ROBOT, sp, rng)
+        _write_detections(log, tj, seen, ros1=log.format is LogFormat.ROS1)
+
+
 def _write_sensed_trials(
     log: TrialLogWriter,
     session: Session,
@@ -133,27 +175,13 @@ def _write_sensed_trials(
     params = session.params
     name = params.object_name
     model = OBJECTS[name]
-    ros1 = log.format is LogFormat.ROS1
-    link = sensing.camera_link_in_base(ROBOT)
-    optical = sensing.optical_in_link()
     specs = [s for s in _marker_specs(name, model) if s.frame_id == topics.BASE_FRAME]
     loc_every = max(1, round(LOG_RATE_HZ / sp.loc_rate_hz))
-    tag_every = max(1, round(LOG_RATE_HZ / sp.tag_rate_hz))
-    depth_every = max(1, round(LOG_RATE_HZ / sp.depth_rate_hz))
-    first = True
     for k in range(session.done):
         rec = TrialRecord.from_json(json.loads((work / f"trial_{k:05d}.json").read_text()))
         t = np.asarray(rec.t_ns, dtype=np.int64)
-        if first:
-            log.write_tf3(
-                int(t[0]),
-                [
-                    (topics.BASE_FRAME, sensing.CAMERA_LINK, tuple(link.t), link.quat()),
-                    (sensing.CAMERA_LINK, sensing.CAMERA_OPTICAL, (0.0, 0.0, 0.0), optical.quat()),
-                ],
-                static=True,
-            )
-            first = False
+        if k == 0:
+            _write_camera_tf(log, int(t[0]))
         loc = sensing.localization(t, rec.robot, sp, rng)
         cov = np.diag(np.square(loc.sigma))
         for j, tj in ticks_with_events(log, rec.t_ns, rec.events):
@@ -172,20 +200,7 @@ def _write_sensed_trials(
             log.write_command(tj, rec.command[j])
             log.write_pose(sensing.GROUND_TRUTH_ROBOT, tj, rec.robot[j])
             log.write_pose(sensing.ground_truth_topic(name), tj, rec.obj[j])
-            if camera is not None and scene is not None:
-                if j % depth_every == 0:
-                    scene.place_object(rec.obj[j])
-                    log.write_message(
-                        sensing.DEPTH_TOPIC,
-                        "sensor_msgs/msg/PointCloud2",
-                        tj,
-                        point_cloud2(
-                            log.store, tj, sensing.CAMERA_OPTICAL, camera.points(rec.robot[j], rng)
-                        ),
-                    )
-            elif j % tag_every == 0:
-                seen = sensing.detect_tags(tj, rec.robot[j], rec.obj[j], model, ROBOT, sp, rng)
-                _write_detections(log, tj, seen, ros1=ros1)
+            _write_camera(log, (j, tj), rec, sp, rng, scene, camera, model)
             if j % LOG_RATE_HZ == 0:
                 log.write_markers(tj, specs)
 

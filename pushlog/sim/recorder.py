@@ -223,17 +223,9 @@ def record_sessions(
     work.mkdir(parents=True, exist_ok=True)
     per_session = params.trials * (params.configs + len(load_configurations(demonstrations, 0)))
     paths = [session_path(work, k, fmt) for k in range(sessions)]
+    demos = tuple(str(d) for d in demonstrations)
     tasks = [
-        Task(
-            f"session{k}",
-            (
-                replace(params, session=k),
-                str(paths[k]),
-                fmt.value,
-                tuple(str(d) for d in demonstrations),
-                storage,
-            ),
-        )
+        Task(f"session{k}", (replace(params, session=k), str(paths[k]), fmt.value, demos, storage))
         for k in range(sessions)
     ]
 

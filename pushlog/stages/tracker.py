@@ -208,6 +208,15 @@ def _innovation(
     return innov, s, float(innov @ np.linalg.solve(s, innov))
 
 
+def _predict(
+    x: FloatArray, cov: FloatArray, dt: float, p: TrackerParams, scale: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Return the state and covariance ``dt`` s on (process noise × ``scale``²) and F."""
+    f = _transition(dt)
+    q = _process(dt, p) * scale**2
+    return f @ x, f @ cov @ f.T + q, f
+
+
 def _forward(
     times: IntArray,
     kinds: npt.NDArray[np.int8],
@@ -225,26 +234,21 @@ def _forward(
     """
     r = np.diag([p.meas_sigma_xy**2, p.meas_sigma_xy**2, math.radians(p.meas_sigma_yaw_deg) ** 2])
     gate, moved = (float(chi2.ppf(1.0 - a, 3)) for a in (p.gate_p, p.moved_p))
-    n = times.size
-    out = _Pass.empty(n)
-    x = np.zeros(6)
-    x[:3] = z_at[int(np.flatnonzero(kinds == 1)[0])]
-    cov = np.diag([r[0, 0], r[1, 1], r[2, 2], 1.0, 1.0, 1.0])
-    t_prev = int(times[0])
+    n, out = times.size, _Pass.empty(times.size)
+    # the first measurement, at rest: its own noise, a unit velocity spread
+    x = np.concatenate([z_at[int(np.flatnonzero(kinds == 1)[0])], np.zeros(3)])
+    cov, t_prev = np.diag([r[0, 0], r[1, 1], r[2, 2], 1.0, 1.0, 1.0]), int(times[0])
     last = kept = (-1, x, cov, t_prev)
-    forced, misses = False, 0
+    forced, misses, k = False, 0, 0
     loud = np.zeros(n, dtype=bool)  # steps predicted with the touched noise
-    k = 0
     while k < n:
         t = int(times[k])
-        f = _transition((t - t_prev) * 1e-9)
-        q = _process((t - t_prev) * 1e-9, p)
+        scale = 1.0
         if touch is not None:
             out.touched[k] = touch(k, x)
             loud[k] = forced or out.touched[k]
-            q *= (p.touched_scale if loud[k] else p.untouched_scale) ** 2
-        x = f @ x
-        cov = f @ cov @ f.T + q
+            scale = p.touched_scale if loud[k] else p.untouched_scale
+        x, cov, f = _predict(x, cov, (t - t_prev) * 1e-9, p, scale)
         out.x_pred[k], out.p_pred[k], out.f[k] = x, cov, f
         if kinds[k] == 1:
             innov, s, nis = _innovation(x, cov, z_at[k], r)

@@ -94,6 +94,29 @@ def _frames_table(ds: TrialsDataset) -> pa.Table:
     return pa.table(data)
 
 
+# the trials table: one row per kept trial (trial ≥ 0) and per dropped one (trial -1)
+_TRIALS_FIELDS: list[Any] = [
+    pa.field("trial", pa.int32()),
+    pa.field("log", pa.string()),
+    pa.field("log_trial", pa.int32()),
+    pa.field("configuration", pa.int32()),
+    pa.field("source_configuration", pa.int32()),
+    pa.field("grouping", pa.string()),
+    pa.field("status", pa.string()),
+    pa.field("reason", pa.string()),
+    pa.field("start_ns", pa.int64()),
+    pa.field("end_ns", pa.int64()),
+    pa.field("frames", pa.int32()),
+    pa.field("final_x", pa.float64()),
+    pa.field("final_y", pa.float64()),
+    pa.field("final_theta", pa.float64()),
+    pa.field("origin", pa.string()),
+    pa.field("sequence_id", pa.int32()),
+    pa.field("library", pa.string()),
+]
+_TRIALS_SCHEMA = pa.schema(_TRIALS_FIELDS)
+
+
 def _trials_table(ds: TrialsDataset) -> pa.Table:
     rows: list[dict[str, Any]] = []
     for i, (t, c) in enumerate(zip(ds.trials, ds.configurations, strict=True)):
@@ -140,27 +163,7 @@ def _trials_table(ds: TrialsDataset) -> pa.Table:
         }
         for d in ds.dropped
     )
-    fields: list[Any] = [
-        pa.field("trial", pa.int32()),
-        pa.field("log", pa.string()),
-        pa.field("log_trial", pa.int32()),
-        pa.field("configuration", pa.int32()),
-        pa.field("source_configuration", pa.int32()),
-        pa.field("grouping", pa.string()),
-        pa.field("status", pa.string()),
-        pa.field("reason", pa.string()),
-        pa.field("start_ns", pa.int64()),
-        pa.field("end_ns", pa.int64()),
-        pa.field("frames", pa.int32()),
-        pa.field("final_x", pa.float64()),
-        pa.field("final_y", pa.float64()),
-        pa.field("final_theta", pa.float64()),
-        pa.field("origin", pa.string()),
-        pa.field("sequence_id", pa.int32()),
-        pa.field("library", pa.string()),
-    ]
-    schema = pa.schema(fields)
-    return pa.Table.from_pylist(rows, schema=schema)
+    return pa.Table.from_pylist(rows, schema=_TRIALS_SCHEMA)
 
 
 def counts(ds: TrialsDataset) -> dict[str, Any]:
@@ -266,16 +269,27 @@ def _dataset(
         source=str(path),
         source_sha256=content_hash(path),
     )
-    ds.obj = ObjectInfo(**doc["object"]) if doc.get("object") else None
-    if ds.obj is not None:
-        check_footprint(f"{path}: the object", ds.obj.object_footprint)
-        check_footprint(f"{path}: the robot", ds.obj.robot_footprint)
-        for key in ("keyframe_every", "batch_size"):
-            v = getattr(ds.obj, key)
-            if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 1_000_000:
-                raise TrialsError(f"{path}: {key} {v!r} is not an integer from 1 to 1000000; {fix}")
+    ds.obj = _object_info(path, doc, fix)
     ds.logs = [LogRecord(**r) for r in doc.get("logs", [])]
     kept = sorted((r for r in trials if r["status"] == "kept"), key=lambda r: r["trial"])
+    ds.trials = _kept_trials(path, frames, kept, fix)
+    ds.configurations = [int(r["configuration"]) for r in kept]
+    ds.dropped = [
+        DroppedTrial(
+            r["log"], r["log_trial"], r["source_configuration"], r["reason"], r["start_ns"],
+            r["end_ns"],
+        )
+        for r in trials
+        if r["status"] == "dropped"
+    ]  # fmt: skip
+    return ds
+
+
+def _kept_trials(
+    path: Path, frames: dict[str, list[Any]], kept: list[dict[str, Any]], fix: str
+) -> list[TrialFrames]:
+    """Return the kept trials' frames, each trial's rows as many as its table row says."""
+    out: list[TrialFrames] = []
     trial_col = np.asarray(frames["trial"], dtype=np.int64)
     order = np.argsort(trial_col, kind="stable")
     bounds = np.searchsorted(trial_col[order], np.arange(len(kept) + 1))
@@ -295,7 +309,7 @@ def _dataset(
                 f"{path}: trial {k} has {sl.stop - sl.start} frames, the trials table says "
                 f"{r['frames']}; {fix}"
             )
-        ds.trials.append(
+        out.append(
             TrialFrames(
                 log=r["log"],
                 log_trial=r["log_trial"],
@@ -310,17 +324,17 @@ def _dataset(
                 **_origin(r),
             )
         )
-        ds.configurations.append(int(r["configuration"]))
-    ds.dropped = [
-        DroppedTrial(
-            r["log"],
-            r["log_trial"],
-            r["source_configuration"],
-            r["reason"],
-            r["start_ns"],
-            r["end_ns"],
-        )
-        for r in trials
-        if r["status"] == "dropped"
-    ]
-    return ds
+    return out
+
+
+def _object_info(path: Path, doc: dict[str, Any], fix: str) -> ObjectInfo | None:
+    """Return the manifest's object record with its footprints and counts checked."""
+    obj = ObjectInfo(**doc["object"]) if doc.get("object") else None
+    if obj is not None:
+        check_footprint(f"{path}: the object", obj.object_footprint)
+        check_footprint(f"{path}: the robot", obj.robot_footprint)
+        for key in ("keyframe_every", "batch_size"):
+            v = getattr(obj, key)
+            if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 1_000_000:
+                raise TrialsError(f"{path}: {key} {v!r} is not an integer from 1 to 1000000; {fix}")
+    return obj
