@@ -93,3 +93,55 @@ def test_a_drifted_default_is_caught() -> None:
     (zeta,) = [p for p in cmd.params if p.name == "zeta"]
     zeta.default = 2.5
     assert _mismatches("plan", cmd)[1] == [("zeta", 2.5, 3.0)]
+
+
+def test_a_plans_recorded_parameters_read_back_as_they_were() -> None:
+    """The re-test of a step uses the plan's own ζ, execution noise and clearance: read back
+    from the plan's JSON record, a field it lacks takes the dataclass's default."""
+    import json
+    from dataclasses import asdict
+
+    asked = PlanParams(zeta=2.0, clearance=0.05, extra_std=(0.01, 0.02, 0.03), improve=300)
+    record = json.loads(json.dumps(asdict(asked)))
+    assert PlanParams.from_record(record) == asked
+    assert PlanParams.from_record({"zeta": 1.5, "from_a_later_release": 1}) == PlanParams(zeta=1.5)
+    assert PlanParams.from_record(None) is None
+    assert PlanParams.from_record([1, 2]) is None
+
+
+# bound options whose command words their help for itself (the field's is plan's wording)
+OWN_HELP = {("execute", "improve"), ("execute", "risk_weight")}
+# the parameters each command binds its options to (pushlog.cli._options.defaults_from)
+BOUND: dict[str, list[object]] = {
+    "plan": [PlanParams()],
+    "execute": TARGETS["execute"],
+    "build-library": [ReliabilityParams()],
+    "record": [RecordParams()],
+}
+
+
+@pytest.mark.parametrize("command", sorted(BOUND))
+def test_a_bound_options_help_is_its_fields(command: str) -> None:
+    """The help of every option bound to a parameter field is written once, on the field
+    (``metadata["help"]``), and shown by ``--help``; only OWN_HELP words its own."""
+    shown = 0
+    for param in cli.commands[command].params:
+        if not isinstance(param, click.Option) or param.name is None:
+            continue
+        name = ALIASES.get(command, {}).get(param.name, param.name)
+        for target in BOUND[command]:
+            fields = {f.name: f for f in dataclasses.fields(target)}  # type: ignore[arg-type]
+            if name in fields:
+                text = fields[name].metadata.get("help")
+                assert text, f"{type(target).__name__}.{name} has no help text"
+                if (command, name) in OWN_HELP:
+                    assert param.help and param.help != text
+                else:
+                    assert param.help == text
+                    shown += 1
+                break
+    assert shown >= 5
+    assert (
+        cli.commands[command].get_help(click.Context(cli.commands[command])).count("[default:")
+        >= shown
+    )

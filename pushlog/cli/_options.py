@@ -27,9 +27,6 @@ LIBRARY_OPTION = click.option(
 
 MIRROR_TWINS_OPTION = click.option(
     "--mirror-twins/--no-mirror-twins",
-    help="Also plan with the mirror image of each push that has no recorded twin, for an "
-    "object symmetric about its x axis (a library recorded without `record --mirror` then "
-    "pushes either way); --no-mirror-twins: the recorded pushes only.",
 )
 MAP_OPTION = click.option(
     "--map",
@@ -43,19 +40,20 @@ MAP_OPTION = click.option(
 F = TypeVar("F", bound=Callable[..., Any])
 
 
-def sensing_option(help_text: str) -> Callable[[F], F]:
-    """Return the --sensing option (ideal | tags | depth) with its help for one command."""
-    return click.option(
-        "--sensing",
-        default="ideal",
-        show_default=True,
-        type=click.Choice(choices(Sensing)),
-        help=help_text,
-    )
+def sensing_option(help_text: str | None = None) -> Callable[[F], F]:
+    """Return the --sensing option (ideal | tags | depth).
+
+    Its default and help are those of the field the command binds (:func:`defaults_from`),
+    unless ``help_text`` is given.
+    """
+    return click.option("--sensing", type=click.Choice(choices(Sensing)), help=help_text)
 
 
-def seed_option(help_text: str) -> Callable[[F], F]:
-    """Return the --seed option (a non-negative integer, default 0) with its help."""
+def seed_option(help_text: str | None = None) -> Callable[[F], F]:
+    """Return the --seed option (a non-negative integer, default 0).
+
+    Its help is ``help_text``, else the bound field's (:func:`defaults_from`).
+    """
     return click.option(
         "--seed", default=0, show_default=True, type=click.IntRange(min=0), help=help_text
     )
@@ -164,7 +162,9 @@ def defaults_from(*params: object, aliases: dict[str, str] | None = None) -> Cal
     ``params`` are instances of the API's parameter dataclasses with the defaults a Python
     user gets (``PlanParams()``, ``ExecuteParams()``); ``aliases`` maps an option's name to
     its field's where they differ. Put it right under ``@cli.command``: the options are
-    attached by then, and their defaults then exist in one place, the dataclass.
+    attached by then, and their defaults then exist in one place, the dataclass. An option
+    without a help text of its own gets its field's (``metadata["help"]``), so the help too
+    is written once, next to the default.
     """
     names = aliases or {}
 
@@ -172,11 +172,15 @@ def defaults_from(*params: object, aliases: dict[str, str] | None = None) -> Cal
         for option in getattr(f, "__click_params__", []):
             field = names.get(option.name, option.name)
             for p in params:
-                if field in {x.name for x in dataclasses.fields(p)}:  # type: ignore[arg-type]
+                by_name = {x.name: x for x in dataclasses.fields(p)}  # type: ignore[arg-type]
+                if field in by_name:
                     value = getattr(p, field)
                     # a mode's word: click's Choice takes the words, not the enum's members
                     option.default = value.value if isinstance(value, StrEnum) else value
                     option.show_default = True
+                    if isinstance(option, click.Option) and option.help is None:
+                        # the help, like the default, is the field's
+                        option.help = by_name[field].metadata.get("help")
                     break
         return f
 

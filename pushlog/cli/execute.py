@@ -40,7 +40,7 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
 
 
 @cli.command("execute")
-@defaults_from(ExecuteParams(), ANYTIME, aliases={"max_sim": "max_sim_s"})
+@defaults_from(ExecuteParams(), ANYTIME, aliases={"max_sim_time": "max_sim_s"})
 @click.argument("plan_file", type=click.Path(path_type=Path), required=False)
 @click.option(
     "--library",
@@ -75,49 +75,34 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
 @click.option(
     "--max-pushes",
     type=click.IntRange(min=1, max=10_000),
-    help="Stop after this many pushes.",
 )
 @click.option(
     "--max-replans",
     type=click.IntRange(min=0, max=10_000),
-    help="Stop after this many replans.",
 )
 @click.option(
     "--monitor",
     default="predictive",
     show_default=True,
     type=click.Choice(choices(Monitor)),
-    help="Deviation test after each push: the 95 % prediction region of the sequence's n "
-    "trials (Hotelling T²; 25.6 at n = 8), or the paper's fixed χ²₃ = 7.81.",
 )
 @click.option(
     "--replan-goal",
     default="strict",
     show_default=True,
     type=click.Choice(choices(ReplanGoal)),
-    help="Goal tolerances of a replan: strict, the goal's own 0.2 m and π/9 (less a "
-    "camera's goal margin: a replan's plan ends where the robot stops), or relaxed, the "
-    "paper's, grown with the distance still to go; auto: strict with --sensing ideal, "
-    "relaxed through a camera.",
 )
 @click.option(
     "--max-sim-time",
-    default=1800.0,
-    show_default=True,
-    help="Stop after this much simulated time, s.",
+    type=float,
 )
 @click.option(
     "--floor",
     default="hard",
     show_default=True,
     type=click.Choice(sorted(FLOORS)),
-    help="Floor of the simulated world.",
 )
-@sensing_option(
-    "How the robot sees the object: the simulator's pose, its camera's tag detections, "
-    "or its depth camera's cloud registered with the object's model (open3d ICP); tags "
-    "and depth see through its noisy localization."
-)
+@sensing_option()
 @click.option(
     "--improve",
     type=click.IntRange(min=0, max=10_000_000),
@@ -132,8 +117,6 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
 @MIRROR_TWINS_OPTION
 @click.option(
     "--learn/--no-learn",
-    help="Merge each executed push (at rest, no contact) into the run's working copy of "
-    "the library, so that the rest of the run plans and monitors with what it did here.",
 )
 @live_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")

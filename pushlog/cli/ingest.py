@@ -142,29 +142,22 @@ def _report_trials(ds: TrialsDataset, c: dict[str, Any], out: Path) -> None:
 @click.option(
     "--max-std-xy",
     type=FiniteRange(min=0, min_open=True, max=100),
-    help="Reliability: largest std of final x and y, m.",
 )
 @click.option(
     "--max-std-theta",
     type=FiniteRange(min=0, min_open=True, max=10),
-    help="Reliability: largest std of final heading, rad.",
 )
 @click.option(
     "--min-trials",
     type=click.IntRange(min=2, max=1_000_000),
-    help="Fewest trials for a sequence to be judged.",
 )
 @click.option(
     "--min-motion-xy",
     type=FiniteRange(min=0, max=100),
-    help="Reliability: a push whose mean moves the object less than this (m) and turns it "
-    "less than --min-motion-theta is no move (its outcome is the floor's noise).",
 )
 @click.option(
     "--min-motion-theta",
     type=FiniteRange(min=0, max=10),
-    help="Reliability: the turn (rad) below which a push that also moves the object less "
-    "than --min-motion-xy is no move.",
 )
 @click.option(
     "--batch-size",

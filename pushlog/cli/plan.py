@@ -66,37 +66,30 @@ if TYPE_CHECKING:
 @click.option(
     "--time-limit",
     type=FiniteRange(min=0, min_open=True, max=86_400),
-    help="Give up after this many seconds for the whole command, all --tries (status TIMEOUT).",
 )
 @click.option(
     "--node-cap",
     type=click.IntRange(min=1, max=5_000_000),
-    help="Give up at this many nodes (status NO_PLAN).",
 )
 @click.option(
     "--goal-bias",
     type=FiniteRange(0.0, 1.0),
-    help="Probability of sampling the goal.",
 )
 @click.option(
     "--delta",
     type=FiniteRange(min=0, min_open=True, max=100),
-    help="Goal position tolerance, m.",
 )
 @click.option(
     "--omega",
     type=FiniteRange(min=0, min_open=True, max=math.pi),
-    help="Goal heading tolerance, rad.",
 )
 @click.option(
     "--zeta",
     type=FiniteRange(0.0, 10.0),
-    help="Sigma-point spread.",
 )
 @click.option(
     "--clearance",
     type=FiniteRange(0.0, 1.0),
-    help="Metres the object's keyframes and sigma points keep from obstacles (beyond 6 cm).",
 )
 @click.option(
     "--tries",
@@ -108,15 +101,10 @@ if TYPE_CHECKING:
 @click.option(
     "--improve",
     type=click.IntRange(min=0, max=10_000_000),
-    help="After the first plan, search this many lattice nodes for one of fewer pushes "
-    "(a count, not a time: the same plan on any machine; 3000 took the benchmark plans "
-    "from 1.8x to 1.0x the fewest pushes found, at half the whole plan's time).",
 )
 @click.option(
     "--risk-weight",
     type=FiniteRange(0.0, 100.0),
-    help="With --improve: a push that ends at an obstacle costs this many pushes more, "
-    "falling to 0 at 0.3 m of clearance (plans that keep away from obstacles).",
 )
 @MIRROR_TWINS_OPTION
 @click.option("--tree", is_flag=True, help="Add the search tree to the plan file.")

@@ -37,15 +37,13 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
     "--object",
     "object_name",
     type=click.Choice(sorted(OBJECTS)),
-    help="Object to push.",
 )
 @click.option(
     "--configs",
     type=int,
-    help="Random push configurations m (m + demonstrations must be prime).",
 )
-@click.option("--trials", type=int, help="Trials per configuration n.")
-@seed_option("Seed of configurations and noise.")
+@click.option("--trials", type=int)
+@seed_option()
 @click.option(
     "--out",
     type=click.Path(path_type=Path),
@@ -71,15 +69,13 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
     default="hard",
     show_default=True,
     type=click.Choice(sorted(FLOORS)),
-    help="Floor: hard or carpet.",
 )
 @click.option(
     "--duration-range",
     nargs=2,
     type=float,
-    help="Push durations, seconds.",
 )
-@click.option("--speed", type=float, help="Push speed, m/s.")
+@click.option("--speed", type=float)
 @click.option(
     "--noise",
     nargs=2,
@@ -101,19 +97,13 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
 @click.option(
     "--mirror",
     is_flag=True,
-    help="Draw the configurations in mirrored pairs (each and its mirror across the "
-    "object's x axis): pushes that drift either way, for objects parked along walls.",
 )
 @click.option(
     "--resume",
     is_flag=True,
     help="Continue an interrupted recording of --out after its last complete trial.",
 )
-@sensing_option(
-    "ideal: true poses on tf; tags: noisy localization and fiducial detections from "
-    "the robot's camera; depth: noisy localization and the camera's point clouds "
-    "(PointCloud2, 3 Hz); ground truth on /ground_truth/* (README, 'From a real robot')."
-)
+@sensing_option()
 @click.option(
     "--sessions",
     default=1,

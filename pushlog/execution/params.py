@@ -7,7 +7,7 @@ planner (its options are bound to these fields).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 
 from pushlog.errors import ConfigError
@@ -22,20 +22,37 @@ CHI2_3_95 = 7.814727903251179
 class ExecuteParams:
     """Limits and tests of an execution."""
 
-    monitor: Monitor = Monitor.PREDICTIVE  # or CHI2: the paper's fixed χ²₃(0.95) threshold
+    monitor: Monitor = field(
+        default=Monitor.PREDICTIVE,
+        metadata={
+            "help": (
+                "Deviation test after each push: the 95 % prediction region of the sequence's n "
+                "trials (Hotelling T²; 25.6 at n = 8), or the paper's fixed χ²₃ = 7.81."
+            )
+        },
+    )  # or CHI2: the paper's fixed χ²₃(0.95) threshold
     chi2: float = CHI2_3_95  # the threshold of monitor="chi2"
     delta: float = 0.2
     omega: float = math.pi / 9
-    max_pushes: int = 60
-    max_replans: int = 20
-    max_sim_s: float = 1800.0
-    floor: str = "hard"
+    max_pushes: int = field(default=60, metadata={"help": "Stop after this many pushes."})
+    max_replans: int = field(default=20, metadata={"help": "Stop after this many replans."})
+    max_sim_s: float = field(
+        default=1800.0, metadata={"help": "Stop after this much simulated time, s."}
+    )
+    floor: str = field(default="hard", metadata={"help": "Floor of the simulated world."})
     approach_speed: float = 0.3
     plan_tries: int = 8  # replans keep the shortest of this many plans
     planner: Planner = Planner.PUSHLOG  # or BASELINE: the achievability-unaware planner
-    sensing: Sensing = (
-        Sensing.IDEAL
-    )  # or TAGS / DEPTH: the robot sees the object through its camera
+    sensing: Sensing = field(  # or TAGS / DEPTH: the robot sees through its camera
+        default=Sensing.IDEAL,
+        metadata={
+            "help": (
+                "How the robot sees the object: the simulator's pose, its camera's tag "
+                "detections, or its depth camera's cloud registered with the object's model "
+                "(open3d ICP); tags and depth see through its noisy localization."
+            )
+        },
+    )
     # the goal tolerances of a replan: "strict", the execution's own δ and ω (less the
     # camera's goal margin: a replan's plan ends where the robot stops), or "relaxed", the
     # paper's, grown with the distance still to go (Eqs. 8–9); "auto": strict with exact
@@ -44,7 +61,17 @@ class ExecuteParams:
     # fewer replans and 0.65 fewer pushes a run, planning time halved; through a camera on
     # the shipped suite's scenes (64 runs each): depth 100 % either way, 2.41 replans
     # against 2.75; tags 98 % against 94 % (3 tasks placed only strict, none only relaxed)
-    replan_goal: ReplanGoal = ReplanGoal.STRICT
+    replan_goal: ReplanGoal = field(
+        default=ReplanGoal.STRICT,
+        metadata={
+            "help": (
+                "Goal tolerances of a replan: strict, the goal's own 0.2 m and π/9 (less a "
+                "camera's goal margin: a replan's plan ends where the robot stops), or relaxed, "
+                "the paper's, grown with the distance still to go; auto: strict with --sensing "
+                "ideal, relaxed through a camera."
+            )
+        },
+    )
     # a replan from within this distance (m) and turn (rad) of where a push failed — it left
     # the object short of where the plan needed it — plans without that push: replaying it
     # from the same rest pose does the same (a nudge that did not move the object, pushed
@@ -56,7 +83,15 @@ class ExecuteParams:
     # each executed push (at rest, no contact with an obstacle) is a trial of its sequence:
     # merged into the run's working copy of the library (build-library --update's rule), so
     # the rest of the run plans and monitors with what the pushes did here
-    learn: bool = True
+    learn: bool = field(
+        default=True,
+        metadata={
+            "help": (
+                "Merge each executed push (at rest, no contact) into the run's working copy of the"
+                " library, so that the rest of the run plans and monitors with what it did here."
+            )
+        },
+    )
 
     def __post_init__(self) -> None:
         """Hold the modes as their enums (a suite or a Python caller may pass the words).

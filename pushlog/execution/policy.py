@@ -462,14 +462,12 @@ class _Recheck:
     def still_achievable(
         self, loop: _Loop, q: LibrarySequence, observed: FloatArray, params: ExecuteParams
     ) -> bool:
-        planned = loop.current.params.get("plan")
-        if loop.k_step == 0 or params.planner != Planner.PUSHLOG or not isinstance(planned, dict):
+        planned = PlanParams.from_record(loop.current.params.get("plan"))
+        if loop.k_step == 0 or params.planner != Planner.PUSHLOG or planned is None:
             return True
-        zeta = float(planned.get("zeta", 3.0))
-        extra = tuple(float(v) for v in planned.get("extra_std", (0.0, 0.0, 0.0)))
-        key = (zeta, extra)
+        key = (planned.zeta, planned.extra_std)
         if key not in self.indexes:
-            self.indexes[key] = build_index(self.lib, zeta, None, extra)  # type: ignore[arg-type]
+            self.indexes[key] = build_index(self.lib, planned.zeta, None, planned.extra_std)
         index = self.indexes[key]
         at = np.flatnonzero(index.ids == q.sequence_id)
         if at.size == 0:
@@ -480,7 +478,7 @@ class _Recheck:
             self.robot_fp,
             index,
             observed,
-            float(planned.get("clearance", 0.0)),
+            planned.clearance,
         )
         return bool(ok[at[0]])
 

@@ -7,7 +7,7 @@ pybullet or numpy (``record``'s options are bound to these fields).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Final
 
 from pushlog.errors import ConfigError
@@ -26,23 +26,46 @@ MAX_REACH: Final = 5.0  # m: a push starts next to the object, not across the ro
 class RecordParams:
     """Parameters of a recording; stored in the log's metadata."""
 
-    object_name: str = "chair"
-    configs: int = 7
-    trials: int = 5
-    seed: int = 0
-    floor: str = "hard"
-    duration_range: tuple[float, float] = (1.0, 3.0)
-    speed: float = 0.3
+    object_name: str = field(default="chair", metadata={"help": "Object to push."})
+    configs: int = field(
+        default=7,
+        metadata={"help": "Random push configurations m (m + demonstrations must be prime)."},
+    )
+    trials: int = field(default=5, metadata={"help": "Trials per configuration n."})
+    seed: int = field(default=0, metadata={"help": "Seed of configurations and noise."})
+    floor: str = field(default="hard", metadata={"help": "Floor: hard or carpet."})
+    duration_range: tuple[float, float] = field(
+        default=(1.0, 3.0), metadata={"help": "Push durations, seconds."}
+    )
+    speed: float = field(default=0.3, metadata={"help": "Push speed, m/s."})
     noise_xy: float = 0.01
     noise_yaw_deg: float = 1.0
     gap_range: tuple[float, float] = (0.03, 0.08)
     session: int = 0  # of `record --sessions N`: same configurations, own noise
-    sensing: str = Sensing.IDEAL  # ideal: true poses; tags: localization + fiducials (sensing.py)
+    sensing: str = field(  # ideal: true poses; tags: localization + fiducials (sensing.py)
+        default=Sensing.IDEAL,
+        metadata={
+            "help": (
+                "ideal: true poses on tf; tags: noisy localization and fiducial detections from "
+                "the robot's camera; depth: noisy localization and the camera's point clouds "
+                "(PointCloud2, 3 Hz); ground truth on /ground_truth/* (README, 'From a real "
+                "robot')."
+            )
+        },
+    )
     # configurations in mirrored pairs: each drawn one and its mirror across the object's
     # x axis (for objects symmetric about it), so that every push that drifts one way has a
     # recorded twin that drifts the other — an object resting along a wall can then be
     # pushed off it from the free side whichever side the wall is on
-    mirror: bool = False
+    mirror: bool = field(
+        default=False,
+        metadata={
+            "help": (
+                "Draw the configurations in mirrored pairs (each and its mirror across the "
+                "object's x axis): pushes that drift either way, for objects parked along walls."
+            )
+        },
+    )
 
     def validate(self) -> None:
         """Check the parameters; raise a one-line error with the fix."""

@@ -7,7 +7,7 @@ Apart from the statistics so that the command line reads their defaults without 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True, slots=True)
@@ -19,12 +19,34 @@ class ReliabilityParams:
     standard deviations (√ of the variances) of x, y and θ with them.
     """
 
-    max_std_xy: float = 0.2
-    max_std_theta: float = math.pi / 9
-    min_trials: int = 2
+    max_std_xy: float = field(
+        default=0.2, metadata={"help": "Reliability: largest std of final x and y, m."}
+    )
+    max_std_theta: float = field(
+        default=math.pi / 9, metadata={"help": "Reliability: largest std of final heading, rad."}
+    )
+    min_trials: int = field(
+        default=2, metadata={"help": "Fewest trials for a sequence to be judged."}
+    )
     # a push whose mean moves the object less than this (m) and turns it less than this
     # (rad) is no move: its outcome is the floor's noise. Kept, the planner strung dozens of
     # such 2 cm "pushes" into a crawl (a trolley recording's sequence of mean 2 cm, σ 3 mm,
     # 40 times in a row in one plan), which executed did nothing (0–1 mm each time)
-    min_motion_xy: float = 0.05
-    min_motion_theta: float = math.radians(5.0)
+    min_motion_xy: float = field(
+        default=0.05,
+        metadata={
+            "help": (
+                "Reliability: a push whose mean moves the object less than this (m) and turns it "
+                "less than --min-motion-theta is no move (its outcome is the floor's noise)."
+            )
+        },
+    )
+    min_motion_theta: float = field(
+        default=math.radians(5.0),
+        metadata={
+            "help": (
+                "Reliability: the turn (rad) below which a push that also moves the object less "
+                "than --min-motion-xy is no move."
+            )
+        },
+    )
