@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import math
 import warnings
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -22,13 +23,22 @@ from pushlog.limits import MAP_CELLS, load_yaml
 from pushlog.planning.world import DEFAULT_RESOLUTION, Grid, World, _short, scene_world
 from pushlog.shipped import resolve
 
-_MAP_MODES = ("trinary", "scale", "raw")
+
+class MapMode(StrEnum):
+    """How map_server reads a map image's grey levels (its YAML's ``mode``)."""
+
+    TRINARY = "trinary"  # each cell free, occupied or unknown by the two thresholds
+    SCALE = "scale"  # levels between the thresholds scaled to occupancies between 0 and 100
+    RAW = "raw"  # each pixel value is the occupancy as it is
+
+
+_MAP_MODES = tuple(m.value for m in MapMode)
 _MAP_FIX = "see the map_server format: image, resolution, origin [x, y, yaw], negate, thresholds"
 
 
 def _map_server_fields(
     doc: dict[str, Any], path: Path
-) -> tuple[Path, float, list[float], int, float, str]:
+) -> tuple[Path, float, list[float], int, float, MapMode]:
     """Return a map_server YAML's image, resolution, origin, negate, free_thresh and mode.
 
     Raises:
@@ -50,7 +60,7 @@ def _map_server_fields(
     negate = doc.get("negate", 0)
     occ_t = number(doc.get("occupied_thresh", 0.65), "occupied_thresh")
     free_t = number(doc.get("free_thresh", 0.196), "free_thresh")
-    mode = doc.get("mode", "trinary")
+    mode = doc.get("mode", MapMode.TRINARY.value)
     if mode not in _MAP_MODES:
         raise ConfigError(
             path, f"mode {_short(mode)} is not one of {', '.join(_MAP_MODES)}", _MAP_FIX
@@ -64,7 +74,7 @@ def _map_server_fields(
             "use e.g. free_thresh: 0.196, occupied_thresh: 0.65",
         )
     _check_grid(path, res, origin)
-    return image, res, origin, int(negate), free_t, str(mode)
+    return image, res, origin, int(negate), free_t, MapMode(mode)
 
 
 def _number(path: Path, value: object, key: str) -> float:
@@ -120,7 +130,7 @@ def ros_map_world(doc: dict[str, Any], path: Path) -> World:
         raise ConfigError(
             path, f"cannot read the map image {str(image)!r} ({err})", "check the 'image' entry"
         ) from err
-    if mode == "raw":
+    if mode is MapMode.RAW:
         occ = pixels >= 50  # raw values are occupancy percentages
     else:
         p = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
