@@ -233,3 +233,12 @@ def test_twins_do_not_change_the_library_s_identity(library: Library) -> None:
         one, sequences=(dataclasses.replace(q, kept=not q.kept), *one.sequences[1:])
     )
     assert moved.content_id() != one.content_id()
+
+
+def test_a_twin_is_labelled_as_its_push_mirrored() -> None:
+    from pushlog.types.library import TWIN_ID_OFFSET, sequence_label
+
+    assert sequence_label(7) == "7"
+    assert sequence_label(TWIN_ID_OFFSET + 7) == "7 mirrored"
+    assert sequence_label(TWIN_ID_OFFSET - 1) == str(TWIN_ID_OFFSET - 1)
+    assert sequence_label(TWIN_ID_OFFSET) == "0 mirrored"

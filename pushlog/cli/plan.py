@@ -192,6 +192,7 @@ def _print_plan(result: Plan, out: Path | None) -> None:
     """Print a plan's outcome for a reader: its pushes, or why there are none."""
     import numpy as np  # noqa: PLC0415
 
+    from pushlog.types.library import sequence_label  # noqa: PLC0415
     from pushlog.types.plan import Status  # noqa: PLC0415
 
     console = _console()
@@ -215,7 +216,8 @@ def _print_plan(result: Plan, out: Path | None) -> None:
             )
         for st in result.steps:
             a, b = np.round(st.start, 2).tolist(), np.round(st.expected, 2).tolist()
-            console.print(f"  {st.index:3d}  sequence {st.sequence_id:3d}  from {a}  to {b}")
+            name = sequence_label(st.sequence_id)
+            console.print(f"  {st.index:3d}  sequence {name:>3s}  from {a}  to {b}")
         if out is not None:
             _wrote(f"wrote {out}")
     elif result.status in (Status.INVALID_START, Status.INVALID_GOAL):

@@ -14,6 +14,14 @@ from pushlog.types import OutcomeStats, Sequence
 # a mirrored twin's id (pushlog.library.mirror): well above any recorded configuration's
 TWIN_ID_OFFSET: Final = 1_000_000
 
+
+def sequence_label(sequence_id: int) -> str:
+    """Return how a sequence is named to a reader: its id, a twin as its push's id, mirrored."""
+    if sequence_id >= TWIN_ID_OFFSET:
+        return f"{sequence_id - TWIN_ID_OFFSET} mirrored"
+    return str(sequence_id)
+
+
 FloatArray = npt.NDArray[np.float64]
 
 RECORDED: Final = "recorded"  # a trial of a recording session

@@ -440,6 +440,8 @@ def test_a_plan_made_with_mirror_twins_executes_from_its_file(
         cli, ["plan", *where, *poses, "--mirror-twins", "--out", str(plan_file)]
     )
     assert run.exit_code == 0, run.output
+    # a twin is named to the reader as its push, mirrored (not by its id 1 000 000 + id)
+    assert f"sequence {q.sequence_id} mirrored" in run.output, run.output
     log = tmp_path / "run.mcap"
     args = ["-q", "execute", str(plan_file), "--max-pushes", "1", "--out", str(log), "--json"]
     run = CliRunner().invoke(cli, args)
