@@ -24,8 +24,9 @@ from typing import Any
 import yaml
 
 from pushlog.apps.bench import run_suite
-from pushlog.apps.evaluate import EvaluateParams, evaluate
+from pushlog.apps.evaluate import evaluate
 from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.apps.params import EvaluateParams
 from pushlog.io.maps import load_world
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat

@@ -22,8 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pushlog.apps.evaluate import EvaluateParams, evaluate
+from pushlog.apps.evaluate import evaluate
 from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.apps.params import EvaluateParams
 from pushlog.io.store.library import load_library, save_library
 from pushlog.io.topicmap import TopicMap
 from pushlog.io.writer import LogFormat

@@ -49,8 +49,9 @@ from pushlog.types.plan import Plan, Status
 # each command's own stages are imported by its function: `pushlog plan` does not load the
 # ingest stages (scipy.stats alone takes a second to import) nor pandas
 if TYPE_CHECKING:
-    from pushlog.apps.evaluate import EvaluateParams, Evaluation
+    from pushlog.apps.evaluate import Evaluation
     from pushlog.apps.ingest import IngestParams
+    from pushlog.apps.params import EvaluateParams
     from pushlog.apps.pipeline import Report, Runner
     from pushlog.apps.review import Review
     from pushlog.execution.params import ExecuteParams

@@ -17,15 +17,14 @@ from typing import Any
 import click
 import pytest
 
-from pushlog.apps.evaluate import EvaluateParams
+from pushlog.apps.params import EvaluateParams
 from pushlog.cli import cli
 from pushlog.execution import EXECUTE_IMPROVE, EXECUTE_RISK_WEIGHT
 from pushlog.execution.params import ExecuteParams
 from pushlog.library.build import BuildParams
 from pushlog.planning.params import PlanParams
 from pushlog.sim.params import RecordParams
-from pushlog.stages.params import ReliabilityParams
-from pushlog.stages.timeline import ResampleParams
+from pushlog.stages.params import ReliabilityParams, ResampleParams
 
 # an option's name where it differs from its field's, per command
 ALIASES = {
@@ -117,6 +116,8 @@ BOUND: dict[str, list[object]] = {
     "execute": TARGETS["execute"],
     "build-library": [ReliabilityParams()],
     "record": [RecordParams()],
+    "ingest": [ResampleParams()],
+    "evaluate": [EvaluateParams()],
 }
 
 
@@ -140,7 +141,7 @@ def test_a_bound_options_help_is_its_fields(command: str) -> None:
                     assert param.help == text
                     shown += 1
                 break
-    assert shown >= 5
+    assert shown >= (1 if command == "ingest" else 4)
     assert (
         cli.commands[command].get_help(click.Context(cli.commands[command])).count("[default:")
         >= shown

@@ -16,6 +16,7 @@ from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.store.trials import TrialsError, counts, load_trials, save_trials
 from pushlog.io.topicmap import TopicMap
+from pushlog.stages.params import ResampleParams
 from pushlog.stages.segment import (
     LOG_ENDS,
     NEVER_RESTS,
@@ -25,7 +26,7 @@ from pushlog.stages.segment import (
     segment_data,
     segment_events,
 )
-from pushlog.stages.timeline import ResampleParams, resample
+from pushlog.stages.timeline import resample
 from pushlog.types import EventKind, TrialEvent
 from pushlog.types.log import Timeline
 from tests.conftest import SAMPLES

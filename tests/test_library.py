@@ -25,8 +25,9 @@ from pushlog.library.build import (
     keyframe_indices,
     update_library,
 )
+from pushlog.stages.params import ResampleParams
 from pushlog.stages.segment import SegmentParams, segment_data, segment_events
-from pushlog.stages.timeline import ResampleParams, resample
+from pushlog.stages.timeline import resample
 from pushlog.types.library import EXECUTED, RECORDED, Library
 from pushlog.types.trials import TrialFrames, TrialsDataset
 from tests.conftest import SAMPLES

@@ -17,8 +17,9 @@ import numpy as np
 import psutil
 import pytest
 
-from pushlog.apps.evaluate import EvaluateParams, evaluate
+from pushlog.apps.evaluate import evaluate
 from pushlog.apps.ingest import IngestParams, ingest
+from pushlog.apps.params import EvaluateParams
 from pushlog.errors import ConfigError
 from pushlog.io.maps import load_world
 from pushlog.io.store.trials import save_trials

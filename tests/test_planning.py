@@ -363,7 +363,8 @@ def test_bucketed_nearest_equals_linear_scan() -> None:
 
 
 def test_evaluate_gives_a_row_per_batch(library: Library, tmp_path: Path) -> None:
-    from pushlog.apps.evaluate import EvaluateParams, evaluate, write_evaluation
+    from pushlog.apps.evaluate import evaluate, write_evaluation
+    from pushlog.apps.params import EvaluateParams
 
     lib = dataclasses.replace(
         library,

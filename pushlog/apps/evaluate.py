@@ -23,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 import pushlog
+from pushlog.apps.params import EvaluateParams
 from pushlog.errors import PushlogError
 from pushlog.parallel import Executor, LocalExecutor, Task, task_seed
 from pushlog.planning.collision import Checker, Footprint
@@ -33,18 +34,6 @@ from pushlog.types.library import Library
 from pushlog.types.plan import Status
 
 FloatArray = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True, slots=True)
-class EvaluateParams:
-    """The proficiency evaluation's design (defaults: the paper's)."""
-
-    goals: int = 20
-    attempts: int = 10
-    target_share: float = 0.9
-    seed: int = 0
-    time_limit_s: float | None = 120.0  # a safety net only (None: none); the node cap decides
-    node_cap: int = 33_750
 
 
 @dataclass

@@ -24,9 +24,10 @@ from pushlog.io.reader import LogReader, open_log
 from pushlog.io.store import content_hash
 from pushlog.io.topicmap import TopicMap
 from pushlog.parallel import Executor, LocalExecutor, Task
+from pushlog.stages.params import ResampleParams
 from pushlog.stages.registration import heading_spikes, register_clouds, registrar_for
 from pushlog.stages.segment import SegmentParams, segment
-from pushlog.stages.timeline import ResampleParams, resample
+from pushlog.stages.timeline import resample
 from pushlog.stages.trials import ClusterParams, cluster, push_frames
 from pushlog.types import PoseTrack
 from pushlog.types.library import EXECUTED

@@ -20,7 +20,8 @@ from pushlog.geometry import se2
 from pushlog.io.extract import extract
 from pushlog.io.reader import open_log
 from pushlog.io.topicmap import PoseSource, TopicMap
-from pushlog.stages.timeline import ResampleParams, resample
+from pushlog.stages.params import ResampleParams
+from pushlog.stages.timeline import resample
 from pushlog.types import PoseTrack
 
 FloatArray = npt.NDArray[np.float64]

@@ -8,10 +8,12 @@ from typing import TYPE_CHECKING
 
 import click
 
+from pushlog.apps.params import EvaluateParams
 from pushlog.cli._options import (
     LIBRARY_OPTION,
     MAP_OPTION,
     FiniteRange,
+    defaults_from,
     executor_options,
     seed_option,
 )
@@ -31,6 +33,7 @@ if TYPE_CHECKING:  # rich and numpy: imported by the commands that use them
 
 
 @cli.command("evaluate")
+@defaults_from(EvaluateParams(), aliases={"time_limit": "time_limit_s"})
 @LIBRARY_OPTION
 @MAP_OPTION
 @click.option(
@@ -46,34 +49,11 @@ if TYPE_CHECKING:  # rich and numpy: imported by the commands that use them
     default=None,
     help="Object start pose (default: a random free pose).",
 )
-@click.option(
-    "--goals",
-    default=20,
-    show_default=True,
-    type=click.IntRange(min=1, max=10_000),
-    help="Random collision-free goals per batch.",
-)
-@click.option(
-    "--attempts",
-    default=10,
-    show_default=True,
-    type=click.IntRange(min=1, max=1000),
-    help="Planning attempts per goal.",
-)
-@click.option(
-    "--target-share",
-    default=0.9,
-    show_default=True,
-    help="Stop adding batches once this share of goals is reached.",
-)
-@click.option(
-    "--time-limit",
-    type=FiniteRange(min=0, min_open=True, max=86_400),
-    default=120.0,
-    show_default=True,
-    help="Safety net, seconds per planning attempt (the node cap decides; never reached normally).",
-)
-@seed_option("Seed of start and goals.")
+@click.option("--goals", type=click.IntRange(min=1, max=10_000))
+@click.option("--attempts", type=click.IntRange(min=1, max=1000))
+@click.option("--target-share", type=float)
+@click.option("--time-limit", type=FiniteRange(min=0, min_open=True, max=86_400))
+@seed_option()
 @executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -102,7 +82,6 @@ def evaluate_cmd(
           --executor ray --address auto --out eval/
     """
     from pushlog.api import evaluate_to_dir  # noqa: PLC0415
-    from pushlog.apps.evaluate import EvaluateParams  # noqa: PLC0415
 
     params = EvaluateParams(goals, attempts, target_share, seed, time_limit)
     console = _console(stderr=True)

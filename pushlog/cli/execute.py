@@ -82,14 +82,10 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
 )
 @click.option(
     "--monitor",
-    default="predictive",
-    show_default=True,
     type=click.Choice(choices(Monitor)),
 )
 @click.option(
     "--replan-goal",
-    default="strict",
-    show_default=True,
     type=click.Choice(choices(ReplanGoal)),
 )
 @click.option(
@@ -98,8 +94,6 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
 )
 @click.option(
     "--floor",
-    default="hard",
-    show_default=True,
     type=click.Choice(sorted(FLOORS)),
 )
 @sensing_option()

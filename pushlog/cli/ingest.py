@@ -23,7 +23,7 @@ from pushlog.cli._shared import (
     cli,
 )
 from pushlog.parallel import Executor
-from pushlog.stages.params import ReliabilityParams
+from pushlog.stages.params import ReliabilityParams, ResampleParams
 
 if TYPE_CHECKING:  # numpy: imported by the commands that use it
     from pushlog.library.build import BuildParams
@@ -32,6 +32,7 @@ if TYPE_CHECKING:  # numpy: imported by the commands that use it
 
 
 @cli.command("ingest")
+@defaults_from(ResampleParams())
 @click.argument("logs", nargs=-1, required=True)
 @click.option(
     "--pipeline",
@@ -47,10 +48,7 @@ if TYPE_CHECKING:  # numpy: imported by the commands that use it
 @click.option(
     "--rate",
     "rate_hz",
-    default=30.0,
-    show_default=True,
     type=FiniteRange(min=0.0, max=1000.0, min_open=True),
-    help="Resampling rate, Hz (at most 1000).",
 )
 @executor_options
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -80,7 +78,6 @@ def ingest_cmd(
     from pushlog.apps.ingest import IngestParams  # noqa: PLC0415
     from pushlog.io.store.trials import counts  # noqa: PLC0415
     from pushlog.io.topicmap import topic_map_for  # noqa: PLC0415
-    from pushlog.stages.timeline import ResampleParams  # noqa: PLC0415
 
     params = IngestParams(resample=ResampleParams(rate_hz=rate_hz))
     console = _console(stderr=True)

@@ -66,8 +66,6 @@ if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: 
 )
 @click.option(
     "--floor",
-    default="hard",
-    show_default=True,
     type=click.Choice(sorted(FLOORS)),
 )
 @click.option(

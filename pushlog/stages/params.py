@@ -50,3 +50,17 @@ class ReliabilityParams:
             )
         },
     )
+
+
+@dataclass(frozen=True, slots=True)
+class ResampleParams:
+    """Grid rate, the longest pose gap interpolated over, and the command timeout.
+
+    A grid stamp whose bracketing pose samples lie more than ``max_gap_s`` apart is marked
+    invalid (a pose gap). Commands are held (zero-order) until the next one, and fall to zero
+    ``command_timeout_s`` after the last one, as a base controller's cmd_vel watchdog does.
+    """
+
+    rate_hz: float = field(default=30.0, metadata={"help": "Resampling rate, Hz (at most 1000)."})
+    max_gap_s: float = 0.25
+    command_timeout_s: float = 0.5

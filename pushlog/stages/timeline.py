@@ -2,33 +2,18 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import numpy.typing as npt
 
 from pushlog.errors import DataError
 from pushlog.geometry import se2
+from pushlog.stages.params import ResampleParams
 from pushlog.stages.tracker import Contact, TrackerParams, track
 from pushlog.types import IntArray, PoseTrack
 from pushlog.types.log import ExtractedLog, Timeline
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
-
-
-@dataclass(frozen=True, slots=True)
-class ResampleParams:
-    """Grid rate, the longest pose gap interpolated over, and the command timeout.
-
-    A grid stamp whose bracketing pose samples lie more than ``max_gap_s`` apart is marked
-    invalid (a pose gap). Commands are held (zero-order) until the next one, and fall to zero
-    ``command_timeout_s`` after the last one, as a base controller's cmd_vel watchdog does.
-    """
-
-    rate_hz: float = 30.0
-    max_gap_s: float = 0.25
-    command_timeout_s: float = 0.5
 
 
 def _gap_mask(grid: IntArray, track: PoseTrack, max_gap_ns: float) -> BoolArray:
