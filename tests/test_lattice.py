@@ -394,3 +394,101 @@ def test_a_forbidden_edge_mid_plan_is_not_used_on_a_map_off_the_origin(
         (np.asarray(other.poses[j]), int(other.sequences[j])) for j in range(len(other.sequences))
     ]
     assert not any(q == seq and np.allclose(x, at) for x, q in used)
+
+
+# a query of the cluttered room where the fastest weight (3) finds 13 pushes and the exact
+# search (weight 1) 12, found by drawing queries until one differed
+_LOOSE_FIRST = (np.array([5.4, 1.5, -2.2]), np.array([1.1, 8.6, 0.7]))
+
+
+def test_improve_goes_on_to_the_exact_search_and_spends_its_budget_exactly(
+    library: Library,
+) -> None:
+    """``improve`` does not stop at a weighted search sure of its own (looser) answer: it
+    returns the exact search's pushes. Its budget is a count of expansions, spent exactly:
+    given just the expansions with which the weight-3 search first finds a plan, it finds
+    that plan; one fewer, nothing; ten more are spent too (the next weight searches with
+    them)."""
+    world, ob, rb, index = _setup(library, "cluttered_room.yaml")
+    p = PlanParams()
+    s, g = _LOOSE_FIRST
+    w3 = lattice.search(world, ob, rb, index, s, g, p, weight=3.0, max_expansions=100_000)
+    w1 = lattice.search(world, ob, rb, index, s, g, p, weight=1.0, max_expansions=100_000)
+    assert w3.found and w1.found and w1.complete and w3.pushes > w1.pushes  # the premise
+    best, used = lattice.improve(world, ob, rb, index, s, g, p, math.inf, 200_000)
+    assert best is not None and best.pushes == w1.pushes and w3.expanded < used <= 200_000
+    lo, need = 0, w3.expanded  # the fewest expansions with which weight 3 finds its plan
+    while need - lo > 1:
+        mid = (lo + need) // 2
+        hit = lattice.search(world, ob, rb, index, s, g, p, weight=3.0, max_expansions=mid)
+        lo, need = (lo, mid) if hit.found else (mid, need)
+    cut = lattice.search(world, ob, rb, index, s, g, p, weight=3.0, max_expansions=need)
+    exact, used = lattice.improve(world, ob, rb, index, s, g, p, math.inf, need)
+    assert exact is not None and exact.pushes == cut.pushes and used == need
+    short, used = lattice.improve(world, ob, rb, index, s, g, p, math.inf, need - 1)
+    assert short is None and used == need - 1
+    more, used = lattice.improve(world, ob, rb, index, s, g, p, math.inf, need + 10)
+    assert more is not None and need < used <= need + 10
+
+
+def test_cell_of_tells_the_top_rows_of_the_map_apart(library: Library) -> None:
+    """The lattice has a row for every cell of the map's height, the top one included: two
+    poses a cell apart just under the upper bound are in different cells, as are two poses
+    a cell apart just inside the right bound."""
+    world = load_world(MAPS / "small_room.yaml")
+    p = PlanParams()
+    x0, _, x1, y1 = world.bounds
+    cell, bins = p.lattice_cell, p.lattice_bins
+    top = [lattice.cell_of((3.0, y1 - 0.01 - k * cell, 0.0), world, cell, bins) for k in (0, 1)]
+    right = [lattice.cell_of((x1 - 0.01 - k * cell, 2.0, 0.0), world, cell, bins) for k in (0, 1)]
+    assert top[0] != top[1] and right[0] != right[1]
+    # a row is a row of the map: one cell up is one row length (columns × bins) further
+    nx = math.ceil((x1 - x0) / cell) + 1
+    up = lattice.cell_of((3.0, 2.0 + cell, 0.0), world, cell, bins)
+    assert up - lattice.cell_of((3.0, 2.0, 0.0), world, cell, bins) == nx * bins
+
+
+def test_plan_cost_is_pushes_plus_each_rest_s_risk_by_the_distance_field(
+    library: Library, tmp_path: Path
+) -> None:
+    """On a map off the origin with two walls, a chain of rests near them costs one per
+    push plus w · max(0, 1 − c / reference), c the rest's distance-field value less the
+    object's radius and clearance; the start itself costs nothing."""
+    from PIL import Image
+
+    img = np.full((120, 120), 254, dtype=np.uint8)  # 6 m × 6 m at 5 cm, free
+    img[:, 80:84] = 0  # a wall at x 1.0–1.2 m (origin -3)
+    img[6:10, :60] = 0  # and one at y 3.5–3.7 m (origin -2; row 0 is the top), x < 0
+    Image.fromarray(img).save(tmp_path / "w.pgm")
+    (tmp_path / "w.yaml").write_text(
+        "image: w.pgm\nresolution: 0.05\norigin: [-3.0, -2.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    world = load_world(tmp_path / "w.yaml")
+    ob = Footprint.of(library.object_footprint)
+    p = PlanParams(risk_weight=2.0, risk_distance=0.3, clearance=0.04)
+    radius = ob.radius + p.clearance
+    # rests 0.05, 0.15 and 0.5 m from the x wall (at y well below the other), then 0.1 m
+    # under the y wall far from the x wall
+    rests = [
+        (1.0 - radius - 0.05, -1.2, 0.3),
+        (1.0 - radius - 0.15, 0.4, 0.3),
+        (1.0 - radius - 0.5, -0.6, 0.3),
+        (-1.5, 3.5 - radius - 0.1, 0.3),
+    ]
+    chain = np.array([(1.0 - radius - 0.02, 0.0, 0.0), *rests])  # the start: at the wall
+    g = world.grid
+
+    def field(x: float, y: float) -> float:
+        row, col = int((y - g.origin[1]) / g.resolution), int((x - g.origin[0]) / g.resolution)
+        return float(g.dist[row, col])
+
+    assert abs(field(*rests[0][:2]) - (1.0 - rests[0][0])) < 0.06  # the field is the wall's
+    assert abs(field(*rests[3][:2]) - (3.5 - rests[3][1])) < 0.06
+    want = sum(
+        1.0 + p.risk_weight * max(0.0, 1.0 - (field(x, y) - radius) / p.risk_distance)
+        for x, y, _ in rests
+    )
+    assert want > 4.0 + 2.0  # the risk is not idle here
+    assert lattice.plan_cost(world, ob, chain, p) == pytest.approx(want, abs=1e-9)
+    assert lattice.plan_cost(world, ob, chain, replace(p, risk_weight=0.0)) == 4.0

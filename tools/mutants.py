@@ -471,9 +471,9 @@ EQUIVALENT: dict[str, str] = {
     "pushlog.planning.lattice.x_cell_of__mutmut_6": (
         "dtype dropped from np.asarray(pose): each value goes through float() next"
     ),
-    "pushlog.planning.lattice.x_cell_of__mutmut_15": (
-        "ny - 1 for ny + 1: the row is clamped one lower, which differs only for a pose exactly "
-        "on the map's top edge (y = y1 with a height of whole cells), where no footprint fits"
+    "pushlog.planning.lattice.x_improve__mutmut_6": (
+        "left < 0 for left <= 0: with no budget left the next searches get max_expansions=0, "
+        "expand nothing, find nothing and are not complete, so best and used are the same"
     ),
     "pushlog.planning.lattice.x_cell_of__mutmut_19": (
         "ny + 2 for ny + 1: the clamp only binds beyond the map, and every lattice pose is in it"
