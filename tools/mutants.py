@@ -471,6 +471,10 @@ EQUIVALENT: dict[str, str] = {
     "pushlog.planning.lattice.x_cell_of__mutmut_6": (
         "dtype dropped from np.asarray(pose): each value goes through float() next"
     ),
+    "pushlog.io.store.plan.x__write_step__mutmut_96": (
+        "1000000001 for 1e9 in the replay tick: int() of the two quotients is the same tick "
+        "for every rate a recording has (10 or 30 Hz: 100000000 and 33333333 ns either way)"
+    ),
     "pushlog.planning.lattice.x_improve__mutmut_6": (
         "left < 0 for left <= 0: with no budget left the next searches get max_expansions=0, "
         "expand nothing, find nothing and are not complete, so best and used are the same"

@@ -37,7 +37,7 @@ from pushlog.io.store.plan import (
 )
 from pushlog.planning.params import PlanParams
 from pushlog.planning.planner import plan
-from pushlog.types.library import Library
+from pushlog.types.library import Library, LibrarySequence
 from pushlog.types.plan import Plan, PlanStep, Status
 
 MAPS = Path(__file__).resolve().parents[2] / "datasets" / "maps"
@@ -63,6 +63,24 @@ def _hand_plan(library: Library) -> Plan:
     return Plan(Status.EXACT, tuple(steps), start, at, 9, 4, 0.25, 3)
 
 
+def _at_10_hz(library: Library) -> Library:
+    """The library as if recorded at 10 Hz: every sequence's stamps stretched three times."""
+
+    def slow(q: LibrarySequence) -> LibrarySequence:
+        t = q.sequence.t_ns
+        seq = dataclasses.replace(q.sequence, t_ns=t[0] + (t - t[0]) * 3)
+        return dataclasses.replace(q, sequence=seq)
+
+    return dataclasses.replace(library, sequences=tuple(slow(q) for q in library.sequences))
+
+
+@pytest.fixture(params=[30.0, 10.0], ids=["30Hz", "10Hz"])
+def recorded(request: pytest.FixtureRequest, library: Library) -> tuple[Library, float]:
+    """The session's library at its recorded 30 Hz, and the same as if recorded at 10 Hz."""
+    hz = float(request.param)
+    return (library if hz == 30.0 else _at_10_hz(library)), hz
+
+
 def _read(path: Path, topic: str) -> list[tuple[int, object]]:
     with path.open("rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
@@ -78,8 +96,9 @@ def _written(library: Library, tmp_path: Path, **kw: object) -> tuple[Path, Plan
 
 
 def test_the_replay_timeline_is_the_approach_then_the_commands_at_the_recorded_rate(
-    library: Library, tmp_path: Path
+    recorded: tuple[Library, float], tmp_path: Path
 ) -> None:
+    library, _ = recorded
     out, hand = _written(library, tmp_path)
     by_id = {q.sequence_id: q.sequence for q in library.sequences}
     want_cmd: list[tuple[int, tuple[float, float, float]]] = []
@@ -116,8 +135,11 @@ def test_the_replay_timeline_is_the_approach_then_the_commands_at_the_recorded_r
 
 
 def test_a_plan_step_message_carries_the_recorded_rate_keyframes_and_sigma(
-    library: Library, tmp_path: Path
+    recorded: tuple[Library, float], tmp_path: Path
 ) -> None:
+    """Read by mcap's own ROS 2 decoder from the schema in the file: the rate the sequence
+    was recorded at, and each command a whole Twist (linear.z, angular.x/y zero)."""
+    library, hz = recorded
     out, hand = _written(library, tmp_path)
     by_id = {q.sequence_id: q.sequence for q in library.sequences}
     steps = _read(out, "/pushlog/plan")
@@ -125,6 +147,11 @@ def test_a_plan_step_message_carries_the_recorded_rate_keyframes_and_sigma(
     for (_, msg), st in zip(steps, hand.steps, strict=True):
         seq = by_id[st.sequence_id]
         assert msg.command_rate_hz == pytest.approx(1e9 / np.median(np.diff(seq.t_ns)))
+        assert msg.command_rate_hz == pytest.approx(hz, rel=0.01)
+        twists = [(c.linear.x, c.linear.y, c.linear.z, c.angular.x, c.angular.y, c.angular.z)
+                  for c in msg.commands]  # fmt: skip
+        want = [(c[0], c[1], 0.0, 0.0, 0.0, c[2]) for c in seq.command]
+        np.testing.assert_allclose(twists, want, atol=1e-12)
         np.testing.assert_allclose(msg.keyframe_times, seq.t_ns[seq.keyframes] * 1e-9)
         np.testing.assert_allclose(msg.sigma, np.sqrt(np.diag(st.covariance)))
         got = [(p.x, p.y, p.theta) for p in msg.robot_keyframes]
@@ -149,6 +176,17 @@ def test_a_single_sample_sequence_is_written_at_30_hz(library: Library, tmp_path
     with TrialLogWriter(tmp_path / "x.mcap") as log:
         msg = plan_step_message(log, step, one, T0_NS)
     assert msg.command_rate_hz == 30.0
+    # two samples 0.1 s apart are a rate: 10 Hz
+    two = dataclasses.replace(
+        one,
+        t_ns=np.array([0, 100_000_000], dtype=np.int64),
+        command=q.sequence.command[:2],
+        object_in_start=q.sequence.object_in_start[:2],
+        robot_in_object=q.sequence.robot_in_object[:2],
+        keyframes=np.array([0, 1]),
+    )
+    with TrialLogWriter(tmp_path / "y.mcap") as log:
+        assert plan_step_message(log, step, two, T0_NS).command_rate_hz == pytest.approx(10.0)
 
 
 def test_the_metadata_names_its_inputs_version_and_parameters(
@@ -357,3 +395,38 @@ def test_a_plan_step_with_a_bad_value_behind_valid_checksums_is_refused(
         read_plan(bad)
     assert str(bad) in str(err.value) and message in str(err.value)
     assert "\n" not in str(err.value)
+
+
+def test_an_execution_log_s_plan_steps_and_route_read_back_by_mcap(
+    library: Library, tmp_path: Path
+) -> None:
+    """``write_plan_steps`` (each plan and replan in an execution log): every step as a
+    ``PlanStep`` stamped at the plan's instant, and the object's route as a ``nav_msgs/Path``
+    in the map frame through each step's start to the last expected pose, as mcap's ROS 2
+    decoder reads them from the file's own schemas."""
+    from pushlog.io.store.plan import write_plan_steps
+    from pushlog.io.writer import TrialLogWriter
+
+    hand = _hand_plan(library)
+    at = T0_NS + 5_000_000_000
+    with TrialLogWriter(tmp_path / "run.mcap") as log:
+        write_plan_steps(log, hand, library, at, "/plan", "/plan_path")
+    steps = _read(tmp_path / "run.mcap", "/plan")
+    assert [t for t, _ in steps] == [at] * len(hand.steps)
+    for (_, msg), st in zip(steps, hand.steps, strict=True):
+        assert (msg.index, msg.sequence_id) == (st.index, st.sequence_id)
+        assert msg.header.frame_id == "map" and msg.header.stamp.sec == at // 1_000_000_000
+        for got, want in ((msg.start, st.start), (msg.expected, st.expected)):
+            assert (got.x, got.y, got.theta) == pytest.approx(tuple(want), abs=1e-12)
+        np.testing.assert_allclose(np.reshape(msg.covariance, (3, 3)), st.covariance, atol=1e-12)
+        assert len(msg.approach) == len(st.approach)
+    ((t, path),) = _read(tmp_path / "run.mcap", "/plan_path")
+    assert t == at and path.header.frame_id == "map"
+    route = [(p.pose.position.x, p.pose.position.y) for p in path.poses]
+    want = [tuple(st.start[:2]) for st in hand.steps] + [tuple(hand.steps[-1].expected[:2])]
+    np.testing.assert_allclose(route, want, atol=1e-12)
+    for p, pose in zip(
+        path.poses, [*(st.start for st in hand.steps), hand.steps[-1].expected], strict=True
+    ):
+        yaw = 2.0 * math.atan2(p.pose.orientation.z, p.pose.orientation.w)
+        assert abs(float(se2.wrap(yaw - pose[2]))) < 1e-9

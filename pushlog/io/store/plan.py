@@ -322,11 +322,19 @@ def _write_tree(log: TrialLogWriter, plan: Plan, t: int) -> None:
     )
 
 
+def command_rate(seq: Sequence) -> float:
+    """Return the rate (Hz) a sequence's commands were recorded at.
+
+    The median step of its stamps; the recorder's 30 Hz for a sequence of one sample.
+    """
+    return 1e9 / float(np.median(np.diff(seq.t_ns))) if len(seq) > 1 else 30.0
+
+
 def plan_step_message(log: TrialLogWriter, step: PlanStep, seq: Sequence, t: int) -> Any:  # noqa: ANN401 - a rosbags message
     """Return the ``pushlog_msgs/msg/PlanStep`` of one step, stamped ``t``."""
     store = log.store
     kf = seq.keyframes
-    rate = 1e9 / float(np.median(np.diff(seq.t_ns))) if len(seq) > 1 else 30.0
+    rate = command_rate(seq)
     robot_kf = se2.compose(seq.object_in_start[kf], seq.robot_in_object[kf])
     pose2d, twist, vec = (
         store.types["geometry_msgs/msg/Pose2D"],
@@ -395,7 +403,7 @@ def _write_step(log: TrialLogWriter, step: PlanStep, seq: Sequence, name: str, t
     """
     store = log.store
     kf = seq.keyframes
-    rate = 1e9 / float(np.median(np.diff(seq.t_ns))) if len(seq) > 1 else 30.0
+    rate = command_rate(seq)
     log.write_message(PLAN_TOPIC, PLAN_STEP_MSGTYPE, t, plan_step_message(log, step, seq, t))
     poses = [m.pose_stamped(store, t, topics.MAP_FRAME, p) for p in step.approach]
     log.write_message(
