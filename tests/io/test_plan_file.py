@@ -430,3 +430,77 @@ def test_an_execution_log_s_plan_steps_and_route_read_back_by_mcap(
     ):
         yaw = 2.0 * math.atan2(p.pose.orientation.z, p.pose.orientation.w)
         assert abs(float(se2.wrap(yaw - pose[2]))) < 1e-9
+
+
+def test_the_map_in_a_log_is_the_planning_raster_as_a_ros_occupancy_grid(
+    tmp_path: Path,
+) -> None:
+    """``/map`` as a ROS client reads it (mcap's decoder): map frame, the raster's size,
+    cell and origin, 100 where the planner sees an obstacle and 0 where it sees free floor,
+    row-major from the origin's corner."""
+    from PIL import Image
+
+    from pushlog.io.store.plan import write_occupancy_grid
+    from pushlog.io.writer import TrialLogWriter
+
+    img = np.full((40, 60), 254, dtype=np.uint8)  # 3 m wide × 2 m high at 5 cm
+    img[:8, 50:] = 0  # an obstacle in the top-right corner of the image
+    Image.fromarray(img).save(tmp_path / "m.pgm")
+    (tmp_path / "m.yaml").write_text(
+        "image: m.pgm\nresolution: 0.05\norigin: [-1.5, 2.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    world = load_world(tmp_path / "m.yaml")
+    g = world.grid
+    with TrialLogWriter(tmp_path / "map.mcap") as log:
+        write_occupancy_grid(log, world, T0_NS)
+    ((t, msg),) = _read(tmp_path / "map.mcap", "/map")
+    assert t == T0_NS and msg.header.frame_id == "map"
+    info = msg.info
+    assert (info.width, info.height) == (g.occupied.shape[1], g.occupied.shape[0])
+    assert info.resolution == pytest.approx(g.resolution)
+    pos = info.origin.position
+    assert (pos.x, pos.y, pos.z) == pytest.approx((-1.5, 2.0, 0.0))
+    q = info.origin.orientation  # not rotated: map_server's yaw 0
+    assert (q.x, q.y, q.z, q.w) == pytest.approx((0.0, 0.0, 0.0, 1.0))
+    assert info.map_load_time.sec == T0_NS // 1_000_000_000
+    data = np.frombuffer(bytes(msg.data), dtype=np.int8).reshape(info.height, info.width)
+    assert set(np.unique(data).tolist()) == {0, 100}
+    np.testing.assert_array_equal(data == 100, g.occupied)
+    # the obstacle is at the top right of the image: the last rows of the grid (y up)
+    row, col = int((3.8 - 2.0) / 0.05), int((1.3 + 1.5) / 0.05)  # a point inside it
+    assert data[row, col] == 100 and data[2, 2] == 0
+
+
+def test_a_file_that_is_no_plan_is_refused_naming_it(
+    library: Library, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A log that is not an MCAP: one line naming the file and the fix. An MCAP past the
+    size a plan can have is refused by its size before it is read (a sparse file: nothing
+    to read); a plan of exactly that size is read."""
+    from pushlog.io.store.plan import MAX_PLAN_BYTES
+
+    text = tmp_path / "plan.bag"  # a log, but a ROS 1 bag
+    text.write_bytes(b"#ROSBAG V2.0\n" + bytes(64))
+    with pytest.raises(PushlogError) as err:
+        read_plan(text)
+    assert str(err.value) == (f"{text}: a plan is an MCAP file; pass the output of `pushlog plan`")
+    huge = tmp_path / "huge.mcap"
+    with huge.open("wb") as f:  # sparse: the MCAP magic, then nothing on disk
+        f.write(b"\x89MCAP0\r\n")
+        f.truncate(MAX_PLAN_BYTES + 1)
+    with pytest.raises(PushlogError) as err:
+        read_plan(huge)
+    assert str(err.value) == (
+        f"{huge}: {MAX_PLAN_BYTES + 1} bytes is more than a plan holds ({MAX_PLAN_BYTES}); "
+        "pass a plan file"
+    )
+    import pushlog.io.store.plan as plan_file
+
+    out, hand = _written(library, tmp_path)
+    size = out.stat().st_size
+    monkeypatch.setattr(plan_file, "MAX_PLAN_BYTES", size)
+    assert len(read_plan(out).steps) == len(hand.steps)
+    monkeypatch.setattr(plan_file, "MAX_PLAN_BYTES", size - 1)
+    with pytest.raises(PushlogError, match=f"{size} bytes is more than a plan holds"):
+        read_plan(out)
