@@ -1241,6 +1241,10 @@ def test_the_stop_rule_on_worked_numbers() -> None:
     assert stop(far, 0.0)[0] is None  # the limit itself is not beyond it
     robot.elapsed = 100.0 + eps
     assert stop(far, 0.0)[0] == "simulated-time limit 100.0 s reached"
+    # the placed message states the tolerances the run had, not the defaults
+    p = ExecuteParams(delta=0.3, omega=math.radians(30.0))
+    robot.elapsed = 0.0
+    assert stop(0.0, 0.0) == ("object within 0.3 m and 30° of the goal", True)
 
 
 class _Truth:

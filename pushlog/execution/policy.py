@@ -496,6 +496,12 @@ def _record_truth(
     result.heading_error_rad = abs(float(se2.wrap(truth[2] - goal[2])))
 
 
+def _tolerance_text(p: ExecuteParams) -> str:
+    """Return the goal tolerances in words: "0.2 m and π/9" (the defaults), else in degrees."""
+    turn = "π/9" if math.isclose(p.omega, math.pi / 9) else f"{math.degrees(p.omega):g}°"
+    return f"{p.delta:g} m and {turn}"
+
+
 def _stop_reason(
     robot: Robot, result: Execution, observed: FloatArray, goal: FloatArray, p: ExecuteParams
 ) -> str | None:
@@ -504,7 +510,7 @@ def _stop_reason(
     if within(observed, goal, p.delta - margin[0], p.omega - margin[1]):
         result.success = result.position_error_m <= p.delta and result.heading_error_rad <= p.omega
         return (
-            "object within 0.2 m and π/9 of the goal"
+            f"object within {_tolerance_text(p)} of the goal"
             if result.success
             else "the robot's estimate was at the goal, the object was not "
             f"({result.position_error_m:.2f} m off)"
