@@ -495,9 +495,20 @@ def test_a_file_that_is_no_plan_is_refused_naming_it(
         f"{huge}: {MAX_PLAN_BYTES + 1} bytes is more than a plan holds ({MAX_PLAN_BYTES}); "
         "pass a plan file"
     )
+    # the size a plan may have, all zeros after the magic: refused at once by its end, not
+    # read through (that took minutes)
+    with huge.open("r+b") as f:
+        f.truncate(MAX_PLAN_BYTES)
+    with pytest.raises(PushlogError) as err:
+        read_plan(huge)
+    assert "does not end with MCAP's closing magic" in str(err.value)
     import pushlog.io.store.plan as plan_file
 
     out, hand = _written(library, tmp_path)
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(out.read_bytes()[:-100])
+    with pytest.raises(PushlogError, match=r"cut\.mcap: damaged plan: it does not end"):
+        read_plan(cut)
     size = out.stat().st_size
     monkeypatch.setattr(plan_file, "MAX_PLAN_BYTES", size)
     assert len(read_plan(out).steps) == len(hand.steps)

@@ -465,6 +465,7 @@ def _not_a_plan(path: Path) -> None:
 
 
 MAX_PLAN_BYTES = 1 << 30  # a plan of thousands of pushes is a few MB
+_MCAP_MAGIC = b"\x89MCAP0\r\n"  # an MCAP file's first and last 8 bytes
 
 
 def _plan_records(path: Path) -> tuple[list[Any], dict[str, str]]:
@@ -577,6 +578,14 @@ def read_plan(path: Path) -> StoredPlan:
         raise LogFormatError(
             path, f"{size} bytes is more than a plan holds ({MAX_PLAN_BYTES})", "pass a plan file"
         )
+    with path.open("rb") as f:  # a whole MCAP ends with its magic: refuse a cut file at once
+        f.seek(max(0, size - len(_MCAP_MAGIC)))
+        if f.read() != _MCAP_MAGIC:
+            raise LogFormatError(
+                path,
+                "damaged plan: it does not end with MCAP's closing magic (cut short?)",
+                "re-run `pushlog plan`",
+            )
     try:
         msgs, meta = _plan_records(path)
         steps = [_step(s) for s in msgs]
