@@ -28,6 +28,7 @@ from pushlog.planning.collision import Footprint
 from pushlog.planning.collision_kernels import achievable
 from pushlog.planning.index import SequenceIndex
 from pushlog.planning.params import PlanParams
+from pushlog.planning.robot import se2_space
 from pushlog.planning.rrt import thresholds
 from pushlog.planning.world import World
 
@@ -60,14 +61,7 @@ class _Goal(ob.GoalRegion):  # type: ignore[misc]
 
 def _spaces(world: World, n_seq: int) -> tuple[Any, Any]:
     """Return the SE(2) state space on the map's bounds and the control space [0, S)."""
-    x0, y0, x1, y1 = world.bounds
-    space = ob.SE2StateSpace()
-    box = ob.RealVectorBounds(2)
-    box.setLow(0, x0)
-    box.setLow(1, y0)
-    box.setHigh(0, x1)
-    box.setHigh(1, y1)
-    space.setBounds(box)
+    space = se2_space(ob, world.bounds)
     cs = oc.RealVectorControlSpace(space, 1)
     cb = ob.RealVectorBounds(1)
     cb.setLow(0.0)

@@ -452,7 +452,7 @@ class SE2Query:
     timed_out: bool = False
 
 
-def _se2_space(ob: Any, bounds: tuple[float, float, float, float]) -> Any:  # noqa: ANN401
+def se2_space(ob: Any, bounds: tuple[float, float, float, float]) -> Any:  # noqa: ANN401
     """Return OMPL's SE(2) state space bounded to ``bounds`` (x0, y0, x1, y1)."""
     x0, y0, x1, y1 = bounds
     space = ob.SE2StateSpace()
@@ -483,7 +483,7 @@ def se2_path(
     """
     ob, og, _ = ompl_modules()
     x0, y0, x1, y1 = bounds
-    space = _se2_space(ob, bounds)
+    space = se2_space(ob, bounds)
     si = ob.SpaceInformation(space)
 
     def is_valid(state: Any) -> bool:  # noqa: ANN401 - an OMPL state
