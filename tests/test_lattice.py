@@ -415,6 +415,10 @@ def test_improve_goes_on_to_the_exact_search_and_spends_its_budget_exactly(
     w3 = lattice.search(world, ob, rb, index, s, g, p, weight=3.0, max_expansions=100_000)
     w1 = lattice.search(world, ob, rb, index, s, g, p, weight=1.0, max_expansions=100_000)
     assert w3.found and w1.found and w1.complete and w3.pushes > w1.pushes  # the premise
+    assert (w3.weight, w1.weight) == (3.0, 1.0) and w1.generated >= w1.expanded > 0
+    # the search's own default is the exact one (weight 2 finds 13 here too)
+    plain = lattice.search(world, ob, rb, index, s, g, p, max_expansions=100_000)
+    assert plain.pushes == w1.pushes and plain.weight == 1.0
     best, used = lattice.improve(world, ob, rb, index, s, g, p, math.inf, 200_000)
     assert best is not None and best.pushes == w1.pushes and w3.expanded < used <= 200_000
     lo, need = 0, w3.expanded  # the fewest expansions with which weight 3 finds its plan
@@ -423,10 +427,15 @@ def test_improve_goes_on_to_the_exact_search_and_spends_its_budget_exactly(
         hit = lattice.search(world, ob, rb, index, s, g, p, weight=3.0, max_expansions=mid)
         lo, need = (lo, mid) if hit.found else (mid, need)
     cut = lattice.search(world, ob, rb, index, s, g, p, weight=3.0, max_expansions=need)
+    assert cut.found and not cut.complete  # cut short: a plan, but not sure it is the best
     exact, used = lattice.improve(world, ob, rb, index, s, g, p, math.inf, need)
     assert exact is not None and exact.pushes == cut.pushes and used == need
     short, used = lattice.improve(world, ob, rb, index, s, g, p, math.inf, need - 1)
     assert short is None and used == need - 1
+    miss = lattice.search(world, ob, rb, index, s, g, p, weight=3.0, max_expansions=need - 1)
+    assert not miss.found and not miss.complete and miss.weight == 3.0  # an empty result
+    assert miss.poses.shape == (0, 3) and miss.sequences.shape == (0,)
+    assert miss.sequences.dtype == np.int64 and miss.generated >= miss.expanded == need - 1
     more, used = lattice.improve(world, ob, rb, index, s, g, p, math.inf, need + 10)
     assert more is not None and need < used <= need + 10
 
