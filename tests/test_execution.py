@@ -301,7 +301,7 @@ def test_a_replan_plans_to_relaxed_or_strict_goal_tolerances(
     world = load_world(MAPS / "empty_15x15.yaml")
     observed = np.array([4.0, 7.5, 0.0])
     goal = np.array([9.0, 7.5, 0.0])  # 5 m to go
-    params = ExecuteParams(replan_goal=replan_goal)
+    params = ExecuteParams(replan_goal=replan_goal, aim=1.0)  # the tolerances themselves
     robot = se2.compose(observed, np.array([-1.0, 0.0, 0.0]))
     out = replan(world, library, observed, goal, PlanParams(), params, 0, robot, margin)
     assert out.status is Status.EXACT
@@ -341,11 +341,50 @@ def test_a_replan_inside_its_relaxed_goal_plans_to_the_region_it_is_outside_of(
     wide = relaxed(PlanParams(), obs, goal, world.dmax, 0.2, math.pi / 9)
     assert within(obs, goal, wide.delta, wide.omega)  # the case: the relaxed goal holds
     assert not within(obs, goal, *tolerance)  # and the one planned to does not
-    params = ExecuteParams(replan_goal="relaxed")
+    params = ExecuteParams(replan_goal="relaxed", aim=1.0)
     robot = se2.compose(obs, np.array([-1.0, 0.0, 0.0]))
     out = replan(world, library, obs, goal, PlanParams(), params, 0, robot, margin)
     asked = out.params["plan"]
     assert (asked["delta"], asked["omega"]) == pytest.approx(tolerance)
+
+
+@pytest.mark.parametrize("replan_goal", ["strict", "relaxed"])
+def test_plans_and_replans_aim_inside_the_goal_by_the_aim_fraction(
+    library: Library, replan_goal: str
+) -> None:
+    """With aim a, the loop's plans end within a·δ and a·ω of the goal (the strict or the
+    relaxed region scaled), the first plan too; the baseline's first plan is the paper's."""
+    from pushlog.execution.policy import first_plan, replan
+
+    world = load_world(MAPS / "empty_15x15.yaml")
+    observed, goal = np.array([4.0, 7.5, 0.0]), np.array([9.0, 7.5, 0.0])
+    robot = se2.compose(observed, np.array([-1.0, 0.0, 0.0]))
+    wide = relaxed(PlanParams(), observed, goal, world.dmax, 0.2, math.pi / 9)
+    region = (0.2, math.pi / 9) if replan_goal == "strict" else (wide.delta, wide.omega)
+    for aim in (0.5, 0.3):
+        params = ExecuteParams(replan_goal=replan_goal, aim=aim)
+        out = replan(world, library, observed, goal, PlanParams(), params, 0, robot)
+        assert out.status is Status.EXACT
+        asked = out.params["plan"]
+        assert (asked["delta"], asked["omega"]) == pytest.approx((aim * region[0], aim * region[1]))
+        assert within(out.steps[-1].expected, goal, aim * region[0], aim * region[1])
+        first = first_plan(world, library, observed, goal, PlanParams(), params, 0)
+        told = first.params["plan"]
+        assert (told["delta"], told["omega"]) == pytest.approx((0.2 * aim, math.pi / 9 * aim))
+    paper = ExecuteParams(planner="baseline", aim=0.5)
+    base = first_plan(world, library, observed, goal, PlanParams(), paper, 0)
+    assert (base.params["plan"]["delta"], base.params["plan"]["omega"]) == pytest.approx(
+        (0.2, math.pi / 9)
+    )
+
+
+def test_an_aim_that_is_no_fraction_is_a_one_line_error() -> None:
+    from pushlog.errors import ConfigError
+
+    for bad in (0.0, -0.5, 1.5, math.nan):
+        with pytest.raises(ConfigError, match="--aim"):
+            ExecuteParams(aim=bad)
+    assert ExecuteParams(aim=1.0).aim == 1.0
 
 
 # ---- the monitor and the re-test, each against numbers computed here (scipy, shapely) ----
@@ -668,7 +707,7 @@ def test_the_first_plan_is_the_planners_with_its_seed_and_tries(library: Library
 
     world = load_world(MAPS / "cluttered_room.yaml")
     start, goal = np.array([4.5, 5.2, 0.0]), np.array([8.5, 4.8, 0.0])
-    p, e = PlanParams(), ExecuteParams()
+    p, e = PlanParams(), ExecuteParams(aim=1.0)  # the tolerances themselves (aim: its test)
 
     def key(q: Plan) -> list[int]:
         return [s.sequence_id for s in q.steps]
@@ -727,12 +766,14 @@ def test_a_start_inside_the_margin_but_free_is_planned_from_a_touching_one_is_no
         assert world.exact_free(polygon_at(library.object_footprint, start)) is free
         refused = plan_shortest(world, library, start, goal, PlanParams(), 0)
         assert refused.status is Status.INVALID_START
-        first = first_plan(world, library, start, goal, PlanParams(), ExecuteParams(), 0)
+        first = first_plan(world, library, start, goal, PlanParams(), ExecuteParams(aim=1.0), 0)
         if free:
             assert first.status is Status.EXACT and first.steps
             np.testing.assert_allclose(first.start, start)
             # planned with the run's seed and tries (other ones plan otherwise here)
-            mine = first_plan(world, library, start, goal, PlanParams(), ExecuteParams(), 5, 3)
+            mine = first_plan(
+                world, library, start, goal, PlanParams(), ExecuteParams(aim=1.0), 5, 3
+            )
             want = plan_shortest(
                 world, library, start, goal, PlanParams(), 5, tries=3, check_start=False
             )
@@ -1144,6 +1185,47 @@ def test_the_approach_reaches_a_pose_behind_the_push_start_then_drives_straight_
     np.testing.assert_allclose(paths[0][-1], near, atol=1e-6)
 
 
+def test_where_the_approach_planners_find_nothing_the_plans_own_path_is_driven(
+    library: Library,
+) -> None:
+    """The planner checked a plan's first approach from where the robot stands (its raster
+    and lattice search); OMPL, asked again by the executor, can find nothing within its
+    count of checks, and the run gave up on the push. Here the executor's planners are
+    limited to straight lines (no OMPL), the table is in the way: the plan's path is driven
+    — only if it starts where the robot is and ends at the push start."""
+    from pushlog.execution.policy import approach
+    from pushlog.planning.collision import Footprint
+    from pushlog.planning.robot import RobotPlanner
+
+    world = load_world(MAPS / "small_room.yaml")
+    straight = RobotPlanner(
+        world,
+        Footprint.of(library.robot_footprint),
+        library.object_footprint,
+        raster=False,
+        ompl=False,
+    )
+    raster = RobotPlanner(world, Footprint.of(library.robot_footprint), library.object_footprint)
+    observed = np.array([3.0, 2.0, 0.3])
+    target = se2.compose(observed, library.kept[0].sequence.robot_in_object[0])
+    here = np.array([3.0, 5.4, 0.0])  # beyond the table: no straight way
+    planned = raster.path(here, target, observed)
+    assert planned is not None and len(planned) > 2
+    assert approach(_Driver(here), (straight,), observed, target, 0.3) is None  # type: ignore[arg-type]
+    robot = _Driver(here)
+    paths = approach(robot, (straight,), observed, target, 0.3, planned)  # type: ignore[arg-type]
+    assert paths is not None and len(paths) == 1
+    np.testing.assert_allclose(robot.paths[0], planned)
+    np.testing.assert_allclose(robot.at, target, atol=1e-9)
+    # a path from 3 cm away, or to 3 cm off the push start, is not the robot's to drive
+    short = planned.copy()
+    short[-1, 0] += 0.03
+    for at, path in ((here + np.array([0.03, 0.0, 0.0]), planned), (here, short)):
+        robot = _Driver(at)
+        assert approach(robot, (straight,), observed, target, 0.3, path) is None  # type: ignore[arg-type]
+        assert robot.paths == []
+
+
 def test_the_recheck_asks_the_planners_test_with_the_plans_own_parameters(
     library: Library,
 ) -> None:
@@ -1289,7 +1371,7 @@ def test_a_hemmed_in_first_plan_goes_down_the_ladder_with_its_seed_and_tries(
     base = PlanParams(clearance=0.3)
     stuck = plan_shortest(world, library, start, goal, base, 3, tries=2)
     assert stuck.status is Status.NO_PLAN and stuck.hemmed_in
-    got = first_plan(world, library, start, goal, base, ExecuteParams(), 3, tries=2)
+    got = first_plan(world, library, start, goal, base, ExecuteParams(aim=1.0), 3, tries=2)
     want = plan_shortest(world, library, start, goal, replace(base, clearance=0.0), 3, tries=2)
     assert got.status is want.status is Status.EXACT
     assert got.params["plan"]["clearance"] == 0.0 and got.params["plan"]["zeta"] == base.zeta
@@ -1362,7 +1444,7 @@ def test_a_replan_starts_where_the_robot_is_and_from_a_pose_inside_the_margin(
     world = load_world(MAPS / "small_room.yaml")
     goal = np.array([3.0, 2.5, 0.5])
     robot = np.array([1.0, 4.5, -1.0])
-    params = ExecuteParams()
+    params = ExecuteParams(aim=1.0)  # the tolerances themselves
     at = np.array([4.5, 1.5, 0.0])
     got = replan(world, library, at, goal, PlanParams(), params, 7, robot)
     strict = replace(PlanParams(), delta=params.delta, omega=params.omega)

@@ -482,6 +482,7 @@ def _suite_setup(
         max_replans=int(suite.get("max_replans", default.max_replans)),
         monitor=Monitor(monitor),
         replan_goal=ReplanGoal(replan_goal),
+        aim=float(suite.get("aim", default.aim)),
     )
     sensing = {
         n: str((spec or {}).get("sensing", Sensing.IDEAL)) for n, spec in suite["objects"].items()

@@ -93,6 +93,10 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
     type=float,
 )
 @click.option(
+    "--aim",
+    type=FiniteRange(0.01, 1.0),
+)
+@click.option(
     "--floor",
     type=click.Choice(sorted(FLOORS)),
 )
@@ -128,6 +132,7 @@ def execute_cmd(
     monitor: str,
     replan_goal: str,
     max_sim_time: float,
+    aim: float,
     floor: str,
     sensing: str,
     improve: int,
@@ -156,7 +161,7 @@ def execute_cmd(
     ):
         raise click.UsageError("give a PLAN file, or --library, --map, --start and --goal")
     params = ExecuteParams(
-        max_pushes=max_pushes, max_replans=max_replans, monitor=Monitor(monitor),
+        max_pushes=max_pushes, max_replans=max_replans, monitor=Monitor(monitor), aim=aim,
         replan_goal=ReplanGoal(replan_goal), max_sim_s=max_sim_time, floor=floor,
         sensing=Sensing(sensing), learn=learn,
     )  # fmt: skip
@@ -169,6 +174,11 @@ def execute_cmd(
         if served is not None:
             placed = "placed" if result.success else "not placed"
             served.end(f"{placed}: {result.reason}; {result.pushes} pushes")
+    _report(result, out, as_json)
+
+
+def _report(result: Execution, out: Path | None, as_json: bool) -> None:
+    """Print the outcome (as JSON with ``as_json``); exit 8 if the object was not placed."""
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:

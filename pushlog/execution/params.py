@@ -34,6 +34,21 @@ class ExecuteParams:
     chi2: float = CHI2_3_95  # the threshold of monitor="chi2"
     delta: float = 0.2
     omega: float = math.pi / 9
+    # the closed loop's plans end this fraction of δ and ω inside the goal (a fraction of
+    # 1: the paper's, at the tolerance's edge), while the object counts as placed anywhere
+    # within δ and ω: a plan's last push scatters around its mean, and from just outside
+    # the goal a library of long pushes plans a detour of many. On libraries recorded as a
+    # user first records them, on scenes not tuned on (datasets/bench/user-fresh.yaml),
+    # 0.5 placed 12 of the 14 tasks that 1 did not place (docs/results.md)
+    aim: float = field(
+        default=0.5,
+        metadata={
+            "help": (
+                "Plans and replans end within this fraction of the goal's tolerances (1: at "
+                "their edge, the paper's); the object counts as placed within the whole."
+            )
+        },
+    )
     max_pushes: int = field(default=60, metadata={"help": "Stop after this many pushes."})
     max_replans: int = field(default=20, metadata={"help": "Stop after this many replans."})
     max_sim_s: float = field(
@@ -97,8 +112,13 @@ class ExecuteParams:
         """Hold the modes as their enums (a suite or a Python caller may pass the words).
 
         Raises:
-            ConfigError: on a word that is not one of a mode's values.
+            ConfigError: on a word that is not one of a mode's values, or an aim outside
+                (0, 1].
         """
+        if not 0.0 < self.aim <= 1.0:  # also NaN
+            raise ConfigError(
+                "--aim", f"aim {self.aim!r} is not a fraction in (0, 1]", "e.g. --aim 0.5"
+            )
         for name, enum in _MODES:
             value = getattr(self, name)
             if not isinstance(value, enum):

@@ -210,14 +210,17 @@ def approach(
     observed: FloatArray,
     target: FloatArray,
     speed: float,
+    planned: FloatArray | None = None,
 ) -> list[FloatArray] | None:
     """Drive the robot to a push's start pose; return the paths it followed (None: it can't).
 
     As when the sequence was recorded: reach a pose 0.4 m behind the start, then drive
     straight up to it. With no room behind (the robot there would touch an obstacle or
     the object), plan to the start pose itself. ``planners`` are
-    tried in order (:func:`approach_planners`). Returns None without moving when no planner
-    finds a path.
+    tried in order (:func:`approach_planners`). When none finds a path, the plan's own
+    approach ``planned`` (the path the planner checked the step with) is driven if it leads
+    from where the robot stands to ``target``. Returns None without moving when there is
+    no path at all.
     """
     pre = se2.compose(target, np.array([-APPROACH_DISTANCE, 0.0, 0.0]))
     here = robot.pose()
@@ -239,7 +242,24 @@ def approach(
                     followed.append(last if last is not None else np.array([pre, target]))
                     robot.follow(followed[-1], speed)
                 return followed
+    if planned is not None and _drivable(planned, robot.pose(), target):
+        # OMPL found nothing within its count of checks where the planner's raster and
+        # lattice search did (the bench's "robot cannot reach any push start" stops: the
+        # same plan made again and again from where the robot stood): drive the plan's path
+        robot.follow(planned, speed)
+        return [planned]
     return None  # the robot cannot get there from here: the caller replans
+
+
+def _drivable(path: FloatArray, here: FloatArray, target: FloatArray) -> bool:
+    """Return whether ``path`` starts where the robot is and ends at ``target`` (1 cm, 1°)."""
+    ends = np.asarray(path, dtype=np.float64)
+    return (
+        ends.ndim == 2
+        and len(ends) >= 2
+        and within(ends[0], here, 0.01, math.radians(1.0))
+        and within(ends[-1], target, 0.01, math.radians(1.0))
+    )
 
 
 def first_plan(
@@ -260,9 +280,10 @@ def first_plan(
     ladder: ζ = 1, then ζ = 0, then one push out checked on exact geometry (to the strict
     goal tolerance). The baseline gets its planner's answer as it is.
     """
-    result = plan_shortest(world, lib, start, goal, plan_params, seed, tries=tries)
     if params.planner != Planner.PUSHLOG:
-        return result
+        return plan_shortest(world, lib, start, goal, plan_params, seed, tries=tries)
+    plan_params = aimed(plan_params, start, goal, params.aim)
+    result = plan_shortest(world, lib, start, goal, plan_params, seed, tries=tries)
     check_start = not (
         result.status is Status.INVALID_START
         and world.obstacles
@@ -287,6 +308,16 @@ def first_plan(
         rungs=_rungs(plan_params)[1:],  # the first rung is the plan just made
     )
     return out if out.status is Status.EXACT else result
+
+
+def aimed(base: PlanParams, start: FloatArray, goal: FloatArray, aim: float) -> PlanParams:
+    """Return ``base`` with its goal tolerances scaled by ``aim`` (:attr:`ExecuteParams.aim`).
+
+    ``base`` itself when ``start`` is already within the scaled tolerances (a plan from
+    there would have no push): the plan is then to ``base``'s own.
+    """
+    inner = replace(base, delta=base.delta * aim, omega=base.omega * aim)
+    return base if within(start, goal, inner.delta, inner.omega) else inner
 
 
 def without_sequences(lib: Library, ids: list[int]) -> Library:
@@ -408,7 +439,7 @@ def replan(
         lib,
         observed,
         goal,
-        base,
+        aimed(base, observed, goal, params.aim),
         seed,
         tries=params.plan_tries,
         robot=robot,
@@ -682,8 +713,10 @@ def _step(
         return None
     target = se2.compose(observed, q.sequence.robot_in_object[0])
     c0 = len(robot.collisions())
-    paths = approach(robot, planners, observed, target, params.approach_speed)
+    paths = approach(robot, planners, observed, target, params.approach_speed, step.approach)
     if paths is None:
+        # a replan from here plans without it (the same plan again found no path either)
+        loop.failed.append((q.sequence_id, observed.copy()))
         loop.unreachable += 1
         if loop.unreachable > 3:
             return "the robot cannot reach any push start from where it is"
