@@ -1226,6 +1226,38 @@ def test_where_the_approach_planners_find_nothing_the_plans_own_path_is_driven(
         assert robot.paths == []
 
 
+def test_a_run_whose_robot_has_no_path_of_its_own_drives_the_replans_path(
+    library: Library, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The executor's planners limited to straight lines (the real RobotPlanner without
+    OMPL), the robot beyond the table: the first plan's approach (made without the
+    robot's pose) cannot be driven, the run replans from where the robot stands, and the
+    replan's first approach — the planner's, around the table — is driven."""
+    from pushlog.execution import policy
+    from pushlog.planning.collision import Footprint
+    from pushlog.planning.robot import RobotPlanner
+
+    world = load_world(MAPS / "small_room.yaml")
+
+    def straight_only(w: World, lib: Library) -> tuple[RobotPlanner, RobotPlanner]:
+        fp = Footprint.of(lib.robot_footprint)
+        line = RobotPlanner(w, fp, lib.object_footprint, raster=False, ompl=False)
+        return line, line
+
+    monkeypatch.setattr(policy, "approach_planners", straight_only)
+    start = np.array([3.0, 2.0, 0.0])
+    goal = reachable_goal(library, start)
+    first = plan(world, library, start, goal, PlanParams(), seed=0)
+    assert first.status is Status.EXACT
+    robot = KinematicRobot(library, start, {})
+    robot.me = np.array([3.0, 5.4, 0.0])  # beyond the table
+    result = execute_policy(
+        robot, world, library, start, goal, first, ExecuteParams(), PlanParams(), seed=0
+    )
+    assert result.replan_causes[:1] == ["unreachable"]
+    assert result.pushes >= 1 and "cannot reach" not in result.reason
+
+
 def test_the_recheck_asks_the_planners_test_with_the_plans_own_parameters(
     library: Library,
 ) -> None:

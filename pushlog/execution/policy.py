@@ -282,7 +282,7 @@ def first_plan(
     """
     if params.planner != Planner.PUSHLOG:
         return plan_shortest(world, lib, start, goal, plan_params, seed, tries=tries)
-    plan_params = aimed(plan_params, start, goal, params.aim)
+    plan_params = aimed(plan_params, params.aim)
     result = plan_shortest(world, lib, start, goal, plan_params, seed, tries=tries)
     check_start = not (
         result.status is Status.INVALID_START
@@ -310,14 +310,13 @@ def first_plan(
     return out if out.status is Status.EXACT else result
 
 
-def aimed(base: PlanParams, start: FloatArray, goal: FloatArray, aim: float) -> PlanParams:
+def aimed(base: PlanParams, aim: float) -> PlanParams:
     """Return ``base`` with its goal tolerances scaled by ``aim`` (:attr:`ExecuteParams.aim`).
 
-    ``base`` itself when ``start`` is already within the scaled tolerances (a plan from
-    there would have no push): the plan is then to ``base``'s own.
+    The loop replans only from outside the goal region it stops in, so never from inside
+    the scaled one.
     """
-    inner = replace(base, delta=base.delta * aim, omega=base.omega * aim)
-    return base if within(start, goal, inner.delta, inner.omega) else inner
+    return replace(base, delta=base.delta * aim, omega=base.omega * aim)
 
 
 def without_sequences(lib: Library, ids: list[int]) -> Library:
@@ -439,7 +438,7 @@ def replan(
         lib,
         observed,
         goal,
-        aimed(base, observed, goal, params.aim),
+        aimed(base, params.aim),
         seed,
         tries=params.plan_tries,
         robot=robot,
@@ -715,8 +714,6 @@ def _step(
     c0 = len(robot.collisions())
     paths = approach(robot, planners, observed, target, params.approach_speed, step.approach)
     if paths is None:
-        # a replan from here plans without it (the same plan again found no path either)
-        loop.failed.append((q.sequence_id, observed.copy()))
         loop.unreachable += 1
         if loop.unreachable > 3:
             return "the robot cannot reach any push start from where it is"
