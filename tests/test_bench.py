@@ -231,7 +231,9 @@ def test_library_seeds_are_checked() -> None:
         run_rounds({**suite, "library_seeds": [1, 2]}, 1)
 
 
-@pytest.mark.parametrize("name", ["seeds.yaml", "user.yaml", "user-3-trials.yaml"])
+@pytest.mark.parametrize(
+    "name", ["seeds.yaml", "user.yaml", "user-3-trials.yaml", "user-fresh.yaml", "user-fresh2.yaml"]
+)
 def test_the_seed_suites_run_several_draws_of_every_object(name: str) -> None:
     from pushlog.apps.bench import library_draws, load_suite
 
@@ -243,6 +245,23 @@ def test_the_seed_suites_run_several_draws_of_every_object(name: str) -> None:
     assert 0 not in {d.seed for d in draws}  # not the generalization suite's own draw
     gen = load_suite(root / "datasets" / "bench" / "generalization.yaml")
     assert not set(suite_scenes(suite)[0]) & set(suite_scenes(gen)[0])  # other rooms
+
+
+def test_the_second_fresh_suite_shares_no_library_draw_or_room_with_any_other() -> None:
+    """user-fresh2.yaml judges changes made on the other suites' failures: none of its
+    library seeds or rooms may be one of theirs."""
+    from pushlog.apps.bench import library_draws, load_suite
+
+    bench = Path(__file__).resolve().parent.parent / "datasets" / "bench"
+    fresh = load_suite(bench / "user-fresh2.yaml")
+    seeds = {d.seed for d in library_draws(fresh)}
+    rooms = set(suite_scenes(fresh)[0])
+    for other in sorted(bench.glob("*.yaml")):
+        if other.name == "user-fresh2.yaml":
+            continue
+        suite = load_suite(other)
+        assert not seeds & {d.seed for d in library_draws(suite)}, other.name
+        assert not rooms & set(suite_scenes(suite)[0]), other.name
 
 
 def test_bench_mirror_twins_refuses_rounds(tmp_path: Path) -> None:
