@@ -232,7 +232,15 @@ def test_library_seeds_are_checked() -> None:
 
 
 @pytest.mark.parametrize(
-    "name", ["seeds.yaml", "user.yaml", "user-3-trials.yaml", "user-fresh.yaml", "user-fresh2.yaml"]
+    "name",
+    [
+        "seeds.yaml",
+        "user.yaml",
+        "user-3-trials.yaml",
+        "user-fresh.yaml",
+        "user-fresh2.yaml",
+        "user-dense.yaml",
+    ],
 )
 def test_the_seed_suites_run_several_draws_of_every_object(name: str) -> None:
     from pushlog.apps.bench import library_draws, load_suite
@@ -247,17 +255,18 @@ def test_the_seed_suites_run_several_draws_of_every_object(name: str) -> None:
     assert not set(suite_scenes(suite)[0]) & set(suite_scenes(gen)[0])  # other rooms
 
 
-def test_the_second_fresh_suite_shares_no_library_draw_or_room_with_any_other() -> None:
-    """user-fresh2.yaml judges changes made on the other suites' failures: none of its
-    library seeds or rooms may be one of theirs."""
+@pytest.mark.parametrize("name", ["user-fresh2.yaml", "user-dense.yaml"])
+def test_the_judging_suites_share_no_library_draw_or_room_with_any_other(name: str) -> None:
+    """user-fresh2.yaml and user-dense.yaml judge changes made on the other suites'
+    failures: none of their library seeds or rooms may be one of another suite's."""
     from pushlog.apps.bench import library_draws, load_suite
 
     bench = Path(__file__).resolve().parent.parent / "datasets" / "bench"
-    fresh = load_suite(bench / "user-fresh2.yaml")
+    fresh = load_suite(bench / name)
     seeds = {d.seed for d in library_draws(fresh)}
     rooms = set(suite_scenes(fresh)[0])
     for other in sorted(bench.glob("*.yaml")):
-        if other.name == "user-fresh2.yaml":
+        if other.name == name:
             continue
         suite = load_suite(other)
         assert not seeds & {d.seed for d in library_draws(suite)}, other.name

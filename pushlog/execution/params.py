@@ -34,14 +34,14 @@ class ExecuteParams:
     chi2: float = CHI2_3_95  # the threshold of monitor="chi2"
     delta: float = 0.2
     omega: float = math.pi / 9
-    # the closed loop's plans end this fraction of δ and ω inside the goal (a fraction of
-    # 1: the paper's, at the tolerance's edge), while the object counts as placed anywhere
-    # within δ and ω: a plan's last push scatters around its mean, and from just outside
-    # the goal a library of long pushes plans a detour of many. On libraries recorded as a
-    # user first records them, on scenes not tuned on (datasets/bench/user-fresh.yaml),
-    # 0.5 placed 12 of the 14 tasks that 1 did not place (docs/results.md)
+    # the closed loop's plans may end this fraction of δ and ω inside the goal (1: the
+    # paper's, at the tolerance's edge), while the object counts as placed anywhere within
+    # δ and ω. 0.5 placed 10 of the 14 tasks that 1 did not on datasets/bench/user-fresh.yaml
+    # (whose failures it was built on), but on three suites it was not built on (user-fresh2,
+    # a denser one, the generalization suite's first 4 tasks; 252 runs) it placed 0 more
+    # and 2 fewer, at 0.6-1.3 more pushes a run: not the default until it is shown there
     aim: float = field(
-        default=0.5,
+        default=1.0,
         metadata={
             "help": (
                 "Plans and replans end within this fraction of the goal's tolerances (1: at "
