@@ -8,7 +8,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml constraints.txt | cksum | cut -d' ' -f1)
 
-.PHONY: demo test package lint typecheck check samples objects maps bench system browser ros1 clean lock mutants
+.PHONY: demo test kernels package lint typecheck check samples objects maps bench system browser ros1 clean lock mutants
 
 # Debian packages the Python dependencies need: venv support, and the shared libraries
 # open3d-cpu (depth point clouds) loads at import
@@ -62,11 +62,18 @@ lock: | system
 	    | grep -iv '^pushlog'; } > "$$tmp/constraints.txt"; \
 	mv "$$tmp/constraints.txt" constraints.txt; echo "lock: wrote constraints.txt"
 
-demo: $(STAMP)
+# the planner's kernels compiled ahead of time for the sources as they are (a no-op when
+# they are; pushlog/planning/aot.py) and pushlog's bytecode written even where
+# PYTHONDONTWRITEBYTECODE is set: a command then starts without numba or recompiling pushlog
+kernels: $(STAMP)
+	@$(BIN)/python -m pushlog.planning.aot
+	@$(BIN)/python -m compileall -q pushlog
+
+demo: kernels
 	$(BIN)/pushlog info datasets/samples/chair_pushes.mcap
 	$(BIN)/pushlog demo --out pushlog-demo --force
 
-test: $(STAMP) browser ros1
+test: kernels browser ros1
 	$(BIN)/python -m pytest -q
 	@$(MAKE) --no-print-directory package
 
@@ -119,7 +126,7 @@ objects: $(STAMP)
 maps: $(STAMP)
 	$(BIN)/python datasets/make_maps.py
 
-bench: $(STAMP)
+bench: kernels
 	$(BIN)/python benchmarks/bench_io.py
 	$(BIN)/python benchmarks/bench_record.py
 	$(BIN)/python benchmarks/bench_library.py

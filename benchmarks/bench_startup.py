@@ -7,7 +7,8 @@ Runs each command ``--runs`` times in a fresh process and prints the median and 
 What is imported at start is kept to click and pushlog's light modules; numpy, rich, mcap,
 rosbags, shapely, pyarrow and yaml are imported by the commands that use them (a test checks).
 
-``--plan LIBRARY`` times the whole ``pushlog plan`` command instead (target ≤ 1 s): start-up,
+``--plan LIBRARY`` times the whole ``pushlog plan`` command instead (targets: ≤ 1 s wall,
+≤ 0.5 s of CPU time, user + system, with the kernels compiled ahead of time): start-up,
 loading the library (``make demo`` records one at pushlog-demo/libs/chair) and the cluttered
 room, planning with ``--improve 3000`` and robot repositioning, writing the plan MCAP; one
 untimed run first (a fresh install compiles the kernels once).
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import resource
 import statistics
 import subprocess
 import sys
@@ -56,18 +58,38 @@ def _time_plan(library: Path, runs: int) -> None:
             "--force",
         ]
         subprocess.run(cmd, capture_output=True, check=True)  # a fresh install compiles here
-        times = []
+        times, cpu = [], []
         for _ in range(runs):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), _children_cpu()
             subprocess.run(cmd, capture_output=True, check=True)
             times.append(time.perf_counter() - t0)
+            cpu.append(_children_cpu() - c0)
     times.sort()
+    cpu.sort()
     p90 = times[max(0, math.ceil(0.9 * len(times)) - 1)]
     print(
         f"pushlog plan (cluttered room, --improve 3000), {runs} runs: median "
         f"{statistics.median(times):.3f} s  p90 {p90:.3f} s  worst {times[-1]:.3f} s  "
         f"over 1 s: {sum(t > 1.0 for t in times)}"
     )
+    print(
+        f"  CPU time (user + sys): median {statistics.median(cpu):.3f} s  "
+        f"p90 {cpu[max(0, math.ceil(0.9 * len(cpu)) - 1)]:.3f} s  worst {cpu[-1]:.3f} s  "
+        f"over 0.5 s: {sum(c > 0.5 for c in cpu)}  (kernels: {_backend()})"
+    )
+
+
+def _children_cpu() -> float:
+    """User + system CPU seconds of this process's finished children so far."""
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime
+
+
+def _backend() -> str:
+    """Which kernels a fresh ``pushlog`` process uses: ``aot`` or ``jit``."""
+    code = "from pushlog.planning import kernels; print(kernels.BACKEND)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return out.stdout.strip()
 
 
 def main() -> None:

@@ -19,9 +19,9 @@ import numpy.typing as npt
 
 from pushlog.geometry import se2
 from pushlog.planning.collision import Checker, Footprint
+from pushlog.planning.kernels import outcomes
 from pushlog.planning.params import PlanParams
 from pushlog.planning.robot import ROBOT_MAX_CHECKS, SE2Query, se2_path, seed_ompl
-from pushlog.planning.rrt_kernels import outcomes
 from pushlog.planning.world import World
 from pushlog.types.library import Library
 from pushlog.types.plan import Plan, PlanStep, Status

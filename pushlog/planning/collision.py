@@ -25,7 +25,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from pushlog.planning.collision_kernels import free_poses
+from pushlog.planning.kernels import free_poses
 from pushlog.planning.world import Grid
 
 FloatArray = npt.NDArray[np.float64]

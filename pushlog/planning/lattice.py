@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 from pushlog.planning.collision import Footprint
 from pushlog.planning.index import SequenceIndex
-from pushlog.planning.lattice_kernels import lattice_key, lattice_search, push_risk
+from pushlog.planning.kernels import lattice_key, lattice_search, push_risk
 from pushlog.planning.params import PlanParams
 from pushlog.planning.rrt import thresholds
 from pushlog.planning.world import World

@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.geometry import se2
-from pushlog.planning import lattice
+from pushlog.planning import kernels, lattice
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import SequenceIndex, cached_index, object_checks
 from pushlog.planning.params import PlanParams
@@ -41,7 +41,7 @@ def warm_up() -> None:
     2 m room runs every kernel the planner calls, with the argument types of real calls;
     once the cache is on disk this takes a few milliseconds.
     """
-    if _WARM[0]:
+    if _WARM[0] or kernels.BACKEND == "aot":  # compiled ahead of time: nothing to load
         return
     occupied = np.zeros((40, 40), dtype=bool)
     world = World(2.0, 2.0, Grid.from_occupied((0.0, 0.0), 0.05, occupied), (), "warm-up")

@@ -26,7 +26,7 @@ import shapely
 
 from pushlog.geometry import se2
 from pushlog.planning.collision import Checker, Footprint
-from pushlog.planning.robot_kernels import grid_astar, se2_astar
+from pushlog.planning.kernels import grid_astar, se2_astar
 from pushlog.planning.world import World, polygon_at
 
 FloatArray = npt.NDArray[np.float64]

@@ -26,10 +26,9 @@ import numpy as np
 import numpy.typing as npt
 
 from pushlog.planning.collision import Checker, Footprint
-from pushlog.planning.collision_kernels import achievable
 from pushlog.planning.index import SequenceIndex
+from pushlog.planning.kernels import achievable, bucket_insert, grow
 from pushlog.planning.params import PlanParams
-from pushlog.planning.rrt_kernels import bucket_insert, grow
 from pushlog.planning.world import World
 from pushlog.types.plan import Status
 
