@@ -11,7 +11,12 @@ rosbags, shapely, pyarrow and yaml are imported by the commands that use them (a
 ≤ 0.5 s of CPU time, user + system, with the kernels compiled ahead of time): start-up,
 loading the library (``make demo`` records one at pushlog-demo/libs/chair) and the cluttered
 room, planning with ``--improve 3000`` and robot repositioning, writing the plan MCAP; one
-untimed run first (a fresh install compiles the kernels once).
+untimed run first (a fresh install compiles the kernels once). ``--against CHECKOUT`` runs
+another checkout's ``pushlog plan`` in turn with this one's and prints the ratio run by run
+(``git worktree add /tmp/old <commit>``; CPU speed on shared machines drifts by 2×)::
+
+    .venv/bin/python benchmarks/bench_startup.py --plan pushlog-demo/libs/chair --runs 20 \\
+        --against /tmp/old
 """
 
 from __future__ import annotations
@@ -31,52 +36,59 @@ COMMANDS = (["--version"], ["--help"], ["plan", "--help"], ["library", "show", "
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
 
 
-def _time_plan(library: Path, runs: int) -> None:
-    """Print the whole `pushlog plan` command's wall time over ``runs`` fresh processes."""
+def _plan_cmd(library: Path, out: Path) -> list[str]:
+    """The demo's query: the cluttered room, ``--improve 3000``, written to ``out``."""
+    return [
+        sys.executable, "-m", "pushlog.cli", "plan", "--library", str(library.resolve()),
+        "--map", str(MAPS / "cluttered_room.yaml"), "--start", "4.5", "5.2", "0",
+        "--goal", "8.5", "4.8", "0", "--improve", "3000", "--out", str(out), "--force",
+    ]  # fmt: skip
+
+
+def _time_plan(library: Path, runs: int, against: Path | None) -> None:
+    """Print the whole `pushlog plan` command's wall and CPU time over ``runs`` processes.
+
+    ``against``: another checkout of pushlog, run in turn with this one (its pushlog is
+    imported from its directory, with this interpreter): on a machine whose speed drifts,
+    the ratio of the two is the number that holds.
+    """
     if not (library / "manifest.json").is_file():
         sys.exit(f"{library}: no library there; run `make demo` (or pass --plan DIR)")
+    here = Path(__file__).resolve().parent.parent
+    trees = [here] + ([against.resolve()] if against is not None else [])
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [
-            str(PUSHLOG),
-            "plan",
-            "--library",
-            str(library),
-            "--map",
-            str(MAPS / "cluttered_room.yaml"),
-            "--start",
-            "4.5",
-            "5.2",
-            "0",
-            "--goal",
-            "8.5",
-            "4.8",
-            "0",
-            "--improve",
-            "3000",
-            "--out",
-            str(Path(tmp) / "plan.mcap"),
-            "--force",
-        ]
-        subprocess.run(cmd, capture_output=True, check=True)  # a fresh install compiles here
-        times, cpu = [], []
+        cmd = _plan_cmd(library, Path(tmp) / "plan.mcap")
+        for tree in trees:  # a fresh install compiles here
+            subprocess.run(cmd, capture_output=True, check=True, cwd=tree)
+        wall: dict[Path, list[float]] = {t: [] for t in trees}
+        cpu: dict[Path, list[float]] = {t: [] for t in trees}
         for _ in range(runs):
-            t0, c0 = time.perf_counter(), _children_cpu()
-            subprocess.run(cmd, capture_output=True, check=True)
-            times.append(time.perf_counter() - t0)
-            cpu.append(_children_cpu() - c0)
-    times.sort()
-    cpu.sort()
-    p90 = times[max(0, math.ceil(0.9 * len(times)) - 1)]
-    print(
-        f"pushlog plan (cluttered room, --improve 3000), {runs} runs: median "
-        f"{statistics.median(times):.3f} s  p90 {p90:.3f} s  worst {times[-1]:.3f} s  "
-        f"over 1 s: {sum(t > 1.0 for t in times)}"
-    )
-    print(
-        f"  CPU time (user + sys): median {statistics.median(cpu):.3f} s  "
-        f"p90 {cpu[max(0, math.ceil(0.9 * len(cpu)) - 1)]:.3f} s  worst {cpu[-1]:.3f} s  "
-        f"over 0.5 s: {sum(c > 0.5 for c in cpu)}  (kernels: {_backend()})"
-    )
+            for tree in trees:
+                t0, c0 = time.perf_counter(), _children_cpu()
+                subprocess.run(cmd, capture_output=True, check=True, cwd=tree)
+                wall[tree].append(time.perf_counter() - t0)
+                cpu[tree].append(_children_cpu() - c0)
+    for tree in trees:
+        times, used = sorted(wall[tree]), sorted(cpu[tree])
+        print(
+            f"pushlog plan (cluttered room, --improve 3000) from {tree}, {runs} runs "
+            f"(kernels: {_backend(tree)}):\n"
+            f"  wall: median {statistics.median(times):.3f} s  p90 {_p90(times):.3f} s  "
+            f"worst {times[-1]:.3f} s  over 1 s: {sum(t > 1.0 for t in times)}\n"
+            f"  CPU (user + sys): median {statistics.median(used):.3f} s  "
+            f"p90 {_p90(used):.3f} s  worst {used[-1]:.3f} s  over 0.5 s: "
+            f"{sum(c > 0.5 for c in used)}"
+        )
+    if against is not None:
+        ratios = sorted(a / b for a, b in zip(cpu[here], cpu[trees[1]], strict=True))
+        print(
+            f"CPU time, this checkout / {trees[1]}, run by run: median "
+            f"{statistics.median(ratios):.2f}  ({ratios[0]:.2f}–{ratios[-1]:.2f})"
+        )
+
+
+def _p90(values: list[float]) -> float:
+    return values[max(0, math.ceil(0.9 * len(values)) - 1)]
 
 
 def _children_cpu() -> float:
@@ -85,20 +97,25 @@ def _children_cpu() -> float:
     return use.ru_utime + use.ru_stime
 
 
-def _backend() -> str:
-    """Which kernels a fresh ``pushlog`` process uses: ``aot`` or ``jit``."""
+def _backend(tree: Path) -> str:
+    """Which kernels a fresh process in ``tree`` uses: ``aot``, ``jit`` or (older) numba."""
     code = "from pushlog.planning import kernels; print(kernels.BACKEND)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return out.stdout.strip()
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=False, cwd=tree
+    )
+    return out.stdout.strip() or "numba (no pushlog.planning.kernels)"
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=7)
     ap.add_argument("--plan", type=Path, metavar="LIBRARY", help="time a whole plan command")
+    ap.add_argument(
+        "--against", type=Path, metavar="CHECKOUT", help="with --plan: alternate with this tree"
+    )
     args = ap.parse_args()
     if args.plan is not None:
-        _time_plan(args.plan, args.runs)
+        _time_plan(args.plan, args.runs, args.against)
         return
     for cmd in COMMANDS:
         times = []

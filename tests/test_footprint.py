@@ -163,14 +163,24 @@ def test_a_tiny_outline_still_has_four_outline_points_and_keeps_its_outline() ->
     assert np.array_equal(big.outline, np.array(tiny, dtype=float))
 
 
-def test_the_farthest_point_is_found_in_any_block() -> None:
-    from pushlog.planning.collision import _farthest_from
+def test_the_farthest_point_is_the_directed_hausdorff_distance_of_scipy() -> None:
+    """The cover radius's kernel against scipy's k-d tree (nearest sample of each dense
+    point, the largest of those): the farthest point anywhere among the dense ones, first,
+    last or between, and random clouds where the kernel's early stop is taken often."""
+    from scipy.spatial import cKDTree
+
+    from pushlog.planning.kernels import farthest_from
 
     points = np.zeros((1, 2))
-    for far in (0, 2047, 2048, 2049, 4200):
+    for far in (0, 2047, 4999):
         dense = np.full((5000, 2), 0.1)
         dense[far] = [3.0, 4.0]
-        assert _farthest_from(dense, points) == pytest.approx(5.0), far
+        assert farthest_from(dense, points) == pytest.approx(5.0), far
+    rng = np.random.default_rng(3)
+    for n, m in ((3000, 40), (20000, 300), (500, 500)):
+        dense, pts = rng.uniform(-1, 1, (n, 2)), rng.uniform(-1, 1, (m, 2))
+        expected = float(cKDTree(pts).query(dense)[0].max())
+        assert farthest_from(dense, pts) == pytest.approx(expected, rel=1e-12)
 
 
 def test_the_check_keeps_the_shape_of_the_poses_and_the_map_origin(tmp_path: Path) -> None:

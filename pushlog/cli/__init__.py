@@ -10,6 +10,14 @@ One module per command group; each registers its commands on :data:`cli` when im
 
 from __future__ import annotations
 
+import os
+
+# numpy's OpenBLAS starts a thread per core when numpy is imported, and they spin: about
+# 0.09 s of CPU time a command, for linear algebra that is all 3 x 3 and 4 x 4 matrices in
+# pushlog. One thread unless the user says otherwise; a worker pool's processes inherit it,
+# so they do not oversubscribe the cores either. Set before anything imports numpy.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 from pushlog.cli import (  # noqa: F401 - each registers its commands on the group
     bench,
     execute,

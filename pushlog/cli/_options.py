@@ -13,7 +13,6 @@ from typing import Any, TypeVar
 import click
 
 from pushlog.modes import Sensing, choices
-from pushlog.parallel import make_executor
 
 # options shared by the planning commands
 LIBRARY_OPTION = click.option(
@@ -70,6 +69,9 @@ def executor_options(f: Callable[..., None]) -> Callable[..., None]:
         address: str | None,
         **kwargs: Any,  # noqa: ANN401
     ) -> None:
+        # multiprocessing's pools: only for the commands that run one (a fast start for the rest)
+        from pushlog.parallel import make_executor  # noqa: PLC0415
+
         f(*args, executor=make_executor(executor_name, workers, address), **kwargs)
 
     g = click.option(

@@ -24,12 +24,12 @@ from pushlog.cli._shared import (
     cli,
 )
 from pushlog.modes import Planner, choices
-from pushlog.parallel import Executor
 
 if TYPE_CHECKING:  # rich and numpy: imported by the commands that use them
     from rich.table import Table
 
     from pushlog.apps.evaluate import Evaluation
+    from pushlog.parallel import Executor
 
 
 @cli.command("evaluate")

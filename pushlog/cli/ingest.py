@@ -22,11 +22,11 @@ from pushlog.cli._shared import (
     _wrote,
     cli,
 )
-from pushlog.parallel import Executor
 from pushlog.stages.params import ReliabilityParams, ResampleParams
 
 if TYPE_CHECKING:  # numpy: imported by the commands that use it
     from pushlog.library.build import BuildParams
+    from pushlog.parallel import Executor
     from pushlog.types.library import Library
     from pushlog.types.trials import TrialsDataset
 

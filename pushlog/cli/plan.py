@@ -19,11 +19,9 @@ from pushlog.cli._options import (
     seed_option,
 )
 from pushlog.cli._shared import (
-    _console,
     _gap_notes,
     _info,
     _one_line,
-    _s,
     _wrote,
     cli,
 )
@@ -195,20 +193,22 @@ def _print_plan(result: Plan, out: Path | None) -> None:
     from pushlog.types.library import sequence_label  # noqa: PLC0415
     from pushlog.types.plan import Status  # noqa: PLC0415
 
-    console = _console()
+    # click.echo, not rich: colours on a terminal only, and no 0.03 s import of rich
+    say = click.echo
     if result.status is Status.EXACT:
-        console.print(
-            f"[green]EXACT[/green]: {len(result.steps)} pushes, {result.nodes} nodes, "
+        exact = click.style("EXACT", fg="green")
+        say(
+            f"{exact}: {len(result.steps)} pushes, {result.nodes} nodes, "
             f"{result.planning_time_s:.3f} s; the robot drives {result.approach_m:.1f} m "
             "between pushes"
         )
         if (record := result.params.get("improve")) is not None:
-            console.print(
+            say(
                 f"  --improve: first plan {record['first_pushes']} pushes, "
                 f"{record['expanded']} of {record['budget']} lattice nodes expanded"
             )
         if (pred := result.params.get("prediction")) is not None:
-            console.print(
+            say(
                 f"  predicted over {pred['runs']} model executions: placed "
                 f"{pred['placed']} ({100 * pred['p_place']:.0f} %), "
                 f"{pred['mean_pushes']:.1f} pushes (90 %: ≤ {pred['p90_pushes']:.0f}), "
@@ -217,11 +217,11 @@ def _print_plan(result: Plan, out: Path | None) -> None:
         for st in result.steps:
             a, b = np.round(st.start, 2).tolist(), np.round(st.expected, 2).tolist()
             name = sequence_label(st.sequence_id)
-            console.print(f"  {st.index:3d}  sequence {name:>3s}  from {a}  to {b}")
+            say(f"  {st.index:3d}  sequence {name:>3s}  from {a}  to {b}")
         if out is not None:
             _wrote(f"wrote {out}")
     elif result.status in (Status.INVALID_START, Status.INVALID_GOAL):
         # bad input, not a planning outcome: an error line like every other command's
         click.echo(f"pushlog: error: {result.status.value}: {_one_line(result.message)}", err=True)
     else:
-        console.print(f"[red]{result.status.value}[/red]: {_s(result.message)}")
+        say(f"{click.style(result.status.value, fg='red')}: {_one_line(result.message)}")

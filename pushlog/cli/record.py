@@ -24,11 +24,11 @@ from pushlog.cli._shared import (
 )
 from pushlog.io.logformat import LogFormat, format_for_path
 from pushlog.models import FLOORS, OBJECTS
-from pushlog.parallel import Executor
 from pushlog.sim.params import RecordParams
 
 if TYPE_CHECKING:  # rich and numpy are imported by the commands that use them: a fast start
     from pushlog.io.live import LiveLog
+    from pushlog.parallel import Executor
 
 
 @cli.command("record")

@@ -6,6 +6,7 @@ The ROS 1 Noetic store in rosbags lacks ``tf2_msgs/TFMessage`` and the legacy
 
 from __future__ import annotations
 
+import hashlib
 import json
 from functools import cache
 from importlib.resources import files
@@ -13,6 +14,8 @@ from importlib.resources import files
 from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
+
+from pushlog.io.lazystore import LazyTypestore, lazy_store
 
 EVENT_MSGTYPE = "pushlog_msgs/msg/TrialEvent"
 PLAN_STEP_MSGTYPE = "pushlog_msgs/msg/PlanStep"
@@ -83,9 +86,25 @@ def _sensing_types() -> dict[str, object]:
     return types
 
 
+def _own_texts_key() -> str:
+    """A digest of the ``.msg`` texts of the types pushlog adds to the stores."""
+    texts = [event_msgdef(), plan_step_msgdef()]
+    texts += [
+        files("pushlog.io").joinpath(f"msg/{f}").read_text("utf-8") for f in _SENSING_MSGS.values()
+    ]
+    return hashlib.sha256("\0".join(texts).encode()).hexdigest()[:16]
+
+
 @cache
-def ros2_writer_typestore() -> Typestore:
-    """Return the ROS 2 store the writer builds messages in: reading store + sensing types."""
+def ros2_writer_typestore() -> LazyTypestore:
+    """Return the ROS 2 store the writer builds messages in: reading store + sensing types.
+
+    Lazy (:mod:`pushlog.io.lazystore`): a type's class is built when it is first used.
+    """
+    return lazy_store(f"ros2_humble writer {_own_texts_key()}", _full_ros2_writer_typestore)
+
+
+def _full_ros2_writer_typestore() -> Typestore:
     store = get_typestore(Stores.ROS2_HUMBLE)
     store.register(get_types_from_msg(event_msgdef(), EVENT_MSGTYPE))
     store.register(get_types_from_msg(plan_step_msgdef(), PLAN_STEP_MSGTYPE))
@@ -94,8 +113,15 @@ def ros2_writer_typestore() -> Typestore:
 
 
 @cache
-def ros1_writer_typestore() -> Typestore:
-    """Return the ROS 1 store the writer builds messages in: reading store + sensing types."""
+def ros1_writer_typestore() -> LazyTypestore:
+    """Return the ROS 1 store the writer builds messages in: reading store + sensing types.
+
+    Lazy, as :func:`ros2_writer_typestore`.
+    """
+    return lazy_store(f"ros1_noetic writer {_own_texts_key()}", _full_ros1_writer_typestore)
+
+
+def _full_ros1_writer_typestore() -> Typestore:
     store = get_typestore(Stores.ROS1_NOETIC)
     types: dict[str, object] = {}
     types.update(get_types_from_msg(_TF_MESSAGE, "tf2_msgs/msg/TFMessage"))

@@ -33,7 +33,6 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from rosbags.rosbag1 import Writer as Bag1Writer
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Bag2Writer
 from rosbags.rosbag2.metadata import dump_qos_v8
@@ -84,7 +83,7 @@ class _Backend(Protocol):
 
 class _McapBackend:
     def __init__(self, path: Path) -> None:
-        self.store = ros2_writer_typestore()
+        self.store: Typestore = ros2_writer_typestore()
         self._file: IO[bytes] = path.open("wb")
         self._writer = McapWriter(
             self._file, compression=CompressionType.ZSTD, enable_data_crcs=True
@@ -130,7 +129,7 @@ class _McapBackend:
 
 class _Ros2Backend:
     def __init__(self, path: Path, storage: str) -> None:
-        self.store = ros2_writer_typestore()
+        self.store: Typestore = ros2_writer_typestore()
         plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
         # Version 8, not rosbags' default 9: version 9 writes offered_qos_profiles as a YAML
         # list, which Humble's rosbag2 (it reads a string for every version >= 4) refuses;
@@ -197,7 +196,10 @@ def pad_bag_header_like_rosbag(path: Path, f: IO[bytes]) -> None:
 
 class _Ros1Backend:
     def __init__(self, path: Path) -> None:
-        self.store = ros1_writer_typestore()
+        # rosbags' ROS 1 package loads its reader too: only for commands that write a bag
+        from rosbags.rosbag1 import Writer as Bag1Writer  # noqa: PLC0415
+
+        self.store: Typestore = ros1_writer_typestore()
         self._writer = Bag1Writer(path)
         self._writer.set_compression(Bag1Writer.CompressionFormat.LZ4)
         self._writer.compressor = roslz4_frame

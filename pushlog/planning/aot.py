@@ -40,6 +40,7 @@ SOURCES = ("jit.py", "collision_kernels.py", "rrt_kernels.py", "lattice_kernels.
 SIGNATURES: dict[str, tuple[str, str, tuple[str, ...]]] = {
     "free_poses": ("collision_kernels", "b1[::1]",
                    ("f8[:, ::1]", "f8", "f8[:, ::1]", "f8[:, ::1]", "f8", "f8", "f8", "f8")),
+    "farthest_from": ("collision_kernels", "f8", ("f8[:, ::1]", "f8[:, ::1]")),
     "achievable": ("collision_kernels", "b1[::1]",
                    ("f8[::1]", "i8[::1]", "f8[:, :, ::1]", "f8[:, :, ::1]", "f8", "f8[:, ::1]",
                     "f8", "f8", "f8[:, ::1]", "f8", "f8[:, ::1]", "f8", "f8", "f8")),

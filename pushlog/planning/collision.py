@@ -25,7 +25,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from pushlog.planning.kernels import free_poses
+from pushlog.planning.kernels import farthest_from, free_poses
 from pushlog.planning.world import Grid
 
 FloatArray = npt.NDArray[np.float64]
@@ -81,29 +81,12 @@ class Footprint:
                 np.array([ring.interpolate(d).coords[0] for d in edge]),
             ]
         )
-        cover = _farthest_from(dense, points) + fine
+        cover = farthest_from(np.ascontiguousarray(dense), np.ascontiguousarray(points)) + fine
         # the circumradius from the outline's vertices: the sample points along the outline
         # need not land on a vertex, and a sharp corner between two of them reaches farther
         vertices = np.asarray(ring.coords, dtype=np.float64)
         radius = float(np.hypot(vertices[:, 0], vertices[:, 1]).max())
         return Footprint(np.array(outline, dtype=np.float64), radius, points, cover, len(boundary))
-
-
-def _farthest_from(dense: FloatArray, points: FloatArray) -> float:
-    """Return the largest distance from a point of ``dense`` to its nearest of ``points``.
-
-    By brute force in blocks (a few hundred samples, a few ten thousand dense points: tens
-    of milliseconds once per outline) rather than scipy.spatial's k-d tree, whose import
-    costs a quarter of a second in every planning command.
-    """
-    worst = 0.0
-    for k in range(0, len(dense), 2048):
-        block = dense[k : k + 2048]
-        d2 = np.square(block[:, None, 0] - points[None, :, 0]) + np.square(
-            block[:, None, 1] - points[None, :, 1]
-        )
-        worst = max(worst, float(d2.min(axis=1).max()))
-    return math.sqrt(worst)
 
 
 @functools.lru_cache(maxsize=64)

@@ -148,3 +148,26 @@ def _edge_free(
     return _all_free(
         x, robot_poses[s], fps[2], rob_points, fps[3], dist, ox, oy, res
     ) and _all_free(x, object_poses[s], fps[0], obj_points, fps[1], dist, ox, oy, res)
+
+
+@njit(cache=True)
+def farthest_from(dense: FloatArray, points: FloatArray) -> float:
+    """Return the largest distance from a point of ``dense`` to its nearest of ``points``.
+
+    The directed Hausdorff distance, exactly: a dense point stops being compared as soon as
+    one sample lies closer than the largest distance found so far (it cannot be the
+    farthest), so most points cost a few comparisons instead of all of them.
+    """
+    worst = 0.0
+    m = points.shape[0]
+    for i in range(dense.shape[0]):
+        x, y = dense[i, 0], dense[i, 1]
+        nearest = np.inf
+        for j in range(m):
+            d2 = (x - points[j, 0]) ** 2 + (y - points[j, 1]) ** 2
+            if d2 < nearest:
+                nearest = d2
+                if nearest <= worst:
+                    break
+        worst = max(worst, nearest)
+    return math.sqrt(worst)

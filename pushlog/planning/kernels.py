@@ -111,6 +111,7 @@ def _load() -> tuple[str, dict[str, Callable[..., Any]]]:
 
 BACKEND, _KERNELS = _load()
 free_poses = _KERNELS["free_poses"]
+farthest_from = _KERNELS["farthest_from"]
 achievable = _KERNELS["achievable"]
 outcomes = _KERNELS["outcomes"]
 bucket_insert = _KERNELS["bucket_insert"]

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -58,21 +59,35 @@ LATTICE_BINS: Final = 16
 LATTICE_MAX_EXPANSIONS: Final = 200_000
 
 
+_SEED: list[int] = []  # the OMPL seed asked for before OMPL was imported (seed_ompl)
+
+
 def ompl_modules() -> tuple[Any, Any, Any]:
-    """Return OMPL's base, geometric and util modules, with OMPL's logging off."""
+    """Return OMPL's base, geometric and util modules, with OMPL's logging off.
+
+    The first call imports OMPL and applies the seed :func:`seed_ompl` kept for it.
+    """
     from ompl import base as ob  # noqa: PLC0415 - heavy import, only when planning
     from ompl import geometric as og  # noqa: PLC0415
     from ompl import util as ou  # noqa: PLC0415
 
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    if _SEED:
+        ou.RNG.setSeed(_SEED.pop())
     return ob, og, ou
 
 
 def seed_ompl(seed: int) -> int:
-    """Re-seed OMPL's global RNG (OMPL wants a seed > 0); return the OMPL seed."""
-    _, _, ou = ompl_modules()
+    """Re-seed OMPL's global RNG (OMPL wants a seed > 0); return the OMPL seed.
+
+    Before OMPL is imported the seed is kept and applied at its import (most plans never
+    need OMPL: the robot's raster and lattice searches find their paths): the same state
+    at its first use either way, without 0.02 s of import for the plans that do not.
+    """
     value = int(seed) % (2**31 - 1) + 1
-    ou.RNG.setSeed(value)
+    _SEED[:] = [value]
+    if "ompl.util" in sys.modules:
+        ompl_modules()
     return value
 
 

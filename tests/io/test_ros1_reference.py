@@ -218,7 +218,7 @@ def test_full_texts_are_the_installed_classes(tmp_path: Path) -> None:
     store = ros1_writer_typestore()
     texts = {
         name: text
-        for name in store.fielddefs
+        for name in store.definitions  # every type it knows, not only those built so far
         if name.split("/")[0] in ROS1_PACKAGES and (text := ros1_full_text(store, name))
     }
     assert len(texts) >= 100
