@@ -81,14 +81,14 @@ def test_the_cache_is_built_when_missing_or_damaged_and_per_key(
     first = lazystore.lazy_store("test key", build)
     (cache,) = tmp_path.glob("typestore-*.pickle")
     assert len(builds) == 1
-    assert pickle.loads(cache.read_bytes()) == first.definitions
+    assert pickle.loads(cache.read_bytes()) == first.definitions  # noqa: S301 - our own file
     again = lazystore.lazy_store("test key", build)
     assert len(builds) == 1
     assert again.definitions == first.definitions
     cache.write_bytes(b"not a pickle")
     lazystore.lazy_store("test key", build)
     assert len(builds) == 2
-    assert pickle.loads(cache.read_bytes()) == first.definitions
+    assert pickle.loads(cache.read_bytes()) == first.definitions  # noqa: S301 - our own file
     cache.write_bytes(pickle.dumps(["a list, not definitions"]))
     lazystore.lazy_store("test key", build)
     assert len(builds) == 3
