@@ -1,0 +1,229 @@
+"""The library store's checks, value by value: each refusal's whole message (the file, the
+value and the fix), each bound at its edge, and the types a loaded library holds."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from pushlog.io.store import MANIFEST, write_manifest
+from pushlog.io.store import library as store
+from pushlog.io.store.library import LibraryError, load_library, require_kept, save_library
+from pushlog.types.library import Library
+
+
+def _saved(library: Library, tmp_path: Path) -> Path:
+    out = tmp_path / "lib"
+    save_library(library, out)
+    return out
+
+
+def _resign(out: Path, edit: Callable[[dict[str, object]], None] = lambda _: None) -> None:
+    """Edit a library's manifest and sign it again: damage the checksums cannot see."""
+    doc = json.loads((out / MANIFEST).read_text())
+    doc.pop("manifest_sha256")
+    doc.pop("files")
+    edit(doc)
+    (out / MANIFEST).unlink()
+    write_manifest(out, doc)
+
+
+def _set_column(out: Path, table: str, column: str, values: list[object], typ: pa.DataType) -> None:
+    t = pq.read_table(out / table)
+    t = t.set_column(t.schema.get_field_index(column), column, pa.array(values, typ))
+    pq.write_table(t, out / table)
+    _resign(out)
+
+
+def _refusal(out: Path) -> str:
+    with pytest.raises(LibraryError) as err:
+        load_library(out)
+    return str(err.value)
+
+
+def _fix(out: Path) -> str:
+    return f"rebuild it with `pushlog build-library TRIALS --out {out} --force`"
+
+
+@pytest.mark.parametrize(
+    ("table", "column", "value", "says"),
+    [
+        ("trials.parquet", "used", "no", "used is 'no', not true or false"),
+        ("sequences.parquet", "kept", "yes", "kept is 'yes', not true or false"),
+        ("trials.parquet", "origin", "simulated", "origin is 'simulated', not 'recorded' or 'executed'"),
+    ],
+)  # fmt: skip
+def test_a_flag_or_origin_of_another_type_is_named_with_its_value(
+    library: Library, tmp_path: Path, table: str, column: str, value: str, says: str
+) -> None:
+    """A boolean column written as text ("no" would read as true) and an origin that is
+    neither: the whole message, the column and the value in it."""
+    out = _saved(library, tmp_path)
+    rows = pq.read_table(out / table).num_rows
+    _set_column(out, table, column, [value] * rows, pa.string())
+    assert _refusal(out) == f"{out}: damaged library (TypeError: {says}); {_fix(out)}"
+
+
+def test_a_library_without_origins_holds_recordings(library: Library, tmp_path: Path) -> None:
+    """Libraries written before executions were merged have no origin column: recorded."""
+    out = _saved(library, tmp_path)
+    t = pq.read_table(out / "trials.parquet")
+    pq.write_table(t.drop_columns(["origin"]), out / "trials.parquet")
+    _resign(out)
+    lib = load_library(out)
+    assert {o.origin for s in lib.sequences for o in s.trials} == {"recorded"}
+
+
+@pytest.mark.parametrize("part", ["object", "robot"])
+def test_a_bad_footprint_names_whose_it_is(library: Library, tmp_path: Path, part: str) -> None:
+    out = _saved(library, tmp_path)
+    _resign(out, lambda d: d[part].update(footprint=[[0, 0], [1, 0]]))  # type: ignore[attr-defined]
+    assert _refusal(out) == (
+        f"{out}: damaged library (DataError: the {part}: footprint must be 3 to 1000 [x, y] "
+        f"points, got shape (2, 2)); {_fix(out)}"
+    )
+
+
+def test_an_object_name_of_the_wrong_type_is_said_whole(library: Library, tmp_path: Path) -> None:
+    out = _saved(library, tmp_path)
+    _resign(out, lambda d: d["object"].update(name=["chair"]))  # type: ignore[attr-defined]
+    assert _refusal(out) == (
+        f"{out}: damaged library (TypeError: object name or sources of the wrong type); {_fix(out)}"
+    )
+
+
+def test_a_nan_frame_names_the_file_the_column_and_the_fix(
+    library: Library, tmp_path: Path
+) -> None:
+    out = _saved(library, tmp_path)
+    values = pq.read_table(out / "frames.parquet").column("cmd_vx").to_pylist()
+    values[3] = float("nan")
+    _set_column(out, "frames.parquet", "cmd_vx", values, pa.float64())
+    message = _refusal(out)
+    assert message.startswith(f"{out / 'frames.parquet'}: column cmd_vx")
+    assert message.endswith(_fix(out))
+
+
+@pytest.mark.parametrize(
+    ("value", "ok"), [(0, False), (1, True), (1_000_000, True), (1_000_001, False)]
+)
+def test_a_manifest_count_is_an_integer_from_one_to_a_million(
+    library: Library, tmp_path: Path, value: int, ok: bool
+) -> None:
+    out = _saved(library, tmp_path)
+    _resign(out, lambda d: d.update(keyframe_every=value))
+    if ok:
+        assert load_library(out).keyframe_every == value
+    else:
+        assert _refusal(out) == (
+            f"{out}: damaged library (ValueError: keyframe_every {value} is not an integer "
+            f"from 1 to 1000000); {_fix(out)}"
+        )
+
+
+def _with_m2(library: Library, tmp_path: Path, m2: np.ndarray, n: int) -> Path:
+    """The library with its first sequence's count and m2 replaced in the table."""
+    out = _saved(library, tmp_path)
+    t = pq.read_table(out / "sequences.parquet")
+    names = [f"m2_{a}{b}" for a in "xyt" for b in "xyt"]
+    assert all(c in t.column_names for c in names), t.column_names
+    for c, v in zip(names, m2.ravel(), strict=True):
+        col = t.column(c).to_pylist()
+        col[0] = float(v)
+        t = t.set_column(t.schema.get_field_index(c), c, pa.array(col, pa.float64()))
+    col = t.column("n").to_pylist()
+    col[0] = n
+    t = t.set_column(t.schema.get_field_index("n"), "n", pa.array(col, t["n"].type))
+    pq.write_table(t, out / "sequences.parquet")
+    _resign(out)
+    return out
+
+
+def test_m2_is_checked_to_a_relative_billionth(library: Library, tmp_path: Path) -> None:
+    """A count of 1 (m2 zero) loads; asymmetry and a negative eigenvalue of exactly the
+    tolerance load, a little more is refused; the tolerance is 1e-9 × max(1, |m2|max)."""
+    small = np.diag([1e-4, 1e-4, 1e-4])
+    big = np.diag([4.0, 4.0, 4.0])
+    cases = [  # (m2, n, loads)
+        (np.zeros((3, 3)), 1, True),
+        (small + np.array([[0, 1e-9, 0], [0, 0, 0], [0, 0, 0]]), 8, True),
+        (small + np.array([[0, 1.5e-9, 0], [0, 0, 0], [0, 0, 0]]), 8, False),
+        (big + np.array([[0, 3.9e-9, 0], [0, 0, 0], [0, 0, 0]]), 8, True),
+        (big + np.array([[0, 4.4e-9, 0], [0, 0, 0], [0, 0, 0]]), 8, False),
+        (np.diag([-1e-9, 1.0, 1.0]), 8, True),
+        (np.diag([-1.5e-9, 1.0, 1.0]), 8, False),
+        (np.eye(3) * 1e-4, 0, False),
+    ]
+    for k, (m2, n, loads) in enumerate(cases):
+        out = _with_m2(library, tmp_path / str(k), m2, n)
+        if loads:
+            got = load_library(out).sequences[0]
+            assert got.stats.n == n and np.array_equal(got.stats.m2, m2), k
+        else:
+            first = pq.read_table(out / "sequences.parquet").column("sequence_id")[0].as_py()
+            assert _refusal(out) == (
+                f"{out}: sequence {first} has a count of {n} or an m2 that is not positive "
+                f"semi-definite; {_fix(out)}"
+            ), k
+
+
+def test_a_loaded_library_holds_the_types_it_was_saved_with(
+    library: Library, tmp_path: Path
+) -> None:
+    out = _saved(library, tmp_path)
+    lib = load_library(out)
+    for s in lib.sequences:
+        assert s.sequence.t_ns.dtype == np.int64
+        assert s.sequence.keyframes.dtype == np.int64
+        assert s.sequence.object_in_start.dtype == np.float64
+    assert [s.sequence.t_ns.tolist() for s in lib.sequences] == [
+        s.sequence.t_ns.tolist() for s in library.sequences
+    ]
+
+
+def test_empty_and_unreliable_libraries_are_said_whole(library: Library) -> None:
+    with pytest.raises(LibraryError) as err:
+        require_kept(dataclasses.replace(library, sequences=()), "libs/x")
+    assert str(err.value) == (
+        "libs/x: the library is empty; build it from trials with `pushlog build-library`"
+    )
+    dropped = tuple(dataclasses.replace(s, kept=False) for s in library.sequences)
+    with pytest.raises(LibraryError) as err:
+        require_kept(dataclasses.replace(library, sequences=dropped), "libs/x")
+    assert str(err.value) == (
+        "libs/x: none of the library's 10 sequences passed the reliability filter; record "
+        "more trials or rebuild with larger --max-std-xy/--max-std-theta"
+    )
+
+
+def test_a_library_replaced_on_every_read_is_said_so(
+    library: Library, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A writer that replaces the library during each of the reads (its content hash
+    differs before and after each): the read is tried SNAPSHOT_TRIES times, then refused
+    with what is going on and what to do."""
+    out = _saved(library, tmp_path)
+    hashes = iter(range(1000))
+    reads: list[Path] = []
+    real_load = store.load_library
+
+    def counting_load(path: Path) -> Library:
+        reads.append(path)
+        return real_load(path)
+
+    monkeypatch.setattr(store, "content_hash", lambda _: str(next(hashes)))
+    monkeypatch.setattr(store, "load_library", counting_load)
+    with pytest.raises(LibraryError) as err:
+        store.load_library_snapshot(out)
+    assert len(reads) == store.SNAPSHOT_TRIES == 5
+    assert str(err.value) == (
+        f"{out}: the library changed on each of 5 reads (another pushlog is replacing it "
+        "again and again); wait for that writer to finish and run this again"
+    )
