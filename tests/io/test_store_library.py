@@ -227,3 +227,52 @@ def test_a_library_replaced_on_every_read_is_said_so(
         f"{out}: the library changed on each of 5 reads (another pushlog is replacing it "
         "again and again); wait for that writer to finish and run this again"
     )
+
+
+@pytest.mark.parametrize("name", ["sequences.parquet", "frames.parquet", "trials.parquet"])
+def test_an_edited_table_fails_its_checksum_and_says_how_to_rebuild(
+    library: Library, tmp_path: Path, name: str
+) -> None:
+    out = _saved(library, tmp_path)
+    with (out / name).open("ab") as f:
+        f.write(b"\0")
+    assert _refusal(out) == (f"{out / name}: fails its checksum (damaged or edited); {_fix(out)}")
+
+
+def test_an_edited_manifest_fails_its_checksum_and_says_how_to_rebuild(
+    library: Library, tmp_path: Path
+) -> None:
+    out = _saved(library, tmp_path)
+    doc = json.loads((out / MANIFEST).read_text())
+    doc["batch_size"] = doc["batch_size"] + 1
+    (out / MANIFEST).write_text(json.dumps(doc))
+    assert _refusal(out) == (
+        f"{out}: {MANIFEST} fails its checksum (damaged or edited); {_fix(out)}"
+    )
+
+
+def test_a_sequence_whose_frames_do_not_add_up_is_named(library: Library, tmp_path: Path) -> None:
+    out = _saved(library, tmp_path)
+    t = pq.read_table(out / "sequences.parquet")
+    frames = t.column("frames").to_pylist()
+    first = t.column("sequence_id")[0].as_py()
+    _set_column(out, "sequences.parquet", "frames", [frames[0] + 1, *frames[1:]], t["frames"].type)
+    assert _refusal(out) == (
+        f"{out}: sequence {first} has {frames[0]} frames, sequences.parquet says "
+        f"{frames[0] + 1}; {_fix(out)}"
+    )
+
+
+def test_a_sequence_with_no_trial_rows_loads_with_none(library: Library, tmp_path: Path) -> None:
+    """The trials table need not hold a row for every sequence (an old library)."""
+    out = _saved(library, tmp_path)
+    first = library.sequences[0].sequence_id
+    t = pq.read_table(out / "trials.parquet")
+    keep = [k for k, s in enumerate(t.column("sequence_id").to_pylist()) if s != first]
+    pq.write_table(t.take(keep), out / "trials.parquet")
+    _resign(out)
+    lib = load_library(out)
+    assert lib.sequences[0].trials == ()
+    assert [len(s.trials) for s in lib.sequences[1:]] == [
+        len(s.trials) for s in library.sequences[1:]
+    ]
