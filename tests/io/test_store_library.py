@@ -276,3 +276,54 @@ def test_a_sequence_with_no_trial_rows_loads_with_none(library: Library, tmp_pat
     assert [len(s.trials) for s in lib.sequences[1:]] == [
         len(s.trials) for s in library.sequences[1:]
     ]
+
+
+# ---- the store helpers every store reads through (pushlog.io.store) ----
+
+
+def test_a_signed_file_that_is_no_parquet_says_so_with_arrows_reason(
+    library: Library, tmp_path: Path
+) -> None:
+    out = _saved(library, tmp_path)
+    (out / "frames.parquet").write_bytes(b"not parquet at all")
+    _resign(out)
+    message = _refusal(out)
+    head = f"{out / 'frames.parquet'}: damaged Parquet table (ArrowInvalid: "
+    assert message.startswith(head), message
+    assert message.endswith(f"); {_fix(out)}")
+
+
+def test_a_table_too_large_decoded_names_the_file_and_the_limit(
+    library: Library, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from pushlog.errors import ConfigError
+
+    out = _saved(library, tmp_path)
+    monkeypatch.setenv("PUSHLOG_MAX_TABLE_BYTES", "10")
+    with pytest.raises(ConfigError) as err:
+        load_library(out)
+    message = str(err.value)
+    assert message.startswith(f"{out / 'sequences.parquet'}: the table decoded is "), message
+    assert ", more than the limit of 10 bytes of a store's table, decoded; " in message
+
+
+def test_first_lines_are_one_line_of_at_most_200_characters() -> None:
+    from pushlog.io.store import _first_line
+
+    assert _first_line(ValueError("a\n  b\tc")) == "ValueError: a b c"
+    assert _first_line(OSError("x" * 300)) == "OSError: " + "x" * 200
+
+
+def test_finite_columns_come_back_as_float64_and_a_word_is_named(tmp_path: Path) -> None:
+    from pushlog.io.store import check_finite
+
+    got = check_finite(tmp_path, "column n", [1, 2, 3], LibraryError, "the fix")
+    assert got.dtype == np.float64 and got.tolist() == [1.0, 2.0, 3.0]
+    with pytest.raises(LibraryError) as err:
+        check_finite(tmp_path, "column n", [1, "two"], LibraryError, "the fix")
+    assert str(err.value) == (
+        f"{tmp_path}: column n holds a non-number (ValueError: could not convert string to "
+        "float: 'two'); the fix"
+    )
+    with pytest.raises(LibraryError, match=r": column n holds NaN or inf; the fix$"):
+        check_finite(tmp_path, "column n", [1.0, float("inf")], LibraryError, "the fix")
