@@ -327,3 +327,119 @@ def test_finite_columns_come_back_as_float64_and_a_word_is_named(tmp_path: Path)
     )
     with pytest.raises(LibraryError, match=r": column n holds NaN or inf; the fix$"):
         check_finite(tmp_path, "column n", [1.0, float("inf")], LibraryError, "the fix")
+
+
+def _signed(out: Path, edit: Callable[[dict[str, object]], None]) -> None:
+    """Edit the manifest as written, ``files`` included, and sign it again by hand."""
+    from pushlog.io.store import _canonical, _sha256
+
+    doc = json.loads((out / MANIFEST).read_text())
+    edit(doc)
+    doc["manifest_sha256"] = _sha256(_canonical(doc))
+    (out / MANIFEST).write_text(json.dumps(doc))
+
+
+def test_no_directory_or_a_file_is_no_library(tmp_path: Path) -> None:
+    (tmp_path / "a-file").write_text("x")
+    for path, why in ((tmp_path / "nothing", "no such directory"), (tmp_path / "a-file", "a file")):
+        assert _refusal(path) == (
+            f"{path}: not a library ({why}); pass a directory made by `pushlog build-library`"
+        )
+
+
+def test_a_manifest_of_exactly_the_limit_loads_and_one_byte_more_is_refused(
+    library: Library, tmp_path: Path
+) -> None:
+    """8 MiB of manifest (padded with JSON whitespace, which its signature ignores) is
+    read whole; a byte more is refused by its size before it is read."""
+    from pushlog.io.store import MAX_MANIFEST_BYTES
+
+    out = _saved(library, tmp_path)
+    body = (out / MANIFEST).read_bytes().rstrip()
+    assert body.endswith(b"}")
+
+    def padded(size: int) -> bytes:  # the closing brace last: a byte short is no JSON
+        return body[:-1] + b" " * (size - len(body)) + b"}"
+
+    (out / MANIFEST).write_bytes(padded(MAX_MANIFEST_BYTES))
+    assert len(load_library(out).sequences) == len(library.sequences)
+    (out / MANIFEST).write_bytes(padded(MAX_MANIFEST_BYTES + 1))
+    assert _refusal(out) == (
+        f"{out}: damaged {MANIFEST} ({MAX_MANIFEST_BYTES + 1} bytes, not a pushlog manifest); "
+        f"{_fix(out)}"
+    )
+
+
+def test_a_manifest_that_is_no_object_or_lists_no_checksums_is_named(
+    library: Library, tmp_path: Path
+) -> None:
+    out = _saved(library, tmp_path)
+    good = (out / MANIFEST).read_bytes()
+    (out / MANIFEST).write_text("[1, 2]")
+    assert _refusal(out) == (
+        f"{out}: {MANIFEST} is not a library's (kind None); pass a directory made by "
+        "`pushlog build-library`"
+    )
+    (out / MANIFEST).write_bytes(good)
+    _signed(out, lambda d: d.update(files={"frames.parquet": 5}))
+    assert _refusal(out) == f"{out}: damaged {MANIFEST} (no file checksums); {_fix(out)}"
+    (out / MANIFEST).write_bytes(good)
+    _signed(out, lambda d: d["files"].pop("trials.parquet"))  # type: ignore[attr-defined]
+    assert _refusal(out) == f"{out}: {MANIFEST} lists no trials.parquet; {_fix(out)}"
+
+
+def test_a_number_beyond_a_double_is_quoted_to_40_characters(
+    library: Library, tmp_path: Path
+) -> None:
+    out = _saved(library, tmp_path)
+    text = (out / MANIFEST).read_text()
+    huge = "1" + "0" * 400 + ".5"
+    (out / MANIFEST).write_text(
+        text.replace('"keyframe_every": ', f'"x": {huge}, "keyframe_every": ')
+    )
+    assert _refusal(out) == (
+        f"{out}: damaged {MANIFEST} (ValueError: {huge[:40]} is beyond a double); {_fix(out)}"
+    )
+
+
+def test_a_fifo_in_a_library_is_refused_without_waiting(library: Library, tmp_path: Path) -> None:
+    """A FIFO where a file should be (nobody writes it: a read would wait forever)."""
+    import os
+
+    from pushlog.errors import ConfigError
+
+    out = _saved(library, tmp_path)
+    (out / "trials.parquet").unlink()
+    os.mkfifo(out / "trials.parquet")
+    assert _refusal(out) == (
+        f"{out / 'trials.parquet'}: cannot read (ConfigError: {out / 'trials.parquet'}: "
+        f"trials.parquet is a pipe (FIFO), not a file; give the path of a file); {_fix(out)}"
+    )
+    (out / MANIFEST).unlink()
+    os.mkfifo(out / MANIFEST)
+    with pytest.raises(ConfigError) as err:
+        load_library(out)
+    assert str(err.value) == (
+        f"{out / MANIFEST}: {MANIFEST} is a pipe (FIFO), not a file; give the path of a file"
+    )
+
+
+def test_a_parquet_table_damaged_past_its_footer_says_so(library: Library, tmp_path: Path) -> None:
+    """Its footer reads (rows and size are checked from it), its pages do not decode."""
+    out = _saved(library, tmp_path)
+    good = (out / "frames.parquet").read_bytes()
+    said = []
+    for at in range(8, min(len(good) // 2, 4000), 97):
+        bad = bytearray(good)
+        bad[at : at + 24] = b"\xff" * 24
+        (out / "frames.parquet").write_bytes(bytes(bad))
+        _resign(out)
+        try:
+            load_library(out)
+        except LibraryError as err:
+            said.append(str(err))
+    damaged = [m for m in said if ": damaged Parquet table (" in m]
+    assert damaged, said[:3]
+    for message in damaged:
+        assert message.startswith(f"{out / 'frames.parquet'}: damaged Parquet table ("), message
+        assert message.endswith(f"); {_fix(out)}") and "NoneType" not in message
