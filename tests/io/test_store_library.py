@@ -443,3 +443,30 @@ def test_a_parquet_table_damaged_past_its_footer_says_so(library: Library, tmp_p
     for message in damaged:
         assert message.startswith(f"{out / 'frames.parquet'}: damaged Parquet table ("), message
         assert message.endswith(f"); {_fix(out)}") and "NoneType" not in message
+
+
+def test_a_directory_s_content_hash_is_its_sorted_names_and_bytes(tmp_path: Path) -> None:
+    """The oracle: sha256 over each file's path and bytes, in sorted order, by hashlib;
+    a renamed file changes it; a FIFO given is refused, not waited on."""
+    import hashlib
+    import os
+
+    from pushlog.errors import ConfigError
+    from pushlog.io.store import content_hash
+
+    d = tmp_path / "d"
+    (d / "sub").mkdir(parents=True)
+    (d / "a.txt").write_bytes(b"alpha" * 300_000)  # over one read block
+    (d / "sub" / "b.bin").write_bytes(b"beta")
+    expected = hashlib.sha256(b"a.txt" + b"alpha" * 300_000 + b"sub/b.bin" + b"beta")
+    assert content_hash(d) == expected.hexdigest()
+    assert content_hash(d / "sub" / "b.bin") == hashlib.sha256(b"beta").hexdigest()
+    (d / "a.txt").rename(d / "c.txt")
+    assert content_hash(d) != expected.hexdigest()
+    os.mkfifo(d / "pipe")
+    assert content_hash(d) == content_hash(d)  # only files count in a directory
+    with pytest.raises(ConfigError) as err:
+        content_hash(d / "pipe")
+    assert str(err.value) == (
+        f"{d / 'pipe'}: it is a pipe (FIFO), not a file; give the path of a file"
+    )
