@@ -470,3 +470,33 @@ def test_a_directory_s_content_hash_is_its_sorted_names_and_bytes(tmp_path: Path
     assert str(err.value) == (
         f"{d / 'pipe'}: it is a pipe (FIFO), not a file; give the path of a file"
     )
+
+
+def test_the_sequences_table_reads_in_pandas_as_the_library_s_statistics(
+    library: Library, tmp_path: Path
+) -> None:
+    """What a pandas user sees per sequence: the sample standard deviations (from m2 and
+    n, computed here; NaN for a single trial, finite from two), the means, the frame count
+    and the duration."""
+    from pushlog.types.library import OutcomeStats
+
+    seqs = list(library.sequences)
+    one, two = seqs[0].stats, seqs[1].stats
+    seqs[0] = dataclasses.replace(seqs[0], stats=OutcomeStats(1, one.mean, np.zeros((3, 3))))
+    m2 = np.diag([0.04, 0.09, 0.01])
+    seqs[1] = dataclasses.replace(seqs[1], stats=OutcomeStats(2, two.mean, m2))
+    lib = dataclasses.replace(library, sequences=tuple(seqs))
+    out = tmp_path / "lib"
+    save_library(lib, out)
+    table = pq.read_table(out / "sequences.parquet").to_pandas()
+    assert table["std_x"].isna().tolist()[0] and table["std_theta"].isna().tolist()[0]
+    row = table.iloc[1]
+    assert (row["std_x"], row["std_y"], row["std_theta"]) == pytest.approx((0.2, 0.3, 0.1))
+    for k, s in enumerate(lib.sequences[2:], start=2):
+        r = table.iloc[k]
+        expected = np.sqrt(np.diag(s.stats.m2) / (s.stats.n - 1))
+        got = [r["std_x"], r["std_y"], r["std_theta"]]
+        assert got == pytest.approx(expected.tolist(), rel=1e-12)
+        assert [r["mean_x"], r["mean_y"], r["mean_theta"]] == s.stats.mean.tolist()
+        assert r["frames"] == len(s.sequence.t_ns)
+        assert r["duration_s"] == pytest.approx(s.sequence.t_ns[-1] / 1e9)
