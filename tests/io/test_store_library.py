@@ -499,4 +499,4 @@ def test_the_sequences_table_reads_in_pandas_as_the_library_s_statistics(
         assert got == pytest.approx(expected.tolist(), rel=1e-12)
         assert [r["mean_x"], r["mean_y"], r["mean_theta"]] == s.stats.mean.tolist()
         assert r["frames"] == len(s.sequence.t_ns)
-        assert r["duration_s"] == pytest.approx(s.sequence.t_ns[-1] / 1e9)
+        assert r["duration_s"] == s.sequence.t_ns[-1] / 1e9
