@@ -500,3 +500,9 @@ def test_the_sequences_table_reads_in_pandas_as_the_library_s_statistics(
         assert [r["mean_x"], r["mean_y"], r["mean_theta"]] == s.stats.mean.tolist()
         assert r["frames"] == len(s.sequence.t_ns)
         assert r["duration_s"] == s.sequence.t_ns[-1] / 1e9
+        assert r["outliers"] == s.outliers and r["sequence_id"] == s.sequence_id
+    frames = pq.read_table(out / "frames.parquet").to_pandas()
+    for s in lib.sequences:
+        rows = frames[frames["sequence_id"] == s.sequence_id]
+        assert rows["frame"].tolist() == list(range(len(s.sequence.t_ns)))
+        assert np.flatnonzero(rows["keyframe"].to_numpy()).tolist() == s.sequence.keyframes.tolist()
