@@ -322,6 +322,54 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.io.store.library.x__sequences_table__mutmut_69": (
+        "zip's strict flag: the nine m2 names and the nine m2 values always match"
+    ),
+    "pushlog.io.store.library.x__sequences_table__mutmut_72": (
+        "zip's strict flag: the nine m2 names and the nine m2 values always match"
+    ),
+    "pushlog.io.store.library.x__sequences_table__mutmut_75": (
+        "zip's strict flag: the nine m2 names and the nine m2 values always match"
+    ),
+    "pushlog.io.store.library.x__library_sequence__mutmut_23": (
+        "t_ns not cast to int64 here: Sequence validates it to int64 itself"
+    ),
+    "pushlog.io.store.library.x_load_library_snapshot__mutmut_2": (
+        "the identity of a path that is no directory is only compared with itself; the "
+        "hash returned is taken only after a directory loaded"
+    ),
+    "pushlog.io.store.library.x_load_library_snapshot__mutmut_4": (
+        "another constant for a path that is no directory: compared only with itself"
+    ),
+    "pushlog.io.store.library.x_load_library_snapshot__mutmut_5": (
+        "another constant for an unreadable path: compared only with itself"
+    ),
+    "pushlog.io.store.library.x__library__mutmut_61": (
+        "sequence ids compared as int32 (the column's type) or int64: the same matches"
+    ),
+    "pushlog.io.store.library.x__library__mutmut_63": (
+        "sequence ids compared as int32 (the column's type) or int64: the same matches"
+    ),
+    "pushlog.io.store.library.x__sequences_table__mutmut_5": (
+        "OutcomeStats.std is NaN itself while n < 2"
+    ),
+    "pushlog.io.store.library.x__sequences_table__mutmut_12": ("a fourth NaN that no column reads"),
+    "pushlog.io.store.x_read_table__mutmut_41": (
+        "use_threads only changes Arrow's thread pool, not the table read"
+    ),
+    "pushlog.io.store.x_read_table__mutmut_42": (
+        "use_threads only changes Arrow's thread pool, not the table read"
+    ),
+    "pushlog.io.store.x_content_hash__mutmut_17": ("the read block's size: the same digest"),
+    "pushlog.io.store.x_content_hash__mutmut_19": ("the read block's size: the same digest"),
+    "pushlog.io.store.x_content_hash__mutmut_20": ("the read block's size: the same digest"),
+    "pushlog.io.store.x_read_manifest__mutmut_22": (
+        "reads a manifest whole instead of one byte past the limit: the same check after "
+        "(only the memory of a file that grows past 8 MiB between stat and read differs)"
+    ),
+    "pushlog.io.store.x_read_manifest__mutmut_24": (
+        "one byte more read past the limit: the same check after"
+    ),
     "pushlog.library.mirror.x__has_twin__mutmut_3": (
         "the first row of the first two reflected rows is the first row reflected"
     ),

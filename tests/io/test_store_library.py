@@ -506,3 +506,20 @@ def test_the_sequences_table_reads_in_pandas_as_the_library_s_statistics(
         rows = frames[frames["sequence_id"] == s.sequence_id]
         assert rows["frame"].tolist() == list(range(len(s.sequence.t_ns)))
         assert np.flatnonzero(rows["keyframe"].to_numpy()).tolist() == s.sequence.keyframes.tolist()
+
+
+def test_the_tables_columns_have_the_types_a_reader_expects(
+    library: Library, tmp_path: Path
+) -> None:
+    """Flags as booleans, ids and frame numbers as integers, times as int64 nanoseconds."""
+    out = _saved(library, tmp_path)
+    frames = pq.read_schema(out / "frames.parquet")
+    assert str(frames.field("keyframe").type) == "bool"
+    assert str(frames.field("sequence_id").type) == "int32"
+    assert str(frames.field("frame").type) == "int32"
+    assert str(frames.field("t_rel_ns").type) == "int64"
+    assert str(frames.field("cmd_vx").type) == "double"
+    seqs = pq.read_schema(out / "sequences.parquet")
+    assert str(seqs.field("kept").type) == "bool"
+    assert str(seqs.field("n").type) == "int64"
+    assert str(seqs.field("m2_xy").type) == "double"
