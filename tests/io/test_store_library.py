@@ -523,3 +523,35 @@ def test_the_tables_columns_have_the_types_a_reader_expects(
     assert str(seqs.field("kept").type) == "bool"
     assert str(seqs.field("n").type) == "int64"
     assert str(seqs.field("m2_xy").type) == "double"
+
+
+def test_the_manifest_counts_and_the_tables_are_zstd_compressed(
+    library: Library, tmp_path: Path
+) -> None:
+    out = _saved(library, tmp_path)
+    doc = json.loads((out / MANIFEST).read_text())
+    assert doc["counts"] == {"sequences": len(library.sequences), "kept": len(library.kept)}
+    for name in ("sequences.parquet", "frames.parquet", "trials.parquet"):
+        meta = pq.ParquetFile(out / name).metadata
+        assert meta.row_group(0).column(0).compression == "ZSTD", name
+
+
+def test_an_empty_library_is_not_written_and_one_without_trials_keeps_its_columns(
+    library: Library, tmp_path: Path
+) -> None:
+    with pytest.raises(LibraryError) as err:
+        save_library(dataclasses.replace(library, sequences=()), tmp_path / "empty")
+    assert str(err.value) == (
+        f"{tmp_path / 'empty'}: refusing to write an empty library; ingest some trials first"
+    )
+    assert not (tmp_path / "empty").exists()
+    bare = tuple(dataclasses.replace(s, trials=()) for s in library.sequences)
+    out = tmp_path / "bare"
+    save_library(dataclasses.replace(library, sequences=bare), out)
+    schema = pq.read_schema(out / "trials.parquet")
+    assert [(f.name, str(f.type)) for f in schema] == [
+        ("sequence_id", "int64"), ("log", "string"), ("log_trial", "int64"),
+        ("final_x", "double"), ("final_y", "double"), ("final_theta", "double"),
+        ("used", "bool"), ("reason", "string"), ("origin", "string"),
+    ]  # fmt: skip
+    assert all(s.trials == () for s in load_library(out).sequences)
