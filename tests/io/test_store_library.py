@@ -555,3 +555,30 @@ def test_an_empty_library_is_not_written_and_one_without_trials_keeps_its_column
         ("used", "bool"), ("reason", "string"), ("origin", "string"),
     ]  # fmt: skip
     assert all(s.trials == () for s in load_library(out).sequences)
+
+
+def test_each_column_says_its_unit_and_frame() -> None:
+    """The table of units and frames a pandas or pyarrow reader finds on each column."""
+    from pushlog.io.store import column_meta
+
+    sq = "S (Welford's sum of squared deviations of x, y, theta)"
+    expected = {
+        "t_rel_ns": {"unit": "ns"},
+        "duration_s": {"unit": "s"},
+        "m2_xx": {"unit": "m²", "frame": sq},
+        "m2_xy": {"unit": "m²", "frame": sq},
+        "m2_yy": {"unit": "m²", "frame": sq},
+        "m2_tt": {"unit": "rad²", "frame": sq},
+        "m2_xt": {"unit": "m·rad", "frame": sq},
+        "m2_ty": {"unit": "m·rad", "frame": sq},
+        "mean_theta": {"unit": "rad", "frame": "S (the outcome's mean, the object in its start-rest frame)"},
+        "cmd_vy": {"unit": "m/s", "frame": "base_link (the commanded body twist)"},
+        "cmd_omega": {"unit": "rad/s", "frame": "base_link (the commanded body twist)"},
+        "robot_in_object_x": {"unit": "m", "frame": "object (℘R: the robot in the object's frame)"},
+        "final_y": {"unit": "m", "frame": "S (the trial's final rest pose)"},
+        "sequence_id": {},
+        "kept": {},
+        "mean_q": {},
+        "cmd_x2": {},
+    }  # fmt: skip
+    assert {name: column_meta(name) for name in expected} == expected
