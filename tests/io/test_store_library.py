@@ -582,3 +582,22 @@ def test_each_column_says_its_unit_and_frame() -> None:
         "cmd_x2": {},
     }  # fmt: skip
     assert {name: column_meta(name) for name in expected} == expected
+
+
+def test_a_manifest_is_sorted_indented_json_over_the_files_beside_it(tmp_path: Path) -> None:
+    """What a reviewer diffs: two-space indented JSON with sorted keys; the files listed
+    are the regular files beside it (a subdirectory is no file of the store)."""
+    import hashlib
+
+    d = tmp_path / "store"
+    (d / "sub").mkdir(parents=True)
+    (d / "b.parquet").write_bytes(b"bee")
+    (d / "a.parquet").write_bytes(b"ay")
+    write_manifest(d, {"kind": "test", "z": 1, "a": {"y": 2, "b": 3}})
+    text = (d / MANIFEST).read_text()
+    doc = json.loads(text)
+    assert text == json.dumps(doc, indent=2, sort_keys=True) + "\n"
+    assert doc["files"] == {
+        "a.parquet": hashlib.sha256(b"ay").hexdigest(),
+        "b.parquet": hashlib.sha256(b"bee").hexdigest(),
+    }
