@@ -601,3 +601,13 @@ def test_a_manifest_is_sorted_indented_json_over_the_files_beside_it(tmp_path: P
         "a.parquet": hashlib.sha256(b"ay").hexdigest(),
         "b.parquet": hashlib.sha256(b"bee").hexdigest(),
     }
+
+
+def test_a_nan_never_reaches_a_manifest(tmp_path: Path) -> None:
+    """JSON has no NaN: a store whose parameters hold one is refused before a byte of its
+    manifest is written (pushlog reads NaN in a manifest as damage)."""
+    d = tmp_path / "store"
+    d.mkdir()
+    with pytest.raises(ValueError, match="not JSON compliant"):
+        write_manifest(d, {"kind": "test", "params": {"zeta": float("nan")}})
+    assert not (d / MANIFEST).exists()
