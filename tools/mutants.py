@@ -322,6 +322,12 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.io.store.x_described__mutmut_3": (
+        "an empty metadata dict on a column without unit or frame reads as none"
+    ),
+    "pushlog.io.store.library.x_save_library__mutmut_23": (
+        "pyarrow takes compression names in either case: the same ZSTD tables"
+    ),
     "pushlog.io.store.library.x__sequences_table__mutmut_69": (
         "zip's strict flag: the nine m2 names and the nine m2 values always match"
     ),
