@@ -322,6 +322,9 @@ EDITS: tuple[Edit, ...] = (
 
 # mutmut's mutants that cannot change what the code computes, and why (by mutant name)
 EQUIVALENT: dict[str, str] = {
+    "pushlog.io.store.x__canonical__mutmut_6": (
+        "allow_nan=None is falsy: json refuses NaN as with False"
+    ),
     "pushlog.io.store.x_described__mutmut_3": (
         "an empty metadata dict on a column without unit or frame reads as none"
     ),
