@@ -76,7 +76,7 @@ def main() -> None:
     )
     print(
         f"pushlog serve (one process):   median {statistics.median(warm):.3f} s, "
-        f"p90 {_p90(warm):.3f} s; first request {warm[0]:.3f} s (loads the kernels); "
+        f"p90 {_p90(warm):.3f} s; first request {warm[0]:.3f} s (its imports and caches); "
         f"{total:.1f} s for all"
     )
     print(f"same plans both ways: {cold_plans == warm_plans}")
