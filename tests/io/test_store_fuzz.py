@@ -24,13 +24,14 @@ import pytest
 from pushlog import api
 from pushlog.apps.ingest import IngestParams, ingest
 from pushlog.errors import PushlogError
-from pushlog.io.store import MANIFEST, write_manifest
+from pushlog.io.store import MANIFEST
 from pushlog.io.store.library import LibraryError, load_library, save_library
 from pushlog.io.store.plan import read_plan
 from pushlog.io.store.trials import load_trials, save_trials
 from pushlog.io.topicmap import TopicMap
 from pushlog.types.library import Library
 from tests.conftest import reachable_goal
+from tests.io.stores import restamped
 
 N_CASES = int(os.environ.get("PUSHLOG_FUZZ_CASES", "60"))
 ROOT = Path(__file__).resolve().parents[2]
@@ -123,16 +124,6 @@ def test_a_damaged_plan_is_detected(library: Library, tmp_path: Path) -> None:
     assert outcomes["error"] >= N_CASES * 0.5, outcomes
 
 
-def _restamped(out: Path, edit: Callable[[dict[str, object]], None]) -> None:
-    """Edit a library's manifest and re-sign it: damage that checksums cannot see."""
-    doc = json.loads((out / MANIFEST).read_text())
-    doc.pop("manifest_sha256")
-    doc.pop("files")
-    edit(doc)
-    (out / MANIFEST).unlink()
-    write_manifest(out, doc)
-
-
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
@@ -154,7 +145,7 @@ def test_signed_but_invalid_manifests_are_refused(
 ) -> None:
     out = tmp_path / "lib"
     save_library(library, out)
-    _restamped(out, edit)
+    restamped(out, edit)
     with pytest.raises(LibraryError, match=message):
         load_library(out)
 
@@ -180,7 +171,7 @@ def test_signed_but_invalid_tables_are_refused(
     values[0] = value
     t = t.set_column(t.schema.get_field_index(column), column, pa.array(values, t[column].type))
     pq.write_table(t, out / table)
-    _restamped(out, lambda _: None)
+    restamped(out, lambda _: None)
     with pytest.raises(LibraryError, match=message):
         load_library(out)
 
@@ -320,7 +311,7 @@ def _edit_signed(out: Path, table: str, column: str, edit: Callable[[list[object
     edit(values)
     t = t.set_column(t.schema.get_field_index(column), column, pa.array(values, t[column].type))
     pq.write_table(t, out / table)
-    _restamped(out, lambda _: None)
+    restamped(out, lambda _: None)
 
 
 @pytest.mark.parametrize(
@@ -449,7 +440,7 @@ def test_a_signed_trials_manifest_with_a_bad_object_setting_is_refused(
     def edit(doc: dict[str, object]) -> None:
         doc["object"][key] = value  # type: ignore[index]
 
-    _restamped(out, edit)
+    restamped(out, edit)
     if ok:
         assert getattr(load_trials(out).obj, key) == value
         return

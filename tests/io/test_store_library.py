@@ -17,6 +17,7 @@ from pushlog.io.store import MANIFEST, write_manifest
 from pushlog.io.store import library as store
 from pushlog.io.store.library import LibraryError, load_library, require_kept, save_library
 from pushlog.types.library import Library
+from tests.io.stores import restamped
 
 
 def _saved(library: Library, tmp_path: Path) -> Path:
@@ -25,21 +26,11 @@ def _saved(library: Library, tmp_path: Path) -> Path:
     return out
 
 
-def _resign(out: Path, edit: Callable[[dict[str, object]], None] = lambda _: None) -> None:
-    """Edit a library's manifest and sign it again: damage the checksums cannot see."""
-    doc = json.loads((out / MANIFEST).read_text())
-    doc.pop("manifest_sha256")
-    doc.pop("files")
-    edit(doc)
-    (out / MANIFEST).unlink()
-    write_manifest(out, doc)
-
-
 def _set_column(out: Path, table: str, column: str, values: list[object], typ: pa.DataType) -> None:
     t = pq.read_table(out / table)
     t = t.set_column(t.schema.get_field_index(column), column, pa.array(values, typ))
     pq.write_table(t, out / table)
-    _resign(out)
+    restamped(out)
 
 
 def _refusal(out: Path) -> str:
@@ -76,7 +67,7 @@ def test_a_library_without_origins_holds_recordings(library: Library, tmp_path: 
     out = _saved(library, tmp_path)
     t = pq.read_table(out / "trials.parquet")
     pq.write_table(t.drop_columns(["origin"]), out / "trials.parquet")
-    _resign(out)
+    restamped(out)
     lib = load_library(out)
     assert {o.origin for s in lib.sequences for o in s.trials} == {"recorded"}
 
@@ -84,7 +75,7 @@ def test_a_library_without_origins_holds_recordings(library: Library, tmp_path: 
 @pytest.mark.parametrize("part", ["object", "robot"])
 def test_a_bad_footprint_names_whose_it_is(library: Library, tmp_path: Path, part: str) -> None:
     out = _saved(library, tmp_path)
-    _resign(out, lambda d: d[part].update(footprint=[[0, 0], [1, 0]]))  # type: ignore[attr-defined]
+    restamped(out, lambda d: d[part].update(footprint=[[0, 0], [1, 0]]))  # type: ignore[attr-defined]
     assert _refusal(out) == (
         f"{out}: damaged library (DataError: the {part}: footprint must be 3 to 1000 [x, y] "
         f"points, got shape (2, 2)); {_fix(out)}"
@@ -93,7 +84,7 @@ def test_a_bad_footprint_names_whose_it_is(library: Library, tmp_path: Path, par
 
 def test_an_object_name_of_the_wrong_type_is_said_whole(library: Library, tmp_path: Path) -> None:
     out = _saved(library, tmp_path)
-    _resign(out, lambda d: d["object"].update(name=["chair"]))  # type: ignore[attr-defined]
+    restamped(out, lambda d: d["object"].update(name=["chair"]))  # type: ignore[attr-defined]
     assert _refusal(out) == (
         f"{out}: damaged library (TypeError: object name or sources of the wrong type); {_fix(out)}"
     )
@@ -118,7 +109,7 @@ def test_a_manifest_count_is_an_integer_from_one_to_a_million(
     library: Library, tmp_path: Path, value: int, ok: bool
 ) -> None:
     out = _saved(library, tmp_path)
-    _resign(out, lambda d: d.update(keyframe_every=value))
+    restamped(out, lambda d: d.update(keyframe_every=value))
     if ok:
         assert load_library(out).keyframe_every == value
     else:
@@ -142,7 +133,7 @@ def _with_m2(library: Library, tmp_path: Path, m2: np.ndarray, n: int) -> Path:
     col[0] = n
     t = t.set_column(t.schema.get_field_index("n"), "n", pa.array(col, t["n"].type))
     pq.write_table(t, out / "sequences.parquet")
-    _resign(out)
+    restamped(out)
     return out
 
 
@@ -254,7 +245,7 @@ def test_an_edited_manifest_fails_its_checksum_and_says_how_to_rebuild(
 def test_a_sequence_whose_frames_do_not_add_up_is_named(library: Library, tmp_path: Path) -> None:
     out = _saved(library, tmp_path)
     t = pq.read_table(out / "sequences.parquet")
-    frames = t.column("frames").to_pylist()
+    frames = [int(v) for v in t.column("frames").to_pylist()]
     first = t.column("sequence_id")[0].as_py()
     _set_column(out, "sequences.parquet", "frames", [frames[0] + 1, *frames[1:]], t["frames"].type)
     assert _refusal(out) == (
@@ -270,7 +261,7 @@ def test_a_sequence_with_no_trial_rows_loads_with_none(library: Library, tmp_pat
     t = pq.read_table(out / "trials.parquet")
     keep = [k for k, s in enumerate(t.column("sequence_id").to_pylist()) if s != first]
     pq.write_table(t.take(keep), out / "trials.parquet")
-    _resign(out)
+    restamped(out)
     lib = load_library(out)
     assert lib.sequences[0].trials == ()
     assert [len(s.trials) for s in lib.sequences[1:]] == [
@@ -286,7 +277,7 @@ def test_a_signed_file_that_is_no_parquet_says_so_with_arrows_reason(
 ) -> None:
     out = _saved(library, tmp_path)
     (out / "frames.parquet").write_bytes(b"not parquet at all")
-    _resign(out)
+    restamped(out)
     message = _refusal(out)
     head = f"{out / 'frames.parquet'}: damaged Parquet table (ArrowInvalid: "
     assert message.startswith(head), message
@@ -320,7 +311,9 @@ def test_finite_columns_come_back_as_float64_and_a_word_is_named(tmp_path: Path)
     got = check_finite(tmp_path, "column n", [1, 2, 3], LibraryError, "the fix")
     assert got.dtype == np.float64 and got.tolist() == [1.0, 2.0, 3.0]
     with pytest.raises(LibraryError) as err:
-        check_finite(tmp_path, "column n", [1, "two"], LibraryError, "the fix")
+        check_finite(
+            tmp_path, "column n", np.array([1, "two"], dtype=object), LibraryError, "the fix"
+        )
     assert str(err.value) == (
         f"{tmp_path}: column n holds a non-number (ValueError: could not convert string to "
         "float: 'two'); the fix"
@@ -433,7 +426,7 @@ def test_a_parquet_table_damaged_past_its_footer_says_so(library: Library, tmp_p
         bad = bytearray(good)
         bad[at : at + 24] = b"\xff" * 24
         (out / "frames.parquet").write_bytes(bytes(bad))
-        _resign(out)
+        restamped(out)
         try:
             load_library(out)
         except LibraryError as err:
@@ -478,7 +471,7 @@ def test_the_sequences_table_reads_in_pandas_as_the_library_s_statistics(
     """What a pandas user sees per sequence: the sample standard deviations (from m2 and
     n, computed here; NaN for a single trial, finite from two), the means, the frame count
     and the duration."""
-    from pushlog.types.library import OutcomeStats
+    from pushlog.types import OutcomeStats
 
     seqs = list(library.sequences)
     one, two = seqs[0].stats, seqs[1].stats
