@@ -170,8 +170,7 @@ class LiveLog(TrialLogWriter):
             self._start(live)
         if self.wait:
             want = {int(live.channels[topic].id()) for topic in channels}
-            with self._listener.changed:
-                self._listener.changed.wait_for(lambda: want <= self._listener.subscribed)
+            _wait_until(self._listener.changed, lambda: want <= self._listener.subscribed)
 
     def _start(self, live: _LiveBackend) -> None:
         try:
@@ -217,8 +216,7 @@ class LiveLog(TrialLogWriter):
             with contextlib.suppress(Exception):
                 self.end(f"{self.name}: the run ended")
         if self.wait and exc is None and self._listener.ever:
-            with self._listener.changed:
-                self._listener.changed.wait_for(lambda: not self._listener.subscribed)
+            _wait_until(self._listener.changed, lambda: not self._listener.subscribed)
         if self._backend is not None:
             with contextlib.suppress(Exception):
                 self._backend.close()
@@ -229,6 +227,18 @@ class LiveLog(TrialLogWriter):
 
 def _end_message(store: Typestore, text: str) -> object:
     return store.types[topics.STRING_MSGTYPE](data=text)
+
+
+def _wait_until(changed: threading.Condition, done: Callable[[], bool]) -> None:
+    """Wait on ``changed`` until ``done()``, waking every 0.2 s so that Ctrl-C stops it.
+
+    A signal can land on one of the server's own threads; the main thread, blocked in a
+    wait with no timeout, would then never run Python's handler (the SIGINT a test sends
+    hung `record --live-wait` now and then). Waking to look again lets it run.
+    """
+    with changed:
+        while not done():
+            changed.wait(timeout=0.2)
 
 
 def serve_note(url: str, what: str, *, wait: bool) -> str:
