@@ -2,22 +2,15 @@
 
 from __future__ import annotations
 
-from functools import cache
-
 __all__ = ["__version__", "package_versions"]
+
+# The one place the version is written: pyproject.toml reads it from here (setuptools'
+# ``attr:``, parsed without importing). Not looked up with importlib.metadata, which costs
+# about 60 ms of every command's start-up; a test checks it against the installed metadata.
+__version__ = "0.1.0"
 
 # the packages whose versions move numeric results (recording, planning, the simulator)
 _RESULT_PACKAGES = ("numpy", "scipy", "numba", "pybullet", "shapely", "ompl", "pyarrow")
-
-
-@cache
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version  # noqa: PLC0415
-
-    try:
-        return version("pushlog")
-    except PackageNotFoundError:  # pragma: no cover - a source tree without install
-        return "0.0.0+unknown"
 
 
 def package_versions() -> dict[str, str]:
@@ -29,17 +22,10 @@ def package_versions() -> dict[str, str]:
     import platform  # noqa: PLC0415
     from importlib.metadata import PackageNotFoundError, version  # noqa: PLC0415
 
-    out = {"python": platform.python_version(), "pushlog": _version()}
+    out = {"python": platform.python_version(), "pushlog": __version__}
     for name in _RESULT_PACKAGES:
         try:
             out[name] = version(name)
         except PackageNotFoundError:
             out[name] = "not installed"
     return out
-
-
-def __getattr__(name: str) -> str:
-    """Return ``__version__`` on first use: importlib.metadata costs ~60 ms at start-up."""
-    if name == "__version__":
-        return _version()
-    raise AttributeError(f"module 'pushlog' has no attribute {name!r}")

@@ -219,7 +219,10 @@ def test_run_pipeline_redoes_only_what_changed(
 
 def _commands(group: click.Group, prefix: tuple[str, ...] = ()) -> list[tuple[str, ...]]:
     out: list[tuple[str, ...]] = []
-    for name, command in sorted(group.commands.items()):
+    ctx = click.Context(group)
+    for name in group.list_commands(ctx):
+        command = group.get_command(ctx, name)
+        assert command is not None, name
         if isinstance(command, click.Group):
             out += _commands(command, (*prefix, name))
         else:
@@ -334,6 +337,60 @@ def test_the_cli_starts_without_the_heavy_libraries() -> None:
     code = f"import sys, pushlog.cli\nprint(' '.join(m for m in {heavy!r} if m in sys.modules))\n"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == []
+
+
+def test_each_command_is_looked_up_in_the_module_that_defines_it() -> None:
+    """The lazy group's table against the commands the modules of pushlog.cli register
+    when all are imported: none missing, none extra, each in its own module."""
+    import importlib
+
+    from pushlog.cli import _shared
+
+    here = Path(_shared.__file__).parent
+    for path in sorted(here.glob("[a-z]*.py")):
+        importlib.import_module(f"pushlog.cli.{path.stem}")
+    defined = {
+        name: command.callback.__module__.rsplit(".", 1)[1]
+        for name, command in cli.commands.items()
+        if command.callback is not None
+    }
+    assert defined == _shared.COMMANDS
+    assert len(defined) == len(cli.commands)
+
+
+def test_a_command_imports_its_own_module_only() -> None:
+    """`pushlog plan` does not import the other commands' modules (bench's alone pulled in
+    importlib.metadata, zipfile and sockets)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\nfrom pushlog.cli import main\n"
+        "try:\n    main(['plan', '--help'])\nexcept SystemExit:\n    pass\n"
+        "print(' '.join(sorted(m for m in sys.modules if m.startswith('pushlog.cli.'))))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    loaded = out.stdout.strip().splitlines()[-1].split()  # after the help text
+    assert loaded == ["pushlog.cli._main", "pushlog.cli._options", "pushlog.cli._shared",
+                      "pushlog.cli.plan"]  # fmt: skip
+    listed = subprocess.run(  # a fresh process lists every command, imported or not
+        [sys.executable, "-m", "pushlog.cli", "--help"], capture_output=True, text=True, check=True
+    ).stdout.split("Commands:\n", 1)[1]
+    from pushlog.cli._shared import COMMANDS
+
+    assert [line.split()[0] for line in listed.splitlines() if line.strip()] == sorted(COMMANDS)
+
+
+def test_the_version_is_the_installed_one() -> None:
+    """pushlog.__version__ (what every artifact records, read without importlib.metadata)
+    is the version pip installed, and the one `pushlog --version` prints."""
+    from importlib.metadata import version
+
+    import pushlog
+
+    assert pushlog.__version__ == version("pushlog")
+    result = CliRunner().invoke(cli, ["--version"])
+    assert result.exit_code == 0 and result.output == f"pushlog, version {version('pushlog')}\n"
 
 
 def test_planning_loads_neither_the_ingest_stages_nor_pandas(

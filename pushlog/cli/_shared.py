@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import importlib
 from collections.abc import Iterator
 from datetime import UTC, datetime
 from pathlib import Path
@@ -91,7 +92,46 @@ def _gap_notes(gaps: list[dict[str, str]], library: Path) -> None:
         _info(f"  to fill it: {gap['fix'].replace('LIBRARY', str(library))}")
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+# Each command's module (in pushlog.cli), imported when the command runs or is listed: a
+# command line pays for its own command's imports, not for all of them (`pushlog plan`
+# spent 40 ms importing the other commands' modules). A test checks the table is complete.
+COMMANDS = {
+    "bench": "bench",
+    "build-library": "ingest",
+    "data": "workflow",
+    "demo": "workflow",
+    "evaluate": "bench",
+    "execute": "execute",
+    "export": "logs",
+    "info": "logs",
+    "ingest": "ingest",
+    "library": "library",
+    "plan": "plan",
+    "record": "record",
+    "review": "workflow",
+    "run": "workflow",
+    "scene": "scene",
+    "serve": "serve",
+    "topicmap": "logs",
+}
+
+
+class _LazyGroup(click.Group):
+    """The ``pushlog`` group: a command's module is imported at its first lookup.
+
+    The module registers its commands on this group when imported (``@cli.command``).
+    """
+
+    def list_commands(self, ctx: click.Context) -> list[str]:  # noqa: ARG002 - click's API
+        return sorted(set(COMMANDS) | set(self.commands))
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name not in self.commands and cmd_name in COMMANDS:
+            importlib.import_module(f"pushlog.cli.{COMMANDS[cmd_name]}")
+        return super().get_command(ctx, cmd_name)
+
+
+@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(pushlog.__version__, prog_name="pushlog")
 @click.option(
     "-q",

@@ -20,14 +20,26 @@ import os
 import pickle
 import tempfile
 from collections.abc import Callable
-from importlib.metadata import version
+from functools import cache
 from pathlib import Path
-from typing import Any, cast
+from typing import Any, TypeVar, cast
 
-from rosbags.interfaces import Nodetype
+import rosbags.typesys.stores
+from rosbags.interfaces import Msgdef, Nodetype
+from rosbags.serde.cdr import generate_deserialize_cdr, generate_getsize_cdr, generate_serialize_cdr
+from rosbags.serde.ros1 import (
+    generate_cdr_to_ros1,
+    generate_deserialize_ros1,
+    generate_getsize_ros1,
+    generate_ros1_to_cdr,
+    generate_serialize_ros1,
+)
+from rosbags.typesys.base import normalize_fieldname
 from rosbags.typesys.store import Typestore
 
 CACHE_DIR = Path(__file__).resolve().parent / "__pycache__"
+
+T = TypeVar("T")
 
 
 class _Lazy(dict[str, Any]):
@@ -80,6 +92,60 @@ class LazyTypestore(Typestore):
         if found:
             self.register(found)
 
+    def get_msgdef(self, typename: str) -> Msgdef[object]:
+        """Return rosbags' message definition of ``typename``, its functions made at first use.
+
+        rosbags' :meth:`Typestore.get_msgdef` generates and compiles all 12 (de)serializers
+        of a type at once: CDR in both byte orders, ROS 1, and the conversions between them.
+        A plan file uses 2 of them per type, and compiling the rest was 50 ms of ``pushlog
+        plan``. The same rosbags generators make each one here, the first time it is called.
+        The sizes are needed as numbers up front, so the two size functions are made now.
+        """
+        if typename not in self.cache:
+            fields = [(normalize_fieldname(n), d) for n, d in self.fielddefs[typename][1]]
+            getsize_cdr, size_cdr = generate_getsize_cdr(fields, self)
+            getsize_ros1, size_ros1 = generate_getsize_ros1(fields, self)
+
+            def later(make: Callable[[], Any]) -> Any:  # noqa: ANN401 - one of rosbags' types
+                return _Deferred(make)
+
+            self.cache[typename] = Msgdef(
+                typename,
+                fields,
+                self.types[typename],
+                size_cdr,
+                getsize_cdr,
+                later(lambda: generate_serialize_cdr(fields, self, "le")),
+                later(lambda: generate_serialize_cdr(fields, self, "be")),
+                later(lambda: generate_deserialize_cdr(fields, self, "le")),
+                later(lambda: generate_deserialize_cdr(fields, self, "be")),
+                size_ros1,
+                getsize_ros1,
+                later(lambda: generate_serialize_ros1(fields, self)),
+                later(lambda: generate_deserialize_ros1(fields, self)),
+                later(lambda: generate_ros1_to_cdr(fields, typename, self, copy=False)),
+                later(lambda: generate_ros1_to_cdr(fields, typename, self, copy=True)),
+                later(lambda: generate_cdr_to_ros1(fields, typename, self, copy=False)),
+                later(lambda: generate_cdr_to_ros1(fields, typename, self, copy=True)),
+            )
+        return self.cache[typename]
+
+
+class _Deferred:
+    """A function made by ``make()`` at its first call, then called directly."""
+
+    __slots__ = ("_fn", "_make")
+
+    def __init__(self, make: Callable[[], Callable[..., Any]]) -> None:
+        self._make = make
+        self._fn: Callable[..., Any] | None = None
+
+    def __call__(self, *args: Any) -> Any:  # noqa: ANN401 - rosbags' signatures
+        fn = self._fn
+        if fn is None:  # two threads may both make it: the same function either way
+            fn = self._fn = self._make()
+        return fn(*args)
+
 
 def _embedded(fields: list[tuple[str, Any]]) -> list[str]:
     """The message type names a definition's fields embed (arrays and sequences too)."""
@@ -97,29 +163,60 @@ def lazy_store(key: str, build: Callable[[], Typestore]) -> LazyTypestore:
     """Return a lazy store of the definitions ``build()`` registers, cached under ``key``.
 
     ``key`` names what ``build`` makes (the store and the texts of the types it adds); the
-    cache file also carries rosbags' version, so another rosbags builds it again.
+    cache also carries the installed rosbags' fingerprint, so another rosbags builds it again.
     """
-    tag = hashlib.sha256(f"{key}|rosbags {version('rosbags')}".encode()).hexdigest()[:16]
-    path = CACHE_DIR / f"typestore-{tag}.pickle"
-    try:
-        definitions = pickle.loads(path.read_bytes())  # noqa: S301 - pushlog's own cache
-    except (OSError, pickle.UnpicklingError, EOFError, TypeError, ValueError, AttributeError):
-        definitions = None
-    if not isinstance(definitions, dict):
-        definitions = dict(build().fielddefs)
-        _write_cache(path, definitions)
+    definitions = cached("typestore", key, lambda: dict(build().fielddefs))
     return LazyTypestore(definitions)
 
 
-def _write_cache(path: Path, definitions: dict[str, Any]) -> None:
+def cached(kind: str, key: str, build: Callable[[], T]) -> T:
+    """Return what ``build()`` returns, from a pickle cached under ``kind`` and ``key``.
+
+    For values rosbags derives from its own definitions (a store's definitions, a QoS text).
+    The cache file's name hashes ``key`` and rosbags' fingerprint; the file holds ``key``
+    too. A missing, unreadable or foreign cache is built again and written again.
+    """
+    tag = hashlib.sha256(f"{key}|rosbags {rosbags_fingerprint()}".encode()).hexdigest()[:16]
+    path = CACHE_DIR / f"{kind}-{tag}.pickle"
+    try:
+        held = pickle.loads(path.read_bytes())  # noqa: S301 - pushlog's own cache
+    except (OSError, pickle.UnpicklingError, EOFError, TypeError, ValueError, AttributeError):
+        held = None
+    if isinstance(held, tuple) and len(held) == 2 and held[0] == key:
+        return cast("T", held[1])
+    value = build()
+    _write_cache(path, (key, value))
+    return value
+
+
+@cache
+def rosbags_fingerprint() -> str:
+    """Name the installed rosbags by its modules' paths, sizes and modification times.
+
+    Not by its version from importlib.metadata, whose import alone costs 35 ms of start-up.
+    An upgrade, a reinstall or an edited module of rosbags changes the fingerprint.
+    """
+    return tree_fingerprint(Path(rosbags.typesys.stores.__file__).resolve().parents[2])
+
+
+def tree_fingerprint(root: Path) -> str:
+    """Hash ``root`` and the path, size and modification time of every ``.py`` file under it."""
+    parts = [root.as_posix()]
+    for path in sorted(root.glob("**/*.py")):
+        st = path.stat()
+        parts.append(f"{path.relative_to(root).as_posix()}:{st.st_size}:{st.st_mtime_ns}")
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
+
+
+def _write_cache(path: Path, held: tuple[str, object]) -> None:
     """Write the cache atomically; where the package is read-only, do without it."""
     tmp: Path | None = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, name = tempfile.mkstemp(dir=path.parent, prefix=".typestore-", suffix=".tmp")
+        fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}-", suffix=".tmp")
         tmp = Path(name)
         with os.fdopen(fd, "wb") as out:
-            pickle.dump(definitions, out, protocol=pickle.HIGHEST_PROTOCOL)
+            pickle.dump(held, out, protocol=pickle.HIGHEST_PROTOCOL)
         tmp.replace(path)
     except OSError:
         if tmp is not None:

@@ -63,11 +63,13 @@ def default_message(store: Typestore, msgtype: str, **fields: Any) -> Any:  # no
     definitions, recursively, so callers only name what they mean.
     """
     _, fielddefs = store.fielddefs[msgtype]
-    values = {name: _default_of(store, node) for name, node in fielddefs}
+    values = {  # a default only where no value is given: a plan file writes ~400 markers
+        name: fields[name] if name in fields else _default_of(store, node)
+        for name, node in fielddefs
+    }
     unknown = set(fields) - set(values)
     if unknown:
         raise KeyError(f"{msgtype} has no field(s) {sorted(unknown)}; it has {sorted(values)}")
-    values.update(fields)
     return store.types[msgtype](**values)
 
 

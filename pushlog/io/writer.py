@@ -13,6 +13,7 @@ only when complete (:func:`pushlog.io.atomic.atomic_path`).
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import struct
 from collections.abc import Mapping
@@ -33,9 +34,6 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from rosbags.rosbag2 import StoragePlugin
-from rosbags.rosbag2 import Writer as Bag2Writer
-from rosbags.rosbag2.metadata import dump_qos_v8
 from rosbags.typesys.store import Typestore
 
 import pushlog
@@ -43,6 +41,7 @@ from pushlog.errors import ConfigError
 from pushlog.io import messages as m
 from pushlog.io import topics
 from pushlog.io.atomic import atomic_path
+from pushlog.io.lazystore import cached
 from pushlog.io.logformat import LogFormat, format_for_path
 from pushlog.io.typestores import (
     EVENT_MSGTYPE,
@@ -57,7 +56,10 @@ __all__ = ["LogFormat", "TrialLogWriter", "format_for_path", "pushlog_metadata"]
 
 def _qos(topic: str) -> Qos:
     """Return the QoS a topic is offered with: reliable, keep-last; transient_local if latched."""
-    latched = topic in topics.LATCHED
+    return _qos_of(latched=topic in topics.LATCHED)
+
+
+def _qos_of(*, latched: bool) -> Qos:
     zero = QosTime(0, 0)  # unspecified: the middleware's default (infinite)
     return Qos(
         QosHistory.KEEP_LAST,
@@ -70,6 +72,26 @@ def _qos(topic: str) -> Qos:
         zero,
         False,
     )
+
+
+def _qos_text(topic: str) -> str:
+    """Return rosbags' text (rosbag2 metadata version 8) of the QoS ``topic`` is offered with.
+
+    From a cache: rosbags' rosbag2 package, imported for ``dump_qos_v8`` alone, costs 40 ms
+    of a command that writes an MCAP plan file (it brings its readers and a YAML library).
+    """
+    return _qos_texts()[topic in topics.LATCHED]
+
+
+@functools.cache
+def _qos_texts() -> dict[bool, str]:
+    return cached("qos", "offered_qos_profiles, rosbag2 metadata v8", _dump_qos_texts)
+
+
+def _dump_qos_texts() -> dict[bool, str]:
+    from rosbags.rosbag2.metadata import dump_qos_v8  # noqa: PLC0415 - see _qos_text
+
+    return {latched: dump_qos_v8([_qos_of(latched=latched)]) for latched in (False, True)}
 
 
 class _Backend(Protocol):
@@ -103,7 +125,7 @@ class _McapBackend:
             topic=topic,
             message_encoding="cdr",
             schema_id=self._schemas[msgtype],
-            metadata={"offered_qos_profiles": dump_qos_v8([_qos(topic)])},  # the ros2 profile's
+            metadata={"offered_qos_profiles": _qos_text(topic)},  # the ros2 profile's
         )
         self._sequence[topic] = 0
 
@@ -129,6 +151,9 @@ class _McapBackend:
 
 class _Ros2Backend:
     def __init__(self, path: Path, storage: str) -> None:
+        from rosbags.rosbag2 import StoragePlugin  # noqa: PLC0415 - see _qos_text
+        from rosbags.rosbag2 import Writer as Bag2Writer  # noqa: PLC0415
+
         self.store: Typestore = ros2_writer_typestore()
         plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
         # Version 8, not rosbags' default 9: version 9 writes offered_qos_profiles as a YAML

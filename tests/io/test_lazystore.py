@@ -4,6 +4,7 @@ type's definition and bytes the same, classes built only when used, the cache ke
 from __future__ import annotations
 
 import pickle
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -81,19 +82,23 @@ def test_the_cache_is_built_when_missing_or_damaged_and_per_key(
     first = lazystore.lazy_store("test key", build)
     (cache,) = tmp_path.glob("typestore-*.pickle")
     assert len(builds) == 1
-    assert pickle.loads(cache.read_bytes()) == first.definitions  # noqa: S301 - our own file
+    held = ("test key", first.definitions)
+    assert pickle.loads(cache.read_bytes()) == held  # noqa: S301 - our own file
     again = lazystore.lazy_store("test key", build)
     assert len(builds) == 1
     assert again.definitions == first.definitions
     cache.write_bytes(b"not a pickle")
     lazystore.lazy_store("test key", build)
     assert len(builds) == 2
-    assert pickle.loads(cache.read_bytes()) == first.definitions  # noqa: S301 - our own file
+    assert pickle.loads(cache.read_bytes()) == held  # noqa: S301 - our own file
     cache.write_bytes(pickle.dumps(["a list, not definitions"]))
     lazystore.lazy_store("test key", build)
     assert len(builds) == 3
-    lazystore.lazy_store("another key", build)
+    cache.write_bytes(pickle.dumps(("a colliding key", {})))  # another key's value
+    assert lazystore.lazy_store("test key", build).definitions == first.definitions
     assert len(builds) == 4
+    lazystore.lazy_store("another key", build)
+    assert len(builds) == 5
     assert len(list(tmp_path.glob("typestore-*.pickle"))) == 2
     assert not list(tmp_path.glob(".typestore-*"))  # no temporary file left
 
@@ -108,3 +113,89 @@ def test_a_read_only_cache_directory_leaves_the_store_working(
     store = lazystore.lazy_store("read-only", typestores._full_ros2_writer_typestore)
     msg = default_message(store, "geometry_msgs/msg/Twist")
     assert len(bytes(store.serialize_cdr(msg, "geometry_msgs/msg/Twist"))) == 52
+
+
+def _all_functions(store: Typestore, name: str) -> list[bytes | str]:
+    """A default ``name`` message through each of rosbags' 12 functions of its Msgdef; where
+    one refuses (ROS 1 conversions of a ROS 2 header) its error message."""
+    from rosbags.serde import SerdeError
+
+    def run(make: Callable[[], object]) -> bytes | str:
+        try:
+            return bytes(make())  # type: ignore[call-overload]
+        except SerdeError as err:
+            return str(err)
+
+    msg = default_message(store, name)
+    le = bytes(store.serialize_cdr(msg, name, little_endian=True))
+    be = bytes(store.serialize_cdr(msg, name, little_endian=False))
+    ros1 = bytes(store.serialize_ros1(msg, name))
+    back = [store.deserialize_cdr(le, name), store.deserialize_cdr(be, name)]
+    back.append(store.deserialize_ros1(ros1, name))
+    return [
+        le,
+        be,
+        ros1,
+        *(bytes(store.serialize_ros1(m, name)) for m in back),  # read back, written again
+        run(lambda: store.ros1_to_cdr(ros1, name)),
+        run(lambda: store.cdr_to_ros1(le, name)),
+    ]
+
+
+@pytest.mark.parametrize(
+    "full", [typestores._full_ros2_writer_typestore, typestores._full_ros1_writer_typestore]
+)
+def test_each_function_made_at_first_use_is_the_one_rosbags_makes(full: object) -> None:
+    """The lazy store's message definitions (made at first call) against the full store's
+    (all made at once, by rosbags itself): both byte orders of CDR, ROS 1, the conversions
+    between them, and deserializing each back, for every type."""
+    eager: Typestore = full()  # type: ignore[operator]
+    store = lazystore.LazyTypestore(dict(eager.fielddefs))
+    for name in sorted(eager.fielddefs):
+        assert _all_functions(store, name) == _all_functions(eager, name), name
+        ours, theirs = store.get_msgdef(name), eager.get_msgdef(name)
+        assert (ours.size_cdr, ours.size_ros1) == (theirs.size_cdr, theirs.size_ros1), name
+
+
+def test_writing_a_message_makes_only_its_serializer() -> None:
+    """Serializing a Twist as CDR makes its little-endian serializer and nothing else of
+    the 10 deferred functions (that compiling was 50 ms of a plan file)."""
+    store = lazystore.LazyTypestore(dict(typestores._full_ros2_writer_typestore().fielddefs))
+    name = "geometry_msgs/msg/Twist"
+    store.serialize_cdr(default_message(store, name), name, little_endian=True)
+    msgdef = store.get_msgdef(name)
+    made = {
+        field
+        for field in vars(type(msgdef))["__dataclass_fields__"]
+        if isinstance(getattr(msgdef, field), lazystore._Deferred)
+        and getattr(msgdef, field)._fn is not None
+    }
+    deferred = [f for f in vars(type(msgdef))["__dataclass_fields__"]
+                if isinstance(getattr(msgdef, f), lazystore._Deferred)]  # fmt: skip
+    assert len(deferred) == 10
+    assert made == {"serialize_cdr_le"}
+
+
+def test_the_fingerprint_names_the_files_as_they_are(tmp_path: Path) -> None:
+    """Another size, another modification time, another file or another place: another
+    fingerprint; the same tree: the same one."""
+    import os
+
+    (tmp_path / "pkg").mkdir()
+    mod = tmp_path / "pkg" / "mod.py"
+    mod.write_text("x = 1\n")
+    (tmp_path / "notes.txt").write_text("not Python")
+    first = lazystore.tree_fingerprint(tmp_path)
+    assert lazystore.tree_fingerprint(tmp_path) == first
+    (tmp_path / "notes.txt").write_text("still not Python, longer")
+    assert lazystore.tree_fingerprint(tmp_path) == first
+    st = mod.stat()
+    os.utime(mod, ns=(st.st_atime_ns, st.st_mtime_ns + 1))
+    touched = lazystore.tree_fingerprint(tmp_path)
+    assert touched != first
+    mod.write_text("x = 22\n")
+    os.utime(mod, ns=(st.st_atime_ns, st.st_mtime_ns + 1))
+    assert lazystore.tree_fingerprint(tmp_path) not in {first, touched}
+    (tmp_path / "pkg" / "new.py").write_text("")
+    assert lazystore.tree_fingerprint(tmp_path / "pkg") != lazystore.tree_fingerprint(tmp_path)
+    assert len(lazystore.rosbags_fingerprint()) == 16

@@ -177,17 +177,38 @@ def test_ros2_bags_are_version_8_with_qos_strings_humble_and_jazzy_read(tmp_path
         assert {c.topic for c in reader.connections} == {"/tf", "/tf_static"}
 
 
-def test_mcap_channels_offer_qos_and_ros1_bags_latch(tmp_path: Path) -> None:
+@pytest.mark.parametrize("cache", ["built now", "read back"])
+def test_mcap_channels_offer_qos_and_ros1_bags_latch(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, cache: str
+) -> None:
+    """The MCAP channels' QoS texts (from pushlog's cache of rosbags' text, built now or
+    read back from the file) are those rosbags' rosbag2 writer writes each time."""
     import yaml
     from rosbags.rosbag1 import Reader as Bag1Reader
+
+    from pushlog.io import lazystore, writer
+
+    monkeypatch.setattr(lazystore, "CACHE_DIR", tmp_path / "cache")
+    writer._qos_texts.cache_clear()
+    if cache == "read back":
+        writer._qos_texts()
+        writer._qos_texts.cache_clear()
+        assert len(list((tmp_path / "cache").glob("qos-*.pickle"))) == 1
 
     path = tmp_path / "qos.mcap"
     _qos_log(path)
     with path.open("rb") as f:
         channels = make_reader(f).get_summary().channels.values()  # type: ignore[union-attr]
         qos = {c.topic: yaml.safe_load(c.metadata["offered_qos_profiles"]) for c in channels}
+        texts = {c.topic: c.metadata["offered_qos_profiles"] for c in channels}
     assert qos["/tf_static"][0]["durability"] == 1 and qos["/tf_static"][0]["depth"] == 1
     assert qos["/tf"][0]["durability"] == 2
+    bag2 = tmp_path / "qos-bag2"  # the texts rosbags' own rosbag2 writer makes, each time
+    _qos_log(bag2)
+    info = yaml.safe_load((bag2 / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    made = {t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"]
+            for t in info["topics_with_message_count"]}  # fmt: skip
+    assert texts == made
 
     bag = tmp_path / "qos.bag"
     _qos_log(bag)
