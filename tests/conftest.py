@@ -22,6 +22,19 @@ from pushlog.types.library import Library
 SAMPLES = Path(__file__).resolve().parent.parent / "datasets" / "samples"
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _own_table_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """The decoded-table cache (pushlog.io.tablecache) of the tests, and of the commands they
+    run, is theirs: never the user's ~/.cache."""
+    before = os.environ.get("PUSHLOG_CACHE_DIR")
+    os.environ["PUSHLOG_CACHE_DIR"] = str(tmp_path_factory.mktemp("cache"))
+    yield
+    if before is None:
+        os.environ.pop("PUSHLOG_CACHE_DIR", None)
+    else:
+        os.environ["PUSHLOG_CACHE_DIR"] = before
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(12345)

@@ -18,16 +18,19 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Final
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 import numpy.typing as npt
-import pyarrow as pa
-import pyarrow.parquet as pq
 
 from pushlog.errors import PushlogError
+from pushlog.io import tablecache
 from pushlog.limits import TABLE_BYTES, TABLE_ROWS, open_regular
 from pushlog.types import FloatArray
+
+if TYPE_CHECKING:  # imported where a table is written or decoded: see pushlog.io.tablecache
+    import pyarrow as pa
+    import pyarrow.parquet as pq
 
 MANIFEST: Final = "manifest.json"
 SELF_DIGEST: Final = "manifest_sha256"
@@ -91,6 +94,8 @@ def column_meta(name: str) -> dict[str, str]:
 
 def described(table: pa.Table) -> pa.Table:
     """Return ``table`` with each column's unit and frame as Parquet field metadata."""
+    import pyarrow as pa  # noqa: PLC0415 - see TYPE_CHECKING above
+
     fields = [
         f.with_metadata({k: v.encode() for k, v in column_meta(f.name).items()})
         if column_meta(f.name)
@@ -242,27 +247,84 @@ def read_table(path: Path, name: str, doc: dict[str, Any], store: StoreKind, fix
     """Read a store's Parquet table ``name``, verified against the manifest's digest.
 
     Raises:
-        StoreError: (as ``store.error``) if the file fails its checksum or is not Parquet.
+        StoreError: (as ``store.error``) if the file fails its checksum, is not Parquet or
+            is past the limits (``limits.TABLE_ROWS``, ``TABLE_BYTES``).
     """
     data = read_verified(path, name, doc, store, fix)
+    parquet = _open_parquet(path, name, data, store, fix)
+    return _decode(path, name, parquet, store, fix)
+
+
+def read_rows(
+    path: Path,
+    name: str,
+    doc: dict[str, Any],
+    store: StoreKind,
+    fix: str,
+    orient: tablecache.Orient,
+) -> Any:  # noqa: ANN401 - a list of rows or a dict of columns
+    """Read a store's table ``name`` decoded, verified as :func:`read_table` does.
+
+    As pyarrow's ``to_pylist()`` (``orient="rows"``) or ``to_pydict()`` (``"columns"``).
+    The same bytes read before are taken from :mod:`pushlog.io.tablecache`, without pyarrow,
+    and checked against the limits as they are now.
+
+    Raises:
+        StoreError: as :func:`read_table`.
+    """
+    data = read_verified(path, name, doc, store, fix)
+    digest = doc[FILES][name]  # the bytes' sha256: checked just now
+    kept = tablecache.load(digest, orient)
+    if kept is None:
+        parquet = _open_parquet(path, name, data, store, fix)
+        meta = parquet.metadata
+        table = _decode(path, name, parquet, store, fix)
+        rows = table.to_pylist() if orient == "rows" else table.to_pydict()
+        kept = tablecache.Table(rows, meta.num_rows, _decoded_bytes(meta))
+        tablecache.save(digest, orient, kept)
+    else:
+        _check_limits(path / name, kept.rows, kept.decoded_bytes)
+    return kept.table
+
+
+def _decoded_bytes(meta: pq.FileMetaData) -> int:
+    return int(sum(meta.row_group(k).total_byte_size for k in range(meta.num_row_groups)))
+
+
+def _check_limits(where: Path, rows: int, decoded: int) -> None:
+    TABLE_ROWS.check(where, rows, "the table's rows")
+    TABLE_BYTES.check(where, decoded, "the table decoded")
+
+
+def _open_parquet(path: Path, name: str, data: bytes, store: StoreKind, fix: str) -> pq.ParquetFile:
+    """Open the verified Parquet bytes of table ``name``; check its footer's sizes."""
+    import pyarrow as pa  # noqa: PLC0415 - see TYPE_CHECKING above
+    import pyarrow.parquet as pq  # noqa: PLC0415
+
     try:
         # the footer says what the table would take decoded: checked before decoding it
-        table = pq.ParquetFile(pa.BufferReader(data))
-        meta = table.metadata
-        decoded = sum(meta.row_group(k).total_byte_size for k in range(meta.num_row_groups))
+        parquet = pq.ParquetFile(pa.BufferReader(data))
+        meta = parquet.metadata
+        decoded = _decoded_bytes(meta)
     except (pa.ArrowException, OSError, ValueError) as err:
         raise store.error(
             f"{path / name}: damaged Parquet table ({_first_line(err)}); {fix}"
         ) from err
-    TABLE_ROWS.check(path / name, meta.num_rows, "the table's rows")
-    TABLE_BYTES.check(path / name, decoded, "the table decoded")
+    _check_limits(path / name, meta.num_rows, decoded)
+    return parquet
+
+
+def _decode(path: Path, name: str, parquet: pq.ParquetFile, store: StoreKind, fix: str) -> pa.Table:
+    """Decode the opened Parquet table ``name``."""
+    import pyarrow as pa  # noqa: PLC0415 - see TYPE_CHECKING above
+
     try:
         # One thread: Arrow's CPU pool, once started, can abort the process at exit
         # ("terminate called without an active exception", apache/arrow#34314; seen once
         # here after a one-line error of `build-library --update` under load). Our tables
         # are small, and decoded from memory. ParquetFile rather than pq.read_table: the
         # latter goes through pyarrow.dataset, whose import loads pandas (0.5 s a command).
-        return table.read(use_threads=False)
+        return parquet.read(use_threads=False)
     except (pa.ArrowException, OSError, ValueError) as err:
         raise store.error(
             f"{path / name}: damaged Parquet table ({_first_line(err)}); {fix}"

@@ -21,12 +21,10 @@ nothing a planner reads can be NaN, inf or out of shape.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Final
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 import numpy.typing as npt
-import pyarrow as pa
-import pyarrow.parquet as pq
 
 from pushlog.errors import DataError, PushlogError
 from pushlog.io.atomic import atomic_path
@@ -38,11 +36,14 @@ from pushlog.io.store import (
     described,
     features,
     read_manifest,
-    read_table,
+    read_rows,
     write_manifest,
 )
 from pushlog.types import OutcomeStats, Sequence, check_footprint
 from pushlog.types.library import EXECUTED, RECORDED, Library, LibrarySequence, TrialOutcome
+
+if TYPE_CHECKING:  # imported by the writers only: a library is read without it (tablecache)
+    import pyarrow as pa
 
 FORMAT_VERSION: Final = 2  # 2: checksums
 KIND: Final = "pushlog library"
@@ -60,6 +61,8 @@ LIBRARY: Final = StoreKind(KIND, FORMAT_VERSION, LibraryError, "library", "`push
 
 
 def _sequences_table(lib: Library) -> pa.Table:
+    import pyarrow as pa  # noqa: PLC0415 - see TYPE_CHECKING above
+
     rows = []
     for s in lib.sequences:
         st = s.stats
@@ -89,6 +92,8 @@ def _sequences_table(lib: Library) -> pa.Table:
 
 
 def _frames_table(lib: Library) -> pa.Table:
+    import pyarrow as pa  # noqa: PLC0415 - see TYPE_CHECKING above
+
     parts: dict[str, list[np.ndarray]] = {}
 
     def add(name: str, values: np.ndarray) -> None:
@@ -115,6 +120,8 @@ def _frames_table(lib: Library) -> pa.Table:
 
 
 def _trials_table(lib: Library) -> pa.Table:
+    import pyarrow as pa  # noqa: PLC0415 - see TYPE_CHECKING above
+
     rows = [
         {
             "sequence_id": s.sequence_id,
@@ -177,6 +184,8 @@ def save_library(lib: Library, out: Path, *, overwrite: bool = False) -> None:
         FRAMES: described(_frames_table(lib)),
         TRIALS: described(_trials_table(lib)),
     }
+    import pyarrow.parquet as pq  # noqa: PLC0415 - see TYPE_CHECKING above
+
     with atomic_path(out, overwrite=overwrite) as tmp:
         tmp.mkdir()
         for name, table in tables.items():
@@ -266,9 +275,9 @@ def load_library(path: Path) -> Library:
     """
     fix = f"rebuild it with `pushlog build-library TRIALS --out {path} --force`"
     doc = read_manifest(path, LIBRARY, fix)
-    seqs = read_table(path, SEQUENCES, doc, LIBRARY, fix).to_pylist()
-    frames = read_table(path, FRAMES, doc, LIBRARY, fix).to_pydict()
-    trials = read_table(path, TRIALS, doc, LIBRARY, fix).to_pylist()
+    seqs = read_rows(path, SEQUENCES, doc, LIBRARY, fix, "rows")
+    frames = read_rows(path, FRAMES, doc, LIBRARY, fix, "columns")
+    trials = read_rows(path, TRIALS, doc, LIBRARY, fix, "rows")
     try:
         return _library(path, doc, (seqs, frames, trials), fix)
     except LibraryError:
