@@ -13,7 +13,9 @@ loading the library (``make demo`` records one at pushlog-demo/libs/chair) and t
 room, planning with ``--improve 3000`` and robot repositioning, writing the plan MCAP; one
 untimed run first (a fresh install compiles the kernels once). ``--against CHECKOUT`` runs
 another checkout's ``pushlog plan`` in turn with this one's and prints the ratio run by run
-(``git worktree add /tmp/old <commit>``; CPU speed on shared machines drifts by 2×)::
+(``git worktree add /tmp/old <commit>``; CPU speed on shared machines drifts by 2×). Each
+round also times a fixed Python loop, and the command's CPU time over the loop's is printed
+with what it comes to at the loop's fastest round::
 
     .venv/bin/python benchmarks/bench_startup.py --plan pushlog-demo/libs/chair --runs 20 \\
         --against /tmp/old
@@ -34,6 +36,7 @@ from pathlib import Path
 PUSHLOG = Path(sys.executable).with_name("pushlog")
 COMMANDS = (["--version"], ["--help"], ["plan", "--help"], ["library", "show", "--help"])
 MAPS = Path(__file__).resolve().parent.parent / "datasets" / "maps"
+LOOP = [sys.executable, "-S", "-c", "sum(range(3 * 10**7))"]  # the speed reference
 
 
 def _plan_cmd(library: Path, out: Path) -> list[str]:
@@ -62,7 +65,11 @@ def _time_plan(library: Path, runs: int, against: Path | None) -> None:
             subprocess.run(cmd, capture_output=True, check=True, cwd=tree)
         wall: dict[Path, list[float]] = {t: [] for t in trees}
         cpu: dict[Path, list[float]] = {t: [] for t in trees}
+        loop: list[float] = []
         for _ in range(runs):
+            c0 = _children_cpu()
+            subprocess.run(LOOP, capture_output=True, check=True)
+            loop.append(_children_cpu() - c0)
             for tree in trees:
                 t0, c0 = time.perf_counter(), _children_cpu()
                 subprocess.run(cmd, capture_output=True, check=True, cwd=tree)
@@ -79,12 +86,31 @@ def _time_plan(library: Path, runs: int, against: Path | None) -> None:
             f"p90 {_p90(used):.3f} s  worst {used[-1]:.3f} s  over 0.5 s: "
             f"{sum(c > 0.5 for c in used)}"
         )
+    _print_speed(cpu[here], loop)
     if against is not None:
         ratios = sorted(a / b for a, b in zip(cpu[here], cpu[trees[1]], strict=True))
         print(
             f"CPU time, this checkout / {trees[1]}, run by run: median "
             f"{statistics.median(ratios):.2f}  ({ratios[0]:.2f}–{ratios[-1]:.2f})"
         )
+
+
+def _print_speed(used: list[float], loop: list[float]) -> None:
+    """Say what the machine's drift does: each round also times one fixed Python loop.
+
+    The command's CPU time over the loop's, round by round, is the machine's speed taken
+    out; times the loop's fastest round it is the command's CPU time at the speed this
+    machine reaches unshared (its speed drifts by 2-2.5x under other tenants' load).
+    """
+    ratios = sorted(c / t for c, t in zip(used, loop, strict=True))
+    best = min(loop)
+    print(
+        f"the fixed loop ({' '.join(LOOP[1:])}): median {statistics.median(loop):.3f} s, "
+        f"fastest {best:.3f} s, slowest {max(loop):.3f} s\n"
+        f"  pushlog plan / loop, round by round: median {statistics.median(ratios):.2f} "
+        f"({ratios[0]:.2f}–{ratios[-1]:.2f}); at the loop's fastest: "
+        f"{statistics.median(ratios) * best:.3f} s of CPU"
+    )
 
 
 def _p90(values: list[float]) -> float:
