@@ -954,3 +954,29 @@ def test_a_stalled_tree_hands_over_to_the_lattice_search(chair: Library) -> None
     checker = Checker(world.grid)
     fp = Footprint.of(chair.object_footprint)
     assert checker.free(fp, np.array([s.expected for s in r.steps])).all()
+
+
+def test_the_index_holds_each_kept_sequence_of_the_first_batches_and_what_it_checks(
+    library: Library,
+) -> None:
+    """`batches=m` keeps the sequences of batches 0 … m − 1 (an evaluation's first m); the
+    index's keyframe poses are each sequence's own, padded with its last; the object's
+    checks are the keyframes after the first, then the sigma points (built here by hand)."""
+    from pushlog.planning.index import build_index
+
+    batches = sorted({s.batch for s in library.kept})
+    assert len(batches) >= 2
+    for m in (batches[1], batches[-1], batches[-1] + 1):
+        index = build_index(library, 3.0, m)
+        assert [int(i) for i in index.ids] == [s.sequence_id for s in library.kept if s.batch < m]
+    index = build_index(library, 3.0)
+    assert index.ids.dtype == np.int64
+    k_max = max(s.sequence.keyframes.size for s in index.sequences)
+    for n, s in enumerate(index.sequences):
+        kf = list(s.sequence.keyframes) + [s.sequence.keyframes[-1]] * (
+            k_max - s.sequence.keyframes.size
+        )
+        np.testing.assert_array_equal(index.object_keyframes[n], s.sequence.object_in_start[kf])
+        by_hand = np.vstack([s.sequence.object_in_start[kf][1:], index.sigma[n]])
+        np.testing.assert_array_equal(index.object_checks[n], by_hand)
+        assert index.object_checks.flags.c_contiguous

@@ -135,3 +135,62 @@ def test_a_push_that_moves_the_object_under_5_cm_and_5_degrees_is_no_move(
     ok, why = reliability(stats, ReliabilityParams())
     assert ok is kept, why
     assert ("no move" in why) is not kept
+
+
+def _mad_oracle(x: np.ndarray, p: OutlierParams) -> np.ndarray:
+    """The robust z of each coordinate from scipy's MAD (normal scale), floored as the
+    parameters say; a trial is out if any z > z_max. Headings away from ±π: no wrapping."""
+    from scipy.stats import median_abs_deviation
+
+    med = np.median(x, axis=0)
+    mad = median_abs_deviation(x, axis=0, scale="normal")
+    scale = np.maximum(mad, [p.min_scale_xy, p.min_scale_xy, p.min_scale_theta])
+    out: np.ndarray = (np.abs(x - med) / scale > p.z_max).any(axis=1)
+    return out
+
+
+def test_mad_outliers_are_scipy_s_per_coordinate_and_turn_with_the_headings() -> None:
+    """300 heavy-tailed batches of 5–12 trials, each coordinate with its own spread (above
+    the floors, so the MAD decides): the mask is the one from scipy's MAD, coordinate by
+    coordinate, and the same with every heading turned by a constant (the batch then
+    straddles ±π for some turns)."""
+    p = OutlierParams()
+    rng = np.random.default_rng(7)
+    flagged = 0
+    for _ in range(300):
+        k = int(rng.integers(5, 13))
+        spread = np.array([0.3, 0.08, 0.25])  # x, y (m), heading (rad): each its own
+        x = rng.standard_t(2.0, size=(k, 3)) * spread + [1.0, -0.5, 0.1]
+        x[:, 2] = np.clip(x[:, 2], -2.5, 2.5)  # away from ±π for the oracle
+        expected = _mad_oracle(x, p)
+        flagged += int(expected.sum())
+        assert mad_outliers(x, p).tolist() == expected.tolist()
+        for turn in (math.pi, -2.0, 2.9):
+            turned = x.copy()
+            turned[:, 2] = wrap(x[:, 2] + turn)
+            assert mad_outliers(turned, p).tolist() == expected.tolist(), turn
+    assert 100 < flagged < 1500  # outliers in most batches, not everywhere
+
+
+def test_a_trial_out_in_y_alone_is_an_outlier_and_the_batch_size_is_the_bound() -> None:
+    """Five trials (the smallest batch judged) with one 0.5 m off in y only: out; four
+    such trials are too few to judge."""
+    x = np.array([[1.0, 0.0, 0.2]] * 5) + np.array(
+        [[0.01, 0.0, 0.0], [-0.01, 0.01, 0.01], [0.0, -0.01, -0.01], [0.02, 0.0, 0.0],
+         [0.0, 0.5, 0.0]]
+    )  # fmt: skip
+    assert mad_outliers(x, OutlierParams()).tolist() == [False] * 4 + [True]
+    assert not mad_outliers(x[1:], OutlierParams()).any()
+    assert mad_outliers(x[1:], OutlierParams(min_batch=4)).tolist() == [False] * 3 + [True]
+
+
+@pytest.mark.parametrize(
+    "mean",
+    [(0.05, 0.0, 0.0), (0.0, -0.05, 0.0), (0.0, 0.0, math.radians(5.0)),
+     (0.0, 0.0, -math.radians(5.0))],
+)  # fmt: skip
+def test_a_push_exactly_at_the_motion_bounds_is_a_move(mean: tuple[float, ...]) -> None:
+    """Under 5 cm and under 5° is no move: exactly 5 cm, or exactly 5°, is kept, and the
+    reason of a kept sequence is exactly "reliable"."""
+    stats = OutcomeStats(8, np.array(mean), np.diag([0.003**2] * 3) * 7)
+    assert reliability(stats, ReliabilityParams()) == (True, "reliable")

@@ -705,6 +705,92 @@ EQUIVALENT: dict[str, str] = {
         "check_start=None for check_start=False: the planner only tests its truth "
         "(`if check_start:`)"
     ),
+    "pushlog.stages.stats.x__delta__mutmut_4": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x__delta__mutmut_6": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_welford_update__mutmut_2": (
+        "reshape(None) keeps the shape: the pose is (3,) already"
+    ),
+    "pushlog.stages.stats.x_welford_update__mutmut_4": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_welford_update__mutmut_6": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_welford__mutmut_7": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_welford__mutmut_9": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_welford__mutmut_11": "numpy reads reshape(-2, 3) as reshape(-1, 3)",
+    "pushlog.stages.stats.x_mad_outliers__mutmut_7": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_mad_outliers__mutmut_9": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_mad_outliers__mutmut_11": (
+        "numpy reads reshape(-2, 3) as reshape(-1, 3)"
+    ),
+    "pushlog.stages.stats.x_mad_outliers__mutmut_21": (
+        "the first unwrap's reference only places the branch cut for the median; the second "
+        "unwrap re-centres every heading on that median (≡ mod 2π), whichever trial it was"
+    ),
+    "pushlog.stages.stats.x_mad_outliers__mutmut_24": (
+        "headings mirrored about the reference: the median mirrors with them, every |z| the same"
+    ),
+    "pushlog.stages.stats.x_mad_outliers__mutmut_29": (
+        "headings mirrored about the median: every |deviation| from it is the same"
+    ),
+    "pushlog.stages.stats.x_mad_outliers__mutmut_70": (
+        "z ≥ z_max for z > z_max: a robust z exactly 3.5 (a float ratio) does not occur"
+    ),
+    "pushlog.stages.stats.x_pose_mahalanobis2__mutmut_6": "reshape(None) keeps the (3,) pose",
+    "pushlog.stages.stats.x_pose_mahalanobis2__mutmut_8": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_pose_mahalanobis2__mutmut_10": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_pose_mahalanobis2__mutmut_13": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_pose_mahalanobis2__mutmut_15": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_pose_mahalanobis2__mutmut_22": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.stages.stats.x_pose_mahalanobis2__mutmut_24": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.planning.index.x_sigma_points__mutmut_3": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.planning.index.x_sigma_points__mutmut_5": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.planning.index.x_sigma_points__mutmut_8": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.planning.index.x_sigma_points__mutmut_10": (
+        "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
+    ),
+    "pushlog.planning.index.x__sigma_all__mutmut_2": (
+        "cholesky(None) raises LinAlgError: the fallback computes the same points one by one"
+    ),
+    "pushlog.planning.index.x__sigma_all__mutmut_12": "zip's strict: one mean per covariance",
+    "pushlog.planning.index.x__sigma_all__mutmut_15": "zip's strict: one mean per covariance",
+    "pushlog.planning.index.x__sigma_all__mutmut_16": "zip's strict: one mean per covariance",
+    "pushlog.planning.index.x_build_index__mutmut_10": "dtype dropped: the σ are floats",
+    "pushlog.planning.index.x_build_index__mutmut_12": "dtype dropped: the σ are floats",
+    "pushlog.planning.index.x_build_index__mutmut_66": (
+        "dtype dropped: numpy's default integer on 64-bit Linux is int64 (the test checks it)"
+    ),
 }
 
 
