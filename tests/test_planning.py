@@ -605,6 +605,22 @@ def test_the_sequence_index_is_built_once_per_library_and_parameters(library: Li
     # another library object (even an equal one) gets its own
     other = dc.replace(library)
     assert cached_index(other, 3.0) is not a
+    # the batches and the extra spread reach the index it builds
+    first = min(s.batch for s in library.kept) + 1
+    np.testing.assert_array_equal(
+        cached_index(library, 3.0, first).ids, build_index(library, 3.0, first).ids
+    )
+    extra = (0.01, 0.02, 0.03)
+    np.testing.assert_array_equal(
+        cached_index(library, 3.0, None, extra).sigma, build_index(library, 3.0, None, extra).sigma
+    )
+    # it holds the last 8 it built: the newest kept, the oldest dropped
+    from pushlog.planning import index as index_module
+
+    built = [cached_index(library, 1.0 + 0.1 * k) for k in range(10)]
+    assert len(index_module._CACHE) == index_module._CACHE_SIZE == 8
+    assert cached_index(library, 1.9) is built[-1] and cached_index(library, 1.2) is built[2]
+    assert cached_index(library, 1.0) is not built[0]
 
 
 @pytest.mark.parametrize("name", ["cluttered_room.yaml", "doorways.yaml", "small_room.yaml"])

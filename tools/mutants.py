@@ -788,6 +788,9 @@ EQUIVALENT: dict[str, str] = {
     "pushlog.planning.index.x__sigma_all__mutmut_16": "zip's strict: one mean per covariance",
     "pushlog.planning.index.x_build_index__mutmut_10": "dtype dropped: the σ are floats",
     "pushlog.planning.index.x_build_index__mutmut_12": "dtype dropped: the σ are floats",
+    "pushlog.planning.index.x_build_index__mutmut_68": (
+        "dtype dropped: numpy's default integer on 64-bit Linux is int64 (the test checks it)"
+    ),
     "pushlog.planning.index.x_build_index__mutmut_66": (
         "dtype dropped: numpy's default integer on 64-bit Linux is int64 (the test checks it)"
     ),
