@@ -125,6 +125,11 @@ def test_a_forbidden_edge_is_not_used(library: Library) -> None:
     )
     other = lattice.search(world, ob, rb, index, s, g, p, forbidden=[edge])
     assert other.found and int(other.sequences[0]) != int(first.sequences[0])
+    # the anytime improvement passes the forbidden edges on to each of its searches
+    best, _ = lattice.improve(world, ob, rb, index, s, g, p, math.inf, 5000)
+    assert best is not None and int(best.sequences[0]) == int(first.sequences[0])
+    best, _ = lattice.improve(world, ob, rb, index, s, g, p, math.inf, 5000, forbidden=[edge])
+    assert best is not None and int(best.sequences[0]) != int(first.sequences[0])
 
 
 def _signature(r: Plan) -> list[tuple[int, list[float]]]:

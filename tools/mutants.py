@@ -705,6 +705,40 @@ EQUIVALENT: dict[str, str] = {
         "check_start=None for check_start=False: the planner only tests its truth "
         "(`if check_start:`)"
     ),
+    "pushlog.planning.lattice.x_plan_cost__mutmut_6": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_plan_cost__mutmut_8": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_search__mutmut_47": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_search__mutmut_49": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_search__mutmut_51": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_search__mutmut_53": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_search__mutmut_55": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_search__mutmut_57": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_search__mutmut_59": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_search__mutmut_61": (
+        "dtype dropped: a pose, a goal or the map's bounds and origin are floats already"
+    ),
+    "pushlog.planning.lattice.x_search__mutmut_2": (
+        "a default cap of 100 001 expansions for 100 000: only a search needing exactly "
+        "that many tells them apart (every caller passes its own cap)"
+    ),
     "pushlog.stages.stats.x__delta__mutmut_4": (
         "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"
     ),
