@@ -363,10 +363,10 @@ EQUIVALENT: dict[str, str] = {
         "OutcomeStats.std is NaN itself while n < 2"
     ),
     "pushlog.io.store.library.x__sequences_table__mutmut_12": ("a fourth NaN that no column reads"),
-    "pushlog.io.store.x_read_table__mutmut_41": (
+    "pushlog.io.store.x__decode__mutmut_1": (
         "use_threads only changes Arrow's thread pool, not the table read"
     ),
-    "pushlog.io.store.x_read_table__mutmut_42": (
+    "pushlog.io.store.x__decode__mutmut_2": (
         "use_threads only changes Arrow's thread pool, not the table read"
     ),
     "pushlog.io.store.x_content_hash__mutmut_17": ("the read block's size: the same digest"),
@@ -738,6 +738,81 @@ EQUIVALENT: dict[str, str] = {
     "pushlog.planning.lattice.x_search__mutmut_2": (
         "a default cap of 100 001 expansions for 100 000: only a search needing exactly "
         "that many tells them apart (every caller passes its own cap)"
+    ),
+    "pushlog.io.tablecache.x__prune__mutmut_6": (
+        "only another pushlog pruning or locking the same file meanwhile reaches it (a race)"
+    ),
+    "pushlog.io.tablecache.x__prune__mutmut_12": (
+        "only another pushlog pruning or locking the same file meanwhile reaches it (a race)"
+    ),
+    "pushlog.io.tablecache.x__prune__mutmut_13": (
+        "only another pushlog pruning or locking the same file meanwhile reaches it (a race)"
+    ),
+    "pushlog.io.tablecache.x__prune__mutmut_14": (
+        "only another pushlog pruning or locking the same file meanwhile reaches it (a race)"
+    ),
+    "pushlog.io.tablecache.x__stamp__mutmut_1": (
+        "the stamp's key names are compared only with the stamps this same code writes"
+    ),
+    "pushlog.io.tablecache.x__stamp__mutmut_2": (
+        "the stamp's key names are compared only with the stamps this same code writes"
+    ),
+    "pushlog.io.tablecache.x__stamp__mutmut_3": (
+        "the stamp's key names are compared only with the stamps this same code writes"
+    ),
+    "pushlog.io.tablecache.x__stamp__mutmut_4": (
+        "the stamp's key names are compared only with the stamps this same code writes"
+    ),
+    "pushlog.io.tablecache.x__stamp__mutmut_5": (
+        "the stamp's key names are compared only with the stamps this same code writes"
+    ),
+    "pushlog.io.tablecache.x__stamp__mutmut_6": (
+        "the stamp's key names are compared only with the stamps this same code writes"
+    ),
+    "pushlog.io.tablecache.x_load__mutmut_14": (
+        "read whole, then refused by the same size check (memory only)"
+    ),
+    "pushlog.io.tablecache.x_load__mutmut_16": (
+        "one byte more read: the size check refuses the same files"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_29": (
+        "the temporary's name: it is renamed into place or removed, whatever it is called"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_30": (
+        "the temporary's name: it is renamed into place or removed, whatever it is called"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_32": (
+        "the temporary's name: it is renamed into place or removed, whatever it is called"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_33": (
+        "the temporary's name: it is renamed into place or removed, whatever it is called"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_34": (
+        "the temporary's name: it is renamed into place or removed, whatever it is called"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_35": (
+        "the temporary's name: it is renamed into place or removed, whatever it is called"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_36": (
+        "the temporary's name: it is renamed into place or removed, whatever it is called"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_37": (
+        "the temporary's name: it is renamed into place or removed, whatever it is called"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_42": (
+        "the JSON text is ASCII (json.dumps escapes the rest): any encoding writes the same bytes"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_45": (
+        "the JSON text is ASCII (json.dumps escapes the rest): any encoding writes the same bytes"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_49": (
+        "the JSON text is ASCII (json.dumps escapes the rest): any encoding writes the same bytes"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_59": (
+        "the temporary exists when it is removed after a failed write (mkstemp made it)"
+    ),
+    "pushlog.io.tablecache.x_save__mutmut_60": (
+        "the temporary exists when it is removed after a failed write (mkstemp made it)"
     ),
     "pushlog.stages.stats.x__delta__mutmut_4": (
         "dtype dropped: every caller passes float64 arrays (outcome poses, means, covariances)"

@@ -19,6 +19,7 @@ directory runs code).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
@@ -101,25 +102,30 @@ def save(sha256: str, orient: Orient, kept: Table) -> None:
     tmp: Path | None = None
     try:
         where.mkdir(parents=True, exist_ok=True)
+        # the temporary next to the files: the rename below stays on one filesystem
         fd, name = tempfile.mkstemp(dir=where, prefix=".table-", suffix=".tmp")
         tmp = Path(name)
         with os.fdopen(fd, "w", encoding="utf-8") as out:
             out.write(text)
         tmp.replace(_file(where, sha256, orient))
-        tmp = None
-        _prune(where)
     except OSError:  # read-only, full disk, a file in the way: no cache this time
         if tmp is not None:
             tmp.unlink(missing_ok=True)
+        return
+    _prune(where)
 
 
 def _prune(where: Path) -> None:
-    """Remove the least recently written tables beyond :data:`MAX_FILES`."""
+    """Remove the least recently written tables beyond :data:`MAX_FILES`.
+
+    Another pushlog may prune at the same time: a file gone meanwhile is passed over.
+    """
     files = []
     for path in where.glob("*.json"):
         try:
             files.append((path.stat().st_mtime_ns, path))
         except OSError:
-            continue  # removed meanwhile by another pushlog
+            continue
     for _, path in sorted(files, reverse=True)[MAX_FILES:]:
-        path.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):
+            path.unlink(missing_ok=True)

@@ -475,3 +475,34 @@ def test_trials_origin_columns_of_an_older_dataset_and_a_bad_origin(tmp_path: Pa
     with pytest.raises(TrialsError) as err:
         load_trials(out)
     assert "origin is 'borrowed', not 'recorded' or 'executed'" in str(err.value)
+
+
+@pytest.mark.parametrize("damage", ["edited", "not parquet", "a damaged data page"])
+def test_a_trials_table_s_refusal_names_the_file_and_the_fix(tmp_path: Path, damage: str) -> None:
+    """Through read_table (the trials store): an edited table fails its checksum; bytes
+    that are no Parquet (signed again), or a data page damaged behind an intact footer,
+    are a damaged table; each message names the file and the command that rebuilds it."""
+    from pushlog.io.store.trials import FRAMES, TrialsError
+
+    out = tmp_path / "trials"
+    save_trials(ingest([SAMPLES / "chair_pushes.mcap"], TopicMap(), IngestParams()), out)
+    table = out / FRAMES
+    data = bytearray(table.read_bytes())
+    if damage == "edited":
+        data[len(data) // 2] ^= 0xFF
+        table.write_bytes(bytes(data))
+        expected = "fails its checksum (damaged or edited)"
+    else:
+        if damage == "not parquet":
+            data = bytearray(b"not a parquet table")
+        else:  # the first page's bytes after the 4-byte magic: the footer still reads
+            for k in range(8, min(len(data) // 3, 4000)):
+                data[k] ^= 0x5A
+        table.write_bytes(bytes(data))
+        restamped(out)
+        expected = "damaged Parquet table"
+    with pytest.raises(TrialsError) as err:
+        load_trials(out)
+    message = str(err.value)
+    assert message.startswith(f"{table}: {expected}"), message
+    assert message.endswith(f"re-run `pushlog ingest ... --out {out}`"), message

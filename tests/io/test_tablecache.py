@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -228,7 +229,49 @@ def test_a_cached_table_meets_the_limits_of_now(
     load_library(lib_dir)
     assert len(list(cache.iterdir())) == 3
     monkeypatch.setenv(limit, "10")
-    with pytest.raises(PushlogError, match=message):
+    where = re.escape(str(lib_dir)) + r"/(frames|sequences)\.parquet: "
+    with pytest.raises(PushlogError, match=where + message):
         load_library(lib_dir)
+    monkeypatch.setenv("PUSHLOG_CACHE_DIR", "")  # and as read from Parquet
+    with pytest.raises(PushlogError, match=where + message):
+        load_library(lib_dir)
+    monkeypatch.setenv("PUSHLOG_CACHE_DIR", str(cache.parent))
     monkeypatch.delenv(limit)
     assert len(load_library(lib_dir).sequences) == len(library.sequences)
+
+
+def test_the_cache_s_size_cap_and_its_fields_at_their_edges(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A table of exactly MAX_BYTES is kept and read back, one byte more is neither; sizes
+    that are not integers, or columns under a rows name, are not a cached table; the
+    temporary is written next to the files, not in the system's temporary directory."""
+    import tempfile
+
+    where = tmp_path / "cache"
+    monkeypatch.setenv("PUSHLOG_CACHE_DIR", str(where))
+    kept = tablecache.Table([{"k": 1.5}], 1, 8)
+    tablecache.save("a" * 64, "rows", kept)
+    size = (where / "tables" / f"{'a' * 64}-rows.json").stat().st_size
+    monkeypatch.setattr(tablecache, "MAX_BYTES", size)
+    tablecache.save("b" * 64, "rows", kept)  # the same length: exactly the cap
+    assert tablecache.load("b" * 64, "rows") == kept
+    monkeypatch.setattr(tablecache, "MAX_BYTES", size - 1)
+    assert tablecache.load("b" * 64, "rows") is None
+    tablecache.save("c" * 64, "rows", kept)
+    assert not (where / "tables" / f"{'c' * 64}-rows.json").exists()
+    monkeypatch.setattr(tablecache, "MAX_BYTES", 64 << 20)
+
+    held = where / "tables" / f"{'b' * 64}-rows.json"
+    doc = json.loads(held.read_text())
+    for field, value in (("rows", "1"), ("decoded_bytes", 8.0), ("rows", None)):
+        held.write_text(json.dumps({**doc, field: value}))
+        assert tablecache.load("b" * 64, "rows") is None, (field, value)
+    held.write_text(json.dumps({**doc, "table": {"k": [1.5]}}))  # columns, not rows
+    assert tablecache.load("b" * 64, "rows") is None
+    held.write_text(json.dumps(doc))
+    assert tablecache.load("b" * 64, "rows") == kept
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "no such directory"))
+    tablecache.save("d" * 64, "columns", tablecache.Table({"k": [1]}, 1, 8))
+    assert tablecache.load("d" * 64, "columns") == tablecache.Table({"k": [1]}, 1, 8)
