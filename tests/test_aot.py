@@ -131,3 +131,35 @@ def test_a_kernel_given_another_array_type_is_refused_naming_it(built: Path) -> 
     # grid_astar is compiled for any layout: a strided view is served
     grid = np.ones((8, 16), dtype=bool)[:, ::2]  # all open
     assert len(kernels.grid_astar(grid, 0, 0, 7, 7, 1000)) > 0
+
+
+def test_the_build_is_named_for_the_cpu_it_was_compiled_for(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The extension targets this CPU's instructions, so its name carries the CPU's model and
+    flags (the first processor of /proc/cpuinfo): other flags, another name; no cpuinfo,
+    the generic build."""
+    from pushlog.planning import aot
+
+    info = tmp_path / "cpuinfo"
+    first = "processor\t: 0\nmodel name\t: Some CPU\nflags\t\t: fpu sse2 avx2\n\n"
+    second = "processor\t: 1\nmodel name\t: Other CPU\nflags\t\t: fpu\n"
+    monkeypatch.setattr(aot, "CPUINFO", info)
+    names = {}
+    for label, text in [
+        ("avx2", first + second),
+        ("again", first),
+        ("sse2", first.replace(" avx2", "")),
+    ]:
+        info.write_text(text)
+        aot.cpu_fingerprint.cache_clear()
+        names[label] = (aot.cpu_fingerprint(), aot.module_name())
+    info.unlink()
+    aot.cpu_fingerprint.cache_clear()
+    names["none"] = (aot.cpu_fingerprint(), aot.module_name())
+    monkeypatch.undo()
+    aot.cpu_fingerprint.cache_clear()
+    assert names["avx2"] == names["again"]  # the first processor only
+    assert names["sse2"][0] != names["avx2"][0] and names["sse2"][1] != names["avx2"][1]
+    assert names["none"][0] == "generic" and names["none"][1].endswith("_generic")
+    assert aot.module_name().startswith(f"pushlog_kernels_{aot.source_hash()}_")

@@ -10,8 +10,14 @@ The extension is built per source: its name carries a hash of the kernel modules
 this file (:data:`SIGNATURES` included), so an edited kernel is never served by a stale
 build (:func:`module_path` then names a file that does not exist yet, and the planner uses
 numba's JIT until ``python -m pushlog.planning.aot`` builds it again; ``make`` does).
-``PUSHLOG_JIT=1`` in the environment makes :mod:`pushlog.planning.kernels` use the JIT even
-where the extension is built (the tests compare the two).
+The extension is compiled for this machine's CPU (its instruction set extensions: a build
+for a generic x86-64 ran the long lattice and A* searches up to 1.4x slower than the JIT,
+which targets the host), so its name also carries a fingerprint of the CPU it was built on
+(:func:`cpu_fingerprint`, read from ``/proc/cpuinfo``): a checkout moved to another CPU
+never loads an extension built for instructions it may lack. Where the CPU cannot be read
+the build targets a generic CPU. ``PUSHLOG_JIT=1`` in the environment makes
+:mod:`pushlog.planning.kernels` use the JIT even where the extension is built (the tests
+compare the two).
 
 numba's ``pycc`` is deprecated in favour of a successor that is not released yet; it is
 the one tool that compiles these functions as they are (no second implementation in C to
@@ -20,6 +26,7 @@ keep in step with the JIT's), and a build that fails only leaves the JIT in use.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib
 import importlib.machinery
@@ -29,6 +36,7 @@ import warnings
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+CPUINFO = Path("/proc/cpuinfo")
 SOURCES = ("jit.py", "collision_kernels.py", "rrt_kernels.py", "lattice_kernels.py",
            "robot_kernels.py", "aot.py")  # fmt: skip
 
@@ -78,9 +86,32 @@ def source_hash() -> str:
     return digest.hexdigest()[:16]
 
 
+@functools.cache
+def cpu_fingerprint() -> str:
+    """Return 16 hex digits naming this machine's CPU model and features, or ``generic``.
+
+    From the first processor's ``model name`` and ``flags`` in ``/proc/cpuinfo`` (Linux); a
+    system without it gets ``generic``, and its extension targets a generic CPU.
+    """
+    try:
+        text = CPUINFO.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return "generic"
+    fields = {}
+    for line in text.splitlines():
+        if not line.strip():
+            break  # the first processor only
+        key, _, value = line.partition(":")
+        fields[key.strip()] = value.strip()
+    model, flags = fields.get("model name", ""), fields.get("flags", "")
+    if not (model or flags):
+        return "generic"
+    return hashlib.sha256(f"{model}|{flags}".encode()).hexdigest()[:16]
+
+
 def module_name() -> str:
-    """Return the extension's module name for the kernels as they are now."""
-    return f"pushlog_kernels_{source_hash()}"
+    """Return the extension's module name for the kernels as they are now, on this CPU."""
+    return f"pushlog_kernels_{source_hash()}_{cpu_fingerprint()[:8]}"
 
 
 def module_path() -> Path:
@@ -102,6 +133,10 @@ def build(path: Path | None = None) -> Path:
     target = path or module_path()
     name = target.name.split(".", 1)[0]
     cc = CC(name)  # type: ignore[no-untyped-call]
+    if cpu_fingerprint() != "generic":  # this CPU's instructions: see the module's docstring
+        import llvmlite.binding as llvm  # type: ignore[import-untyped]  # noqa: PLC0415
+
+        cc.target_cpu = llvm.get_host_cpu_name()
     for kernel, (module, ret, args) in SIGNATURES.items():
         fn = getattr(importlib.import_module(f"pushlog.planning.{module}"), kernel)
         cc.export(kernel, f"{ret}({', '.join(args)})")(fn.py_func)  # type: ignore[no-untyped-call]
