@@ -60,6 +60,23 @@ class PlanParams:
             )
         },
     )
+    # a plan's step k ≥ 1 is kept only where it is achievable from each sigma point, at this
+    # spread, of where step k − 1 may leave the object (not only from its mean): the
+    # executor re-tests every push from where the object rests, and a plan threaded through
+    # clutter at the mean failed that re-test push after push (pushlog.planning.chain);
+    # 0: from the mean only (the paper's)
+    chain_zeta: float = field(
+        default=1.0,
+        metadata={
+            "help": (
+                "Keep a plan's push only where it stays achievable from the sigma points, at "
+                "this spread, of where the push before it may leave the object (0: from the "
+                "mean only, the paper's)."
+            )
+        },
+    )
+    # how many pushes a search rejects that way before it takes a plan as it comes
+    chain_rejections: int = 16
     lattice_cell: float = 0.1  # m: nodes in one cell and heading bin are merged
     lattice_bins: int = 36  # headings per turn (10°)
     # the anytime mode's cost of a push that ends near obstacles, in pushes: this much in

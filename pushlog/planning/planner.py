@@ -17,6 +17,7 @@ import numpy.typing as npt
 
 from pushlog.geometry import se2
 from pushlog.planning import kernels, lattice
+from pushlog.planning.chain import fragile_step
 from pushlog.planning.collision import Checker, Footprint
 from pushlog.planning.index import SequenceIndex, cached_index, object_checks
 from pushlog.planning.params import PlanParams
@@ -130,7 +131,23 @@ def plan(
     if robots is not None:
         seed_ompl(seed)
     query = _Query(world, object_fp, robot_fp, index, s, g, params, robots, robot_start)
-    return done(*_search(rrt, query, deadline, meta))
+    status, steps, why = _search(rrt, query, deadline, meta)
+    if steps and params.chain_zeta > 0:
+        meta["chain_robust"] = _chain_robust(query, steps)
+    return done(status, steps, why)
+
+
+def _chain_robust(q: _Query, steps: tuple[PlanStep, ...]) -> bool:
+    """Return whether every step after the first passes the chain test.
+
+    It may not: the search takes plans as they come after ``chain_rejections``, and keeps
+    the first plan it rejected when it finds no other.
+    """
+    at = {int(i): k for k, i in enumerate(q.index.ids)}
+    poses = np.array([st.start for st in steps] + [steps[-1].expected])
+    seqs = [at[st.sequence_id] for st in steps]
+    weak = fragile_step(q.world, q.object_fp, q.robot_fp, q.index, poses, seqs, q.params)
+    return weak is None
 
 
 @dataclass(frozen=True, slots=True)
@@ -160,6 +177,9 @@ def _search(
     params = q.params
     tried_improve = params.improve <= 0
     handed = not 0 < params.handover_nodes < params.node_cap
+    meta["chain_rejected"] = 0
+    # the first solution rejected as not robust: the plan after all if no robust one is found
+    fallback: tuple[FloatArray, list[int]] | None = None
     while True:
         status, node = rrt.solve(
             q.start, q.goal, deadline, None if handed else params.handover_nodes
@@ -178,17 +198,32 @@ def _search(
             if not rrt.exhausted:
                 continue
             status = Status.NO_PLAN
-        if status is not Status.EXACT:
+        chain: list[int] | None = None
+        if status is Status.EXACT:
+            chain = rrt.tree.chain(node)
+            poses, seqs = rrt.tree.poses[chain], [int(rrt.tree.seq[c]) for c in chain[1:]]
+        elif fallback is not None and status is Status.NO_PLAN:
+            (poses, seqs), fallback = fallback, None
+            meta["chain_fallback"] = True
+        else:
             if q.robots is not None and q.robots.timeouts:
                 status = Status.TIMEOUT
             return status, (), _failure(status, rrt, params, q.robots)
-        chain = rrt.tree.chain(node)
-        poses, seqs = rrt.tree.poses[chain], [int(rrt.tree.seq[c]) for c in chain[1:]]
+        weak = fragile_step(q.world, q.object_fp, q.robot_fp, q.index, poses, seqs, params)
+        rejections_left = meta["chain_rejected"] < params.chain_rejections
+        if weak is not None and chain is not None and rejections_left:
+            # a step achievable only from its mean: that push from that node is lost, the
+            # tree grows on (after chain_rejections, a plan is taken as it comes)
+            meta["chain_rejected"] += 1
+            fallback = fallback or (poses.copy(), seqs)
+            rrt.tree.kill_subtree(chain[weak + 1])
+            continue
         if not tried_improve:  # the anytime mode, once, from the first solution
             tried_improve = True
+            # a robust first solution is kept over a shorter plan that is not
             record, shorter = _improve(
                 q.world, q.object_fp, q.robot_fp, q.index, q.start, q.goal, params, q.robots,
-                q.robot_start, poses,
+                q.robot_start, poses, keep_fragile=weak is not None,
             )  # fmt: skip
             meta["improve"] = record
             if shorter is not None:
@@ -196,6 +231,8 @@ def _search(
         steps, failed = _steps(q.index, poses, seqs, q.robots, q.robot_start)
         if failed is None:
             return Status.EXACT, tuple(steps), ""
+        if chain is None:  # the fallback's push start is out of the robot's reach too
+            return Status.NO_PLAN, (), _failure(Status.NO_PLAN, rrt, params, q.robots)
         rrt.tree.kill_subtree(chain[failed + 1])
 
 
@@ -231,6 +268,8 @@ def _improve(
     robots: RobotPlanner | None,
     robot_start: npt.ArrayLike | None,
     first_poses: FloatArray,
+    *,
+    keep_fragile: bool,
 ) -> tuple[dict[str, Any], list[PlanStep] | None]:
     """Return the anytime mode's record and a plan cheaper than the first, if found.
 
@@ -245,9 +284,9 @@ def _improve(
     budget = params.improve
     first = len(first_poses) - 1
     first_cost = lattice.plan_cost(world, object_fp, first_poses, params)
-    best, cost, used, rejected = _lattice_plan(
+    best, cost, used, rejected, chain = _lattice_plan(
         world, object_fp, robot_fp, index, start, goal, params, robots, robot_start,
-        bound=first_cost, budget=budget,
+        bound=first_cost, budget=budget, keep_fragile=keep_fragile,
     )  # fmt: skip
     record = {
         "first_pushes": first,
@@ -257,6 +296,7 @@ def _improve(
         "expanded": used,
         "budget": budget,
         "rejected_by_robot": rejected,
+        **chain,
     }
     return record, best
 
@@ -274,9 +314,9 @@ def _handover(
     nodes: int,
 ) -> tuple[list[PlanStep] | None, dict[str, Any]]:
     """Return the lattice search's plan when the tree stalled at ``nodes``, and its record."""
-    found, cost, used, rejected = _lattice_plan(
+    found, cost, used, rejected, chain = _lattice_plan(
         world, object_fp, robot_fp, index, start, goal, params, robots, robot_start,
-        bound=math.inf, budget=params.handover_expansions,
+        bound=math.inf, budget=params.handover_expansions, keep_fragile=True,
     )  # fmt: skip
     return found, {
         "nodes": nodes,
@@ -285,6 +325,7 @@ def _handover(
         "expanded": used,
         "budget": params.handover_expansions,
         "rejected_by_robot": rejected,
+        **chain,
     }
 
 
@@ -301,16 +342,27 @@ def _lattice_plan(
     *,
     bound: float,
     budget: int,
-) -> tuple[list[PlanStep] | None, float, int, int]:
+    keep_fragile: bool,
+) -> tuple[list[PlanStep] | None, float, int, int, dict[str, Any]]:
     """Return the cheapest plan below ``bound`` the lattice search finds within ``budget``.
 
-    Returns (steps or None, their cost, expansions used, plans the robot could not drive).
+    Returns (steps or None, their cost, expansions used, plans the robot could not drive,
+    the chain test's record: plans it rejected, whether the plan is one of them).
     A plan whose approach the robot cannot drive forbids that step's edge and the search
-    goes on with what is left of the budget (at most 4 times).
+    goes on with what is left of the budget (at most 4 times); so does a plan with a step
+    that is not robust (:func:`pushlog.planning.chain.fragile_step`, at most
+    ``params.chain_rejections`` times, then plans are taken as they come); with
+    ``keep_fragile``, the first plan so rejected is the answer if no other is found.
     """
     forbidden: list[int] = []
-    used = 0
-    while used < budget and len(forbidden) < 4:
+    used = unreachable = fragile = 0
+    # the first plan rejected only as not robust: the answer if no robust one is found
+    fallback: tuple[list[PlanStep], float] | None = None
+
+    def record(kept_fragile: bool) -> dict[str, Any]:
+        return {"rejected_as_fragile": fragile, "fragile_kept": kept_fragile}
+
+    while used < budget and unreachable < 4:
         found, spent = lattice.improve(
             world,
             object_fp,
@@ -326,15 +378,32 @@ def _lattice_plan(
         used += spent
         if found is None or found.pushes == 0:
             break  # nothing cheaper, or the start is inside the goal
-        steps, failed = _steps(index, found.poses, found.sequences.tolist(), robots, robot_start)
+        weak = None
+        if fragile < params.chain_rejections:
+            weak = fragile_step(
+                world, object_fp, robot_fp, index, found.poses, found.sequences.tolist(), params
+            )
+            fragile += weak is not None
+        steps, failed = (
+            _steps(index, found.poses, found.sequences.tolist(), robots, robot_start)
+            if weak is None or fallback is None
+            else ([], None)
+        )
+        if failed is None and weak is None:
+            return steps, found.cost, used, unreachable, record(False)
         if failed is None:
-            return steps, found.cost, used, len(forbidden)
+            fallback = fallback or (steps, found.cost)
+            failed = weak
+        else:
+            unreachable += 1
         forbidden.append(
             lattice.cell_of(found.poses[failed], world, params.lattice_cell, params.lattice_bins)
             * len(index)
             + int(found.sequences[failed])
         )
-    return None, math.inf, used, len(forbidden)
+    if fallback is not None and keep_fragile:
+        return fallback[0], fallback[1], used, unreachable, record(True)
+    return None, math.inf, used, unreachable, record(False)
 
 
 def _failure(

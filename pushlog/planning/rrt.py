@@ -62,17 +62,20 @@ def achievable_from(
     index: SequenceIndex,
     pose: npt.ArrayLike,
     clearance: float = 0.0,
+    sequences: npt.ArrayLike | None = None,
 ) -> npt.NDArray[np.bool_]:
     """Return, per sequence of ``index``, whether it is achievable from ``pose``.
 
     The planner's own test (robot and object keyframes, the sigma points of the outcome):
     the executor asks it again before each push from where the object actually rests.
+    ``sequences``: test only these (indices into ``index``), in that order.
     """
     g = world.grid
     fps = thresholds(g.resolution, object_fp, robot_fp, clearance)
+    todo = np.arange(len(index)) if sequences is None else np.asarray(sequences)
     out: npt.NDArray[np.bool_] = achievable(
         np.asarray(pose, dtype=np.float64),
-        np.arange(len(index), dtype=np.int64),
+        np.ascontiguousarray(todo, dtype=np.int64),
         index.object_checks,
         index.robot_keyframes,
         fps[0],
