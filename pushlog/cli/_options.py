@@ -158,6 +158,12 @@ class FiniteRange(click.FloatRange):
         return rv
 
 
+CHAIN_ZETA_OPTION = click.option(
+    "--chain-zeta",
+    type=FiniteRange(0.0, 10.0),
+)
+
+
 def defaults_from(*params: object, aliases: dict[str, str] | None = None) -> Callable[[F], F]:
     """Give each option of a command that sets a field of ``params`` that field's value.
 

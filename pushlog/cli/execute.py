@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import click
 
 from pushlog.cli._options import (
+    CHAIN_ZETA_OPTION,
     MIRROR_TWINS_OPTION,
     FiniteRange,
     defaults_from,
@@ -113,6 +114,7 @@ ANYTIME = PlanParams(improve=EXECUTE_IMPROVE, risk_weight=EXECUTE_RISK_WEIGHT)
     help="With --improve: the extra cost, in pushes, of a push that ends at an obstacle.",
 )
 @MIRROR_TWINS_OPTION
+@CHAIN_ZETA_OPTION
 @click.option(
     "--learn/--no-learn",
 )
@@ -138,6 +140,7 @@ def execute_cmd(
     improve: int,
     risk_weight: float,
     mirror_twins: bool,
+    chain_zeta: float,
     learn: bool,
     live: LiveLog | None,
     as_json: bool,
@@ -165,7 +168,9 @@ def execute_cmd(
         replan_goal=ReplanGoal(replan_goal), max_sim_s=max_sim_time, floor=floor,
         sensing=Sensing(sensing), learn=learn,
     )  # fmt: skip
-    anytime = PlanParams(improve=improve, risk_weight=risk_weight, mirror_twins=mirror_twins)
+    anytime = PlanParams(
+        improve=improve, risk_weight=risk_weight, mirror_twins=mirror_twins, chain_zeta=chain_zeta
+    )
     with _serving(live, "execution") as served:
         result = execute_plan(
             plan_file, params, library_path=library_path, map_path=map_path, start=start,

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import click
 
 from pushlog.cli._options import (
+    CHAIN_ZETA_OPTION,
     LIBRARY_OPTION,
     MAP_OPTION,
     MIRROR_TWINS_OPTION,
@@ -105,6 +106,7 @@ if TYPE_CHECKING:
     type=FiniteRange(0.0, 100.0),
 )
 @MIRROR_TWINS_OPTION
+@CHAIN_ZETA_OPTION
 @click.option("--tree", is_flag=True, help="Add the search tree to the plan file.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
@@ -136,6 +138,7 @@ def plan_cmd(
     improve: int,
     risk_weight: float,
     mirror_twins: bool,
+    chain_zeta: float,
     tree: bool,
     as_json: bool,
     force: bool,
@@ -163,7 +166,7 @@ def plan_cmd(
         _info("note: --risk-weight acts only in the --improve search; add --improve 3000")
     params = PlanParams(
         goal_bias, delta, omega, zeta, node_cap, time_limit, clearance=clearance,
-        improve=improve, risk_weight=risk_weight, mirror_twins=mirror_twins,
+        improve=improve, risk_weight=risk_weight, mirror_twins=mirror_twins, chain_zeta=chain_zeta,
     )  # fmt: skip
     result = plan_to_file(
         library_path, map_path, start, goal, params, seed, tries, robot_start, out,
