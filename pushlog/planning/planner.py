@@ -131,23 +131,27 @@ def plan(
     if robots is not None:
         seed_ompl(seed)
     query = _Query(world, object_fp, robot_fp, index, s, g, params, robots, robot_start)
-    status, steps, why = _search(rrt, query, deadline, meta)
-    if steps and params.chain_zeta > 0:
-        meta["chain_robust"] = _chain_robust(query, steps)
-    return done(status, steps, why)
+    return done(*_chain_robust(query, _search(rrt, query, deadline, meta), meta))
 
 
-def _chain_robust(q: _Query, steps: tuple[PlanStep, ...]) -> bool:
-    """Return whether every step after the first passes the chain test.
+def _chain_robust(
+    q: _Query, found: tuple[Status, tuple[PlanStep, ...], str], meta: dict[str, Any]
+) -> tuple[Status, tuple[PlanStep, ...], str]:
+    """Record in ``meta`` whether each step after the first passes the chain test.
+
+    Returns ``found`` as it is.
 
     It may not: the search takes plans as they come after ``chain_rejections``, and keeps
     the first plan it rejected when it finds no other.
     """
-    at = {int(i): k for k, i in enumerate(q.index.ids)}
-    poses = np.array([st.start for st in steps] + [steps[-1].expected])
-    seqs = [at[st.sequence_id] for st in steps]
-    weak = fragile_step(q.world, q.object_fp, q.robot_fp, q.index, poses, seqs, q.params)
-    return weak is None
+    steps = found[1]
+    if steps and q.params.chain_zeta > 0:
+        at = {int(i): k for k, i in enumerate(q.index.ids)}
+        poses = np.array([st.start for st in steps] + [steps[-1].expected])
+        seqs = [at[st.sequence_id] for st in steps]
+        weak = fragile_step(q.world, q.object_fp, q.robot_fp, q.index, poses, seqs, q.params)
+        meta["chain_robust"] = weak is None
+    return found
 
 
 @dataclass(frozen=True, slots=True)
@@ -177,9 +181,7 @@ def _search(
     params = q.params
     tried_improve = params.improve <= 0
     handed = not 0 < params.handover_nodes < params.node_cap
-    meta["chain_rejected"] = 0
-    # the first solution rejected as not robust: the plan after all if no robust one is found
-    fallback: tuple[FloatArray, list[int]] | None = None
+    fragile = _Fragile(q, meta)
     while True:
         status, node = rrt.solve(
             q.start, q.goal, deadline, None if handed else params.handover_nodes
@@ -189,42 +191,25 @@ def _search(
             # lattice search, complete at its resolution, gets its budget; if it finds
             # nothing the tree grows on to the node cap
             handed = True
-            found, meta["handover"] = _handover(
-                q.world, q.object_fp, q.robot_fp, q.index, q.start, q.goal, params, q.robots,
-                q.robot_start, rrt.tree.size,
-            )  # fmt: skip
+            found, meta["handover"] = _handover(q, rrt.tree.size)
             if found is not None:
                 return Status.EXACT, tuple(found), ""
             if not rrt.exhausted:
                 continue
             status = Status.NO_PLAN
-        chain: list[int] | None = None
-        if status is Status.EXACT:
-            chain = rrt.tree.chain(node)
-            poses, seqs = rrt.tree.poses[chain], [int(rrt.tree.seq[c]) for c in chain[1:]]
-        elif fallback is not None and status is Status.NO_PLAN:
-            (poses, seqs), fallback = fallback, None
-            meta["chain_fallback"] = True
-        else:
+        candidate = fragile.candidate(rrt, status, node)
+        if candidate is None:
             if q.robots is not None and q.robots.timeouts:
                 status = Status.TIMEOUT
             return status, (), _failure(status, rrt, params, q.robots)
+        chain, poses, seqs = candidate
         weak = fragile_step(q.world, q.object_fp, q.robot_fp, q.index, poses, seqs, params)
-        rejections_left = meta["chain_rejected"] < params.chain_rejections
-        if weak is not None and chain is not None and rejections_left:
-            # a step achievable only from its mean: that push from that node is lost, the
-            # tree grows on (after chain_rejections, a plan is taken as it comes)
-            meta["chain_rejected"] += 1
-            fallback = fallback or (poses.copy(), seqs)
-            rrt.tree.kill_subtree(chain[weak + 1])
+        if fragile.rejects(rrt, chain, poses, seqs, weak):
             continue
         if not tried_improve:  # the anytime mode, once, from the first solution
             tried_improve = True
             # a robust first solution is kept over a shorter plan that is not
-            record, shorter = _improve(
-                q.world, q.object_fp, q.robot_fp, q.index, q.start, q.goal, params, q.robots,
-                q.robot_start, poses, keep_fragile=weak is not None,
-            )  # fmt: skip
+            record, shorter = _improve(q, poses, keep_fragile=weak is not None)
             meta["improve"] = record
             if shorter is not None:
                 return Status.EXACT, tuple(shorter), ""
@@ -234,6 +219,56 @@ def _search(
         if chain is None:  # the fallback's push start is out of the robot's reach too
             return Status.NO_PLAN, (), _failure(Status.NO_PLAN, rrt, params, q.robots)
         rrt.tree.kill_subtree(chain[failed + 1])
+
+
+@dataclass
+class _Fragile:
+    """The chain test in one tree search (:func:`pushlog.planning.chain.fragile_step`)."""
+
+    q: _Query
+    meta: dict[str, Any]
+    # the first solution rejected as not robust: the plan after all if no robust one is found
+    fallback: tuple[FloatArray, list[int]] | None = None
+
+    def __post_init__(self) -> None:
+        self.meta["chain_rejected"] = 0
+
+    def candidate(
+        self, rrt: SequenceRRT, status: Status, node: int
+    ) -> tuple[list[int] | None, FloatArray, list[int]] | None:
+        """Return the solution (its tree nodes, poses, sequences), the fallback, or None.
+
+        The fallback (no tree nodes: its subtree is gone) when the tree found no other.
+        """
+        if status is Status.EXACT:
+            chain = rrt.tree.chain(node)
+            return chain, rrt.tree.poses[chain], [int(rrt.tree.seq[c]) for c in chain[1:]]
+        if self.fallback is not None and status is Status.NO_PLAN:
+            (poses, seqs), self.fallback = self.fallback, None
+            self.meta["chain_fallback"] = True
+            return None, poses, seqs
+        return None
+
+    def rejects(
+        self,
+        rrt: SequenceRRT,
+        chain: list[int] | None,
+        poses: FloatArray,
+        seqs: list[int],
+        weak: int | None,
+    ) -> bool:
+        """Return whether a solution is rejected for its step ``weak`` (its subtree retired).
+
+        A step achievable only from its mean: that push from that node is lost and the
+        tree grows on; after ``chain_rejections``, a plan is taken as it comes.
+        """
+        left = self.meta["chain_rejected"] < self.q.params.chain_rejections
+        if weak is None or chain is None or not left:
+            return False
+        self.meta["chain_rejected"] += 1
+        self.fallback = self.fallback or (poses.copy(), seqs)
+        rrt.tree.kill_subtree(chain[weak + 1])
+        return True
 
 
 def _invalid_pose(
@@ -258,18 +293,7 @@ def _invalid_pose(
 
 
 def _improve(
-    world: World,
-    object_fp: Footprint,
-    robot_fp: Footprint,
-    index: SequenceIndex,
-    start: FloatArray,
-    goal: FloatArray,
-    params: PlanParams,
-    robots: RobotPlanner | None,
-    robot_start: npt.ArrayLike | None,
-    first_poses: FloatArray,
-    *,
-    keep_fragile: bool,
+    q: _Query, first_poses: FloatArray, *, keep_fragile: bool
 ) -> tuple[dict[str, Any], list[PlanStep] | None]:
     """Return the anytime mode's record and a plan cheaper than the first, if found.
 
@@ -281,13 +305,12 @@ def _improve(
     that step's edge and the search goes on with what is left of the budget (at most 4
     times). None: keep the first solution.
     """
-    budget = params.improve
+    budget = q.params.improve
     first = len(first_poses) - 1
-    first_cost = lattice.plan_cost(world, object_fp, first_poses, params)
+    first_cost = lattice.plan_cost(q.world, q.object_fp, first_poses, q.params)
     best, cost, used, rejected, chain = _lattice_plan(
-        world, object_fp, robot_fp, index, start, goal, params, robots, robot_start,
-        bound=first_cost, budget=budget, keep_fragile=keep_fragile,
-    )  # fmt: skip
+        q, bound=first_cost, budget=budget, keep_fragile=keep_fragile
+    )
     record = {
         "first_pushes": first,
         "pushes": first if best is None else len(best),
@@ -301,48 +324,25 @@ def _improve(
     return record, best
 
 
-def _handover(
-    world: World,
-    object_fp: Footprint,
-    robot_fp: Footprint,
-    index: SequenceIndex,
-    start: FloatArray,
-    goal: FloatArray,
-    params: PlanParams,
-    robots: RobotPlanner | None,
-    robot_start: npt.ArrayLike | None,
-    nodes: int,
-) -> tuple[list[PlanStep] | None, dict[str, Any]]:
+def _handover(q: _Query, nodes: int) -> tuple[list[PlanStep] | None, dict[str, Any]]:
     """Return the lattice search's plan when the tree stalled at ``nodes``, and its record."""
+    budget = q.params.handover_expansions
     found, cost, used, rejected, chain = _lattice_plan(
-        world, object_fp, robot_fp, index, start, goal, params, robots, robot_start,
-        bound=math.inf, budget=params.handover_expansions, keep_fragile=True,
-    )  # fmt: skip
+        q, bound=math.inf, budget=budget, keep_fragile=True
+    )
     return found, {
         "nodes": nodes,
         "pushes": None if found is None else len(found),
         "cost": None if found is None else round(cost, 6),
         "expanded": used,
-        "budget": params.handover_expansions,
+        "budget": budget,
         "rejected_by_robot": rejected,
         **chain,
     }
 
 
 def _lattice_plan(
-    world: World,
-    object_fp: Footprint,
-    robot_fp: Footprint,
-    index: SequenceIndex,
-    start: FloatArray,
-    goal: FloatArray,
-    params: PlanParams,
-    robots: RobotPlanner | None,
-    robot_start: npt.ArrayLike | None,
-    *,
-    bound: float,
-    budget: int,
-    keep_fragile: bool,
+    q: _Query, *, bound: float, budget: int, keep_fragile: bool
 ) -> tuple[list[PlanStep] | None, float, int, int, dict[str, Any]]:
     """Return the cheapest plan below ``bound`` the lattice search finds within ``budget``.
 
@@ -364,46 +364,43 @@ def _lattice_plan(
 
     while used < budget and unreachable < 4:
         found, spent = lattice.improve(
-            world,
-            object_fp,
-            robot_fp,
-            index,
-            start,
-            goal,
-            params,
-            bound,
-            budget - used,
-            forbidden,
-        )
+            q.world, q.object_fp, q.robot_fp, q.index, q.start, q.goal, q.params, bound,
+            budget - used, forbidden,
+        )  # fmt: skip
         used += spent
         if found is None or found.pushes == 0:
             break  # nothing cheaper, or the start is inside the goal
+        seqs = found.sequences.tolist()
         weak = None
-        if fragile < params.chain_rejections:
+        if fragile < q.params.chain_rejections:
             weak = fragile_step(
-                world, object_fp, robot_fp, index, found.poses, found.sequences.tolist(), params
+                q.world, q.object_fp, q.robot_fp, q.index, found.poses, seqs, q.params
             )
             fragile += weak is not None
         steps, failed = (
-            _steps(index, found.poses, found.sequences.tolist(), robots, robot_start)
+            _steps(q.index, found.poses, seqs, q.robots, q.robot_start)
             if weak is None or fallback is None
             else ([], None)
         )
         if failed is None and weak is None:
             return steps, found.cost, used, unreachable, record(False)
-        if failed is None:
+        if failed is None:  # driven by the robot, but not robust: the fallback
             fallback = fallback or (steps, found.cost)
             failed = weak
         else:
             unreachable += 1
-        forbidden.append(
-            lattice.cell_of(found.poses[failed], world, params.lattice_cell, params.lattice_bins)
-            * len(index)
-            + int(found.sequences[failed])
-        )
+        assert failed is not None
+        forbidden.append(_edge(q, found, failed))
     if fallback is not None and keep_fragile:
         return fallback[0], fallback[1], used, unreachable, record(True)
     return None, math.inf, used, unreachable, record(False)
+
+
+def _edge(q: _Query, found: lattice.LatticeResult, k: int) -> int:
+    """Return the lattice's key of step ``k`` of ``found`` (its cell · S + its sequence)."""
+    p = q.params
+    cell = lattice.cell_of(found.poses[k], q.world, p.lattice_cell, p.lattice_bins)
+    return cell * len(q.index) + int(found.sequences[k])
 
 
 def _failure(

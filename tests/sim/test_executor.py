@@ -174,7 +174,9 @@ def test_collisions_are_counted(chair: Library) -> None:
         },
         Path("hidden"),
     )
-    first = plan(planned, chair, START, GOAL, PlanParams(), seed=0)
+    # the paper's test of each step from the mean: the plan whose first push meets the wall
+    paper = PlanParams(chain_zeta=0.0)
+    first = plan(planned, chair, START, GOAL, paper, seed=0)
     result = execute(
         planned,
         chair,
@@ -182,7 +184,7 @@ def test_collisions_are_counted(chair: Library) -> None:
         GOAL,
         first,
         ExecuteParams(max_pushes=2, max_replans=0),
-        PlanParams(),
+        paper,
         seed=0,
         sim_world=hidden,
     )
