@@ -8,6 +8,7 @@ import math
 import shlex
 from pathlib import Path
 
+import click
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -78,7 +79,9 @@ def test_every_fix_is_a_command_line_pushlog_accepts(library: Library) -> None:
             args = shlex.split(part)
             assert args[0] == "pushlog"
             group, name, *rest = args[1:]
-            cmd = cli.commands[group]
+            # the command group loads its commands lazily: ask it, as click does
+            cmd = cli.get_command(click.Context(cli), group)
+            assert cmd is not None, group
             if name in getattr(cmd, "commands", {}):
                 cmd = cmd.commands[name]  # type: ignore[attr-defined]
             else:
