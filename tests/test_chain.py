@@ -161,3 +161,24 @@ def test_plans_in_clutter_are_robust_with_the_chain_test_and_not_without(
                 weak += zeta == 0.0 and not all(robust)
     assert weak > 0 and rejected > 0
     assert robust_plans == 8  # 4 seeds × 2 queries: a robust plan found for each
+
+
+@pytest.mark.parametrize("improve", [0, 3000])
+def test_with_no_rejection_allowed_the_plans_are_the_papers(library: Library, improve: int) -> None:
+    """``chain_rejections`` 0: the search takes every plan as it comes, the very plans of
+    the test from the mean alone (``chain_zeta`` 0), and records that none passed it."""
+    world = load_world(MAPS / "cluttered_room.yaml")
+    a = np.array([[0.05, 0.0, 0.0], [0.03, 0.07, 0.0], [0.01, 0.04, 0.05]])
+    for s in library.kept:
+        library = _with_cov(library, s.sequence_id, a @ a.T)
+    start, goal = (1.5, 1.5, 0.0), (5.0, 5.0, 1.5)
+    some_fragile = False
+    for seed in range(4):
+        paper = plan(world, library, start, goal, PlanParams(chain_zeta=0.0, improve=improve), seed)
+        capped = PlanParams(chain_rejections=0, improve=improve)
+        r = plan(world, library, start, goal, capped, seed)
+        assert [st.sequence_id for st in r.steps] == [st.sequence_id for st in paper.steps]
+        assert r.params["chain_rejected"] == 0 and "chain_robust" not in paper.params
+        assert r.params["chain_robust"] is all(_robust(world, library, r, 1.0))
+        some_fragile |= not r.params["chain_robust"]
+    assert some_fragile or improve > 0  # the first solutions here include fragile ones
