@@ -175,7 +175,7 @@ def test_with_no_rejection_allowed_the_plans_are_the_papers(library: Library, im
     some_fragile = False
     for seed in range(4):
         paper = plan(world, library, start, goal, PlanParams(chain_zeta=0.0, improve=improve), seed)
-        capped = PlanParams(chain_rejections=0, improve=improve)
+        capped = PlanParams(chain_zeta=1.0, chain_rejections=0, improve=improve)
         r = plan(world, library, start, goal, capped, seed)
         assert [st.sequence_id for st in r.steps] == [st.sequence_id for st in paper.steps]
         assert r.params["chain_rejected"] == 0 and "chain_robust" not in paper.params

@@ -10,8 +10,9 @@ test from each of the 6 sigma points of step k − 1's outcome,
 
     X_{k−1} ⊕ χᵢ,  χᵢ = μ ± ζ_c (√Σ)ᵢ,  √Σ the lower Cholesky factor of step k − 1's Σ,
 
-with ζ_c = ``PlanParams.chain_zeta`` (1: where the pushes mostly land; the step itself is
-still tested at the planner's ζ from each). The planner keeps searching past a plan with
+with ζ_c = ``PlanParams.chain_zeta`` (1, where the pushes mostly land, is the measured
+setting; 0, the default, turns the test off; the step itself is still tested at the
+planner's ζ from each). The planner keeps searching past a plan with
 a step that is not (:mod:`pushlog.planning.planner`). *Deviation:* the paper tests each
 step from the mean only.
 """

@@ -64,14 +64,15 @@ class PlanParams:
     # spread, of where step k − 1 may leave the object (not only from its mean): the
     # executor re-tests every push from where the object rests, and a plan threaded through
     # clutter at the mean failed that re-test push after push (pushlog.planning.chain);
-    # 0: from the mean only (the paper's)
+    # 0: from the mean only (the paper's; the default: on the shipped generalization suite
+    # 1 placed one task fewer, with 2 collisions, docs/benchmarks.md)
     chain_zeta: float = field(
-        default=1.0,
+        default=0.0,
         metadata={
             "help": (
                 "Keep a plan's push only where it stays achievable from the sigma points, at "
-                "this spread, of where the push before it may leave the object (0: from the "
-                "mean only, the paper's)."
+                "this spread, of where the push before it may leave the object (1 is the "
+                "measured setting; 0: from the mean only, the paper's)."
             )
         },
     )
